@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.22)
+project(mobman VERSION 0.1.0 LANGUAGES CXX)
+
+# mobman: high-fidelity simulation studies of neuro-fuzzy mobile-manipulator
+# navigation (Mbede et al.). See README.md and docs/.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MOBMAN_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(MOBMAN_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(MOBMAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(MOBMAN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Warnings for the project's own targets.
+add_library(mobman_warnings INTERFACE)
+target_compile_options(mobman_warnings INTERFACE
+  -Wall -Wextra -Wshadow -Wnon-virtual-dtor -Woverloaded-virtual)
+
+# --- Dependencies (Debian packages, see scripts/install-deps.sh) -------------
+find_package(Simbody CONFIG REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(urdfdom REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# Debian's Simbody is built without NDEBUG and has NDEBUG-dependent members
+# in StateImpl.h: every translation unit that sees Simbody headers must be
+# compiled with -UNDEBUG, whatever the build type (ENVIRONMENT pitfall 1).
+add_library(mobman_simbody INTERFACE)
+target_link_libraries(mobman_simbody INTERFACE SimTKsimbody SimTKmath SimTKcommon)
+target_compile_options(mobman_simbody INTERFACE -UNDEBUG)
+
+# urdfdom exports no target, only variables.
+add_library(mobman_urdfdom INTERFACE)
+target_include_directories(mobman_urdfdom SYSTEM INTERFACE ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(mobman_urdfdom INTERFACE ${urdfdom_LIBRARIES} tinyxml)
+
+# Where the shipped robot files and scripts live, for the default paths.
+set(MOBMAN_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/studies")
+
+add_subdirectory(model)
+add_subdirectory(studies)
+
+if(MOBMAN_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,80 @@
+// Cost of the plant's right-hand side and of the parametric model.
+// Run: build/model/mobman_model_benchmark
+#include <random>
+
+#include <benchmark/benchmark.h>
+
+#include "mobman/model/parametric_model.h"
+#include "mobman/model/plant.h"
+
+namespace mobman {
+namespace {
+
+const RobotDescription& Robot() {
+  static const RobotDescription r = LoadRobotDescription(
+      MOBMAN_DATA_DIR "/robots/rv_m1_platform.urdf", MOBMAN_DATA_DIR "/robots/rv_m1_actuation.yaml");
+  return r;
+}
+
+SimTK::State MovingState(const Plant& plant) {
+  SimTK::State s = plant.defaultState();
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(plant.numCoordinates());
+  Eigen::VectorXd nu = Eigen::VectorXd::Constant(plant.numSpeeds(), 0.3);
+  q.tail(5) << 0.3, 0.4, 0.9, -0.3, 0.2;
+  plant.setConfiguration(s, q);
+  plant.setSpeeds(s, nu);
+  plant.setCurrents(s, Eigen::VectorXd::Constant(plant.numMotors(), 1.0));
+  return s;
+}
+
+// One right-hand side: set the time (invalidating everything) and realize
+// to Acceleration, which evaluates udot, qdot and the current derivatives.
+void BM_PlantRhs(benchmark::State& st) {
+  PlantOptions o;
+  o.fixed_base = st.range(0) != 0;
+  Plant plant(Robot(), o);
+  SimTK::State s = MovingState(plant);
+  double t = 0.0;
+  for (auto _ : st) {
+    s.setTime(t += 1e-6);
+    plant.system().realize(s, SimTK::Stage::Acceleration);
+    benchmark::DoNotOptimize(s.getYDot()[0]);
+  }
+  st.SetLabel(o.fixed_base ? "fixed base (5 joints + 5 rotors)" : "full robot (17 mobilities, 10 constraints)");
+}
+BENCHMARK(BM_PlantRhs)->Arg(0)->Arg(1);
+
+void BM_ParametricMassMatrix(benchmark::State& st) {
+  const ArmStructure arm = BuildArmStructure(Robot());
+  const Eigen::VectorXd pi = StandardParameters(Robot(), arm);
+  Eigen::VectorXd q(5);
+  q << 0.3, 0.4, 0.9, -0.3, 0.2;
+  for (auto _ : st) benchmark::DoNotOptimize(MassMatrix<double>(arm, pi, q));
+}
+BENCHMARK(BM_ParametricMassMatrix);
+
+void BM_ParametricRegressor(benchmark::State& st) {
+  const ArmStructure arm = BuildArmStructure(Robot());
+  Eigen::VectorXd q(5), qd(5), qdd(5);
+  q << 0.3, 0.4, 0.9, -0.3, 0.2;
+  qd.setConstant(0.5);
+  qdd.setConstant(1.0);
+  for (auto _ : st) benchmark::DoNotOptimize(Regressor<double>(arm, q, qd, qdd));
+}
+BENCHMARK(BM_ParametricRegressor);
+
+void BM_ParametricInverseDynamics(benchmark::State& st) {
+  const ArmStructure arm = BuildArmStructure(Robot());
+  const Eigen::VectorXd pi = StandardParameters(Robot(), arm);
+  Eigen::VectorXd q(5), qd(5), qdd(5);
+  q << 0.3, 0.4, 0.9, -0.3, 0.2;
+  qd.setConstant(0.5);
+  qdd.setConstant(1.0);
+  for (auto _ : st) benchmark::DoNotOptimize(InverseDynamics<double>(arm, pi, q, qd, qdd));
+}
+BENCHMARK(BM_ParametricInverseDynamics);
+
+}  // namespace
+}  // namespace mobman
+
+BENCHMARK_MAIN();

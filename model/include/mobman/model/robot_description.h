@@ -1,0 +1,145 @@
+// Robot description of a mobile manipulator: kinematics and inertias from a
+// URDF file, and what URDF cannot say (DC-motor electrics, gearing, friction,
+// platform geometry, payload) from an actuation file in YAML.
+//
+// Paper: J. B. Mbede et al., "Intelligent mobile manipulator navigation using
+// adaptive neuro-fuzzy systems" (referred to as "the paper" in mobman).
+// The motor constants are those of eqs. (3)-(4); the platform geometry (wheel
+// radius r_v, track b, centre-of-mass offset d) is that of eq. (5).
+//
+// Every value is in SI units. Frames follow URDF: each link has a frame, a
+// joint's origin is the pose of the joint frame (= child link frame at q = 0)
+// in the parent link frame.
+#ifndef MOBMAN_MODEL_ROBOT_DESCRIPTION_H_
+#define MOBMAN_MODEL_ROBOT_DESCRIPTION_H_
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace mobman {
+
+/// A caller's or a file's mistake: the message names the file, the element
+/// or field, the offending value and what was expected. Thrown in every
+/// build type; the command line turns it into one line and a non-zero exit.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Mass properties of one rigid link, in its own frame.
+struct LinkInertia {
+  double mass = 0.0;                                     ///< kg, > 0 for a body
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();         ///< m, in link frame
+  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero(); ///< kg m^2, about com, link axes
+};
+
+struct Link {
+  std::string name;
+  LinkInertia inertia;
+  /// Box collision geometry of the link, if the URDF gives one (size in m,
+  /// pose in link frame). The platform's box is its footprint.
+  bool has_box = false;
+  Eigen::Vector3d box_size = Eigen::Vector3d::Zero();
+  Eigen::Isometry3d box_pose = Eigen::Isometry3d::Identity();
+};
+
+enum class JointType { kRevolute, kContinuous, kFixed };
+
+struct Joint {
+  std::string name;
+  JointType type = JointType::kFixed;
+  std::string parent;  ///< parent link name
+  std::string child;   ///< child link name
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  ///< X_parent_joint
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< unit, in joint frame
+  double lower = 0.0;          ///< rad, revolute only
+  double upper = 0.0;          ///< rad, revolute only
+  double velocity_limit = 0.0; ///< rad/s, maximum joint speed (0: none given)
+  double effort_limit = 0.0;   ///< N m (0: none given)
+};
+
+/// One DC motor with its gear, driving one joint (eqs. 3-4 of the paper).
+struct Motor {
+  std::string joint;              ///< name of the driven URDF joint
+  double resistance = 0.0;        ///< r, armature resistance [Ohm], > 0
+  double inductance = 0.0;        ///< L, armature inductance [H], > 0
+  double torque_constant = 0.0;   ///< K_T, motor side [N m/A], > 0
+  double back_emf_constant = 0.0; ///< K_e, motor side [V s/rad], > 0
+  double gear_ratio = 1.0;        ///< N, motor speed / joint speed, > 0
+  double rotor_inertia = 0.0;     ///< J_m, rotor about its axis [kg m^2], >= 0
+  double viscous_friction = 0.0;  ///< joint side [N m s/rad], >= 0
+  double coulomb_friction = 0.0;  ///< joint side [N m], >= 0
+  double voltage_limit = 0.0;     ///< |u| saturates at this [V], > 0
+};
+
+/// The differential-drive platform (eq. 5 and Table 2).
+struct PlatformGeometry {
+  std::string root_link;         ///< the link that rolls on the floor
+  std::string left_wheel_joint;  ///< wheel at +y of the platform frame
+  std::string right_wheel_joint; ///< wheel at -y of the platform frame
+  double wheel_radius = 0.0;     ///< r_v [m]
+  double track = 0.0;            ///< b, distance between the wheels [m]
+  /// Contact points of the passive casters in the platform frame (x, y) [m];
+  /// with the two wheel contacts they span the support polygon.
+  std::vector<Eigen::Vector2d> caster_points;
+};
+
+/// Optional point mass at the hand (Table 1: at most 1.2 kg including hand).
+struct Payload {
+  std::string link;  ///< link that carries it
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< m, in that link frame
+  double mass = 0.0;  ///< kg, >= 0
+};
+
+/// A mobile manipulator: a tree of links rooted at the platform.
+struct RobotDescription {
+  std::string name;
+  std::string urdf_path;
+  std::string actuation_path;
+  std::vector<Link> links;
+  std::vector<Joint> joints;   ///< in the order they appear in the URDF file
+  std::vector<Motor> motors;   ///< one per movable joint, in joint order
+  PlatformGeometry platform;
+  Payload payload;
+  /// Support polygon of the arm alone on its base, in the arm-base link
+  /// frame (used when the platform is welded to the ground) [m].
+  std::string arm_base_link;
+  std::vector<Eigen::Vector2d> arm_base_footprint;
+  /// Speed scale of the smooth Coulomb friction tanh(qdot / s) [rad/s].
+  double coulomb_smoothing_speed = 0.01;
+  /// Joint-stop model: stiffness [N m/rad] and Hunt-Crossley damping [s/rad].
+  double joint_stop_stiffness = 2000.0;
+  double joint_stop_damping = 1.0;
+
+  const Link& link(const std::string& name) const;
+  const Joint& joint(const std::string& name) const;
+  int jointIndex(const std::string& name) const;  ///< -1 if absent
+  int linkIndex(const std::string& name) const;   ///< -1 if absent
+  const Motor& motorFor(const std::string& joint_name) const;
+  /// Names of the arm's movable joints, in URDF order (the wheel joints excluded).
+  std::vector<std::string> armJoints() const;
+};
+
+/// Reads a URDF and an actuation YAML file and validates them together.
+/// Throws InputError naming the file, element, value and expectation for a
+/// missing or malformed file, an unknown or missing joint, a non-positive
+/// mass, resistance or inductance, an inertia that is not positive definite
+/// or violates the triangle inequality, and so on.
+RobotDescription LoadRobotDescription(const std::string& urdf_path,
+                                      const std::string& actuation_path);
+
+/// Checks a description built in code (the same checks as the loader).
+void ValidateRobotDescription(const RobotDescription& robot);
+
+/// The robot shipped with mobman: RV-M1 arm on a differential-drive platform
+/// (studies/robots/). Paths are resolved against MOBMAN_DATA_DIR.
+std::string DefaultUrdfPath();
+std::string DefaultActuationPath();
+
+}  // namespace mobman
+
+#endif  // MOBMAN_MODEL_ROBOT_DESCRIPTION_H_

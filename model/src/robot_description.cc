@@ -1,0 +1,543 @@
+// Loading and validation of the robot description (URDF + actuation YAML).
+#include "mobman/model/robot_description.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+#include <console_bridge/console.h>
+#include <tinyxml.h>
+#include <urdf_parser/urdf_parser.h>
+#include <yaml-cpp/yaml.h>
+
+namespace mobman {
+namespace {
+
+std::string Fmt(double v) {
+  std::ostringstream os;
+  os.precision(12);
+  os << v;
+  return os.str();
+}
+
+// Collects console_bridge output (urdfdom's diagnostics) instead of letting
+// it reach stderr, so the user gets one message in mobman's words.
+class CollectingHandler : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level,
+           const char* /*filename*/, int /*line*/) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
+      if (!messages_.empty()) messages_ += "; ";
+      messages_ += text;
+    }
+  }
+  const std::string& messages() const { return messages_; }
+
+ private:
+  std::string messages_;
+};
+
+std::string ReadFile(const std::string& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw InputError(std::string(what) + " '" + path +
+                     "': cannot be opened (does it exist and is it readable?)");
+  }
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+Eigen::Isometry3d ToIsometry(const urdf::Pose& p) {
+  double qx, qy, qz, qw;
+  p.rotation.getQuaternion(qx, qy, qz, qw);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
+  X.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
+  return X;
+}
+
+void CheckInertia(const std::string& where, const LinkInertia& in) {
+  if (!std::isfinite(in.mass) || in.mass <= 0.0) {
+    throw InputError(where + ": mass = " + Fmt(in.mass) +
+                     ", expected a finite value > 0 kg");
+  }
+  const Eigen::Matrix3d& I = in.inertia_com;
+  if (!I.allFinite() || (I - I.transpose()).cwiseAbs().maxCoeff() > 1e-12) {
+    throw InputError(where + ": inertia is not a finite symmetric matrix");
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(I);
+  const Eigen::Vector3d p = es.eigenvalues();  // ascending
+  if (p(0) <= 0.0) {
+    throw InputError(where + ": inertia has principal moment " + Fmt(p(0)) +
+                     " kg m^2, expected every principal moment > 0");
+  }
+  // Triangle inequality on the principal moments: I1 + I2 >= I3 (with a
+  // relative slack of 1e-9 for values rounded in the file).
+  if (p(0) + p(1) < p(2) * (1.0 - 1e-9)) {
+    throw InputError(where + ": principal moments " + Fmt(p(0)) + ", " +
+                     Fmt(p(1)) + ", " + Fmt(p(2)) +
+                     " kg m^2 violate the triangle inequality (the two "
+                     "smaller must sum to at least the largest)");
+  }
+}
+
+// Joint names in the order of the file, with the line of each.
+std::vector<std::pair<std::string, int>> JointOrder(const std::string& text) {
+  TiXmlDocument doc;
+  doc.Parse(text.c_str());
+  std::vector<std::pair<std::string, int>> order;
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  if (robot == nullptr) return order;
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j != nullptr;
+       j = j->NextSiblingElement("joint")) {
+    const char* name = j->Attribute("name");
+    if (name != nullptr) order.emplace_back(name, j->Row());
+  }
+  return order;
+}
+
+// --- YAML helpers: every read names the file and the key path. -------------
+
+class YamlReader {
+ public:
+  explicit YamlReader(std::string path) : path_(std::move(path)) {}
+
+  YAML::Node Child(const YAML::Node& parent, const std::string& key,
+                   const std::string& where) const {
+    if (!parent.IsMap()) {
+      throw InputError(Where(where) + ": expected a mapping");
+    }
+    YAML::Node n = parent[key];
+    if (!n) throw InputError(Where(where + "." + key) + ": missing");
+    return n;
+  }
+
+  double Number(const YAML::Node& parent, const std::string& key,
+                const std::string& where) const {
+    YAML::Node n = Child(parent, key, where);
+    double v = 0.0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      throw InputError(Where(where + "." + key) + ": '" + Scalar(n) +
+                       "' is not a number");
+    }
+    if (!std::isfinite(v)) {
+      throw InputError(Where(where + "." + key) + ": " + Scalar(n) +
+                       " is not finite");
+    }
+    return v;
+  }
+
+  double Positive(const YAML::Node& parent, const std::string& key,
+                  const std::string& where, const char* unit) const {
+    double v = Number(parent, key, where);
+    if (v <= 0.0) {
+      throw InputError(Where(where + "." + key) + " = " + Fmt(v) +
+                       ", expected > 0 " + unit);
+    }
+    return v;
+  }
+
+  double NonNegative(const YAML::Node& parent, const std::string& key,
+                     const std::string& where, const char* unit) const {
+    double v = Number(parent, key, where);
+    if (v < 0.0) {
+      throw InputError(Where(where + "." + key) + " = " + Fmt(v) +
+                       ", expected >= 0 " + unit);
+    }
+    return v;
+  }
+
+  std::string String(const YAML::Node& parent, const std::string& key,
+                     const std::string& where) const {
+    YAML::Node n = Child(parent, key, where);
+    if (!n.IsScalar()) {
+      throw InputError(Where(where + "." + key) + ": expected a string");
+    }
+    return n.as<std::string>();
+  }
+
+  std::vector<double> Vector(const YAML::Node& n, size_t size,
+                             const std::string& where) const {
+    if (!n.IsSequence() || n.size() != size) {
+      throw InputError(Where(where) + ": expected a list of " +
+                       std::to_string(size) + " numbers");
+    }
+    std::vector<double> out;
+    for (size_t i = 0; i < size; ++i) {
+      double v = 0.0;
+      try {
+        v = n[i].as<double>();
+      } catch (const YAML::Exception&) {
+        throw InputError(Where(where) + "[" + std::to_string(i) + "]: '" +
+                         Scalar(n[i]) + "' is not a number");
+      }
+      if (!std::isfinite(v)) {
+        throw InputError(Where(where) + "[" + std::to_string(i) +
+                         "]: not finite");
+      }
+      out.push_back(v);
+    }
+    return out;
+  }
+
+  std::vector<Eigen::Vector2d> Points(const YAML::Node& parent,
+                                      const std::string& key,
+                                      const std::string& where,
+                                      size_t min_count) const {
+    YAML::Node n = Child(parent, key, where);
+    if (!n.IsSequence() || n.size() < min_count) {
+      throw InputError(Where(where + "." + key) + ": expected a list of at least " +
+                       std::to_string(min_count) + " [x, y] points");
+    }
+    std::vector<Eigen::Vector2d> pts;
+    for (size_t i = 0; i < n.size(); ++i) {
+      auto v = Vector(n[i], 2, where + "." + key + "[" + std::to_string(i) + "]");
+      pts.emplace_back(v[0], v[1]);
+    }
+    return pts;
+  }
+
+  std::string Where(const std::string& key) const {
+    return "actuation file '" + path_ + "': " + key;
+  }
+
+ private:
+  static std::string Scalar(const YAML::Node& n) {
+    return n.IsScalar() ? n.Scalar() : std::string("<not a scalar>");
+  }
+  std::string path_;
+};
+
+}  // namespace
+
+const Link& RobotDescription::link(const std::string& n) const {
+  int i = linkIndex(n);
+  if (i < 0) throw InputError("robot '" + name + "': no link named '" + n + "'");
+  return links[i];
+}
+
+const Joint& RobotDescription::joint(const std::string& n) const {
+  int i = jointIndex(n);
+  if (i < 0) throw InputError("robot '" + name + "': no joint named '" + n + "'");
+  return joints[i];
+}
+
+int RobotDescription::jointIndex(const std::string& n) const {
+  for (size_t i = 0; i < joints.size(); ++i)
+    if (joints[i].name == n) return static_cast<int>(i);
+  return -1;
+}
+
+int RobotDescription::linkIndex(const std::string& n) const {
+  for (size_t i = 0; i < links.size(); ++i)
+    if (links[i].name == n) return static_cast<int>(i);
+  return -1;
+}
+
+const Motor& RobotDescription::motorFor(const std::string& joint_name) const {
+  for (const Motor& m : motors)
+    if (m.joint == joint_name) return m;
+  throw InputError("robot '" + name + "': no motor drives joint '" + joint_name + "'");
+}
+
+std::vector<std::string> RobotDescription::armJoints() const {
+  std::vector<std::string> out;
+  for (const Joint& j : joints) {
+    if (j.type == JointType::kFixed) continue;
+    if (j.name == platform.left_wheel_joint || j.name == platform.right_wheel_joint)
+      continue;
+    out.push_back(j.name);
+  }
+  return out;
+}
+
+void ValidateRobotDescription(const RobotDescription& robot) {
+  const std::string urdf = "robot file '" + robot.urdf_path + "'";
+  const std::string act = "actuation file '" + robot.actuation_path + "'";
+  for (const Link& l : robot.links) {
+    if (l.name == robot.platform.root_link || l.inertia.mass != 0.0 ||
+        l.inertia.inertia_com.cwiseAbs().maxCoeff() != 0.0) {
+      CheckInertia(urdf + ": link '" + l.name + "' <inertial>", l.inertia);
+    }
+  }
+  if (robot.linkIndex(robot.platform.root_link) < 0) {
+    throw InputError(act + ": platform.root_link = '" + robot.platform.root_link +
+                     "' is not a link of the URDF");
+  }
+  for (const Joint& j : robot.joints) {
+    if (robot.linkIndex(j.parent) < 0 || robot.linkIndex(j.child) < 0) {
+      throw InputError(urdf + ": joint '" + j.name + "' connects unknown links");
+    }
+    if (j.type == JointType::kFixed) continue;
+    if (std::abs(j.axis.norm() - 1.0) > 1e-6) {
+      throw InputError(urdf + ": joint '" + j.name + "' <axis> has length " +
+                       Fmt(j.axis.norm()) + ", expected a unit vector");
+    }
+    if (j.type == JointType::kRevolute && !(j.lower < j.upper)) {
+      throw InputError(urdf + ": joint '" + j.name + "' <limit lower=" +
+                       Fmt(j.lower) + " upper=" + Fmt(j.upper) +
+                       ">, expected lower < upper");
+    }
+    int count = 0;
+    for (const Motor& m : robot.motors) count += (m.joint == j.name);
+    if (count != 1) {
+      throw InputError(act + ": motors." + j.name + ": " +
+                       (count == 0 ? "missing" : "given more than once") +
+                       ", every movable joint of the URDF needs exactly one motor");
+    }
+  }
+  for (const Motor& m : robot.motors) {
+    int ji = robot.jointIndex(m.joint);
+    if (ji < 0 || robot.joints[ji].type == JointType::kFixed) {
+      throw InputError(act + ": motors." + m.joint +
+                       ": no movable joint of that name in the URDF");
+    }
+    const std::string w = act + ": motors." + m.joint + ".";
+    auto positive = [&](double v, const char* field, const char* unit) {
+      if (!std::isfinite(v) || v <= 0.0)
+        throw InputError(w + field + " = " + Fmt(v) + ", expected > 0 " + unit);
+    };
+    auto nonneg = [&](double v, const char* field, const char* unit) {
+      if (!std::isfinite(v) || v < 0.0)
+        throw InputError(w + field + " = " + Fmt(v) + ", expected >= 0 " + unit);
+    };
+    positive(m.resistance, "resistance", "Ohm");
+    positive(m.inductance, "inductance", "H");
+    positive(m.torque_constant, "torque_constant", "N m/A");
+    positive(m.back_emf_constant, "back_emf_constant", "V s/rad");
+    positive(m.gear_ratio, "gear_ratio", "");
+    positive(m.voltage_limit, "voltage_limit", "V");
+    nonneg(m.rotor_inertia, "rotor_inertia", "kg m^2");
+    nonneg(m.viscous_friction, "viscous_friction", "N m s/rad");
+    nonneg(m.coulomb_friction, "coulomb_friction", "N m");
+  }
+  // Wheels: continuous joints on the root link, axle through the platform
+  // origin, at height r_v and lateral offset +-b/2, axis +y (eq. 5).
+  const PlatformGeometry& p = robot.platform;
+  if (!(p.wheel_radius > 0.0) || !(p.track > 0.0)) {
+    throw InputError(act + ": platform.wheel_radius and platform.track must be > 0 m");
+  }
+  for (int side = 0; side < 2; ++side) {
+    const std::string& jn = side == 0 ? p.left_wheel_joint : p.right_wheel_joint;
+    const char* key = side == 0 ? "platform.left_wheel_joint" : "platform.right_wheel_joint";
+    int ji = robot.jointIndex(jn);
+    if (ji < 0) {
+      throw InputError(act + ": " + key + " = '" + jn + "' is not a joint of the URDF");
+    }
+    const Joint& j = robot.joints[ji];
+    if (j.type != JointType::kContinuous || j.parent != p.root_link) {
+      throw InputError(urdf + ": wheel joint '" + jn +
+                       "' must be a continuous joint whose parent is '" +
+                       p.root_link + "'");
+    }
+    const Eigen::Vector3d expect(0.0, (side == 0 ? 0.5 : -0.5) * p.track, p.wheel_radius);
+    if ((j.origin.translation() - expect).norm() > 1e-6 ||
+        (j.origin.linear() - Eigen::Matrix3d::Identity()).norm() > 1e-9 ||
+        (j.axis - Eigen::Vector3d::UnitY()).norm() > 1e-9) {
+      throw InputError(urdf + ": wheel joint '" + jn + "' origin must be xyz=\"0 " +
+                       Fmt(expect.y()) + " " + Fmt(expect.z()) +
+                       "\" rpy=\"0 0 0\" with axis \"0 1 0\" to agree with the "
+                       "actuation file's wheel_radius and track");
+    }
+  }
+  if (robot.payload.mass < 0.0 || !std::isfinite(robot.payload.mass)) {
+    throw InputError(act + ": payload.mass = " + Fmt(robot.payload.mass) +
+                     ", expected >= 0 kg");
+  }
+  if (robot.linkIndex(robot.payload.link) < 0) {
+    throw InputError(act + ": payload.link = '" + robot.payload.link +
+                     "' is not a link of the URDF");
+  }
+  if (robot.linkIndex(robot.arm_base_link) < 0) {
+    throw InputError(act + ": arm.base_link = '" + robot.arm_base_link +
+                     "' is not a link of the URDF");
+  }
+  if (!(robot.coulomb_smoothing_speed > 0.0)) {
+    throw InputError(act + ": friction.coulomb_smoothing_speed must be > 0 rad/s");
+  }
+}
+
+RobotDescription LoadRobotDescription(const std::string& urdf_path,
+                                      const std::string& actuation_path) {
+  RobotDescription robot;
+  robot.urdf_path = urdf_path;
+  robot.actuation_path = actuation_path;
+  const std::string urdf_where = "robot file '" + urdf_path + "'";
+
+  // --- URDF ------------------------------------------------------------
+  const std::string text = ReadFile(urdf_path, "robot file");
+  CollectingHandler handler;
+  console_bridge::useOutputHandler(&handler);
+  urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
+  console_bridge::restorePreviousOutputHandler();
+  if (!model) {
+    throw InputError(urdf_where + ": not a valid URDF" +
+                     (handler.messages().empty() ? std::string()
+                                                 : ": " + handler.messages()));
+  }
+  robot.name = model->getName();
+
+  std::vector<std::string> link_names;
+  for (const auto& kv : model->links_) link_names.push_back(kv.first);
+  for (const std::string& ln : link_names) {
+    const auto& ul = model->links_.at(ln);
+    Link l;
+    l.name = ln;
+    if (ul->inertial) {
+      const auto& in = *ul->inertial;
+      Eigen::Isometry3d X = ToIsometry(in.origin);
+      l.inertia.mass = in.mass;
+      l.inertia.com = X.translation();
+      Eigen::Matrix3d I;
+      I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+      l.inertia.inertia_com = X.linear() * I * X.linear().transpose();
+    }
+    if (ul->collision && ul->collision->geometry &&
+        ul->collision->geometry->type == urdf::Geometry::BOX) {
+      auto box = std::static_pointer_cast<urdf::Box>(ul->collision->geometry);
+      l.has_box = true;
+      l.box_size = Eigen::Vector3d(box->dim.x, box->dim.y, box->dim.z);
+      l.box_pose = ToIsometry(ul->collision->origin);
+    }
+    robot.links.push_back(l);
+  }
+
+  for (const auto& [jname, line] : JointOrder(text)) {
+    auto it = model->joints_.find(jname);
+    if (it == model->joints_.end()) continue;
+    const auto& uj = *it->second;
+    Joint j;
+    j.name = jname;
+    j.parent = uj.parent_link_name;
+    j.child = uj.child_link_name;
+    j.origin = ToIsometry(uj.parent_to_joint_origin_transform);
+    j.axis = Eigen::Vector3d(uj.axis.x, uj.axis.y, uj.axis.z);
+    const std::string where = urdf_where + ", line " + std::to_string(line) +
+                              ": joint '" + jname + "'";
+    switch (uj.type) {
+      case urdf::Joint::REVOLUTE: j.type = JointType::kRevolute; break;
+      case urdf::Joint::CONTINUOUS: j.type = JointType::kContinuous; break;
+      case urdf::Joint::FIXED: j.type = JointType::kFixed; break;
+      default:
+        throw InputError(where + ": type is not supported (mobman takes "
+                         "revolute, continuous and fixed joints)");
+    }
+    if (uj.limits) {
+      j.lower = uj.limits->lower;
+      j.upper = uj.limits->upper;
+      j.velocity_limit = uj.limits->velocity;
+      j.effort_limit = uj.limits->effort;
+    }
+    if (j.type != JointType::kFixed && j.axis.norm() > 0.0) {
+      if (std::abs(j.axis.norm() - 1.0) > 1e-6) {
+        throw InputError(where + ": <axis> has length " + Fmt(j.axis.norm()) +
+                         ", expected a unit vector");
+      }
+    }
+    robot.joints.push_back(j);
+  }
+
+  // --- actuation YAML --------------------------------------------------
+  const std::string atext = ReadFile(actuation_path, "actuation file");
+  YamlReader y(actuation_path);
+  YAML::Node root;
+  try {
+    root = YAML::Load(atext);
+  } catch (const YAML::Exception& e) {
+    throw InputError("actuation file '" + actuation_path + "', line " +
+                     std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  }
+  if (!root.IsMap()) {
+    throw InputError("actuation file '" + actuation_path +
+                     "': expected a mapping with keys platform, arm, payload, motors");
+  }
+  YAML::Node pn = y.Child(root, "platform", "");
+  robot.platform.root_link = y.String(pn, "root_link", "platform");
+  robot.platform.left_wheel_joint = y.String(pn, "left_wheel_joint", "platform");
+  robot.platform.right_wheel_joint = y.String(pn, "right_wheel_joint", "platform");
+  robot.platform.wheel_radius = y.Positive(pn, "wheel_radius", "platform", "m");
+  robot.platform.track = y.Positive(pn, "track", "platform", "m");
+  const double d = y.Number(pn, "com_offset", "platform");
+  robot.platform.caster_points = y.Points(pn, "caster_points", "platform", 1);
+
+  YAML::Node an = y.Child(root, "arm", "");
+  robot.arm_base_link = y.String(an, "base_link", "arm");
+  robot.arm_base_footprint = y.Points(an, "base_footprint", "arm", 3);
+
+  YAML::Node payload = y.Child(root, "payload", "");
+  robot.payload.link = y.String(payload, "link", "payload");
+  auto pos = y.Vector(y.Child(payload, "position", "payload"), 3, "payload.position");
+  robot.payload.position = Eigen::Vector3d(pos[0], pos[1], pos[2]);
+  robot.payload.mass = y.NonNegative(payload, "mass", "payload", "kg");
+
+  if (YAML::Node fr = root["friction"]) {
+    robot.coulomb_smoothing_speed =
+        y.Positive(fr, "coulomb_smoothing_speed", "friction", "rad/s");
+  }
+  if (YAML::Node js = root["joint_stops"]) {
+    robot.joint_stop_stiffness = y.Positive(js, "stiffness", "joint_stops", "N m/rad");
+    robot.joint_stop_damping = y.NonNegative(js, "damping", "joint_stops", "s/rad");
+  }
+
+  YAML::Node mn = y.Child(root, "motors", "");
+  if (!mn.IsMap()) throw InputError(y.Where("motors") + ": expected a mapping of joint names");
+  for (const auto& kv : mn) {
+    const std::string jn = kv.first.as<std::string>();
+    const std::string w = "motors." + jn;
+    int ji = robot.jointIndex(jn);
+    if (ji < 0 || robot.joints[ji].type == JointType::kFixed) {
+      throw InputError(y.Where(w) + ": no movable joint named '" + jn +
+                       "' in robot file '" + urdf_path + "'");
+    }
+    Motor m;
+    m.joint = jn;
+    m.resistance = y.Positive(kv.second, "resistance", w, "Ohm");
+    m.inductance = y.Positive(kv.second, "inductance", w, "H");
+    m.torque_constant = y.Positive(kv.second, "torque_constant", w, "N m/A");
+    m.back_emf_constant = y.Positive(kv.second, "back_emf_constant", w, "V s/rad");
+    m.gear_ratio = y.Positive(kv.second, "gear_ratio", w, "");
+    m.rotor_inertia = y.NonNegative(kv.second, "rotor_inertia", w, "kg m^2");
+    m.viscous_friction = y.NonNegative(kv.second, "viscous_friction", w, "N m s/rad");
+    m.coulomb_friction = y.NonNegative(kv.second, "coulomb_friction", w, "N m");
+    m.voltage_limit = y.Positive(kv.second, "voltage_limit", w, "V");
+    robot.motors.push_back(m);
+  }
+  // Motors in joint order.
+  std::vector<Motor> ordered;
+  for (const Joint& j : robot.joints) {
+    for (const Motor& m : robot.motors)
+      if (m.joint == j.name) ordered.push_back(m);
+  }
+  if (ordered.size() == robot.motors.size()) robot.motors = ordered;
+
+  ValidateRobotDescription(robot);
+
+  // d of eq. (5) must agree with the platform link's centre of mass.
+  const Link& pl = robot.link(robot.platform.root_link);
+  if (std::abs(pl.inertia.com.x() - d) > 1e-3 || std::abs(pl.inertia.com.y()) > 1e-3) {
+    throw InputError(y.Where("platform.com_offset") + " = " + Fmt(d) +
+                     " m disagrees with the centre of mass of link '" + pl.name +
+                     "' in '" + urdf_path + "' (x = " + Fmt(pl.inertia.com.x()) +
+                     ", y = " + Fmt(pl.inertia.com.y()) +
+                     " m); expected them to agree within 1 mm, with y = 0");
+  }
+  return robot;
+}
+
+namespace {
+std::string DataDir() {
+  if (const char* env = std::getenv("MOBMAN_DATA_DIR")) return env;
+  return MOBMAN_DATA_DIR;
+}
+}  // namespace
+
+std::string DefaultUrdfPath() { return DataDir() + "/robots/rv_m1_platform.urdf"; }
+std::string DefaultActuationPath() { return DataDir() + "/robots/rv_m1_actuation.yaml"; }
+
+}  // namespace mobman

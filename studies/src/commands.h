@@ -1,0 +1,34 @@
+// Sub-commands of the mobman program. Each Register* adds its options and a
+// callback to the CLI11 application; callbacks throw InputError for bad
+// input, which main() reports as one line with exit status 2.
+#ifndef MOBMAN_STUDIES_COMMANDS_H_
+#define MOBMAN_STUDIES_COMMANDS_H_
+
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace mobman {
+
+/// Options naming the robot files, shared by the commands.
+struct RobotFiles {
+  std::string urdf;       ///< empty: the shipped RV-M1 platform
+  std::string actuation;  ///< empty: the shipped actuation file
+  void add(CLI::App& cmd);
+  std::string urdfPath() const;
+  std::string actuationPath() const;
+};
+
+/// Parses "v1,v2,..." into numbers; throws InputError naming `option`.
+std::vector<double> ParseNumberList(const std::string& option, const std::string& text);
+
+void RegisterPlantDemo(CLI::App& app);
+void RegisterModelCommands(CLI::App& app);
+
+/// Exit status of the command that ran (set by the callbacks).
+int& CommandStatus();
+
+}  // namespace mobman
+
+#endif  // MOBMAN_STUDIES_COMMANDS_H_

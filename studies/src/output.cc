@@ -1,0 +1,82 @@
+#include "output.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <limits>
+#include <stdexcept>
+
+#include "mobman/model/robot_description.h"
+
+namespace mobman {
+namespace fs = std::filesystem;
+
+std::string PrepareRunDirectory(const std::string& dir, bool explicit_path, bool force) {
+  std::error_code ec;
+  std::string chosen = dir;
+  if (explicit_path) {
+    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+      throw InputError("output directory '" + dir + "' exists and is not a directory");
+    }
+    if (fs::exists(dir, ec) && !fs::is_empty(dir, ec) && !force) {
+      throw InputError("output directory '" + dir +
+                       "' already exists and is not empty; choose another --out or pass "
+                       "--force to write into it");
+    }
+  } else {
+    for (int k = 2; fs::exists(chosen, ec); ++k) chosen = dir + "-" + std::to_string(k);
+  }
+  fs::create_directories(chosen, ec);
+  if (ec) {
+    throw InputError("output directory '" + chosen + "' cannot be created: " + ec.message());
+  }
+  return chosen;
+}
+
+AtomicFile::AtomicFile(std::string path) : path_(std::move(path)), tmp_(path_ + ".partial") {
+  out_.open(tmp_, std::ios::binary | std::ios::trunc);
+  if (!out_) throw InputError("output file '" + tmp_ + "' cannot be created");
+}
+
+AtomicFile::~AtomicFile() {
+  if (!committed_) out_.close();
+}
+
+void AtomicFile::commit() {
+  out_.flush();
+  const bool ok = static_cast<bool>(out_);
+  out_.close();
+  if (!ok || out_.fail()) {
+    throw InputError("output file '" + path_ + "': the write failed (disk full or not writable)");
+  }
+  std::error_code ec;
+  fs::rename(tmp_, path_, ec);
+  if (ec) throw InputError("output file '" + path_ + "' cannot be renamed into place: " + ec.message());
+  committed_ = true;
+}
+
+CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& columns)
+    : file_(path), n_(columns.size()) {
+  std::ostream& o = file_.stream();
+  for (size_t i = 0; i < columns.size(); ++i) o << (i ? "," : "") << columns[i];
+  o << "\n";
+  o << std::setprecision(std::numeric_limits<double>::max_digits10);
+}
+
+void CsvWriter::row(const std::vector<double>& values) {
+  if (values.size() != n_) {
+    throw std::logic_error("CsvWriter::row: " + std::to_string(values.size()) + " values for " +
+                           std::to_string(n_) + " columns");
+  }
+  std::ostream& o = file_.stream();
+  for (size_t i = 0; i < values.size(); ++i) o << (i ? "," : "") << values[i];
+  o << "\n";
+}
+
+void WriteJson(const std::string& path, const nlohmann::ordered_json& value) {
+  AtomicFile f(path);
+  f.stream() << value.dump(2) << "\n";
+  f.commit();
+}
+
+}  // namespace mobman

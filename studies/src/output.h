@@ -1,0 +1,62 @@
+// Result files of the studies: run directories that never overwrite what
+// the user has, files written under a temporary name and renamed when
+// complete (an interrupted run never leaves a file that looks complete).
+#ifndef MOBMAN_STUDIES_OUTPUT_H_
+#define MOBMAN_STUDIES_OUTPUT_H_
+
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace mobman {
+
+/// Creates the run directory. With `explicit_path` an existing non-empty
+/// directory is an error unless `force`; without it (the study's default
+/// name), the first free name "<dir>", "<dir>-2", "<dir>-3", ... is taken.
+/// Returns the directory used. Throws InputError with the path on failure.
+std::string PrepareRunDirectory(const std::string& dir, bool explicit_path, bool force);
+
+/// A file written to "<path>.partial" and renamed to <path> by commit().
+/// Destroyed without commit(), the partial file is left under its
+/// temporary name, which no reader takes for a result.
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::string path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  std::ostream& stream() { return out_; }
+  /// Flushes, checks for write errors, renames. Throws InputError naming
+  /// the file if the disk refused the write.
+  void commit();
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  std::string tmp_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
+
+/// CSV with a header row; numbers printed with 17 significant digits so a
+/// double round-trips.
+class CsvWriter {
+ public:
+  CsvWriter(const std::string& path, const std::vector<std::string>& columns);
+  void row(const std::vector<double>& values);
+  void commit() { file_.commit(); }
+  size_t columns() const { return n_; }
+
+ private:
+  AtomicFile file_;
+  size_t n_;
+};
+
+/// Writes JSON (indented, keys in insertion order of nlohmann::ordered_json).
+void WriteJson(const std::string& path, const nlohmann::ordered_json& value);
+
+}  // namespace mobman
+
+#endif  // MOBMAN_STUDIES_OUTPUT_H_

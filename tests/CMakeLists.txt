@@ -1,0 +1,25 @@
+# GoogleTest suites, mirroring the source folders.
+include(GoogleTest)
+
+add_library(mobman_test_support INTERFACE)
+target_include_directories(mobman_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(mobman_test_support INTERFACE
+  MOBMAN_DATA_DIR="${MOBMAN_DATA_DIR}"
+  MOBMAN_BINARY="$<TARGET_FILE:mobman>")
+
+function(mobman_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE mobman_model mobman_test_support
+                        GTest::gtest GTest::gtest_main mobman_warnings)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+mobman_test(model_test
+  model/robot_description_test.cc
+  model/support_polygon_test.cc
+  model/parametric_model_test.cc
+  model/plant_test.cc
+  model/plant_simulation_test.cc)
+
+mobman_test(studies_test studies/cli_test.cc)
+add_dependencies(studies_test mobman)

@@ -1,0 +1,164 @@
+#include "mobman/model/plant.h"
+
+#include <random>
+
+#include <Eigen/Cholesky>
+#include <gtest/gtest.h>
+
+#include "support/test_support.h"
+
+namespace mobman {
+namespace {
+
+using testing::CompareMatrices;
+using testing::DefaultRobot;
+
+Eigen::VectorXd RandomMobileConfiguration(std::mt19937& rng) {
+  std::uniform_real_distribution<double> pos(-3.0, 3.0), ang(-3.1, 3.1);
+  Eigen::VectorXd q(8);
+  q << pos(rng), pos(rng), ang(rng), testing::RandomArmConfiguration(DefaultRobot(), rng);
+  return q;
+}
+
+Eigen::VectorXd RandomVector(int n, double scale, std::mt19937& rng) {
+  std::normal_distribution<double> nrm(0.0, scale);
+  Eigen::VectorXd v(n);
+  for (int i = 0; i < n; ++i) v[i] = nrm(rng);
+  return v;
+}
+
+TEST(Plant, NamesAndSizes) {
+  Plant plant(DefaultRobot());
+  EXPECT_EQ(plant.numCoordinates(), 8);
+  EXPECT_EQ(plant.numSpeeds(), 7);
+  EXPECT_EQ(plant.numMotors(), 7);
+  EXPECT_EQ(plant.speedNames()[0], "v");
+  EXPECT_EQ(plant.coordinateNames()[2], "theta");
+  EXPECT_EQ(plant.motorNames().back(), "wheel_left_joint");
+  Plant fixed(DefaultRobot(), [] { PlantOptions o; o.fixed_base = true; return o; }());
+  EXPECT_EQ(fixed.numCoordinates(), 5);
+  EXPECT_EQ(fixed.numMotors(), 5);
+}
+
+TEST(Plant, StateRoundTrip) {
+  Plant plant(DefaultRobot());
+  std::mt19937 rng(1);
+  const Eigen::VectorXd q = RandomMobileConfiguration(rng);
+  const Eigen::VectorXd nu = RandomVector(7, 1.0, rng);
+  SimTK::State s = plant.defaultState();
+  plant.setConfiguration(s, q);
+  plant.setSpeeds(s, nu);
+  // Pure copies and one cos/sin rotation of nu: rounding only.
+  EXPECT_TRUE(CompareMatrices(plant.configuration(s), q, 0.0));
+  EXPECT_TRUE(CompareMatrices(plant.speeds(s), nu, 1e-14));
+  // u = S nu satisfies the rolling and gear constraints exactly.
+  EXPECT_LT(plant.constraintError(s), 1e-13);
+  EXPECT_LT(std::abs(plant.lateralAxleSpeed(s)), 1e-14);
+}
+
+TEST(Plant, MassMatrixSymmetricPositiveDefinite) {
+  Plant plant(DefaultRobot());
+  std::mt19937 rng(2);
+  for (int trial = 0; trial < 50; ++trial) {
+    SimTK::State s = plant.defaultState();
+    plant.setConfiguration(s, RandomMobileConfiguration(rng));
+    const Eigen::MatrixXd M = plant.massMatrix(s);
+    EXPECT_TRUE(CompareMatrices(M, M.transpose(), 0.0));
+    Eigen::LLT<Eigen::MatrixXd> llt(M);
+    EXPECT_EQ(llt.info(), Eigen::Success) << "trial " << trial;
+    // The platform's mass block includes the whole robot: at least the
+    // 100 kg platform plus the 19 kg arm (Tables 1-2).
+    EXPECT_GT(M(0, 0), 119.0);
+  }
+}
+
+TEST(Plant, ForwardThenInverseDynamicsReturnsAppliedForces) {
+  // Forward dynamics through Simbody's constrained realization; inverse
+  // dynamics through the reduced residual S^T (M udot + c - f_gravity).
+  // The difference is rounding in the constrained solve of a system whose
+  // reduced mass matrix has condition number ~1e4: 1e-8 N (m).
+  constexpr double kTolerance = 1e-8;
+  Plant plant(DefaultRobot());
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 20; ++trial) {
+    SimTK::State s = plant.defaultState();
+    plant.setConfiguration(s, RandomMobileConfiguration(rng));
+    plant.setSpeeds(s, RandomVector(7, 0.8, rng));
+    plant.setCurrents(s, RandomVector(7, 2.0, rng));
+    const Eigen::VectorXd tau_ext = RandomVector(7, 10.0, rng);
+    plant.setExternalForces(s, tau_ext);
+    const Eigen::VectorXd nudot = plant.forwardDynamics(s);
+    const Eigen::VectorXd tau = plant.inverseDynamics(s, nudot);
+    EXPECT_TRUE(CompareMatrices(tau, tau_ext + plant.actuatorForces(s), kTolerance))
+        << "trial " << trial;
+  }
+}
+
+TEST(Plant, MassMatrixMatchesInverseDynamicsColumns) {
+  Plant plant(DefaultRobot());
+  std::mt19937 rng(4);
+  SimTK::State s = plant.defaultState();
+  plant.setConfiguration(s, RandomMobileConfiguration(rng));
+  plant.setSpeeds(s, RandomVector(7, 0.5, rng));
+  const Eigen::MatrixXd M = plant.massMatrix(s);
+  const Eigen::VectorXd h = plant.biasForces(s);
+  const Eigen::VectorXd a = RandomVector(7, 1.0, rng);
+  // Linear in nudot: rounding on O(100) N terms, 1e-10.
+  EXPECT_TRUE(CompareMatrices(plant.inverseDynamics(s, a), M * a + h, 1e-10));
+}
+
+TEST(Plant, ArmBlocksAndReducedPlatformDynamics) {
+  Plant plant(DefaultRobot());
+  std::mt19937 rng(5);
+  SimTK::State s = plant.defaultState();
+  plant.setConfiguration(s, RandomMobileConfiguration(rng));
+  plant.setSpeeds(s, RandomVector(7, 0.5, rng));
+  const Eigen::MatrixXd M = plant.massMatrix(s);
+  EXPECT_TRUE(CompareMatrices(plant.armMassMatrix(s), M.block(2, 2, 5, 5), 0.0));
+  const Eigen::MatrixXd Ra = plant.armPlatformCoupling(s);
+  ASSERT_EQ(Ra.rows(), 5);
+  ASSERT_EQ(Ra.cols(), 2);
+  const ReducedPlatformDynamics rp = plant.reducedPlatformDynamics(s);
+  EXPECT_TRUE(CompareMatrices(rp.Rv_bar, Ra.transpose(), 0.0));
+  EXPECT_TRUE(CompareMatrices(rp.Mv_bar, M.block(0, 0, 2, 2), 0.0));
+  // On level ground gravity does no work along v and omega.
+  EXPECT_LT(rp.gravity.norm(), 1e-9);
+  // E maps wheel torques to tau_v_bar as the external-force mapping does.
+  const Eigen::Vector2d tw(3.0, -1.0);
+  const double r = DefaultRobot().platform.wheel_radius, b = DefaultRobot().platform.track;
+  EXPECT_NEAR((rp.E * tw)[0], (tw[0] + tw[1]) / r, 1e-12);
+  EXPECT_NEAR((rp.E * tw)[1], 0.5 * b * (tw[0] - tw[1]) / r, 1e-12);
+}
+
+TEST(Plant, ZmpOfRobotAtRestIsCentreOfMassProjection) {
+  Plant plant(DefaultRobot());
+  SimTK::State s = plant.defaultState();
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(8);
+  q << 1.0, -2.0, 0.3, 0.0, 0.0, 0.5, 0.0, 0.0;
+  plant.setConfiguration(s, q);
+  const ZmpReport z = plant.zmp(s, Eigen::VectorXd::Zero(7));
+  plant.system().realize(s, SimTK::Stage::Position);
+  const SimTK::Vec3 com = plant.matter().calcSystemMassCenterLocationInGround(s);
+  // Static ZMP = projection of the centre of mass; the arithmetic is the
+  // same to rounding on metre-sized moments: 1e-12 m.
+  EXPECT_NEAR(z.zmp.x(), com[0], 1e-12);
+  EXPECT_NEAR(z.zmp.y(), com[1], 1e-12);
+  EXPECT_GT(z.stability_margin, 0.0);
+  EXPECT_NEAR(z.normal_force, plant.matter().calcSystemMass(s) * 9.80665, 1e-9);
+}
+
+TEST(Plant, ZmpLeavesSupportUnderHardBraking) {
+  // Braking at 3 g pushes the ZMP forward out of the support polygon.
+  Plant plant(DefaultRobot());
+  SimTK::State s = plant.defaultState();
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(8);
+  plant.setConfiguration(s, q);
+  Eigen::VectorXd nudot = Eigen::VectorXd::Zero(7);
+  nudot[0] = -3.0 * 9.81;
+  const ZmpReport z = plant.zmp(s, nudot);
+  EXPECT_LT(z.stability_margin, 0.0);
+  EXPECT_GT(z.zmp.x(), 0.27);  // beyond the front casters
+}
+
+}  // namespace
+}  // namespace mobman

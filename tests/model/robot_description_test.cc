@@ -1,0 +1,162 @@
+#include "mobman/model/robot_description.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "support/test_support.h"
+
+namespace mobman {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using testing::ReadText;
+using testing::ReplaceOnce;
+using testing::TempDir;
+using testing::WriteText;
+
+TEST(RobotDescription, LoadsDefaultRobot) {
+  const RobotDescription& r = testing::DefaultRobot();
+  EXPECT_EQ(r.name, "rv_m1_platform");
+  EXPECT_EQ(r.armJoints(), (std::vector<std::string>{"waist", "shoulder", "elbow",
+                                                       "wrist_pitch", "wrist_roll"}));
+  ASSERT_EQ(r.motors.size(), 7u);
+  double arm_mass = 0.0;
+  for (const char* l : {"arm_base", "waist_link", "upper_arm", "forearm", "wrist_link", "hand"})
+    arm_mass += r.link(l).inertia.mass;
+  EXPECT_DOUBLE_EQ(arm_mass, 19.0);  // Table 1
+  const double platform_mass = r.link("platform").inertia.mass +
+                               r.link("wheel_left").inertia.mass + r.link("wheel_right").inertia.mass;
+  EXPECT_DOUBLE_EQ(platform_mass, 100.0);  // Table 2
+  EXPECT_NEAR(r.joint("shoulder").upper - r.joint("shoulder").lower, 130.0 * M_PI / 180.0, 1e-6);
+  // Electrical time constants L/r of 0.1-0.3 ms (DESIGN.md): stiff.
+  for (const Motor& m : r.motors) {
+    EXPECT_GE(m.inductance / m.resistance, 1e-4) << m.joint;
+    EXPECT_LE(m.inductance / m.resistance, 3e-4) << m.joint;
+  }
+}
+
+// Writes modified copies of the default files and returns the loader's error.
+class BadInput : public ::testing::Test {
+ protected:
+  std::string urdf_ = ReadText(testing::RobotUrdf());
+  std::string act_ = ReadText(testing::RobotActuation());
+  TempDir dir_;
+  std::string Load() {
+    WriteText(dir_.file("r.urdf"), urdf_);
+    WriteText(dir_.file("a.yaml"), act_);
+    try {
+      LoadRobotDescription(dir_.file("r.urdf"), dir_.file("a.yaml"));
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "no error";
+  }
+};
+
+TEST_F(BadInput, MissingUrdfFile) {
+  try {
+    LoadRobotDescription(dir_.file("nope.urdf"), testing::RobotActuation());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("nope.urdf"), HasSubstr("cannot be opened")));
+  }
+}
+
+TEST_F(BadInput, MalformedUrdf) {
+  urdf_ = ReplaceOnce(urdf_, "</robot>", "");
+  EXPECT_THAT(Load(), AllOf(HasSubstr("r.urdf"), HasSubstr("not a valid URDF")));
+}
+
+TEST_F(BadInput, RevoluteJointWithoutLimits) {
+  urdf_ = ReplaceOnce(urdf_, R"(<limit lower="-2.6179939" upper="2.6179939" effort="26.0" velocity="2.0943951"/>)", "");
+  EXPECT_THAT(Load(), AllOf(HasSubstr("r.urdf"), HasSubstr("not a valid URDF"), HasSubstr("waist")));
+}
+
+TEST_F(BadInput, NonPositiveMass) {
+  urdf_ = ReplaceOnce(urdf_, R"(<mass value="2.8"/>)", R"(<mass value="-2.8"/>)");
+  EXPECT_THAT(Load(), AllOf(HasSubstr("r.urdf"), HasSubstr("'forearm'"), HasSubstr("mass = -2.8"),
+                            HasSubstr("expected")));
+}
+
+TEST_F(BadInput, InertiaViolatesTriangleInequality) {
+  urdf_ = ReplaceOnce(urdf_, R"(ixx="0.015703" ixy="0" ixz="0" iyy="0.015703" iyz="0" izz="0.00224")",
+                      R"(ixx="0.015703" ixy="0" ixz="0" iyy="0.015703" iyz="0" izz="0.04")");
+  EXPECT_THAT(Load(), AllOf(HasSubstr("'forearm'"), HasSubstr("triangle inequality")));
+}
+
+TEST_F(BadInput, InertiaNotPositiveDefinite) {
+  urdf_ = ReplaceOnce(urdf_, R"(ixx="0.0019771" ixy="0")", R"(ixx="-0.0019771" ixy="0")");
+  EXPECT_THAT(Load(), AllOf(HasSubstr("'hand'"), HasSubstr("principal moment")));
+}
+
+TEST_F(BadInput, MissingActuationFile) {
+  WriteText(dir_.file("r.urdf"), urdf_);
+  try {
+    LoadRobotDescription(dir_.file("r.urdf"), dir_.file("missing.yaml"));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("missing.yaml"), HasSubstr("cannot be opened")));
+  }
+}
+
+TEST_F(BadInput, MalformedYaml) {
+  act_ = ReplaceOnce(act_, "  wheel_radius: 0.08", "  wheel_radius: [0.08");
+  EXPECT_THAT(Load(), AllOf(HasSubstr("a.yaml"), HasSubstr("line"), HasSubstr("not valid YAML")));
+}
+
+TEST_F(BadInput, NonPositiveInductance) {
+  act_ = ReplaceOnce(act_, "inductance: 2.4e-4", "inductance: 0");
+  EXPECT_THAT(Load(), AllOf(HasSubstr("a.yaml"), HasSubstr("motors.elbow.inductance = 0"),
+                            HasSubstr("expected > 0 H")));
+}
+
+TEST_F(BadInput, NegativeResistance) {
+  act_ = ReplaceOnce(act_, "resistance: 1.6", "resistance: -1.6");
+  EXPECT_THAT(Load(), AllOf(HasSubstr("motors.waist.resistance = -1.6"), HasSubstr("> 0 Ohm")));
+}
+
+TEST_F(BadInput, NotANumber) {
+  act_ = ReplaceOnce(act_, "gear_ratio: 160", "gear_ratio: fast");
+  EXPECT_THAT(Load(), AllOf(HasSubstr("motors.shoulder.gear_ratio"), HasSubstr("'fast' is not a number")));
+}
+
+TEST_F(BadInput, UnknownJointInActuation) {
+  act_ = ReplaceOnce(act_, "  wrist_roll:\n", "  wrist_yaw:\n");
+  EXPECT_THAT(Load(), AllOf(HasSubstr("motors.wrist_yaw"), HasSubstr("no movable joint named 'wrist_yaw'")));
+}
+
+TEST_F(BadInput, MissingMotorForJoint) {
+  const size_t start = act_.find("  wrist_roll:\n");
+  const size_t end = act_.find("  wheel_left_joint:\n");
+  act_.erase(start, end - start);
+  EXPECT_THAT(Load(), AllOf(HasSubstr("motors.wrist_roll: missing"), HasSubstr("exactly one motor")));
+}
+
+TEST_F(BadInput, MissingField) {
+  act_ = ReplaceOnce(act_, "  track: 0.32               # b in eq. 5, distance between the wheels [m]\n", "");
+  EXPECT_THAT(Load(), AllOf(HasSubstr("a.yaml"), HasSubstr("platform.track: missing")));
+}
+
+TEST_F(BadInput, WheelGeometryDisagreesWithUrdf) {
+  act_ = ReplaceOnce(act_, "wheel_radius: 0.08", "wheel_radius: 0.10");
+  EXPECT_THAT(Load(), AllOf(HasSubstr("wheel joint 'wheel_left_joint'"), HasSubstr("wheel_radius")));
+}
+
+TEST_F(BadInput, ComOffsetDisagreesWithUrdf) {
+  act_ = ReplaceOnce(act_, "com_offset: 0.05", "com_offset: 0.2");
+  EXPECT_THAT(Load(), AllOf(HasSubstr("platform.com_offset = 0.2"), HasSubstr("'platform'")));
+}
+
+TEST_F(BadInput, WrongVectorLength) {
+  act_ = ReplaceOnce(act_, "position: [0.0, 0.0, 0.145]", "position: [0.0, 0.145]");
+  EXPECT_THAT(Load(), AllOf(HasSubstr("payload.position"), HasSubstr("list of 3 numbers")));
+}
+
+TEST_F(BadInput, NegativePayload) {
+  act_ = ReplaceOnce(act_, "  mass: 0.0", "  mass: -1.0");
+  EXPECT_THAT(Load(), AllOf(HasSubstr("payload.mass = -1"), HasSubstr(">= 0 kg")));
+}
+
+}  // namespace
+}  // namespace mobman

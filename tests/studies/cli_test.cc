@@ -1,0 +1,124 @@
+// The mobman program as a user runs it: exit status and messages.
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <sys/wait.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "support/test_support.h"
+
+namespace mobman {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+struct Result {
+  int status = -1;
+  std::string out;  // stdout and stderr
+};
+
+Result RunMobman(const std::string& args) {
+  const std::string cmd = std::string(MOBMAN_BINARY) + " " + args + " 2>&1";
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+TEST(Cli, InspectJsonHasStableKeys) {
+  const Result r = RunMobman("model inspect --fixed-base --q 0,0.3,0.5,0.2,0 --qdot 0.1,0,0,0,0 --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"joints", "mass_matrix", "bias", "gravity", "zmp", "stability_margin"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["joints"].size(), 5u);
+  EXPECT_EQ(j["joints"][0], "waist");
+  EXPECT_EQ(j["mass_matrix"].size(), 5u);
+  EXPECT_GT(j["stability_margin"].get<double>(), 0.0);
+}
+
+TEST(Cli, InspectTextMobileBase) {
+  const Result r = RunMobman("model inspect --q 0,0,0,0,0.3,0.5,0.2,0");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, AllOf(HasSubstr("mass matrix"), HasSubstr("omega"), HasSubstr("stability margin"),
+                           HasSubstr("[m/s]")));
+}
+
+TEST(Cli, WrongVectorLength) {
+  const Result r = RunMobman("model inspect --fixed-base --q 0,0.3");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, AllOf(HasSubstr("--q: expected 5 values"), HasSubstr("waist"), HasSubstr("got 2")));
+}
+
+TEST(Cli, NotANumber) {
+  const Result r = RunMobman("model inspect --fixed-base --q 0,abc,0,0,0");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("'abc' (item 2) is not a finite number"));
+}
+
+TEST(Cli, MissingRobotFileIsOneClearLine) {
+  const Result r = RunMobman("model inspect --robot /nonexistent/robot.urdf --q 0");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("mobman: error: robot file '/nonexistent/robot.urdf': cannot be opened"));
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+}
+
+TEST(Cli, InvalidUrdfDiagnosticsAreOurs) {
+  testing::TempDir dir;
+  std::string urdf = testing::ReadText(testing::RobotUrdf());
+  urdf = testing::ReplaceOnce(urdf, R"(<limit lower="0.0" upper="1.9198622" effort="42.0" velocity="1.9024089"/>)", "");
+  testing::WriteText(dir.file("r.urdf"), urdf);
+  const Result r = RunMobman("model inspect --robot " + dir.file("r.urdf") + " --q 0");
+  EXPECT_EQ(r.status, 2);
+  // urdfdom's own console output is captured into the one message.
+  EXPECT_THAT(r.out, AllOf(HasSubstr("mobman: error: robot file"), HasSubstr("not a valid URDF"),
+                           HasSubstr("elbow")));
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+}
+
+TEST(Cli, PlantDemoWritesResultsAndRefusesToOverwrite) {
+  testing::TempDir dir;
+  const std::string out = dir.file("demo");
+  const std::string args = "plant-demo --no-plots --fall-duration 0.05 --step-duration 0.01 --out " + out;
+  const Result r = RunMobman(args);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("results in"));
+  for (const char* f : {"fall.csv", "step.csv", "config.json", "summary.json"})
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+  const auto summary = nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
+  EXPECT_TRUE(summary["complete"].get<bool>());
+  // The header names every column; 0.05 s at 1 ms is 51 rows.
+  const std::string csv = testing::ReadText(out + "/fall.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 52);
+  EXPECT_THAT(csv.substr(0, csv.find('\n')), AllOf(HasSubstr("q_shoulder"), HasSubstr("i_wheel_left_joint"),
+                                                   HasSubstr("stability_margin")));
+  const Result again = RunMobman(args);
+  EXPECT_EQ(again.status, 2);
+  EXPECT_THAT(again.out, AllOf(HasSubstr("already exists"), HasSubstr("--force")));
+  EXPECT_EQ(RunMobman(args + " --force").status, 0);
+}
+
+TEST(Cli, BadOptionValue) {
+  const Result r = RunMobman("plant-demo --accuracy -1 --no-plots --out /tmp/never");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("--accuracy"));
+  EXPECT_FALSE(std::filesystem::exists("/tmp/never"));
+}
+
+TEST(Cli, UnknownCommand) {
+  const Result r = RunMobman("frobnicate");
+  EXPECT_NE(r.status, 0);
+}
+
+}  // namespace
+}  // namespace mobman

@@ -1,0 +1,99 @@
+// Shared fixtures and helpers of the test suites.
+#ifndef MOBMAN_TESTS_SUPPORT_TEST_SUPPORT_H_
+#define MOBMAN_TESTS_SUPPORT_TEST_SUPPORT_H_
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include <Eigen/Core>
+#include <gtest/gtest.h>
+
+#include "mobman/model/robot_description.h"
+
+namespace mobman::testing {
+
+inline std::string DataDir() { return MOBMAN_DATA_DIR; }
+inline std::string RobotUrdf() { return DataDir() + "/robots/rv_m1_platform.urdf"; }
+inline std::string RobotActuation() { return DataDir() + "/robots/rv_m1_actuation.yaml"; }
+
+inline const RobotDescription& DefaultRobot() {
+  static const RobotDescription robot = LoadRobotDescription(RobotUrdf(), RobotActuation());
+  return robot;
+}
+
+/// Compares two matrices entry by entry with an absolute tolerance; on
+/// failure reports the index, both values and the difference.
+inline ::testing::AssertionResult CompareMatrices(const Eigen::MatrixXd& a,
+                                                  const Eigen::MatrixXd& b, double tolerance) {
+  if (a.rows() != b.rows() || a.cols() != b.cols()) {
+    return ::testing::AssertionFailure() << "sizes differ: " << a.rows() << "x" << a.cols()
+                                         << " vs " << b.rows() << "x" << b.cols();
+  }
+  for (int i = 0; i < a.rows(); ++i) {
+    for (int j = 0; j < a.cols(); ++j) {
+      const double d = std::abs(a(i, j) - b(i, j));
+      if (!(d <= tolerance)) {
+        return ::testing::AssertionFailure()
+               << "entry (" << i << ", " << j << "): " << a(i, j) << " vs " << b(i, j)
+               << ", difference " << d << " > tolerance " << tolerance;
+      }
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+/// A scratch directory removed at the end of the test.
+class TempDir {
+ public:
+  TempDir() {
+    std::string templ = (std::filesystem::temp_directory_path() / "mobman_test_XXXXXX").string();
+    path_ = mkdtemp(templ.data());
+  }
+  ~TempDir() { std::filesystem::remove_all(path_); }
+  std::string file(const std::string& name) const { return path_ + "/" + name; }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+inline std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+inline void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+}
+
+/// Replaces the first occurrence of `from` by `to` (which must occur).
+inline std::string ReplaceOnce(std::string text, const std::string& from, const std::string& to) {
+  const size_t pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << "fixture text not found: " << from;
+  if (pos != std::string::npos) text.replace(pos, from.size(), to);
+  return text;
+}
+
+/// Random arm configuration inside the joint ranges (seeded by the caller).
+inline Eigen::VectorXd RandomArmConfiguration(const RobotDescription& robot, std::mt19937& rng) {
+  std::vector<std::string> names = robot.armJoints();
+  Eigen::VectorXd q(names.size());
+  for (size_t i = 0; i < names.size(); ++i) {
+    const Joint& j = robot.joint(names[i]);
+    std::uniform_real_distribution<double> d(j.lower, j.upper);
+    q[i] = d(rng);
+  }
+  return q;
+}
+
+}  // namespace mobman::testing
+
+#endif  // MOBMAN_TESTS_SUPPORT_TEST_SUPPORT_H_
