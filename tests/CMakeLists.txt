@@ -23,3 +23,5 @@ mobman_test(model_test
 
 mobman_test(studies_test studies/cli_test.cc)
 add_dependencies(studies_test mobman)
+
+add_test(NAME format_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)

@@ -1,8 +1,8 @@
 // Cost of the plant's right-hand side and of the parametric model.
 // Run: build/model/mobman_model_benchmark
-#include <random>
-
 #include <benchmark/benchmark.h>
+
+#include <random>
 
 #include "mobman/model/parametric_model.h"
 #include "mobman/model/plant.h"
@@ -11,8 +11,9 @@ namespace mobman {
 namespace {
 
 const RobotDescription& Robot() {
-  static const RobotDescription r = LoadRobotDescription(
-      MOBMAN_DATA_DIR "/robots/rv_m1_platform.urdf", MOBMAN_DATA_DIR "/robots/rv_m1_actuation.yaml");
+  static const RobotDescription r =
+      LoadRobotDescription(MOBMAN_DATA_DIR "/robots/rv_m1_platform.urdf",
+                           MOBMAN_DATA_DIR "/robots/rv_m1_actuation.yaml");
   return r;
 }
 
@@ -40,7 +41,8 @@ void BM_PlantRhs(benchmark::State& st) {
     plant.system().realize(s, SimTK::Stage::Acceleration);
     benchmark::DoNotOptimize(s.getYDot()[0]);
   }
-  st.SetLabel(o.fixed_base ? "fixed base (5 joints + 5 rotors)" : "full robot (17 mobilities, 10 constraints)");
+  st.SetLabel(o.fixed_base ? "fixed base (5 joints + 5 rotors)"
+                           : "full robot (17 mobilities, 10 constraints)");
 }
 BENCHMARK(BM_PlantRhs)->Arg(0)->Arg(1);
 

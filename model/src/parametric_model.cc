@@ -85,8 +85,8 @@ ArmStructure BuildArmStructure(const RobotDescription& robot, double gravity,
   std::vector<std::vector<MergedLink>> bodies;
   Walk(robot, base, &arm, &bodies);
   if (arm.n() == 0) {
-    throw InputError("robot file '" + robot.urdf_path + "': no movable joint below link '" +
-                     base + "'");
+    throw InputError("robot file '" + robot.urdf_path + "': no movable joint below link '" + base +
+                     "'");
   }
   return arm;
 }
@@ -116,7 +116,8 @@ Eigen::VectorXd StandardParameters(const RobotDescription& robot, const ArmStruc
     for (const MergedLink& ml : bodies[i]) {
       const Link& l = robot.link(ml.link);
       const Eigen::Matrix3d R = ml.X_body_link.linear();
-      add(l.inertia.mass, ml.X_body_link * l.inertia.com, R * l.inertia.inertia_com * R.transpose());
+      add(l.inertia.mass, ml.X_body_link * l.inertia.com,
+          R * l.inertia.inertia_com * R.transpose());
       if (ml.link == robot.payload.link && mp > 0.0) {
         add(mp, ml.X_body_link * robot.payload.position, Eigen::Matrix3d::Zero());
       }

@@ -39,8 +39,8 @@ Eigen::Vector3d ToEigen(const SimTK::Vec3& v) { return Eigen::Vector3d(v[0], v[1
 // Element-wise, not through Inertia::toMat33() (whose strided copy trips
 // GCC's -Warray-bounds in sanitizer builds).
 Eigen::Matrix3d ToEigen(const SimTK::Inertia& I) {
-  const SimTK::Vec3 d = I.getMoments();    // xx, yy, zz
-  const SimTK::Vec3 p = I.getProducts();   // xy, xz, yz
+  const SimTK::Vec3 d = I.getMoments();   // xx, yy, zz
+  const SimTK::Vec3 p = I.getProducts();  // xy, xz, yz
   Eigen::Matrix3d m;
   m << d[0], p[0], p[1], p[0], d[1], p[2], p[1], p[2], d[2];
   return m;
@@ -49,8 +49,8 @@ Eigen::Matrix3d ToEigen(const SimTK::Inertia& I) {
 // Mass properties accumulated about a body's origin, in its frame.
 struct Accum {
   double m = 0.0;
-  Eigen::Vector3d h = Eigen::Vector3d::Zero();     // first moment m c
-  Eigen::Matrix3d Io = Eigen::Matrix3d::Zero();    // about the origin
+  Eigen::Vector3d h = Eigen::Vector3d::Zero();   // first moment m c
+  Eigen::Matrix3d Io = Eigen::Matrix3d::Zero();  // about the origin
   void add(double mass, const Eigen::Vector3d& c, const Eigen::Matrix3d& Icom) {
     m += mass;
     h += mass * c;
@@ -66,8 +66,8 @@ struct Accum {
 };
 
 struct BodyPlan {
-  int parent = -1;     // plan index; -1: root
-  int joint = -1;      // description joint index; -1: root
+  int parent = -1;  // plan index; -1: root
+  int joint = -1;   // description joint index; -1: root
   Eigen::Isometry3d X_parent_joint = Eigen::Isometry3d::Identity();
   Accum acc;
   bool is_arm = false;
@@ -139,8 +139,8 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
   visit(pg.root_link, 0, Eigen::Isometry3d::Identity(), false);
   if (arm_base_plan != 0) {
     throw InputError("robot file '" + robot_.urdf_path + "': arm base link '" +
-                     robot_.arm_base_link +
-                     "' must be fixed to the platform link '" + pg.root_link + "'");
+                     robot_.arm_base_link + "' must be fixed to the platform link '" +
+                     pg.root_link + "'");
   }
   for (const BodyPlan& p : plans) {
     if (p.acc.m <= 0.0) {
@@ -148,8 +148,8 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
                        "' moves but has no mass (give it an <inertial> with mass > 0)");
     }
   }
-  if (static_cast<int>(plans.size()) != 1 + static_cast<int>(robot_.armJoints().size()) +
-                                             (fixed ? 0 : 2)) {
+  if (static_cast<int>(plans.size()) !=
+      1 + static_cast<int>(robot_.armJoints().size()) + (fixed ? 0 : 2)) {
     throw InputError("robot file '" + robot_.urdf_path +
                      "': every movable joint must be on the platform's tree");
   }
@@ -165,8 +165,8 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
                                     SimTK::Body::Rigid(plans[0].acc.simbody()), SimTK::Transform());
     mobods[0] = root.getMobilizedBodyIndex();
   } else {
-    SimTK::MobilizedBody::Planar root(ground, SimTK::Transform(),
-                                      SimTK::Body::Rigid(plans[0].acc.simbody()), SimTK::Transform());
+    SimTK::MobilizedBody::Planar root(
+        ground, SimTK::Transform(), SimTK::Body::Rigid(plans[0].acc.simbody()), SimTK::Transform());
     mobods[0] = root.getMobilizedBodyIndex();
   }
   im.platform = mobods[0];
@@ -203,9 +203,9 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
       bm.rotor = rotors[pi];
       // Gear: rotor speed = N * joint speed (nonholonomic; the rotor angle
       // never enters the dynamics of an axisymmetric rotor).
-      SimTK::Constraint::Custom(new GearConstraintImpl(
-          im.matter, im.matter.getMobilizedBody(rotors[pi]), im.matter.getMobilizedBody(mobods[pi]),
-          m.gear_ratio));
+      SimTK::Constraint::Custom(
+          new GearConstraintImpl(im.matter, im.matter.getMobilizedBody(rotors[pi]),
+                                 im.matter.getMobilizedBody(mobods[pi]), m.gear_ratio));
     }
     motor_by_joint[j.name] = bm;
     BuiltJoint bj;
@@ -247,8 +247,10 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
     SimTK::MobilizedBody& wr = im.matter.updMobilizedBody(im.wheel_right);
     SimTK::MobilizedBody& wl = im.matter.updMobilizedBody(im.wheel_left);
     const double half = 0.5 * pg.track;
-    SimTK::Constraint::NoSlip1D(plat, SimTK::Vec3(0, -half, 0), SimTK::UnitVec3(1, 0, 0), ground, wr);
-    SimTK::Constraint::NoSlip1D(plat, SimTK::Vec3(0, half, 0), SimTK::UnitVec3(1, 0, 0), ground, wl);
+    SimTK::Constraint::NoSlip1D(plat, SimTK::Vec3(0, -half, 0), SimTK::UnitVec3(1, 0, 0), ground,
+                                wr);
+    SimTK::Constraint::NoSlip1D(plat, SimTK::Vec3(0, half, 0), SimTK::UnitVec3(1, 0, 0), ground,
+                                wl);
     SimTK::Constraint::NoSlip1D(plat, SimTK::Vec3(0, 0, 0), SimTK::UnitVec3(0, 1, 0), ground, plat);
   }
   for (const BuiltMotor& bm : built) {
@@ -269,10 +271,9 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
   auto* electrics = new MotorElectricsImpl(*this, im.forces, built);
   im.electrics = electrics;
   im.electrics_force = SimTK::Force::Custom(im.forces, electrics);
-  auto* friction = new JointFrictionImpl(im.matter, friction_joints,
-                                         robot_.coulomb_smoothing_speed, options_.enable_friction,
-                                         options_.enable_joint_stops, robot_.joint_stop_stiffness,
-                                         robot_.joint_stop_damping);
+  auto* friction = new JointFrictionImpl(im.matter, friction_joints, robot_.coulomb_smoothing_speed,
+                                         options_.enable_friction, options_.enable_joint_stops,
+                                         robot_.joint_stop_stiffness, robot_.joint_stop_damping);
   im.friction = friction;
   im.friction_force = SimTK::Force::Custom(im.forces, friction);
 
@@ -501,7 +502,8 @@ namespace {
 // Gravity as applied body forces (moment about the body origin, force), in G.
 SimTK::Vector_<SimTK::SpatialVec> GravityBodyForces(const SimTK::SimbodyMatterSubsystem& matter,
                                                     const SimTK::State& s, double g) {
-  SimTK::Vector_<SimTK::SpatialVec> F(matter.getNumBodies(), SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
+  SimTK::Vector_<SimTK::SpatialVec> F(matter.getNumBodies(),
+                                      SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
   for (SimTK::MobilizedBodyIndex b(1); b < matter.getNumBodies(); ++b) {
     const SimTK::MobilizedBody& mb = matter.getMobilizedBody(b);
     const SimTK::MassProperties& mp = mb.getBodyMassProperties(s);
@@ -521,9 +523,9 @@ Eigen::VectorXd Plant::inverseDynamics(const SimTK::State& s, const Eigen::Vecto
   SimTK::Vector udot = speedMapDotTimesNu(s);
   for (int i = 0; i < udot.size(); ++i) udot[i] += ud[i];
   SimTK::Vector residual;
-  matter().calcResidualForceIgnoringConstraints(
-      s, SimTK::Vector(s.getNU(), 0.0), GravityBodyForces(matter(), s, options_.gravity), udot,
-      residual);
+  matter().calcResidualForceIgnoringConstraints(s, SimTK::Vector(s.getNU(), 0.0),
+                                                GravityBodyForces(matter(), s, options_.gravity),
+                                                udot, residual);
   Eigen::VectorXd r(residual.size());
   for (int i = 0; i < residual.size(); ++i) r[i] = residual[i];
   return S.transpose() * r;
@@ -601,7 +603,8 @@ Eigen::VectorXd Plant::actuatorForces(const SimTK::State& s) const {
     if (ms[k].rotor.isValid()) {
       matter().getMobilizedBody(ms[k].rotor).applyOneMobilityForce(s, 0, tau_m, f);
     } else {
-      matter().getMobilizedBody(ms[k].joint)
+      matter()
+          .getMobilizedBody(ms[k].joint)
           .applyOneMobilityForce(s, 0, ms[k].params.gear_ratio * tau_m, f);
     }
   }
@@ -609,7 +612,8 @@ Eigen::VectorXd Plant::actuatorForces(const SimTK::State& s) const {
   for (size_t k = 0; k < fj.size(); ++k) {
     const SimTK::MobilizedBody& mb = matter().getMobilizedBody(fj[k].mobod);
     mb.applyOneMobilityForce(
-        s, 0, impl_->friction->jointForce(mb.getOneQ(s, 0), mb.getOneU(s, 0), static_cast<int>(k)), f);
+        s, 0, impl_->friction->jointForce(mb.getOneQ(s, 0), mb.getOneU(s, 0), static_cast<int>(k)),
+        f);
   }
   Eigen::VectorXd fe(f.size());
   for (int i = 0; i < f.size(); ++i) fe[i] = f[i];
@@ -679,7 +683,8 @@ ZmpReport Plant::zmpFromUDot(const SimTK::State& s, const SimTK::Vector& udot) c
   Eigen::Vector3d F = Eigen::Vector3d::Zero();
   Eigen::Vector3d M = Eigen::Vector3d::Zero();  // about the world origin
   auto add = [&](double m, const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                 const Eigen::Matrix3d& I_G, const Eigen::Vector3d& w, const Eigen::Vector3d& alpha) {
+                 const Eigen::Matrix3d& I_G, const Eigen::Vector3d& w,
+                 const Eigen::Vector3d& alpha) {
     F += m * (a - g);
     M += m * p.cross(a - g) + I_G * alpha + w.cross(I_G * w);
   };

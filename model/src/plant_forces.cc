@@ -35,8 +35,7 @@ const SimTK::Vector& MotorElectricsImpl::held(const SimTK::State& s) const {
 }
 
 SimTK::Vector& MotorElectricsImpl::updHeld(SimTK::State& s) const {
-  return SimTK::Value<SimTK::Vector>::updDowncast(s.updDiscreteVariable(subsystem(), held_))
-      .upd();
+  return SimTK::Value<SimTK::Vector>::updDowncast(s.updDiscreteVariable(subsystem(), held_)).upd();
 }
 
 const SimTK::Vector& MotorElectricsImpl::applied(const SimTK::State& s) const {

@@ -2,9 +2,9 @@
 #ifndef MOBMAN_MODEL_SRC_PLANT_INTERNAL_H_
 #define MOBMAN_MODEL_SRC_PLANT_INTERNAL_H_
 
-#include <vector>
-
 #include <Simbody.h>
+
+#include <vector>
 
 #include "mobman/model/plant.h"
 
@@ -15,7 +15,7 @@ struct BuiltMotor {
   Motor params;
   SimTK::MobilizedBodyIndex joint;
   SimTK::MobilizedBodyIndex rotor;  ///< invalid when the rotor has no inertia
-  int nu_column = -1;  ///< for arm joints: the nu index; -1 for wheels
+  int nu_column = -1;               ///< for arm joints: the nu index; -1 for wheels
 };
 
 /// Joint for friction and stops.
@@ -64,9 +64,9 @@ class MotorElectricsImpl : public SimTK::Force::Custom::Implementation {
 /// Viscous + smooth Coulomb friction and Hunt-Crossley joint stops.
 class JointFrictionImpl : public SimTK::Force::Custom::Implementation {
  public:
-  JointFrictionImpl(const SimTK::SimbodyMatterSubsystem& matter,
-                    std::vector<BuiltJoint> joints, double smoothing_speed,
-                    bool friction, bool stops, double stop_stiffness, double stop_damping);
+  JointFrictionImpl(const SimTK::SimbodyMatterSubsystem& matter, std::vector<BuiltJoint> joints,
+                    double smoothing_speed, bool friction, bool stops, double stop_stiffness,
+                    double stop_damping);
   void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces,
                  SimTK::Vector_<SimTK::Vec3>& particle_forces,
                  SimTK::Vector& mobility_forces) const override;
@@ -100,10 +100,11 @@ class GearConstraintImpl : public SimTK::Constraint::Custom::Implementation {
                           const SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>& V_AB,
                           const SimTK::Array_<SimTK::Real, SimTK::ConstrainedUIndex>& u,
                           SimTK::Array_<SimTK::Real>& verr) const override;
-  void calcVelocityDotErrors(const SimTK::State& s,
-                             const SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>& A_AB,
-                             const SimTK::Array_<SimTK::Real, SimTK::ConstrainedUIndex>& udot,
-                             SimTK::Array_<SimTK::Real>& vaerr) const override;
+  void calcVelocityDotErrors(
+      const SimTK::State& s,
+      const SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>& A_AB,
+      const SimTK::Array_<SimTK::Real, SimTK::ConstrainedUIndex>& udot,
+      SimTK::Array_<SimTK::Real>& vaerr) const override;
   void addInVelocityConstraintForces(
       const SimTK::State& s, const SimTK::Array_<SimTK::Real>& lambda,
       SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>& body_forces,
@@ -126,10 +127,10 @@ struct Plant::Impl {
   const MotorElectricsImpl* electrics = nullptr;
   const JointFrictionImpl* friction = nullptr;
 
-  SimTK::MobilizedBodyIndex platform;          // Planar (mobile) or Weld (fixed)
+  SimTK::MobilizedBodyIndex platform;  // Planar (mobile) or Weld (fixed)
   SimTK::MobilizedBodyIndex wheel_left, wheel_right;
-  SimTK::MobilizedBodyIndex arm_base_body;     // mobilized body carrying arm_base
-  SimTK::Transform X_body_armbase;             // arm_base link frame in that body
+  SimTK::MobilizedBodyIndex arm_base_body;            // mobilized body carrying arm_base
+  SimTK::Transform X_body_armbase;                    // arm_base link frame in that body
   std::vector<SimTK::MobilizedBodyIndex> arm_joints;  // nu order
   std::vector<SimTK::MobilizedBodyIndex> arm_rotors;  // may be invalid
   std::vector<double> arm_gear;

@@ -1,17 +1,17 @@
 // Loading and validation of the robot description (URDF + actuation YAML).
 #include "mobman/model/robot_description.h"
 
+#include <console_bridge/console.h>
+#include <tinyxml.h>
+#include <urdf_parser/urdf_parser.h>
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <map>
 #include <sstream>
-
-#include <Eigen/Eigenvalues>
-#include <console_bridge/console.h>
-#include <tinyxml.h>
-#include <urdf_parser/urdf_parser.h>
-#include <yaml-cpp/yaml.h>
 
 namespace mobman {
 namespace {
@@ -27,8 +27,8 @@ std::string Fmt(double v) {
 // it reach stderr, so the user gets one message in mobman's words.
 class CollectingHandler : public console_bridge::OutputHandler {
  public:
-  void log(const std::string& text, console_bridge::LogLevel level,
-           const char* /*filename*/, int /*line*/) override {
+  void log(const std::string& text, console_bridge::LogLevel level, const char* /*filename*/,
+           int /*line*/) override {
     if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
       if (!messages_.empty()) messages_ += "; ";
       messages_ += text;
@@ -62,8 +62,7 @@ Eigen::Isometry3d ToIsometry(const urdf::Pose& p) {
 
 void CheckInertia(const std::string& where, const LinkInertia& in) {
   if (!std::isfinite(in.mass) || in.mass <= 0.0) {
-    throw InputError(where + ": mass = " + Fmt(in.mass) +
-                     ", expected a finite value > 0 kg");
+    throw InputError(where + ": mass = " + Fmt(in.mass) + ", expected a finite value > 0 kg");
   }
   const Eigen::Matrix3d& I = in.inertia_com;
   if (!I.allFinite() || (I - I.transpose()).cwiseAbs().maxCoeff() > 1e-12) {
@@ -78,8 +77,8 @@ void CheckInertia(const std::string& where, const LinkInertia& in) {
   // Triangle inequality on the principal moments: I1 + I2 >= I3 (with a
   // relative slack of 1e-9 for values rounded in the file).
   if (p(0) + p(1) < p(2) * (1.0 - 1e-9)) {
-    throw InputError(where + ": principal moments " + Fmt(p(0)) + ", " +
-                     Fmt(p(1)) + ", " + Fmt(p(2)) +
+    throw InputError(where + ": principal moments " + Fmt(p(0)) + ", " + Fmt(p(1)) + ", " +
+                     Fmt(p(2)) +
                      " kg m^2 violate the triangle inequality (the two "
                      "smaller must sum to at least the largest)");
   }
@@ -116,39 +115,34 @@ class YamlReader {
     return n;
   }
 
-  double Number(const YAML::Node& parent, const std::string& key,
-                const std::string& where) const {
+  double Number(const YAML::Node& parent, const std::string& key, const std::string& where) const {
     YAML::Node n = Child(parent, key, where);
     double v = 0.0;
     try {
       v = n.as<double>();
     } catch (const YAML::Exception&) {
-      throw InputError(Where(where + "." + key) + ": '" + Scalar(n) +
-                       "' is not a number");
+      throw InputError(Where(where + "." + key) + ": '" + Scalar(n) + "' is not a number");
     }
     if (!std::isfinite(v)) {
-      throw InputError(Where(where + "." + key) + ": " + Scalar(n) +
-                       " is not finite");
+      throw InputError(Where(where + "." + key) + ": " + Scalar(n) + " is not finite");
     }
     return v;
   }
 
-  double Positive(const YAML::Node& parent, const std::string& key,
-                  const std::string& where, const char* unit) const {
+  double Positive(const YAML::Node& parent, const std::string& key, const std::string& where,
+                  const char* unit) const {
     double v = Number(parent, key, where);
     if (v <= 0.0) {
-      throw InputError(Where(where + "." + key) + " = " + Fmt(v) +
-                       ", expected > 0 " + unit);
+      throw InputError(Where(where + "." + key) + " = " + Fmt(v) + ", expected > 0 " + unit);
     }
     return v;
   }
 
-  double NonNegative(const YAML::Node& parent, const std::string& key,
-                     const std::string& where, const char* unit) const {
+  double NonNegative(const YAML::Node& parent, const std::string& key, const std::string& where,
+                     const char* unit) const {
     double v = Number(parent, key, where);
     if (v < 0.0) {
-      throw InputError(Where(where + "." + key) + " = " + Fmt(v) +
-                       ", expected >= 0 " + unit);
+      throw InputError(Where(where + "." + key) + " = " + Fmt(v) + ", expected >= 0 " + unit);
     }
     return v;
   }
@@ -162,11 +156,9 @@ class YamlReader {
     return n.as<std::string>();
   }
 
-  std::vector<double> Vector(const YAML::Node& n, size_t size,
-                             const std::string& where) const {
+  std::vector<double> Vector(const YAML::Node& n, size_t size, const std::string& where) const {
     if (!n.IsSequence() || n.size() != size) {
-      throw InputError(Where(where) + ": expected a list of " +
-                       std::to_string(size) + " numbers");
+      throw InputError(Where(where) + ": expected a list of " + std::to_string(size) + " numbers");
     }
     std::vector<double> out;
     for (size_t i = 0; i < size; ++i) {
@@ -174,22 +166,19 @@ class YamlReader {
       try {
         v = n[i].as<double>();
       } catch (const YAML::Exception&) {
-        throw InputError(Where(where) + "[" + std::to_string(i) + "]: '" +
-                         Scalar(n[i]) + "' is not a number");
+        throw InputError(Where(where) + "[" + std::to_string(i) + "]: '" + Scalar(n[i]) +
+                         "' is not a number");
       }
       if (!std::isfinite(v)) {
-        throw InputError(Where(where) + "[" + std::to_string(i) +
-                         "]: not finite");
+        throw InputError(Where(where) + "[" + std::to_string(i) + "]: not finite");
       }
       out.push_back(v);
     }
     return out;
   }
 
-  std::vector<Eigen::Vector2d> Points(const YAML::Node& parent,
-                                      const std::string& key,
-                                      const std::string& where,
-                                      size_t min_count) const {
+  std::vector<Eigen::Vector2d> Points(const YAML::Node& parent, const std::string& key,
+                                      const std::string& where, size_t min_count) const {
     YAML::Node n = Child(parent, key, where);
     if (!n.IsSequence() || n.size() < min_count) {
       throw InputError(Where(where + "." + key) + ": expected a list of at least " +
@@ -250,8 +239,7 @@ std::vector<std::string> RobotDescription::armJoints() const {
   std::vector<std::string> out;
   for (const Joint& j : joints) {
     if (j.type == JointType::kFixed) continue;
-    if (j.name == platform.left_wheel_joint || j.name == platform.right_wheel_joint)
-      continue;
+    if (j.name == platform.left_wheel_joint || j.name == platform.right_wheel_joint) continue;
     out.push_back(j.name);
   }
   return out;
@@ -276,13 +264,12 @@ void ValidateRobotDescription(const RobotDescription& robot) {
     }
     if (j.type == JointType::kFixed) continue;
     if (std::abs(j.axis.norm() - 1.0) > 1e-6) {
-      throw InputError(urdf + ": joint '" + j.name + "' <axis> has length " +
-                       Fmt(j.axis.norm()) + ", expected a unit vector");
+      throw InputError(urdf + ": joint '" + j.name + "' <axis> has length " + Fmt(j.axis.norm()) +
+                       ", expected a unit vector");
     }
     if (j.type == JointType::kRevolute && !(j.lower < j.upper)) {
-      throw InputError(urdf + ": joint '" + j.name + "' <limit lower=" +
-                       Fmt(j.lower) + " upper=" + Fmt(j.upper) +
-                       ">, expected lower < upper");
+      throw InputError(urdf + ": joint '" + j.name + "' <limit lower=" + Fmt(j.lower) +
+                       " upper=" + Fmt(j.upper) + ">, expected lower < upper");
     }
     int count = 0;
     for (const Motor& m : robot.motors) count += (m.joint == j.name);
@@ -295,8 +282,7 @@ void ValidateRobotDescription(const RobotDescription& robot) {
   for (const Motor& m : robot.motors) {
     int ji = robot.jointIndex(m.joint);
     if (ji < 0 || robot.joints[ji].type == JointType::kFixed) {
-      throw InputError(act + ": motors." + m.joint +
-                       ": no movable joint of that name in the URDF");
+      throw InputError(act + ": motors." + m.joint + ": no movable joint of that name in the URDF");
     }
     const std::string w = act + ": motors." + m.joint + ".";
     auto positive = [&](double v, const char* field, const char* unit) {
@@ -333,8 +319,7 @@ void ValidateRobotDescription(const RobotDescription& robot) {
     const Joint& j = robot.joints[ji];
     if (j.type != JointType::kContinuous || j.parent != p.root_link) {
       throw InputError(urdf + ": wheel joint '" + jn +
-                       "' must be a continuous joint whose parent is '" +
-                       p.root_link + "'");
+                       "' must be a continuous joint whose parent is '" + p.root_link + "'");
     }
     const Eigen::Vector3d expect(0.0, (side == 0 ? 0.5 : -0.5) * p.track, p.wheel_radius);
     if ((j.origin.translation() - expect).norm() > 1e-6 ||
@@ -347,8 +332,7 @@ void ValidateRobotDescription(const RobotDescription& robot) {
     }
   }
   if (robot.payload.mass < 0.0 || !std::isfinite(robot.payload.mass)) {
-    throw InputError(act + ": payload.mass = " + Fmt(robot.payload.mass) +
-                     ", expected >= 0 kg");
+    throw InputError(act + ": payload.mass = " + Fmt(robot.payload.mass) + ", expected >= 0 kg");
   }
   if (robot.linkIndex(robot.payload.link) < 0) {
     throw InputError(act + ": payload.link = '" + robot.payload.link +
@@ -378,8 +362,7 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
   console_bridge::restorePreviousOutputHandler();
   if (!model) {
     throw InputError(urdf_where + ": not a valid URDF" +
-                     (handler.messages().empty() ? std::string()
-                                                 : ": " + handler.messages()));
+                     (handler.messages().empty() ? std::string() : ": " + handler.messages()));
   }
   robot.name = model->getName();
 
@@ -418,14 +401,21 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
     j.child = uj.child_link_name;
     j.origin = ToIsometry(uj.parent_to_joint_origin_transform);
     j.axis = Eigen::Vector3d(uj.axis.x, uj.axis.y, uj.axis.z);
-    const std::string where = urdf_where + ", line " + std::to_string(line) +
-                              ": joint '" + jname + "'";
+    const std::string where =
+        urdf_where + ", line " + std::to_string(line) + ": joint '" + jname + "'";
     switch (uj.type) {
-      case urdf::Joint::REVOLUTE: j.type = JointType::kRevolute; break;
-      case urdf::Joint::CONTINUOUS: j.type = JointType::kContinuous; break;
-      case urdf::Joint::FIXED: j.type = JointType::kFixed; break;
+      case urdf::Joint::REVOLUTE:
+        j.type = JointType::kRevolute;
+        break;
+      case urdf::Joint::CONTINUOUS:
+        j.type = JointType::kContinuous;
+        break;
+      case urdf::Joint::FIXED:
+        j.type = JointType::kFixed;
+        break;
       default:
-        throw InputError(where + ": type is not supported (mobman takes "
+        throw InputError(where +
+                         ": type is not supported (mobman takes "
                          "revolute, continuous and fixed joints)");
     }
     if (uj.limits) {
@@ -477,8 +467,7 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
   robot.payload.mass = y.NonNegative(payload, "mass", "payload", "kg");
 
   if (YAML::Node fr = root["friction"]) {
-    robot.coulomb_smoothing_speed =
-        y.Positive(fr, "coulomb_smoothing_speed", "friction", "rad/s");
+    robot.coulomb_smoothing_speed = y.Positive(fr, "coulomb_smoothing_speed", "friction", "rad/s");
   }
   if (YAML::Node js = root["joint_stops"]) {
     robot.joint_stop_stiffness = y.Positive(js, "stiffness", "joint_stops", "N m/rad");
@@ -492,8 +481,8 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
     const std::string w = "motors." + jn;
     int ji = robot.jointIndex(jn);
     if (ji < 0 || robot.joints[ji].type == JointType::kFixed) {
-      throw InputError(y.Where(w) + ": no movable joint named '" + jn +
-                       "' in robot file '" + urdf_path + "'");
+      throw InputError(y.Where(w) + ": no movable joint named '" + jn + "' in robot file '" +
+                       urdf_path + "'");
     }
     Motor m;
     m.joint = jn;
@@ -522,8 +511,8 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
   const Link& pl = robot.link(robot.platform.root_link);
   if (std::abs(pl.inertia.com.x() - d) > 1e-3 || std::abs(pl.inertia.com.y()) > 1e-3) {
     throw InputError(y.Where("platform.com_offset") + " = " + Fmt(d) +
-                     " m disagrees with the centre of mass of link '" + pl.name +
-                     "' in '" + urdf_path + "' (x = " + Fmt(pl.inertia.com.x()) +
+                     " m disagrees with the centre of mass of link '" + pl.name + "' in '" +
+                     urdf_path + "' (x = " + Fmt(pl.inertia.com.x()) +
                      ", y = " + Fmt(pl.inertia.com.y()) +
                      " m); expected them to agree within 1 mm, with y = 0");
   }

@@ -4,10 +4,9 @@
 #ifndef MOBMAN_STUDIES_COMMANDS_H_
 #define MOBMAN_STUDIES_COMMANDS_H_
 
+#include <CLI/CLI.hpp>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 namespace mobman {
 

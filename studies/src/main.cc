@@ -1,10 +1,9 @@
 // mobman: high-fidelity simulation studies of mobile manipulators.
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
-
-#include <CLI/CLI.hpp>
 
 #include "commands.h"
 #include "mobman/model/robot_description.h"
@@ -53,9 +52,10 @@ int& CommandStatus() {
 }  // namespace mobman
 
 int main(int argc, char** argv) {
-  CLI::App app{"mobman: high-fidelity simulation studies of mobile manipulators "
-               "(Mbede et al., neuro-fuzzy navigation)",
-               "mobman"};
+  CLI::App app{
+      "mobman: high-fidelity simulation studies of mobile manipulators "
+      "(Mbede et al., neuro-fuzzy navigation)",
+      "mobman"};
   app.set_version_flag("--version", std::string("mobman ") + MOBMAN_VERSION);
   app.require_subcommand(1);
   mobman::RegisterPlantDemo(app);

@@ -3,9 +3,8 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "commands.h"
 #include "mobman/model/plant.h"
@@ -97,7 +96,8 @@ void RunInspect(const InspectArgs& a) {
     os << "  " << i << "  " << names[i] << "  [" << Units(names[i], true) << "]\n";
   os << "configuration q:";
   for (size_t i = 0; i < qv.size(); ++i)
-    os << " " << plant.coordinateNames()[i] << "=" << qv[i] << " " << Units(plant.coordinateNames()[i], false);
+    os << " " << plant.coordinateNames()[i] << "=" << qv[i] << " "
+       << Units(plant.coordinateNames()[i], false);
   os << "\nmass matrix M(q) [kg for v, kg m^2 for joint angles, mixed kg m]:\n";
   for (int r = 0; r < M.rows(); ++r) {
     os << " ";
@@ -114,8 +114,8 @@ void RunInspect(const InspectArgs& a) {
   vec("gravity forces G(q):", g);
   os << "zero-moment point (quasi-static, nudot = 0): x = " << z.zmp.x() << " m, y = " << z.zmp.y()
      << " m, on the plane z = " << z.plane_height << " m\n";
-  os << "stability margin (signed distance to the support polygon's edge): "
-     << z.stability_margin << " m (" << (z.stability_margin > 0 ? "stable" : "tipping") << ")\n";
+  os << "stability margin (signed distance to the support polygon's edge): " << z.stability_margin
+     << " m (" << (z.stability_margin > 0 ? "stable" : "tipping") << ")\n";
   std::cout << os.str();
 }
 
@@ -134,8 +134,10 @@ void RegisterModelCommands(CLI::App& app) {
   inspect->add_flag("--fixed-base", args->fixed_base, "weld the platform to the ground");
   inspect->add_option("--q", args->q, "configuration, comma-separated (SI: m, rad)")->required();
   inspect->add_option("--qdot", args->qdot, "speeds, comma-separated (default: zero)");
-  inspect->add_option("--payload", args->payload, "payload at the hand [kg] (default: the actuation file's)");
-  inspect->add_flag("--json", args->json, "print JSON (keys: joints, mass_matrix, bias, gravity, zmp, stability_margin)");
+  inspect->add_option("--payload", args->payload,
+                      "payload at the hand [kg] (default: the actuation file's)");
+  inspect->add_flag("--json", args->json,
+                    "print JSON (keys: joints, mass_matrix, bias, gravity, zmp, stability_margin)");
   inspect->callback([args] { RunInspect(*args); });
 }
 

@@ -51,7 +51,8 @@ void AtomicFile::commit() {
   }
   std::error_code ec;
   fs::rename(tmp_, path_, ec);
-  if (ec) throw InputError("output file '" + path_ + "' cannot be renamed into place: " + ec.message());
+  if (ec)
+    throw InputError("output file '" + path_ + "' cannot be renamed into place: " + ec.message());
   committed_ = true;
 }
 

@@ -5,10 +5,9 @@
 #define MOBMAN_STUDIES_OUTPUT_H_
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace mobman {
 

@@ -51,8 +51,8 @@ std::vector<std::string> Columns(const Plant& p) {
 }
 
 // Integrates with Simbody's CPodes (BDF) and writes one CSV row per sample.
-ScenarioResult Run(const Plant& plant, SimTK::State s, double duration, double dt,
-                   double accuracy, const std::string& csv_path) {
+ScenarioResult Run(const Plant& plant, SimTK::State s, double duration, double dt, double accuracy,
+                   const std::string& csv_path) {
   CsvWriter csv(csv_path, Columns(plant));
   SimTK::CPodesIntegrator integ(plant.system(), SimTK::CPodes::BDF);
   integ.setAccuracy(accuracy);
@@ -124,17 +124,20 @@ void RunDemo(const DemoArgs& a) {
   std::cout << "mobman plant-demo: robot " << robot.name << " (" << robot.urdf_path << ", "
             << robot.actuation_path << ")\n";
 
-  nlohmann::ordered_json config = {
-      {"study", "plant-demo"},
-      {"robot_urdf", robot.urdf_path},
-      {"actuation", robot.actuation_path},
-      {"integrator", "Simbody CPodes (BDF)"},
-      {"accuracy", a.accuracy},
-      {"fall", {{"duration_s", a.fall_duration}, {"voltages_V", 0.0},
-                {"q0", {0.0, 0.0, 0.0, 0.0, 0.3, 0.4, 0.6, 0.0}}}},
-      {"step", {{"duration_s", a.step_duration}, {"arm_volts", a.step_arm_volts},
-                {"wheel_volts", a.step_wheel_volts},
-                {"q0", {0.0, 0.0, 0.0, 0.0, 0.2, 1.4, 0.8, 0.0}}}}};
+  nlohmann::ordered_json config = {{"study", "plant-demo"},
+                                   {"robot_urdf", robot.urdf_path},
+                                   {"actuation", robot.actuation_path},
+                                   {"integrator", "Simbody CPodes (BDF)"},
+                                   {"accuracy", a.accuracy},
+                                   {"fall",
+                                    {{"duration_s", a.fall_duration},
+                                     {"voltages_V", 0.0},
+                                     {"q0", {0.0, 0.0, 0.0, 0.0, 0.3, 0.4, 0.6, 0.0}}}},
+                                   {"step",
+                                    {{"duration_s", a.step_duration},
+                                     {"arm_volts", a.step_arm_volts},
+                                     {"wheel_volts", a.step_wheel_volts},
+                                     {"q0", {0.0, 0.0, 0.0, 0.0, 0.2, 1.4, 0.8, 0.0}}}}};
   WriteJson(dir + "/config.json", config);
 
   // (1) Fall: motors shorted (0 V); the back-EMF current opposes the motion.
@@ -192,8 +195,9 @@ void RegisterPlantDemo(CLI::App& app) {
       "Plant demonstration: the arm falling against its motors' back-EMF, and a voltage step on "
       "each motor. Writes CSVs and a plot.");
   a->files.add(*cmd);
-  cmd->add_option("--out", a->out, "run directory (default: runs/plant-demo, or the next free "
-                                   "runs/plant-demo-N)");
+  cmd->add_option("--out", a->out,
+                  "run directory (default: runs/plant-demo, or the next free "
+                  "runs/plant-demo-N)");
   cmd->add_flag("--force", a->force, "write into an existing non-empty --out directory");
   cmd->add_flag("--no-plots", a->no_plots, "skip the figure");
   cmd->add_option("--accuracy", a->accuracy, "integrator accuracy (relative), default 1e-6");

@@ -1,10 +1,9 @@
 #include "mobman/model/parametric_model.h"
 
-#include <random>
+#include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
-
-#include <gtest/gtest.h>
+#include <random>
 
 #include "mobman/model/plant.h"
 #include "support/test_support.h"
@@ -44,8 +43,8 @@ struct Fixture {
 TEST(ParametricModel, StructureFollowsUrdfOrder) {
   const ArmStructure arm = BuildArmStructure(DefaultRobot());
   ASSERT_EQ(arm.n(), 5);
-  EXPECT_EQ(arm.joint_names, (std::vector<std::string>{"waist", "shoulder", "elbow",
-                                                         "wrist_pitch", "wrist_roll"}));
+  EXPECT_EQ(arm.joint_names,
+            (std::vector<std::string>{"waist", "shoulder", "elbow", "wrist_pitch", "wrist_roll"}));
   EXPECT_EQ(arm.numParameters(), 65);
   EXPECT_EQ(arm.parameterNames()[10], "m_upper_arm");
   EXPECT_EQ(arm.parameterNames()[50], "J_waist");
@@ -69,8 +68,8 @@ TEST(ParametricModel, AgreesWithSimbodyOnMassBiasAndGravity) {
       EXPECT_TRUE(CompareMatrices(BiasForces<double>(f.arm, f.pi, q, qd), f.plant.biasForces(s),
                                   kModelAgreement))
           << "payload " << payload << ", trial " << trial;
-      EXPECT_TRUE(CompareMatrices(GravityForces<double>(f.arm, f.pi, q),
-                                  f.plant.gravityForces(s), kModelAgreement));
+      EXPECT_TRUE(CompareMatrices(GravityForces<double>(f.arm, f.pi, q), f.plant.gravityForces(s),
+                                  kModelAgreement));
     }
   }
 }
@@ -142,7 +141,8 @@ TEST(ParametricModel, MassMatrixSymmetricPositiveDefinite) {
   const Eigen::VectorXd pi = StandardParameters(robot, arm);
   std::mt19937 rng(5);
   for (int trial = 0; trial < 100; ++trial) {
-    const Eigen::MatrixXd M = MassMatrix<double>(arm, pi, testing::RandomArmConfiguration(robot, rng));
+    const Eigen::MatrixXd M =
+        MassMatrix<double>(arm, pi, testing::RandomArmConfiguration(robot, rng));
     EXPECT_TRUE(CompareMatrices(M, M.transpose(), 0.0));
     Eigen::LLT<Eigen::MatrixXd> llt(M);
     EXPECT_EQ(llt.info(), Eigen::Success) << "trial " << trial;

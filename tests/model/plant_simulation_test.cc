@@ -1,9 +1,9 @@
 // Physical properties of the plant checked by simulation with Simbody's own
 // integrators (the CVODE driver is tested in tests/integrators/).
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <functional>
-
-#include <gtest/gtest.h>
 
 #include "mobman/model/plant.h"
 #include "support/test_support.h"
@@ -95,11 +95,14 @@ TEST(PlantSimulation, EnergyNeverIncreasesWithLosses) {
   double last = plant.energy(s).total();
   const double first = last;
   int increases = 0;
-  Simulate(plant, s, 3.0, 0.01, 1e-7, [&](const SimTK::State& st) {
-    const double e = plant.energy(st).total();
-    if (e > last + kIncreaseAllowance) ++increases;
-    last = e;
-  }, /*cpodes=*/true);
+  Simulate(
+      plant, s, 3.0, 0.01, 1e-7,
+      [&](const SimTK::State& st) {
+        const double e = plant.energy(st).total();
+        if (e > last + kIncreaseAllowance) ++increases;
+        last = e;
+      },
+      /*cpodes=*/true);
   EXPECT_EQ(increases, 0);
   EXPECT_LT(last, first - 1.0);  // the arm fell and the platform stopped: energy left
 }
@@ -170,9 +173,12 @@ DriveResult Drive(double u_right, double u_left, double accuracy, bool cpodes) {
   plant.setHeldVoltages(s, volts);
   DriveResult r;
   // Mechanical time constant ~45 ms: steady to rounding after 1.5 s.
-  Simulate(plant, s, 1.5, 0.05, accuracy, [&](const SimTK::State& st) {
-    r.max_lateral = std::max(r.max_lateral, std::abs(plant.lateralAxleSpeed(st)));
-  }, cpodes);
+  Simulate(
+      plant, s, 1.5, 0.05, accuracy,
+      [&](const SimTK::State& st) {
+        r.max_lateral = std::max(r.max_lateral, std::abs(plant.lateralAxleSpeed(st)));
+      },
+      cpodes);
   const Eigen::VectorXd nu = plant.speeds(s);
   r.v = nu[0];
   r.omega = nu[1];
@@ -187,8 +193,12 @@ TEST(PlantSimulation, RollingWithoutSlippingAndEq5SteadyState) {
   const Motor& m = robot.motorFor(robot.platform.right_wheel_joint);
   const double rv = robot.platform.wheel_radius, b = robot.platform.track;
   // Eq. (5) with 2 pi N_v K_v^m = 1 / (N K_e): the no-load wheel speed.
-  auto eq5_v = [&](double ur, double ul) { return rv * (ur + ul) / (2.0 * m.gear_ratio * m.back_emf_constant); };
-  auto eq5_w = [&](double ur, double ul) { return rv * (ur - ul) / (b * m.gear_ratio * m.back_emf_constant); };
+  auto eq5_v = [&](double ur, double ul) {
+    return rv * (ur + ul) / (2.0 * m.gear_ratio * m.back_emf_constant);
+  };
+  auto eq5_w = [&](double ur, double ul) {
+    return rv * (ur - ul) / (b * m.gear_ratio * m.back_emf_constant);
+  };
   for (bool cpodes : {false, true}) {
     SCOPED_TRACE(cpodes ? "CPodes" : "RK-Merson");
     // Straight: no load torque at steady state, so eq. (5) holds to the
@@ -208,7 +218,8 @@ TEST(PlantSimulation, RollingWithoutSlippingAndEq5SteadyState) {
     const DriveResult turn = Drive(6.0, 4.0, 1e-7, cpodes);
     const double r = m.resistance;
     EXPECT_NEAR(turn.v, eq5_v(6.0 - r * turn.i_right, 4.0 - r * turn.i_left), 1e-5 * turn.v);
-    EXPECT_NEAR(turn.omega, eq5_w(6.0 - r * turn.i_right, 4.0 - r * turn.i_left), 1e-5 * turn.omega);
+    EXPECT_NEAR(turn.omega, eq5_w(6.0 - r * turn.i_right, 4.0 - r * turn.i_left),
+                1e-5 * turn.omega);
     EXPECT_NEAR(turn.v, eq5_v(6.0, 4.0), 3e-2 * eq5_v(6.0, 4.0));
     EXPECT_NEAR(turn.omega, eq5_w(6.0, 4.0), 3e-2 * eq5_w(6.0, 4.0));
     EXPECT_GT(std::abs(turn.i_right - turn.i_left), 1e-3);

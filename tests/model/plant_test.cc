@@ -1,9 +1,9 @@
 #include "mobman/model/plant.h"
 
-#include <random>
+#include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
-#include <gtest/gtest.h>
+#include <random>
 
 #include "support/test_support.h"
 
@@ -35,7 +35,11 @@ TEST(Plant, NamesAndSizes) {
   EXPECT_EQ(plant.speedNames()[0], "v");
   EXPECT_EQ(plant.coordinateNames()[2], "theta");
   EXPECT_EQ(plant.motorNames().back(), "wheel_left_joint");
-  Plant fixed(DefaultRobot(), [] { PlantOptions o; o.fixed_base = true; return o; }());
+  Plant fixed(DefaultRobot(), [] {
+    PlantOptions o;
+    o.fixed_base = true;
+    return o;
+  }());
   EXPECT_EQ(fixed.numCoordinates(), 5);
   EXPECT_EQ(fixed.numMotors(), 5);
 }

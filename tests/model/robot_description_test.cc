@@ -18,15 +18,15 @@ using testing::WriteText;
 TEST(RobotDescription, LoadsDefaultRobot) {
   const RobotDescription& r = testing::DefaultRobot();
   EXPECT_EQ(r.name, "rv_m1_platform");
-  EXPECT_EQ(r.armJoints(), (std::vector<std::string>{"waist", "shoulder", "elbow",
-                                                       "wrist_pitch", "wrist_roll"}));
+  EXPECT_EQ(r.armJoints(),
+            (std::vector<std::string>{"waist", "shoulder", "elbow", "wrist_pitch", "wrist_roll"}));
   ASSERT_EQ(r.motors.size(), 7u);
   double arm_mass = 0.0;
   for (const char* l : {"arm_base", "waist_link", "upper_arm", "forearm", "wrist_link", "hand"})
     arm_mass += r.link(l).inertia.mass;
   EXPECT_DOUBLE_EQ(arm_mass, 19.0);  // Table 1
-  const double platform_mass = r.link("platform").inertia.mass +
-                               r.link("wheel_left").inertia.mass + r.link("wheel_right").inertia.mass;
+  const double platform_mass = r.link("platform").inertia.mass + r.link("wheel_left").inertia.mass +
+                               r.link("wheel_right").inertia.mass;
   EXPECT_DOUBLE_EQ(platform_mass, 100.0);  // Table 2
   EXPECT_NEAR(r.joint("shoulder").upper - r.joint("shoulder").lower, 130.0 * M_PI / 180.0, 1e-6);
   // Electrical time constants L/r of 0.1-0.3 ms (DESIGN.md): stiff.
@@ -69,8 +69,11 @@ TEST_F(BadInput, MalformedUrdf) {
 }
 
 TEST_F(BadInput, RevoluteJointWithoutLimits) {
-  urdf_ = ReplaceOnce(urdf_, R"(<limit lower="-2.6179939" upper="2.6179939" effort="26.0" velocity="2.0943951"/>)", "");
-  EXPECT_THAT(Load(), AllOf(HasSubstr("r.urdf"), HasSubstr("not a valid URDF"), HasSubstr("waist")));
+  urdf_ = ReplaceOnce(
+      urdf_, R"(<limit lower="-2.6179939" upper="2.6179939" effort="26.0" velocity="2.0943951"/>)",
+      "");
+  EXPECT_THAT(Load(),
+              AllOf(HasSubstr("r.urdf"), HasSubstr("not a valid URDF"), HasSubstr("waist")));
 }
 
 TEST_F(BadInput, NonPositiveMass) {
@@ -80,8 +83,9 @@ TEST_F(BadInput, NonPositiveMass) {
 }
 
 TEST_F(BadInput, InertiaViolatesTriangleInequality) {
-  urdf_ = ReplaceOnce(urdf_, R"(ixx="0.015703" ixy="0" ixz="0" iyy="0.015703" iyz="0" izz="0.00224")",
-                      R"(ixx="0.015703" ixy="0" ixz="0" iyy="0.015703" iyz="0" izz="0.04")");
+  urdf_ =
+      ReplaceOnce(urdf_, R"(ixx="0.015703" ixy="0" ixz="0" iyy="0.015703" iyz="0" izz="0.00224")",
+                  R"(ixx="0.015703" ixy="0" ixz="0" iyy="0.015703" iyz="0" izz="0.04")");
   EXPECT_THAT(Load(), AllOf(HasSubstr("'forearm'"), HasSubstr("triangle inequality")));
 }
 
@@ -118,29 +122,34 @@ TEST_F(BadInput, NegativeResistance) {
 
 TEST_F(BadInput, NotANumber) {
   act_ = ReplaceOnce(act_, "gear_ratio: 160", "gear_ratio: fast");
-  EXPECT_THAT(Load(), AllOf(HasSubstr("motors.shoulder.gear_ratio"), HasSubstr("'fast' is not a number")));
+  EXPECT_THAT(Load(),
+              AllOf(HasSubstr("motors.shoulder.gear_ratio"), HasSubstr("'fast' is not a number")));
 }
 
 TEST_F(BadInput, UnknownJointInActuation) {
   act_ = ReplaceOnce(act_, "  wrist_roll:\n", "  wrist_yaw:\n");
-  EXPECT_THAT(Load(), AllOf(HasSubstr("motors.wrist_yaw"), HasSubstr("no movable joint named 'wrist_yaw'")));
+  EXPECT_THAT(Load(), AllOf(HasSubstr("motors.wrist_yaw"),
+                            HasSubstr("no movable joint named 'wrist_yaw'")));
 }
 
 TEST_F(BadInput, MissingMotorForJoint) {
   const size_t start = act_.find("  wrist_roll:\n");
   const size_t end = act_.find("  wheel_left_joint:\n");
   act_.erase(start, end - start);
-  EXPECT_THAT(Load(), AllOf(HasSubstr("motors.wrist_roll: missing"), HasSubstr("exactly one motor")));
+  EXPECT_THAT(Load(),
+              AllOf(HasSubstr("motors.wrist_roll: missing"), HasSubstr("exactly one motor")));
 }
 
 TEST_F(BadInput, MissingField) {
-  act_ = ReplaceOnce(act_, "  track: 0.32               # b in eq. 5, distance between the wheels [m]\n", "");
+  act_ = ReplaceOnce(
+      act_, "  track: 0.32               # b in eq. 5, distance between the wheels [m]\n", "");
   EXPECT_THAT(Load(), AllOf(HasSubstr("a.yaml"), HasSubstr("platform.track: missing")));
 }
 
 TEST_F(BadInput, WheelGeometryDisagreesWithUrdf) {
   act_ = ReplaceOnce(act_, "wheel_radius: 0.08", "wheel_radius: 0.10");
-  EXPECT_THAT(Load(), AllOf(HasSubstr("wheel joint 'wheel_left_joint'"), HasSubstr("wheel_radius")));
+  EXPECT_THAT(Load(),
+              AllOf(HasSubstr("wheel joint 'wheel_left_joint'"), HasSubstr("wheel_radius")));
 }
 
 TEST_F(BadInput, ComOffsetDisagreesWithUrdf) {

@@ -1,8 +1,8 @@
 #include "mobman/model/support_polygon.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 namespace mobman {
 namespace {

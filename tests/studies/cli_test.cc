@@ -1,14 +1,14 @@
 // The mobman program as a user runs it: exit status and messages.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
 #include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
-#include <string>
-#include <sys/wait.h>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "support/test_support.h"
 
@@ -36,7 +36,8 @@ Result RunMobman(const std::string& args) {
 }
 
 TEST(Cli, InspectJsonHasStableKeys) {
-  const Result r = RunMobman("model inspect --fixed-base --q 0,0.3,0.5,0.2,0 --qdot 0.1,0,0,0,0 --json");
+  const Result r =
+      RunMobman("model inspect --fixed-base --q 0,0.3,0.5,0.2,0 --qdot 0.1,0,0,0,0 --json");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   for (const char* key : {"joints", "mass_matrix", "bias", "gravity", "zmp", "stability_margin"})
@@ -50,14 +51,15 @@ TEST(Cli, InspectJsonHasStableKeys) {
 TEST(Cli, InspectTextMobileBase) {
   const Result r = RunMobman("model inspect --q 0,0,0,0,0.3,0.5,0.2,0");
   ASSERT_EQ(r.status, 0) << r.out;
-  EXPECT_THAT(r.out, AllOf(HasSubstr("mass matrix"), HasSubstr("omega"), HasSubstr("stability margin"),
-                           HasSubstr("[m/s]")));
+  EXPECT_THAT(r.out, AllOf(HasSubstr("mass matrix"), HasSubstr("omega"),
+                           HasSubstr("stability margin"), HasSubstr("[m/s]")));
 }
 
 TEST(Cli, WrongVectorLength) {
   const Result r = RunMobman("model inspect --fixed-base --q 0,0.3");
   EXPECT_EQ(r.status, 2);
-  EXPECT_THAT(r.out, AllOf(HasSubstr("--q: expected 5 values"), HasSubstr("waist"), HasSubstr("got 2")));
+  EXPECT_THAT(r.out,
+              AllOf(HasSubstr("--q: expected 5 values"), HasSubstr("waist"), HasSubstr("got 2")));
 }
 
 TEST(Cli, NotANumber) {
@@ -69,14 +71,16 @@ TEST(Cli, NotANumber) {
 TEST(Cli, MissingRobotFileIsOneClearLine) {
   const Result r = RunMobman("model inspect --robot /nonexistent/robot.urdf --q 0");
   EXPECT_EQ(r.status, 2);
-  EXPECT_THAT(r.out, HasSubstr("mobman: error: robot file '/nonexistent/robot.urdf': cannot be opened"));
+  EXPECT_THAT(r.out,
+              HasSubstr("mobman: error: robot file '/nonexistent/robot.urdf': cannot be opened"));
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
 }
 
 TEST(Cli, InvalidUrdfDiagnosticsAreOurs) {
   testing::TempDir dir;
   std::string urdf = testing::ReadText(testing::RobotUrdf());
-  urdf = testing::ReplaceOnce(urdf, R"(<limit lower="0.0" upper="1.9198622" effort="42.0" velocity="1.9024089"/>)", "");
+  urdf = testing::ReplaceOnce(
+      urdf, R"(<limit lower="0.0" upper="1.9198622" effort="42.0" velocity="1.9024089"/>)", "");
   testing::WriteText(dir.file("r.urdf"), urdf);
   const Result r = RunMobman("model inspect --robot " + dir.file("r.urdf") + " --q 0");
   EXPECT_EQ(r.status, 2);
@@ -89,7 +93,8 @@ TEST(Cli, InvalidUrdfDiagnosticsAreOurs) {
 TEST(Cli, PlantDemoWritesResultsAndRefusesToOverwrite) {
   testing::TempDir dir;
   const std::string out = dir.file("demo");
-  const std::string args = "plant-demo --no-plots --fall-duration 0.05 --step-duration 0.01 --out " + out;
+  const std::string args =
+      "plant-demo --no-plots --fall-duration 0.05 --step-duration 0.01 --out " + out;
   const Result r = RunMobman(args);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("results in"));
@@ -100,8 +105,9 @@ TEST(Cli, PlantDemoWritesResultsAndRefusesToOverwrite) {
   // The header names every column; 0.05 s at 1 ms is 51 rows.
   const std::string csv = testing::ReadText(out + "/fall.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 52);
-  EXPECT_THAT(csv.substr(0, csv.find('\n')), AllOf(HasSubstr("q_shoulder"), HasSubstr("i_wheel_left_joint"),
-                                                   HasSubstr("stability_margin")));
+  EXPECT_THAT(csv.substr(0, csv.find('\n')),
+              AllOf(HasSubstr("q_shoulder"), HasSubstr("i_wheel_left_joint"),
+                    HasSubstr("stability_margin")));
   const Result again = RunMobman(args);
   EXPECT_EQ(again.status, 2);
   EXPECT_THAT(again.out, AllOf(HasSubstr("already exists"), HasSubstr("--force")));

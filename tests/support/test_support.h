@@ -2,6 +2,9 @@
 #ifndef MOBMAN_TESTS_SUPPORT_TEST_SUPPORT_H_
 #define MOBMAN_TESTS_SUPPORT_TEST_SUPPORT_H_
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,9 +12,6 @@
 #include <random>
 #include <sstream>
 #include <string>
-
-#include <Eigen/Core>
-#include <gtest/gtest.h>
 
 #include "mobman/model/robot_description.h"
 

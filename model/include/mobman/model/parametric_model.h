@@ -21,11 +21,10 @@
 #ifndef MOBMAN_MODEL_PARAMETRIC_MODEL_H_
 #define MOBMAN_MODEL_PARAMETRIC_MODEL_H_
 
-#include <string>
-#include <vector>
-
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <string>
+#include <vector>
 
 #include "mobman/model/robot_description.h"
 
@@ -37,14 +36,14 @@ inline constexpr double kRotorBodyMass = 1e-3;
 
 /// Kinematic structure of a serial arm (double: not identified).
 struct ArmStructure {
-  std::vector<std::string> joint_names;   ///< movable joints, base to tip
-  std::vector<std::string> link_names;    ///< link moved by each joint
+  std::vector<std::string> joint_names;  ///< movable joints, base to tip
+  std::vector<std::string> link_names;   ///< link moved by each joint
   /// Joint frame in the previous link's frame (the base for joint 1).
   std::vector<Eigen::Isometry3d> X_parent_joint;
-  std::vector<Eigen::Vector3d> axis;      ///< unit, joint frame
-  std::vector<double> gear_ratio;         ///< N of each joint's motor
+  std::vector<Eigen::Vector3d> axis;                               ///< unit, joint frame
+  std::vector<double> gear_ratio;                                  ///< N of each joint's motor
   Eigen::Vector3d gravity_base = Eigen::Vector3d(0, 0, -9.80665);  ///< in base frame [m/s^2]
-  double coulomb_smoothing_speed = 0.01;  ///< s in tanh(qdot / s) [rad/s]
+  double coulomb_smoothing_speed = 0.01;                           ///< s in tanh(qdot / s) [rad/s]
   int n() const { return static_cast<int>(joint_names.size()); }
   int numParameters() const { return 13 * n(); }
   /// Names of the entries of pi, e.g. "m_upper_arm", "J_elbow".

@@ -36,9 +36,15 @@ Mat3<T> AxisAngle(const Eigen::Vector3d& a, const T& q) {
 template <typename T>
 Eigen::Matrix<T, 3, 6> InertiaTimes(const Vec3<T>& v) {
   Eigen::Matrix<T, 3, 6> L = Eigen::Matrix<T, 3, 6>::Zero();
-  L(0, 0) = v.x(); L(0, 1) = v.y(); L(0, 2) = v.z();
-  L(1, 1) = v.x(); L(1, 3) = v.y(); L(1, 4) = v.z();
-  L(2, 2) = v.x(); L(2, 4) = v.y(); L(2, 5) = v.z();
+  L(0, 0) = v.x();
+  L(0, 1) = v.y();
+  L(0, 2) = v.z();
+  L(1, 1) = v.x();
+  L(1, 3) = v.y();
+  L(1, 4) = v.z();
+  L(2, 2) = v.x();
+  L(2, 4) = v.y();
+  L(2, 5) = v.z();
   return L;
 }
 
@@ -46,9 +52,9 @@ Eigen::Matrix<T, 3, 6> InertiaTimes(const Vec3<T>& v) {
 // and rotor (joint frames).
 template <typename T>
 struct Kinematics {
-  std::vector<Mat3<T>> R;    // R_parent_link
-  std::vector<Vec3<T>> p;    // joint origin in parent frame
-  std::vector<Mat3<T>> R0;   // R_parent_joint
+  std::vector<Mat3<T>> R;         // R_parent_link
+  std::vector<Vec3<T>> p;         // joint origin in parent frame
+  std::vector<Mat3<T>> R0;        // R_parent_joint
   std::vector<Vec3<T>> w, dw, a;  // link angular velocity, acceleration, origin acceleration
   std::vector<Vec3<T>> wr, dwr;   // rotor angular velocity and acceleration (joint frame)
 };
@@ -58,8 +64,14 @@ Kinematics<T> ForwardPass(const ArmStructure& arm, const VectorX<T>& q, const Ve
                           const VectorX<T>& qdd, bool velocity, bool gravity) {
   const int n = arm.n();
   Kinematics<T> k;
-  k.R.resize(n); k.p.resize(n); k.R0.resize(n);
-  k.w.resize(n); k.dw.resize(n); k.a.resize(n); k.wr.resize(n); k.dwr.resize(n);
+  k.R.resize(n);
+  k.p.resize(n);
+  k.R0.resize(n);
+  k.w.resize(n);
+  k.dw.resize(n);
+  k.a.resize(n);
+  k.wr.resize(n);
+  k.dwr.resize(n);
   Vec3<T> w = Vec3<T>::Zero(), dw = Vec3<T>::Zero();
   // Gravity as an upward acceleration of the base.
   Vec3<T> a = gravity ? Vec3<T>(-arm.gravity_base.cast<T>()) : Vec3<T>::Zero();
@@ -123,15 +135,16 @@ VectorX<T> InverseDynamics(const ArmStructure& arm, const VectorX<T>& pi, const 
       nn += k.R[i + 1] * n_next + k.p[i + 1].cross(Rf);
       // The rotor of joint i + 1 is carried by link i.
       const T J = pi[10 * n + i + 1];
-      nn += k.R0[i + 1] * (J * RotorMomentPerInertia<T>(arm.axis[i + 1], k.wr[i + 1], k.dwr[i + 1]));
+      nn +=
+          k.R0[i + 1] * (J * RotorMomentPerInertia<T>(arm.axis[i + 1], k.wr[i + 1], k.dwr[i + 1]));
     }
     const Vec3<T> ax = arm.axis[i].cast<T>();
     const T J = pi[10 * n + i];
     const Vec3<T> nr = J * RotorMomentPerInertia<T>(arm.axis[i], k.wr[i], k.dwr[i]);
     tau[i] = ax.dot(nn) + T(arm.gear_ratio[i]) * ax.dot(nr);
     if (terms.friction) {
-      tau[i] += pi[11 * n + i] * qd[i] +
-                pi[12 * n + i] * tanh(qd[i] / T(arm.coulomb_smoothing_speed));
+      tau[i] +=
+          pi[11 * n + i] * qd[i] + pi[12 * n + i] * tanh(qd[i] / T(arm.coulomb_smoothing_speed));
     }
     f_next = f;
     n_next = nn;
@@ -170,8 +183,8 @@ MatrixX<T> Regressor(const ArmStructure& arm, const VectorX<T>& q, const VectorX
     W.block(3, 10 * i + 4, 3, 6) += InertiaTimes<T>(k.dw[i]) + Sw * InertiaTimes<T>(k.w[i]);
     const Vec3<T> ax = arm.axis[i].cast<T>();
     Y.row(i) = ax.transpose() * W.bottomRows(3);
-    Y(i, 10 * n + i) += T(arm.gear_ratio[i]) *
-                        ax.dot(RotorMomentPerInertia<T>(arm.axis[i], k.wr[i], k.dwr[i]));
+    Y(i, 10 * n + i) +=
+        T(arm.gear_ratio[i]) * ax.dot(RotorMomentPerInertia<T>(arm.axis[i], k.wr[i], k.dwr[i]));
     Y(i, 11 * n + i) = qd[i];
     Y(i, 12 * n + i) = tanh(qd[i] / T(arm.coulomb_smoothing_speed));
   }

@@ -28,12 +28,12 @@
 #ifndef MOBMAN_MODEL_PLANT_H_
 #define MOBMAN_MODEL_PLANT_H_
 
+#include <Simbody.h>
+
+#include <Eigen/Core>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Simbody.h>
 
 #include "mobman/model/robot_description.h"
 
@@ -83,12 +83,12 @@ struct EnergyReport {
 /// Zero-moment point and tip-over stability margin.
 struct ZmpReport {
   Eigen::Vector2d zmp = Eigen::Vector2d::Zero();  ///< (x, y) in the world [m]
-  double plane_height = 0.0;  ///< z of the support plane [m]
+  double plane_height = 0.0;                      ///< z of the support plane [m]
   /// Signed distance of the ZMP to the edge of the support polygon [m]:
   /// positive inside (stable), negative outside.
   double stability_margin = 0.0;
   std::vector<Eigen::Vector2d> support_polygon;  ///< world (x, y), counter-clockwise
-  double normal_force = 0.0;  ///< vertical ground reaction [N]
+  double normal_force = 0.0;                     ///< vertical ground reaction [N]
 };
 
 /// Reduced platform dynamics of eq. (45), with nu = [v_p; qdot_arm] and

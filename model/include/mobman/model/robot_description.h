@@ -13,12 +13,11 @@
 #ifndef MOBMAN_MODEL_ROBOT_DESCRIPTION_H_
 #define MOBMAN_MODEL_ROBOT_DESCRIPTION_H_
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 namespace mobman {
 
@@ -32,9 +31,9 @@ class InputError : public std::runtime_error {
 
 /// Mass properties of one rigid link, in its own frame.
 struct LinkInertia {
-  double mass = 0.0;                                     ///< kg, > 0 for a body
-  Eigen::Vector3d com = Eigen::Vector3d::Zero();         ///< m, in link frame
-  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero(); ///< kg m^2, about com, link axes
+  double mass = 0.0;                                      ///< kg, > 0 for a body
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();          ///< m, in link frame
+  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();  ///< kg m^2, about com, link axes
 };
 
 struct Link {
@@ -52,37 +51,37 @@ enum class JointType { kRevolute, kContinuous, kFixed };
 struct Joint {
   std::string name;
   JointType type = JointType::kFixed;
-  std::string parent;  ///< parent link name
-  std::string child;   ///< child link name
+  std::string parent;                                        ///< parent link name
+  std::string child;                                         ///< child link name
   Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  ///< X_parent_joint
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< unit, in joint frame
-  double lower = 0.0;          ///< rad, revolute only
-  double upper = 0.0;          ///< rad, revolute only
-  double velocity_limit = 0.0; ///< rad/s, maximum joint speed (0: none given)
-  double effort_limit = 0.0;   ///< N m (0: none given)
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();           ///< unit, in joint frame
+  double lower = 0.0;                                        ///< rad, revolute only
+  double upper = 0.0;                                        ///< rad, revolute only
+  double velocity_limit = 0.0;  ///< rad/s, maximum joint speed (0: none given)
+  double effort_limit = 0.0;    ///< N m (0: none given)
 };
 
 /// One DC motor with its gear, driving one joint (eqs. 3-4 of the paper).
 struct Motor {
-  std::string joint;              ///< name of the driven URDF joint
-  double resistance = 0.0;        ///< r, armature resistance [Ohm], > 0
-  double inductance = 0.0;        ///< L, armature inductance [H], > 0
-  double torque_constant = 0.0;   ///< K_T, motor side [N m/A], > 0
-  double back_emf_constant = 0.0; ///< K_e, motor side [V s/rad], > 0
-  double gear_ratio = 1.0;        ///< N, motor speed / joint speed, > 0
-  double rotor_inertia = 0.0;     ///< J_m, rotor about its axis [kg m^2], >= 0
-  double viscous_friction = 0.0;  ///< joint side [N m s/rad], >= 0
-  double coulomb_friction = 0.0;  ///< joint side [N m], >= 0
-  double voltage_limit = 0.0;     ///< |u| saturates at this [V], > 0
+  std::string joint;               ///< name of the driven URDF joint
+  double resistance = 0.0;         ///< r, armature resistance [Ohm], > 0
+  double inductance = 0.0;         ///< L, armature inductance [H], > 0
+  double torque_constant = 0.0;    ///< K_T, motor side [N m/A], > 0
+  double back_emf_constant = 0.0;  ///< K_e, motor side [V s/rad], > 0
+  double gear_ratio = 1.0;         ///< N, motor speed / joint speed, > 0
+  double rotor_inertia = 0.0;      ///< J_m, rotor about its axis [kg m^2], >= 0
+  double viscous_friction = 0.0;   ///< joint side [N m s/rad], >= 0
+  double coulomb_friction = 0.0;   ///< joint side [N m], >= 0
+  double voltage_limit = 0.0;      ///< |u| saturates at this [V], > 0
 };
 
 /// The differential-drive platform (eq. 5 and Table 2).
 struct PlatformGeometry {
-  std::string root_link;         ///< the link that rolls on the floor
-  std::string left_wheel_joint;  ///< wheel at +y of the platform frame
-  std::string right_wheel_joint; ///< wheel at -y of the platform frame
-  double wheel_radius = 0.0;     ///< r_v [m]
-  double track = 0.0;            ///< b, distance between the wheels [m]
+  std::string root_link;          ///< the link that rolls on the floor
+  std::string left_wheel_joint;   ///< wheel at +y of the platform frame
+  std::string right_wheel_joint;  ///< wheel at -y of the platform frame
+  double wheel_radius = 0.0;      ///< r_v [m]
+  double track = 0.0;             ///< b, distance between the wheels [m]
   /// Contact points of the passive casters in the platform frame (x, y) [m];
   /// with the two wheel contacts they span the support polygon.
   std::vector<Eigen::Vector2d> caster_points;
@@ -90,9 +89,9 @@ struct PlatformGeometry {
 
 /// Optional point mass at the hand (Table 1: at most 1.2 kg including hand).
 struct Payload {
-  std::string link;  ///< link that carries it
+  std::string link;                                    ///< link that carries it
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< m, in that link frame
-  double mass = 0.0;  ///< kg, >= 0
+  double mass = 0.0;                                   ///< kg, >= 0
 };
 
 /// A mobile manipulator: a tree of links rooted at the platform.
@@ -101,8 +100,8 @@ struct RobotDescription {
   std::string urdf_path;
   std::string actuation_path;
   std::vector<Link> links;
-  std::vector<Joint> joints;   ///< in the order they appear in the URDF file
-  std::vector<Motor> motors;   ///< one per movable joint, in joint order
+  std::vector<Joint> joints;  ///< in the order they appear in the URDF file
+  std::vector<Motor> motors;  ///< one per movable joint, in joint order
   PlatformGeometry platform;
   Payload payload;
   /// Support polygon of the arm alone on its base, in the arm-base link

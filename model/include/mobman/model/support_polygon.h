@@ -3,9 +3,8 @@
 #ifndef MOBMAN_MODEL_SUPPORT_POLYGON_H_
 #define MOBMAN_MODEL_SUPPORT_POLYGON_H_
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 namespace mobman {
 
