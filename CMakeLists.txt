@@ -51,6 +51,7 @@ target_link_libraries(mobman_urdfdom INTERFACE ${urdfdom_LIBRARIES} tinyxml)
 set(MOBMAN_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/studies")
 
 add_subdirectory(model)
+add_subdirectory(integrators)
 add_subdirectory(studies)
 
 if(MOBMAN_BUILD_TESTS)

@@ -7,6 +7,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config clang-format
   libsimbody-dev
+  libsundials-dev
   libeigen3-dev
   liburdfdom-dev
   libyaml-cpp-dev

@@ -25,3 +25,6 @@ mobman_test(studies_test studies/cli_test.cc)
 add_dependencies(studies_test mobman)
 
 add_test(NAME format_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
+
+mobman_test(integrators_test integrators/cvode_test.cc)
+target_link_libraries(integrators_test PRIVATE mobman_integrators)

@@ -63,8 +63,14 @@ ScenarioResult Run(const Plant& plant, SimTK::State s, double duration, double d
   const int n = static_cast<int>(std::lround(duration / dt));
   for (int k = 0; k <= n; ++k) {
     if (k > 0) {
-      const SimTK::Integrator::SuccessfulStepStatus st = integ.stepTo(k * dt);
-      if (st == SimTK::Integrator::EndOfSimulation) break;
+      // Simbody's integrators may return before the report time (the first
+      // call only starts the continuous interval): step until there.
+      const double target = k * dt;
+      bool ended = false;
+      while (integ.getTime() < target && !ended) {
+        ended = integ.stepTo(target) == SimTK::Integrator::EndOfSimulation;
+      }
+      if (ended) break;
     }
     const SimTK::State& x = integ.getState();
     const Eigen::VectorXd q = plant.configuration(x);

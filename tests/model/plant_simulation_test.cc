@@ -29,7 +29,8 @@ void Simulate(const Plant& plant, SimTK::State& s, double t_end, double dt, doub
   sample(integ->getState());
   const int n = static_cast<int>(std::lround(t_end / dt));
   for (int k = 1; k <= n; ++k) {
-    integ->stepTo(k * dt);
+    // The first call only starts the continuous interval; step until there.
+    while (integ->getTime() < k * dt) integ->stepTo(k * dt);
     sample(integ->getState());
   }
   s = integ->getState();

@@ -1,0 +1,23 @@
+# mobman_integrators: CVODE on Simbody systems.
+#
+# libmobman_cvode.so wraps the static SUNDIALS libraries and exports only
+# mobman::cvode (ENVIRONMENT pitfalls 2-3: Simbody's private copy of old
+# SUNDIALS N_V* symbols would otherwise bind in place of the real ones).
+find_library(SUNDIALS_CVODE_A NAMES libsundials_cvode.a REQUIRED)
+find_library(SUNDIALS_NVECSERIAL_A NAMES libsundials_nvecserial.a REQUIRED)
+find_library(SUNDIALS_SUNMATRIXDENSE_A NAMES libsundials_sunmatrixdense.a REQUIRED)
+find_library(SUNDIALS_SUNLINSOLDENSE_A NAMES libsundials_sunlinsoldense.a REQUIRED)
+
+add_library(mobman_cvode SHARED src/cvode_core.cc)
+target_include_directories(mobman_cvode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(mobman_cvode PUBLIC cxx_std_17)
+set_target_properties(mobman_cvode PROPERTIES CXX_VISIBILITY_PRESET hidden
+                      VISIBILITY_INLINES_HIDDEN ON POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(mobman_cvode PRIVATE mobman_warnings
+  -Wl,--start-group ${SUNDIALS_CVODE_A} ${SUNDIALS_SUNLINSOLDENSE_A}
+  ${SUNDIALS_SUNMATRIXDENSE_A} ${SUNDIALS_NVECSERIAL_A} -Wl,--end-group m)
+target_link_options(mobman_cvode PRIVATE -Wl,--exclude-libs,ALL -Wl,-Bsymbolic)
+
+add_library(mobman_integrators src/simbody_cvode.cc)
+target_include_directories(mobman_integrators PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(mobman_integrators PUBLIC mobman_cvode mobman_simbody PRIVATE mobman_warnings)

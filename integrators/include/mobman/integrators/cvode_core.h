@@ -1,0 +1,97 @@
+// SUNDIALS CVODE (BDF, Newton, dense direct solver) behind a small C++
+// interface that does not expose SUNDIALS types.
+//
+// Simbody's libSimTKmath exports an old private copy of SUNDIALS' N_V*
+// symbols (ENVIRONMENT pitfall 2). This interface lives in its own shared
+// library, libmobman_cvode.so, which links the static SUNDIALS libraries
+// with -fvisibility=hidden, --exclude-libs,ALL and -Bsymbolic and exports
+// only the symbols below, so CVODE and Simbody's CPodes work in one process.
+#ifndef MOBMAN_INTEGRATORS_CVODE_CORE_H_
+#define MOBMAN_INTEGRATORS_CVODE_CORE_H_
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#define MOBMAN_CVODE_API __attribute__((visibility("default")))
+
+namespace mobman::cvode {
+
+/// An ODE y' = f(t, y) of size n, with an optional projection onto a
+/// constraint manifold (CVodeSetProjFn).
+struct Problem {
+  int n = 0;
+  /// ydot = f(t, y). Return 0 on success, > 0 for a recoverable failure
+  /// (CVODE retries with a smaller step), < 0 to stop.
+  std::function<int(double t, const double* y, double* ydot)> rhs;
+  /// Optional: write corr such that y + corr is on the manifold (to within
+  /// eps); if err is not null, project it too (in place). Same return codes.
+  std::function<int(double t, const double* y, double* corr, double eps, double* err)> project;
+};
+
+/// Options of the solver (meaning, unit, range).
+struct Settings {
+  double rtol = 1e-6;                 ///< relative tolerance, > 0
+  std::vector<double> atol;           ///< per-component absolute tolerance, each > 0 (size n)
+  int max_order = 5;                  ///< BDF order limit, 1..5
+  long max_steps = 500000;            ///< internal steps per advance() call, > 0
+  double max_step = 0.0;              ///< largest step [s], 0: unlimited
+  double initial_step = 0.0;          ///< first step [s], 0: CVODE's estimate
+  bool projection = false;            ///< use Problem::project (needs it set)
+  int max_error_test_failures = 7;    ///< per step
+  int max_convergence_failures = 10;  ///< per step
+  /// Throws std::invalid_argument naming the field, value and bound.
+  void Validate(int n) const;
+};
+
+/// CVODE's counters (cumulative since construction).
+struct Statistics {
+  long steps = 0;
+  long rhs_evals = 0;           ///< excluding those for the Jacobian
+  long rhs_evals_jacobian = 0;  ///< difference-quotient Jacobian evaluations of f
+  long jacobian_evals = 0;
+  long newton_iterations = 0;
+  long newton_failures = 0;  ///< nonlinear convergence failures
+  long error_test_failures = 0;
+  long projections = 0;
+  long projection_failures = 0;
+  double last_step = 0.0;
+  int last_order = 0;
+  long rhs_evals_total() const { return rhs_evals + rhs_evals_jacobian; }
+};
+
+/// Outcome of advance(): success or a failure naming the SUNDIALS function,
+/// the flag and the time.
+struct Status {
+  bool ok = true;
+  std::string message;  ///< empty on success
+};
+
+class MOBMAN_CVODE_API Solver {
+ public:
+  /// Sets up CVODE at (t0, y0). Throws std::invalid_argument for bad
+  /// settings, std::runtime_error naming the SUNDIALS function if set-up fails.
+  Solver(Problem problem, const Settings& settings, double t0, const std::vector<double>& y0);
+  ~Solver();
+  Solver(const Solver&) = delete;
+  Solver& operator=(const Solver&) = delete;
+
+  /// Integrates to tout. With stop_at_tout, CVODE never steps past tout
+  /// (CVodeSetStopTime): use it before a discontinuity (a new zero-order-
+  /// hold sample). The solution at t() is in y().
+  Status advance(double tout, bool stop_at_tout);
+  /// Restarts the method at (t, y) after a discontinuity (CVodeReInit).
+  Status reinit(double t, const std::vector<double>& y);
+  double t() const;
+  const std::vector<double>& y() const;
+  Statistics statistics() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mobman::cvode
+
+#endif  // MOBMAN_INTEGRATORS_CVODE_CORE_H_

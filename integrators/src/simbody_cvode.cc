@@ -1,0 +1,121 @@
+#include "mobman/integrators/simbody_cvode.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace mobman {
+
+CvodeSimbodyIntegrator::CvodeSimbodyIntegrator(const SimTK::System& system,
+                                               const CvodeOptions& options)
+    : system_(system), options_(options) {
+  auto bad = [](const std::string& m) { throw std::invalid_argument("Invalid option: " + m); };
+  if (!(options.atol_q > 0))
+    bad("tolerance.atol_q = " + std::to_string(options.atol_q) + ", must be > 0");
+  if (!(options.atol_u > 0))
+    bad("tolerance.atol_u = " + std::to_string(options.atol_u) + ", must be > 0");
+  if (!(options.atol_z > 0))
+    bad("tolerance.atol_z = " + std::to_string(options.atol_z) + ", must be > 0");
+}
+
+CvodeSimbodyIntegrator::~CvodeSimbodyIntegrator() = default;
+
+int CvodeSimbodyIntegrator::Rhs(double t, const double* y, double* ydot) {
+  try {
+    work_.updTime() = t;
+    SimTK::Vector& Y = work_.updY();
+    for (int i = 0; i < Y.size(); ++i) Y[i] = y[i];
+    system_.realize(work_, SimTK::Stage::Acceleration);
+    const SimTK::Vector& Yd = work_.getYDot();
+    for (int i = 0; i < Yd.size(); ++i) {
+      ydot[i] = Yd[i];
+      if (!std::isfinite(ydot[i])) return 1;  // recoverable: CVODE retries smaller
+    }
+    return 0;
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+int CvodeSimbodyIntegrator::Project(double t, const double* y, double* corr, double eps,
+                                    double* err) {
+  try {
+    work_.updTime() = t;
+    SimTK::Vector& Y = work_.updY();
+    for (int i = 0; i < Y.size(); ++i) Y[i] = y[i];
+    const int nq = work_.getNQ(), nu = work_.getNU();
+    SimTK::Vector qerr(nq, 0.0), uerr(nu, 0.0);
+    if (err) {
+      for (int i = 0; i < nq; ++i) qerr[i] = err[i];
+      for (int i = 0; i < nu; ++i) uerr[i] = err[nq + i];
+    }
+    SimTK::ProjectOptions opts(eps);
+    SimTK::ProjectResults res;
+    system_.realize(work_, SimTK::Stage::Position);
+    system_.projectQ(work_, qerr, opts, res);
+    if (res.getExitStatus() != SimTK::ProjectResults::Succeeded) return 1;
+    system_.realize(work_, SimTK::Stage::Velocity);
+    system_.projectU(work_, uerr, opts, res);
+    if (res.getExitStatus() != SimTK::ProjectResults::Succeeded) return 1;
+    const SimTK::Vector& Yp = work_.getY();
+    for (int i = 0; i < Yp.size(); ++i) corr[i] = Yp[i] - y[i];
+    if (err) {
+      for (int i = 0; i < nq; ++i) err[i] = qerr[i];
+      for (int i = 0; i < nu; ++i) err[nq + i] = uerr[i];
+    }
+    return 0;
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+void CvodeSimbodyIntegrator::initialize(const SimTK::State& state) {
+  state_ = state;
+  system_.realize(state_, SimTK::Stage::Time);
+  system_.project(state_, options_.rtol * 1e-2);
+  work_ = state_;
+  const int nq = state_.getNQ(), nu = state_.getNU(), nz = state_.getNZ();
+  cvode::Problem p;
+  p.n = nq + nu + nz;
+  p.rhs = [this](double t, const double* y, double* yd) { return Rhs(t, y, yd); };
+  if (options_.projection && state_.getNUErr() + state_.getNQErr() > 0) {
+    p.project = [this](double t, const double* y, double* c, double e, double* er) {
+      return Project(t, y, c, e, er);
+    };
+  }
+  cvode::Settings s;
+  s.rtol = options_.rtol;
+  s.atol.assign(nq, options_.atol_q);
+  s.atol.insert(s.atol.end(), nu, options_.atol_u);
+  s.atol.insert(s.atol.end(), nz, options_.atol_z);
+  s.max_order = options_.max_order;
+  s.max_steps = options_.max_steps;
+  s.max_step = options_.max_step;
+  s.projection = static_cast<bool>(p.project);
+  const SimTK::Vector& Y = state_.getY();
+  std::vector<double> y0(Y.size());
+  for (int i = 0; i < Y.size(); ++i) y0[i] = Y[i];
+  solver_ = std::make_unique<cvode::Solver>(std::move(p), s, state_.getTime(), y0);
+}
+
+cvode::Status CvodeSimbodyIntegrator::stepTo(double t, bool stop_at_t) {
+  const cvode::Status st = solver_->advance(t, stop_at_t);
+  state_.updTime() = solver_->t();
+  SimTK::Vector& Y = state_.updY();
+  const std::vector<double>& y = solver_->y();
+  for (int i = 0; i < Y.size(); ++i) Y[i] = y[i];
+  system_.realize(state_, SimTK::Stage::Velocity);
+  return st;
+}
+
+cvode::Status CvodeSimbodyIntegrator::reinitialize(const SimTK::State& state) {
+  state_ = state;
+  work_ = state;
+  const SimTK::Vector& Y = state_.getY();
+  std::vector<double> y(Y.size());
+  for (int i = 0; i < Y.size(); ++i) y[i] = Y[i];
+  return solver_->reinit(state_.getTime(), y);
+}
+
+cvode::Statistics CvodeSimbodyIntegrator::statistics() const { return solver_->statistics(); }
+
+}  // namespace mobman

@@ -1,0 +1,141 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mobman/integrators/cvode_core.h"
+#include "mobman/integrators/simbody_cvode.h"
+#include "mobman/model/plant.h"
+#include "support/test_support.h"
+
+namespace mobman {
+namespace {
+
+using ::testing::HasSubstr;
+
+cvode::Problem Dahlquist(double lambda) {
+  cvode::Problem p;
+  p.n = 1;
+  p.rhs = [lambda](double, const double* y, double* yd) {
+    yd[0] = lambda * y[0];
+    return 0;
+  };
+  return p;
+}
+
+TEST(Cvode, StiffDahlquistIsAccurateAndCheap) {
+  const double lambda = -1e4;
+  cvode::Settings s;
+  s.rtol = 1e-8;
+  s.atol = {1e-14};
+  cvode::Solver solver(Dahlquist(lambda), s, 0.0, {1.0});
+  ASSERT_TRUE(solver.advance(5e-4, false).ok);
+  // Global error of BDF at rtol 1e-8 over a few time constants: 1e-6 relative.
+  EXPECT_NEAR(solver.y()[0], std::exp(lambda * solver.t()), 1e-6 * std::exp(lambda * solver.t()));
+  ASSERT_TRUE(solver.advance(1.0, true).ok);
+  EXPECT_EQ(solver.t(), 1.0);  // stop time honoured exactly
+  EXPECT_LT(std::abs(solver.y()[0]), 1e-12);
+  // An explicit method would need > 1e4 steps for stability; BDF does not.
+  EXPECT_LT(solver.statistics().steps, 500);
+}
+
+TEST(Cvode, BadSettingsNameTheField) {
+  cvode::Settings s;
+  s.rtol = -1;
+  s.atol = {1e-8};
+  try {
+    cvode::Solver solver(Dahlquist(-1.0), s, 0.0, {1.0});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("tolerance.rtol = -1, must be > 0"));
+  }
+  s.rtol = 1e-6;
+  s.atol = {0.0};
+  EXPECT_THROW(cvode::Solver(Dahlquist(-1.0), s, 0.0, {1.0}), std::invalid_argument);
+}
+
+TEST(Cvode, StepLimitIsAStatusNamingTheFunction) {
+  cvode::Settings s;
+  s.rtol = 1e-10;
+  s.atol = {1e-12, 1e-12};
+  s.max_steps = 5;
+  cvode::Problem p;
+  p.n = 2;
+  p.rhs = [](double, const double* y, double* yd) {  // fast oscillator
+    yd[0] = 1e3 * y[1];
+    yd[1] = -1e3 * y[0];
+    return 0;
+  };
+  cvode::Solver solver(p, s, 0.0, {1.0, 0.0});
+  const cvode::Status st = solver.advance(10.0, false);
+  EXPECT_FALSE(st.ok);
+  EXPECT_THAT(st.message, HasSubstr("CVode failed at t = "));
+  EXPECT_THAT(st.message, HasSubstr("CV_TOO_MUCH_WORK"));
+}
+
+// CVODE and Simbody's CPodes (which carries its own old SUNDIALS) in one
+// process, on the same plant: both run and agree (ENVIRONMENT pitfall 2).
+TEST(Cvode, RunsBesideSimbodyCPodesAndAgrees) {
+  PlantOptions o;
+  o.fixed_base = true;
+  Plant plant(testing::DefaultRobot(), o);
+  SimTK::State s0 = plant.defaultState();
+  Eigen::VectorXd q(5);
+  q << 0.0, 0.3, 0.4, 0.6, 0.0;
+  plant.setConfiguration(s0, q);
+  plant.setHeldVoltages(s0, Eigen::VectorXd::Constant(5, 1.0));
+
+  SimTK::CPodesIntegrator cp(plant.system(), SimTK::CPodes::BDF);
+  cp.setAccuracy(1e-8);
+  cp.setInternalStepLimit(1000000);
+  cp.initialize(s0);
+  while (cp.getTime() < 0.3) cp.stepTo(0.3);
+  ASSERT_EQ(cp.getTime(), 0.3);
+  const Eigen::VectorXd q_cpodes = plant.configuration(cp.getState());
+
+  CvodeOptions co;
+  co.rtol = 1e-8;
+  co.atol_q = 1e-10;
+  co.atol_u = 1e-8;
+  co.atol_z = 1e-8;
+  CvodeSimbodyIntegrator cv(plant.system(), co);
+  cv.initialize(s0);
+  const cvode::Status st = cv.stepTo(0.3);
+  ASSERT_TRUE(st.ok) << st.message;
+  const Eigen::VectorXd q_cvode = plant.configuration(cv.state());
+  // Two BDF codes at 1e-8: global errors ~1e-7 rad after 0.3 s.
+  EXPECT_TRUE(testing::CompareMatrices(q_cvode, q_cpodes, 1e-5));
+  EXPECT_GT((q_cvode - q).norm(), 1e-2);  // the arm really moved
+  EXPECT_GT(cv.statistics().jacobian_evals, 0);
+}
+
+TEST(Cvode, ProjectionKeepsRollingConstraintWhileDriving) {
+  // 20 s of driving and turning at rtol 1e-6: CVODE's projection onto
+  // Simbody's constraint manifold keeps the axle's lateral speed at the
+  // projection tolerance. That tolerance is a weighted norm over all speeds,
+  // among them rotor speeds of up to ~300 rad/s (N = 50), so a single
+  // constraint equation is held to ~1e-6 * O(1) m/s: 1e-5 bound.
+  Plant plant(testing::DefaultRobot());
+  SimTK::State s = plant.defaultState();
+  plant.lockArm(s, true);
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(7);
+  u[5] = 8.0;
+  u[6] = 5.0;
+  plant.setHeldVoltages(s, u);
+  CvodeOptions co;
+  co.rtol = 1e-6;
+  CvodeSimbodyIntegrator cv(plant.system(), co);
+  cv.initialize(s);
+  double worst = 0.0;
+  for (int k = 1; k <= 40; ++k) {
+    const cvode::Status st = cv.stepTo(0.5 * k);
+    ASSERT_TRUE(st.ok) << st.message;
+    worst = std::max(worst, std::abs(plant.lateralAxleSpeed(cv.state())));
+  }
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_GT(plant.speeds(cv.state())[0], 0.1);  // it drove
+  EXPECT_GT(cv.statistics().projections, 0);
+}
+
+}  // namespace
+}  // namespace mobman
