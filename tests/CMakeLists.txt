@@ -26,5 +26,5 @@ add_dependencies(studies_test mobman)
 
 add_test(NAME format_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
 
-mobman_test(integrators_test integrators/cvode_test.cc)
+mobman_test(integrators_test integrators/cvode_test.cc integrators/integrator_test.cc)
 target_link_libraries(integrators_test PRIVATE mobman_integrators)

@@ -74,6 +74,10 @@ struct Solver::Impl {
     return self->problem.project(t, N_VGetArrayPointer(ycur), N_VGetArrayPointer(corr), eps,
                                  err ? N_VGetArrayPointer(err) : nullptr);
   }
+  static int Roots(realtype t, N_Vector y, realtype* g, void* data) {
+    auto* self = static_cast<Impl*>(data);
+    return self->problem.roots(t, N_VGetArrayPointer(y), g);
+  }
   static void ErrHandler(int code, const char* module, const char* function, char* msg,
                          void* data) {
     auto* self = static_cast<Impl*>(data);
@@ -139,6 +143,12 @@ Solver::Solver(Problem problem, const Settings& settings, double t0, const std::
   if (settings.initial_step > 0)
     m.Check(CVodeSetInitStep(m.mem, settings.initial_step), "CVodeSetInitStep");
   if (settings.projection) m.Check(CVodeSetProjFn(m.mem, &Impl::Proj), "CVodeSetProjFn");
+  if (m.problem.num_roots > 0) {
+    if (!m.problem.roots) {
+      throw std::invalid_argument("Problem::num_roots > 0 needs Problem::roots");
+    }
+    m.Check(CVodeRootInit(m.mem, m.problem.num_roots, &Impl::Roots), "CVodeRootInit");
+  }
   m.y_out = y0;
 }
 
@@ -173,6 +183,11 @@ Status Solver::advance(double tout, bool stop_at_tout) {
   m.t = tret;
   const double* yp = N_VGetArrayPointer(m.y);
   m.y_out.assign(yp, yp + m.problem.n);
+  if (flag == CV_ROOT_RETURN) {
+    st.root = true;
+    st.roots_found.assign(m.problem.num_roots, 0);
+    CVodeGetRootInfo(m.mem, st.roots_found.data());
+  }
   if (flag < 0) {
     char* name = CVodeGetReturnFlagName(flag);
     std::ostringstream os;

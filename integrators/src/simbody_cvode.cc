@@ -68,6 +68,27 @@ int CvodeSimbodyIntegrator::Project(double t, const double* y, double* corr, dou
   }
 }
 
+void CvodeSimbodyIntegrator::setEventFunctions(int count, EventFunction g) {
+  if (count < 0 || (count > 0 && !g)) {
+    throw std::invalid_argument("setEventFunctions: count must be >= 0 with a function");
+  }
+  num_events_ = count;
+  events_ = std::move(g);
+}
+
+int CvodeSimbodyIntegrator::Events(double t, const double* y, double* g) {
+  try {
+    work_.updTime() = t;
+    SimTK::Vector& Y = work_.updY();
+    for (int i = 0; i < Y.size(); ++i) Y[i] = y[i];
+    system_.realize(work_, SimTK::Stage::Velocity);
+    events_(work_, g);
+    return 0;
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
 void CvodeSimbodyIntegrator::initialize(const SimTK::State& state) {
   state_ = state;
   system_.realize(state_, SimTK::Stage::Time);
@@ -81,6 +102,10 @@ void CvodeSimbodyIntegrator::initialize(const SimTK::State& state) {
     p.project = [this](double t, const double* y, double* c, double e, double* er) {
       return Project(t, y, c, e, er);
     };
+  }
+  if (num_events_ > 0) {
+    p.num_roots = num_events_;
+    p.roots = [this](double t, const double* y, double* g) { return Events(t, y, g); };
   }
   cvode::Settings s;
   s.rtol = options_.rtol;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "mobman/integrators/cvode_core.h"
+#include "mobman/integrators/integrator.h"
 #include "mobman/integrators/simbody_cvode.h"
 #include "mobman/model/plant.h"
 #include "support/test_support.h"
@@ -73,6 +74,56 @@ TEST(Cvode, StepLimitIsAStatusNamingTheFunction) {
   EXPECT_THAT(st.message, HasSubstr("CV_TOO_MUCH_WORK"));
 }
 
+TEST(Cvode, RootfindingLocatesZeroCrossing) {
+  cvode::Problem p;
+  p.n = 2;
+  p.rhs = [](double, const double* y, double* yd) {  // x'' = -100 x
+    yd[0] = 10.0 * y[1];
+    yd[1] = -10.0 * y[0];
+    return 0;
+  };
+  p.num_roots = 1;
+  p.roots = [](double, const double* y, double* g) {
+    g[0] = y[0];
+    return 0;
+  };
+  cvode::Settings s;
+  s.rtol = 1e-10;
+  s.atol = {1e-12, 1e-12};
+  cvode::Solver solver(p, s, 0.0, {1.0, 0.0});
+  const cvode::Status st = solver.advance(1.0, false);
+  ASSERT_TRUE(st.ok) << st.message;
+  ASSERT_TRUE(st.root);
+  EXPECT_EQ(st.roots_found[0], -1);  // x decreasing through zero
+  // x = cos(10 t): first zero at pi / 20; CVODE locates roots to ~1e-10 s
+  // here (its root tolerance is ~100 unit roundoffs of t times the step).
+  EXPECT_NEAR(solver.t(), M_PI / 20.0, 1e-8);
+}
+
+TEST(Cvode, EventOnThePlantStopsAtTheCrossing) {
+  // The shoulder falls under gravity against its motor's back-EMF; an event
+  // at q_shoulder = 0.5 rad (a joint-stop contact would be such an event).
+  PlantOptions o;
+  o.fixed_base = true;
+  Plant plant(testing::DefaultRobot(), o);
+  SimTK::State s0 = plant.defaultState();
+  Eigen::VectorXd q(5);
+  q << 0.0, 0.3, 0.4, 0.6, 0.0;
+  plant.setConfiguration(s0, q);
+  CvodeOptions co;
+  co.rtol = 1e-8;
+  CvodeSimbodyIntegrator cv(plant.system(), co);
+  cv.setEventFunctions(
+      1, [&](const SimTK::State& s, double* g) { g[0] = plant.configuration(s)[1] - 0.5; });
+  cv.initialize(s0);
+  const cvode::Status st = cv.stepTo(5.0);
+  ASSERT_TRUE(st.ok) << st.message;
+  ASSERT_TRUE(st.root);
+  EXPECT_LT(cv.state().getTime(), 5.0);
+  // The state at the root is interpolated to the solver's accuracy.
+  EXPECT_NEAR(plant.configuration(cv.state())[1], 0.5, 1e-6);
+}
+
 // CVODE and Simbody's CPodes (which carries its own old SUNDIALS) in one
 // process, on the same plant: both run and agree (ENVIRONMENT pitfall 2).
 TEST(Cvode, RunsBesideSimbodyCPodesAndAgrees) {
@@ -135,6 +186,49 @@ TEST(Cvode, ProjectionKeepsRollingConstraintWhileDriving) {
   EXPECT_LT(worst, 1e-5);
   EXPECT_GT(plant.speeds(cv.state())[0], 0.1);  // it drove
   EXPECT_GT(cv.statistics().projections, 0);
+}
+
+// Sampled-data PD on the arm voltages (zero-order hold every 10 ms): with
+// stop times at the samples and a restart after each new hold, CVODE at
+// rtol 1e-6 matches a CPodes reference at 1e-9 run the same way, and every
+// sample is taken exactly at its instant.
+Eigen::VectorXd SampledRun(const std::string& method, double rtol) {
+  PlantOptions o;
+  o.fixed_base = true;
+  Plant plant(testing::DefaultRobot(), o);
+  SimTK::State s = plant.defaultState();
+  Eigen::VectorXd q0(5), goal(5);
+  q0 << 0.0, 0.3, 0.4, 0.6, 0.0;
+  goal << 0.5, 0.1, 0.9, 0.2, 0.3;
+  plant.setConfiguration(s, q0);
+  IntegratorOptions io;
+  io.method = method;
+  io.rtol = rtol;
+  io.atol_q = io.atol_u = io.atol_z = 1e-2 * rtol;
+  auto integ = MakeIntegrator(plant.system(), io);
+  integ->initialize(s);
+  const double dt = 0.01;
+  for (int k = 0; k < 50; ++k) {
+    SimTK::State held = integ->state();
+    const Eigen::VectorXd e = goal - plant.configuration(held);
+    plant.setHeldVoltages(held, 40.0 * e - 4.0 * plant.speeds(held));
+    integ->reinitialize(held);
+    const StepResult r = integ->stepTo((k + 1) * dt, /*stop_at_t=*/true);
+    EXPECT_TRUE(r.ok) << r.message;
+    EXPECT_DOUBLE_EQ(r.time, (k + 1) * dt);
+  }
+  return plant.configuration(integ->state());
+}
+
+TEST(Cvode, SampledDataWithStopTimesMatchesReference) {
+  const Eigen::VectorXd ref = SampledRun("cpodes", 1e-9);
+  const Eigen::VectorXd got = SampledRun("cvode", 1e-6);
+  // Global error at rtol 1e-6 over 50 restarts (each at order 1 with a small
+  // step): ~1e-5 rad; bound 1e-4 rad.
+  EXPECT_TRUE(testing::CompareMatrices(got, ref, 1e-4));
+  Eigen::VectorXd q0(5);
+  q0 << 0.0, 0.3, 0.4, 0.6, 0.0;
+  EXPECT_GT((ref - q0).norm(), 0.05);  // the controller moved the arm
 }
 
 }  // namespace

@@ -28,6 +28,10 @@ struct Problem {
   /// Optional: write corr such that y + corr is on the manifold (to within
   /// eps); if err is not null, project it too (in place). Same return codes.
   std::function<int(double t, const double* y, double* corr, double eps, double* err)> project;
+  /// Optional event functions g_i(t, y), i < num_roots (CVodeRootInit):
+  /// advance() stops where one changes sign. Same return codes as rhs.
+  int num_roots = 0;
+  std::function<int(double t, const double* y, double* g)> roots;
 };
 
 /// Options of the solver (meaning, unit, range).
@@ -66,6 +70,10 @@ struct Statistics {
 struct Status {
   bool ok = true;
   std::string message;  ///< empty on success
+  /// advance() stopped at a root of the event functions; roots_found[i] is
+  /// +1 or -1 (direction of the sign change of g_i) or 0.
+  bool root = false;
+  std::vector<int> roots_found;
 };
 
 class MOBMAN_CVODE_API Solver {

@@ -5,6 +5,7 @@
 
 #include <Simbody.h>
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -30,6 +31,11 @@ class CvodeSimbodyIntegrator {
   /// Throws std::invalid_argument naming the option for invalid options.
   CvodeSimbodyIntegrator(const SimTK::System& system, const CvodeOptions& options);
   ~CvodeSimbodyIntegrator();
+  /// Event functions g_i(state), i < count, evaluated on states realized
+  /// to Stage::Velocity; stepTo() stops where one changes sign (CVODE
+  /// rootfinding). Call before initialize().
+  using EventFunction = std::function<void(const SimTK::State& state, double* g)>;
+  void setEventFunctions(int count, EventFunction g);
   /// Starts at the given state (projected onto the constraints first).
   void initialize(const SimTK::State& state);
   /// Advances to t; with stop_at_t the solver never steps past t (use it
@@ -44,11 +50,14 @@ class CvodeSimbodyIntegrator {
  private:
   int Rhs(double t, const double* y, double* ydot);
   int Project(double t, const double* y, double* corr, double eps, double* err);
+  int Events(double t, const double* y, double* g);
   const SimTK::System& system_;
   CvodeOptions options_;
   SimTK::State work_;   // evaluation state of the callbacks
   SimTK::State state_;  // the solution at the last returned time
   std::unique_ptr<cvode::Solver> solver_;
+  int num_events_ = 0;
+  EventFunction events_;
 };
 
 }  // namespace mobman

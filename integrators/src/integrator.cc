@@ -1,0 +1,274 @@
+#include "mobman/integrators/integrator.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "mobman/integrators/simbody_cvode.h"
+
+namespace mobman {
+namespace {
+
+std::string Num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+[[noreturn]] void Bad(const std::string& m) { throw std::invalid_argument("Invalid option: " + m); }
+
+// --- CVODE ----------------------------------------------------------------
+class CvodeAdapter : public Integrator {
+ public:
+  CvodeAdapter(const SimTK::System& system, const IntegratorOptions& o)
+      : name_(o.method), driver_(system, [&] {
+          CvodeOptions c;
+          c.rtol = o.rtol;
+          c.atol_q = o.atol_q;
+          c.atol_u = o.atol_u;
+          c.atol_z = o.atol_z;
+          c.projection = o.projection;
+          c.max_steps = o.max_steps;
+          c.max_step = o.max_step;
+          return c;
+        }()) {}
+  void initialize(const SimTK::State& s) override { driver_.initialize(s); }
+  StepResult stepTo(double t, bool stop) override {
+    const cvode::Status st = driver_.stepTo(t, stop);
+    return StepResult{st.ok, driver_.state().getTime(), st.message};
+  }
+  void reinitialize(const SimTK::State& s) override { driver_.reinitialize(s); }
+  const SimTK::State& state() const override { return driver_.state(); }
+  IntegratorStatistics statistics() const override {
+    const cvode::Statistics c = driver_.statistics();
+    IntegratorStatistics s;
+    s.steps = c.steps;
+    s.rhs_evals = c.rhs_evals_total();
+    s.jacobian_evals = c.jacobian_evals;
+    s.newton_iterations = c.newton_iterations;
+    s.newton_failures = c.newton_failures;
+    s.error_test_failures = c.error_test_failures;
+    s.projections = c.projections;
+    s.last_step = c.last_step;
+    s.last_order = c.last_order;
+    return s;
+  }
+  const std::string& name() const override { return name_; }
+
+ private:
+  std::string name_;
+  CvodeSimbodyIntegrator driver_;
+};
+
+// --- Simbody's own integrators -------------------------------------------
+class SimbodyAdapter : public Integrator {
+ public:
+  SimbodyAdapter(const SimTK::System& system, const IntegratorOptions& o) : name_(o.method) {
+    if (o.method == "rk-merson") {
+      integ_ = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(system);
+    } else if (o.method == "cpodes") {
+      integ_ = std::make_unique<SimTK::CPodesIntegrator>(system, SimTK::CPodes::BDF);
+    } else {
+      integ_ = std::make_unique<SimTK::SemiExplicitEuler2Integrator>(system);
+    }
+    integ_->setAccuracy(o.rtol);
+    integ_->setConstraintTolerance(o.rtol);
+    integ_->setInternalStepLimit(static_cast<int>(std::min<long>(o.max_steps, 1 << 30)));
+    if (o.max_step > 0) integ_->setMaximumStepSize(o.max_step);
+    integ_->setProjectEveryStep(o.projection);
+  }
+  void initialize(const SimTK::State& s) override { integ_->initialize(s); }
+  StepResult stepTo(double t, bool stop) override {
+    StepResult r;
+    try {
+      // The first call only starts the continuous interval; step until t.
+      int guard = 0;
+      while (integ_->getTime() < t) {
+        const auto st = integ_->stepTo(t, stop ? t : SimTK::Infinity);
+        if (st == SimTK::Integrator::EndOfSimulation || ++guard > 1000000) {
+          r.ok = false;
+          r.message = name_ + ": stopped at t = " + Num(integ_->getTime()) + " (" +
+                      integ_->getTerminationReasonString(integ_->getTerminationReason()) + ")";
+          break;
+        }
+      }
+    } catch (const std::exception& e) {
+      r.ok = false;
+      std::string what = e.what();
+      r.message = name_ + " (Simbody) failed at t = " + Num(integ_->getTime()) + ": " +
+                  what.substr(0, what.find('\n', what.find('\n') + 1));
+    }
+    r.time = integ_->getTime();
+    return r;
+  }
+  void reinitialize(const SimTK::State& s) override {
+    steps_offset_ += integ_->getNumStepsTaken();
+    rhs_offset_ += integ_->getNumRealizations();
+    integ_->initialize(s);
+  }
+  const SimTK::State& state() const override { return integ_->getState(); }
+  IntegratorStatistics statistics() const override {
+    IntegratorStatistics s;
+    s.steps = steps_offset_ + integ_->getNumStepsTaken();
+    s.rhs_evals = rhs_offset_ + integ_->getNumRealizations();
+    s.error_test_failures = integ_->getNumErrorTestFailures();
+    s.newton_failures = integ_->getNumConvergenceTestFailures();
+    s.newton_iterations = integ_->getNumIterations();
+    s.projections = integ_->getNumProjections();
+    s.last_step = integ_->getPreviousStepSizeTaken();
+    return s;
+  }
+  const std::string& name() const override { return name_; }
+
+ private:
+  std::string name_;
+  std::unique_ptr<SimTK::Integrator> integ_;
+  long steps_offset_ = 0;
+  long rhs_offset_ = 0;
+};
+
+// --- Fixed-step explicit Euler and RK4 on the whole state Y ----------------
+class FixedStep : public Integrator {
+ public:
+  FixedStep(const SimTK::System& system, const IntegratorOptions& o)
+      : system_(system),
+        name_(o.method),
+        h_(o.step),
+        rk4_(o.method == "rk4"),
+        projection_(o.projection) {}
+  void initialize(const SimTK::State& s) override {
+    state_ = s;
+    system_.realize(state_, SimTK::Stage::Time);
+    constrained_ = state_.getNQErr() + state_.getNUErr() > 0;
+    if (projection_) project();
+    system_.realize(state_, SimTK::Stage::Velocity);
+    work_ = state_;
+  }
+  StepResult stepTo(double t, bool /*stop: never steps past t*/) override {
+    StepResult r;
+    try {
+      while (state_.getTime() < t) {
+        const double t0 = state_.getTime();
+        // Land exactly on t; steps within 1e-9 h of t count as reaching it.
+        const double h = (t - t0 < h_ * (1 + 1e-9)) ? t - t0 : h_;
+        step(t0, h);
+        ++stats_.steps;
+        if (!isFinite()) {
+          r.ok = false;
+          r.message = name_ + ": the state became non-finite at t = " + Num(state_.getTime()) +
+                      " (step " + Num(h_) + " s is beyond the method's stability limit?)";
+          break;
+        }
+        if (projection_) project();
+      }
+      system_.realize(state_, SimTK::Stage::Velocity);
+    } catch (const std::exception& e) {
+      r.ok = false;
+      r.message = name_ + " failed at t = " + Num(state_.getTime()) + ": " + e.what();
+    }
+    stats_.last_step = h_;
+    r.time = state_.getTime();
+    return r;
+  }
+  void reinitialize(const SimTK::State& s) override {
+    state_ = s;
+    system_.realize(state_, SimTK::Stage::Velocity);
+    work_ = state_;
+  }
+  const SimTK::State& state() const override { return state_; }
+  IntegratorStatistics statistics() const override { return stats_; }
+  const std::string& name() const override { return name_; }
+
+ private:
+  SimTK::Vector f(double t, const SimTK::Vector& y) {
+    // work_ has the structure of state_ (copied once, at initialize): only
+    // time and Y change here, and discrete variables are constant.
+    work_.updTime() = t;
+    work_.updY() = y;
+    system_.realize(work_, SimTK::Stage::Acceleration);
+    ++stats_.rhs_evals;
+    return work_.getYDot();
+  }
+  void step(double t, double h) {
+    const SimTK::Vector y = state_.getY();
+    SimTK::Vector next;
+    if (!rk4_) {
+      next = y + h * f(t, y);
+    } else {
+      const SimTK::Vector k1 = f(t, y);
+      const SimTK::Vector k2 = f(t + h / 2, y + (h / 2) * k1);
+      const SimTK::Vector k3 = f(t + h / 2, y + (h / 2) * k2);
+      const SimTK::Vector k4 = f(t + h, y + h * k3);
+      next = y + (h / 6) * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+    state_.updTime() = t + h;
+    state_.updY() = next;
+  }
+  void project() {
+    if (!constrained_) return;
+    system_.realize(state_, SimTK::Stage::Time);
+    system_.project(state_, 1e-10);
+    ++stats_.projections;
+  }
+  bool isFinite() const {
+    const SimTK::Vector& y = state_.getY();
+    for (int i = 0; i < y.size(); ++i)
+      if (!std::isfinite(y[i])) return false;
+    return true;
+  }
+  const SimTK::System& system_;
+  std::string name_;
+  double h_;
+  bool rk4_;
+  bool projection_;
+  bool constrained_ = false;
+  SimTK::State state_;
+  SimTK::State work_;
+  IntegratorStatistics stats_;
+};
+
+}  // namespace
+
+const std::vector<std::string>& IntegratorNames() {
+  static const std::vector<std::string> names = {
+      "cvode", "rk-merson", "cpodes", "semi-explicit-euler2", "euler", "rk4"};
+  return names;
+}
+
+void IntegratorOptions::Validate(double duration) const {
+  bool known = false;
+  std::string list;
+  for (const std::string& n : IntegratorNames()) {
+    known |= n == method;
+    list += (list.empty() ? "" : ", ") + n;
+  }
+  if (!known) Bad("integrator.method = '" + method + "' is unknown; expected one of " + list);
+  if (fixedStep()) {
+    if (!(step > 0.0) || !std::isfinite(step)) {
+      Bad("integrator.step = " + Num(step) + ", must be > 0 s for method '" + method + "'");
+    }
+    if (step > duration) {
+      Bad("integrator.step = " + Num(step) + " s is longer than the run (" + Num(duration) + " s)");
+    }
+  } else if (!(rtol > 0.0) || !(rtol < 1.0)) {
+    Bad("integrator.rtol = " + Num(rtol) + ", must be > 0 and < 1");
+  }
+  for (auto [name, v] :
+       {std::pair<const char*, double>{"atol_q", atol_q}, {"atol_u", atol_u}, {"atol_z", atol_z}}) {
+    if (!(v > 0.0) || !std::isfinite(v)) {
+      Bad(std::string("integrator.") + name + " = " + Num(v) + ", must be > 0");
+    }
+  }
+  if (max_steps <= 0) Bad("integrator.max_steps = " + std::to_string(max_steps) + ", must be > 0");
+  if (!(max_step >= 0.0)) Bad("integrator.max_step = " + Num(max_step) + ", must be >= 0");
+}
+
+std::unique_ptr<Integrator> MakeIntegrator(const SimTK::System& system,
+                                           const IntegratorOptions& options) {
+  options.Validate();
+  if (options.method == "cvode") return std::make_unique<CvodeAdapter>(system, options);
+  if (options.fixedStep()) return std::make_unique<FixedStep>(system, options);
+  return std::make_unique<SimbodyAdapter>(system, options);
+}
+
+}  // namespace mobman
