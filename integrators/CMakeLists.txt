@@ -18,6 +18,6 @@ target_link_libraries(mobman_cvode PRIVATE mobman_warnings
   ${SUNDIALS_SUNMATRIXDENSE_A} ${SUNDIALS_NVECSERIAL_A} -Wl,--end-group m)
 target_link_options(mobman_cvode PRIVATE -Wl,--exclude-libs,ALL -Wl,-Bsymbolic)
 
-add_library(mobman_integrators src/simbody_cvode.cc src/integrator.cc)
+add_library(mobman_integrators src/simbody_cvode.cc src/integrator.cc src/trajectory.cc)
 target_include_directories(mobman_integrators PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mobman_integrators PUBLIC mobman_cvode mobman_simbody PRIVATE mobman_warnings)
+target_link_libraries(mobman_integrators PUBLIC mobman_cvode mobman_model PRIVATE mobman_warnings)

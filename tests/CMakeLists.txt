@@ -21,7 +21,8 @@ mobman_test(model_test
   model/plant_test.cc
   model/plant_simulation_test.cc)
 
-mobman_test(studies_test studies/cli_test.cc)
+mobman_test(studies_test studies/cli_test.cc studies/accuracy_test.cc)
+target_link_libraries(studies_test PRIVATE mobman_studies)
 add_dependencies(studies_test mobman)
 
 add_test(NAME format_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)

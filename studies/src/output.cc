@@ -74,6 +74,17 @@ void CsvWriter::row(const std::vector<double>& values) {
   o << "\n";
 }
 
+void CsvWriter::rowText(const std::vector<std::string>& text, const std::vector<double>& values) {
+  if (text.size() + values.size() != n_) {
+    throw std::logic_error("CsvWriter::rowText: " + std::to_string(text.size() + values.size()) +
+                           " values for " + std::to_string(n_) + " columns");
+  }
+  std::ostream& o = file_.stream();
+  for (size_t i = 0; i < text.size(); ++i) o << (i ? "," : "") << text[i];
+  for (size_t i = 0; i < values.size(); ++i) o << (text.empty() && i == 0 ? "" : ",") << values[i];
+  o << "\n";
+}
+
 void WriteJson(const std::string& path, const nlohmann::ordered_json& value) {
   AtomicFile f(path);
   f.stream() << value.dump(2) << "\n";

@@ -45,6 +45,8 @@ class CsvWriter {
  public:
   CsvWriter(const std::string& path, const std::vector<std::string>& columns);
   void row(const std::vector<double>& values);
+  /// A row whose first columns are text (not quoted: no commas allowed).
+  void rowText(const std::vector<std::string>& text, const std::vector<double>& values);
   void commit() { file_.commit(); }
   size_t columns() const { return n_; }
 

@@ -3,8 +3,10 @@
 #define MOBMAN_TESTS_SUPPORT_TEST_SUPPORT_H_
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -92,6 +94,25 @@ inline Eigen::VectorXd RandomArmConfiguration(const RobotDescription& robot, std
     q[i] = d(rng);
   }
   return q;
+}
+
+/// Output and exit status of the mobman program.
+struct CommandResult {
+  int status = -1;
+  std::string out;  ///< stdout and stderr
+};
+
+/// Runs the mobman program with the arguments (a shell word list).
+inline CommandResult RunMobman(const std::string& args) {
+  const std::string cmd = std::string(MOBMAN_BINARY) + " " + args + " 2>&1";
+  CommandResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
 }
 
 }  // namespace mobman::testing

@@ -1,0 +1,50 @@
+// Sampled trajectories of the plant, reference solutions and global error
+// norms for accuracy studies.
+#ifndef MOBMAN_INTEGRATORS_TRAJECTORY_H_
+#define MOBMAN_INTEGRATORS_TRAJECTORY_H_
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "mobman/integrators/integrator.h"
+#include "mobman/model/plant.h"
+
+namespace mobman {
+
+/// The plant's state in independent coordinates at sample times.
+struct Trajectory {
+  std::vector<double> t;
+  std::vector<Eigen::VectorXd> q;        ///< Plant::configuration
+  std::vector<Eigen::VectorXd> nu;       ///< Plant::speeds
+  std::vector<Eigen::VectorXd> current;  ///< Plant::currents
+  std::vector<double> constraint_error;  ///< Plant::constraintError
+  bool complete = false;                 ///< reached the end time
+  std::string failure;                   ///< what failed, when not complete
+  IntegratorStatistics statistics;
+  double wall_s = 0.0;  ///< wall time of the integration only
+};
+
+/// Integrates the plant from `initial` to `duration` with the integrator,
+/// sampling every `dt` (stop times at the samples). Never throws for a
+/// numerical failure: the trajectory up to it is returned, marked incomplete.
+Trajectory SampleTrajectory(const Plant& plant, const SimTK::State& initial,
+                            const IntegratorOptions& options, double duration, double dt);
+
+/// Global error of a trajectory against a reference at the common samples:
+/// maxima over samples of the infinity norm of the differences per group,
+/// and `relative`, the largest of those divided by the largest magnitude
+/// of the reference in that group (comparable with a requested rtol).
+struct TrajectoryError {
+  double q = 0.0;           ///< [m, rad]
+  double nu = 0.0;          ///< [m/s, rad/s]
+  double current = 0.0;     ///< [A]
+  double relative = 0.0;    ///< dimensionless
+  double constraint = 0.0;  ///< largest constraint violation of the trajectory
+  int samples = 0;          ///< samples compared
+};
+TrajectoryError CompareTrajectories(const Trajectory& a, const Trajectory& reference);
+
+}  // namespace mobman
+
+#endif  // MOBMAN_INTEGRATORS_TRAJECTORY_H_

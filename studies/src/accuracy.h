@@ -1,0 +1,50 @@
+// `mobman accuracy`: accuracy study of the stiff coupled plant (work-precision
+// of every integrator against a reference, stiffness, inductance sweep).
+#ifndef MOBMAN_STUDIES_ACCURACY_H_
+#define MOBMAN_STUDIES_ACCURACY_H_
+
+#include <string>
+#include <vector>
+
+namespace mobman {
+
+/// The study's configuration; maps one-to-one onto studies/configs/accuracy.yaml.
+struct AccuracyConfig {
+  double duration = 10.0;         ///< simulated time [s], > 0
+  double sample_interval = 0.05;  ///< error sampling [s], 0 < dt <= duration
+  int seed = 0;                   ///< unused by this deterministic study
+  // scenario
+  std::vector<double> q0 = {0.0, 0.0, 0.0, 0.0, 0.2, 1.2, 0.5, 0.0};  ///< x, y, theta, arm [m, rad]
+  std::vector<double> arm_goal = {1.2, 0.8, 0.4, -0.6, 1.0};          ///< [rad]
+  double kp = 40.0;                                                   ///< [V/rad], >= 0
+  double kd = 4.0;                                                    ///< [V s/rad], >= 0
+  double wheel_right_volts = 8.0;                                     ///< [V]
+  double wheel_left_volts = 5.0;                                      ///< [V]
+  double payload = 0.0;                                               ///< [kg], >= 0
+  // reference
+  double reference_rtol = 1e-10;  ///< 0 < rtol < 1
+  // sweep
+  std::vector<std::string> adaptive = {"cvode", "rk-merson", "cpodes", "semi-explicit-euler2"};
+  std::vector<double> tolerances = {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8};
+  std::vector<std::string> fixed = {"euler", "rk4"};
+  std::vector<double> steps = {4e-4, 2e-4, 1e-4};
+  long max_steps = 300000;
+  // inductance sweep
+  std::vector<double> l_values = {2e-2, 2e-3, 2e-4, 2e-5, 2e-6};
+  double l_duration = 0.2;
+  double l_rtol = 1e-6;
+  std::vector<std::string> l_integrators = {"cvode", "rk-merson", "rk4"};
+  double l_rk4_step = 1e-4;
+
+  /// Throws InputError naming the field, its value and the bound.
+  void Validate() const;
+};
+
+/// Reads a configuration file (keys as in studies/configs/accuracy.yaml;
+/// missing keys keep their defaults). Throws InputError naming the file,
+/// the key and the problem, including for an unknown key.
+AccuracyConfig LoadAccuracyConfig(const std::string& path);
+
+}  // namespace mobman
+
+#endif  // MOBMAN_STUDIES_ACCURACY_H_

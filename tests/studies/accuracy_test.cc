@@ -1,0 +1,137 @@
+// `mobman accuracy`: configuration, outputs and the ordering of methods on a
+// shortened scenario.
+#include "accuracy.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "mobman/model/robot_description.h"
+#include "support/test_support.h"
+
+namespace mobman {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+std::string ConfigError(const std::string& yaml) {
+  testing::TempDir dir;
+  testing::WriteText(dir.file("c.yaml"), yaml);
+  try {
+    LoadAccuracyConfig(dir.file("c.yaml")).Validate();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(AccuracyConfig, ShippedFileEqualsStructDefaults) {
+  const AccuracyConfig file = LoadAccuracyConfig(testing::DataDir() + "/configs/accuracy.yaml");
+  const AccuracyConfig def;
+  EXPECT_EQ(file.duration, def.duration);
+  EXPECT_EQ(file.sample_interval, def.sample_interval);
+  EXPECT_EQ(file.q0, def.q0);
+  EXPECT_EQ(file.arm_goal, def.arm_goal);
+  EXPECT_EQ(file.kp, def.kp);
+  EXPECT_EQ(file.kd, def.kd);
+  EXPECT_EQ(file.wheel_right_volts, def.wheel_right_volts);
+  EXPECT_EQ(file.wheel_left_volts, def.wheel_left_volts);
+  EXPECT_EQ(file.payload, def.payload);
+  EXPECT_EQ(file.reference_rtol, def.reference_rtol);
+  EXPECT_EQ(file.adaptive, def.adaptive);
+  EXPECT_EQ(file.tolerances, def.tolerances);
+  EXPECT_EQ(file.fixed, def.fixed);
+  EXPECT_EQ(file.steps, def.steps);
+  EXPECT_EQ(file.max_steps, def.max_steps);
+  EXPECT_EQ(file.l_values, def.l_values);
+  EXPECT_EQ(file.l_duration, def.l_duration);
+  EXPECT_EQ(file.l_rtol, def.l_rtol);
+  EXPECT_EQ(file.l_integrators, def.l_integrators);
+  EXPECT_EQ(file.l_rk4_step, def.l_rk4_step);
+}
+
+TEST(AccuracyConfig, BadValuesNameTheField) {
+  EXPECT_THAT(ConfigError("sweep:\n  tolerances: [1.0e-4, -1]\n"),
+              HasSubstr("accuracy.sweep.tolerances = -1, must be > 0 and < 1"));
+  EXPECT_THAT(ConfigError("reference:\n  rtol: .nan\n"),
+              HasSubstr("accuracy.reference.rtol = nan"));
+  EXPECT_THAT(ConfigError("sweep:\n  adaptive: [cvode, verlet]\n"),
+              AllOf(HasSubstr("unknown integrator 'verlet'"), HasSubstr("rk-merson")));
+  EXPECT_THAT(ConfigError("sweep:\n  adaptive: [euler]\n"), HasSubstr("is fixed-step"));
+  EXPECT_THAT(ConfigError("duration: 1.0\nsample_interval: 2.0\n"),
+              HasSubstr("sample_interval = 2, must be <= duration"));
+  EXPECT_THAT(ConfigError("duration: 0\n"), HasSubstr("accuracy.duration = 0, must be > 0"));
+  EXPECT_THAT(ConfigError("sweep:\n  tolerance: [1.0e-4]\n"),
+              AllOf(HasSubstr("line 2"), HasSubstr("unknown key 'sweep.tolerance'")));
+  EXPECT_THAT(ConfigError("sweep:\n  max_steps: many\n"),
+              HasSubstr("sweep.max_steps has the wrong type"));
+  EXPECT_THAT(ConfigError("duration: [1\n"), HasSubstr("not valid YAML"));
+}
+
+// A 0.3 s version of the default study: every integrator, two settings each,
+// an explicit Euler step beyond its stability limit and a short inductance
+// sweep. About 15 s on two cores.
+TEST(AccuracyStudy, ShortScenarioWritesResultsAndRanksMethods) {
+  testing::TempDir dir;
+  testing::WriteText(dir.file("c.yaml"), R"(duration: 0.3
+sample_interval: 0.05
+reference:
+  rtol: 1.0e-9
+sweep:
+  tolerances: [1.0e-4, 1.0e-6]
+  steps: [6.0e-4, 1.0e-4]
+inductance_sweep:
+  values: [2.0e-2, 2.0e-5]
+  duration: 0.02
+  integrators: [cvode, rk-merson]
+)");
+  const std::string out = dir.file("run");
+  const testing::CommandResult r = testing::RunMobman(
+      "accuracy --quiet --no-plots --jobs 2 --config " + dir.file("c.yaml") + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  for (const char* f :
+       {"work_precision.csv", "inductance_sweep.csv", "config.json", "summary.json"})
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+  const std::string csv = testing::ReadText(out + "/work_precision.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "integrator,tolerance,step,error,error_q,error_u,error_current,constraint_error,"
+            "rhs_evals,steps,wall_s");
+  const auto s = nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
+  // The reference is checked by a second, different method.
+  EXPECT_LT(s["reference"]["agreement_relative"].get<double>(), 1e-6);
+  // Explicit Euler at 6e-4 s is beyond the stability limit of the ~0.15 ms
+  // electrical time constants: reported as a failure, not dropped.
+  bool euler_failed = false;
+  for (const auto& f : s["failures"])
+    euler_failed |= f["integrator"] == "euler" && f["step"].get<double>() == 6e-4;
+  EXPECT_TRUE(euler_failed) << s["failures"].dump();
+  // The stiff electrics: CVODE at 1e-6 is more accurate than RK-Merson at
+  // 1e-4 and needs fewer right-hand sides (RK-Merson is stability-limited).
+  const auto& cv = s["integrators"]["cvode"][1];
+  const auto& rk = s["integrators"]["rk-merson"][0];
+  EXPECT_LT(cv["observed_error"].get<double>(), 10 * rk["observed_error"].get<double>());
+  EXPECT_LT(cv["rhs_evals"].get<double>(), rk["rhs_evals"].get<double>());
+  // Euler's observed order is 1 (within 0.3) when both runs complete; here
+  // the coarse one failed, so no order is claimed for it.
+  EXPECT_FALSE(s["integrators"]["euler"][1].contains("observed_order"));
+  const double fastest = s["stiffness"]["linearised"][0]["fastest_decay_rate_per_s"].get<double>();
+  EXPECT_GT(fastest, 1e3);  // electrical: r / L ~ 4000-6700 1/s
+  EXPECT_GT(s["stiffness"]["linearised"][0]["stiffness_ratio"].get<double>(), 100.0);
+}
+
+TEST(AccuracyStudy, BadConfigurationIsOneLineBeforeAnythingRuns) {
+  testing::TempDir dir;
+  testing::WriteText(dir.file("c.yaml"), "sweep:\n  steps: [20.0]\n");
+  const std::string out = dir.file("run");
+  const testing::CommandResult r =
+      testing::RunMobman("accuracy --no-plots --config " + dir.file("c.yaml") + " --out " + out);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("sweep.steps contains 20 s, longer than the run (10 s)"));
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+}  // namespace
+}  // namespace mobman
