@@ -15,6 +15,23 @@ std::string Num(double v) {
   return os.str();
 }
 
+// Simbody's exception texts span several lines; a status is one line.
+std::string OneLine(const std::string& text, size_t max_chars = 400) {
+  std::string out;
+  bool space = false;
+  for (char c : text) {
+    if (c == '\n' || c == '\r' || c == '\t' || c == ' ') {
+      space = !out.empty();
+      continue;
+    }
+    if (space) out += ' ';
+    space = false;
+    out += c;
+  }
+  if (out.size() > max_chars) out = out.substr(0, max_chars) + " ...";
+  return out;
+}
+
 [[noreturn]] void Bad(const std::string& m) { throw std::invalid_argument("Invalid option: " + m); }
 
 // --- CVODE ----------------------------------------------------------------
@@ -94,9 +111,8 @@ class SimbodyAdapter : public Integrator {
       }
     } catch (const std::exception& e) {
       r.ok = false;
-      std::string what = e.what();
-      r.message = name_ + " (Simbody) failed at t = " + Num(integ_->getTime()) + ": " +
-                  what.substr(0, what.find('\n', what.find('\n') + 1));
+      r.message =
+          name_ + " (Simbody) failed at t = " + Num(integ_->getTime()) + ": " + OneLine(e.what());
     }
     r.time = integ_->getTime();
     return r;
@@ -164,7 +180,10 @@ class FixedStep : public Integrator {
       system_.realize(state_, SimTK::Stage::Velocity);
     } catch (const std::exception& e) {
       r.ok = false;
-      r.message = name_ + " failed at t = " + Num(state_.getTime()) + ": " + e.what();
+      // Typically the projection of a diverging state: the step is beyond
+      // the method's stability limit.
+      r.message = name_ + " failed at t = " + Num(state_.getTime()) + " with step " + Num(h_) +
+                  " s: " + OneLine(e.what());
     }
     stats_.last_step = h_;
     r.time = state_.getTime();

@@ -31,6 +31,7 @@ Trajectory SampleTrajectory(const Plant& plant, const SimTK::State& initial,
   tr.complete = true;
   for (int k = 1; k <= n; ++k) {
     const StepResult r = integ->stepTo(k == n ? duration : k * dt, true);
+    tr.end_time = r.time;
     if (!r.ok) {
       tr.complete = false;
       tr.failure = r.message;

@@ -317,7 +317,7 @@ void RunAccuracy(const AccuracyArgs& a) {
                           {"tolerance", j.tolerance},
                           {"step", j.step},
                           {"what", j.result.failure},
-                          {"reached_s", j.result.t.empty() ? 0.0 : j.result.t.back()}});
+                          {"reached_s", j.result.end_time}});
     }
     by_method[j.method].push_back(&j);
     errs_by_method[j.method].push_back(e);

@@ -20,6 +20,7 @@ struct Trajectory {
   std::vector<Eigen::VectorXd> current;  ///< Plant::currents
   std::vector<double> constraint_error;  ///< Plant::constraintError
   bool complete = false;                 ///< reached the end time
+  double end_time = 0.0;                 ///< time reached (where it failed, if incomplete)
   std::string failure;                   ///< what failed, when not complete
   IntegratorStatistics statistics;
   double wall_s = 0.0;  ///< wall time of the integration only
