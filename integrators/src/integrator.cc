@@ -80,7 +80,8 @@ class CvodeAdapter : public Integrator {
 // --- Simbody's own integrators -------------------------------------------
 class SimbodyAdapter : public Integrator {
  public:
-  SimbodyAdapter(const SimTK::System& system, const IntegratorOptions& o) : name_(o.method) {
+  SimbodyAdapter(const SimTK::System& system, const IntegratorOptions& o)
+      : name_(o.method), max_steps_(o.max_steps) {
     if (o.method == "rk-merson") {
       integ_ = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(system);
     } else if (o.method == "cpodes") {
@@ -99,10 +100,15 @@ class SimbodyAdapter : public Integrator {
     StepResult r;
     try {
       // The first call only starts the continuous interval; step until t.
-      int guard = 0;
       while (integ_->getTime() < t) {
         const auto st = integ_->stepTo(t, stop ? t : SimTK::Infinity);
-        if (st == SimTK::Integrator::EndOfSimulation || ++guard > 1000000) {
+        if (st == SimTK::Integrator::ReachedStepLimit) {
+          r.ok = false;
+          r.message = name_ + ": the step limit (max_steps = " + std::to_string(max_steps_) +
+                      " per stepTo) was reached at t = " + Num(integ_->getTime());
+          break;
+        }
+        if (st == SimTK::Integrator::EndOfSimulation) {
           r.ok = false;
           r.message = name_ + ": stopped at t = " + Num(integ_->getTime()) + " (" +
                       integ_->getTerminationReasonString(integ_->getTerminationReason()) + ")";
@@ -138,6 +144,7 @@ class SimbodyAdapter : public Integrator {
 
  private:
   std::string name_;
+  long max_steps_;
   std::unique_ptr<SimTK::Integrator> integ_;
   long steps_offset_ = 0;
   long rhs_offset_ = 0;

@@ -291,8 +291,17 @@ void RunAccuracy(const AccuracyArgs& a) {
   const Job& ref = jobs[0];
   const Job& check = jobs[1];
   if (!ref.result.complete) {
-    throw InputError("the reference solution (CVODE at rtol " + Num(c.reference_rtol) +
-                     ") failed: " + ref.result.failure);
+    // A numerical outcome, not bad input: the summary says what happened.
+    WriteJson(dir + "/summary.json",
+              {{"study", "accuracy"},
+               {"complete", false},
+               {"failure", "the reference solution (CVODE at rtol " + Num(c.reference_rtol) +
+                               ") failed: " + ref.result.failure},
+               {"reference_reached_s", ref.result.end_time}});
+    std::cerr << "mobman: the reference solution failed at t = " << ref.result.end_time << ": "
+              << ref.result.failure << "\n";
+    CommandStatus() = 1;
+    return;
   }
   const TrajectoryError agreement = CompareTrajectories(check.result, ref.result);
 

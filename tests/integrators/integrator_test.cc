@@ -171,6 +171,24 @@ TEST_P(EveryIntegrator, BadSetupThrowsWithMessage) {
   }
 }
 
+TEST_P(EveryIntegrator, StepLimitIsAFailureNamingTheTime) {
+  const std::string method = GetParam();
+  TestSystem sys(1.0, 100.0, 2.0, -1e3);
+  IntegratorOptions o = Options(method, Tight(method));
+  o.max_steps = 20;
+  auto integ = MakeIntegrator(sys.system(), o);
+  integ->initialize(sys.initial(1.0, 1.0));
+  const StepResult r = integ->stepTo(0.1);
+  if (o.fixedStep()) {
+    // Fixed-step methods take exactly the steps they need: no limit applies.
+    EXPECT_TRUE(r.ok) << r.message;
+    return;
+  }
+  EXPECT_FALSE(r.ok);
+  EXPECT_LT(r.time, 0.1);
+  EXPECT_THAT(r.message, ::testing::AnyOf(HasSubstr("step limit"), HasSubstr("CV_TOO_MUCH_WORK")));
+}
+
 INSTANTIATE_TEST_SUITE_P(Integrators, EveryIntegrator, ::testing::ValuesIn(IntegratorNames()),
                          [](const auto& param_info) {
                            std::string n = param_info.param;

@@ -122,6 +122,29 @@ inductance_sweep:
   EXPECT_GT(s["stiffness"]["linearised"][0]["stiffness_ratio"].get<double>(), 100.0);
 }
 
+TEST(AccuracyStudy, FailedReferenceIsReportedNotHidden) {
+  testing::TempDir dir;
+  testing::WriteText(dir.file("c.yaml"), R"(duration: 0.1
+sweep:
+  adaptive: [cvode]
+  tolerances: [1.0e-4]
+  fixed: []
+  max_steps: 3
+inductance_sweep:
+  values: [2.0e-2]
+  duration: 0.01
+  integrators: [cvode]
+)");
+  const std::string out = dir.file("run");
+  const testing::CommandResult r = testing::RunMobman("accuracy --quiet --no-plots --config " +
+                                                      dir.file("c.yaml") + " --out " + out);
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("the reference solution failed at t = "));
+  const auto s = nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
+  EXPECT_FALSE(s["complete"].get<bool>());
+  EXPECT_THAT(s["failure"].get<std::string>(), HasSubstr("CV_TOO_MUCH_WORK"));
+}
+
 TEST(AccuracyStudy, BadConfigurationIsOneLineBeforeAnythingRuns) {
   testing::TempDir dir;
   testing::WriteText(dir.file("c.yaml"), "sweep:\n  steps: [20.0]\n");
