@@ -19,11 +19,15 @@ CvodeSimbodyIntegrator::CvodeSimbodyIntegrator(const SimTK::System& system,
 
 CvodeSimbodyIntegrator::~CvodeSimbodyIntegrator() = default;
 
+void CvodeSimbodyIntegrator::Load(double t, const double* y) {
+  work_.updTime() = t;
+  SimTK::Vector& Y = work_.updY();
+  for (int i = 0; i < Y.size(); ++i) Y[i] = y[i];
+}
+
 int CvodeSimbodyIntegrator::Rhs(double t, const double* y, double* ydot) {
   try {
-    work_.updTime() = t;
-    SimTK::Vector& Y = work_.updY();
-    for (int i = 0; i < Y.size(); ++i) Y[i] = y[i];
+    Load(t, y);
     system_.realize(work_, SimTK::Stage::Acceleration);
     const SimTK::Vector& Yd = work_.getYDot();
     for (int i = 0; i < Yd.size(); ++i) {
@@ -39,9 +43,7 @@ int CvodeSimbodyIntegrator::Rhs(double t, const double* y, double* ydot) {
 int CvodeSimbodyIntegrator::Project(double t, const double* y, double* corr, double eps,
                                     double* err) {
   try {
-    work_.updTime() = t;
-    SimTK::Vector& Y = work_.updY();
-    for (int i = 0; i < Y.size(); ++i) Y[i] = y[i];
+    Load(t, y);
     const int nq = work_.getNQ(), nu = work_.getNU();
     SimTK::Vector qerr(nq, 0.0), uerr(nu, 0.0);
     if (err) {
@@ -78,9 +80,7 @@ void CvodeSimbodyIntegrator::setEventFunctions(int count, EventFunction g) {
 
 int CvodeSimbodyIntegrator::Events(double t, const double* y, double* g) {
   try {
-    work_.updTime() = t;
-    SimTK::Vector& Y = work_.updY();
-    for (int i = 0; i < Y.size(); ++i) Y[i] = y[i];
+    Load(t, y);
     system_.realize(work_, SimTK::Stage::Velocity);
     events_(work_, g);
     return 0;

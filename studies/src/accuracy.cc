@@ -459,11 +459,7 @@ void RunAccuracy(const AccuracyArgs& a) {
 
   std::string plot_status = "skipped (--no-plots)";
   if (!a.no_plots) {
-    const char* env = std::getenv("MOBMAN_DATA_DIR");
-    const std::string script =
-        std::string(env ? env : MOBMAN_DATA_DIR) + "/scripts/plot_accuracy.py";
-    const int rc = std::system(("/usr/bin/python3 '" + script + "' '" + dir + "'").c_str());
-    plot_status = rc == 0 ? "written" : "failed (python3 with matplotlib is needed)";
+    plot_status = RunPlotScript("plot_accuracy.py", dir);
   }
   summary["plots"] = plot_status;
   WriteJson(dir + "/summary.json", summary);

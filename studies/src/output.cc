@@ -1,6 +1,7 @@
 #include "output.h"
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iomanip>
 #include <limits>
@@ -83,6 +84,13 @@ void CsvWriter::rowText(const std::vector<std::string>& text, const std::vector<
   for (size_t i = 0; i < text.size(); ++i) o << (i ? "," : "") << text[i];
   for (size_t i = 0; i < values.size(); ++i) o << (text.empty() && i == 0 ? "" : ",") << values[i];
   o << "\n";
+}
+
+std::string RunPlotScript(const std::string& script, const std::string& run_dir) {
+  const char* env = std::getenv("MOBMAN_DATA_DIR");
+  const std::string path = std::string(env ? env : MOBMAN_DATA_DIR) + "/scripts/" + script;
+  const int rc = std::system(("/usr/bin/python3 '" + path + "' '" + run_dir + "'").c_str());
+  return rc == 0 ? "written" : "failed (python3 with matplotlib is needed; see above)";
 }
 
 void WriteJson(const std::string& path, const nlohmann::ordered_json& value) {

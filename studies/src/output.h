@@ -55,6 +55,11 @@ class CsvWriter {
   size_t n_;
 };
 
+/// Runs studies/scripts/<script> with /usr/bin/python3 on the run directory
+/// (MOBMAN_DATA_DIR overrides the data directory). Returns "written" or why
+/// not, for the summary.
+std::string RunPlotScript(const std::string& script, const std::string& run_dir);
+
 /// Writes JSON (indented, keys in insertion order of nlohmann::ordered_json).
 void WriteJson(const std::string& path, const nlohmann::ordered_json& value);
 

@@ -169,12 +169,7 @@ void RunDemo(const DemoArgs& a) {
   std::string plot_status = "skipped (--no-plots)";
   const std::string png = dir + "/plant_demo.png";
   if (!a.no_plots) {
-    const char* env = std::getenv("MOBMAN_DATA_DIR");
-    const std::string script =
-        std::string(env ? env : MOBMAN_DATA_DIR) + "/scripts/plot_plant_demo.py";
-    const std::string cmd = "/usr/bin/python3 '" + script + "' '" + dir + "'";
-    const int rc = std::system(cmd.c_str());
-    plot_status = rc == 0 ? "written" : "failed (python3 with matplotlib is needed; see above)";
+    plot_status = RunPlotScript("plot_plant_demo.py", dir);
   }
   nlohmann::ordered_json summary = {{"study", "plant-demo"},
                                     {"complete", true},

@@ -48,6 +48,7 @@ class CvodeSimbodyIntegrator {
   cvode::Statistics statistics() const;
 
  private:
+  void Load(double t, const double* y);  // callbacks' (t, y) into work_
   int Rhs(double t, const double* y, double* ydot);
   int Project(double t, const double* y, double* corr, double eps, double* err);
   int Events(double t, const double* y, double* g);
