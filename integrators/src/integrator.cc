@@ -124,15 +124,18 @@ class SimbodyAdapter : public Integrator {
     return r;
   }
   void reinitialize(const SimTK::State& s) override {
-    steps_offset_ += integ_->getNumStepsTaken();
-    rhs_offset_ += integ_->getNumRealizations();
-    integ_->initialize(s);
+    // Simbody's way to continue after the caller changed the state (new
+    // held voltages, positions): restart the method from the modified
+    // advanced state. Calling initialize() again instead leaks memory inside
+    // Simbody's CPodesIntegrator (seen with LeakSanitizer).
+    integ_->updAdvancedState() = s;
+    integ_->reinitialize(SimTK::Stage::Position, false);
   }
   const SimTK::State& state() const override { return integ_->getState(); }
   IntegratorStatistics statistics() const override {
     IntegratorStatistics s;
-    s.steps = steps_offset_ + integ_->getNumStepsTaken();
-    s.rhs_evals = rhs_offset_ + integ_->getNumRealizations();
+    s.steps = integ_->getNumStepsTaken();
+    s.rhs_evals = integ_->getNumRealizations();
     s.error_test_failures = integ_->getNumErrorTestFailures();
     s.newton_failures = integ_->getNumConvergenceTestFailures();
     s.newton_iterations = integ_->getNumIterations();
@@ -146,8 +149,6 @@ class SimbodyAdapter : public Integrator {
   std::string name_;
   long max_steps_;
   std::unique_ptr<SimTK::Integrator> integ_;
-  long steps_offset_ = 0;
-  long rhs_offset_ = 0;
 };
 
 // --- Fixed-step explicit Euler and RK4 on the whole state Y ----------------
