@@ -13,7 +13,7 @@ target_include_directories(mobman_cvode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 target_compile_features(mobman_cvode PUBLIC cxx_std_17)
 set_target_properties(mobman_cvode PROPERTIES CXX_VISIBILITY_PRESET hidden
                       VISIBILITY_INLINES_HIDDEN ON POSITION_INDEPENDENT_CODE ON)
-target_link_libraries(mobman_cvode PRIVATE mobman_warnings
+target_link_libraries(mobman_cvode PRIVATE mobman_warnings Eigen3::Eigen
   -Wl,--start-group ${SUNDIALS_CVODE_A} ${SUNDIALS_SUNLINSOLDENSE_A}
   ${SUNDIALS_SUNMATRIXDENSE_A} ${SUNDIALS_NVECSERIAL_A} -Wl,--end-group m)
 target_link_options(mobman_cvode PRIVATE -Wl,--exclude-libs,ALL -Wl,-Bsymbolic)

@@ -9,6 +9,8 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <Eigen/Core>
+#include <Eigen/LU>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -38,8 +40,134 @@ void Settings::Validate(int n) const {
     fail("max_order = " + std::to_string(max_order) + ", must be 1..5");
   if (max_steps <= 0) fail("max_steps = " + std::to_string(max_steps) + ", must be > 0");
   if (!(max_step >= 0.0)) fail("max_step = " + num(max_step) + ", must be >= 0");
+  if (!(min_step >= 0.0) || (max_step > 0.0 && min_step > max_step))
+    fail("min_step = " + num(min_step) + ", must be >= 0 and <= max_step");
   if (!(initial_step >= 0.0)) fail("initial_step = " + num(initial_step) + ", must be >= 0");
+  if (num_slow < 0 || (n > 0 && num_slow >= n))
+    fail("num_slow = " + std::to_string(num_slow) +
+         ", must be in [0, n) with n = " + std::to_string(n));
 }
+
+namespace {
+
+// Newton matrix A = I - gamma J partitioned into a stiff block f (leading)
+// and a slow block s (trailing num_slow) (Settings::num_slow): only the f
+// rows of A are stored (a custom SUNMatrix, nf x n), the s rows being taken
+// as [0, I]; the linear solver then solves x_s = b_s,
+// x_f = A_ff^{-1} (b_f - A_fs x_s). Storing only the stiff rows keeps
+// CVODE's matrix copies and updates at nf x n instead of n x n.
+struct FastRows {
+  int n = 0, nf = 0;
+  Eigen::MatrixXd a;  // nf x n
+};
+
+FastRows* Rows(SUNMatrix A) { return static_cast<FastRows*>(A->content); }
+
+SUNMatrix NewFastRowsMatrix(SUNContext ctx, int n, int nf);
+
+SUNMatrix_ID FastRowsId(SUNMatrix) { return SUNMATRIX_CUSTOM; }
+SUNMatrix FastRowsClone(SUNMatrix A) {
+  return NewFastRowsMatrix(A->sunctx, Rows(A)->n, Rows(A)->nf);
+}
+void FastRowsDestroy(SUNMatrix A) {
+  if (!A) return;
+  delete Rows(A);
+  A->content = nullptr;
+  SUNMatFreeEmpty(A);
+}
+int FastRowsZero(SUNMatrix A) {
+  Rows(A)->a.setZero();
+  return SUNMAT_SUCCESS;
+}
+int FastRowsCopy(SUNMatrix A, SUNMatrix B) {
+  Rows(B)->a = Rows(A)->a;
+  return SUNMAT_SUCCESS;
+}
+int FastRowsScaleAddI(realtype c, SUNMatrix A) {
+  FastRows& r = *Rows(A);
+  r.a *= c;
+  r.a.leftCols(r.nf).diagonal().array() += 1.0;
+  return SUNMAT_SUCCESS;
+}
+
+SUNMatrix NewFastRowsMatrix(SUNContext ctx, int n, int nf) {
+  SUNMatrix A = SUNMatNewEmpty(ctx);
+  if (!A) return nullptr;
+  A->ops->getid = FastRowsId;
+  A->ops->clone = FastRowsClone;
+  A->ops->destroy = FastRowsDestroy;
+  A->ops->zero = FastRowsZero;
+  A->ops->copy = FastRowsCopy;
+  A->ops->scaleaddi = FastRowsScaleAddI;
+  auto* r = new FastRows;
+  r->n = n;
+  r->nf = nf;
+  r->a = Eigen::MatrixXd::Zero(nf, n);
+  A->content = r;
+  return A;
+}
+
+struct PartitionedContent {
+  int n = 0, nf = 0;
+  Eigen::MatrixXd A_fs;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  Eigen::VectorXd rhs;
+};
+
+PartitionedContent* Content(SUNLinearSolver S) {
+  return static_cast<PartitionedContent*>(S->content);
+}
+
+SUNLinearSolver_Type PartitionedType(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
+SUNLinearSolver_ID PartitionedId(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
+int PartitionedInitialize(SUNLinearSolver) { return SUNLS_SUCCESS; }
+
+int PartitionedSetup(SUNLinearSolver S, SUNMatrix A) {
+  PartitionedContent& c = *Content(S);
+  const Eigen::MatrixXd& a = Rows(A)->a;
+  c.lu.compute(a.leftCols(c.nf));
+  c.A_fs = a.rightCols(c.n - c.nf);
+  // A singular stiff block: recoverable, CVODE retries with a smaller step.
+  const double d = c.lu.matrixLU().diagonal().cwiseAbs().minCoeff();
+  return d > 0.0 && std::isfinite(d) ? SUNLS_SUCCESS : SUNLS_LUFACT_FAIL;
+}
+
+int PartitionedSolve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype) {
+  PartitionedContent& c = *Content(S);
+  const int ns = c.n - c.nf;
+  const Eigen::Map<const Eigen::VectorXd> bv(N_VGetArrayPointer(b), c.n);
+  Eigen::Map<Eigen::VectorXd> xv(N_VGetArrayPointer(x), c.n);
+  c.rhs = bv.head(c.nf) - c.A_fs * bv.tail(ns);
+  xv.tail(ns) = bv.tail(ns);
+  xv.head(c.nf) = c.lu.solve(c.rhs);
+  return SUNLS_SUCCESS;
+}
+
+int PartitionedFree(SUNLinearSolver S) {
+  if (!S) return SUNLS_SUCCESS;
+  delete Content(S);
+  S->content = nullptr;
+  SUNLinSolFreeEmpty(S);
+  return SUNLS_SUCCESS;
+}
+
+SUNLinearSolver NewPartitionedSolver(SUNContext ctx, int n, int num_slow) {
+  SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
+  if (!S) return nullptr;
+  S->ops->gettype = PartitionedType;
+  S->ops->getid = PartitionedId;
+  S->ops->initialize = PartitionedInitialize;
+  S->ops->setup = PartitionedSetup;
+  S->ops->solve = PartitionedSolve;
+  S->ops->free = PartitionedFree;
+  auto* c = new PartitionedContent;
+  c->n = n;
+  c->nf = n - num_slow;
+  S->content = c;
+  return S;
+}
+
+}  // namespace
 
 struct Solver::Impl {
   Problem problem;
@@ -53,7 +181,8 @@ struct Solver::Impl {
   double t = 0.0;
   bool stop_time_set = false;
   std::vector<double> y_out;
-  std::string last_error;  // from CVODE's error handler
+  std::string last_error;            // from CVODE's error handler
+  Eigen::MatrixXd jacobian_scratch;  // full Jacobian when only its stiff rows are kept
 
   ~Impl() {
     if (mem) CVodeFree(&mem);
@@ -77,6 +206,21 @@ struct Solver::Impl {
   static int Roots(realtype t, N_Vector y, realtype* g, void* data) {
     auto* self = static_cast<Impl*>(data);
     return self->problem.roots(t, N_VGetArrayPointer(y), g);
+  }
+  static int Jac(realtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* data, N_Vector, N_Vector,
+                 N_Vector) {
+    auto* self = static_cast<Impl*>(data);
+    if (self->settings.num_slow == 0) {
+      // SUNDenseMatrix stores its columns contiguously: column-major n x n.
+      return self->problem.jacobian(t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy), SM_DATA_D(J));
+    }
+    const int n = self->problem.n;
+    self->jacobian_scratch.resize(n, n);
+    const int flag = self->problem.jacobian(t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy),
+                                            self->jacobian_scratch.data());
+    FastRows& r = *Rows(J);
+    r.a = self->jacobian_scratch.topRows(r.nf);
+    return flag;
   }
   static void ErrHandler(int code, const char* module, const char* function, char* msg,
                          void* data) {
@@ -129,17 +273,24 @@ Solver::Solver(Problem problem, const Settings& settings, double t0, const std::
   m.Check(CVodeInit(m.mem, &Impl::Rhs, t0, m.y), "CVodeInit");
   m.Check(CVodeSetUserData(m.mem, &m), "CVodeSetUserData");
   m.Check(CVodeSVtolerances(m.mem, settings.rtol, m.atol), "CVodeSVtolerances");
-  m.A = SUNDenseMatrix(n, n, m.ctx);
-  if (!m.A) throw std::runtime_error("SUNDenseMatrix failed");
-  m.LS = SUNLinSol_Dense(m.y, m.A, m.ctx);
-  if (!m.LS) throw std::runtime_error("SUNLinSol_Dense failed");
+  if (settings.num_slow > 0 && !m.problem.jacobian) {
+    throw std::invalid_argument("Invalid option: num_slow > 0 needs Problem::jacobian");
+  }
+  m.A = settings.num_slow > 0 ? NewFastRowsMatrix(m.ctx, n, n - settings.num_slow)
+                              : SUNDenseMatrix(n, n, m.ctx);
+  if (!m.A) throw std::runtime_error("creating the Newton matrix failed");
+  m.LS = settings.num_slow > 0 ? NewPartitionedSolver(m.ctx, n, settings.num_slow)
+                               : SUNLinSol_Dense(m.y, m.A, m.ctx);
+  if (!m.LS) throw std::runtime_error("creating the linear solver failed");
   m.Check(CVodeSetLinearSolver(m.mem, m.LS, m.A), "CVodeSetLinearSolver");
+  if (m.problem.jacobian) m.Check(CVodeSetJacFn(m.mem, &Impl::Jac), "CVodeSetJacFn");
   m.Check(CVodeSetMaxOrd(m.mem, settings.max_order), "CVodeSetMaxOrd");
   m.Check(CVodeSetMaxNumSteps(m.mem, settings.max_steps), "CVodeSetMaxNumSteps");
   m.Check(CVodeSetMaxErrTestFails(m.mem, settings.max_error_test_failures),
           "CVodeSetMaxErrTestFails");
   m.Check(CVodeSetMaxConvFails(m.mem, settings.max_convergence_failures), "CVodeSetMaxConvFails");
   if (settings.max_step > 0) m.Check(CVodeSetMaxStep(m.mem, settings.max_step), "CVodeSetMaxStep");
+  if (settings.min_step > 0) m.Check(CVodeSetMinStep(m.mem, settings.min_step), "CVodeSetMinStep");
   if (settings.initial_step > 0)
     m.Check(CVodeSetInitStep(m.mem, settings.initial_step), "CVodeSetInitStep");
   if (settings.projection) m.Check(CVodeSetProjFn(m.mem, &Impl::Proj), "CVodeSetProjFn");

@@ -1,6 +1,8 @@
 #include "mobman/integrators/simbody_cvode.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace mobman {
@@ -23,6 +25,7 @@ void CvodeSimbodyIntegrator::Load(double t, const double* y) {
   work_.updTime() = t;
   SimTK::Vector& Y = work_.updY();
   for (int i = 0; i < Y.size(); ++i) Y[i] = y[i];
+  if (augmentation_) augmentation_->Load(t, y + Y.size());
 }
 
 int CvodeSimbodyIntegrator::Rhs(double t, const double* y, double* ydot) {
@@ -30,8 +33,11 @@ int CvodeSimbodyIntegrator::Rhs(double t, const double* y, double* ydot) {
     Load(t, y);
     system_.realize(work_, SimTK::Stage::Acceleration);
     const SimTK::Vector& Yd = work_.getYDot();
-    for (int i = 0; i < Yd.size(); ++i) {
-      ydot[i] = Yd[i];
+    const int nY = Yd.size();
+    for (int i = 0; i < nY; ++i) ydot[i] = Yd[i];
+    if (augmentation_) augmentation_->Derivatives(work_, ydot + nY);
+    const int n = nY + static_cast<int>(x_.size());
+    for (int i = 0; i < n; ++i) {
       if (!std::isfinite(ydot[i])) return 1;  // recoverable: CVODE retries smaller
     }
     return 0;
@@ -60,6 +66,7 @@ int CvodeSimbodyIntegrator::Project(double t, const double* y, double* corr, dou
     if (res.getExitStatus() != SimTK::ProjectResults::Succeeded) return 1;
     const SimTK::Vector& Yp = work_.getY();
     for (int i = 0; i < Yp.size(); ++i) corr[i] = Yp[i] - y[i];
+    for (size_t i = 0; i < x_.size(); ++i) corr[Yp.size() + i] = 0.0;  // x is unconstrained
     if (err) {
       for (int i = 0; i < nq; ++i) err[i] = qerr[i];
       for (int i = 0; i < nu; ++i) err[nq + i] = uerr[i];
@@ -89,14 +96,60 @@ int CvodeSimbodyIntegrator::Events(double t, const double* y, double* g) {
   }
 }
 
+void CvodeSimbodyIntegrator::setAugmentation(StateAugmentation* augmentation,
+                                             const std::vector<double>& x0) {
+  if (augmentation && static_cast<int>(x0.size()) != augmentation->size()) {
+    throw std::invalid_argument("setAugmentation: x0 has " + std::to_string(x0.size()) +
+                                " entries, expected " + std::to_string(augmentation->size()));
+  }
+  augmentation_ = augmentation;
+  x_ = augmentation ? x0 : std::vector<double>();
+}
+
+int CvodeSimbodyIntegrator::Jacobian(double t, const double* y, const double* fy, double* J) {
+  try {
+    const int nY = state_.getNY();
+    const int n = nY + static_cast<int>(x_.size());
+    jac_y_.assign(y, y + n);
+    jac_f_.resize(n);
+    // Forward differences with the increment sqrt(eps) times the larger of
+    // |y_j| and the scale atol_j / rtol at which the tolerances meet.
+    const double srur = std::sqrt(std::numeric_limits<double>::epsilon());
+    auto column = [&](int j) -> int {
+      const double inc = srur * std::max(std::abs(y[j]), atol_[j] / options_.rtol);
+      jac_y_[j] = y[j] + inc;
+      const int flag = Rhs(t, jac_y_.data(), jac_f_.data());
+      ++jacobian_rhs_evals_;
+      jac_y_[j] = y[j];
+      if (flag != 0) return flag;
+      for (int i = 0; i < n; ++i) J[i + static_cast<long>(n) * j] = (jac_f_[i] - fy[i]) / inc;
+      return 0;
+    };
+    for (int j = 0; j < nY; ++j) {
+      if (const int flag = column(j)) return flag;
+    }
+    if (n == nY) return 0;
+    Load(t, y);
+    system_.realize(work_, SimTK::Stage::Acceleration);
+    if (augmentation_->JacobianColumns(work_, y + nY, n, J + static_cast<long>(n) * nY)) return 0;
+    for (int j = nY; j < n; ++j) {
+      if (const int flag = column(j)) return flag;
+    }
+    return 0;
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
 void CvodeSimbodyIntegrator::initialize(const SimTK::State& state) {
   state_ = state;
   system_.realize(state_, SimTK::Stage::Time);
   system_.project(state_, options_.rtol * 1e-2);
   work_ = state_;
   const int nq = state_.getNQ(), nu = state_.getNU(), nz = state_.getNZ();
+  const int nx = static_cast<int>(x_.size());
   cvode::Problem p;
-  p.n = nq + nu + nz;
+  p.n = nq + nu + nz + nx;
   p.rhs = [this](double t, const double* y, double* yd) { return Rhs(t, y, yd); };
   if (options_.projection && state_.getNUErr() + state_.getNQErr() > 0) {
     p.project = [this](double t, const double* y, double* c, double e, double* er) {
@@ -112,13 +165,23 @@ void CvodeSimbodyIntegrator::initialize(const SimTK::State& state) {
   s.atol.assign(nq, options_.atol_q);
   s.atol.insert(s.atol.end(), nu, options_.atol_u);
   s.atol.insert(s.atol.end(), nz, options_.atol_z);
+  for (int i = 0; i < nx; ++i) s.atol.push_back(augmentation_->absoluteTolerance(i));
+  atol_ = s.atol;
+  if (augmentation_) {
+    p.jacobian = [this](double t, const double* y, const double* fy, double* J) {
+      return Jacobian(t, y, fy, J);
+    };
+  }
   s.max_order = options_.max_order;
   s.max_steps = options_.max_steps;
   s.max_step = options_.max_step;
+  s.min_step = options_.min_step;
   s.projection = static_cast<bool>(p.project);
+  s.num_slow = augmentation_ ? augmentation_->numSlow() : 0;
   const SimTK::Vector& Y = state_.getY();
   std::vector<double> y0(Y.size());
   for (int i = 0; i < Y.size(); ++i) y0[i] = Y[i];
+  y0.insert(y0.end(), x_.begin(), x_.end());
   solver_ = std::make_unique<cvode::Solver>(std::move(p), s, state_.getTime(), y0);
 }
 
@@ -128,6 +191,8 @@ cvode::Status CvodeSimbodyIntegrator::stepTo(double t, bool stop_at_t) {
   SimTK::Vector& Y = state_.updY();
   const std::vector<double>& y = solver_->y();
   for (int i = 0; i < Y.size(); ++i) Y[i] = y[i];
+  x_.assign(y.begin() + Y.size(), y.end());
+  if (augmentation_) augmentation_->Load(state_.getTime(), x_.data());
   system_.realize(state_, SimTK::Stage::Velocity);
   return st;
 }
@@ -138,9 +203,14 @@ cvode::Status CvodeSimbodyIntegrator::reinitialize(const SimTK::State& state) {
   const SimTK::Vector& Y = state_.getY();
   std::vector<double> y(Y.size());
   for (int i = 0; i < Y.size(); ++i) y[i] = Y[i];
+  y.insert(y.end(), x_.begin(), x_.end());
   return solver_->reinit(state_.getTime(), y);
 }
 
-cvode::Statistics CvodeSimbodyIntegrator::statistics() const { return solver_->statistics(); }
+cvode::Statistics CvodeSimbodyIntegrator::statistics() const {
+  cvode::Statistics s = solver_->statistics();
+  s.rhs_evals_jacobian += jacobian_rhs_evals_;
+  return s;
+}
 
 }  // namespace mobman

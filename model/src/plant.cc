@@ -1,6 +1,7 @@
 // The Simbody plant: construction and queries. See plant.h.
 #include "mobman/model/plant.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -441,6 +442,23 @@ SimTK::Vector Plant::fullForcesFromNu(const SimTK::State& s, const Eigen::Vector
   }
   for (size_t j = 0; j < impl_->arm_joints.size(); ++j) f[uix(impl_->arm_joints[j])] = tau[k + j];
   return f;
+}
+
+std::vector<int> Plant::currentIndices(const SimTK::State& s) const {
+  const int start = s.getZStart() + s.getZStart(impl_->electrics->subsystem());
+  std::vector<int> idx(numMotors());
+  for (int k = 0; k < numMotors(); ++k) idx[k] = start + k;
+  return idx;
+}
+
+Eigen::VectorXd Plant::saturateVoltages(const Eigen::VectorXd& u) const {
+  CheckSize("voltages", u, numMotors());
+  Eigen::VectorXd out = u;
+  for (int k = 0; k < numMotors(); ++k) {
+    const double lim = motors_[k].voltage_limit;
+    if (!std::isnan(u[k])) out[k] = std::clamp(u[k], -lim, lim);
+  }
+  return out;
 }
 
 void Plant::setCurrents(SimTK::State& s, const Eigen::VectorXd& c) const {

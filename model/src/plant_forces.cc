@@ -64,6 +64,16 @@ void MotorElectricsImpl::calcForce(const SimTK::State& s,
   } else {
     u_applied = held(s);
   }
+  Eigen::VectorXd disturbance;
+  if (const DisturbanceLaw* d = plant_.disturbanceLaw()) {
+    disturbance = Eigen::VectorXd::Zero(n);
+    d->Compute(s.getTime(), &disturbance);
+    for (int k = 0; k < n; ++k) {
+      plant_.matter()
+          .getMobilizedBody(motors_[k].joint)
+          .applyOneMobilityForce(s, 0, disturbance[k], mobility_forces);
+    }
+  }
   const SimTK::Vector& I = currents(s);
   SimTK::Vector& zdot = s.updZDot(sub);
   const SimTK::SimbodyMatterSubsystem& matter = plant_.matter();

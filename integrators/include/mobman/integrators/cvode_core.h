@@ -32,19 +32,35 @@ struct Problem {
   /// advance() stops where one changes sign. Same return codes as rhs.
   int num_roots = 0;
   std::function<int(double t, const double* y, double* g)> roots;
+  /// Optional Jacobian df/dy at (t, y) with fy = f(t, y), written column-major
+  /// into J (n x n, J[i + n j] = df_i/dy_j) (CVodeSetJacFn). Without it CVODE
+  /// uses its difference-quotient Jacobian. Same return codes as rhs. The
+  /// right-hand-side evaluations it spends are counted by the caller.
+  std::function<int(double t, const double* y, const double* fy, double* J)> jacobian;
 };
 
 /// Options of the solver (meaning, unit, range).
 struct Settings {
-  double rtol = 1e-6;                 ///< relative tolerance, > 0
-  std::vector<double> atol;           ///< per-component absolute tolerance, each > 0 (size n)
-  int max_order = 5;                  ///< BDF order limit, 1..5
-  long max_steps = 500000;            ///< internal steps per advance() call, > 0
-  double max_step = 0.0;              ///< largest step [s], 0: unlimited
+  double rtol = 1e-6;        ///< relative tolerance, > 0
+  std::vector<double> atol;  ///< per-component absolute tolerance, each > 0 (size n)
+  int max_order = 5;         ///< BDF order limit, 1..5
+  long max_steps = 500000;   ///< internal steps per advance() call, > 0
+  double max_step = 0.0;     ///< largest step [s], 0: unlimited
+  /// Smallest step [s], >= 0 (0: none). With it a step-size collapse (a
+  /// right-hand side that fails beyond some time) ends advance() with a
+  /// failure instead of creeping towards that time until max_steps.
+  double min_step = 0.0;
   double initial_step = 0.0;          ///< first step [s], 0: CVODE's estimate
   bool projection = false;            ///< use Problem::project (needs it set)
   int max_error_test_failures = 7;    ///< per step
   int max_convergence_failures = 10;  ///< per step
+  /// The last num_slow components are non-stiff (adaptive-controller
+  /// weights): the Newton iteration matrix I - gamma J keeps the rows of the
+  /// other components exactly and replaces the slow rows by the identity,
+  /// so each linear solve factors only the stiff block. The BDF solution is
+  /// unchanged (Newton converges to it); only the iteration's rate depends on
+  /// gamma ||df_slow/dy|| being small. 0 <= num_slow < n.
+  int num_slow = 0;
   /// Throws std::invalid_argument naming the field, value and bound.
   void Validate(int n) const;
 };

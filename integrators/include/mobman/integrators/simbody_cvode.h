@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "mobman/integrators/cvode_core.h"
 
@@ -23,6 +24,38 @@ struct CvodeOptions {
   int max_order = 5;        ///< BDF order limit, 1..5
   long max_steps = 500000;  ///< internal steps per stepTo(), > 0
   double max_step = 0.0;    ///< [s], 0: unlimited
+  double min_step = 0.0;    ///< [s], 0: none (cvode::Settings::min_step)
+};
+
+/// Continuous states outside the Simbody system (a controller's weights,
+/// context units and filters), integrated together with it: the solver's
+/// state is [Y; x] with Y = [q, u, z] of Simbody and x of size size().
+class StateAugmentation {
+ public:
+  virtual ~StateAugmentation() = default;
+  virtual int size() const = 0;
+  /// The trailing numSlow() entries of x are non-stiff (adaptive weights):
+  /// the Newton matrix factors only the rest (cvode::Settings::num_slow).
+  virtual int numSlow() const { return 0; }
+  /// Absolute tolerance of x_i, > 0.
+  virtual double absoluteTolerance(int i) const = 0;
+  /// Called with the solver's x before every realization of the system at
+  /// (t, Y): what the system's elements (a VoltageLaw) read must be x.
+  virtual void Load(double t, const double* x) = 0;
+  /// Writes xdot (size()) from the state realized to Stage::Acceleration
+  /// (after Load).
+  virtual void Derivatives(const SimTK::State& s, double* xdot) = 0;
+  /// Optional: the Jacobian columns d[Ydot; xdot]/dx at the state realized
+  /// to Stage::Acceleration (after Load of x), column-major with leading
+  /// dimension ld = Y size + size(); return false to have them computed by
+  /// differences of the whole right-hand side.
+  virtual bool JacobianColumns(const SimTK::State& s, const double* x, int ld, double* columns) {
+    (void)s;
+    (void)x;
+    (void)ld;
+    (void)columns;
+    return false;
+  }
 };
 
 /// CVODE (BDF, Newton, dense) integrating a Simbody system. Not copyable.
@@ -36,6 +69,11 @@ class CvodeSimbodyIntegrator {
   /// rootfinding). Call before initialize().
   using EventFunction = std::function<void(const SimTK::State& state, double* g)>;
   void setEventFunctions(int count, EventFunction g);
+  /// Integrates x of the augmentation with the system (not owned; call
+  /// before initialize()). With it the Jacobian is formed here: columns of
+  /// Y by differences of the right-hand side, columns of x from
+  /// StateAugmentation::JacobianColumns when it gives them.
+  void setAugmentation(StateAugmentation* augmentation, const std::vector<double>& x0);
   /// Starts at the given state (projected onto the constraints first).
   void initialize(const SimTK::State& state);
   /// Advances to t; with stop_at_t the solver never steps past t (use it
@@ -45,6 +83,9 @@ class CvodeSimbodyIntegrator {
   /// (zero-order hold of new voltages).
   cvode::Status reinitialize(const SimTK::State& state);
   const SimTK::State& state() const { return state_; }
+  /// The augmentation's x at state().getTime() (empty without one).
+  const std::vector<double>& augmentedState() const { return x_; }
+  /// Counters; rhs_evals_jacobian includes those of the Jacobian formed here.
   cvode::Statistics statistics() const;
 
  private:
@@ -52,6 +93,7 @@ class CvodeSimbodyIntegrator {
   int Rhs(double t, const double* y, double* ydot);
   int Project(double t, const double* y, double* corr, double eps, double* err);
   int Events(double t, const double* y, double* g);
+  int Jacobian(double t, const double* y, const double* fy, double* J);
   const SimTK::System& system_;
   CvodeOptions options_;
   SimTK::State work_;   // evaluation state of the callbacks
@@ -59,6 +101,10 @@ class CvodeSimbodyIntegrator {
   std::unique_ptr<cvode::Solver> solver_;
   int num_events_ = 0;
   EventFunction events_;
+  StateAugmentation* augmentation_ = nullptr;
+  std::vector<double> x_;  // augmented state at state_'s time
+  std::vector<double> atol_, jac_y_, jac_f_;
+  long jacobian_rhs_evals_ = 0;
 };
 
 }  // namespace mobman

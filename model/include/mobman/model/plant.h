@@ -52,6 +52,16 @@ class VoltageLaw {
                        Eigen::VectorXd* voltages) const = 0;
 };
 
+/// Disturbance torques on the motor-driven joints, a function of time (for
+/// robustness studies of the controllers: the tau_d of the paper's Lemma).
+class DisturbanceLaw {
+ public:
+  virtual ~DisturbanceLaw() = default;
+  /// Writes one torque per motor, in Plant::motorNames() order, acting on
+  /// the motor's joint (joint side) [N m].
+  virtual void Compute(double t, Eigen::VectorXd* tau) const = 0;
+};
+
 struct PlantOptions {
   /// Weld the platform to the ground: only the arm moves (the wheels are
   /// welded too and have no motors).
@@ -154,6 +164,15 @@ class Plant {
   /// voltages of the state are applied).
   void setVoltageLaw(const VoltageLaw* law) { voltage_law_ = law; }
   const VoltageLaw* voltageLaw() const { return voltage_law_; }
+  /// Disturbance source; not owned, must outlive its use (nullptr: none).
+  void setDisturbanceLaw(const DisturbanceLaw* law) { disturbance_law_ = law; }
+  const DisturbanceLaw* disturbanceLaw() const { return disturbance_law_; }
+  /// Position of each motor's current in the state's Y = [q, u, z]
+  /// (motorNames() order): dY_i/dt = dI/dt of eq. (4) with
+  /// d(dI/dt)/du = 1 / L between the saturation limits.
+  std::vector<int> currentIndices(const SimTK::State& s) const;
+  /// Applies the amplifier saturation |u_k| <= u_max,k to commanded voltages.
+  Eigen::VectorXd saturateVoltages(const Eigen::VectorXd& u) const;
   /// Held voltages, a discrete state variable used when no law is set
   /// (zero-order hold). Changing them invalidates Stage::Dynamics.
   void setHeldVoltages(SimTK::State& s, const Eigen::VectorXd& u) const;
@@ -220,6 +239,7 @@ class Plant {
   std::vector<std::string> motor_names_;
   std::vector<Motor> motors_;
   const VoltageLaw* voltage_law_ = nullptr;
+  const DisturbanceLaw* disturbance_law_ = nullptr;
   std::unique_ptr<Impl> impl_;
   friend class MotorElectricsImpl;
 };
