@@ -7,6 +7,7 @@ add_library(mobman_model
   src/plant_forces.cc
   src/parametric_model.cc
   src/support_polygon.cc
+  src/nominal_model.cc
 )
 target_include_directories(mobman_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(mobman_model PUBLIC cxx_std_17)

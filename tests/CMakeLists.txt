@@ -21,7 +21,7 @@ mobman_test(model_test
   model/plant_test.cc
   model/plant_simulation_test.cc)
 
-mobman_test(studies_test studies/cli_test.cc studies/accuracy_test.cc)
+mobman_test(studies_test studies/cli_test.cc studies/accuracy_test.cc studies/uub_test.cc)
 target_link_libraries(studies_test PRIVATE mobman_studies)
 add_dependencies(studies_test mobman)
 
@@ -29,3 +29,6 @@ add_test(NAME format_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-form
 
 mobman_test(integrators_test integrators/cvode_test.cc integrators/integrator_test.cc)
 target_link_libraries(integrators_test PRIVATE mobman_integrators)
+
+mobman_test(control_test control/menn_test.cc control/closed_loop_test.cc)
+target_link_libraries(control_test PRIVATE mobman_control)

@@ -26,6 +26,7 @@
 #include "mobman/integrators/trajectory.h"
 #include "mobman/model/plant.h"
 #include "output.h"
+#include "yaml_config.h"
 
 namespace mobman {
 namespace {
@@ -478,38 +479,6 @@ void RunAccuracy(const AccuracyArgs& a) {
             << "\n";
 }
 
-// --- configuration file -----------------------------------------------------
-
-void CheckKeys(const YAML::Node& n, const std::string& where, const std::set<std::string>& keys,
-               const std::string& path) {
-  if (!n.IsMap())
-    throw InputError("accuracy configuration '" + path + "': " + where + " must be a mapping");
-  for (const auto& kv : n) {
-    const std::string k = kv.first.as<std::string>();
-    if (!keys.count(k)) {
-      std::string list;
-      for (const auto& s : keys) list += (list.empty() ? "" : ", ") + s;
-      throw InputError("accuracy configuration '" + path + "', line " +
-                       std::to_string(kv.first.Mark().line + 1) + ": unknown key '" +
-                       (where.empty() ? k : where + "." + k) + "'; expected one of " + list);
-    }
-  }
-}
-
-template <typename T>
-void Read(const YAML::Node& n, const char* key, T* out, const std::string& where,
-          const std::string& path) {
-  if (!n[key]) return;
-  try {
-    *out = n[key].as<T>();
-  } catch (const YAML::Exception&) {
-    throw InputError("accuracy configuration '" + path + "', line " +
-                     std::to_string(n[key].Mark().line + 1) + ": " +
-                     (where.empty() ? std::string(key) : where + "." + key) +
-                     " has the wrong type or is not a number");
-  }
-}
-
 }  // namespace
 
 void AccuracyConfig::Validate() const {
@@ -563,56 +532,48 @@ void AccuracyConfig::Validate() const {
 }
 
 AccuracyConfig LoadAccuracyConfig(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("accuracy configuration '" + path + "': cannot be opened");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw InputError("accuracy configuration '" + path + "', line " +
-                     std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-  }
+  const YamlConfig file("accuracy configuration", path);
   AccuracyConfig c;
-  if (!root || root.IsNull()) return c;
-  CheckKeys(
-      root, "",
-      {"duration", "sample_interval", "seed", "scenario", "reference", "sweep", "inductance_sweep"},
-      path);
-  Read(root, "duration", &c.duration, "", path);
-  Read(root, "sample_interval", &c.sample_interval, "", path);
-  Read(root, "seed", &c.seed, "", path);
+  if (file.empty()) return c;
+  const YAML::Node& root = file.root();
+  file.CheckKeys(root, "",
+                 {"duration", "sample_interval", "seed", "scenario", "reference", "sweep",
+                  "inductance_sweep"});
+  file.Read(root, "duration", &c.duration, "");
+  file.Read(root, "sample_interval", &c.sample_interval, "");
+  file.Read(root, "seed", &c.seed, "");
   if (YAML::Node s = root["scenario"]) {
-    CheckKeys(s, "scenario",
-              {"q0", "arm_goal", "kp", "kd", "wheel_right_volts", "wheel_left_volts", "payload"},
-              path);
-    Read(s, "q0", &c.q0, "scenario", path);
-    Read(s, "arm_goal", &c.arm_goal, "scenario", path);
-    Read(s, "kp", &c.kp, "scenario", path);
-    Read(s, "kd", &c.kd, "scenario", path);
-    Read(s, "wheel_right_volts", &c.wheel_right_volts, "scenario", path);
-    Read(s, "wheel_left_volts", &c.wheel_left_volts, "scenario", path);
-    Read(s, "payload", &c.payload, "scenario", path);
+    file.CheckKeys(
+        s, "scenario",
+        {"q0", "arm_goal", "kp", "kd", "wheel_right_volts", "wheel_left_volts", "payload"});
+    file.Read(s, "q0", &c.q0, "scenario");
+    file.Read(s, "arm_goal", &c.arm_goal, "scenario");
+    file.Read(s, "kp", &c.kp, "scenario");
+    file.Read(s, "kd", &c.kd, "scenario");
+    file.Read(s, "wheel_right_volts", &c.wheel_right_volts, "scenario");
+    file.Read(s, "wheel_left_volts", &c.wheel_left_volts, "scenario");
+    file.Read(s, "payload", &c.payload, "scenario");
   }
   if (YAML::Node r = root["reference"]) {
-    CheckKeys(r, "reference", {"rtol"}, path);
-    Read(r, "rtol", &c.reference_rtol, "reference", path);
+    file.CheckKeys(r, "reference", {"rtol"});
+    file.Read(r, "rtol", &c.reference_rtol, "reference");
   }
   if (YAML::Node s = root["sweep"]) {
-    CheckKeys(s, "sweep", {"adaptive", "tolerances", "fixed", "steps", "max_steps"}, path);
-    Read(s, "adaptive", &c.adaptive, "sweep", path);
-    Read(s, "tolerances", &c.tolerances, "sweep", path);
-    Read(s, "fixed", &c.fixed, "sweep", path);
-    Read(s, "steps", &c.steps, "sweep", path);
-    Read(s, "max_steps", &c.max_steps, "sweep", path);
+    file.CheckKeys(s, "sweep", {"adaptive", "tolerances", "fixed", "steps", "max_steps"});
+    file.Read(s, "adaptive", &c.adaptive, "sweep");
+    file.Read(s, "tolerances", &c.tolerances, "sweep");
+    file.Read(s, "fixed", &c.fixed, "sweep");
+    file.Read(s, "steps", &c.steps, "sweep");
+    file.Read(s, "max_steps", &c.max_steps, "sweep");
   }
   if (YAML::Node l = root["inductance_sweep"]) {
-    CheckKeys(l, "inductance_sweep", {"values", "duration", "rtol", "integrators", "rk4_step"},
-              path);
-    Read(l, "values", &c.l_values, "inductance_sweep", path);
-    Read(l, "duration", &c.l_duration, "inductance_sweep", path);
-    Read(l, "rtol", &c.l_rtol, "inductance_sweep", path);
-    Read(l, "integrators", &c.l_integrators, "inductance_sweep", path);
-    Read(l, "rk4_step", &c.l_rk4_step, "inductance_sweep", path);
+    file.CheckKeys(l, "inductance_sweep",
+                   {"values", "duration", "rtol", "integrators", "rk4_step"});
+    file.Read(l, "values", &c.l_values, "inductance_sweep");
+    file.Read(l, "duration", &c.l_duration, "inductance_sweep");
+    file.Read(l, "rtol", &c.l_rtol, "inductance_sweep");
+    file.Read(l, "integrators", &c.l_integrators, "inductance_sweep");
+    file.Read(l, "rk4_step", &c.l_rk4_step, "inductance_sweep");
   }
   return c;
 }

@@ -25,6 +25,7 @@ std::vector<double> ParseNumberList(const std::string& option, const std::string
 void RegisterPlantDemo(CLI::App& app);
 void RegisterModelCommands(CLI::App& app);
 void RegisterAccuracy(CLI::App& app);
+void RegisterUub(CLI::App& app);
 
 /// Exit status of the command that ran (set by the callbacks).
 int& CommandStatus();

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   mobman::RegisterPlantDemo(app);
   mobman::RegisterModelCommands(app);
   mobman::RegisterAccuracy(app);
+  mobman::RegisterUub(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,15 @@
+# mobman_control: MENN, the robust neuro-fuzzy arm and platform controllers
+# with their current loops, the closed loop with the plant, the UUB bounds.
+
+add_library(mobman_control
+  src/menn.cc
+  src/arm_controller.cc
+  src/platform_controller.cc
+  src/closed_loop.cc
+  src/uub_bounds.cc
+)
+target_include_directories(mobman_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(mobman_control PUBLIC cxx_std_17)
+target_link_libraries(mobman_control
+  PUBLIC mobman_model mobman_integrators
+  PRIVATE mobman_warnings)

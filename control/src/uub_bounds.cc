@@ -1,0 +1,81 @@
+#include "mobman/control/uub_bounds.h"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "mobman/model/robot_description.h"
+
+namespace mobman {
+
+namespace {
+std::string Num(double v) {
+  std::ostringstream os;
+  os.precision(4);
+  os << v;
+  return os.str();
+}
+void Require(bool ok, const std::string& name, double v, const std::string& bound) {
+  if (!ok) throw InputError("UUB constant " + name + " = " + Num(v) + ", must be " + bound);
+}
+}  // namespace
+
+UubBounds ComputeUubBounds(const UubConstants& c, double kd, double kz, double k) {
+  Require(c.epsilon_n >= 0 && std::isfinite(c.epsilon_n), "epsilon_n", c.epsilon_n, ">= 0");
+  Require(c.tau_dm >= 0 && std::isfinite(c.tau_dm), "tau_dm", c.tau_dm, ">= 0");
+  Require(c.z_m > 0 && std::isfinite(c.z_m), "z_m", c.z_m, "> 0");
+  Require(c.q_m > 0 && std::isfinite(c.q_m), "q_m", c.q_m, "> 0");
+  Require(c.c_x > 0 && std::isfinite(c.c_x), "c_x", c.c_x, "> 0");
+  Require(c.r_x > 0 && std::isfinite(c.r_x), "r_x", c.r_x, "> 0");
+  Require(c.hidden > 0, "hidden", c.hidden, "> 0");
+  Require(c.current_loop_torque >= 0, "current_loop_torque", c.current_loop_torque, ">= 0");
+  Require(c.inertia_condition >= 1.0, "inertia_condition", c.inertia_condition, ">= 1");
+  Require(kd > 0, "kd", kd, "> 0");
+  Require(kz >= 0, "kz", kz, ">= 0");
+  Require(k >= 0, "k (e-modification)", k, ">= 0");
+  UubBounds b;
+  // Lemma, eq. (35): ||w|| <= C_0 + C_1 ||Z~|| + C_2 ||Z~|| ||a|| with
+  // C_0 = eps_N + tau_dM + c_3 Z_M (+ the current loop's torque error),
+  // C_1 = c_6 Z_M, C_2 = c_7 Z_M; c_3 = sqrt(n_h) (|sigma~_i| <= 1),
+  // c_6 = q_M / 2, c_7 = c_x / 2 (||sigma'|| <= 1/4, twice).
+  b.c0 = c.epsilon_n + c.tau_dm + std::sqrt(static_cast<double>(c.hidden)) * c.z_m +
+         c.current_loop_torque;
+  b.c1 = 0.5 * c.q_m * c.z_m;
+  b.c2 = 0.5 * c.c_x * c.z_m;
+  const double inf = std::numeric_limits<double>::infinity();
+  // Eq. (36) and its version with the inertia condition number.
+  b.initial_ball = (c.r_x - c.q_m) / c.c_x;
+  b.initial_ball_corrected = b.initial_ball / c.inertia_condition;
+  if (k > 0) {
+    // Completing the square in dL/dt <= -||a|| [K_D ||a|| + k (||Z~|| - s)^2 - C_0 - k s^2],
+    // s = (k Z_M + C_1) / (2 k).
+    const double s = (k * c.z_m + b.c1) / (2 * k);
+    const double numerator = b.c0 + (k * c.z_m + b.c1) * (k * c.z_m + b.c1) / (4 * k);
+    b.bound_a = numerator / kd;
+    b.bound_z = s + std::sqrt(s * s + b.c0 / k);
+    b.kd_min = b.initial_ball > 0 ? numerator / b.initial_ball : inf;  // eq. (37)
+  } else {
+    b.bound_a = inf;
+    b.bound_z = inf;
+    b.kd_min = inf;
+    b.warnings.push_back("e-modification k = 0: the theorem gives no ultimate bound");
+  }
+  b.kd_sufficient = kd >= b.kd_min;
+  b.kz_sufficient = kz >= b.c2;
+  if (b.initial_ball <= 0) {
+    b.warnings.push_back("r_x = " + Num(c.r_x) + " <= q_M = " + Num(c.q_m) +
+                         ": the admissible initial-error ball (eq. 36) is empty");
+  }
+  if (!b.kd_sufficient && k > 0) {
+    b.warnings.push_back("K_D = " + Num(kd) + " < K_D,min = " + Num(b.kd_min) +
+                         " (eq. 37): the theorem does not guarantee that the ultimate bound "
+                         "lies inside the approximation ball");
+  }
+  if (!b.kz_sufficient) {
+    b.warnings.push_back("K_z = " + Num(kz) + " < C_2 = " + Num(b.c2) +
+                         " (eq. 38): the robust term does not dominate the disturbance bound");
+  }
+  return b;
+}
+
+}  // namespace mobman

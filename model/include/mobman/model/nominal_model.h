@@ -1,0 +1,47 @@
+// The nominal arm model the controllers use: M_a0(q), C_a10(q, qdot) of
+// eq. (10) of the paper (Mbede et al., see robot_description.h), the gravity
+// and friction the nominal feedforward compensates, and the nominal motor
+// constants of f2_hat (eq. 18). It is the parametric model of
+// parametric_model.h with nominal parameters (from the robot files) or
+// identified ones; control/ reads it through this type only.
+#ifndef MOBMAN_MODEL_NOMINAL_MODEL_H_
+#define MOBMAN_MODEL_NOMINAL_MODEL_H_
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "mobman/model/parametric_model.h"
+#include "mobman/model/robot_description.h"
+
+namespace mobman {
+
+/// Nominal model of the arm on a fixed base (sizes n = arm joints).
+struct NominalArmModel {
+  ArmStructure arm;
+  Eigen::VectorXd parameters;  ///< pi, 13 n (parametric_model.h)
+  std::vector<Motor> motors;   ///< nominal constants, arm joint order
+
+  int n() const { return arm.n(); }
+  /// M_a0(q) (n x n) [kg m^2], including the reflected rotor inertia.
+  Eigen::MatrixXd massMatrix(const Eigen::VectorXd& q) const;
+  /// C_a10(q, qdot) v with the Christoffel-symbol factorisation (for which
+  /// dM_a0/dt - 2 C_a10 is skew-symmetric): the symmetric bilinear form of
+  /// the velocity terms, C(q, qdot) v = [h(q, qdot + v) - h(q, qdot - v)] / 4
+  /// with h(q, w) = C(q, w) w [N m].
+  Eigen::VectorXd coriolisTimes(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                const Eigen::VectorXd& v) const;
+  /// G(q) [N m].
+  Eigen::VectorXd gravity(const Eigen::VectorXd& q) const;
+  /// Joint friction at qdot (viscous + smooth Coulomb) [N m].
+  Eigen::VectorXd friction(const Eigen::VectorXd& qd) const;
+  /// K_1 = N K_T per joint (eq. 15): joint torque per ampere [N m/A].
+  Eigen::VectorXd torquePerAmpere() const;
+};
+
+/// The nominal model of a description: its arm, its standard parameters
+/// with the given payload (< 0: the description's), its motors.
+NominalArmModel MakeNominalArmModel(const RobotDescription& robot, double payload_mass = -1.0);
+
+}  // namespace mobman
+
+#endif  // MOBMAN_MODEL_NOMINAL_MODEL_H_

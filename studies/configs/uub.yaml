@@ -1,0 +1,70 @@
+# mobman uub: Monte Carlo verification of the UUB bound of the robust MENN
+# arm controller (Section 4.1 of the paper) on the high-fidelity plant.
+# These are the built-in defaults; docs/uub.md explains every field and
+# docs/control.md the bound. Units SI.
+
+trials: 100                 # Monte Carlo trials
+seed: 1                     # every random draw derives from it
+duration: 10.0              # per trial [s]
+transient: 5.0              # the ultimate error is sup ||a(t)|| for t >= transient [s]
+record_interval: 0.01       # [s]
+baselines: [pd_gravity, computed_torque]   # run on the same trials
+series_trials: 6            # trials whose ||a(t)|| goes to series.csv and the plot
+
+plant:                      # the true plant of each trial
+  payload_min: 0.0          # payload at the hand, uniform in [min, max] [kg]
+  payload_max: 1.2          # Table 1's maximum payload
+  mismatch: 0.3             # each link's mass and inertia, each motor's r, L, K_T = K_e,
+                            # rotor inertia, viscous and Coulomb friction: nominal * U(1 - m, 1 + m)
+  disturbance: 0.5          # joint torque disturbance A_i sin(2 pi f_i t + phi_i), A_i <= this [N m]
+  disturbance_frequency: [0.2, 2.0]   # f_i uniform in this range [Hz]
+
+initial_error:
+  scale: 0.9                # ||a(0)|| uniform in the ball of radius scale * (eq. 36); > 1 is
+                            # allowed (outside the ball: warned, the theorem does not apply)
+  pilot: 0.5                # ||a(0)|| of the pilot trials, which set the ball [rad/s]
+
+reference:                  # minimum-jerk move start -> goal, plus a sinusoid on every joint
+  start: [0.0, 0.0, 0.0, 0.0, 0.0]
+  goal: [0.8, 0.5, 0.6, -0.5, 0.8]
+  move_time: 3.0
+  sine_amplitude: [0.15, 0.15, 0.15, 0.15, 0.15]
+  sine_frequency: 0.4
+
+controller:
+  kd: 10.0                  # K_D of eq. (15) [N m s/rad]
+  lambda: 5.0               # a = edot + lambda e [1/s]
+  kz: 0.05                  # K_z of eq. (38)
+  z_max: 20.0               # Z_M of eq. (38)
+  nominal_feedforward: true # f1_hat = f1_0 (nominal model) + MENN
+  sample_rate: 0.0          # 0: continuous controller states; > 0: sampled at this rate [Hz]
+  current:
+    kp: 20.0                # K_P of eq. (18) [V/A]
+    rho2: 2.0               # rho_2 of eq. (41) [V]
+    eps2: 0.05              # eps_2 of eq. (41) [V]
+    derivative_time_constant: 0.002   # filter giving dI_ad/dt [s]
+  menn:
+    hidden: 8
+    context_time_constant: 0.05       # T_c of the context units [s]
+    gain_w: 20.0            # G1 of eq. (39)
+    gain_v: 5.0             # G2 of eq. (40)
+    e_modification: 0.05    # k of eqs. (39)-(40)
+    initial_v_scale: 0.5    # V(0) uniform in [-s, s], W(0) = 0
+
+integrator:                 # CVODE on [plant; controller states]
+  rtol: 1.0e-4
+  atol_q: 1.0e-6
+  atol_u: 1.0e-5
+  atol_z: 1.0e-4
+  atol_controller: 1.0e-4
+
+bounds:                     # constants of eqs. (35)-(37); a number here replaces the estimate
+  pilot_trials: 4
+  margin: 1.2               # safety factor on the estimated eps_N and Z_M
+  epsilon_n: estimate
+  z_m: estimate
+  r_x: estimate
+
+kd_sweep:
+  values: [2.5, 5.0, 10.0, 20.0, 40.0]
+  trials: 8                 # the first trials, rerun at each K_D

@@ -1,0 +1,1055 @@
+// `mobman uub`: see uub.h and docs/uub.md.
+#include "uub.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <mutex>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include "commands.h"
+#include "mobman/control/closed_loop.h"
+#include "mobman/control/uub_bounds.h"
+#include "mobman/model/nominal_model.h"
+#include "mobman/model/plant.h"
+#include "output.h"
+#include "yaml_config.h"
+
+namespace mobman {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string Num(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+// --- one closed-loop run ------------------------------------------------------
+
+enum class RunKind { kPilot, kTrial, kSweep };
+
+const char* KindName(RunKind k) {
+  switch (k) {
+    case RunKind::kPilot:
+      return "pilot";
+    case RunKind::kTrial:
+      return "trial";
+    case RunKind::kSweep:
+      return "kd_sweep";
+  }
+  return "?";
+}
+
+// Everything random about a trial, drawn in a fixed order from its own
+// generator so that results do not depend on --jobs.
+struct Draw {
+  double payload = 0.0;
+  std::vector<double> link_factor;   // mass and inertia of each link
+  std::vector<double> motor_factor;  // r, L, K_T = K_e, rotor inertia, fv, fc per motor: 6 each
+  Eigen::VectorXd dist_amplitude, dist_frequency, dist_phase;
+  Eigen::VectorXd error_direction;  // unit vector of a(0)
+  double error_radius_fraction = 0.0;
+  double max_relative_mismatch = 0.0;
+};
+
+Draw MakeDraw(const UubConfig& c, const RobotDescription& robot, int n, std::uint64_t stream,
+              int index) {
+  std::seed_seq seq{static_cast<std::uint32_t>(c.seed), static_cast<std::uint32_t>(stream),
+                    static_cast<std::uint32_t>(index)};
+  std::mt19937_64 rng(seq);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto factor = [&](Draw& d) {
+    const double f = 1.0 + c.mismatch * (2.0 * unit(rng) - 1.0);
+    d.max_relative_mismatch = std::max(d.max_relative_mismatch, std::abs(f - 1.0));
+    return f;
+  };
+  Draw d;
+  d.payload = c.payload_min + (c.payload_max - c.payload_min) * unit(rng);
+  for (size_t i = 0; i < robot.links.size(); ++i) d.link_factor.push_back(factor(d));
+  for (size_t i = 0; i < 6 * robot.motors.size(); ++i) d.motor_factor.push_back(factor(d));
+  d.dist_amplitude.resize(n);
+  d.dist_frequency.resize(n);
+  d.dist_phase.resize(n);
+  for (int i = 0; i < n; ++i) {
+    d.dist_amplitude[i] = c.disturbance * (0.5 + 0.5 * unit(rng));
+    d.dist_frequency[i] = c.disturbance_frequency_min +
+                          (c.disturbance_frequency_max - c.disturbance_frequency_min) * unit(rng);
+    d.dist_phase[i] = 2 * M_PI * unit(rng);
+  }
+  std::normal_distribution<double> normal;
+  d.error_direction.resize(n);
+  for (int i = 0; i < n; ++i) d.error_direction[i] = normal(rng);
+  d.error_direction.normalize();
+  // Uniform in the n-ball: radius fraction u^(1/n).
+  d.error_radius_fraction = std::pow(unit(rng), 1.0 / n);
+  return d;
+}
+
+RobotDescription TrueRobot(const RobotDescription& nominal, const Draw& d) {
+  RobotDescription r = nominal;
+  for (size_t i = 0; i < r.links.size(); ++i) {
+    r.links[i].inertia.mass *= d.link_factor[i];
+    r.links[i].inertia.inertia_com *= d.link_factor[i];
+  }
+  for (size_t k = 0; k < r.motors.size(); ++k) {
+    Motor& m = r.motors[k];
+    const double* f = &d.motor_factor[6 * k];
+    m.resistance *= f[0];
+    m.inductance *= f[1];
+    m.torque_constant *= f[2];
+    m.back_emf_constant *= f[2];  // K_e = K_T in SI units for one motor
+    m.rotor_inertia *= f[3];
+    m.viscous_friction *= f[4];
+    m.coulomb_friction *= f[5];
+  }
+  return r;
+}
+
+// tau_d,i(t) = A_i sin(2 pi f_i t + phi_i) on the arm joints (the Lemma's tau_d).
+class SineDisturbance : public DisturbanceLaw {
+ public:
+  SineDisturbance(const Draw& d, int n_motors) : d_(d), n_motors_(n_motors) {}
+  void Compute(double t, Eigen::VectorXd* tau) const override {
+    tau->setZero(n_motors_);
+    for (int i = 0; i < d_.dist_amplitude.size(); ++i)
+      (*tau)[i] =
+          d_.dist_amplitude[i] * std::sin(2 * M_PI * d_.dist_frequency[i] * t + d_.dist_phase[i]);
+  }
+
+ private:
+  const Draw& d_;
+  int n_motors_;
+};
+
+struct RunSpec {
+  RunKind kind = RunKind::kTrial;
+  int index = 0;  // trial (or pilot) number
+  ArmLaw law = ArmLaw::kMenn;
+  double kd = 0.0;
+  double initial_error = 0.0;  // ||a(0)|| [rad/s]
+  double bound = kInf;         // ultimate bound on ||a|| used for entered_at
+};
+
+struct RunResult {
+  std::string status = "ok";  // "ok" or "failed: ..."
+  double payload = 0.0, mismatch = 0.0, disturbance = 0.0;
+  double initial_error = 0.0;
+  double ultimate_error = kNaN, entered_at = kNaN;
+  double weight_norm_max = 0.0, weight_norm_ultimate = 0.0;
+  double rms_error = kNaN, peak_error = kNaN, effort_rms = kNaN;
+  double eta_ultimate = 0.0, rho2_measured = 0.0, x1_norm_max = 0.0, a_max = 0.0;
+  double inertia_condition = 1.0;
+  double wall_s = 0.0, t_end = 0.0;
+  long steps = 0, rhs_evals = 0;
+  // series (trials flagged for it) and pilot data
+  std::vector<std::array<double, 4>> series;  // t, ||a||, ||Z||, ||e||
+  std::vector<Eigen::VectorXd> fit_sigma, fit_target;
+  Eigen::MatrixXd v0;  // initial V of the pilot's network
+};
+
+Eigen::VectorXd Vec(const std::vector<double>& v) {
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), v.size());
+}
+
+ArmReference MakeReference(const UubConfig& c) {
+  ArmReference r;
+  r.start = Vec(c.reference_start);
+  r.goal = Vec(c.reference_goal);
+  r.move_time = c.move_time;
+  r.sine_amplitude = Vec(c.sine_amplitude);
+  r.sine_frequency = c.sine_frequency;
+  return r;
+}
+
+RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription& robot,
+                 const NominalArmModel& nominal, bool keep_series) {
+  const auto start = std::chrono::steady_clock::now();
+  RunResult res;
+  const int n = nominal.n();
+  const std::uint64_t stream = spec.kind == RunKind::kPilot ? 1 : 0;
+  const Draw d = MakeDraw(c, robot, n, stream, spec.index);
+  res.payload = d.payload;
+  res.mismatch = d.max_relative_mismatch;
+  res.disturbance = d.dist_amplitude.norm();
+  const RobotDescription truth = TrueRobot(robot, d);
+  PlantOptions po;
+  po.fixed_base = true;
+  po.payload_mass = d.payload;
+  Plant plant(truth, po);
+  SineDisturbance disturbance(d, plant.numMotors());
+  plant.setDisturbanceLaw(&disturbance);
+  ArmControllerOptions co = c.controller;
+  co.law = spec.law;
+  co.kd = spec.kd;
+  const ArmReference ref = MakeReference(c);
+  const ArmController ctrl(nominal, co, ref, false);
+  ClosedLoopOptions lo;
+  lo.integrator.rtol = c.rtol;
+  lo.integrator.atol_q = c.atol_q;
+  lo.integrator.atol_u = c.atol_u;
+  lo.integrator.atol_z = c.atol_z;
+  lo.atol_controller = c.atol_controller;
+  lo.sample_rate = c.sample_rate;
+  lo.record_interval = c.record_interval;
+  ClosedLoop loop(plant, &ctrl, nullptr, lo);
+  // Initial state: at rest with q(0) = q_d(0) - e(0), a(0) = Lambda e(0).
+  Eigen::VectorXd qd0, qdd0, qref0;
+  ref.Evaluate(0.0, &qref0, &qd0, &qdd0);
+  const Eigen::VectorXd e0 = d.error_direction * (spec.initial_error / co.lambda);
+  SimTK::State s = plant.defaultState();
+  plant.setConfiguration(s, qref0 - e0);
+  plant.setSpeeds(s, qd0);
+  plant.system().realize(s, SimTK::Stage::Velocity);
+  Eigen::VectorXd x0 = loop.initialState(s, static_cast<std::uint64_t>(c.seed));
+  // The arm holds its start under control before the trial: the currents
+  // start at I_ad(0) (the first n controller states, the I_ad filter).
+  plant.setCurrents(s, x0.head(n));
+  plant.system().realize(s, SimTK::Stage::Velocity);
+  x0 = loop.initialState(s, static_cast<std::uint64_t>(c.seed));
+  if (spec.law == ArmLaw::kMenn && spec.kind == RunKind::kPilot) {
+    const Menn& net = *ctrl.menn();
+    res.v0 = net.V(x0.data() + (x0.size() - ctrl.numSlow())).eval();
+  }
+  // True motor constants for the measured ||f2 - f2_hat|| (eq. 20).
+  std::vector<Motor> true_motors(plant.motors().begin(), plant.motors().begin() + n);
+  const Eigen::VectorXd k1_nominal = nominal.torquePerAmpere();
+  double sum_e2 = 0.0, sum_u2 = 0.0;
+  long count = 0;
+  double last_violation = -1.0;
+  double last_t = 0.0;
+  double lambda_min = kInf, lambda_max = 0.0;
+  res.initial_error = kNaN;
+  res.ultimate_error = 0.0;
+  res.peak_error = 0.0;
+  const auto summary = loop.Run(s, x0, c.duration, [&](const ClosedLoopSample& smp) {
+    const ArmOutput& o = smp.arm;
+    const double na = o.a.norm(), ne = o.e.norm();
+    for (double v : {na, ne, o.weight_norm}) {
+      if (!std::isfinite(v)) {
+        res.status = "failed: measured signal not finite at t = " + Num(smp.t) + " s";
+        return false;
+      }
+    }
+    if (std::isnan(res.initial_error)) res.initial_error = na;
+    sum_e2 += ne * ne;
+    sum_u2 += smp.voltages.head(n).squaredNorm();
+    ++count;
+    last_t = smp.t;
+    res.a_max = std::max(res.a_max, na);
+    res.weight_norm_max = std::max(res.weight_norm_max, o.weight_norm);
+    res.x1_norm_max = std::max(res.x1_norm_max, o.x1_norm);
+    if (na > spec.bound) last_violation = smp.t;
+    if (smp.t >= c.transient) {
+      res.ultimate_error = std::max(res.ultimate_error, na);
+      res.peak_error = std::max(res.peak_error, ne);
+      res.weight_norm_ultimate = std::max(res.weight_norm_ultimate, o.weight_norm);
+      res.eta_ultimate = std::max(res.eta_ultimate, o.eta.norm());
+    }
+    // ||f2 - f2_hat|| without the derivative-filter part (docs/uub.md).
+    Eigen::VectorXd f2t(n);
+    for (int k = 0; k < n; ++k) {
+      const Motor& mt = true_motors[k];
+      const Motor& mn = nominal.motors[k];
+      f2t[k] =
+          (mt.resistance - mn.resistance) * smp.currents[k] +
+          (mt.inductance - mn.inductance) * o.i_ad_rate[k] +
+          (mt.gear_ratio * mt.back_emf_constant - mn.gear_ratio * mn.back_emf_constant) * smp.nu[k];
+    }
+    res.rho2_measured = std::max(res.rho2_measured, f2t.norm());
+    if (spec.kind == RunKind::kPilot) {
+      // Sample of the function the MENN approximates: g = f1 + tau_dist - f1_0, with
+      // f1 = M_a0 adot + C_a10 a + K_1,0 I (eq. 10 written with the nominal K_1).
+      const Eigen::VectorXd qdd = plant.forwardDynamics(*smp.state);
+      Eigen::VectorXd q_d, qd_d, qdd_d;
+      ref.Evaluate(smp.t, &q_d, &qd_d, &qdd_d);
+      const Eigen::VectorXd q = smp.q, qd = smp.nu;
+      const Eigen::VectorXd adot = (qdd_d - qdd) + co.lambda * (qd_d - qd);
+      const Eigen::MatrixXd M0 = nominal.massMatrix(q);
+      Eigen::VectorXd tau_dist;
+      disturbance.Compute(smp.t, &tau_dist);
+      const Eigen::VectorXd f1 = M0 * adot + nominal.coriolisTimes(q, qd, o.a) +
+                                 k1_nominal.cwiseProduct(smp.currents.head(n));
+      Eigen::VectorXd ff = o.f1_nominal;
+      if (ff.size() != n) ff = Eigen::VectorXd::Zero(n);
+      res.fit_target.push_back(f1 + tau_dist.head(n) - ff);
+      res.fit_sigma.push_back(o.sigma);
+      const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M0).eigenvalues();
+      lambda_min = std::min(lambda_min, ev.minCoeff());
+      lambda_max = std::max(lambda_max, ev.maxCoeff());
+    }
+    if (keep_series) res.series.push_back({smp.t, na, o.weight_norm, ne});
+    return true;
+  });
+  if (!summary.ok) res.status = "failed: " + summary.message;
+  if (lambda_max > 0) res.inertia_condition = std::sqrt(lambda_max / lambda_min);
+  if (count > 0) {
+    res.rms_error = std::sqrt(sum_e2 / count);
+    res.effort_rms = std::sqrt(sum_u2 / count);
+  }
+  // Entered the bound after the last sample outside it; never if the last
+  // sample is outside or the run stopped early.
+  const bool complete = res.status == "ok";
+  if (complete) {
+    if (last_violation < 0) {
+      res.entered_at = 0.0;
+    } else if (last_violation < last_t) {
+      res.entered_at = last_violation + c.record_interval;
+    }
+  } else {
+    res.ultimate_error = kNaN;
+  }
+  res.t_end = summary.t_end;
+  res.steps = summary.statistics.steps;
+  res.rhs_evals = summary.statistics.rhs_evals_total();
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return res;
+}
+
+// Runs the specs on `jobs` threads; results in spec order.
+std::vector<RunResult> RunAll(const std::vector<RunSpec>& specs, const UubConfig& c,
+                              const RobotDescription& robot, const NominalArmModel& nominal,
+                              int jobs, bool quiet, const std::string& phase) {
+  std::vector<RunResult> results(specs.size());
+  std::atomic<size_t> next{0};
+  std::mutex io;
+  auto worker = [&] {
+    for (size_t i; (i = next++) < specs.size();) {
+      const RunSpec& sp = specs[i];
+      const bool series =
+          sp.kind == RunKind::kTrial && sp.law == ArmLaw::kMenn && sp.index < c.series_trials;
+      try {
+        results[i] = RunOne(sp, c, robot, nominal, series);
+      } catch (const std::exception& e) {
+        results[i].status = std::string("failed: ") + e.what();
+      }
+      if (!quiet) {
+        std::lock_guard<std::mutex> lock(io);
+        const RunResult& r = results[i];
+        std::cout << "  [" << phase << " " << i + 1 << "/" << specs.size() << "] "
+                  << KindName(sp.kind) << " " << sp.index << " " << ArmLawName(sp.law) << " K_D "
+                  << Num(sp.kd) << ": ultimate |a| " << Num(r.ultimate_error) << ", rms |e| "
+                  << Num(r.rms_error) << ", " << Num(r.wall_s) << " s"
+                  << (r.status == "ok" ? "" : "  " + r.status) << std::endl;
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int k = 0; k < std::max(1, jobs); ++k) threads.emplace_back(worker);
+  for (std::thread& t : threads) t.join();
+  return results;
+}
+
+// --- bound constants ----------------------------------------------------------
+
+// q_M: the error-free part of ||x_1|| over the reference, with the bias and
+// the context units at their bound (each c_i < 1):
+// ||x_1|| <= sqrt(1 + n_h + 2 ||q_d||^2 + 2 ||qdot_d||^2 + ||qddot_d||^2) + c_x ||a||.
+double ReferenceBound(const UubConfig& c, int hidden) {
+  const ArmReference ref = MakeReference(c);
+  double q_m = 0.0;
+  const int samples = 2000;
+  for (int k = 0; k <= samples; ++k) {
+    Eigen::VectorXd q, qd, qdd;
+    ref.Evaluate(c.duration * k / samples, &q, &qd, &qdd);
+    q_m = std::max(q_m, std::sqrt(1.0 + hidden + 2 * q.squaredNorm() + 2 * qd.squaredNorm() +
+                                  qdd.squaredNorm()));
+  }
+  return q_m;
+}
+
+struct Estimate {
+  UubConstants constants;
+  double fit_residual_max = 0.0, fit_rms = 0.0;
+  double z_fit = 0.0;
+  long fit_samples = 0;
+  std::vector<std::string> pilot_failures;
+};
+
+Estimate EstimateConstants(const UubConfig& c, const std::vector<RunResult>& pilots,
+                           const NominalArmModel& nominal) {
+  Estimate est;
+  UubConstants& k = est.constants;
+  const int nh = c.controller.menn.hidden;
+  const int n = nominal.n();
+  k.hidden = nh;
+  k.tau_dm = c.disturbance * std::sqrt(static_cast<double>(n));
+  k.q_m = ReferenceBound(c, nh);
+  // ||x_1 - x_1,ref|| <= ||e|| + ||edot|| <= (1 / lambda + 2) ||a|| in the
+  // steady state of the filter a = edot + Lambda e (Lewis et al. 1996).
+  k.c_x = 1.0 / c.controller.lambda + 2.0;
+  const double eta_m = std::sqrt(c.controller.current.eps2 / c.controller.current.kp);
+  k.current_loop_torque = nominal.torquePerAmpere().norm() * eta_m;
+  // Fit the output weights of the pilots' network by least squares to the
+  // sampled g: the best W for the (random) V_0 shows what accuracy the
+  // network can reach on the set the pilots visited.
+  Eigen::MatrixXd StS = Eigen::MatrixXd::Zero(nh + 1, nh + 1);
+  Eigen::MatrixXd StG = Eigen::MatrixXd::Zero(nh + 1, n);
+  double a_max = 0.0, kappa = 1.0;
+  Eigen::MatrixXd v0;
+  for (const RunResult& p : pilots) {
+    if (p.status != "ok") {
+      est.pilot_failures.push_back(p.status);
+      continue;
+    }
+    a_max = std::max(a_max, p.a_max);
+    kappa = std::max(kappa, p.inertia_condition);
+    if (v0.size() == 0) v0 = p.v0;
+    for (size_t i = 0; i < p.fit_sigma.size(); ++i) {
+      StS += p.fit_sigma[i] * p.fit_sigma[i].transpose();
+      StG += p.fit_sigma[i] * p.fit_target[i].transpose();
+      ++est.fit_samples;
+    }
+  }
+  if (est.fit_samples == 0) {
+    throw InputError(
+        "uub: every pilot trial failed (" +
+        (est.pilot_failures.empty() ? std::string("no samples") : est.pilot_failures.front()) +
+        "); the bound constants cannot be estimated");
+  }
+  // A ridge of 1e-8 of the mean diagonal keeps the normal equations regular.
+  const double ridge = 1e-8 * StS.trace() / (nh + 1);
+  const Eigen::MatrixXd W =
+      (StS + ridge * Eigen::MatrixXd::Identity(nh + 1, nh + 1)).ldlt().solve(StG);
+  double sum2 = 0.0;
+  for (const RunResult& p : pilots) {
+    for (size_t i = 0; i < p.fit_sigma.size(); ++i) {
+      const double r = (p.fit_target[i] - W.transpose() * p.fit_sigma[i]).norm();
+      est.fit_residual_max = std::max(est.fit_residual_max, r);
+      sum2 += r * r;
+    }
+  }
+  est.fit_rms = std::sqrt(sum2 / est.fit_samples);
+  est.z_fit = std::sqrt(W.squaredNorm() + v0.squaredNorm());
+  k.inertia_condition = kappa;
+  k.estimated.push_back("inertia_condition");
+  if (c.epsilon_n) {
+    k.epsilon_n = *c.epsilon_n;
+  } else {
+    k.epsilon_n = c.margin * est.fit_residual_max;
+    k.estimated.push_back("epsilon_n");
+  }
+  if (c.z_m) {
+    k.z_m = *c.z_m;
+  } else {
+    k.z_m = c.margin * est.z_fit;
+    k.estimated.push_back("z_m");
+  }
+  if (c.r_x) {
+    k.r_x = *c.r_x;
+  } else {
+    // The ball the pilots validated: ||x_1|| <= q_M + c_x max ||a||.
+    k.r_x = k.q_m + k.c_x * a_max;
+    k.estimated.push_back("r_x");
+  }
+  return est;
+}
+
+nlohmann::ordered_json BoundsJson(const UubConstants& k, const UubBounds& b) {
+  nlohmann::ordered_json j;
+  j["constants"] = {{"epsilon_n", k.epsilon_n},
+                    {"tau_dm", k.tau_dm},
+                    {"z_m", k.z_m},
+                    {"q_m", k.q_m},
+                    {"c_x", k.c_x},
+                    {"r_x", k.r_x},
+                    {"hidden", k.hidden},
+                    {"current_loop_torque", k.current_loop_torque},
+                    {"inertia_condition", k.inertia_condition},
+                    {"estimated", k.estimated}};
+  auto num = [](double v) -> nlohmann::ordered_json {
+    if (std::isfinite(v)) return v;
+    return nullptr;
+  };
+  j["C0"] = b.c0;
+  j["C1"] = b.c1;
+  j["C2"] = b.c2;
+  j["kd_min"] = num(b.kd_min);
+  j["initial_ball"] = b.initial_ball;
+  j["initial_ball_corrected"] = b.initial_ball_corrected;
+  j["bound_a"] = num(b.bound_a);
+  j["bound_z_tilde"] = num(b.bound_z);
+  j["kd_sufficient"] = b.kd_sufficient;
+  j["kz_sufficient"] = b.kz_sufficient;
+  j["warnings"] = b.warnings;
+  return j;
+}
+
+nlohmann::ordered_json Finite(double v) {
+  if (std::isfinite(v)) return v;
+  return nullptr;
+}
+
+// --- command ------------------------------------------------------------------
+
+struct UubArgs {
+  RobotFiles files;
+  std::string config;
+  std::string out = "runs/uub";
+  bool out_given = false;
+  bool force = false;
+  bool no_plots = false;
+  bool quiet = false;
+  int jobs = 1;
+  int trials = -1;
+};
+
+void RunUub(const UubArgs& a) {
+  const auto start = std::chrono::steady_clock::now();
+  UubConfig c = a.config.empty() ? UubConfig{} : LoadUubConfig(a.config);
+  if (a.trials >= 0) c.trials = a.trials;
+  c.Validate();
+  if (a.jobs < 1) throw InputError("--jobs = " + std::to_string(a.jobs) + ", expected >= 1");
+  const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
+  const NominalArmModel nominal = MakeNominalArmModel(robot, 0.0);
+  const int n = nominal.n();
+  auto sized = [&](const std::vector<double>& v, const char* name, bool optional) {
+    if ((optional && v.empty()) || static_cast<int>(v.size()) == n) return;
+    throw InputError("uub configuration: reference." + std::string(name) + " has " +
+                     std::to_string(v.size()) + " values, the arm of robot '" + robot.name +
+                     "' has " + std::to_string(n) + " joints");
+  };
+  sized(c.reference_start, "start", false);
+  sized(c.reference_goal, "goal", false);
+  sized(c.sine_amplitude, "sine_amplitude", true);
+  std::vector<ArmLaw> baselines;
+  for (const std::string& b : c.baselines) baselines.push_back(ParseArmLaw(b));
+  const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
+
+  nlohmann::ordered_json config = {
+      {"study", "uub"},
+      {"robot_urdf", robot.urdf_path},
+      {"actuation", robot.actuation_path},
+      {"config_file", a.config.empty() ? "(defaults)" : a.config},
+      {"jobs", a.jobs},
+      {"trials", c.trials},
+      {"seed", c.seed},
+      {"duration", c.duration},
+      {"transient", c.transient},
+      {"record_interval", c.record_interval},
+      {"baselines", c.baselines},
+      {"series_trials", c.series_trials},
+      {"plant",
+       {{"payload_min", c.payload_min},
+        {"payload_max", c.payload_max},
+        {"mismatch", c.mismatch},
+        {"disturbance", c.disturbance},
+        {"disturbance_frequency", {c.disturbance_frequency_min, c.disturbance_frequency_max}}}},
+      {"initial_error", {{"scale", c.initial_error_scale}, {"pilot", c.pilot_initial_error}}},
+      {"reference",
+       {{"start", c.reference_start},
+        {"goal", c.reference_goal},
+        {"move_time", c.move_time},
+        {"sine_amplitude", c.sine_amplitude},
+        {"sine_frequency", c.sine_frequency}}},
+      {"controller",
+       {{"kd", c.controller.kd},
+        {"lambda", c.controller.lambda},
+        {"kz", c.controller.kz},
+        {"z_max", c.controller.z_max},
+        {"nominal_feedforward", c.controller.nominal_feedforward},
+        {"sample_rate", c.sample_rate},
+        {"current",
+         {{"kp", c.controller.current.kp},
+          {"rho2", c.controller.current.rho2},
+          {"eps2", c.controller.current.eps2},
+          {"derivative_time_constant", c.controller.current.derivative_time_constant}}},
+        {"menn",
+         {{"hidden", c.controller.menn.hidden},
+          {"context_time_constant", c.controller.menn.context_time_constant},
+          {"gain_w", c.controller.menn.gain_w},
+          {"gain_v", c.controller.menn.gain_v},
+          {"e_modification", c.controller.menn.e_modification},
+          {"initial_v_scale", c.controller.menn.initial_v_scale}}}}},
+      {"integrator",
+       {{"rtol", c.rtol},
+        {"atol_q", c.atol_q},
+        {"atol_u", c.atol_u},
+        {"atol_z", c.atol_z},
+        {"atol_controller", c.atol_controller}}},
+      {"bounds",
+       {{"pilot_trials", c.pilot_trials},
+        {"margin", c.margin},
+        {"epsilon_n", c.epsilon_n ? nlohmann::ordered_json(*c.epsilon_n) : "estimated"},
+        {"z_m", c.z_m ? nlohmann::ordered_json(*c.z_m) : "estimated"},
+        {"r_x", c.r_x ? nlohmann::ordered_json(*c.r_x) : "estimated"}}},
+      {"kd_sweep", {{"values", c.kd_sweep}, {"trials", c.kd_sweep_trials}}}};
+  WriteJson(dir + "/config.json", config);
+  if (!a.quiet) {
+    std::cout << "mobman uub: " << c.trials << " trials of " << Num(c.duration) << " s (MENN"
+              << (baselines.empty() ? ""
+                                    : " and " + std::to_string(baselines.size()) + " baselines")
+              << "), " << c.pilot_trials << " pilot trials, K_D sweep of " << c.kd_sweep.size()
+              << " gains, on " << a.jobs << " thread(s) -> " << dir << std::endl;
+  }
+
+  // Phase 1: pilot trials, for the constants of the bound.
+  std::vector<RunSpec> pilots;
+  for (int i = 0; i < c.pilot_trials; ++i) {
+    RunSpec s;
+    s.kind = RunKind::kPilot;
+    s.index = i;
+    s.kd = c.controller.kd;
+    s.initial_error = c.pilot_initial_error;
+    pilots.push_back(s);
+  }
+  auto t_phase = std::chrono::steady_clock::now();
+  const std::vector<RunResult> pilot_results =
+      RunAll(pilots, c, robot, nominal, a.jobs, a.quiet, "pilot");
+  const double pilot_wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_phase).count();
+  const Estimate est = EstimateConstants(c, pilot_results, nominal);
+  const UubConstants& K = est.constants;
+  const double k_emod = c.controller.menn.e_modification;
+  const UubBounds bounds = ComputeUubBounds(K, c.controller.kd, c.controller.kz, k_emod);
+  std::vector<std::string> warnings = bounds.warnings;
+  if (c.controller.z_max < K.z_m) {
+    warnings.push_back("controller z_max = " + Num(c.controller.z_max) +
+                       " is below the estimated Z_M = " + Num(K.z_m) +
+                       ": the robust term of eq. (38) is sized for smaller ideal weights");
+  }
+  if (c.initial_error_scale > 1.0) {
+    warnings.push_back("initial_error.scale = " + Num(c.initial_error_scale) +
+                       " > 1: initial errors outside the admissible ball (eq. 36), where the "
+                       "theorem does not apply");
+  }
+  const double ball = std::max(0.0, bounds.initial_ball);
+
+  // Phase 2: the trials (MENN), then the baselines on the same draws, then the sweep.
+  std::vector<RunSpec> trials, base_runs, sweep_runs;
+  for (int i = 0; i < c.trials; ++i) {
+    const Draw d = MakeDraw(c, robot, n, 0, i);
+    RunSpec s;
+    s.index = i;
+    s.kd = c.controller.kd;
+    s.initial_error = c.initial_error_scale * ball * d.error_radius_fraction;
+    s.bound = bounds.bound_a;
+    trials.push_back(s);
+    for (ArmLaw law : baselines) {
+      RunSpec b = s;
+      b.law = law;
+      b.bound = kInf;
+      base_runs.push_back(b);
+    }
+  }
+  std::vector<UubBounds> sweep_bounds;
+  for (double kd : c.kd_sweep) {
+    sweep_bounds.push_back(ComputeUubBounds(K, kd, c.controller.kz, k_emod));
+    for (int i = 0; i < std::min(c.kd_sweep_trials, c.trials); ++i) {
+      RunSpec s = trials[i];
+      s.kind = RunKind::kSweep;
+      s.kd = kd;
+      s.bound = sweep_bounds.back().bound_a;
+      sweep_runs.push_back(s);
+    }
+  }
+  t_phase = std::chrono::steady_clock::now();
+  const std::vector<RunResult> trial_results =
+      RunAll(trials, c, robot, nominal, a.jobs, a.quiet, "trials");
+  const double trial_wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_phase).count();
+  t_phase = std::chrono::steady_clock::now();
+  const std::vector<RunResult> base_results =
+      RunAll(base_runs, c, robot, nominal, a.jobs, a.quiet, "baselines");
+  const double base_wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_phase).count();
+  t_phase = std::chrono::steady_clock::now();
+  const std::vector<RunResult> sweep_results =
+      RunAll(sweep_runs, c, robot, nominal, a.jobs, a.quiet, "kd_sweep");
+  const double sweep_wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_phase).count();
+
+  // --- outputs ---
+  const double weight_bound = K.z_m + bounds.bound_z;  // ||Z_hat|| <= Z_M + ||Z_tilde||
+  auto passed = [&](const RunResult& r, double bound_a) {
+    return r.status == "ok" && r.ultimate_error <= bound_a &&
+           (!std::isfinite(weight_bound) || r.weight_norm_ultimate <= weight_bound);
+  };
+  CsvWriter csv(dir + "/trials.csv",
+                {"trial",       "controller",      "status",        "payload",     "mismatch",
+                 "disturbance", "initial_error",   "in_ball",       "bound",       "ultimate_error",
+                 "entered_at",  "weight_norm_max", "weight_bound",  "rms_error",   "peak_error",
+                 "effort_rms",  "eta_ultimate",    "rho2_measured", "x1_norm_max", "pass",
+                 "wall_s",      "steps",           "rhs_evals"});
+  nlohmann::ordered_json per_trial = nlohmann::ordered_json::array();
+  int n_pass = 0, n_fail = 0, n_numerical = 0;
+  std::vector<std::string> trial_warnings;
+  auto write_row = [&](const RunSpec& s, const RunResult& r, bool theorem) {
+    const bool in_ball = r.initial_error < ball;
+    const std::string status = r.status == "ok" ? "ok" : "failed";
+    csv.rowText({std::to_string(s.index), ArmLawName(s.law), status},
+                {r.payload,
+                 r.mismatch,
+                 r.disturbance,
+                 r.initial_error,
+                 in_ball ? 1.0 : 0.0,
+                 theorem ? bounds.bound_a : kNaN,
+                 r.ultimate_error,
+                 r.entered_at,
+                 r.weight_norm_max,
+                 theorem ? weight_bound : kNaN,
+                 r.rms_error,
+                 r.peak_error,
+                 r.effort_rms,
+                 r.eta_ultimate,
+                 r.rho2_measured,
+                 r.x1_norm_max,
+                 theorem ? (passed(r, bounds.bound_a) ? 1.0 : 0.0) : kNaN,
+                 r.wall_s,
+                 static_cast<double>(r.steps),
+                 static_cast<double>(r.rhs_evals)});
+  };
+  for (size_t i = 0; i < trials.size(); ++i) {
+    const RunResult& r = trial_results[i];
+    write_row(trials[i], r, true);
+    const bool ok = passed(r, bounds.bound_a);
+    (ok ? n_pass : n_fail)++;
+    if (r.status != "ok") ++n_numerical;
+    if (r.status == "ok" && !(r.initial_error < ball)) {
+      trial_warnings.push_back("trial " + std::to_string(i) + ": initial error " +
+                               Num(r.initial_error) + " outside the admissible ball " + Num(ball) +
+                               " (eq. 36): the theorem does not apply");
+    }
+    per_trial.push_back({{"trial", i},
+                         {"status", r.status},
+                         {"bound", Finite(bounds.bound_a)},
+                         {"ultimate_error", Finite(r.ultimate_error)},
+                         {"entered_at", Finite(r.entered_at)},
+                         {"weight_norm_max", r.weight_norm_max},
+                         {"initial_error", Finite(r.initial_error)},
+                         {"pass", ok}});
+  }
+  for (size_t i = 0; i < base_runs.size(); ++i) write_row(base_runs[i], base_results[i], false);
+  csv.commit();
+
+  // Series of ||a(t)|| for the plots.
+  CsvWriter series(dir + "/series.csv", {"trial", "t", "norm_a", "weight_norm", "norm_e"});
+  for (size_t i = 0; i < trials.size(); ++i)
+    for (const auto& row : trial_results[i].series)
+      series.row({static_cast<double>(i), row[0], row[1], row[2], row[3]});
+  series.commit();
+
+  // K_D sweep.
+  CsvWriter sweep(dir + "/kd_sweep.csv",
+                  {"kd", "bound", "ultimate_error_max", "ultimate_error_mean", "rms_error_mean",
+                   "runs", "failed"});
+  nlohmann::ordered_json sweep_json = nlohmann::ordered_json::array();
+  const int per_kd = std::min(c.kd_sweep_trials, c.trials);
+  for (size_t g = 0; g < c.kd_sweep.size(); ++g) {
+    double mx = 0.0, sum = 0.0, rms = 0.0;
+    int ok = 0, failed = 0;
+    for (int i = 0; i < per_kd; ++i) {
+      const RunResult& r = sweep_results[g * per_kd + i];
+      if (r.status != "ok") {
+        ++failed;
+        continue;
+      }
+      mx = std::max(mx, r.ultimate_error);
+      sum += r.ultimate_error;
+      rms += r.rms_error;
+      ++ok;
+    }
+    const double mean = ok ? sum / ok : kNaN;
+    sweep.row({c.kd_sweep[g], sweep_bounds[g].bound_a, ok ? mx : kNaN, mean, ok ? rms / ok : kNaN,
+               static_cast<double>(ok + failed), static_cast<double>(failed)});
+    sweep_json.push_back({{"kd", c.kd_sweep[g]},
+                          {"bound", Finite(sweep_bounds[g].bound_a)},
+                          {"ultimate_error_max", Finite(ok ? mx : kNaN)},
+                          {"ultimate_error_mean", Finite(mean)},
+                          {"failed", failed}});
+  }
+  sweep.commit();
+
+  // Controllers side by side, on the same trials.
+  auto stats = [&](const std::vector<const RunResult*>& rs) {
+    double rms = 0, peak = 0, effort = 0, worst_rms = 0;
+    int ok = 0;
+    for (const RunResult* r : rs) {
+      if (r->status != "ok") continue;
+      rms += r->rms_error;
+      peak += r->peak_error;
+      effort += r->effort_rms;
+      worst_rms = std::max(worst_rms, r->rms_error);
+      ++ok;
+    }
+    return nlohmann::ordered_json{{"runs", rs.size()},
+                                  {"completed", ok},
+                                  {"tracking_rms_mean", Finite(ok ? rms / ok : kNaN)},
+                                  {"tracking_rms_worst", Finite(ok ? worst_rms : kNaN)},
+                                  {"peak_error_ultimate_mean", Finite(ok ? peak / ok : kNaN)},
+                                  {"effort_rms_mean", Finite(ok ? effort / ok : kNaN)}};
+  };
+  nlohmann::ordered_json controllers;
+  {
+    std::vector<const RunResult*> rs;
+    for (const RunResult& r : trial_results) rs.push_back(&r);
+    controllers["menn"] = stats(rs);
+  }
+  for (size_t b = 0; b < baselines.size(); ++b) {
+    std::vector<const RunResult*> rs;
+    for (size_t i = b; i < base_results.size(); i += baselines.size())
+      rs.push_back(&base_results[i]);
+    controllers[ArmLawName(baselines[b])] = stats(rs);
+  }
+  // Worst-case comparison the issue asks for: the trials with the largest
+  // payload (>= 1 kg) under the full mismatch.
+  nlohmann::ordered_json comparison;
+  for (size_t b = 0; b < baselines.size(); ++b) {
+    double menn = 0, base = 0;
+    int count = 0;
+    for (size_t i = 0; i < trials.size(); ++i) {
+      const RunResult& m = trial_results[i];
+      const RunResult& r = base_results[i * baselines.size() + b];
+      if (m.status != "ok" || r.status != "ok" || m.payload < 1.0) continue;
+      menn += m.rms_error;
+      base += r.rms_error;
+      ++count;
+    }
+    comparison[ArmLawName(baselines[b])] = {
+        {"trials_with_payload_at_least_1kg", count},
+        {"menn_rms_over_baseline_rms", Finite(count ? menn / base : kNaN)}};
+  }
+
+  for (const std::string& w : warnings) std::cerr << "mobman uub: warning: " << w << "\n";
+  if (!trial_warnings.empty()) {
+    std::cerr << "mobman uub: warning: " << trial_warnings.size()
+              << " trial(s) start outside the admissible ball (see summary.json)\n";
+  }
+  nlohmann::ordered_json bounds_file = BoundsJson(K, bounds);
+  bounds_file["weight_norm_bound"] = Finite(weight_bound);
+  WriteJson(dir + "/bounds.json", bounds_file);
+  std::string plots = "skipped (--no-plots)";
+  if (!a.no_plots) plots = RunPlotScript("plot_uub.py", dir);
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  nlohmann::ordered_json summary;
+  summary["study"] = "uub";
+  summary["complete"] = true;
+  summary["trials"] = c.trials;
+  summary["passed"] = n_pass;
+  summary["failed"] = n_fail;
+  summary["numerical_failures"] = n_numerical;
+  summary["bounds"] = bounds_file;
+  summary["bounds"]["estimation"] = {
+      {"pilot_trials", c.pilot_trials},           {"fit_samples", est.fit_samples},
+      {"fit_residual_max", est.fit_residual_max}, {"fit_residual_rms", est.fit_rms},
+      {"ideal_weight_norm_fit", est.z_fit},       {"margin", c.margin},
+      {"pilot_failures", est.pilot_failures}};
+  summary["warnings"] = warnings;
+  summary["trial_warnings"] = trial_warnings;
+  summary["per_trial"] = per_trial;
+  summary["controllers"] = controllers;
+  summary["menn_vs_baselines_heavy_payload"] = comparison;
+  summary["kd_sweep"] = sweep_json;
+  summary["wall_s"] = {{"total", wall},
+                       {"pilots", pilot_wall},
+                       {"trials", trial_wall},
+                       {"baselines", base_wall},
+                       {"kd_sweep", sweep_wall}};
+  summary["plots"] = plots;
+  WriteJson(dir + "/summary.json", summary);
+  if (!a.quiet) {
+    std::cout << "mobman uub: " << n_pass << "/" << c.trials << " trials entered and stayed in "
+              << "the bound ||a|| <= " << Num(bounds.bound_a)
+              << " (K_D,min = " << Num(bounds.kd_min) << ", admissible ||a(0)|| < " << Num(ball)
+              << "); trials " << Num(trial_wall) << " s wall, total " << Num(wall) << " s"
+              << std::endl;
+    std::cout << dir << std::endl;
+  }
+}
+
+}  // namespace
+
+UubConfig::UubConfig() = default;
+
+void UubConfig::Validate() const {
+  auto bad = [](const std::string& m) { throw InputError("Invalid option: uub." + m); };
+  auto positive = [&](double v, const std::string& name) {
+    if (!(v > 0) || !std::isfinite(v)) bad(name + " = " + Num(v) + ", must be > 0");
+  };
+  if (trials < 1) bad("trials = " + std::to_string(trials) + ", must be >= 1");
+  positive(duration, "duration");
+  if (!(transient >= 0) || !(transient < duration))
+    bad("transient = " + Num(transient) + ", must be >= 0 and < duration (" + Num(duration) + ")");
+  positive(record_interval, "record_interval");
+  if (series_trials < 0) bad("series_trials must be >= 0");
+  if (!(payload_min >= 0) || !(payload_max >= payload_min))
+    bad("plant.payload_min/payload_max = " + Num(payload_min) + "/" + Num(payload_max) +
+        ", need 0 <= min <= max");
+  if (!(mismatch >= 0) || !(mismatch < 1))
+    bad("plant.mismatch = " + Num(mismatch) + ", must be in [0, 1)");
+  if (!(disturbance >= 0)) bad("plant.disturbance = " + Num(disturbance) + ", must be >= 0");
+  if (!(disturbance_frequency_min > 0) || !(disturbance_frequency_max >= disturbance_frequency_min))
+    bad("plant.disturbance_frequency must be [min, max] with 0 < min <= max");
+  if (!(initial_error_scale >= 0)) bad("initial_error.scale must be >= 0");
+  positive(pilot_initial_error, "initial_error.pilot");
+  positive(move_time, "reference.move_time");
+  for (const auto* v : {&reference_start, &reference_goal, &sine_amplitude})
+    for (double x : *v)
+      if (!std::isfinite(x)) bad("reference: a start, goal or sine_amplitude value is not finite");
+  if (!(sine_frequency >= 0)) bad("reference.sine_frequency must be >= 0");
+  controller.Validate();
+  MennOptions sized = controller.menn;  // sizes are the controller's
+  sized.inputs = sized.outputs = 1;
+  sized.Validate("controller.menn");
+  if (!(controller.lambda > 0))
+    bad("controller.lambda = " + Num(controller.lambda) +
+        ", must be > 0 for the bounds (c_x = 1 / lambda + 2)");
+  if (!(sample_rate >= 0)) bad("controller.sample_rate must be >= 0");
+  for (double v : {rtol, atol_q, atol_u, atol_z, atol_controller})
+    positive(v, "integrator tolerances");
+  if (pilot_trials < 1) bad("bounds.pilot_trials must be >= 1");
+  if (!(margin >= 1)) bad("bounds.margin = " + Num(margin) + ", must be >= 1");
+  if (epsilon_n && !(*epsilon_n >= 0)) bad("bounds.epsilon_n must be >= 0");
+  if (z_m && !(*z_m > 0)) bad("bounds.z_m must be > 0");
+  if (r_x && !(*r_x > 0)) bad("bounds.r_x must be > 0");
+  for (double kd : kd_sweep) positive(kd, "kd_sweep.values");
+  if (kd_sweep_trials < 0) bad("kd_sweep.trials must be >= 0");
+  for (const std::string& b : baselines) {
+    if (ParseArmLaw(b) == ArmLaw::kMenn) bad("baselines: 'menn' is the method under test");
+  }
+}
+
+UubConfig LoadUubConfig(const std::string& path) {
+  const YamlConfig file("uub configuration", path);
+  UubConfig c;
+  if (file.empty()) return c;
+  const YAML::Node& root = file.root();
+  file.CheckKeys(
+      root, "",
+      {"trials", "seed", "duration", "transient", "record_interval", "baselines", "series_trials",
+       "plant", "initial_error", "reference", "controller", "integrator", "bounds", "kd_sweep"});
+  file.Read(root, "trials", &c.trials, "");
+  file.Read(root, "seed", &c.seed, "");
+  file.Read(root, "duration", &c.duration, "");
+  file.Read(root, "transient", &c.transient, "");
+  file.Read(root, "record_interval", &c.record_interval, "");
+  file.Read(root, "baselines", &c.baselines, "");
+  file.Read(root, "series_trials", &c.series_trials, "");
+  if (YAML::Node p = root["plant"]) {
+    file.CheckKeys(
+        p, "plant",
+        {"payload_min", "payload_max", "mismatch", "disturbance", "disturbance_frequency"});
+    file.Read(p, "payload_min", &c.payload_min, "plant");
+    file.Read(p, "payload_max", &c.payload_max, "plant");
+    file.Read(p, "mismatch", &c.mismatch, "plant");
+    file.Read(p, "disturbance", &c.disturbance, "plant");
+    std::vector<double> f = {c.disturbance_frequency_min, c.disturbance_frequency_max};
+    file.Read(p, "disturbance_frequency", &f, "plant");
+    if (f.size() != 2)
+      throw InputError("uub configuration '" + path +
+                       "': plant.disturbance_frequency must be [min, max]");
+    c.disturbance_frequency_min = f[0];
+    c.disturbance_frequency_max = f[1];
+  }
+  if (YAML::Node e = root["initial_error"]) {
+    file.CheckKeys(e, "initial_error", {"scale", "pilot"});
+    file.Read(e, "scale", &c.initial_error_scale, "initial_error");
+    file.Read(e, "pilot", &c.pilot_initial_error, "initial_error");
+  }
+  if (YAML::Node r = root["reference"]) {
+    file.CheckKeys(r, "reference",
+                   {"start", "goal", "move_time", "sine_amplitude", "sine_frequency"});
+    file.Read(r, "start", &c.reference_start, "reference");
+    file.Read(r, "goal", &c.reference_goal, "reference");
+    file.Read(r, "move_time", &c.move_time, "reference");
+    file.Read(r, "sine_amplitude", &c.sine_amplitude, "reference");
+    file.Read(r, "sine_frequency", &c.sine_frequency, "reference");
+  }
+  if (YAML::Node k = root["controller"]) {
+    file.CheckKeys(
+        k, "controller",
+        {"kd", "lambda", "kz", "z_max", "nominal_feedforward", "sample_rate", "current", "menn"});
+    ArmControllerOptions& o = c.controller;
+    file.Read(k, "kd", &o.kd, "controller");
+    file.Read(k, "lambda", &o.lambda, "controller");
+    file.Read(k, "kz", &o.kz, "controller");
+    file.Read(k, "z_max", &o.z_max, "controller");
+    file.Read(k, "nominal_feedforward", &o.nominal_feedforward, "controller");
+    file.Read(k, "sample_rate", &c.sample_rate, "controller");
+    if (YAML::Node i = k["current"]) {
+      file.CheckKeys(i, "controller.current", {"kp", "rho2", "eps2", "derivative_time_constant"});
+      file.Read(i, "kp", &o.current.kp, "controller.current");
+      file.Read(i, "rho2", &o.current.rho2, "controller.current");
+      file.Read(i, "eps2", &o.current.eps2, "controller.current");
+      file.Read(i, "derivative_time_constant", &o.current.derivative_time_constant,
+                "controller.current");
+    }
+    if (YAML::Node m = k["menn"]) {
+      file.CheckKeys(m, "controller.menn",
+                     {"hidden", "context_time_constant", "gain_w", "gain_v", "e_modification",
+                      "initial_v_scale"});
+      file.Read(m, "hidden", &o.menn.hidden, "controller.menn");
+      file.Read(m, "context_time_constant", &o.menn.context_time_constant, "controller.menn");
+      file.Read(m, "gain_w", &o.menn.gain_w, "controller.menn");
+      file.Read(m, "gain_v", &o.menn.gain_v, "controller.menn");
+      file.Read(m, "e_modification", &o.menn.e_modification, "controller.menn");
+      file.Read(m, "initial_v_scale", &o.menn.initial_v_scale, "controller.menn");
+    }
+  }
+  if (YAML::Node i = root["integrator"]) {
+    file.CheckKeys(i, "integrator", {"rtol", "atol_q", "atol_u", "atol_z", "atol_controller"});
+    file.Read(i, "rtol", &c.rtol, "integrator");
+    file.Read(i, "atol_q", &c.atol_q, "integrator");
+    file.Read(i, "atol_u", &c.atol_u, "integrator");
+    file.Read(i, "atol_z", &c.atol_z, "integrator");
+    file.Read(i, "atol_controller", &c.atol_controller, "integrator");
+  }
+  if (YAML::Node b = root["bounds"]) {
+    file.CheckKeys(b, "bounds", {"pilot_trials", "margin", "epsilon_n", "z_m", "r_x"});
+    file.Read(b, "pilot_trials", &c.pilot_trials, "bounds");
+    file.Read(b, "margin", &c.margin, "bounds");
+    for (const char* key : {"epsilon_n", "z_m", "r_x"}) {
+      if (!b[key] || b[key].IsNull()) continue;
+      if (b[key].IsScalar() && b[key].as<std::string>() == "estimate") continue;
+      double v = 0.0;
+      file.Read(b, key, &v, "bounds");
+      std::optional<double>& slot = std::string(key) == "epsilon_n" ? c.epsilon_n
+                                    : std::string(key) == "z_m"     ? c.z_m
+                                                                    : c.r_x;
+      slot = v;
+    }
+  }
+  if (YAML::Node s = root["kd_sweep"]) {
+    file.CheckKeys(s, "kd_sweep", {"values", "trials"});
+    file.Read(s, "values", &c.kd_sweep, "kd_sweep");
+    file.Read(s, "trials", &c.kd_sweep_trials, "kd_sweep");
+  }
+  return c;
+}
+
+void RegisterUub(CLI::App& app) {
+  auto a = std::make_shared<UubArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "uub",
+      "Monte Carlo verification of the UUB bound of the robust MENN arm controller on the "
+      "high-fidelity plant, with baselines and a K_D sweep.");
+  a->files.add(*cmd);
+  cmd->add_option("--config", a->config,
+                  "study configuration (YAML; default: the values of studies/configs/uub.yaml)");
+  cmd->add_option("--out", a->out,
+                  "run directory (default: runs/uub, or the next free runs/uub-N)");
+  cmd->add_option("--trials", a->trials, "number of trials (overrides the configuration)");
+  cmd->add_flag("--force", a->force, "write into an existing non-empty --out directory");
+  cmd->add_flag("--no-plots", a->no_plots, "skip the figures");
+  cmd->add_flag("--quiet", a->quiet, "no progress lines");
+  cmd->add_option("--jobs", a->jobs, "runs in parallel (threads), default 1");
+  cmd->callback([a, cmd] {
+    UubArgs args = *a;
+    args.out_given = cmd->count("--out") > 0;
+    RunUub(args);
+  });
+}
+
+}  // namespace mobman

@@ -1,0 +1,65 @@
+// `mobman uub`: Monte Carlo verification of the UUB claim of Section 4.1 of
+// the paper on the high-fidelity plant, with baselines and a K_D sweep.
+#ifndef MOBMAN_STUDIES_UUB_H_
+#define MOBMAN_STUDIES_UUB_H_
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mobman/control/arm_controller.h"
+
+namespace mobman {
+
+/// The study's configuration; maps one-to-one onto studies/configs/uub.yaml.
+struct UubConfig {
+  int trials = 100;               ///< Monte Carlo trials, >= 1
+  int seed = 1;                   ///< every random draw derives from it
+  double duration = 10.0;         ///< per trial [s], > 0
+  double transient = 5.0;         ///< the ultimate error is the sup of ||a|| after it [s]
+  double record_interval = 0.01;  ///< [s]
+  std::vector<std::string> baselines = {"pd_gravity", "computed_torque"};
+  int series_trials = 6;  ///< trials whose ||a(t)|| is written to series.csv
+  // plant (truth) draws
+  double payload_min = 0.0;                ///< [kg]
+  double payload_max = 1.2;                ///< [kg] (Table 1's maximum payload)
+  double mismatch = 0.3;                   ///< true = nominal * U(1 - m, 1 + m), 0 <= m < 1
+  double disturbance = 0.5;                ///< amplitude bound per joint [N m], >= 0
+  double disturbance_frequency_min = 0.2;  ///< [Hz]
+  double disturbance_frequency_max = 2.0;  ///< [Hz]
+  // initial errors
+  double initial_error_scale = 0.9;  ///< ||a(0)|| <= scale * admissible ball (> 1 allowed, warned)
+  double pilot_initial_error = 0.5;  ///< ||a(0)|| of the pilot trials [rad/s], > 0
+  // reference
+  std::vector<double> reference_start = {0.0, 0.0, 0.0, 0.0, 0.0};
+  std::vector<double> reference_goal = {0.8, 0.5, 0.6, -0.5, 0.8};
+  double move_time = 3.0;
+  std::vector<double> sine_amplitude = {0.15, 0.15, 0.15, 0.15, 0.15};
+  double sine_frequency = 0.4;
+  // controller
+  ArmControllerOptions controller;  ///< law is ignored: MENN, then each baseline
+  double sample_rate = 0.0;         ///< 0: continuous controller states; > 0: sampled [Hz]
+  // integrator
+  double rtol = 1e-4;
+  double atol_q = 1e-6, atol_u = 1e-5, atol_z = 1e-4, atol_controller = 1e-4;
+  // bound constants: absent (nullopt) = estimated from pilot trials
+  int pilot_trials = 4;
+  double margin = 1.2;  ///< safety factor on the estimated constants, >= 1
+  std::optional<double> epsilon_n, z_m, r_x;
+  // K_D sweep
+  std::vector<double> kd_sweep = {2.5, 5.0, 10.0, 20.0, 40.0};
+  int kd_sweep_trials = 8;
+
+  UubConfig();
+  /// Throws InputError naming the field, its value and the bound.
+  void Validate() const;
+};
+
+/// Reads a configuration file (keys as in studies/configs/uub.yaml; missing
+/// keys keep their defaults). Throws InputError naming the file, the line
+/// and the key, including for an unknown key.
+UubConfig LoadUubConfig(const std::string& path);
+
+}  // namespace mobman
+
+#endif  // MOBMAN_STUDIES_UUB_H_

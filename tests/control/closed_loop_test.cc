@@ -1,0 +1,476 @@
+// Closed-loop tests of the controllers on the high-fidelity plant.
+#include "mobman/control/closed_loop.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "mobman/control/uub_bounds.h"
+#include "mobman/model/nominal_model.h"
+#include "support/test_support.h"
+
+namespace mobman {
+namespace {
+
+using testing::DefaultRobot;
+
+// Tolerances of the integration: rtol 1e-6 keeps integration errors two
+// orders below every quantity compared here.
+ClosedLoopOptions LoopOptions() {
+  ClosedLoopOptions o;
+  o.integrator.rtol = 1e-6;
+  o.integrator.atol_u = 1e-6;
+  o.integrator.atol_z = 1e-5;
+  o.atol_controller = 1e-5;
+  o.record_interval = 0.005;
+  return o;
+}
+
+class Sinusoid : public DisturbanceLaw {
+ public:
+  Sinusoid(double amplitude, double bias, int n_motors)
+      : amplitude_(amplitude), bias_(bias), n_(n_motors) {}
+  void Compute(double t, Eigen::VectorXd* tau) const override {
+    tau->setZero(n_);
+    for (int i = 0; i < 5; ++i) (*tau)[i] = bias_ + amplitude_ * std::sin(2.0 * t + i);
+  }
+
+ private:
+  double amplitude_, bias_;
+  int n_;
+};
+
+// A fixed-base arm with its controller; truth_scale scales the true link
+// masses and inertias against the nominal model.
+struct ArmRig {
+  ArmRig(ArmControllerOptions options, ArmReference reference, double truth_scale = 1.0,
+         double payload = 0.0, ClosedLoopOptions loop_options = LoopOptions())
+      : truth(Scaled(DefaultRobot(), truth_scale)),
+        plant(truth,
+              [&] {
+                PlantOptions p;
+                p.fixed_base = true;
+                p.payload_mass = payload;
+                return p;
+              }()),
+        controller(MakeNominalArmModel(DefaultRobot(), 0.0), options, std::move(reference), false),
+        loop(plant, &controller, nullptr, loop_options) {}
+  static RobotDescription Scaled(RobotDescription r, double f) {
+    for (Link& l : r.links) {
+      l.inertia.mass *= f;
+      l.inertia.inertia_com *= f;
+    }
+    return r;
+  }
+  // Starts at rest at q0 with the currents at I_ad(0).
+  SimTK::State Start(const Eigen::VectorXd& q0, Eigen::VectorXd* x0) {
+    SimTK::State s = plant.defaultState();
+    plant.setConfiguration(s, q0);
+    plant.system().realize(s, SimTK::Stage::Velocity);
+    *x0 = loop.initialState(s, 7);
+    plant.setCurrents(s, x0->head(plant.numArmJoints()));
+    plant.system().realize(s, SimTK::Stage::Velocity);
+    *x0 = loop.initialState(s, 7);
+    return s;
+  }
+  RobotDescription truth;
+  Plant plant;
+  ArmController controller;
+  ClosedLoop loop;
+};
+
+Eigen::VectorXd Goal() { return (Eigen::VectorXd(5) << 0.6, 0.4, 0.5, -0.4, 0.6).finished(); }
+
+ArmReference PointToPoint(double move_time = 1.5) {
+  ArmReference r;
+  r.start = Eigen::VectorXd::Zero(5);
+  r.goal = Goal();
+  r.move_time = move_time;
+  return r;
+}
+
+ArmReference Tracking() {
+  ArmReference r = PointToPoint(2.0);
+  r.sine_amplitude = Eigen::VectorXd::Constant(5, 0.15);
+  r.sine_frequency = 0.5;
+  return r;
+}
+
+TEST(ArmController, MennReachesAGoalAtRest) {
+  ArmControllerOptions o;
+  ArmRig rig(o, PointToPoint());
+  Eigen::VectorXd x0;
+  const SimTK::State s0 = rig.Start(Eigen::VectorXd::Zero(5), &x0);
+  ClosedLoopSample last;
+  Eigen::VectorXd q_end, qd_end;
+  const ClosedLoopSummary sum = rig.loop.Run(s0, x0, 4.0, [&](const ClosedLoopSample& smp) {
+    q_end = smp.q;
+    qd_end = smp.nu;
+    return true;
+  });
+  ASSERT_TRUE(sum.ok) << sum.message;
+  // 2.5 s after the motion ends the filtered error has decayed by
+  // exp(-lambda t) ~ 4e-6 from its transient; the rest is friction and
+  // the current loop: 1e-3 rad (0.06 deg) and 1e-2 rad/s.
+  EXPECT_LT((Goal() - q_end).cwiseAbs().maxCoeff(), 1e-3) << (Goal() - q_end).transpose();
+  EXPECT_LT(qd_end.cwiseAbs().maxCoeff(), 1e-2) << qd_end.transpose();
+}
+
+// Sup of ||a|| after t_after, and the tracking RMS, of one run.
+struct Measured {
+  double ultimate = 0.0, rms = 0.0, weight_first_half = 0.0, weight_end = 0.0;
+  bool ok = false;
+};
+
+Measured RunArm(ArmRig& rig, double duration, double t_after) {
+  Eigen::VectorXd x0;
+  Eigen::VectorXd q0 = Eigen::VectorXd::Zero(5);
+  q0[1] = 0.05;  // a small initial error
+  const SimTK::State s0 = rig.Start(q0, &x0);
+  Measured m;
+  double sum = 0.0;
+  int count = 0;
+  const ClosedLoopSummary sum_ = rig.loop.Run(s0, x0, duration, [&](const ClosedLoopSample& smp) {
+    if (smp.t >= t_after) m.ultimate = std::max(m.ultimate, smp.arm.a.norm());
+    if (smp.t <= duration / 2) m.weight_first_half = smp.arm.weight_norm;
+    m.weight_end = smp.arm.weight_norm;
+    sum += smp.arm.e.squaredNorm();
+    ++count;
+    return true;
+  });
+  m.ok = sum_.ok;
+  m.rms = std::sqrt(sum / count);
+  return m;
+}
+
+TEST(ArmController, UltimateErrorShrinksWhenKdDoubles) {
+  // 30 % heavier links, a 1 kg payload and a disturbance: the MENN leaves a
+  // residual error; doubling K_D must shrink its ultimate size.
+  ArmControllerOptions o;
+  o.kd = 10.0;
+  Sinusoid d(0.5, 0.0, 5);
+  ArmRig low(o, Tracking(), 1.3, 1.0);
+  low.plant.setDisturbanceLaw(&d);
+  o.kd = 20.0;
+  ArmRig high(o, Tracking(), 1.3, 1.0);
+  high.plant.setDisturbanceLaw(&d);
+  const Measured a = RunArm(low, 4.0, 2.0);
+  const Measured b = RunArm(high, 4.0, 2.0);
+  ASSERT_TRUE(a.ok && b.ok);
+  // The bound scales as 1 / K_D; the measured error must at least shrink
+  // by 10 % (it shrinks by more; the margin absorbs the adaptation's part).
+  EXPECT_LT(b.ultimate, 0.9 * a.ultimate) << a.ultimate << " -> " << b.ultimate;
+  EXPECT_LT(b.rms, a.rms);
+}
+
+TEST(ArmController, MennTracksBetterThanPdWithGravityUnderMismatch) {
+  ArmControllerOptions o;
+  ArmRig menn(o, Tracking(), 1.3, 1.2);
+  o.law = ArmLaw::kPdGravity;
+  ArmRig pd(o, Tracking(), 1.3, 1.2);
+  const Measured m = RunArm(menn, 4.0, 2.0);
+  const Measured p = RunArm(pd, 4.0, 2.0);
+  ASSERT_TRUE(m.ok && p.ok);
+  // The target: at most half the RMS of PD with gravity compensation.
+  EXPECT_LT(m.rms, 0.5 * p.rms) << m.rms << " vs " << p.rms;
+}
+
+// ||Z_hat||_F at t = 4 s and its change to t = 12 s, and its sup after 4 s.
+struct WeightDrift {
+  double at4 = 0.0, change = 0.0, sup = 0.0;
+  bool ok = false;
+};
+
+WeightDrift RunDrift(double e_modification) {
+  // A 3 Hz disturbance is no function of x_1 (the reference moves at
+  // 0.3 Hz): a stays persistently non-zero and the tuning laws keep
+  // integrating it (Lewis et al. 1996, Sec. IV: parameter drift).
+  ArmControllerOptions o;
+  o.menn.e_modification = e_modification;
+  o.menn.gain_w = 200.0;
+  o.menn.gain_v = 20.0;
+  o.kd = 2.0;
+  o.lambda = 2.0;
+  ArmReference ref;
+  ref.start = Eigen::VectorXd::Zero(5);
+  ref.goal = Eigen::VectorXd::Constant(5, 0.4);
+  ref.move_time = 1.0;
+  ref.sine_amplitude = Eigen::VectorXd::Constant(5, 0.2);
+  ref.sine_frequency = 0.3;
+  ArmRig rig(o, ref);
+  class Fast : public DisturbanceLaw {
+   public:
+    void Compute(double t, Eigen::VectorXd* tau) const override {
+      tau->setZero(5);
+      for (int i = 0; i < 5; ++i) (*tau)[i] = 2.0 * std::sin(2 * M_PI * 3.0 * t + i);
+    }
+  } fast;
+  rig.plant.setDisturbanceLaw(&fast);
+  Eigen::VectorXd x0;
+  const SimTK::State s0 = rig.Start(Eigen::VectorXd::Zero(5), &x0);
+  WeightDrift d;
+  double at12 = 0.0;
+  const ClosedLoopSummary sum = rig.loop.Run(s0, x0, 12.0, [&](const ClosedLoopSample& smp) {
+    if (std::abs(smp.t - 4.0) < 1e-9) d.at4 = smp.arm.weight_norm;
+    if (smp.t >= 4.0) d.sup = std::max(d.sup, smp.arm.weight_norm);
+    at12 = smp.arm.weight_norm;
+    return true;
+  });
+  d.ok = sum.ok;
+  d.change = at12 - d.at4;
+  return d;
+}
+
+TEST(ArmController, EModificationBoundsTheWeightsWhichDriftWithoutIt) {
+  const WeightDrift plain = RunDrift(0.0);
+  const WeightDrift emod = RunDrift(1.0);
+  ASSERT_TRUE(plain.ok && emod.ok);
+  // Measured on this machine: without, ||Z|| grows 11.1 -> 14.3 over 4-12 s
+  // (linearly, no sign of settling); with k = 1 it oscillates in 1.2-1.5.
+  EXPECT_GT(plain.change, 2.0) << plain.at4 << " -> +" << plain.change;
+  EXPECT_LT(std::abs(emod.change), 0.3) << emod.at4 << " -> +" << emod.change;
+  EXPECT_LT(emod.sup, 3.0);
+}
+
+TEST(ArmController, SampledDataModeTracksLikeTheContinuousController) {
+  ArmControllerOptions o;
+  ArmRig cont(o, Tracking(), 1.2, 0.5);
+  ClosedLoopOptions lo = LoopOptions();
+  lo.sample_rate = 1000.0;
+  ArmRig sampled(o, Tracking(), 1.2, 0.5, lo);
+  const Measured c = RunArm(cont, 0.25, 0.1);
+  const Measured s = RunArm(sampled, 0.25, 0.1);
+  ASSERT_TRUE(c.ok && s.ok);
+  // A 1 kHz zero-order hold of the current command is a 0.5 ms delay, far
+  // below the outer loop's bandwidth (K_D / M ~ 100 rad/s): the tracking RMS
+  // agrees to 25 %.
+  EXPECT_NEAR(s.rms, c.rms, 0.25 * c.rms);
+}
+
+TEST(ArmController, LyapunovFunctionDecreasesOutsideTheBound) {
+  // Exact nominal model, no disturbance: the ideal weights are W = 0 with
+  // V = V(0), so L = a^T M_a0 a / 2 + tr(W^T W) / (2 G1) + ||V - V0||^2 / (2 G2)
+  // is computable, and the bound of docs/control.md with these constants
+  // must be one outside which L decreases.
+  ArmControllerOptions o;
+  o.kd = 20.0;
+  o.menn.hidden = 2;
+  o.menn.initial_v_scale = 0.1;
+  o.menn.e_modification = 2.0;
+  o.kz = 1.0;
+  ArmReference ref = PointToPoint(1.0);
+  ref.start = ref.goal;  // hold the goal: the error is the initial one
+  ArmRig rig(o, ref);
+  const Menn& net = *rig.controller.menn();
+  Eigen::VectorXd x0;
+  Eigen::VectorXd q0 = ref.goal;
+  q0 += Eigen::VectorXd::Constant(5, 0.04);  // ||a(0)|| = lambda ||e(0)|| ~ 0.45 rad/s
+  const SimTK::State s0 = rig.Start(q0, &x0);
+  const int slow0 = static_cast<int>(x0.size()) - net.stateSize();
+  const Eigen::MatrixXd V0 = net.V(x0.data() + slow0);
+  UubConstants k;
+  k.epsilon_n = 0.0;
+  k.tau_dm = 0.0;
+  k.z_m = V0.norm();
+  k.q_m = std::sqrt(1.0 + 2 + 2 * ref.goal.squaredNorm());
+  k.c_x = 1.0 / o.lambda + 2.0;
+  k.r_x = 100.0;
+  k.hidden = 2;
+  k.current_loop_torque =
+      rig.controller.nominal().torquePerAmpere().norm() * std::sqrt(o.current.eps2 / o.current.kp);
+  const UubBounds b = ComputeUubBounds(k, o.kd, o.kz, o.menn.e_modification);
+  const NominalArmModel& nom = rig.controller.nominal();
+  std::vector<double> L, na;
+  const ClosedLoopSummary sum = rig.loop.Run(s0, x0, 1.0, [&](const ClosedLoopSample& smp) {
+    const double* xm = smp.x + slow0;
+    const Eigen::MatrixXd Vt = net.V(xm) - V0;
+    const double lw = net.W(xm).squaredNorm() / (2 * o.menn.gain_w);
+    const double lv = Vt.squaredNorm() / (2 * o.menn.gain_v);
+    const Eigen::VectorXd& a = smp.arm.a;
+    L.push_back(0.5 * a.dot(nom.massMatrix(smp.q) * a) + lw + lv);
+    na.push_back(a.norm());
+    return true;
+  });
+  ASSERT_TRUE(sum.ok) << sum.message;
+  int outside = 0;
+  for (size_t i = 2; i + 1 < L.size(); ++i) {  // after the current loop's first millisecond
+    if (na[i] <= b.bound_a) continue;
+    ++outside;
+    EXPECT_LT(L[i + 1], L[i]) << "at sample " << i << ", ||a|| = " << na[i] << " > bound "
+                              << b.bound_a;
+  }
+  // Not vacuous: the error starts well outside the bound.
+  EXPECT_GT(outside, 10) << "bound " << b.bound_a << ", ||a(0)|| " << na.front();
+}
+
+TEST(ArmController, InvalidGainsNameTheOption) {
+  ArmControllerOptions o;
+  o.kd = 0.0;
+  try {
+    ArmController c(MakeNominalArmModel(DefaultRobot()), o, PointToPoint(), false);
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "Invalid option: arm.kd = 0, must be > 0");
+  }
+  o = ArmControllerOptions();
+  o.current.kp = -1.0;
+  EXPECT_THROW(ArmController(MakeNominalArmModel(DefaultRobot()), o, PointToPoint(), false),
+               InputError);
+  ArmReference bad = PointToPoint();
+  bad.goal.resize(3);
+  try {
+    ArmController c(MakeNominalArmModel(DefaultRobot()), ArmControllerOptions(), bad, false);
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("goal has 3 entries, expected 5"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(CurrentLoop, VoltageIsEq18WithTheRobustTermOfEq41) {
+  Motor m;
+  m.resistance = 2.0;
+  m.inductance = 1e-3;
+  m.back_emf_constant = 0.05;
+  m.gear_ratio = 10.0;
+  CurrentLoopOptions o;
+  o.kp = 5.0;
+  o.rho2 = 1.0;
+  o.eps2 = 0.5;
+  const Eigen::VectorXd Id = Eigen::VectorXd::Constant(1, 3.0),
+                        Id_rate = Eigen::VectorXd::Constant(1, 100.0);
+  const Eigen::VectorXd I = Eigen::VectorXd::Constant(1, 2.0),
+                        w = Eigen::VectorXd::Constant(1, 4.0);
+  const Eigen::VectorXd u = CurrentLoopVoltage({m}, o, Id, Id_rate, I, w);
+  // eta = 1: f2_hat = 2 * 2 + 1e-3 * 100 + 10 * 0.05 * 4 = 6.1; K_P eta = 5;
+  // gamma_2 = 1 * 1 / (1 * 1 + 0.5) = 2/3.
+  EXPECT_NEAR(u[0], 6.1 + 5.0 + 2.0 / 3.0, 1e-12);
+}
+
+TEST(UubBounds, FollowTheLemmaAndTheTheorem) {
+  UubConstants k;
+  k.epsilon_n = 1.0;
+  k.tau_dm = 0.5;
+  k.z_m = 2.0;
+  k.q_m = 3.0;
+  k.c_x = 2.5;
+  k.r_x = 8.0;
+  k.hidden = 4;
+  k.current_loop_torque = 0.25;
+  const UubBounds b = ComputeUubBounds(k, 10.0, 3.0, 0.5);
+  constexpr double kExact = 1e-12;  // closed forms evaluated in the same order
+  EXPECT_NEAR(b.c0, 1.0 + 0.5 + 2.0 * 2.0 + 0.25, kExact);  // sqrt(4) Z_M
+  EXPECT_NEAR(b.c1, 0.5 * 3.0 * 2.0, kExact);
+  EXPECT_NEAR(b.c2, 0.5 * 2.5 * 2.0, kExact);
+  const double s = (0.5 * 2.0 + 3.0) / (2 * 0.5);  // (k Z_M + C1) / (2k) = 4
+  const double numerator = 5.75 + (0.5 * 2.0 + 3.0) * (0.5 * 2.0 + 3.0) / (4 * 0.5);  // 13.75
+  EXPECT_NEAR(b.bound_a, numerator / 10.0, kExact);
+  EXPECT_NEAR(b.bound_z, s + std::sqrt(s * s + 5.75 / 0.5), kExact);
+  EXPECT_NEAR(b.initial_ball, (8.0 - 3.0) / 2.5, kExact);
+  EXPECT_NEAR(b.kd_min, numerator / 2.0, kExact);  // eq. (37)
+  EXPECT_TRUE(b.kd_sufficient);                    // 10 >= 6.875
+  EXPECT_TRUE(b.kz_sufficient);                    // 3 >= C_2 = 2.5
+  EXPECT_TRUE(b.warnings.empty());
+  const UubBounds low = ComputeUubBounds(k, 5.0, 1.0, 0.5);
+  EXPECT_FALSE(low.kd_sufficient);
+  EXPECT_FALSE(low.kz_sufficient);
+  ASSERT_EQ(low.warnings.size(), 2u);
+  EXPECT_NE(low.warnings[0].find("the theorem does not guarantee"), std::string::npos);
+  const UubBounds none = ComputeUubBounds(k, 10.0, 3.0, 0.0);
+  EXPECT_TRUE(std::isinf(none.bound_a));  // no e-modification: no ultimate bound
+  k.z_m = 0.0;
+  try {
+    ComputeUubBounds(k, 10.0, 3.0, 0.5);
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "UUB constant z_m = 0, must be > 0");
+  }
+}
+
+}  // namespace
+}  // namespace mobman
+
+namespace mobman {
+namespace {
+
+TEST(PlatformController, TracksAVelocityProfileOnTheFullPlant) {
+  // The whole robot: platform with its rolling constraints, the arm held at
+  // a folded posture by its own controller, seven motors with their
+  // electrics. The platform accelerates to 0.4 m/s, then turns at 0.3 rad/s.
+  const RobotDescription& robot = DefaultRobot();
+  Plant plant(robot);
+  const Eigen::VectorXd posture = (Eigen::VectorXd(5) << 0.0, 0.3, 1.2, 0.5, 0.0).finished();
+  ArmReference hold;
+  hold.start = hold.goal = posture;
+  ArmControllerOptions ao;
+  ao.law = ArmLaw::kComputedTorque;
+  const ArmController arm(MakeNominalArmModel(robot, 0.0), ao, hold, true);
+  SimTK::State s = plant.defaultState();
+  Eigen::VectorXd q0 = Eigen::VectorXd::Zero(plant.numCoordinates());
+  q0.tail(5) = posture;
+  plant.setConfiguration(s, q0);
+  plant.system().realize(s, SimTK::Stage::Velocity);
+  VelocityReference ref;
+  ref.times = {0.0, 1.5};
+  ref.values = {Eigen::Vector2d(0.4, 0.0), Eigen::Vector2d(0.4, 0.3)};
+  ref.ramp_time = 1.0;
+  PlatformControllerOptions po;
+  const PlatformController platform(MakeNominalPlatformModel(plant, s), po, ref, 5);
+  ClosedLoop loop(plant, &arm, &platform, LoopOptions());
+  const Eigen::VectorXd x0 = loop.initialState(s, 3);
+  double sum = 0.0, peak = 0.0;
+  int count = 0;
+  double v_end = 0.0, w_end = 0.0;
+  const ClosedLoopSummary result = loop.Run(s, x0, 3.0, [&](const ClosedLoopSample& smp) {
+    if (smp.t >= 0.5) {
+      sum += smp.platform.e_v.squaredNorm();
+      peak = std::max(peak, smp.platform.e_v.norm());
+      ++count;
+    }
+    v_end = smp.nu[0];
+    w_end = smp.nu[1];
+    return true;
+  });
+  ASSERT_TRUE(result.ok) << result.message;
+  // Tracking to within 2 cm/s RMS (5 % of the cruise speed) and 5 cm/s peak
+  // while the arm's reaction and the turn disturb the platform.
+  EXPECT_LT(std::sqrt(sum / count), 0.02);
+  EXPECT_LT(peak, 0.05);
+  EXPECT_NEAR(v_end, 0.4, 0.02);
+  EXPECT_NEAR(w_end, 0.3, 0.02);
+}
+
+}  // namespace
+}  // namespace mobman
+
+namespace mobman {
+namespace {
+
+TEST(ClosedLoop, ANonFiniteSignalStopsTheRunWithAStatus) {
+  // A sensor or model fault: from t = 0.2 s the disturbance is NaN. The run
+  // must stop with a status saying what and when, not throw or hang.
+  class Broken : public DisturbanceLaw {
+   public:
+    void Compute(double t, Eigen::VectorXd* tau) const override {
+      tau->setZero(5);
+      if (t > 0.2) (*tau)[1] = std::numeric_limits<double>::quiet_NaN();
+    }
+  } broken;
+  ArmRig rig(ArmControllerOptions(), PointToPoint());
+  rig.plant.setDisturbanceLaw(&broken);
+  Eigen::VectorXd x0;
+  const SimTK::State s0 = rig.Start(Eigen::VectorXd::Zero(5), &x0);
+  double last = -1.0;
+  const ClosedLoopSummary sum = rig.loop.Run(s0, x0, 1.0, [&](const ClosedLoopSample& smp) {
+    last = smp.t;
+    return true;
+  });
+  EXPECT_FALSE(sum.ok);
+  EXPECT_NE(sum.message.find("CVode failed at t = 0.2"), std::string::npos) << sum.message;
+  EXPECT_NEAR(sum.t_end, 0.2, 0.01);
+  EXPECT_LE(last, 0.2 + 1e-9);  // nothing recorded past the fault
+}
+
+}  // namespace
+}  // namespace mobman

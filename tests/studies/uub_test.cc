@@ -1,0 +1,190 @@
+// `mobman uub`: configuration, outputs, warnings and the reproducibility of a
+// shortened study.
+#include "uub.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "mobman/model/robot_description.h"
+#include "support/test_support.h"
+
+namespace mobman {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+std::string ConfigError(const std::string& yaml) {
+  testing::TempDir dir;
+  testing::WriteText(dir.file("c.yaml"), yaml);
+  try {
+    LoadUubConfig(dir.file("c.yaml")).Validate();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(UubConfig, ShippedFileEqualsStructDefaults) {
+  const UubConfig f = LoadUubConfig(testing::DataDir() + "/configs/uub.yaml");
+  const UubConfig d;
+  EXPECT_EQ(f.trials, d.trials);
+  EXPECT_EQ(f.seed, d.seed);
+  EXPECT_EQ(f.duration, d.duration);
+  EXPECT_EQ(f.transient, d.transient);
+  EXPECT_EQ(f.record_interval, d.record_interval);
+  EXPECT_EQ(f.baselines, d.baselines);
+  EXPECT_EQ(f.series_trials, d.series_trials);
+  EXPECT_EQ(f.payload_min, d.payload_min);
+  EXPECT_EQ(f.payload_max, d.payload_max);
+  EXPECT_EQ(f.mismatch, d.mismatch);
+  EXPECT_EQ(f.disturbance, d.disturbance);
+  EXPECT_EQ(f.disturbance_frequency_min, d.disturbance_frequency_min);
+  EXPECT_EQ(f.disturbance_frequency_max, d.disturbance_frequency_max);
+  EXPECT_EQ(f.initial_error_scale, d.initial_error_scale);
+  EXPECT_EQ(f.pilot_initial_error, d.pilot_initial_error);
+  EXPECT_EQ(f.reference_start, d.reference_start);
+  EXPECT_EQ(f.reference_goal, d.reference_goal);
+  EXPECT_EQ(f.move_time, d.move_time);
+  EXPECT_EQ(f.sine_amplitude, d.sine_amplitude);
+  EXPECT_EQ(f.sine_frequency, d.sine_frequency);
+  const ArmControllerOptions &a = f.controller, &b = d.controller;
+  EXPECT_EQ(a.kd, b.kd);
+  EXPECT_EQ(a.lambda, b.lambda);
+  EXPECT_EQ(a.kz, b.kz);
+  EXPECT_EQ(a.z_max, b.z_max);
+  EXPECT_EQ(a.nominal_feedforward, b.nominal_feedforward);
+  EXPECT_EQ(f.sample_rate, d.sample_rate);
+  EXPECT_EQ(a.current.kp, b.current.kp);
+  EXPECT_EQ(a.current.rho2, b.current.rho2);
+  EXPECT_EQ(a.current.eps2, b.current.eps2);
+  EXPECT_EQ(a.current.derivative_time_constant, b.current.derivative_time_constant);
+  EXPECT_EQ(a.menn.hidden, b.menn.hidden);
+  EXPECT_EQ(a.menn.context_time_constant, b.menn.context_time_constant);
+  EXPECT_EQ(a.menn.gain_w, b.menn.gain_w);
+  EXPECT_EQ(a.menn.gain_v, b.menn.gain_v);
+  EXPECT_EQ(a.menn.e_modification, b.menn.e_modification);
+  EXPECT_EQ(a.menn.initial_v_scale, b.menn.initial_v_scale);
+  EXPECT_EQ(f.rtol, d.rtol);
+  EXPECT_EQ(f.atol_q, d.atol_q);
+  EXPECT_EQ(f.atol_u, d.atol_u);
+  EXPECT_EQ(f.atol_z, d.atol_z);
+  EXPECT_EQ(f.atol_controller, d.atol_controller);
+  EXPECT_EQ(f.pilot_trials, d.pilot_trials);
+  EXPECT_EQ(f.margin, d.margin);
+  EXPECT_EQ(f.epsilon_n.has_value(), d.epsilon_n.has_value());
+  EXPECT_EQ(f.z_m.has_value(), d.z_m.has_value());
+  EXPECT_EQ(f.r_x.has_value(), d.r_x.has_value());
+  EXPECT_EQ(f.kd_sweep, d.kd_sweep);
+  EXPECT_EQ(f.kd_sweep_trials, d.kd_sweep_trials);
+}
+
+TEST(UubConfig, BadValuesNameTheField) {
+  EXPECT_THAT(ConfigError("controller:\n  kd: -1\n"),
+              HasSubstr("Invalid option: arm.kd = -1, must be > 0"));
+  EXPECT_THAT(ConfigError("controller:\n  current:\n    kp: 0\n"),
+              HasSubstr("arm.current.kp = 0, must be > 0"));
+  EXPECT_THAT(ConfigError("controller:\n  menn:\n    hidden: 0\n"),
+              HasSubstr("controller.menn.hidden = 0, must be > 0"));
+  EXPECT_THAT(ConfigError("controller:\n  lambda: 0\n"),
+              HasSubstr("uub.controller.lambda = 0, must be > 0"));
+  EXPECT_THAT(ConfigError("plant:\n  mismatch: 1.5\n"),
+              HasSubstr("plant.mismatch = 1.5, must be in [0, 1)"));
+  EXPECT_THAT(ConfigError("duration: 2\ntransient: 3\n"),
+              HasSubstr("transient = 3, must be >= 0 and < duration"));
+  EXPECT_THAT(ConfigError("reference:\n  goal: [0, 0, .nan, 0, 0]\n"), HasSubstr("not finite"));
+  EXPECT_THAT(ConfigError("baselines: [pid]\n"), HasSubstr("unknown controller 'pid'"));
+  EXPECT_THAT(ConfigError("controler:\n  kd: 1\n"),
+              AllOf(HasSubstr("line 1"), HasSubstr("unknown key 'controler'")));
+  EXPECT_THAT(ConfigError("bounds:\n  z_m: lots\n"), HasSubstr("bounds.z_m has the wrong type"));
+}
+
+// A shortened study: 3 trials of 1.5 s, one baseline, a two-gain sweep.
+std::string ShortConfig(const std::string& extra = "") {
+  return R"(trials: 3
+duration: 1.5
+transient: 1.0
+series_trials: 2
+baselines: [pd_gravity]
+reference:
+  move_time: 1.0
+bounds:
+  pilot_trials: 1
+kd_sweep:
+  values: [5.0, 20.0]
+  trials: 1
+)" + extra;
+}
+
+TEST(UubStudy, ShortStudyWritesEveryResultAndWarnsWhereTheTheoremDoesNotApply) {
+  testing::TempDir dir;
+  testing::WriteText(dir.file("c.yaml"), ShortConfig());
+  const std::string out = dir.file("run");
+  const testing::CommandResult r = testing::RunMobman("uub --quiet --no-plots --jobs 2 --config " +
+                                                      dir.file("c.yaml") + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  for (const char* f :
+       {"trials.csv", "series.csv", "kd_sweep.csv", "bounds.json", "config.json", "summary.json"})
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+  // K_D = 10 is far below the theorem's K_D,min: a warning, not an error.
+  EXPECT_THAT(r.out, HasSubstr("warning: K_D = 10 < K_D,min"));
+  const auto s = nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
+  EXPECT_EQ(s["trials"], 3);
+  EXPECT_EQ(s["passed"].get<int>() + s["failed"].get<int>(), 3);
+  ASSERT_EQ(s["per_trial"].size(), 3u);
+  for (const auto& t : s["per_trial"]) {
+    EXPECT_TRUE(t.contains("bound") && t.contains("ultimate_error") && t.contains("entered_at"));
+    EXPECT_EQ(t["status"], "ok");
+    // The bound of the theorem is conservative: every trial is inside it.
+    EXPECT_LT(t["ultimate_error"].get<double>(), t["bound"].get<double>());
+  }
+  const auto& k = s["bounds"]["constants"]["estimated"];
+  EXPECT_NE(std::find(k.begin(), k.end(), "epsilon_n"), k.end());
+  EXPECT_GT(s["bounds"]["kd_min"].get<double>(), 10.0);
+  // The sweep: the bound shrinks as 1 / K_D.
+  ASSERT_EQ(s["kd_sweep"].size(), 2u);
+  EXPECT_NEAR(s["kd_sweep"][0]["bound"].get<double>() / s["kd_sweep"][1]["bound"].get<double>(),
+              4.0, 1e-9);
+  const std::string csv = testing::ReadText(out + "/trials.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "trial,controller,status,payload,mismatch,disturbance,initial_error,in_ball,bound,"
+            "ultimate_error,entered_at,weight_norm_max,weight_bound,rms_error,peak_error,"
+            "effort_rms,eta_ultimate,rho2_measured,x1_norm_max,pass,wall_s,steps,rhs_evals");
+  EXPECT_TRUE(s["controllers"].contains("menn") && s["controllers"].contains("pd_gravity"));
+}
+
+TEST(UubStudy, SameSeedGivesTheSameTrialsWhateverTheJobs) {
+  testing::TempDir dir;
+  testing::WriteText(dir.file("c.yaml"), ShortConfig("initial_error:\n  scale: 1.5\n"));
+  const auto run = [&](const std::string& name, int jobs) {
+    const std::string out = dir.file(name);
+    const testing::CommandResult r =
+        testing::RunMobman("uub --quiet --no-plots --jobs " + std::to_string(jobs) +
+                           " --trials 2 --config " + dir.file("c.yaml") + " --out " + out);
+    EXPECT_EQ(r.status, 0) << r.out;
+    return std::make_pair(r.out, nlohmann::json::parse(testing::ReadText(out + "/summary.json")));
+  };
+  const auto [out1, a] = run("a", 1);
+  const auto [out2, b] = run("b", 2);
+  // Outside the ball the theorem does not apply: said, and the trial kept.
+  EXPECT_THAT(out1, HasSubstr("start outside the admissible ball"));
+  ASSERT_EQ(a["per_trial"].size(), 2u);
+  EXPECT_EQ(a["per_trial"], b["per_trial"]);
+  EXPECT_EQ(a["bounds"], b["bounds"]);
+}
+
+TEST(UubStudy, BadConfigurationIsOneLineAndNoRunDirectory) {
+  testing::TempDir dir;
+  testing::WriteText(dir.file("c.yaml"), "controller:\n  kd: 0\n");
+  const testing::CommandResult r =
+      testing::RunMobman("uub --config " + dir.file("c.yaml") + " --out " + dir.file("run"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.out, "mobman: error: Invalid option: arm.kd = 0, must be > 0\n");
+  EXPECT_FALSE(std::filesystem::exists(dir.file("run")));
+}
+
+}  // namespace
+}  // namespace mobman
