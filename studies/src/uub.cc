@@ -147,6 +147,7 @@ struct RunResult {
   double payload = 0.0, mismatch = 0.0, disturbance = 0.0;
   double initial_error = 0.0;
   double ultimate_error = kNaN, entered_at = kNaN;
+  double settled_at = kNaN;  // first time after which ||a|| <= 2 * ultimate_error
   double weight_norm_max = 0.0, weight_norm_ultimate = 0.0;
   double rms_error = kNaN, peak_error = kNaN, effort_rms = kNaN;
   double eta_ultimate = 0.0, rho2_measured = 0.0, x1_norm_max = 0.0, a_max = 0.0;
@@ -225,6 +226,7 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
   // True motor constants for the measured ||f2 - f2_hat|| (eq. 20).
   std::vector<Motor> true_motors(plant.motors().begin(), plant.motors().begin() + n);
   const Eigen::VectorXd k1_nominal = nominal.torquePerAmpere();
+  std::vector<std::pair<double, double>> norm_a;  // (t, ||a||) for settled_at
   double sum_e2 = 0.0, sum_u2 = 0.0;
   long count = 0;
   double last_violation = -1.0;
@@ -243,6 +245,7 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
       }
     }
     if (std::isnan(res.initial_error)) res.initial_error = na;
+    norm_a.emplace_back(smp.t, na);
     sum_e2 += ne * ne;
     sum_u2 += smp.voltages.head(n).squaredNorm();
     ++count;
@@ -307,6 +310,9 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
     } else if (last_violation < last_t) {
       res.entered_at = last_violation + c.record_interval;
     }
+    res.settled_at = 0.0;
+    for (const auto& [t, v] : norm_a)
+      if (v > 2.0 * res.ultimate_error) res.settled_at = t + c.record_interval;
   } else {
     res.ultimate_error = kNaN;
   }
@@ -676,12 +682,13 @@ void RunUub(const UubArgs& a) {
     return r.status == "ok" && r.ultimate_error <= bound_a &&
            (!std::isfinite(weight_bound) || r.weight_norm_ultimate <= weight_bound);
   };
-  CsvWriter csv(dir + "/trials.csv",
-                {"trial",       "controller",      "status",        "payload",     "mismatch",
-                 "disturbance", "initial_error",   "in_ball",       "bound",       "ultimate_error",
-                 "entered_at",  "weight_norm_max", "weight_bound",  "rms_error",   "peak_error",
-                 "effort_rms",  "eta_ultimate",    "rho2_measured", "x1_norm_max", "pass",
-                 "wall_s",      "steps",           "rhs_evals"});
+  CsvWriter csv(
+      dir + "/trials.csv",
+      {"trial",       "controller",    "status",          "payload",       "mismatch",
+       "disturbance", "initial_error", "in_ball",         "bound",         "ultimate_error",
+       "entered_at",  "settled_at",    "weight_norm_max", "weight_bound",  "rms_error",
+       "peak_error",  "effort_rms",    "eta_ultimate",    "rho2_measured", "x1_norm_max",
+       "pass",        "wall_s",        "steps",           "rhs_evals"});
   nlohmann::ordered_json per_trial = nlohmann::ordered_json::array();
   int n_pass = 0, n_fail = 0, n_numerical = 0;
   std::vector<std::string> trial_warnings;
@@ -697,6 +704,7 @@ void RunUub(const UubArgs& a) {
                  theorem ? bounds.bound_a : kNaN,
                  r.ultimate_error,
                  r.entered_at,
+                 r.settled_at,
                  r.weight_norm_max,
                  theorem ? weight_bound : kNaN,
                  r.rms_error,
@@ -726,6 +734,7 @@ void RunUub(const UubArgs& a) {
                          {"bound", Finite(bounds.bound_a)},
                          {"ultimate_error", Finite(r.ultimate_error)},
                          {"entered_at", Finite(r.entered_at)},
+                         {"settled_at", Finite(r.settled_at)},
                          {"weight_norm_max", r.weight_norm_max},
                          {"initial_error", Finite(r.initial_error)},
                          {"pass", ok}});
@@ -821,6 +830,32 @@ void RunUub(const UubArgs& a) {
         {"menn_rms_over_baseline_rms", Finite(count ? menn / base : kNaN)}};
   }
 
+  // The theorem's assumptions, checked on the trials: rho_2 >= ||f2_tilde||
+  // (eq. 41) and ||x_1|| <= r_x (the approximation ball).
+  double rho2_max = 0.0, x1_max = 0.0;
+  int rho2_exceeded = 0, x1_outside = 0;
+  for (const RunResult& r : trial_results) {
+    if (r.status != "ok") continue;
+    rho2_max = std::max(rho2_max, r.rho2_measured);
+    x1_max = std::max(x1_max, r.x1_norm_max);
+    rho2_exceeded += r.rho2_measured > c.controller.current.rho2;
+    x1_outside += r.x1_norm_max > K.r_x;
+  }
+  if (rho2_exceeded > 0) {
+    warnings.push_back("measured ||f2 - f2_hat|| reaches " + Num(rho2_max) +
+                       " V > rho_2 = " + Num(c.controller.current.rho2) + " V (eq. 41) in " +
+                       std::to_string(rho2_exceeded) + " trial(s)");
+  }
+  if (x1_outside > 0) {
+    warnings.push_back("||x_1|| reaches " + Num(x1_max) + " > r_x = " + Num(K.r_x) + " in " +
+                       std::to_string(x1_outside) + " trial(s): outside the approximation ball");
+  }
+  nlohmann::ordered_json assumptions = {
+      {"rho2",
+       {{"value", c.controller.current.rho2},
+        {"measured_max", rho2_max},
+        {"trials_exceeding", rho2_exceeded}}},
+      {"r_x", {{"value", K.r_x}, {"x1_norm_max", x1_max}, {"trials_outside", x1_outside}}}};
   for (const std::string& w : warnings) std::cerr << "mobman uub: warning: " << w << "\n";
   if (!trial_warnings.empty()) {
     std::cerr << "mobman uub: warning: " << trial_warnings.size()
@@ -840,12 +875,18 @@ void RunUub(const UubArgs& a) {
   summary["passed"] = n_pass;
   summary["failed"] = n_fail;
   summary["numerical_failures"] = n_numerical;
+  double worst = 0.0;
+  for (const RunResult& r : trial_results)
+    if (r.status == "ok") worst = std::max(worst, r.ultimate_error);
+  // How far inside the bound the worst trial stayed (1: on it).
+  summary["worst_ultimate_error_over_bound"] = Finite(worst / bounds.bound_a);
   summary["bounds"] = bounds_file;
   summary["bounds"]["estimation"] = {
       {"pilot_trials", c.pilot_trials},           {"fit_samples", est.fit_samples},
       {"fit_residual_max", est.fit_residual_max}, {"fit_residual_rms", est.fit_rms},
       {"ideal_weight_norm_fit", est.z_fit},       {"margin", c.margin},
       {"pilot_failures", est.pilot_failures}};
+  summary["assumption_checks"] = assumptions;
   summary["warnings"] = warnings;
   summary["trial_warnings"] = trial_warnings;
   summary["per_trial"] = per_trial;

@@ -149,10 +149,11 @@ TEST(UubStudy, ShortStudyWritesEveryResultAndWarnsWhereTheTheoremDoesNotApply) {
   EXPECT_NEAR(s["kd_sweep"][0]["bound"].get<double>() / s["kd_sweep"][1]["bound"].get<double>(),
               4.0, 1e-9);
   const std::string csv = testing::ReadText(out + "/trials.csv");
-  EXPECT_EQ(csv.substr(0, csv.find('\n')),
-            "trial,controller,status,payload,mismatch,disturbance,initial_error,in_ball,bound,"
-            "ultimate_error,entered_at,weight_norm_max,weight_bound,rms_error,peak_error,"
-            "effort_rms,eta_ultimate,rho2_measured,x1_norm_max,pass,wall_s,steps,rhs_evals");
+  EXPECT_EQ(
+      csv.substr(0, csv.find('\n')),
+      "trial,controller,status,payload,mismatch,disturbance,initial_error,in_ball,bound,"
+      "ultimate_error,entered_at,settled_at,weight_norm_max,weight_bound,rms_error,peak_error,"
+      "effort_rms,eta_ultimate,rho2_measured,x1_norm_max,pass,wall_s,steps,rhs_evals");
   EXPECT_TRUE(s["controllers"].contains("menn") && s["controllers"].contains("pd_gravity"));
 }
 
