@@ -7,10 +7,11 @@ add_library(mobman_studies
   src/model_inspect.cc
   src/accuracy.cc
   src/yaml_config.cc
-  src/uub.cc)
+  src/uub.cc
+  src/identify.cc)
 target_include_directories(mobman_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(mobman_studies
-  PUBLIC nlohmann_json::nlohmann_json mobman_model mobman_integrators mobman_control CLI11::CLI11
+  PUBLIC nlohmann_json::nlohmann_json mobman_model mobman_integrators mobman_control mobman_identification CLI11::CLI11
   PRIVATE yaml-cpp mobman_warnings)
 target_compile_definitions(mobman_studies PRIVATE MOBMAN_DATA_DIR="${MOBMAN_DATA_DIR}")
 

@@ -21,7 +21,8 @@ mobman_test(model_test
   model/plant_test.cc
   model/plant_simulation_test.cc)
 
-mobman_test(studies_test studies/cli_test.cc studies/accuracy_test.cc studies/uub_test.cc)
+mobman_test(studies_test studies/cli_test.cc studies/accuracy_test.cc studies/uub_test.cc
+  studies/identify_test.cc)
 target_link_libraries(studies_test PRIVATE mobman_studies)
 add_dependencies(studies_test mobman)
 
@@ -32,3 +33,7 @@ target_link_libraries(integrators_test PRIVATE mobman_integrators)
 
 mobman_test(control_test control/menn_test.cc control/closed_loop_test.cc)
 target_link_libraries(control_test PRIVATE mobman_control)
+
+mobman_test(identification_test identification/motion_log_test.cc
+  identification/least_squares_test.cc identification/motor_electrics_test.cc)
+target_link_libraries(identification_test PRIVATE mobman_identification)

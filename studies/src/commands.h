@@ -26,6 +26,7 @@ void RegisterPlantDemo(CLI::App& app);
 void RegisterModelCommands(CLI::App& app);
 void RegisterAccuracy(CLI::App& app);
 void RegisterUub(CLI::App& app);
+void RegisterIdentify(CLI::App& app);
 
 /// Exit status of the command that ran (set by the callbacks).
 int& CommandStatus();

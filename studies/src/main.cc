@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   mobman::RegisterModelCommands(app);
   mobman::RegisterAccuracy(app);
   mobman::RegisterUub(app);
+  mobman::RegisterIdentify(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

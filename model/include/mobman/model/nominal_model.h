@@ -8,6 +8,7 @@
 #define MOBMAN_MODEL_NOMINAL_MODEL_H_
 
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "mobman/model/parametric_model.h"
@@ -41,6 +42,14 @@ struct NominalArmModel {
 /// The nominal model of a description: its arm, its standard parameters
 /// with the given payload (< 0: the description's), its motors.
 NominalArmModel MakeNominalArmModel(const RobotDescription& robot, double payload_mass = -1.0);
+
+/// An identified model file (YAML, written by `mobman identify`, format in
+/// docs/identification.md): the arm of `robot` with the file's standard
+/// parameters (13 n, dynamically equivalent to the identified base
+/// parameters) and, where the file gives them, its motor constants. Throws
+/// InputError naming the file and the key for a malformed file or one whose
+/// joints are not the robot's.
+NominalArmModel LoadNominalArmModel(const std::string& path, const RobotDescription& robot);
 
 }  // namespace mobman
 

@@ -1,0 +1,41 @@
+// Identifiable base parameters of a serial arm, computed numerically from
+// its regressor (Gautier 1990, "Numerical calculation of the base inertial
+// parameters of robots", doi:10.1109/ROBOT.1990.126315): QR with column
+// pivoting of the regressor stacked over random states.
+#ifndef MOBMAN_IDENTIFICATION_BASE_PARAMETERS_H_
+#define MOBMAN_IDENTIFICATION_BASE_PARAMETERS_H_
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mobman/model/parametric_model.h"
+
+namespace mobman {
+
+/// tau = Y pi = Y_I pi_base with pi_base = pi_I + beta pi_D.
+struct BaseParameters {
+  int rank = 0;                     ///< number of base parameters r
+  std::vector<int> independent;     ///< indices in pi of the base set I (size r)
+  std::vector<int> dependent;       ///< the other indices D, in beta's column order
+  std::vector<int> unidentifiable;  ///< indices in D that enter no base parameter (zero column)
+  Eigen::MatrixXd beta;             ///< r x |D|
+  std::vector<std::string> names;   ///< each base parameter as "p + c p' + ..."
+  /// pi_base = pi_I + beta pi_D from standard parameters pi (13 n).
+  Eigen::VectorXd FromStandard(const Eigen::VectorXd& pi) const;
+  /// The base columns of a regressor Y (rows x 13 n): Y_I.
+  Eigen::MatrixXd Reduce(const Eigen::MatrixXd& Y) const;
+};
+
+/// Base parameters of the arm from `samples` random states (joint angles in
+/// the given ranges, speeds and accelerations uniform in +-2 rad/s and
+/// +-5 rad/s^2) drawn from the seed. Columns whose pivot is below
+/// tolerance times the largest are dependent.
+BaseParameters ComputeBaseParameters(const ArmStructure& arm, const Eigen::VectorXd& q_lower,
+                                     const Eigen::VectorXd& q_upper, int samples = 200,
+                                     std::uint64_t seed = 1, double tolerance = 1e-9);
+
+}  // namespace mobman
+
+#endif  // MOBMAN_IDENTIFICATION_BASE_PARAMETERS_H_

@@ -1,0 +1,126 @@
+#include "mobman/identification/least_squares.h"
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <cmath>
+
+#include "mobman/model/robot_description.h"
+
+namespace mobman {
+
+Regression StackRegression(const ArmStructure& arm, const BaseParameters& base,
+                           const MotionLog& log, int skip) {
+  const std::string where = "log '" + log.path + "'";
+  if (log.effort != EffortKind::kTorque) {
+    throw InputError(where +
+                     ": has armature currents (i_<joint>); the linear estimate needs "
+                     "joint torques (tau_<joint>)");
+  }
+  const int n = arm.n();
+  if (static_cast<int>(log.joints.size()) != n) {
+    throw InputError(where + ": has " + std::to_string(log.joints.size()) +
+                     " joints, the arm has " + std::to_string(n));
+  }
+  const int first = skip, last = log.rows() - skip;
+  const int rows = std::max(0, last - first);
+  if (rows * n < base.rank) {
+    throw InputError(where + ": " + std::to_string(rows) + " samples give " +
+                     std::to_string(rows * n) + " equations for " + std::to_string(base.rank) +
+                     " base parameters");
+  }
+  Regression r;
+  r.joints = n;
+  r.Y.resize(rows * n, base.rank);
+  r.tau.resize(rows * n);
+  for (int k = first; k < last; ++k) {
+    const Eigen::VectorXd q = log.q.row(k).transpose(), qd = log.dq.row(k).transpose(),
+                          qdd = log.ddq.row(k).transpose();
+    r.Y.middleRows((k - first) * n, n) = base.Reduce(Regressor<double>(arm, q, qd, qdd));
+    r.tau.segment((k - first) * n, n) = log.tau.row(k).transpose();
+  }
+  return r;
+}
+
+namespace {
+
+// Weighted solve with the rank check; w holds one weight per row.
+LinearEstimate Solve(const Regression& d, const BaseParameters& base, const Eigen::VectorXd& w,
+                     const std::string& log_path) {
+  const Eigen::MatrixXd A = w.asDiagonal() * d.Y;
+  const Eigen::VectorXd b = w.asDiagonal() * d.tau;
+  // Column scaling so that the rank test compares directions, not units.
+  // A column below 1e-10 of the largest is round-off: zeroed, so the rank
+  // test reports its parameter instead of scaling noise up to unit norm.
+  Eigen::VectorXd s = A.colwise().norm().transpose();
+  const double largest = s.maxCoeff();
+  Eigen::MatrixXd As = A;
+  for (int j = 0; j < s.size(); ++j) {
+    if (s[j] > 1e-10 * largest) {
+      As.col(j) /= s[j];
+    } else {
+      s[j] = 1.0;
+      As.col(j).setZero();
+    }
+  }
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(As);
+  const double r11 = std::abs(qr.matrixR()(0, 0));
+  int rank = 0;
+  const int p = static_cast<int>(As.cols());
+  while (rank < p && std::abs(qr.matrixR()(rank, rank)) > 1e-10 * r11) ++rank;
+  if (rank < p) {
+    std::string list;
+    for (int k = rank; k < p; ++k)
+      list += (list.empty() ? "" : "; ") + base.names[qr.colsPermutation().indices()[k]];
+    throw InputError("log '" + log_path + "': the excitation is rank-deficient (rank " +
+                     std::to_string(rank) + " of " + std::to_string(p) +
+                     "); these base parameters cannot be identified from it: " + list);
+  }
+  LinearEstimate e;
+  e.theta = s.cwiseInverse().asDiagonal() * qr.solve(b);
+  const Eigen::VectorXd res = b - A * e.theta;
+  const double dof = std::max<double>(1.0, static_cast<double>(A.rows() - p));
+  const double sigma2 = res.squaredNorm() / dof;
+  // Cov = sigma^2 (A^T A)^{-1}, through the scaled QR: A^T A = S R^T R S.
+  const Eigen::MatrixXd R = qr.matrixR().topLeftCorner(p, p).triangularView<Eigen::Upper>();
+  const Eigen::MatrixXd Rinv =
+      R.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(p, p));
+  const Eigen::MatrixXd cov_perm = sigma2 * Rinv * Rinv.transpose();
+  e.std_dev.resize(p);
+  for (int k = 0; k < p; ++k) {
+    const int j = qr.colsPermutation().indices()[k];
+    e.std_dev[j] = std::sqrt(cov_perm(k, k)) / s[j];
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(As);
+  e.condition_number = svd.singularValues()(0) / svd.singularValues()(p - 1);
+  const Eigen::VectorXd raw = d.tau - d.Y * e.theta;
+  e.residual_rms = Eigen::VectorXd::Zero(d.joints);
+  const int samples = static_cast<int>(d.tau.size()) / d.joints;
+  for (int k = 0; k < samples; ++k)
+    e.residual_rms += raw.segment(k * d.joints, d.joints).cwiseAbs2();
+  e.residual_rms = (e.residual_rms / samples).cwiseSqrt();
+  return e;
+}
+
+}  // namespace
+
+LinearEstimate EstimateLeastSquares(const Regression& data, const BaseParameters& base,
+                                    bool weighted, const std::string& log_path) {
+  const int rows = static_cast<int>(data.tau.size());
+  LinearEstimate ols = Solve(data, base, Eigen::VectorXd::Ones(rows), log_path);
+  ols.method = "ols";
+  ols.joint_sigma = Eigen::VectorXd::Ones(data.joints);
+  if (!weighted) return ols;
+  // Each joint's noise from its OLS residual (Gautier 1997); a joint with
+  // an exact fit keeps weight 1 relative to the smallest positive sigma.
+  Eigen::VectorXd sigma = ols.residual_rms;
+  const double floor = sigma.maxCoeff() > 0 ? 1e-6 * sigma.maxCoeff() : 1.0;
+  for (int j = 0; j < sigma.size(); ++j) sigma[j] = std::max(sigma[j], floor);
+  Eigen::VectorXd w(rows);
+  for (int k = 0; k < rows; ++k) w[k] = 1.0 / sigma[k % data.joints];
+  LinearEstimate wls = Solve(data, base, w, log_path);
+  wls.method = "wls";
+  wls.joint_sigma = sigma;
+  return wls;
+}
+
+}  // namespace mobman
