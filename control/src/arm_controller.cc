@@ -8,14 +8,10 @@ namespace mobman {
 
 namespace {
 
-std::string Num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
 void Require(bool ok, const std::string& field, double value, const std::string& bound) {
-  if (!ok) throw InputError("Invalid option: " + field + " = " + Num(value) + ", must be " + bound);
+  if (!ok)
+    throw InputError("Invalid option: " + field + " = " + FormatNumber(value) + ", must be " +
+                     bound);
 }
 
 MennOptions ArmMennOptions(MennOptions m, int n, bool platform_inputs) {

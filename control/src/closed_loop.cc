@@ -15,17 +15,11 @@ struct LawGuard {
   ~LawGuard() { plant.setVoltageLaw(nullptr); }
 };
 
-std::string Num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
 }  // namespace
 
 void ClosedLoopOptions::Validate() const {
   auto bad = [](const std::string& f, double v, const std::string& b) {
-    throw InputError("Invalid option: " + f + " = " + Num(v) + ", must be " + b);
+    throw InputError("Invalid option: " + f + " = " + FormatNumber(v) + ", must be " + b);
   };
   if (!(atol_controller > 0)) bad("atol_controller", atol_controller, "> 0");
   if (!(sample_rate >= 0) || !std::isfinite(sample_rate))

@@ -8,14 +8,6 @@
 
 namespace mobman {
 
-namespace {
-std::string Num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-}  // namespace
-
 void MennOptions::Validate(const std::string& prefix) const {
   auto fail = [&](const std::string& field, const std::string& value, const std::string& bound) {
     throw InputError("Invalid option: " + prefix + "." + field + " = " + value + ", must be " +
@@ -25,20 +17,20 @@ void MennOptions::Validate(const std::string& prefix) const {
   if (outputs <= 0) fail("outputs", std::to_string(outputs), "> 0");
   if (hidden <= 0) fail("hidden", std::to_string(hidden), "> 0");
   if (!(context_time_constant > 0) || !std::isfinite(context_time_constant))
-    fail("context_time_constant", Num(context_time_constant), "> 0");
-  if (!(gain_w > 0) || !std::isfinite(gain_w)) fail("gain_w", Num(gain_w), "> 0");
-  if (!(gain_v >= 0) || !std::isfinite(gain_v)) fail("gain_v", Num(gain_v), ">= 0");
+    fail("context_time_constant", FormatNumber(context_time_constant), "> 0");
+  if (!(gain_w > 0) || !std::isfinite(gain_w)) fail("gain_w", FormatNumber(gain_w), "> 0");
+  if (!(gain_v >= 0) || !std::isfinite(gain_v)) fail("gain_v", FormatNumber(gain_v), ">= 0");
   if (!(e_modification >= 0) || !std::isfinite(e_modification))
-    fail("e_modification", Num(e_modification), ">= 0");
+    fail("e_modification", FormatNumber(e_modification), ">= 0");
   if (!(initial_v_scale >= 0) || !std::isfinite(initial_v_scale))
-    fail("initial_v_scale", Num(initial_v_scale), ">= 0");
+    fail("initial_v_scale", FormatNumber(initial_v_scale), ">= 0");
   if (!input_scale.empty() && static_cast<int>(input_scale.size()) != inputs) {
     fail("input_scale", std::to_string(input_scale.size()) + " entries",
          std::to_string(inputs) + " entries (one per input) or empty");
   }
   for (size_t i = 0; i < input_scale.size(); ++i) {
     if (!(input_scale[i] > 0) || !std::isfinite(input_scale[i]))
-      fail("input_scale[" + std::to_string(i) + "]", Num(input_scale[i]), "> 0");
+      fail("input_scale[" + std::to_string(i) + "]", FormatNumber(input_scale[i]), "> 0");
   }
 }
 

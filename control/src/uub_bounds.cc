@@ -9,14 +9,9 @@
 namespace mobman {
 
 namespace {
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(4);
-  os << v;
-  return os.str();
-}
+std::string Num4(double v) { return FormatNumber(v, 4); }
 void Require(bool ok, const std::string& name, double v, const std::string& bound) {
-  if (!ok) throw InputError("UUB constant " + name + " = " + Num(v) + ", must be " + bound);
+  if (!ok) throw InputError("UUB constant " + name + " = " + Num4(v) + ", must be " + bound);
 }
 }  // namespace
 
@@ -63,16 +58,16 @@ UubBounds ComputeUubBounds(const UubConstants& c, double kd, double kz, double k
   b.kd_sufficient = kd >= b.kd_min;
   b.kz_sufficient = kz >= b.c2;
   if (b.initial_ball <= 0) {
-    b.warnings.push_back("r_x = " + Num(c.r_x) + " <= q_M = " + Num(c.q_m) +
+    b.warnings.push_back("r_x = " + Num4(c.r_x) + " <= q_M = " + Num4(c.q_m) +
                          ": the admissible initial-error ball (eq. 36) is empty");
   }
   if (!b.kd_sufficient && k > 0) {
-    b.warnings.push_back("K_D = " + Num(kd) + " < K_D,min = " + Num(b.kd_min) +
+    b.warnings.push_back("K_D = " + Num4(kd) + " < K_D,min = " + Num4(b.kd_min) +
                          " (eq. 37): the theorem does not guarantee that the ultimate bound "
                          "lies inside the approximation ball");
   }
   if (!b.kz_sufficient) {
-    b.warnings.push_back("K_z = " + Num(kz) + " < C_2 = " + Num(b.c2) +
+    b.warnings.push_back("K_z = " + Num4(kz) + " < C_2 = " + Num4(b.c2) +
                          " (eq. 38): the robust term does not dominate the disturbance bound");
   }
   return b;

@@ -5,6 +5,7 @@
 #include <random>
 #include <sstream>
 
+#include "column_scaling.h"
 #include "mobman/model/robot_description.h"
 
 namespace mobman {
@@ -48,21 +49,8 @@ BaseParameters ComputeBaseParameters(const ArmStructure& arm, const Eigen::Vecto
     }
     W.middleRows(s * n, n) = Regressor<double>(arm, q, qd, qdd);
   }
-  // Scale the columns to unit norm so the pivoting compares directions,
-  // not units (kg against kg m^2).
-  // Columns that are round-off (below 1e-10 of the largest) are zero: scaled
-  // up they would look independent.
-  Eigen::VectorXd scale = W.colwise().norm().transpose();
-  const double largest = scale.maxCoeff();
-  Eigen::MatrixXd Ws = W;
-  for (int j = 0; j < p; ++j) {
-    if (scale[j] > 1e-10 * largest) {
-      Ws.col(j) /= scale[j];
-    } else {
-      scale[j] = 1.0;
-      Ws.col(j).setZero();
-    }
-  }
+  Eigen::VectorXd scale;
+  const Eigen::MatrixXd Ws = identification_internal::ScaleColumns(W, &scale);
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(Ws);
   const Eigen::MatrixXd R = qr.matrixR().topRows(p).triangularView<Eigen::Upper>();
   const double r11 = std::abs(R(0, 0));

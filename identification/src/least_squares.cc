@@ -4,6 +4,7 @@
 #include <Eigen/SVD>
 #include <cmath>
 
+#include "column_scaling.h"
 #include "mobman/model/robot_description.h"
 
 namespace mobman {
@@ -49,19 +50,8 @@ LinearEstimate Solve(const Regression& d, const BaseParameters& base, const Eige
   const Eigen::MatrixXd A = w.asDiagonal() * d.Y;
   const Eigen::VectorXd b = w.asDiagonal() * d.tau;
   // Column scaling so that the rank test compares directions, not units.
-  // A column below 1e-10 of the largest is round-off: zeroed, so the rank
-  // test reports its parameter instead of scaling noise up to unit norm.
-  Eigen::VectorXd s = A.colwise().norm().transpose();
-  const double largest = s.maxCoeff();
-  Eigen::MatrixXd As = A;
-  for (int j = 0; j < s.size(); ++j) {
-    if (s[j] > 1e-10 * largest) {
-      As.col(j) /= s[j];
-    } else {
-      s[j] = 1.0;
-      As.col(j).setZero();
-    }
-  }
+  Eigen::VectorXd s;
+  const Eigen::MatrixXd As = identification_internal::ScaleColumns(A, &s);
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(As);
   const double r11 = std::abs(qr.matrixR()(0, 0));
   int rank = 0;

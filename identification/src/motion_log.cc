@@ -12,12 +12,6 @@ namespace mobman {
 
 namespace {
 
-std::string Num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
 std::string Trim(const std::string& s) {
   size_t a = 0, b = s.size();
   while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
@@ -110,8 +104,8 @@ Eigen::VectorXd Interpolate(const Eigen::VectorXd& tx, const Eigen::VectorXd& x,
 
 void LogOptions::Validate() const {
   if (!(derivative_cutoff_hz > 0) || !std::isfinite(derivative_cutoff_hz)) {
-    throw InputError("Invalid option: log.derivative_cutoff_hz = " + Num(derivative_cutoff_hz) +
-                     ", must be > 0");
+    throw InputError("Invalid option: log.derivative_cutoff_hz = " +
+                     FormatNumber(derivative_cutoff_hz) + ", must be > 0");
   }
   if (filter_order < 2 || filter_order > 8 || filter_order % 2 != 0) {
     throw InputError("Invalid option: log.filter_order = " + std::to_string(filter_order) +
@@ -133,8 +127,9 @@ Eigen::VectorXd FilteredDerivative(const Eigen::VectorXd& t, const Eigen::Vector
   const double h = steps[steps.size() / 2];
   const double rate = 1.0 / h;
   if (!(o.derivative_cutoff_hz < 0.5 * rate)) {
-    throw InputError("log.derivative_cutoff_hz = " + Num(o.derivative_cutoff_hz) +
-                     " Hz is not below half the sampling rate (" + Num(0.5 * rate) + " Hz)");
+    throw InputError("log.derivative_cutoff_hz = " + FormatNumber(o.derivative_cutoff_hz) +
+                     " Hz is not below half the sampling rate (" + FormatNumber(0.5 * rate) +
+                     " Hz)");
   }
   const int m = static_cast<int>(std::floor((t[n - 1] - t[0]) / h + 1e-9)) + 1;
   const Eigen::VectorXd tu = Eigen::VectorXd::LinSpaced(m, t[0], t[0] + (m - 1) * h);
@@ -248,7 +243,7 @@ MotionLog ReadMotionLog(const std::string& path, const std::vector<std::string>&
     }
     if (!rows.empty() && !(v[col["t"]] > rows.back()[col["t"]])) {
       throw InputError(where + ", line " + std::to_string(lineno) + ": t = " + f[col["t"]] +
-                       " is not after the previous t = " + Num(rows.back()[col["t"]]) +
+                       " is not after the previous t = " + FormatNumber(rows.back()[col["t"]]) +
                        " (time must increase strictly)");
     }
     rows.push_back(std::move(v));

@@ -5,15 +5,10 @@
 #include <stdexcept>
 
 #include "mobman/integrators/simbody_cvode.h"
+#include "mobman/model/robot_description.h"
 
 namespace mobman {
 namespace {
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
 
 // Simbody's exception texts span several lines; a status is one line.
 std::string OneLine(const std::string& text, size_t max_chars = 400) {
@@ -105,20 +100,20 @@ class SimbodyAdapter : public Integrator {
         if (st == SimTK::Integrator::ReachedStepLimit) {
           r.ok = false;
           r.message = name_ + ": the step limit (max_steps = " + std::to_string(max_steps_) +
-                      " per stepTo) was reached at t = " + Num(integ_->getTime());
+                      " per stepTo) was reached at t = " + FormatNumber(integ_->getTime());
           break;
         }
         if (st == SimTK::Integrator::EndOfSimulation) {
           r.ok = false;
-          r.message = name_ + ": stopped at t = " + Num(integ_->getTime()) + " (" +
+          r.message = name_ + ": stopped at t = " + FormatNumber(integ_->getTime()) + " (" +
                       integ_->getTerminationReasonString(integ_->getTerminationReason()) + ")";
           break;
         }
       }
     } catch (const std::exception& e) {
       r.ok = false;
-      r.message =
-          name_ + " (Simbody) failed at t = " + Num(integ_->getTime()) + ": " + OneLine(e.what());
+      r.message = name_ + " (Simbody) failed at t = " + FormatNumber(integ_->getTime()) + ": " +
+                  OneLine(e.what());
     }
     r.time = integ_->getTime();
     return r;
@@ -179,8 +174,9 @@ class FixedStep : public Integrator {
         ++stats_.steps;
         if (!isFinite()) {
           r.ok = false;
-          r.message = name_ + ": the state became non-finite at t = " + Num(state_.getTime()) +
-                      " (step " + Num(h_) + " s is beyond the method's stability limit?)";
+          r.message = name_ +
+                      ": the state became non-finite at t = " + FormatNumber(state_.getTime()) +
+                      " (step " + FormatNumber(h_) + " s is beyond the method's stability limit?)";
           break;
         }
         if (projection_) project();
@@ -190,8 +186,8 @@ class FixedStep : public Integrator {
       r.ok = false;
       // Typically the projection of a diverging state: the step is beyond
       // the method's stability limit.
-      r.message = name_ + " failed at t = " + Num(state_.getTime()) + " with step " + Num(h_) +
-                  " s: " + OneLine(e.what());
+      r.message = name_ + " failed at t = " + FormatNumber(state_.getTime()) + " with step " +
+                  FormatNumber(h_) + " s: " + OneLine(e.what());
     }
     stats_.last_step = h_;
     r.time = state_.getTime();
@@ -272,22 +268,24 @@ void IntegratorOptions::Validate(double duration) const {
   if (!known) Bad("integrator.method = '" + method + "' is unknown; expected one of " + list);
   if (fixedStep()) {
     if (!(step > 0.0) || !std::isfinite(step)) {
-      Bad("integrator.step = " + Num(step) + ", must be > 0 s for method '" + method + "'");
+      Bad("integrator.step = " + FormatNumber(step) + ", must be > 0 s for method '" + method +
+          "'");
     }
     if (step > duration) {
-      Bad("integrator.step = " + Num(step) + " s is longer than the run (" + Num(duration) + " s)");
+      Bad("integrator.step = " + FormatNumber(step) + " s is longer than the run (" +
+          FormatNumber(duration) + " s)");
     }
   } else if (!(rtol > 0.0) || !(rtol < 1.0)) {
-    Bad("integrator.rtol = " + Num(rtol) + ", must be > 0 and < 1");
+    Bad("integrator.rtol = " + FormatNumber(rtol) + ", must be > 0 and < 1");
   }
   for (auto [name, v] :
        {std::pair<const char*, double>{"atol_q", atol_q}, {"atol_u", atol_u}, {"atol_z", atol_z}}) {
     if (!(v > 0.0) || !std::isfinite(v)) {
-      Bad(std::string("integrator.") + name + " = " + Num(v) + ", must be > 0");
+      Bad(std::string("integrator.") + name + " = " + FormatNumber(v) + ", must be > 0");
     }
   }
   if (max_steps <= 0) Bad("integrator.max_steps = " + std::to_string(max_steps) + ", must be > 0");
-  if (!(max_step >= 0.0)) Bad("integrator.max_step = " + Num(max_step) + ", must be >= 0");
+  if (!(max_step >= 0.0)) Bad("integrator.max_step = " + FormatNumber(max_step) + ", must be >= 0");
 }
 
 std::unique_ptr<Integrator> MakeIntegrator(const SimTK::System& system,

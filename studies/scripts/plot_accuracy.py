@@ -2,7 +2,6 @@
 """Figures of `mobman accuracy`: reads work_precision.csv and
 inductance_sweep.csv from the run directory given as the only argument and
 writes work_precision.png and inductance_sweep.png there."""
-import csv
 import math
 import os
 import sys
@@ -12,24 +11,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-
-def rows(path):
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
-
-
-def num(x):
-    try:
-        v = float(x)
-    except ValueError:
-        return math.nan
-    return v
-
-
-def save(fig, path):
-    tmp = path + ".partial.png"
-    fig.savefig(tmp, dpi=100)
-    os.replace(tmp, path)
+from plot_common import num, rows, save  # noqa: E402
 
 
 def main():

@@ -2,7 +2,6 @@
 """Figures of `mobman uub`: reads series.csv, kd_sweep.csv, trials.csv and
 bounds.json from the run directory given as the only argument and writes
 uub_error_vs_bound.png, uub_kd_sweep.png and uub_controllers.png there."""
-import csv
 import json
 import math
 import os
@@ -13,23 +12,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-
-def rows(path):
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
-
-
-def num(x):
-    try:
-        return float(x)
-    except (TypeError, ValueError):
-        return math.nan
-
-
-def save(fig, path):
-    tmp = path + ".partial.png"
-    fig.savefig(tmp, dpi=100)
-    os.replace(tmp, path)
+from plot_common import num, rows, save  # noqa: E402
 
 
 def main():

@@ -31,12 +31,6 @@
 namespace mobman {
 namespace {
 
-std::string Num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
 // The scenario's controller: voltage-level PD on the arm joints and held
 // wheel voltages (the platform turns while the arm reaches).
 class PdVoltageLaw : public VoltageLaw {
@@ -122,8 +116,9 @@ void RunJobs(std::vector<Job>& jobs, const RobotDescription& robot, const Accura
       if (!quiet) {
         std::lock_guard<std::mutex> lock(io);
         std::cout << "  [" << i + 1 << "/" << jobs.size() << "] " << j.kind << " " << j.method
-                  << (j.step > 0 ? " step " + Num(j.step) : " tol " + Num(j.tolerance))
-                  << (j.inductance > 0 ? " L " + Num(j.inductance) : "") << ": "
+                  << (j.step > 0 ? " step " + FormatNumber(j.step)
+                                 : " tol " + FormatNumber(j.tolerance))
+                  << (j.inductance > 0 ? " L " + FormatNumber(j.inductance) : "") << ": "
                   << j.result.statistics.rhs_evals << " rhs, " << j.result.wall_s << " s"
                   << (j.result.complete ? "" : "  FAILED: " + j.result.failure) << std::endl;
       }
@@ -231,8 +226,8 @@ void RunAccuracy(const AccuracyArgs& a) {
   }
   for (double h : c.steps) {
     if (h > c.duration) {
-      throw InputError("accuracy configuration: sweep.steps contains " + Num(h) +
-                       " s, longer than the run (" + Num(c.duration) + " s)");
+      throw InputError("accuracy configuration: sweep.steps contains " + FormatNumber(h) +
+                       " s, longer than the run (" + FormatNumber(c.duration) + " s)");
     }
   }
   const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
@@ -296,8 +291,8 @@ void RunAccuracy(const AccuracyArgs& a) {
     WriteJson(dir + "/summary.json",
               {{"study", "accuracy"},
                {"complete", false},
-               {"failure", "the reference solution (CVODE at rtol " + Num(c.reference_rtol) +
-                               ") failed: " + ref.result.failure},
+               {"failure", "the reference solution (CVODE at rtol " +
+                               FormatNumber(c.reference_rtol) + ") failed: " + ref.result.failure},
                {"reference_reached_s", ref.result.end_time}});
     std::cerr << "mobman: the reference solution failed at t = " << ref.result.end_time << ": "
               << ref.result.failure << "\n";
@@ -318,7 +313,8 @@ void RunAccuracy(const AccuracyArgs& a) {
     const TrajectoryError e = CompareTrajectories(j.result, ref.result);
     const double nan = std::numeric_limits<double>::quiet_NaN();
     const bool ok = j.result.complete;
-    wp.rowText({j.method, j.step > 0 ? "" : Num(j.tolerance), j.step > 0 ? Num(j.step) : ""},
+    wp.rowText({j.method, j.step > 0 ? "" : FormatNumber(j.tolerance),
+                j.step > 0 ? FormatNumber(j.step) : ""},
                {ok ? e.relative : nan, ok ? e.q : nan, ok ? e.nu : nan, ok ? e.current : nan,
                 ok ? e.constraint : nan, double(j.result.statistics.rhs_evals),
                 double(j.result.statistics.steps), j.result.wall_s});
@@ -391,10 +387,10 @@ void RunAccuracy(const AccuracyArgs& a) {
       const bool ok = j.result.complete && lref && lref->result.complete;
       const double err = ok ? CompareTrajectories(j.result, lref->result).relative
                             : std::numeric_limits<double>::quiet_NaN();
-      ls.rowText(
-          {Num(L), j.method, j.step > 0 ? "" : Num(j.tolerance), j.step > 0 ? Num(j.step) : ""},
-          {err, double(j.result.statistics.rhs_evals), double(j.result.statistics.steps),
-           j.result.wall_s});
+      ls.rowText({FormatNumber(L), j.method, j.step > 0 ? "" : FormatNumber(j.tolerance),
+                  j.step > 0 ? FormatNumber(j.step) : ""},
+                 {err, double(j.result.statistics.rhs_evals), double(j.result.statistics.steps),
+                  j.result.wall_s});
       lsum.push_back({{"inductance", L},
                       {"integrator", j.method},
                       {"error", ok ? Json(err) : Json(NAN)},
@@ -484,22 +480,23 @@ void RunAccuracy(const AccuracyArgs& a) {
 void AccuracyConfig::Validate() const {
   auto bad = [](const std::string& m) { throw InputError("Invalid option: accuracy." + m); };
   auto positive = [&](double v, const char* name) {
-    if (!(v > 0) || !std::isfinite(v)) bad(std::string(name) + " = " + Num(v) + ", must be > 0");
+    if (!(v > 0) || !std::isfinite(v))
+      bad(std::string(name) + " = " + FormatNumber(v) + ", must be > 0");
   };
   positive(duration, "duration");
   positive(sample_interval, "sample_interval");
   if (sample_interval > duration) {
-    bad("sample_interval = " + Num(sample_interval) + ", must be <= duration (" + Num(duration) +
-        ")");
+    bad("sample_interval = " + FormatNumber(sample_interval) + ", must be <= duration (" +
+        FormatNumber(duration) + ")");
   }
   if (!(kp >= 0) || !(kd >= 0)) bad("scenario.kp and scenario.kd must be >= 0");
-  if (!(payload >= 0)) bad("scenario.payload = " + Num(payload) + ", must be >= 0 kg");
+  if (!(payload >= 0)) bad("scenario.payload = " + FormatNumber(payload) + ", must be >= 0 kg");
   for (double v : q0)
     if (!std::isfinite(v)) bad("scenario.q0 has a non-finite value");
   for (double v : arm_goal)
     if (!std::isfinite(v)) bad("scenario.arm_goal has a non-finite value");
   auto tol = [&](double v, const std::string& name) {
-    if (!(v > 0) || !(v < 1)) bad(name + " = " + Num(v) + ", must be > 0 and < 1");
+    if (!(v > 0) || !(v < 1)) bad(name + " = " + FormatNumber(v) + ", must be > 0 and < 1");
   };
   tol(reference_rtol, "reference.rtol");
   for (double v : tolerances) tol(v, "sweep.tolerances");

@@ -46,13 +46,6 @@ int SkipRows(const MotionLog& log, double skip_s) {
   return k;
 }
 
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
-
 void RunIdentify(const IdentifyArgs& a) {
   if (a.method != "ols" && a.method != "wls")
     throw InputError("--method '" + a.method + "': expected ols or wls");
@@ -154,19 +147,19 @@ void RunIdentify(const IdentifyArgs& a) {
   std::cout << "mobman identify: " << a.log << ": " << log.rows() << " samples, " << skip
             << " left out at each end; " << base.rank << " base parameters of "
             << arm.numParameters() << " (" << unidentifiable.size()
-            << " parameters enter none); condition number " << Num(chosen.condition_number)
+            << " parameters enter none); condition number " << FormatNumber(chosen.condition_number)
             << "\n  torque residual RMS per joint [N m], " << a.method << ":";
-  for (int j = 0; j < n; ++j) std::cout << " " << Num(chosen.residual_rms[j]);
+  for (int j = 0; j < n; ++j) std::cout << " " << FormatNumber(chosen.residual_rms[j]);
   std::cout << "\n  the same, ols:";
-  for (int j = 0; j < n; ++j) std::cout << " " << Num(ols.residual_rms[j]);
+  for (int j = 0; j < n; ++j) std::cout << " " << FormatNumber(ols.residual_rms[j]);
   if (validation.size() > 0) {
     std::cout << "\n  validation torque RMS per joint [N m] (" << a.validate << "):";
-    for (int j = 0; j < n; ++j) std::cout << " " << Num(validation[j]);
+    for (int j = 0; j < n; ++j) std::cout << " " << FormatNumber(validation[j]);
   }
   for (const MotorElectricsEstimate& e : electrics) {
-    std::cout << "\n  motor " << e.joint << ": r = " << Num(e.resistance)
-              << " Ohm, L = " << Num(e.inductance) << " H, K_e = " << Num(e.back_emf_constant)
-              << " V s/rad";
+    std::cout << "\n  motor " << e.joint << ": r = " << FormatNumber(e.resistance)
+              << " Ohm, L = " << FormatNumber(e.inductance)
+              << " H, K_e = " << FormatNumber(e.back_emf_constant) << " V s/rad";
   }
   std::cout << "\n" << a.out << std::endl;
 }

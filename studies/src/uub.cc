@@ -29,13 +29,6 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
-
 // --- one closed-loop run ------------------------------------------------------
 
 enum class RunKind { kPilot, kTrial, kSweep };
@@ -240,7 +233,7 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
     const double na = o.a.norm(), ne = o.e.norm();
     for (double v : {na, ne, o.weight_norm}) {
       if (!std::isfinite(v)) {
-        res.status = "failed: measured signal not finite at t = " + Num(smp.t) + " s";
+        res.status = "failed: measured signal not finite at t = " + FormatNumber(smp.t) + " s";
         return false;
       }
     }
@@ -345,9 +338,9 @@ std::vector<RunResult> RunAll(const std::vector<RunSpec>& specs, const UubConfig
         const RunResult& r = results[i];
         std::cout << "  [" << phase << " " << i + 1 << "/" << specs.size() << "] "
                   << KindName(sp.kind) << " " << sp.index << " " << ArmLawName(sp.law) << " K_D "
-                  << Num(sp.kd) << ": ultimate |a| " << Num(r.ultimate_error) << ", rms |e| "
-                  << Num(r.rms_error) << ", " << Num(r.wall_s) << " s"
-                  << (r.status == "ok" ? "" : "  " + r.status) << std::endl;
+                  << FormatNumber(sp.kd) << ": ultimate |a| " << FormatNumber(r.ultimate_error)
+                  << ", rms |e| " << FormatNumber(r.rms_error) << ", " << FormatNumber(r.wall_s)
+                  << " s" << (r.status == "ok" ? "" : "  " + r.status) << std::endl;
       }
     }
   };
@@ -593,7 +586,8 @@ void RunUub(const UubArgs& a) {
       {"kd_sweep", {{"values", c.kd_sweep}, {"trials", c.kd_sweep_trials}}}};
   WriteJson(dir + "/config.json", config);
   if (!a.quiet) {
-    std::cout << "mobman uub: " << c.trials << " trials of " << Num(c.duration) << " s (MENN"
+    std::cout << "mobman uub: " << c.trials << " trials of " << FormatNumber(c.duration)
+              << " s (MENN"
               << (baselines.empty() ? ""
                                     : " and " + std::to_string(baselines.size()) + " baselines")
               << "), " << c.pilot_trials << " pilot trials, K_D sweep of " << c.kd_sweep.size()
@@ -621,12 +615,12 @@ void RunUub(const UubArgs& a) {
   const UubBounds bounds = ComputeUubBounds(K, c.controller.kd, c.controller.kz, k_emod);
   std::vector<std::string> warnings = bounds.warnings;
   if (c.controller.z_max < K.z_m) {
-    warnings.push_back("controller z_max = " + Num(c.controller.z_max) +
-                       " is below the estimated Z_M = " + Num(K.z_m) +
+    warnings.push_back("controller z_max = " + FormatNumber(c.controller.z_max) +
+                       " is below the estimated Z_M = " + FormatNumber(K.z_m) +
                        ": the robust term of eq. (38) is sized for smaller ideal weights");
   }
   if (c.initial_error_scale > 1.0) {
-    warnings.push_back("initial_error.scale = " + Num(c.initial_error_scale) +
+    warnings.push_back("initial_error.scale = " + FormatNumber(c.initial_error_scale) +
                        " > 1: initial errors outside the admissible ball (eq. 36), where the "
                        "theorem does not apply");
   }
@@ -726,8 +720,8 @@ void RunUub(const UubArgs& a) {
     if (r.status != "ok") ++n_numerical;
     if (r.status == "ok" && !(r.initial_error < ball)) {
       trial_warnings.push_back("trial " + std::to_string(i) + ": initial error " +
-                               Num(r.initial_error) + " outside the admissible ball " + Num(ball) +
-                               " (eq. 36): the theorem does not apply");
+                               FormatNumber(r.initial_error) + " outside the admissible ball " +
+                               FormatNumber(ball) + " (eq. 36): the theorem does not apply");
     }
     per_trial.push_back({{"trial", i},
                          {"status", r.status},
@@ -842,13 +836,14 @@ void RunUub(const UubArgs& a) {
     x1_outside += r.x1_norm_max > K.r_x;
   }
   if (rho2_exceeded > 0) {
-    warnings.push_back("measured ||f2 - f2_hat|| reaches " + Num(rho2_max) +
-                       " V > rho_2 = " + Num(c.controller.current.rho2) + " V (eq. 41) in " +
-                       std::to_string(rho2_exceeded) + " trial(s)");
+    warnings.push_back("measured ||f2 - f2_hat|| reaches " + FormatNumber(rho2_max) +
+                       " V > rho_2 = " + FormatNumber(c.controller.current.rho2) +
+                       " V (eq. 41) in " + std::to_string(rho2_exceeded) + " trial(s)");
   }
   if (x1_outside > 0) {
-    warnings.push_back("||x_1|| reaches " + Num(x1_max) + " > r_x = " + Num(K.r_x) + " in " +
-                       std::to_string(x1_outside) + " trial(s): outside the approximation ball");
+    warnings.push_back("||x_1|| reaches " + FormatNumber(x1_max) +
+                       " > r_x = " + FormatNumber(K.r_x) + " in " + std::to_string(x1_outside) +
+                       " trial(s): outside the approximation ball");
   }
   nlohmann::ordered_json assumptions = {
       {"rho2",
@@ -902,10 +897,10 @@ void RunUub(const UubArgs& a) {
   WriteJson(dir + "/summary.json", summary);
   if (!a.quiet) {
     std::cout << "mobman uub: " << n_pass << "/" << c.trials << " trials entered and stayed in "
-              << "the bound ||a|| <= " << Num(bounds.bound_a)
-              << " (K_D,min = " << Num(bounds.kd_min) << ", admissible ||a(0)|| < " << Num(ball)
-              << "); trials " << Num(trial_wall) << " s wall, total " << Num(wall) << " s"
-              << std::endl;
+              << "the bound ||a|| <= " << FormatNumber(bounds.bound_a)
+              << " (K_D,min = " << FormatNumber(bounds.kd_min) << ", admissible ||a(0)|| < "
+              << FormatNumber(ball) << "); trials " << FormatNumber(trial_wall) << " s wall, total "
+              << FormatNumber(wall) << " s" << std::endl;
     std::cout << dir << std::endl;
   }
 }
@@ -917,20 +912,22 @@ UubConfig::UubConfig() = default;
 void UubConfig::Validate() const {
   auto bad = [](const std::string& m) { throw InputError("Invalid option: uub." + m); };
   auto positive = [&](double v, const std::string& name) {
-    if (!(v > 0) || !std::isfinite(v)) bad(name + " = " + Num(v) + ", must be > 0");
+    if (!(v > 0) || !std::isfinite(v)) bad(name + " = " + FormatNumber(v) + ", must be > 0");
   };
   if (trials < 1) bad("trials = " + std::to_string(trials) + ", must be >= 1");
   positive(duration, "duration");
   if (!(transient >= 0) || !(transient < duration))
-    bad("transient = " + Num(transient) + ", must be >= 0 and < duration (" + Num(duration) + ")");
+    bad("transient = " + FormatNumber(transient) + ", must be >= 0 and < duration (" +
+        FormatNumber(duration) + ")");
   positive(record_interval, "record_interval");
   if (series_trials < 0) bad("series_trials must be >= 0");
   if (!(payload_min >= 0) || !(payload_max >= payload_min))
-    bad("plant.payload_min/payload_max = " + Num(payload_min) + "/" + Num(payload_max) +
-        ", need 0 <= min <= max");
+    bad("plant.payload_min/payload_max = " + FormatNumber(payload_min) + "/" +
+        FormatNumber(payload_max) + ", need 0 <= min <= max");
   if (!(mismatch >= 0) || !(mismatch < 1))
-    bad("plant.mismatch = " + Num(mismatch) + ", must be in [0, 1)");
-  if (!(disturbance >= 0)) bad("plant.disturbance = " + Num(disturbance) + ", must be >= 0");
+    bad("plant.mismatch = " + FormatNumber(mismatch) + ", must be in [0, 1)");
+  if (!(disturbance >= 0))
+    bad("plant.disturbance = " + FormatNumber(disturbance) + ", must be >= 0");
   if (!(disturbance_frequency_min > 0) || !(disturbance_frequency_max >= disturbance_frequency_min))
     bad("plant.disturbance_frequency must be [min, max] with 0 < min <= max");
   if (!(initial_error_scale >= 0)) bad("initial_error.scale must be >= 0");
@@ -945,13 +942,13 @@ void UubConfig::Validate() const {
   sized.inputs = sized.outputs = 1;
   sized.Validate("controller.menn");
   if (!(controller.lambda > 0))
-    bad("controller.lambda = " + Num(controller.lambda) +
+    bad("controller.lambda = " + FormatNumber(controller.lambda) +
         ", must be > 0 for the bounds (c_x = 1 / lambda + 2)");
   if (!(sample_rate >= 0)) bad("controller.sample_rate must be >= 0");
   for (double v : {rtol, atol_q, atol_u, atol_z, atol_controller})
     positive(v, "integrator tolerances");
   if (pilot_trials < 1) bad("bounds.pilot_trials must be >= 1");
-  if (!(margin >= 1)) bad("bounds.margin = " + Num(margin) + ", must be >= 1");
+  if (!(margin >= 1)) bad("bounds.margin = " + FormatNumber(margin) + ", must be >= 1");
   if (epsilon_n && !(*epsilon_n >= 0)) bad("bounds.epsilon_n must be >= 0");
   if (z_m && !(*z_m > 0)) bad("bounds.z_m must be > 0");
   if (r_x && !(*r_x > 0)) bad("bounds.r_x must be > 0");

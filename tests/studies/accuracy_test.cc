@@ -18,14 +18,7 @@ using ::testing::AllOf;
 using ::testing::HasSubstr;
 
 std::string ConfigError(const std::string& yaml) {
-  testing::TempDir dir;
-  testing::WriteText(dir.file("c.yaml"), yaml);
-  try {
-    LoadAccuracyConfig(dir.file("c.yaml")).Validate();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
+  return testing::ConfigErrorOf(LoadAccuracyConfig, yaml);
 }
 
 TEST(AccuracyConfig, ShippedFileEqualsStructDefaults) {

@@ -97,6 +97,21 @@ inline Eigen::VectorXd RandomArmConfiguration(const RobotDescription& robot, std
 }
 
 /// Output and exit status of the mobman program.
+/// The message of the InputError that loading `yaml` as a configuration
+/// file and validating it throws ("no error" if none): load(path) returns a
+/// configuration with a Validate() method.
+template <typename Load>
+std::string ConfigErrorOf(Load load, const std::string& yaml) {
+  TempDir dir;
+  WriteText(dir.file("c.yaml"), yaml);
+  try {
+    load(dir.file("c.yaml")).Validate();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
 struct CommandResult {
   int status = -1;
   std::string out;  ///< stdout and stderr

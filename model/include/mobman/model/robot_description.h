@@ -29,6 +29,10 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A number as the messages print it: `precision` significant digits,
+/// the shortest form (ostream's default formatting).
+std::string FormatNumber(double v, int precision = 6);
+
 /// Mass properties of one rigid link, in its own frame.
 struct LinkInertia {
   double mass = 0.0;                                      ///< kg, > 0 for a body
