@@ -20,6 +20,12 @@ if(MOBMAN_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Under ASan, Eigen switches to its own aligned malloc (it cannot trust
+  # glibc's alignment check there), while Ceres, built without ASan, uses
+  # malloc: a matrix allocated in Ceres and freed here would go to the wrong
+  # free. glibc's and ASan's malloc both return 16-byte aligned blocks, which
+  # is all Eigen needs on x86-64 (EIGEN_DEFAULT_ALIGN_BYTES 16).
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 # Warnings for the project's own targets.
@@ -34,6 +40,14 @@ find_package(urdfdom REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+# Ceres built by scripts/install-deps.sh without SuiteSparse (licence: see
+# that script); never Debian's libceres, which links GPL code.
+set(MOBMAN_CERES_DIR "/opt/mobman-deps/ceres-2.1.0" CACHE PATH
+    "Prefix of the Ceres build made by scripts/install-deps.sh")
+if(DEFINED ENV{MOBMAN_DEPS_PREFIX})
+  set(MOBMAN_CERES_DIR "$ENV{MOBMAN_DEPS_PREFIX}/ceres-2.1.0")
+endif()
+find_package(Ceres 2.1 REQUIRED CONFIG PATHS "${MOBMAN_CERES_DIR}" NO_DEFAULT_PATH)
 
 # Debian's Simbody is built without NDEBUG and has NDEBUG-dependent members
 # in StateImpl.h: every translation unit that sees Simbody headers must be

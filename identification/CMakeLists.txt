@@ -6,9 +6,21 @@ add_library(mobman_identification
   src/base_parameters.cc
   src/least_squares.cc
   src/motor_electrics.cc
+  src/ceres_estimate.cc
+  src/excitation.cc
 )
 target_include_directories(mobman_identification PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(mobman_identification PUBLIC cxx_std_17)
+find_package(Threads REQUIRED)
 target_link_libraries(mobman_identification
   PUBLIC mobman_model Eigen3::Eigen
-  PRIVATE mobman_warnings)
+  PRIVATE Ceres::ceres Threads::Threads mobman_warnings)
+
+if(MOBMAN_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(mobman_identification_benchmark benchmark/identification_benchmark.cc)
+  target_link_libraries(mobman_identification_benchmark PRIVATE mobman_identification
+                        benchmark::benchmark mobman_warnings)
+  target_compile_definitions(mobman_identification_benchmark PRIVATE
+    MOBMAN_DATA_DIR="${MOBMAN_DATA_DIR}")
+endif()

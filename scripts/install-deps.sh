@@ -1,11 +1,20 @@
 #!/usr/bin/env bash
 # Installs mobman's build and run dependencies from Debian's archive.
-# Idempotent: only packages that are not installed yet are fetched.
+# Idempotent: only packages that are not installed yet are fetched, and
+# Ceres is built only once.
+#
+# Ceres: Debian's libceres links SuiteSparse's SPQR and CHOLMOD (GPL-2+
+# parts), which must not be linked into the Apache-2.0 product. This script
+# therefore builds Debian's own Ceres source (the same 2.1.0 as libceres-dev,
+# fetched from the Debian archive and checked against its SHA-256) without
+# SuiteSparse, CXSparse, Eigen's LGPL sparse code, LAPACK, glog and gflags,
+# as a static library in $MOBMAN_DEPS_PREFIX (default /opt/mobman-deps).
+# About 3 minutes on 2 cores, once per machine.
 # Usage: sudo scripts/install-deps.sh   (or as root)
 set -euo pipefail
 
 packages=(
-  build-essential cmake pkg-config clang-format
+  build-essential cmake pkg-config clang-format curl xz-utils ca-certificates
   libsimbody-dev
   libsundials-dev
   libeigen3-dev
@@ -26,18 +35,59 @@ for p in "${packages[@]}"; do
   fi
 done
 
+install_ceres() {
+  local version=2.1.0
+  local tarball="ceres-solver_${version}+really${version}+dfsg.orig.tar.xz"
+  local sha256=acd5774187a8ea92bdf9e6d1faeb22c00bf30b1ad226ef6e2ade8b7636bbc336
+  local prefix="${MOBMAN_DEPS_PREFIX:-/opt/mobman-deps}/ceres-${version}"
+  # miniglog at level -1: warnings, errors and fatal checks, no INFO/VLOG.
+  local options=(-DCMAKE_BUILD_TYPE=Release -DCMAKE_POSITION_INDEPENDENT_CODE=ON
+    -DBUILD_SHARED_LIBS=OFF -DSUITESPARSE=OFF -DCXSPARSE=OFF -DEIGENSPARSE=OFF
+    -DLAPACK=OFF -DCUDA=OFF -DMINIGLOG=ON -DMINIGLOG_MAX_LOG_LEVEL=-1 -DGFLAGS=OFF
+    -DSCHUR_SPECIALIZATIONS=OFF -DBUILD_TESTING=OFF -DBUILD_EXAMPLES=OFF
+    -DBUILD_BENCHMARKS=OFF -DPROVIDE_UNINSTALL_TARGET=OFF)
+  local stamp="$sha256 ${options[*]}"
+  if [ -f "$prefix/.mobman-complete" ] && [ "$(cat "$prefix/.mobman-complete")" = "$stamp" ]; then
+    echo "install-deps: Ceres ${version} (without SuiteSparse) in $prefix"
+    return
+  fi
+  if [ "$(id -u)" -ne 0 ] && [ -z "${MOBMAN_DEPS_PREFIX:-}" ]; then
+    echo "install-deps: Ceres ${version} is not built yet; run this script as root" >&2
+    echo "install-deps: (or set MOBMAN_DEPS_PREFIX to a directory you can write)" >&2
+    exit 1
+  fi
+  echo "install-deps: building Ceres ${version} without SuiteSparse into $prefix (about 3 min)"
+  local work
+  work="$(mktemp -d)"
+  trap 'rm -rf "$work"' RETURN
+  curl -fsSL -o "$work/$tarball" \
+    "http://deb.debian.org/debian/pool/main/c/ceres-solver/$tarball"
+  if ! echo "$sha256  $work/$tarball" | sha256sum -c --quiet -; then
+    echo "install-deps: $tarball does not match its SHA-256 $sha256" >&2
+    exit 1
+  fi
+  tar -xf "$work/$tarball" -C "$work"
+  cmake -S "$work/ceres-solver-${version}" -B "$work/build" "${options[@]}" \
+    -DCMAKE_INSTALL_PREFIX="$prefix" >"$work/cmake.log" 2>&1 ||
+    { tail -20 "$work/cmake.log" >&2; exit 1; }
+  cmake --build "$work/build" -j"$(nproc)" >"$work/build.log" 2>&1 ||
+    { tail -40 "$work/build.log" >&2; exit 1; }
+  rm -rf "$prefix"
+  cmake --install "$work/build" >/dev/null
+  echo "$stamp" >"$prefix/.mobman-complete"
+}
+
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages already installed"
-  exit 0
+else
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "install-deps: missing packages: ${missing[*]}" >&2
+    echo "install-deps: run this script as root (or with sudo) to install them" >&2
+    exit 1
+  fi
+  echo "install-deps: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
-
-if [ "$(id -u)" -ne 0 ]; then
-  echo "install-deps: missing packages: ${missing[*]}" >&2
-  echo "install-deps: run this script as root (or with sudo) to install them" >&2
-  exit 1
-fi
-
-echo "install-deps: installing ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-apt-get update -qq
-apt-get install -y -qq --no-install-recommends "${missing[@]}"
+install_ceres

@@ -8,7 +8,9 @@ add_library(mobman_studies
   src/accuracy.cc
   src/yaml_config.cc
   src/uub.cc
-  src/identify.cc)
+  src/identify.cc
+  src/excite.cc
+  src/idloop.cc)
 target_include_directories(mobman_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(mobman_studies
   PUBLIC nlohmann_json::nlohmann_json mobman_model mobman_integrators mobman_control mobman_identification CLI11::CLI11

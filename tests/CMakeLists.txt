@@ -22,11 +22,14 @@ mobman_test(model_test
   model/plant_simulation_test.cc)
 
 mobman_test(studies_test studies/cli_test.cc studies/accuracy_test.cc studies/uub_test.cc
-  studies/identify_test.cc)
+  studies/identify_test.cc
+  studies/excite_test.cc studies/idloop_test.cc)
 target_link_libraries(studies_test PRIVATE mobman_studies)
 add_dependencies(studies_test mobman)
 
 add_test(NAME format_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
+add_test(NAME licence_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-licences.sh
+         $<TARGET_FILE:mobman> $<TARGET_FILE:identification_test>)
 
 mobman_test(integrators_test integrators/cvode_test.cc integrators/integrator_test.cc)
 target_link_libraries(integrators_test PRIVATE mobman_integrators)
@@ -35,5 +38,6 @@ mobman_test(control_test control/menn_test.cc control/closed_loop_test.cc)
 target_link_libraries(control_test PRIVATE mobman_control)
 
 mobman_test(identification_test identification/motion_log_test.cc
-  identification/least_squares_test.cc identification/motor_electrics_test.cc)
-target_link_libraries(identification_test PRIVATE mobman_identification)
+  identification/least_squares_test.cc identification/motor_electrics_test.cc
+  identification/ceres_estimate_test.cc identification/excitation_test.cc)
+target_link_libraries(identification_test PRIVATE mobman_identification Ceres::ceres)

@@ -81,6 +81,10 @@ void ArmControllerOptions::Validate() const {
 
 void ArmReference::Evaluate(double t, Eigen::VectorXd* q, Eigen::VectorXd* qd,
                             Eigen::VectorXd* qdd) const {
+  if (trajectory) {
+    trajectory(t, q, qd, qdd);
+    return;
+  }
   // Minimum-jerk blend s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5, tau = t / T in [0, 1].
   const double T = move_time;
   const double tau = std::clamp(t / T, 0.0, 1.0);
@@ -115,10 +119,18 @@ ArmController::ArmController(NominalArmModel nominal, const ArmControllerOptions
     throw InputError("arm reference: " + what + " has " + std::to_string(v.size()) +
                      " entries, expected " + std::to_string(n) + " (one per arm joint)");
   };
-  check(reference_.start, "start", false);
-  check(reference_.goal, "goal", false);
-  check(reference_.sine_amplitude, "sine_amplitude", true);
-  Require(reference_.move_time > 0, "reference.move_time", reference_.move_time, "> 0");
+  if (reference_.trajectory) {
+    Eigen::VectorXd q, qd, qdd;
+    reference_.trajectory(0.0, &q, &qd, &qdd);
+    check(q, "trajectory's q", false);
+    check(qd, "trajectory's qdot", false);
+    check(qdd, "trajectory's qddot", false);
+  } else {
+    check(reference_.start, "start", false);
+    check(reference_.goal, "goal", false);
+    check(reference_.sine_amplitude, "sine_amplitude", true);
+    Require(reference_.move_time > 0, "reference.move_time", reference_.move_time, "> 0");
+  }
   k1_ = nominal_.torquePerAmpere();
 }
 

@@ -2,7 +2,10 @@
 
 #include <Eigen/QR>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
+#include <thread>
+#include <vector>
 
 #include "column_scaling.h"
 #include "mobman/model/robot_description.h"
@@ -12,12 +15,13 @@ namespace mobman {
 Regression StackRegression(const ArmStructure& arm, const BaseParameters& base,
                            const MotionLog& log, int skip) {
   const std::string where = "log '" + log.path + "'";
-  if (log.effort != EffortKind::kTorque) {
-    throw InputError(where +
-                     ": has armature currents (i_<joint>); the linear estimate needs "
-                     "joint torques (tau_<joint>)");
-  }
   const int n = arm.n();
+  // A current log qualifies once its torques are filled in (N K_T i).
+  if (log.tau.rows() != log.rows() || log.tau.cols() != n) {
+    throw InputError(where +
+                     ": has armature currents (i_<joint>) and no joint torques; the "
+                     "regression needs tau_<joint> (or the currents times N K_T)");
+  }
   if (static_cast<int>(log.joints.size()) != n) {
     throw InputError(where + ": has " + std::to_string(log.joints.size()) +
                      " joints, the arm has " + std::to_string(n));
@@ -33,12 +37,23 @@ Regression StackRegression(const ArmStructure& arm, const BaseParameters& base,
   r.joints = n;
   r.Y.resize(rows * n, base.rank);
   r.tau.resize(rows * n);
-  for (int k = first; k < last; ++k) {
-    const Eigen::VectorXd q = log.q.row(k).transpose(), qd = log.dq.row(k).transpose(),
-                          qdd = log.ddq.row(k).transpose();
-    r.Y.middleRows((k - first) * n, n) = base.Reduce(Regressor<double>(arm, q, qd, qdd));
-    r.tau.segment((k - first) * n, n) = log.tau.row(k).transpose();
-  }
+  // Samples are independent: split them over the cores (same result for
+  // any split, each row is written once).
+  auto stack = [&](int begin, int end) {
+    for (int k = begin; k < end; ++k) {
+      const Eigen::VectorXd q = log.q.row(k).transpose(), qd = log.dq.row(k).transpose(),
+                            qdd = log.ddq.row(k).transpose();
+      r.Y.middleRows((k - first) * n, n) = base.Reduce(Regressor<double>(arm, q, qd, qdd));
+      r.tau.segment((k - first) * n, n) = log.tau.row(k).transpose();
+    }
+  };
+  const int parts =
+      std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 8) * (rows > 2000);
+  std::vector<std::thread> workers;
+  for (int w = 1; w < parts; ++w)
+    workers.emplace_back(stack, first + rows * w / parts, first + rows * (w + 1) / parts);
+  stack(first, parts > 1 ? first + rows / parts : last);
+  for (std::thread& t : workers) t.join();
   return r;
 }
 
@@ -80,7 +95,8 @@ LinearEstimate Solve(const Regression& d, const BaseParameters& base, const Eige
     const int j = qr.colsPermutation().indices()[k];
     e.std_dev[j] = std::sqrt(cov_perm(k, k)) / s[j];
   }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(As);
+  // The singular values of A P are those of R (Q is orthogonal).
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(R);
   e.condition_number = svd.singularValues()(0) / svd.singularValues()(p - 1);
   const Eigen::VectorXd raw = d.tau - d.Y * e.theta;
   e.residual_rms = Eigen::VectorXd::Zero(d.joints);

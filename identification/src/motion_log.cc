@@ -113,37 +113,61 @@ void LogOptions::Validate() const {
   }
 }
 
-Eigen::VectorXd FilteredDerivative(const Eigen::VectorXd& t, const Eigen::VectorXd& x,
-                                   const LogOptions& o) {
+namespace {
+
+// x resampled to the median step and filtered: the uniform times, the
+// filtered samples and the step.
+struct Uniform {
+  Eigen::VectorXd t, x;
+  double h = 0.0;
+};
+
+Uniform FilterUniform(const Eigen::VectorXd& t, const Eigen::VectorXd& x, const LogOptions& o,
+                      const char* what) {
   o.Validate();
   const int n = static_cast<int>(t.size());
   if (n < 5 || x.size() != n) {
-    throw InputError("FilteredDerivative: needs t and x of equal size >= 5, got " +
+    throw InputError(std::string(what) + ": needs t and x of equal size >= 5, got " +
                      std::to_string(t.size()) + " and " + std::to_string(x.size()));
   }
   std::vector<double> steps(n - 1);
   for (int i = 0; i + 1 < n; ++i) steps[i] = t[i + 1] - t[i];
   std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
-  const double h = steps[steps.size() / 2];
-  const double rate = 1.0 / h;
+  Uniform u;
+  u.h = steps[steps.size() / 2];
+  const double rate = 1.0 / u.h;
   if (!(o.derivative_cutoff_hz < 0.5 * rate)) {
     throw InputError("log.derivative_cutoff_hz = " + FormatNumber(o.derivative_cutoff_hz) +
                      " Hz is not below half the sampling rate (" + FormatNumber(0.5 * rate) +
                      " Hz)");
   }
-  const int m = static_cast<int>(std::floor((t[n - 1] - t[0]) / h + 1e-9)) + 1;
-  const Eigen::VectorXd tu = Eigen::VectorXd::LinSpaced(m, t[0], t[0] + (m - 1) * h);
-  const Eigen::VectorXd xu = Interpolate(t, x, tu);
+  const int m = static_cast<int>(std::floor((t[n - 1] - t[0]) / u.h + 1e-9)) + 1;
+  u.t = Eigen::VectorXd::LinSpaced(m, t[0], t[0] + (m - 1) * u.h);
+  const Eigen::VectorXd xu = Interpolate(t, x, u.t);
   // Pad by three periods of the cut-off, as filtfilt pads by several time
   // constants of the filter.
   const int pad = static_cast<int>(std::ceil(3.0 * rate / o.derivative_cutoff_hz));
-  const Eigen::VectorXd xf =
-      FiltFilt(Butterworth(o.filter_order, o.derivative_cutoff_hz / rate), xu, pad);
+  u.x = FiltFilt(Butterworth(o.filter_order, o.derivative_cutoff_hz / rate), xu, pad);
+  return u;
+}
+
+}  // namespace
+
+Eigen::VectorXd FilteredDerivative(const Eigen::VectorXd& t, const Eigen::VectorXd& x,
+                                   const LogOptions& o) {
+  const Uniform u = FilterUniform(t, x, o, "FilteredDerivative");
+  const int m = static_cast<int>(u.t.size());
   Eigen::VectorXd d(m);
-  for (int i = 1; i + 1 < m; ++i) d[i] = (xf[i + 1] - xf[i - 1]) / (2 * h);
-  d[0] = (xf[1] - xf[0]) / h;
-  d[m - 1] = (xf[m - 1] - xf[m - 2]) / h;
-  return Interpolate(tu, d, t);
+  for (int i = 1; i + 1 < m; ++i) d[i] = (u.x[i + 1] - u.x[i - 1]) / (2 * u.h);
+  d[0] = (u.x[1] - u.x[0]) / u.h;
+  d[m - 1] = (u.x[m - 1] - u.x[m - 2]) / u.h;
+  return Interpolate(u.t, d, t);
+}
+
+Eigen::VectorXd ZeroPhaseLowPass(const Eigen::VectorXd& t, const Eigen::VectorXd& x,
+                                 const LogOptions& o) {
+  const Uniform u = FilterUniform(t, x, o, "ZeroPhaseLowPass");
+  return Interpolate(u.t, u.x, t);
 }
 
 MotionLog ReadMotionLog(const std::string& path, const std::vector<std::string>& joints,
@@ -207,17 +231,16 @@ MotionLog ReadMotionLog(const std::string& path, const std::vector<std::string>&
   };
   partial("dq_", all_dq);
   partial("ddq_", all_ddq);
-  partial("u_", false);
   if (!all_tau && !all_i) {
     throw InputError(where +
                      ", line 1: needs tau_<joint> (joint torque) or i_<joint> (armature "
                      "current) for every joint");
   }
-  log.effort = all_tau ? EffortKind::kTorque : EffortKind::kCurrent;
-  if (all_tau) partial("i_", false);
   if (all_tau && all_i) {
     throw InputError(where + ", line 1: has both tau_<joint> and i_<joint>; give one effort");
   }
+  log.effort = all_tau ? EffortKind::kTorque : EffortKind::kCurrent;
+  if (all_tau) partial("i_", false);
   bool all_u = any_u;
   for (const std::string& j : joints) all_u &= has("u_" + j);
   if (any_u && !all_u) partial("u_", false);

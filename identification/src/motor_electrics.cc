@@ -28,9 +28,18 @@ std::vector<MotorElectricsEstimate> EstimateMotorElectrics(const MotionLog& log,
   }
   std::vector<MotorElectricsEstimate> out;
   for (int j = 0; j < nj; ++j) {
-    Eigen::VectorXd di;
+    // Parallel filtering: every signal of eq. (4) through the same zero-phase
+    // low-pass as dI/dt. A noisy current sensor puts noise in the regressor
+    // (errors in variables), which biases least squares (r towards 0, L
+    // anywhere); filtered, that noise shrinks by the ratio of the cut-off to
+    // the Nyquist frequency while the equation, linear, still holds.
+    Eigen::VectorXd di, i_f, u_f, qd_f;
     try {
       di = FilteredDerivative(log.t, log.current.col(j), options);
+      i_f = ZeroPhaseLowPass(log.t, log.current.col(j), options);
+      u_f = ZeroPhaseLowPass(log.t, log.voltage.col(j), options);
+      qd_f = log.dq_derived ? Eigen::VectorXd(log.dq.col(j))
+                            : ZeroPhaseLowPass(log.t, log.dq.col(j), options);
     } catch (const InputError& e) {
       throw InputError(where + ": " + e.what());
     }
@@ -38,10 +47,10 @@ std::vector<MotorElectricsEstimate> EstimateMotorElectrics(const MotionLog& log,
     Eigen::MatrixXd A(rows, 3);
     Eigen::VectorXd b(rows);
     for (int k = first; k < last; ++k) {
-      A(k - first, 0) = log.current(k, j);
+      A(k - first, 0) = i_f[k];
       A(k - first, 1) = di[k];
-      A(k - first, 2) = gear_ratio[j] * log.dq(k, j);
-      b[k - first] = log.voltage(k, j);
+      A(k - first, 2) = gear_ratio[j] * qd_f[k];
+      b[k - first] = u_f[k];
     }
     // Scaled columns: L's column is 1e3-1e4 times the others' scale.
     const Eigen::Vector3d s = A.colwise().norm().transpose();
@@ -56,7 +65,11 @@ std::vector<MotorElectricsEstimate> EstimateMotorElectrics(const MotionLog& log,
     }
     const Eigen::Vector3d x = s.cwiseInverse().asDiagonal() * svd.solve(b);
     const Eigen::VectorXd res = b - A * x;
-    const double sigma2 = res.squaredNorm() / std::max(1, rows - 3);
+    // The filtered residuals are correlated: about 2 f_c / rate of the
+    // samples are independent, which widens the covariance by rate / (2 f_c).
+    const double rate = (rows - 1) / (log.t[last - 1] - log.t[first]);
+    const double correlation = std::max(1.0, rate / (2.0 * options.derivative_cutoff_hz));
+    const double sigma2 = correlation * res.squaredNorm() / std::max(1, rows - 3);
     // Cov = sigma^2 S^-1 V Sigma^-2 V^T S^-1.
     const Eigen::Matrix3d V = svd.matrixV();
     const Eigen::Matrix3d cov = sigma2 * s.cwiseInverse().asDiagonal() * V *

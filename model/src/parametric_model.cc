@@ -88,6 +88,14 @@ ArmStructure BuildArmStructure(const RobotDescription& robot, double gravity,
     throw InputError("robot file '" + robot.urdf_path + "': no movable joint below link '" + base +
                      "'");
   }
+  arm.q_lower.resize(arm.n());
+  arm.q_upper.resize(arm.n());
+  for (int i = 0; i < arm.n(); ++i) {
+    const Joint& j = robot.joint(arm.joint_names[i]);
+    const bool turns = j.type == JointType::kContinuous;  // no limits: one turn
+    arm.q_lower[i] = turns ? -M_PI : j.lower;
+    arm.q_upper[i] = turns ? M_PI : j.upper;
+  }
   return arm;
 }
 

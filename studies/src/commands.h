@@ -27,6 +27,8 @@ void RegisterModelCommands(CLI::App& app);
 void RegisterAccuracy(CLI::App& app);
 void RegisterUub(CLI::App& app);
 void RegisterIdentify(CLI::App& app);
+void RegisterExcite(CLI::App& app);
+void RegisterIdloop(CLI::App& app);
 
 /// Exit status of the command that ran (set by the callbacks).
 int& CommandStatus();

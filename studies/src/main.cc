@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   mobman::RegisterAccuracy(app);
   mobman::RegisterUub(app);
   mobman::RegisterIdentify(app);
+  mobman::RegisterExcite(app);
+  mobman::RegisterIdloop(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

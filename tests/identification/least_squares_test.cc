@@ -7,8 +7,9 @@
 #include <random>
 
 #include "mobman/identification/base_parameters.h"
+#include "mobman/identification/synthetic_log.h"
 #include "mobman/model/robot_description.h"
-#include "support/synthetic_log.h"
+#include "support/default_arm.h"
 #include "support/test_support.h"
 
 namespace mobman {
@@ -16,32 +17,15 @@ namespace {
 
 using ::testing::HasSubstr;
 
-struct Arm {
-  Arm() : arm(BuildArmStructure(testing::DefaultRobot())), lower(arm.n()), upper(arm.n()) {
-    for (int i = 0; i < arm.n(); ++i) {
-      const Joint& j = testing::DefaultRobot().joint(arm.joint_names[i]);
-      lower[i] = j.lower;
-      upper[i] = j.upper;
-    }
-    pi = StandardParameters(testing::DefaultRobot(), arm, 0.5);
-    base = ComputeBaseParameters(arm, lower, upper);
-  }
-  ArmStructure arm;
-  Eigen::VectorXd lower, upper, pi;
-  BaseParameters base;
-};
-
-const Arm& TheArm() {
-  static const Arm a;
-  return a;
-}
+using Arm = testing::DefaultArm;
+const Arm& TheArm() { return testing::TheDefaultArm(); }
 
 // Synthetic logs of the default arm at 200 Hz (support/synthetic_log.h).
 MotionLog SyntheticLog(double seconds, const Eigen::VectorXd& sigma, std::uint64_t seed,
                        bool only_first_joint = false) {
   const Arm& a = TheArm();
-  return testing::SyntheticArmLog(a.arm, a.lower, a.upper, a.pi, seconds, 200.0, sigma, seed,
-                                  only_first_joint);
+  return SyntheticArmLog(a.arm, a.lower, a.upper, a.pi, seconds, 200.0, sigma, seed,
+                         only_first_joint);
 }
 
 TEST(BaseParameters, ReproduceTheRegressorExactly) {
@@ -116,9 +100,13 @@ TEST(LeastSquares, RankDeficientExcitationNamesWhatCannotBeIdentified) {
     EXPECT_THAT(e.what(), HasSubstr("log 'synthetic': the excitation is rank-deficient"));
     EXPECT_THAT(e.what(), HasSubstr("cannot be identified from it: "));
   }
+  // A current log whose torques were not filled in.
   MotionLog currents = log;
   currents.effort = EffortKind::kCurrent;
-  EXPECT_THROW(StackRegression(a.arm, a.base, currents), InputError);
+  currents.current = currents.tau;
+  currents.tau.resize(0, 0);
+  EXPECT_THAT(testing::InputErrorOf([&] { StackRegression(a.arm, a.base, currents); }),
+              HasSubstr("has armature currents (i_<joint>) and no joint torques"));
 }
 
 }  // namespace

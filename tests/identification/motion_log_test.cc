@@ -49,6 +49,21 @@ TEST(MotionLog, ReadsEveryColumnInJointOrder) {
   EXPECT_EQ(log.voltage.size(), 0);
 }
 
+TEST(MotionLog, ReadsCurrentsAndVoltages) {
+  testing::TempDir dir;
+  testing::WriteText(dir.file("log.csv"),
+                     "t,q_waist,q_shoulder,dq_waist,dq_shoulder,ddq_waist,ddq_shoulder,"
+                     "i_waist,i_shoulder,u_shoulder,u_waist\n"
+                     "0,0,0,0,0,0,0,1,2,3,4\n"
+                     "0.001,0,0,0,0,0,0,1.5,2.5,3.5,4.5\n");
+  const MotionLog log = ReadMotionLog(dir.file("log.csv"), kJoints);
+  EXPECT_EQ(log.effort, EffortKind::kCurrent);
+  EXPECT_EQ(log.current(1, 1), 2.5);
+  ASSERT_EQ(log.voltage.cols(), 2);
+  EXPECT_EQ(log.voltage(0, 0), 4);  // waist
+  EXPECT_EQ(log.voltage(1, 1), 3.5);
+}
+
 TEST(MotionLog, DerivesSpeedsAndAccelerationsFromIrregularSamples) {
   // q = A sin(w t) at 1 kHz with +-30 % jitter in the sampling times.
   const double A = 0.5, w = 2 * M_PI * 1.0;
@@ -103,6 +118,10 @@ TEST(MotionLog, BadInputNamesTheFileTheLineOrTheColumn) {
   EXPECT_THAT(ReadError("t,q_waist,q_shoulder\n0,0,0\n"), HasSubstr("needs tau_<joint>"));
   EXPECT_THAT(ReadError("t,q_waist,q_shoulder,dq_waist,tau_waist,tau_shoulder\n"),
               HasSubstr("'dq_waist' is given but not for every joint"));
+  EXPECT_THAT(ReadError("t,q_waist,q_shoulder,i_waist,i_shoulder,u_waist\n"),
+              HasSubstr("'u_waist' is given but not for every joint"));
+  EXPECT_THAT(ReadError("t,q_waist,q_shoulder,tau_waist,tau_shoulder,i_waist,i_shoulder\n"),
+              HasSubstr("has both tau_<joint> and i_<joint>"));
   EXPECT_THAT(ReadError(ok + "0,0,0,0,0\n0.1,0,0,0,0\n0.1,0,0,0,0\n"),
               AllOf(HasSubstr("line 4"), HasSubstr("t = 0.1 is not after the previous t = 0.1")));
   EXPECT_THAT(ReadError(ok + "0,0,nan,0,0\n"),

@@ -16,7 +16,7 @@ using ::testing::HasSubstr;
 // A motor log consistent with eq. (4): current and speed are smooth
 // multisines, the voltage follows from u = r I + L dI/dt + N K_e qdot.
 MotionLog ElectricsLog(double r, double L, double ke, double N, double noise_v,
-                       bool proportional = false) {
+                       bool proportional = false, double noise_i = 0.0) {
   MotionLog log;
   log.path = "motor.csv";
   log.joints = {"shoulder"};
@@ -43,8 +43,8 @@ MotionLog ElectricsLog(double r, double L, double ke, double N, double noise_v,
     log.q(k, 0) = 0.0;
     log.dq(k, 0) = qd;
     log.ddq(k, 0) = 0.0;
-    log.current(k, 0) = I;
     log.voltage(k, 0) = r * I + L * dI + N * ke * qd + noise_v * n01(rng);
+    log.current(k, 0) = I + noise_i * n01(rng);  // what the current sensor reads
   }
   return log;
 }
@@ -66,7 +66,22 @@ TEST(MotorElectrics, StandardDeviationsCoverTheTruthWithNoise) {
   const auto e = EstimateMotorElectrics(ElectricsLog(r, L, ke, N, 0.05), {N}, LogOptions(), 400);
   EXPECT_NEAR(e[0].resistance, r, 4 * e[0].resistance_sd + 1e-3 * r);
   EXPECT_NEAR(e[0].back_emf_constant, ke, 4 * e[0].back_emf_constant_sd + 1e-3 * ke);
-  EXPECT_NEAR(e[0].residual_rms, 0.05, 0.01);  // the voltage noise
+  // The residual of the filtered equation: the voltage noise through the
+  // filter, 0.05 sqrt(2 f_c / rate) = 0.007 V for a brick-wall filter; the
+  // Butterworth's noise bandwidth is a little below f_c.
+  EXPECT_GT(e[0].residual_rms, 0.5 * 0.05 * std::sqrt(40.0 / 2000.0));
+  EXPECT_LT(e[0].residual_rms, 1.2 * 0.05 * std::sqrt(40.0 / 2000.0));
+}
+
+TEST(MotorElectrics, NoisyCurrentSensorDoesNotBiasTheEstimate) {
+  // 0.2 A of white sensor noise on a 1.6 A current: unfiltered least
+  // squares would shrink r by 1 / (1 + 0.2^2 / 1.16) = 3 % (errors in
+  // variables); the parallel filter cuts the noise power by 2 f_c / rate.
+  const double r = 1.6, L = 3e-4, ke = 0.035, N = 100;
+  const auto e =
+      EstimateMotorElectrics(ElectricsLog(r, L, ke, N, 0.0, false, 0.2), {N}, LogOptions(), 400);
+  EXPECT_NEAR(e[0].resistance, r, 4 * e[0].resistance_sd + 0.003 * r);
+  EXPECT_NEAR(e[0].back_emf_constant, ke, 4 * e[0].back_emf_constant_sd + 0.003 * ke);
 }
 
 TEST(MotorElectrics, BadLogsAreNamed) {

@@ -96,7 +96,17 @@ inline Eigen::VectorXd RandomArmConfiguration(const RobotDescription& robot, std
   return q;
 }
 
-/// Output and exit status of the mobman program.
+/// The message of the InputError that fn() throws ("no error" if none).
+template <typename Fn>
+std::string InputErrorOf(Fn fn) {
+  try {
+    fn();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
 /// The message of the InputError that loading `yaml` as a configuration
 /// file and validating it throws ("no error" if none): load(path) returns a
 /// configuration with a Validate() method.
@@ -112,6 +122,7 @@ std::string ConfigErrorOf(Load load, const std::string& yaml) {
   return "no error";
 }
 
+/// Output and exit status of the mobman program.
 struct CommandResult {
   int status = -1;
   std::string out;  ///< stdout and stderr

@@ -22,6 +22,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -76,12 +77,16 @@ struct ArmControllerOptions {
 
 /// Joint reference: minimum-jerk motion from start to goal over move_time,
 /// plus an optional sinusoid (persistent excitation), then [q_d, qdot_d,
-/// qddot_d] at time t.
+/// qddot_d] at time t; or, if `trajectory` is set, that trajectory alone
+/// (an excitation trajectory, say).
 struct ArmReference {
+  using Trajectory =
+      std::function<void(double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* qdd)>;
   Eigen::VectorXd start, goal;     ///< [rad]
   double move_time = 2.0;          ///< [s], > 0
   Eigen::VectorXd sine_amplitude;  ///< [rad] (empty: none)
   double sine_frequency = 0.5;     ///< [Hz]
+  Trajectory trajectory;           ///< replaces the above when set; n entries each
   void Evaluate(double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* qdd) const;
 };
 

@@ -23,8 +23,8 @@ struct Regression {
 
 /// Stacks the base regressor over the log's samples, leaving out `skip`
 /// samples at each end (the derivative filter's end effects). Throws
-/// InputError naming the log if it has joint currents (torques needed) or
-/// too few equations for the base parameters.
+/// InputError naming the log if it has no torques (a current log whose
+/// `tau` was not filled in) or too few equations for the base parameters.
 Regression StackRegression(const ArmStructure& arm, const BaseParameters& base,
                            const MotionLog& log, int skip = 0);
 

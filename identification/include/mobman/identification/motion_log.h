@@ -59,6 +59,10 @@ MotionLog ReadMotionLog(const std::string& path, const std::vector<std::string>&
 Eigen::VectorXd FilteredDerivative(const Eigen::VectorXd& t, const Eigen::VectorXd& x,
                                    const LogOptions& options);
 
+/// The same filter without the derivative: x low-passed with zero phase.
+Eigen::VectorXd ZeroPhaseLowPass(const Eigen::VectorXd& t, const Eigen::VectorXd& x,
+                                 const LogOptions& options);
+
 }  // namespace mobman
 
 #endif  // MOBMAN_IDENTIFICATION_MOTION_LOG_H_

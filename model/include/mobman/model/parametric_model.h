@@ -40,8 +40,10 @@ struct ArmStructure {
   std::vector<std::string> link_names;   ///< link moved by each joint
   /// Joint frame in the previous link's frame (the base for joint 1).
   std::vector<Eigen::Isometry3d> X_parent_joint;
-  std::vector<Eigen::Vector3d> axis;                               ///< unit, joint frame
-  std::vector<double> gear_ratio;                                  ///< N of each joint's motor
+  std::vector<Eigen::Vector3d> axis;  ///< unit, joint frame
+  std::vector<double> gear_ratio;     ///< N of each joint's motor
+  /// Joint limits of the description [rad] (n each; +-pi for a continuous joint).
+  Eigen::VectorXd q_lower, q_upper;
   Eigen::Vector3d gravity_base = Eigen::Vector3d(0, 0, -9.80665);  ///< in base frame [m/s^2]
   double coulomb_smoothing_speed = 0.01;                           ///< s in tanh(qdot / s) [rad/s]
   int n() const { return static_cast<int>(joint_names.size()); }

@@ -1,7 +1,8 @@
 // Synthetic motion logs from the parametric model itself: every joint a sum
 // of three sinusoids inside its range, torques tau = Y pi plus Gaussian noise.
-#ifndef MOBMAN_TESTS_SUPPORT_SYNTHETIC_LOG_H_
-#define MOBMAN_TESTS_SUPPORT_SYNTHETIC_LOG_H_
+// The truth is known exactly: for tests, benchmarks and examples.
+#ifndef MOBMAN_IDENTIFICATION_SYNTHETIC_LOG_H_
+#define MOBMAN_IDENTIFICATION_SYNTHETIC_LOG_H_
 
 #include <cmath>
 #include <cstdint>
@@ -12,7 +13,7 @@
 #include "mobman/identification/motion_log.h"
 #include "mobman/model/parametric_model.h"
 
-namespace mobman::testing {
+namespace mobman {
 
 /// `seconds` at `rate` Hz; sigma[j] is joint j's torque noise [N m]; with
 /// only_first_joint the other joints rest at mid-range.
@@ -75,6 +76,6 @@ inline void WriteTorqueLogCsv(const MotionLog& log, const std::string& path) {
   }
 }
 
-}  // namespace mobman::testing
+}  // namespace mobman
 
-#endif  // MOBMAN_TESTS_SUPPORT_SYNTHETIC_LOG_H_
+#endif  // MOBMAN_IDENTIFICATION_SYNTHETIC_LOG_H_

@@ -1,0 +1,389 @@
+#include "excite.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <random>
+
+#include "commands.h"
+#include "mobman/control/closed_loop.h"
+#include "mobman/identification/base_parameters.h"
+#include "mobman/model/nominal_model.h"
+#include "mobman/model/parametric_model.h"
+#include "mobman/model/plant.h"
+#include "output.h"
+#include "yaml_config.h"
+
+namespace mobman {
+
+void ExciteConfig::Validate() const {
+  auto bad = [](const std::string& what) { throw InputError("excite configuration: " + what); };
+  if (harmonics < 1) bad("excitation.harmonics = " + std::to_string(harmonics) + ", need >= 1");
+  if (!(base_frequency > 0)) bad("excitation.base_frequency must be > 0 [Hz]");
+  if (!(range_margin >= 0)) bad("excitation.range_margin must be >= 0 [rad]");
+  if (!(speed_fraction > 0 && speed_fraction <= 1))
+    bad("excitation.speed_fraction = " + FormatNumber(speed_fraction) + ", need (0, 1]");
+  if (!(acceleration_limit > 0)) bad("excitation.acceleration_limit must be > 0 [rad/s^2]");
+  if (samples < 2) bad("excitation.samples = " + std::to_string(samples) + ", need >= 2");
+  if (evaluations < 1) bad("excitation.evaluations must be >= 1");
+  if (!(ramp_time > 0)) bad("run.ramp_time must be > 0 [s]");
+  if (!(duration > ramp_time))
+    bad("run.duration = " + FormatNumber(duration) +
+        " s, need > run.ramp_time = " + FormatNumber(ramp_time) + " s");
+  if (!(rate > 0) || !std::isfinite(rate)) bad("run.rate must be > 0 [Hz]");
+  if (duration * rate > 1e7) bad("run.duration * run.rate > 1e7 samples (the log limit)");
+  if (!(payload >= 0)) bad("run.payload must be >= 0 [kg]");
+  ParseArmLaw(controller);
+  if (!(rtol > 0 && rtol < 1)) bad("run.rtol = " + FormatNumber(rtol) + ", need (0, 1)");
+  if (!(encoder_counts == 0 || encoder_counts >= 1))
+    bad("sensors.encoder_counts = " + FormatNumber(encoder_counts) + ", need 0 or >= 1");
+  if (!(current_noise >= 0)) bad("sensors.current_noise must be >= 0 [A]");
+}
+
+void ReadExciteSections(const YamlConfig& file, const YAML::Node& node, const std::string& where,
+                        ExciteConfig* c) {
+  auto at = [&where](const char* key) {
+    return where.empty() ? std::string(key) : where + "." + key;
+  };
+  file.CheckKeys(node, where, {"excitation", "run", "sensors"});
+  if (YAML::Node e = node["excitation"]) {
+    const std::string w = at("excitation");
+    file.CheckKeys(e, w,
+                   {"harmonics", "base_frequency", "range_margin", "speed_fraction",
+                    "acceleration_limit", "samples", "evaluations", "seed"});
+    file.Read(e, "harmonics", &c->harmonics, w);
+    file.Read(e, "base_frequency", &c->base_frequency, w);
+    file.Read(e, "range_margin", &c->range_margin, w);
+    file.Read(e, "speed_fraction", &c->speed_fraction, w);
+    file.Read(e, "acceleration_limit", &c->acceleration_limit, w);
+    file.Read(e, "samples", &c->samples, w);
+    file.Read(e, "evaluations", &c->evaluations, w);
+    file.Read(e, "seed", &c->seed, w);
+  }
+  if (YAML::Node r = node["run"]) {
+    const std::string w = at("run");
+    file.CheckKeys(r, w, {"duration", "ramp_time", "rate", "payload", "controller", "rtol"});
+    file.Read(r, "duration", &c->duration, w);
+    file.Read(r, "ramp_time", &c->ramp_time, w);
+    file.Read(r, "rate", &c->rate, w);
+    file.Read(r, "payload", &c->payload, w);
+    file.Read(r, "controller", &c->controller, w);
+    file.Read(r, "rtol", &c->rtol, w);
+  }
+  if (YAML::Node s = node["sensors"]) {
+    const std::string w = at("sensors");
+    file.CheckKeys(s, w, {"encoder_counts", "current_noise", "seed"});
+    file.Read(s, "encoder_counts", &c->encoder_counts, w);
+    file.Read(s, "current_noise", &c->current_noise, w);
+    file.Read(s, "seed", &c->sensor_seed, w);
+  }
+}
+
+ExciteConfig LoadExciteConfig(const std::string& path) {
+  const YamlConfig file("excite configuration", path);
+  ExciteConfig c;
+  if (!file.empty()) ReadExciteSections(file, file.root(), "", &c);
+  return c;
+}
+
+nlohmann::ordered_json ExciteConfigJson(const ExciteConfig& c) {
+  return {{"excitation",
+           {{"harmonics", c.harmonics},
+            {"base_frequency", c.base_frequency},
+            {"range_margin", c.range_margin},
+            {"speed_fraction", c.speed_fraction},
+            {"acceleration_limit", c.acceleration_limit},
+            {"samples", c.samples},
+            {"evaluations", c.evaluations},
+            {"seed", c.seed}}},
+          {"run",
+           {{"duration", c.duration},
+            {"ramp_time", c.ramp_time},
+            {"rate", c.rate},
+            {"payload", c.payload},
+            {"controller", c.controller},
+            {"rtol", c.rtol}}},
+          {"sensors",
+           {{"encoder_counts", c.encoder_counts},
+            {"current_noise", c.current_noise},
+            {"seed", c.sensor_seed}}}};
+}
+
+namespace {
+
+std::vector<double> Vec(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
+
+// The Fourier trajectory faded in from rest at q0 by a minimum-jerk window
+// w(t) over the ramp: q = q0 + w (q_F - q0), with its derivatives.
+ArmReference::Trajectory FadedIn(const FourierTrajectory& f, double ramp) {
+  return [f, ramp](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* qdd) {
+    Eigen::VectorXd qf, qdf, qddf;
+    f.Evaluate(t, &qf, &qdf, &qddf);
+    const double tau = std::clamp(t / ramp, 0.0, 1.0);
+    const bool ramping = t > 0.0 && t < ramp;
+    const double w = tau * tau * tau * (10 - 15 * tau + 6 * tau * tau);
+    const double dw = ramping ? 30 * tau * tau * (1 - tau) * (1 - tau) / ramp : 0.0;
+    const double ddw = ramping ? 60 * tau * (1 - tau) * (1 - 2 * tau) / (ramp * ramp) : 0.0;
+    const Eigen::VectorXd p = qf - f.q0;
+    *q = f.q0 + w * p;
+    *qd = w * qdf + dw * p;
+    *qdd = w * qddf + 2 * dw * qdf + ddw * p;
+  };
+}
+
+}  // namespace
+
+ExcitationRun RunExcitation(const ExciteConfig& c, const RobotDescription& robot) {
+  c.Validate();
+  ExcitationRun run;
+  const ArmStructure arm = BuildArmStructure(robot);
+  const int n = arm.n();
+  ExcitationOptions eo;
+  eo.harmonics = c.harmonics;
+  eo.base_frequency = c.base_frequency;
+  eo.samples = c.samples;
+  eo.evaluations = c.evaluations;
+  eo.seed = static_cast<std::uint64_t>(c.seed);
+  eo.lower.resize(n);
+  eo.upper.resize(n);
+  eo.speed_limit.resize(n);
+  eo.acceleration_limit = Eigen::VectorXd::Constant(n, c.acceleration_limit);
+  for (int i = 0; i < n; ++i) {
+    const Joint& j = robot.joint(arm.joint_names[i]);
+    eo.lower[i] = arm.q_lower[i] + c.range_margin;
+    eo.upper[i] = arm.q_upper[i] - c.range_margin;
+    if (!(eo.lower[i] < eo.upper[i])) {
+      throw InputError("excite configuration: excitation.range_margin = " +
+                       FormatNumber(c.range_margin) + " rad leaves no range for joint '" + j.name +
+                       "' (limits " + FormatNumber(j.lower) + " .. " + FormatNumber(j.upper) + ")");
+    }
+    if (!(j.velocity_limit > 0)) {
+      throw InputError("robot '" + robot.urdf_path + "': joint '" + j.name +
+                       "' has no velocity limit; the excitation needs one");
+    }
+    eo.speed_limit[i] = c.speed_fraction * j.velocity_limit;
+  }
+  const BaseParameters base = ComputeBaseParameters(arm, arm.q_lower, arm.q_upper);
+  run.design = DesignExcitation(arm, base, eo);
+  run.true_pi = StandardParameters(robot, arm, c.payload);
+
+  PlantOptions po;
+  po.fixed_base = true;
+  po.payload_mass = c.payload;
+  Plant plant(robot, po);
+  ArmControllerOptions co;
+  co.law = ParseArmLaw(c.controller);
+  ArmReference ref;
+  ref.trajectory = FadedIn(run.design.trajectory, c.ramp_time);
+  const ArmController ctrl(MakeNominalArmModel(robot, 0.0), co, ref, false);
+  ClosedLoopOptions lo;
+  lo.integrator.rtol = c.rtol;
+  lo.record_interval = 1.0 / c.rate;
+  ClosedLoop loop(plant, &ctrl, nullptr, lo);
+  SimTK::State s = plant.defaultState();
+  plant.setConfiguration(s, run.design.trajectory.q0);
+  plant.system().realize(s, SimTK::Stage::Velocity);
+  Eigen::VectorXd x0 = loop.initialState(s, static_cast<std::uint64_t>(c.seed));
+  // Start holding q0: currents at the controller's I_ad(0).
+  plant.setCurrents(s, x0.head(n));
+  plant.system().realize(s, SimTK::Stage::Velocity);
+  x0 = loop.initialState(s, static_cast<std::uint64_t>(c.seed));
+
+  // Sensors: encoders on the motor shafts (resolution 2 pi / (counts N) at
+  // the joint), current sensors with Gaussian noise; seeded.
+  std::mt19937_64 rng(static_cast<std::uint64_t>(c.sensor_seed));
+  std::normal_distribution<double> normal;
+  Eigen::VectorXd resolution(n), k1(n);
+  run.noise_floor.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const Motor& m = robot.motorFor(arm.joint_names[i]);
+    resolution[i] = c.encoder_counts > 0 ? 2 * M_PI / (c.encoder_counts * m.gear_ratio) : 0.0;
+    k1[i] = m.gear_ratio * m.torque_constant;
+    run.noise_floor[i] = k1[i] * c.current_noise;
+  }
+  const long rows_max = static_cast<long>(std::floor(c.duration * c.rate)) + 1;
+  std::vector<double> t;
+  std::vector<Eigen::VectorXd> q, cur, u;
+  t.reserve(rows_max);
+  double sum_e2 = 0.0, max_e = 0.0, saturated = 0.0, max_speed_use = 0.0;
+  long count = 0;
+  const auto start = std::chrono::steady_clock::now();
+  const ClosedLoopSummary summary = loop.Run(s, x0, c.duration, [&](const ClosedLoopSample& smp) {
+    Eigen::VectorXd qm = smp.q.head(n), im = smp.currents.head(n);
+    for (int i = 0; i < n; ++i) {
+      if (resolution[i] > 0) qm[i] = std::round(qm[i] / resolution[i]) * resolution[i];
+      im[i] += c.current_noise * normal(rng);
+      const Motor& m = robot.motorFor(arm.joint_names[i]);
+      if (std::abs(smp.voltages[i]) >= m.voltage_limit * (1 - 1e-9)) saturated += 1;
+      max_speed_use = std::max(max_speed_use, std::abs(smp.nu[i]) / eo.speed_limit[i]);
+    }
+    t.push_back(smp.t);
+    q.push_back(qm);
+    cur.push_back(im);
+    u.push_back(smp.voltages.head(n));
+    const double e = smp.arm.e.norm();
+    sum_e2 += e * e;
+    max_e = std::max(max_e, e);
+    ++count;
+    return true;
+  });
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  run.ok = summary.ok;
+  run.message = summary.message;
+  MotionLog& log = run.log;
+  log.path = "excitation";
+  log.joints = arm.joint_names;
+  log.effort = EffortKind::kCurrent;
+  const int rows = static_cast<int>(t.size());
+  log.t = Eigen::Map<const Eigen::VectorXd>(t.data(), rows);
+  log.q.resize(rows, n);
+  log.current.resize(rows, n);
+  log.voltage.resize(rows, n);
+  for (int k = 0; k < rows; ++k) {
+    log.q.row(k) = q[k].transpose();
+    log.current.row(k) = cur[k].transpose();
+    log.voltage.row(k) = u[k].transpose();
+  }
+  run.summary = {{"condition_number", run.design.condition_number},
+                 {"condition_number_random_start", run.design.initial_condition_number},
+                 {"design_evaluations", run.design.evaluations},
+                 {"limit_use",
+                  {{"range", run.design.range_use},
+                   {"speed", run.design.speed_use},
+                   {"acceleration", run.design.acceleration_use},
+                   {"measured_speed", max_speed_use}}},
+                 {"rows", rows},
+                 {"tracking_error_rms", count ? std::sqrt(sum_e2 / count) : 0.0},
+                 {"tracking_error_max", max_e},
+                 {"voltage_saturated_fraction", count ? saturated / (count * n) : 0.0},
+                 {"torque_noise_floor", Vec(run.noise_floor)},
+                 {"encoder_resolution", Vec(resolution)},
+                 {"simulation_wall_s", wall},
+                 {"integrator",
+                  {{"ok", summary.ok},
+                   {"message", summary.message},
+                   {"t_end", summary.t_end},
+                   {"steps", summary.statistics.steps},
+                   {"rhs_evals", summary.statistics.rhs_evals_total()},
+                   {"newton_failures", summary.statistics.newton_failures},
+                   {"error_test_failures", summary.statistics.error_test_failures}}}};
+  return run;
+}
+
+void WriteCurrentLog(const MotionLog& log, const std::string& path) {
+  std::vector<std::string> columns = {"t"};
+  for (const char* p : {"q_", "i_", "u_"})
+    for (const std::string& j : log.joints) columns.push_back(p + j);
+  CsvWriter csv(path, columns);
+  const int n = static_cast<int>(log.joints.size());
+  std::vector<double> row(columns.size());
+  for (int k = 0; k < log.rows(); ++k) {
+    row[0] = log.t[k];
+    for (int j = 0; j < n; ++j) {
+      row[1 + j] = log.q(k, j);
+      row[1 + n + j] = log.current(k, j);
+      row[1 + 2 * n + j] = log.voltage(k, j);
+    }
+    csv.row(row);
+  }
+  csv.commit();
+}
+
+void WriteTruthModel(const ExcitationRun& run, const RobotDescription& robot,
+                     const std::string& path) {
+  const ArmStructure arm = BuildArmStructure(robot);
+  YAML::Emitter y;
+  y.SetDoublePrecision(17);
+  y << YAML::BeginMap;
+  y << YAML::Key << "robot" << YAML::Value << robot.urdf_path;
+  y << YAML::Key << "method" << YAML::Value << "truth";
+  y << YAML::Key << "joints" << YAML::Value << YAML::Flow << arm.joint_names;
+  y << YAML::Key << "parameter_names" << YAML::Value << YAML::Flow << arm.parameterNames();
+  y << YAML::Key << "standard_parameters" << YAML::Value << YAML::Flow << Vec(run.true_pi);
+  y << YAML::Key << "torque_noise_floor" << YAML::Value << YAML::Flow << Vec(run.noise_floor);
+  y << YAML::EndMap;
+  AtomicFile file(path);
+  file.stream() << "# mobman: the true arm of an excitation run (docs/identification.md)\n"
+                << y.c_str() << "\n";
+  file.commit();
+}
+
+namespace {
+
+struct ExciteArgs {
+  RobotFiles files;
+  std::string config;
+  std::string out = "runs/excite";
+  bool out_given = false;
+  bool force = false;
+  long seed = -1;
+  double duration = -1;
+};
+
+void RunExcite(const ExciteArgs& a) {
+  const auto start = std::chrono::steady_clock::now();
+  ExciteConfig c = a.config.empty() ? ExciteConfig{} : LoadExciteConfig(a.config);
+  if (a.seed >= 0) {
+    c.seed = a.seed;
+    c.sensor_seed = a.seed + 1;
+  }
+  if (a.duration >= 0) c.duration = a.duration;
+  c.Validate();
+  const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
+  const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
+  nlohmann::ordered_json config = {
+      {"study", "excite"}, {"robot", robot.urdf_path}, {"actuation", a.files.actuationPath()}};
+  config.update(ExciteConfigJson(c));
+  WriteJson(dir + "/config.json", config);
+  const ExcitationRun run = RunExcitation(c, robot);
+  WriteCurrentLog(run.log, dir + "/log.csv");
+  WriteTruthModel(run, robot, dir + "/truth.yaml");
+  const FourierTrajectory& f = run.design.trajectory;
+  nlohmann::ordered_json traj = {{"base_frequency", f.base_frequency}, {"q0", Vec(f.q0)}};
+  for (const char* which : {"a", "b"}) {
+    const Eigen::MatrixXd& m = which[0] == 'a' ? f.a : f.b;
+    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+    for (int i = 0; i < m.rows(); ++i) rows.push_back(Vec(m.row(i).transpose()));
+    traj[which] = rows;
+  }
+  nlohmann::ordered_json summary = {
+      {"status", run.ok ? "ok" : "failed"}, {"message", run.message}, {"trajectory", traj}};
+  summary.update(run.summary);
+  summary["wall_s"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  WriteJson(dir + "/summary.json", summary);
+  std::cout << "mobman excite: condition number " << FormatNumber(run.design.condition_number)
+            << " (best random start " << FormatNumber(run.design.initial_condition_number) << "), "
+            << run.log.rows() << " samples at " << FormatNumber(c.rate) << " Hz, "
+            << (run.ok ? "ok" : "failed: " + run.message) << "\n"
+            << dir << std::endl;
+  if (!run.ok) throw InputError("the excitation run failed: " + run.message);
+}
+
+}  // namespace
+
+void RegisterExcite(CLI::App& app) {
+  auto a = std::make_shared<ExciteArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "excite",
+      "Design an excitation trajectory (Fourier series, minimum condition number), run it on "
+      "the plant with sensor effects and write a motion log whose truth is known.");
+  a->files.add(*cmd);
+  cmd->add_option("--config", a->config, "excite configuration (YAML; default: built in)");
+  cmd->add_option("--out", a->out,
+                  "run directory (default: runs/excite, or the next free "
+                  "runs/excite-N)");
+  cmd->add_option("--seed", a->seed, "excitation seed (the sensors use seed + 1)");
+  cmd->add_option("--duration", a->duration, "run duration [s]");
+  cmd->add_flag("--force", a->force, "write into an existing non-empty --out directory");
+  cmd->callback([a, cmd] {
+    ExciteArgs args = *a;
+    args.out_given = cmd->count("--out") > 0;
+    RunExcite(args);
+  });
+}
+
+}  // namespace mobman

@@ -1,0 +1,80 @@
+// `mobman excite`: designs an excitation trajectory (finite Fourier series
+// per joint minimising the condition number of the base regressor), runs it
+// on the high-fidelity plant (fixed base, motor electrics, current loop,
+// encoder quantisation, current-sensor noise) and writes a motion log whose
+// truth is known (docs/identification.md).
+#ifndef MOBMAN_STUDIES_EXCITE_H_
+#define MOBMAN_STUDIES_EXCITE_H_
+
+#include <yaml-cpp/yaml.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "mobman/control/arm_controller.h"
+#include "mobman/identification/excitation.h"
+#include "mobman/identification/motion_log.h"
+#include "mobman/model/robot_description.h"
+
+namespace mobman {
+
+struct ExciteConfig {
+  // excitation:
+  int harmonics = 5;
+  double base_frequency = 0.1;      ///< [Hz]
+  double range_margin = 0.15;       ///< kept from each joint limit [rad], >= 0
+  double speed_fraction = 0.6;      ///< of the URDF velocity limits, in (0, 1]
+  double acceleration_limit = 3.0;  ///< [rad/s^2], > 0
+  int samples = 100;
+  int evaluations = 1500;
+  long seed = 1;
+  // run:
+  double duration = 20.0;  ///< [s], > ramp_time
+  double ramp_time = 3.0;  ///< fade-in of the oscillation from rest [s], > 0
+  double rate = 1000.0;    ///< log rate [Hz], > 0
+  double payload = 0.5;    ///< at the hand [kg], >= 0 (the truth; the controller's prior has none)
+  std::string controller = "computed_torque";  ///< pd_gravity, computed_torque or menn
+  double rtol = 1e-5;
+  // sensors:
+  double encoder_counts = 4096;  ///< per motor revolution, >= 1 (0: no quantisation)
+  double current_noise = 0.01;   ///< standard deviation [A], >= 0
+  long sensor_seed = 2;
+  void Validate() const;  ///< throws InputError naming the key
+};
+
+/// Reads a configuration (sections excitation, run, sensors); unknown keys
+/// and values of the wrong type are errors naming the file and the line.
+ExciteConfig LoadExciteConfig(const std::string& path);
+
+class YamlConfig;
+/// The same sections read from `node` of an open file (the idloop study
+/// nests them); `where` prefixes the keys in messages.
+void ReadExciteSections(const YamlConfig& file, const YAML::Node& node, const std::string& where,
+                        ExciteConfig* c);
+
+struct ExcitationRun {
+  ExcitationDesign design;
+  MotionLog log;                   ///< measured: t, q (quantised), i (noisy), u
+  Eigen::VectorXd true_pi;         ///< standard parameters of the simulated arm
+  Eigen::VectorXd noise_floor;     ///< torque noise per joint, N K_T sigma_i [N m]
+  nlohmann::ordered_json summary;  ///< run facts (tracking, saturation, integrator)
+  bool ok = true;
+  std::string message;
+};
+
+/// Designs the trajectory and runs it; integrator failures are in `ok` and
+/// `message` (the log holds what was measured up to then).
+ExcitationRun RunExcitation(const ExciteConfig& c, const RobotDescription& robot);
+
+/// Writes the log in the format of docs/log-format.md (atomically).
+void WriteCurrentLog(const MotionLog& log, const std::string& path);
+
+/// Writes the truth as an identified-model file (LoadNominalArmModel reads it).
+void WriteTruthModel(const ExcitationRun& run, const RobotDescription& robot,
+                     const std::string& path);
+
+nlohmann::ordered_json ExciteConfigJson(const ExciteConfig& c);
+
+}  // namespace mobman
+
+#endif  // MOBMAN_STUDIES_EXCITE_H_

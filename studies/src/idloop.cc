@@ -1,0 +1,325 @@
+// `mobman idloop`: identification closing the loop (issue 5). The RV-M1 on
+// the high-fidelity plant (carrying a payload its prior model does not know)
+// is excited, identified from the measured log, and the identified model is
+// fed to the arm controller as its nominal model (M_a0, C_a10, G, friction of
+// eq. 10); tracking on fresh references is compared with the prior nominal
+// model and with the true one (docs/identification.md).
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include "commands.h"
+#include "excite.h"
+#include "identify.h"
+#include "mobman/control/closed_loop.h"
+#include "mobman/model/nominal_model.h"
+#include "mobman/model/plant.h"
+#include "output.h"
+#include "yaml_config.h"
+
+namespace mobman {
+
+namespace {
+
+struct IdloopConfig {
+  ExciteConfig excite;
+  IdentifyOptions identify = [] {
+    IdentifyOptions o;
+    o.consistent = true;
+    return o;
+  }();
+  int trials = 4;
+  long seed = 3;
+  double duration = 8.0;   ///< per tracking run [s]
+  double transient = 1.0;  ///< RMS over t >= transient [s]
+  std::vector<std::string> laws = {"computed_torque", "menn"};
+  double move_time = 3.0;
+  double sine_amplitude = 0.15;  ///< [rad], every joint
+  double sine_frequency = 0.4;   ///< [Hz]
+  double range_margin = 0.3;     ///< references stay this far inside the limits [rad]
+  double rtol = 1e-5;
+  void Validate() const {
+    excite.Validate();
+    identify.Validate();
+    auto bad = [](const std::string& w) { throw InputError("idloop configuration: " + w); };
+    if (trials < 1) bad("tracking.trials = " + std::to_string(trials) + ", need >= 1");
+    if (!(duration > transient && transient >= 0))
+      bad("tracking.duration must exceed tracking.transient >= 0");
+    if (!(move_time > 0)) bad("tracking.move_time must be > 0");
+    if (!(sine_amplitude >= 0) || !(sine_frequency > 0))
+      bad("tracking.sine_amplitude must be >= 0 and sine_frequency > 0");
+    if (!(range_margin >= 0)) bad("tracking.range_margin must be >= 0");
+    if (!(rtol > 0 && rtol < 1)) bad("tracking.rtol must be in (0, 1)");
+    if (laws.empty()) bad("tracking.laws is empty");
+    for (const std::string& l : laws) ParseArmLaw(l);
+  }
+};
+
+IdloopConfig LoadIdloopConfig(const std::string& path) {
+  const YamlConfig file("idloop configuration", path);
+  IdloopConfig c;
+  if (file.empty()) return c;
+  const YAML::Node& root = file.root();
+  file.CheckKeys(root, "", {"excite", "identify", "tracking"});
+  if (YAML::Node e = root["excite"]) ReadExciteSections(file, e, "excite", &c.excite);
+  if (YAML::Node i = root["identify"]) {
+    file.CheckKeys(
+        i, "identify",
+        {"method", "loss", "loss_scale", "consistent", "prior_weight", "cutoff", "skip"});
+    file.Read(i, "method", &c.identify.method, "identify");
+    file.Read(i, "loss", &c.identify.loss, "identify");
+    file.Read(i, "loss_scale", &c.identify.loss_scale, "identify");
+    file.Read(i, "consistent", &c.identify.consistent, "identify");
+    file.Read(i, "prior_weight", &c.identify.prior_weight, "identify");
+    file.Read(i, "cutoff", &c.identify.cutoff_hz, "identify");
+    file.Read(i, "skip", &c.identify.skip_s, "identify");
+  }
+  if (YAML::Node t = root["tracking"]) {
+    file.CheckKeys(t, "tracking",
+                   {"trials", "seed", "duration", "transient", "laws", "move_time",
+                    "sine_amplitude", "sine_frequency", "range_margin", "rtol"});
+    file.Read(t, "trials", &c.trials, "tracking");
+    file.Read(t, "seed", &c.seed, "tracking");
+    file.Read(t, "duration", &c.duration, "tracking");
+    file.Read(t, "transient", &c.transient, "tracking");
+    file.Read(t, "laws", &c.laws, "tracking");
+    file.Read(t, "move_time", &c.move_time, "tracking");
+    file.Read(t, "sine_amplitude", &c.sine_amplitude, "tracking");
+    file.Read(t, "sine_frequency", &c.sine_frequency, "tracking");
+    file.Read(t, "range_margin", &c.range_margin, "tracking");
+    file.Read(t, "rtol", &c.rtol, "tracking");
+  }
+  return c;
+}
+
+struct Tracking {
+  std::string status = "ok";
+  double rms = 0.0, max = 0.0, voltage_rms = 0.0;
+};
+
+// One tracking run of the true plant under `law` with nominal model `model`.
+Tracking Track(const IdloopConfig& c, const RobotDescription& robot, const NominalArmModel& model,
+               ArmLaw law, const ArmReference& ref) {
+  PlantOptions po;
+  po.fixed_base = true;
+  po.payload_mass = c.excite.payload;
+  Plant plant(robot, po);
+  ArmControllerOptions co;
+  co.law = law;
+  const ArmController ctrl(model, co, ref, false);
+  ClosedLoopOptions lo;
+  lo.integrator.rtol = c.rtol;
+  lo.record_interval = 0.01;
+  ClosedLoop loop(plant, &ctrl, nullptr, lo);
+  const int n = model.n();
+  Eigen::VectorXd q0, qd0, qdd0;
+  ref.Evaluate(0.0, &q0, &qd0, &qdd0);
+  SimTK::State s = plant.defaultState();
+  plant.setConfiguration(s, q0);
+  plant.system().realize(s, SimTK::Stage::Velocity);
+  Eigen::VectorXd x0 = loop.initialState(s, static_cast<std::uint64_t>(c.seed));
+  plant.setCurrents(s, x0.head(n));
+  plant.system().realize(s, SimTK::Stage::Velocity);
+  x0 = loop.initialState(s, static_cast<std::uint64_t>(c.seed));
+  Tracking r;
+  double sum_e2 = 0.0, sum_u2 = 0.0;
+  long count = 0;
+  const ClosedLoopSummary summary = loop.Run(s, x0, c.duration, [&](const ClosedLoopSample& smp) {
+    if (smp.t < c.transient) return true;
+    const double e = smp.arm.e.norm();
+    if (!std::isfinite(e)) return false;
+    sum_e2 += e * e;
+    sum_u2 += smp.voltages.head(n).squaredNorm();
+    r.max = std::max(r.max, e);
+    ++count;
+    return true;
+  });
+  if (!summary.ok) r.status = "failed: " + summary.message;
+  if (count > 0) {
+    r.rms = std::sqrt(sum_e2 / count);
+    r.voltage_rms = std::sqrt(sum_u2 / count);
+  }
+  return r;
+}
+
+struct IdloopArgs {
+  RobotFiles files;
+  std::string config;
+  std::string out = "runs/idloop";
+  bool out_given = false;
+  bool force = false;
+  bool quiet = false;
+};
+
+void RunIdloop(const IdloopArgs& a) {
+  const auto start = std::chrono::steady_clock::now();
+  IdloopConfig c;
+  if (!a.config.empty()) c = LoadIdloopConfig(a.config);
+  c.Validate();
+  const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
+  const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
+  nlohmann::ordered_json config = {{"study", "idloop"},
+                                   {"robot", robot.urdf_path},
+                                   {"actuation", a.files.actuationPath()},
+                                   {"excite", ExciteConfigJson(c.excite)},
+                                   {"identify",
+                                    {{"method", c.identify.method},
+                                     {"loss", c.identify.loss},
+                                     {"loss_scale", c.identify.loss_scale},
+                                     {"consistent", c.identify.consistent},
+                                     {"prior_weight", c.identify.prior_weight},
+                                     {"cutoff", c.identify.cutoff_hz},
+                                     {"skip", c.identify.skip_s}}},
+                                   {"tracking",
+                                    {{"trials", c.trials},
+                                     {"seed", c.seed},
+                                     {"duration", c.duration},
+                                     {"transient", c.transient},
+                                     {"laws", c.laws},
+                                     {"move_time", c.move_time},
+                                     {"sine_amplitude", c.sine_amplitude},
+                                     {"sine_frequency", c.sine_frequency},
+                                     {"range_margin", c.range_margin},
+                                     {"rtol", c.rtol}}}};
+  WriteJson(dir + "/config.json", config);
+
+  // 1. Excitation on the plant, its log and truth.
+  if (!a.quiet) std::cout << "mobman idloop: excitation run\n" << std::flush;
+  const ExcitationRun run = RunExcitation(c.excite, robot);
+  if (!run.ok) throw InputError("idloop: the excitation run failed: " + run.message);
+  WriteCurrentLog(run.log, dir + "/excitation_log.csv");
+  WriteTruthModel(run, robot, dir + "/truth.yaml");
+  // 2. Identification from the written log, as a user would run it.
+  std::ostringstream report;
+  const IdentifyResult id = IdentifyToFile(robot, dir + "/excitation_log.csv", "", c.identify,
+                                           dir + "/identified_model.yaml", report);
+  {
+    AtomicFile f(dir + "/identify.txt");
+    f.stream() << report.str();
+    f.commit();
+  }
+  if (!a.quiet) std::cout << report.str();
+  const Eigen::VectorXd theta_true = id.base.FromStandard(run.true_pi);
+  int within3 = 0;
+  for (int k = 0; k < id.base.rank; ++k)
+    within3 += std::abs(id.theta[k] - theta_true[k]) <= 3.0 * id.std_dev[k];
+
+  // 3. Tracking with the prior, identified and true nominal models.
+  const std::vector<std::pair<std::string, NominalArmModel>> models = {
+      {"prior", MakeNominalArmModel(robot, 0.0)},
+      {"identified", LoadNominalArmModel(dir + "/identified_model.yaml", robot)},
+      {"truth", MakeNominalArmModel(robot, c.excite.payload)}};
+  const ArmStructure arm = BuildArmStructure(robot);
+  const int n = arm.n();
+  CsvWriter csv(dir + "/trials.csv",
+                {"trial", "law", "model", "status", "error_rms", "error_max", "voltage_rms"});
+  std::map<std::string, std::map<std::string, std::vector<double>>> rms;  // law -> model -> runs
+  int failures = 0;
+  for (int trial = 0; trial < c.trials; ++trial) {
+    std::mt19937_64 rng(static_cast<std::uint64_t>(c.seed) * 1000003u + trial);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    ArmReference ref;
+    ref.start.resize(n);
+    ref.goal.resize(n);
+    for (int i = 0; i < n; ++i) {
+      const Joint& j = robot.joint(arm.joint_names[i]);
+      const double lo = j.lower + c.range_margin, hi = j.upper - c.range_margin;
+      ref.start[i] = lo + (hi - lo) * unit(rng);
+      ref.goal[i] = lo + (hi - lo) * unit(rng);
+    }
+    ref.move_time = c.move_time;
+    ref.sine_amplitude = Eigen::VectorXd::Constant(n, c.sine_amplitude);
+    ref.sine_frequency = c.sine_frequency;
+    for (const std::string& law : c.laws) {
+      for (const auto& [name, model] : models) {
+        const Tracking t = Track(c, robot, model, ParseArmLaw(law), ref);
+        if (t.status != "ok") ++failures;
+        csv.rowText({std::to_string(trial), law, name, t.status}, {t.rms, t.max, t.voltage_rms});
+        if (t.status == "ok") rms[law][name].push_back(t.rms);
+        if (!a.quiet) {
+          std::cout << "  trial " << trial << " " << law << " " << name << ": error RMS "
+                    << FormatNumber(t.rms) << " rad" << (t.status == "ok" ? "" : " " + t.status)
+                    << "\n"
+                    << std::flush;
+        }
+      }
+    }
+  }
+  csv.commit();
+
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0.0;
+    for (double x : v) s += x;
+    return v.empty() ? NAN : s / v.size();
+  };
+  nlohmann::ordered_json tracking = nlohmann::ordered_json::object();
+  for (const auto& [law, by_model] : rms) {
+    nlohmann::ordered_json j;
+    for (const auto& [name, v] : by_model) j[name + "_error_rms"] = mean(v);
+    const double prior =
+        mean(by_model.count("prior") ? by_model.at("prior") : std::vector<double>{});
+    const double ident =
+        mean(by_model.count("identified") ? by_model.at("identified") : std::vector<double>{});
+    const double truth =
+        mean(by_model.count("truth") ? by_model.at("truth") : std::vector<double>{});
+    j["identified_over_prior"] = ident / prior;
+    j["identified_over_truth"] = ident / truth;
+    tracking[law] = j;
+  }
+  nlohmann::ordered_json summary = {
+      {"status", failures == 0 ? "ok" : "some runs failed"},
+      {"failed_runs", failures},
+      {"excitation",
+       {{"condition_number", run.design.condition_number},
+        {"rows", run.log.rows()},
+        {"torque_noise_floor",
+         std::vector<double>(run.noise_floor.data(), run.noise_floor.data() + n)}}},
+      {"identification",
+       {{"method", c.identify.consistent ? "ceres-consistent" : c.identify.method},
+        {"rank", id.base.rank},
+        {"condition_number", id.condition_number},
+        {"residual_rms", std::vector<double>(id.residual_rms.data(), id.residual_rms.data() + n)},
+        {"true_base_parameters_within_3_std_dev", within3},
+        {"true_base_parameters_within_3_std_dev_fraction",
+         static_cast<double>(within3) / id.base.rank}}},
+      {"tracking", tracking},
+      {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
+  WriteJson(dir + "/summary.json", summary);
+  std::cout << "mobman idloop: mean tracking error RMS [rad] (prior / identified / truth):";
+  for (const auto& [law, j] : tracking.items()) {
+    std::cout << "\n  " << law << ": " << FormatNumber(j["prior_error_rms"].get<double>()) << " / "
+              << FormatNumber(j["identified_error_rms"].get<double>()) << " / "
+              << FormatNumber(j["truth_error_rms"].get<double>());
+  }
+  std::cout << "\n" << dir << std::endl;
+}
+
+}  // namespace
+
+void RegisterIdloop(CLI::App& app) {
+  auto a = std::make_shared<IdloopArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "idloop",
+      "Identification closing the loop: excite the plant, identify the arm from the log, "
+      "and compare tracking with the identified, prior and true nominal models.");
+  a->files.add(*cmd);
+  cmd->add_option("--config", a->config,
+                  "study configuration (YAML; default: the values of studies/configs/idloop.yaml)");
+  cmd->add_option("--out", a->out,
+                  "run directory (default: runs/idloop, or the next free "
+                  "runs/idloop-N)");
+  cmd->add_flag("--force", a->force, "write into an existing non-empty --out directory");
+  cmd->add_flag("--quiet", a->quiet, "no progress lines");
+  cmd->callback([a, cmd] {
+    IdloopArgs args = *a;
+    args.out_given = cmd->count("--out") > 0;
+    RunIdloop(args);
+  });
+}
+
+}  // namespace mobman
