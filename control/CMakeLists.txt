@@ -1,4 +1,4 @@
-# mobman_control: MENN, the robust neuro-fuzzy arm and platform controllers
+# mobman_control: the zero-order Sugeno fuzzy engine, MENN, the robust neuro-fuzzy arm and platform controllers
 # with their current loops, the closed loop with the plant, the UUB bounds.
 
 add_library(mobman_control
@@ -7,9 +7,17 @@ add_library(mobman_control
   src/platform_controller.cc
   src/closed_loop.cc
   src/uub_bounds.cc
+  src/fuzzy.cc
 )
 target_include_directories(mobman_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(mobman_control PUBLIC cxx_std_17)
 target_link_libraries(mobman_control
   PUBLIC mobman_model mobman_integrators
   PRIVATE mobman_warnings)
+
+if(MOBMAN_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(mobman_control_benchmark benchmark/fuzzy_benchmark.cc)
+  target_link_libraries(mobman_control_benchmark PRIVATE mobman_control benchmark::benchmark
+                        mobman_warnings)
+endif()

@@ -10,7 +10,8 @@ add_library(mobman_studies
   src/uub.cc
   src/identify.cc
   src/excite.cc
-  src/idloop.cc)
+  src/idloop.cc
+  src/fuzzy_command.cc)
 target_include_directories(mobman_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(mobman_studies
   PUBLIC nlohmann_json::nlohmann_json mobman_model mobman_integrators mobman_control mobman_identification CLI11::CLI11

@@ -23,7 +23,7 @@ mobman_test(model_test
 
 mobman_test(studies_test studies/cli_test.cc studies/accuracy_test.cc studies/uub_test.cc
   studies/identify_test.cc
-  studies/excite_test.cc studies/idloop_test.cc)
+  studies/excite_test.cc studies/idloop_test.cc studies/fuzzy_command_test.cc)
 target_link_libraries(studies_test PRIVATE mobman_studies)
 add_dependencies(studies_test mobman)
 
@@ -34,7 +34,7 @@ add_test(NAME licence_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-lic
 mobman_test(integrators_test integrators/cvode_test.cc integrators/integrator_test.cc)
 target_link_libraries(integrators_test PRIVATE mobman_integrators)
 
-mobman_test(control_test control/menn_test.cc control/closed_loop_test.cc)
+mobman_test(control_test control/menn_test.cc control/closed_loop_test.cc control/fuzzy_test.cc)
 target_link_libraries(control_test PRIVATE mobman_control)
 
 mobman_test(identification_test identification/motion_log_test.cc

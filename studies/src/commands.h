@@ -29,6 +29,7 @@ void RegisterUub(CLI::App& app);
 void RegisterIdentify(CLI::App& app);
 void RegisterExcite(CLI::App& app);
 void RegisterIdloop(CLI::App& app);
+void RegisterFuzzy(CLI::App& app);
 
 /// Exit status of the command that ran (set by the callbacks).
 int& CommandStatus();

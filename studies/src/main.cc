@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   mobman::RegisterIdentify(app);
   mobman::RegisterExcite(app);
   mobman::RegisterIdloop(app);
+  mobman::RegisterFuzzy(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
