@@ -67,6 +67,7 @@ set(MOBMAN_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/studies")
 add_subdirectory(model)
 add_subdirectory(integrators)
 add_subdirectory(control)
+add_subdirectory(planning)
 add_subdirectory(identification)
 add_subdirectory(studies)
 

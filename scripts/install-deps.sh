@@ -25,6 +25,7 @@ packages=(
   nlohmann-json3-dev
   libgtest-dev googletest
   libbenchmark-dev
+  libompl-dev
   python3 python3-matplotlib python3-numpy
 )
 

@@ -41,3 +41,8 @@ mobman_test(identification_test identification/motion_log_test.cc
   identification/least_squares_test.cc identification/motor_electrics_test.cc
   identification/ceres_estimate_test.cc identification/excitation_test.cc)
 target_link_libraries(identification_test PRIVATE mobman_identification Ceres::ceres)
+
+mobman_test(planning_test planning/geometry_test.cc planning/scene_test.cc
+  planning/roadmap_test.cc planning/elastic_band_test.cc planning/navigator_test.cc
+  planning/platform_rules_test.cc)
+target_link_libraries(planning_test PRIVATE mobman_planning GTest::gmock)

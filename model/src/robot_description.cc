@@ -527,14 +527,12 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
   return robot;
 }
 
-namespace {
-std::string DataDir() {
+std::string DataDirectory() {
   if (const char* env = std::getenv("MOBMAN_DATA_DIR")) return env;
   return MOBMAN_DATA_DIR;
 }
-}  // namespace
 
-std::string DefaultUrdfPath() { return DataDir() + "/robots/rv_m1_platform.urdf"; }
-std::string DefaultActuationPath() { return DataDir() + "/robots/rv_m1_actuation.yaml"; }
+std::string DefaultUrdfPath() { return DataDirectory() + "/robots/rv_m1_platform.urdf"; }
+std::string DefaultActuationPath() { return DataDirectory() + "/robots/rv_m1_actuation.yaml"; }
 
 }  // namespace mobman

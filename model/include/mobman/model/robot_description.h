@@ -138,6 +138,10 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
 /// Checks a description built in code (the same checks as the loader).
 void ValidateRobotDescription(const RobotDescription& robot);
 
+/// mobman's data directory (studies/ of the source tree: robots, rules,
+/// scenarios, scripts); the environment variable MOBMAN_DATA_DIR overrides it.
+std::string DataDirectory();
+
 /// The robot shipped with mobman: RV-M1 arm on a differential-drive platform
 /// (studies/robots/). Paths are resolved against MOBMAN_DATA_DIR.
 std::string DefaultUrdfPath();

@@ -1,0 +1,31 @@
+# mobman_planning: scene and sensing, the PRM roadmap in the Reeds-Shepp
+# metric (OMPL), the fuzzy elastic band of the platform, the arm's reactive
+# planner, the cooperative planner and the dynamic-window baseline.
+
+# OMPL's config gives no target and names Boost -dev libraries in
+# OMPL_LIBRARIES (ENVIRONMENT pitfall 4): link the one libompl.so.
+find_package(ompl REQUIRED)
+find_library(MOBMAN_OMPL_LIBRARY NAMES ompl HINTS ${OMPL_LIBRARY_DIRS} REQUIRED)
+
+add_library(mobman_planning
+  src/geometry.cc
+  src/scene.cc
+  src/reeds_shepp.cc
+  src/roadmap.cc
+  src/elastic_band.cc
+  src/local_planner.cc
+  src/navigator.cc
+)
+target_include_directories(mobman_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(mobman_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+target_compile_features(mobman_planning PUBLIC cxx_std_17)
+target_link_libraries(mobman_planning
+  PUBLIC mobman_control Eigen3::Eigen
+  PRIVATE ${MOBMAN_OMPL_LIBRARY} nlohmann_json::nlohmann_json mobman_warnings)
+
+if(MOBMAN_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(mobman_planning_benchmark benchmark/planning_benchmark.cc)
+  target_link_libraries(mobman_planning_benchmark PRIVATE mobman_planning benchmark::benchmark
+                        mobman_warnings)
+endif()

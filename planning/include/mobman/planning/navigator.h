@@ -1,0 +1,140 @@
+// The platform's navigation scheme of Section 3 (Fig. 3): the roadmap route
+// driven leg by leg by a local planner; when a leg is blocked (the band's
+// bubbles separate), the robot returns to the previous roadmap node, the
+// blocked edge is invalidated and the roadmap is queried again from there
+// (Section 5: "the robot moves back to the node E ... and chooses an optimal
+// path to reach its goal"). Plus a kinematic platform to run it without the
+// dynamics, for tests and planning studies.
+#ifndef MOBMAN_PLANNING_NAVIGATOR_H_
+#define MOBMAN_PLANNING_NAVIGATOR_H_
+
+#include <string>
+#include <vector>
+
+#include "mobman/planning/local_planner.h"
+#include "mobman/planning/roadmap.h"
+
+namespace mobman {
+
+/// Something that happened, for events.csv.
+struct NavigationEvent {
+  double t = 0.0;
+  std::string kind;    ///< route, node_reached, band_separated, return_to_node,
+                       ///< replanned, goal_reached, no_path, return_blocked
+  std::string node;    ///< the roadmap node's label or index ("start", "goal" for those)
+  std::string detail;  ///< one line
+};
+
+struct NavigatorOptions {
+  int max_replans = 10;        ///< give up after this many replannings, >= 0
+  double hold_time = 2.0;      ///< wait before retrying a blocked return [s], > 0
+  int max_return_retries = 5;  ///< blocked returns before giving up, >= 0
+  /// Drive a shortcut route: each kept node joined to the farthest later one
+  /// with a free Reeds-Shepp path, never past a labelled node (random
+  /// milestones carry random headings, which would each cost a manoeuvre).
+  bool shortcut = true;
+  /// Pass through intermediate nodes along the route (heading of the chord
+  /// of their neighbours) instead of at their sampled heading; the goal's
+  /// heading is kept.
+  bool free_headings = true;
+  /// A via node (not the goal, not a node to return to) counts as reached
+  /// within this distance, or within twice it once the robot is past it
+  /// toward the next one [m], > 0.
+  double pass_radius = 0.35;
+  /// When a band is cut, each unexplained echo of that moment is remembered
+  /// as a disc of this radius for every later query of the run [m], > 0
+  /// (the return to the previous node does not clear it).
+  double memory_radius = 0.15;
+  /// The goal's heading is reached within this [rad], > 0.
+  double heading_tolerance = 0.1;
+  void validate() const;
+};
+
+class Navigator {
+ public:
+  /// kAligning: at the goal's position, turning on the spot to its heading.
+  enum class State { kIdle, kDriving, kReturning, kHolding, kAligning, kArrived, kFailed };
+  /// The roadmap is changed (edges invalidated); all three must outlive this.
+  Navigator(Roadmap* roadmap, const Scene* scene, LocalPlanner* planner, NavigatorOptions options);
+
+  /// Queries a route and starts its first leg. Returns the query (not solved:
+  /// the navigator is in kFailed and an event says why).
+  RoadmapQuery start(const Pose2& start, const Pose2& goal, double t,
+                     const BandObstacles& obstacles);
+  /// One cycle. `in.distance_to_go` is filled in here.
+  LocalOutput step(LocalInput in, const BandObstacles& obstacles, double dt);
+
+  State state() const { return state_; }
+  const std::vector<NavigationEvent>& events() const { return events_; }
+  const RoadmapQuery& route() const { return route_; }
+  /// Every route taken, the first and the replanned ones.
+  const std::vector<RoadmapQuery>& routes() const { return routes_; }
+  int replans() const { return replans_; }
+  /// Index in route().waypoints of the leg's target.
+  size_t target() const { return target_; }
+  std::string nodeName(int node) const;
+
+ private:
+  void event(double t, const std::string& kind, int node, const std::string& detail);
+  void setRoute(RoadmapQuery q);
+  void invalidateLeg(size_t leg_end);
+  bool beginLeg(const Pose2& robot, const BandObstacles& obstacles);
+  double distanceToGo(const Pose2& robot) const;
+  bool passed(const Pose2& robot) const;
+  LocalOutput align(const LocalInput& in, const BandObstacles& obstacles, double dt);
+  Roadmap* roadmap_;
+  const Scene* scene_;
+  LocalPlanner* planner_;
+  NavigatorOptions options_;
+  Scene memory_;  // the map plus the obstacles that cut bands, for queries
+  State state_ = State::kIdle;
+  Pose2 goal_;
+  RoadmapQuery route_, full_route_;  // the route driven, and the query it came from
+  std::vector<size_t> span_;         // route_ waypoint k is full_route_ waypoint span_[k]
+  std::vector<RoadmapQuery> routes_;
+  size_t target_ = 1;
+  int return_node_ = 0;  // roadmap node (or kStart) returned to
+  Pose2 return_pose_;
+  double hold_until_ = 0.0;
+  int replans_ = 0, return_retries_ = 0;
+  std::vector<NavigationEvent> events_;
+};
+
+const char* ToString(Navigator::State state);
+
+/// A kinematic differential-drive platform: the commanded (v, omega) is
+/// followed exactly (the planners limit accelerations themselves).
+struct KinematicRunOptions {
+  double dt = 0.05;      ///< planning and integration step [s], > 0
+  double t_max = 300.0;  ///< stop here [s], > 0
+  UltrasonicOptions sonar;
+  void validate() const;
+};
+
+struct KinematicSample {
+  double t;
+  Pose2 pose;
+  double v, omega, clearance;
+  LocalOutput out;
+};
+
+struct KinematicRun {
+  Navigator::State final_state = Navigator::State::kIdle;
+  std::vector<KinematicSample> samples;
+  std::vector<NavigationEvent> events;
+  std::vector<RoadmapQuery> routes;
+  int collisions = 0;          ///< samples in contact with any obstacle
+  double min_clearance = 0.0;  ///< true clearance, moving obstacles included [m]
+  double path_length = 0.0;    ///< [m]
+  double time = 0.0;           ///< when it stopped [s]
+  bool reached_goal = false;
+};
+
+/// Runs the navigator on a kinematic platform from start to goal.
+KinematicRun RunKinematic(Roadmap* roadmap, const Scene& scene, LocalPlanner* planner,
+                          const NavigatorOptions& nav, const KinematicRunOptions& options,
+                          const Pose2& start, const Pose2& goal);
+
+}  // namespace mobman
+
+#endif  // MOBMAN_PLANNING_NAVIGATOR_H_

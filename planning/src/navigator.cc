@@ -1,0 +1,393 @@
+#include "mobman/planning/navigator.h"
+
+#include <cmath>
+
+#include "mobman/model/robot_description.h"
+
+namespace mobman {
+
+void NavigatorOptions::validate() const {
+  if (max_replans < 0) {
+    throw InputError("Invalid option: navigator.max_replans = " + std::to_string(max_replans) +
+                     ", must be >= 0");
+  }
+  if (!(hold_time > 0) || !std::isfinite(hold_time)) {
+    throw InputError("Invalid option: navigator.hold_time = " + FormatNumber(hold_time) +
+                     ", must be > 0 [s]");
+  }
+  if (!(memory_radius > 0) || !std::isfinite(memory_radius)) {
+    throw InputError("Invalid option: navigator.memory_radius = " + FormatNumber(memory_radius) +
+                     ", must be > 0 [m]");
+  }
+  if (!(pass_radius > 0) || !std::isfinite(pass_radius)) {
+    throw InputError("Invalid option: navigator.pass_radius = " + FormatNumber(pass_radius) +
+                     ", must be > 0 [m]");
+  }
+  if (!(heading_tolerance > 0) || !std::isfinite(heading_tolerance)) {
+    throw InputError("Invalid option: navigator.heading_tolerance = " +
+                     FormatNumber(heading_tolerance) + ", must be > 0 [rad]");
+  }
+  if (max_return_retries < 0) {
+    throw InputError("Invalid option: navigator.max_return_retries = " +
+                     std::to_string(max_return_retries) + ", must be >= 0");
+  }
+}
+
+const char* ToString(Navigator::State state) {
+  switch (state) {
+    case Navigator::State::kIdle:
+      return "idle";
+    case Navigator::State::kDriving:
+      return "driving";
+    case Navigator::State::kReturning:
+      return "returning";
+    case Navigator::State::kHolding:
+      return "holding";
+    case Navigator::State::kAligning:
+      return "aligning";
+    case Navigator::State::kArrived:
+      return "arrived";
+    case Navigator::State::kFailed:
+      return "failed";
+  }
+  return "unknown";
+}
+
+Navigator::Navigator(Roadmap* roadmap, const Scene* scene, LocalPlanner* planner,
+                     NavigatorOptions options)
+    : roadmap_(roadmap),
+      scene_(scene),
+      planner_(planner),
+      options_(std::move(options)),
+      memory_(*scene) {
+  options_.validate();
+}
+
+std::string Navigator::nodeName(int node) const {
+  if (node == RoadmapQuery::kStart) return "start";
+  if (node == RoadmapQuery::kGoal) return "goal";
+  const auto& label = roadmap_->nodes().at(node).label;
+  return label.empty() ? std::to_string(node) : label;
+}
+
+void Navigator::event(double t, const std::string& kind, int node, const std::string& detail) {
+  events_.push_back({t, kind, nodeName(node), detail});
+}
+
+void Navigator::setRoute(RoadmapQuery q) {
+  full_route_ = q;
+  span_.clear();
+  for (size_t k = 0; k < q.nodes.size(); ++k) span_.push_back(k);
+  if (options_.shortcut && q.solved()) {
+    auto labelled = [&](size_t k) {
+      return q.nodes[k] >= 0 && !roadmap_->nodes()[q.nodes[k]].label.empty();
+    };
+    std::vector<size_t> kept{0};
+    const size_t last = q.nodes.size() - 1;
+    for (size_t i = 0; i < last;) {
+      size_t j = i + 1;
+      while (j < last && !labelled(j)) ++j;  // never past a labelled node
+      for (; j > i + 1; --j) {
+        const bool ends_on_nodes = q.nodes[i] >= 0 && q.nodes[j] >= 0;
+        const double margin = ends_on_nodes ? roadmap_->options().clearance : 0.0;
+        if (roadmap_->pathFree(memory_, q.waypoints[i], q.waypoints[j], margin)) break;
+      }
+      kept.push_back(j);
+      i = j;
+    }
+    span_ = kept;
+    std::vector<int> nodes;
+    std::vector<Pose2> poses;
+    for (size_t k : kept) {
+      nodes.push_back(q.nodes[k]);
+      poses.push_back(q.waypoints[k]);
+    }
+    q.nodes = std::move(nodes);
+    q.waypoints = std::move(poses);
+  }
+  if (options_.free_headings && q.solved()) {
+    // A milestone's heading is a random sample: pass through it forwards
+    // along the chord of its neighbours instead of manoeuvring to it (the
+    // platform turns on the spot where it must). The goal keeps its heading.
+    std::vector<Pose2> w = q.waypoints;
+    for (size_t k = 1; k + 1 < w.size(); ++k) {
+      const Eigen::Vector2d chord = q.waypoints[k + 1].position() - w[k - 1].position();
+      if (chord.norm() > 1e-6) w[k].theta = std::atan2(chord.y(), chord.x());
+    }
+    // The goal is approached forwards too; the platform turns on the spot
+    // to the goal's heading once there (State::kAligning).
+    if (w.size() >= 2) {
+      const Eigen::Vector2d last = w.back().position() - w[w.size() - 2].position();
+      if (last.norm() > 1e-6) w.back().theta = std::atan2(last.y(), last.x());
+    }
+    q.waypoints = std::move(w);
+  }
+  route_ = std::move(q);
+  routes_.push_back(route_);
+}
+
+void Navigator::invalidateLeg(size_t leg_end) {
+  // Every step of the full route the (possibly shortcut) leg stood for.
+  for (size_t j = span_[leg_end - 1]; j < span_[leg_end]; ++j) {
+    const int a = full_route_.nodes[j], b = full_route_.nodes[j + 1];
+    if (a >= 0 && b >= 0) {
+      roadmap_->invalidate(a, b);
+    } else if (a >= 0 && b == RoadmapQuery::kGoal) {
+      roadmap_->invalidateLink(a, goal_);
+    } else if (a == RoadmapQuery::kStart && b >= 0) {
+      roadmap_->invalidateLink(b, full_route_.waypoints[0]);
+    }
+  }
+}
+
+RoadmapQuery Navigator::start(const Pose2& start, const Pose2& goal, double t,
+                              const BandObstacles& obstacles) {
+  goal_ = goal;
+  setRoute(roadmap_->query(*scene_, start, goal));
+  if (!route_.solved()) {
+    state_ = State::kFailed;
+    event(t, "no_path", RoadmapQuery::kStart, route_.message);
+    return route_;
+  }
+  std::string via;
+  for (int n : route_.nodes) via += (via.empty() ? "" : " ") + nodeName(n);
+  event(t, "route", RoadmapQuery::kStart, via);
+  target_ = 1;
+  state_ = State::kDriving;
+  beginLeg(start, obstacles);  // a leg blocked at once is handled by the next step
+  return route_;
+}
+
+bool Navigator::beginLeg(const Pose2& robot, const BandObstacles& obstacles) {
+  // The roadmap's own way: the full route's nodes this leg stands for, at
+  // their sampled headings, ending at the target's node.
+  std::vector<Pose2> fallback;
+  for (size_t j = span_[target_ - 1] + 1; j <= span_[target_]; ++j) {
+    fallback.push_back(full_route_.waypoints[j]);
+  }
+  if (!fallback.empty() && route_.nodes[target_] == RoadmapQuery::kGoal) fallback.back() = goal_;
+  return planner_->startLeg(robot, route_.waypoints[target_], obstacles, fallback);
+}
+
+LocalOutput Navigator::align(const LocalInput& in, const BandObstacles& obstacles, double dt) {
+  LocalOutput out;
+  const double error = WrapAngle(goal_.theta - in.pose.theta);
+  auto finish = [&](const std::string& detail) {
+    state_ = State::kArrived;
+    event(in.t, "goal_reached", RoadmapQuery::kGoal, route_.message + detail);
+    return planner_->limit(out, in, dt);
+  };
+  if (std::abs(error) <= options_.heading_tolerance) return finish("");
+  out.omega =
+      std::clamp(2.0 * error, -planner_->limits().max_yaw_rate, planner_->limits().max_yaw_rate);
+  // The turn must sweep the footprint clear of the map and the echoes.
+  const Polygon& fp = roadmap_->footprint();
+  for (int k = 1; k <= 4; ++k) {
+    Pose2 p = in.pose;
+    p.theta = WrapAngle(p.theta + out.omega * dt * k);
+    const Polygon placed = Transform(fp, p);
+    bool hit = scene_->staticCollision(placed);
+    for (const auto& e : obstacles.echoes_W) hit = hit || PointInPolygon(placed, e);
+    if (hit) {
+      out.omega = 0.0;
+      return finish("; the turn to the goal's heading is blocked, " + FormatNumber(error, 3) +
+                    " rad left");
+    }
+  }
+  return planner_->limit(out, in, dt);
+}
+
+bool Navigator::passed(const Pose2& robot) const {
+  const Eigen::Vector2d node = route_.waypoints[target_].position();
+  const Eigen::Vector2d next = route_.waypoints[target_ + 1].position();
+  const Eigen::Vector2d r = robot.position() - node;
+  return r.norm() < options_.pass_radius ||
+         (r.norm() < 2.0 * options_.pass_radius && r.dot(next - node) > 0.0);
+}
+
+double Navigator::distanceToGo(const Pose2& robot) const {
+  if (state_ == State::kReturning) return roadmap_->metric().distance(robot, return_pose_);
+  double d = roadmap_->metric().distance(robot, route_.waypoints[target_]);
+  for (size_t k = target_; k + 1 < route_.waypoints.size(); ++k) {
+    d += roadmap_->metric().distance(route_.waypoints[k], route_.waypoints[k + 1]);
+  }
+  return d;
+}
+
+LocalOutput Navigator::step(LocalInput in, const BandObstacles& obstacles, double dt) {
+  LocalOutput stop;
+  if (state_ == State::kIdle || state_ == State::kArrived || state_ == State::kFailed) {
+    return planner_->limit(stop, in, dt);
+  }
+  if (state_ == State::kHolding) {
+    if (in.t < hold_until_) return planner_->limit(stop, in, dt);
+    if (planner_->startLeg(in.pose, return_pose_, obstacles)) {
+      state_ = State::kReturning;
+    } else if (++return_retries_ > options_.max_return_retries) {
+      state_ = State::kFailed;
+      event(in.t, "no_path", return_node_, "the way back stayed blocked: " + planner_->reason());
+      return planner_->limit(stop, in, dt);
+    } else {
+      hold_until_ = in.t + options_.hold_time;
+      return planner_->limit(stop, in, dt);
+    }
+  }
+  if (state_ == State::kAligning) return align(in, obstacles, dt);
+  in.distance_to_go = distanceToGo(in.pose);
+  LocalOutput out;
+  if (state_ == State::kDriving && target_ + 1 < route_.waypoints.size() && passed(in.pose)) {
+    out.status = LocalOutput::Status::kArrived;  // a via node: passing it is reaching it
+  } else if (state_ == State::kReturning &&
+             (in.pose.position() - return_pose_.position()).norm() < options_.pass_radius) {
+    out.status = LocalOutput::Status::kArrived;  // back within the radius it was passed at
+  } else {
+    out = planner_->step(in, obstacles, dt);
+  }
+  if (out.status == LocalOutput::Status::kArrived) {
+    if (state_ == State::kReturning) {
+      event(in.t, "node_reached", return_node_, "returned");
+      if (++replans_ > options_.max_replans) {
+        state_ = State::kFailed;
+        event(in.t, "no_path", return_node_,
+              "gave up after max_replans = " + std::to_string(options_.max_replans));
+        return out;
+      }
+      // From where the robot stands (within arrive_tolerance of the node,
+      // at whatever heading): the new band starts there.
+      setRoute(roadmap_->query(memory_, in.pose, goal_));
+      if (!route_.solved()) {
+        state_ = State::kFailed;
+        event(in.t, "no_path", return_node_, route_.message);
+        return out;
+      }
+      std::string via;
+      for (int n : route_.nodes) via += (via.empty() ? "" : " ") + nodeName(n);
+      event(in.t, "replanned", return_node_, via);
+      state_ = State::kDriving;
+      target_ = 1;
+      beginLeg(in.pose, obstacles);
+      return out;
+    }
+    const int node = route_.nodes[target_];
+    if (node == RoadmapQuery::kGoal) {
+      state_ = State::kAligning;
+      return align(in, obstacles, dt);
+    }
+    event(in.t, "node_reached", node, "");
+    ++target_;
+    beginLeg(in.pose, obstacles);
+    return out;
+  }
+  if (out.status == LocalOutput::Status::kBlocked) {
+    if (state_ == State::kReturning) {
+      event(in.t, "return_blocked", return_node_, out.reason);
+      state_ = State::kHolding;
+      hold_until_ = in.t + options_.hold_time;
+      return out;
+    }
+    const int a = route_.nodes[target_ - 1], b = route_.nodes[target_];
+    event(in.t, "band_separated", b,
+          "leg " + nodeName(a) + " -> " + nodeName(b) + ": " + out.reason);
+    invalidateLeg(target_);
+    // Remember what cut the band, for the replanning: the roadmap's lazy
+    // re-check then blocks every edge through it, not just this leg.
+    for (const auto& e : obstacles.echoes_W) {
+      StaticObstacle seen;
+      seen.name = "sensed at t = " + FormatNumber(in.t, 4);
+      seen.center = e;
+      seen.radius = options_.memory_radius;
+      memory_.obstacles.push_back(seen);
+    }
+    return_node_ = a;
+    // Back to the leg's first node, facing it: the platform turns on the
+    // spot and drives forwards, rather than reversing the way it came.
+    return_pose_ = route_.waypoints[target_ - 1];
+    const Eigen::Vector2d back = return_pose_.position() - in.pose.position();
+    if (back.norm() > 1e-6) return_pose_.theta = std::atan2(back.y(), back.x());
+    event(in.t, "return_to_node", a, "");
+    return_retries_ = 0;
+    if (planner_->startLeg(in.pose, return_pose_, obstacles)) {
+      state_ = State::kReturning;
+    } else {
+      event(in.t, "return_blocked", a, planner_->reason());
+      state_ = State::kHolding;
+      hold_until_ = in.t + options_.hold_time;
+    }
+  }
+  return out;
+}
+
+void KinematicRunOptions::validate() const {
+  if (!(dt > 0) || !std::isfinite(dt)) {
+    throw InputError("Invalid option: run.dt = " + FormatNumber(dt) + ", must be > 0 [s]");
+  }
+  if (!(t_max > 0) || !std::isfinite(t_max)) {
+    throw InputError("Invalid option: run.t_max = " + FormatNumber(t_max) + ", must be > 0 [s]");
+  }
+  sonar.validate();
+}
+
+KinematicRun RunKinematic(Roadmap* roadmap, const Scene& scene, LocalPlanner* planner,
+                          const NavigatorOptions& nav_options, const KinematicRunOptions& options,
+                          const Pose2& start, const Pose2& goal) {
+  options.validate();
+  Scene known = scene;  // the map: moving obstacles are known only through the sonar
+  known.moving.clear();
+  Navigator nav(roadmap, &known, planner, nav_options);
+  UltrasonicRing ring(options.sonar, roadmap->footprint());
+  KinematicRun run;
+  run.min_clearance = std::numeric_limits<double>::infinity();
+  Pose2 pose = start;
+  double v = 0.0, omega = 0.0;
+  // Echoes the map explains are left to the map (see unknownEchoes).
+  const double tolerance = 3.0 * options.sonar.noise_sd + 0.05;
+  UltrasonicScan scan = ring.measure(scene, pose, 0.0);
+  BandObstacles obstacles{&known, ring.unknownEchoes(scan, known, pose, tolerance)};
+  nav.start(start, goal, 0.0, obstacles);
+  const int steps = int(std::ceil(options.t_max / options.dt));
+  for (int k = 0; k <= steps; ++k) {
+    const double t = k * options.dt;
+    if (ring.due(t)) {
+      scan = ring.measure(scene, pose, t);
+      obstacles.echoes_W = ring.unknownEchoes(scan, known, pose, tolerance);
+    }
+    LocalInput in;
+    in.t = t;
+    in.pose = pose;
+    in.v = v;
+    in.omega = omega;
+    in.scan = &scan;
+    in.sonar_range = options.sonar.max_range;
+    const LocalOutput out = nav.step(in, obstacles, options.dt);
+    const Polygon fp = Transform(roadmap->footprint(), pose);
+    const double clearance = scene.clearance(fp, t).distance;
+    run.min_clearance = std::min(run.min_clearance, clearance);
+    if (scene.collision(fp, t)) ++run.collisions;
+    run.samples.push_back({t, pose, v, omega, clearance, out});
+    run.time = t;
+    if (nav.state() == Navigator::State::kArrived || nav.state() == Navigator::State::kFailed) {
+      break;
+    }
+    // Exact integration of the unicycle over dt at constant (v, omega).
+    v = out.v;
+    omega = out.omega;
+    const double dth = omega * options.dt;
+    if (std::abs(dth) < 1e-9) {
+      pose.x += v * options.dt * std::cos(pose.theta);
+      pose.y += v * options.dt * std::sin(pose.theta);
+    } else {
+      const double r = v / omega;
+      pose.x += r * (std::sin(pose.theta + dth) - std::sin(pose.theta));
+      pose.y -= r * (std::cos(pose.theta + dth) - std::cos(pose.theta));
+    }
+    pose.theta = WrapAngle(pose.theta + dth);
+    run.path_length += std::abs(v) * options.dt;
+  }
+  run.final_state = nav.state();
+  run.reached_goal = nav.state() == Navigator::State::kArrived;
+  run.events = nav.events();
+  run.routes = nav.routes();
+  return run;
+}
+
+}  // namespace mobman

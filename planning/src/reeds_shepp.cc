@@ -1,0 +1,121 @@
+#include "mobman/planning/reeds_shepp.h"
+
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/spaces/ReedsSheppStateSpace.h>
+
+#include <cmath>
+
+#include "mobman/model/robot_description.h"
+
+namespace mobman {
+
+namespace ob = ompl::base;
+
+// Exposes OMPL's protected interpolation along a given path.
+class RsSpace : public ob::ReedsSheppStateSpace {
+ public:
+  using ob::ReedsSheppStateSpace::ReedsSheppStateSpace;
+  void along(const ob::State* from, const ReedsSheppPath& path, double t, ob::State* out) const {
+    interpolate(from, path, t, out);
+  }
+};
+
+struct ReedsShepp::Impl {
+  explicit Impl(double rho)
+      : space(rho), a(space.allocState()), b(space.allocState()), c(space.allocState()) {}
+  ~Impl() {
+    space.freeState(a);
+    space.freeState(b);
+    space.freeState(c);
+  }
+  void set(ob::State* s, const Pose2& p) const {
+    auto* se2 = s->as<ob::SE2StateSpace::StateType>();
+    se2->setXY(p.x, p.y);
+    se2->setYaw(p.theta);
+  }
+  static Pose2 get(const ob::State* s) {
+    const auto* se2 = s->as<ob::SE2StateSpace::StateType>();
+    return {se2->getX(), se2->getY(), se2->getYaw()};
+  }
+  RsSpace space;
+  ob::State *a, *b, *c;  // scratch: one Impl per ReedsShepp, not shared across threads
+};
+
+ReedsShepp::ReedsShepp(double turning_radius) : rho_(turning_radius) {
+  if (!(turning_radius > 0) || !std::isfinite(turning_radius)) {
+    throw InputError("Invalid option: turning_radius = " + FormatNumber(turning_radius) +
+                     ", must be > 0 [m]");
+  }
+  impl_ = std::make_unique<Impl>(rho_);
+}
+
+ReedsShepp::~ReedsShepp() = default;
+ReedsShepp::ReedsShepp(const ReedsShepp& other) : ReedsShepp(other.rho_) {}
+ReedsShepp& ReedsShepp::operator=(const ReedsShepp& other) {
+  if (this != &other) {
+    rho_ = other.rho_;
+    impl_ = std::make_unique<Impl>(rho_);
+  }
+  return *this;
+}
+
+double ReedsShepp::distance(const Pose2& a, const Pose2& b) const {
+  impl_->set(impl_->a, a);
+  impl_->set(impl_->b, b);
+  return impl_->space.distance(impl_->a, impl_->b);
+}
+
+Pose2 ReedsShepp::interpolate(const Pose2& a, const Pose2& b, double t) const {
+  impl_->set(impl_->a, a);
+  impl_->set(impl_->b, b);
+  impl_->space.interpolate(impl_->a, impl_->b, t, impl_->c);
+  return Impl::get(impl_->c);
+}
+
+PathSegment ReedsShepp::firstSegment(const Pose2& a, const Pose2& b) const {
+  impl_->set(impl_->a, a);
+  impl_->set(impl_->b, b);
+  const auto path = impl_->space.reedsShepp(impl_->a, impl_->b);
+  PathSegment seg;
+  for (int i = 0; i < 5; ++i) {
+    if (path.length_[i] == 0.0 || path.type_[i] == ob::ReedsSheppStateSpace::RS_NOP) continue;
+    seg.direction = path.length_[i] < 0 ? -1 : 1;
+    seg.length = std::abs(path.length_[i]) * rho_;
+    seg.turn = path.type_[i] == ob::ReedsSheppStateSpace::RS_LEFT    ? 1
+               : path.type_[i] == ob::ReedsSheppStateSpace::RS_RIGHT ? -1
+                                                                     : 0;
+    break;
+  }
+  return seg;
+}
+
+std::vector<PathSample> ReedsShepp::sample(const Pose2& a, const Pose2& b, double step) const {
+  impl_->set(impl_->a, a);
+  impl_->set(impl_->b, b);
+  const auto path = impl_->space.reedsShepp(impl_->a, impl_->b);
+  const double length = rho_ * path.length();  // OMPL's segments are in units of rho
+  const int n = std::max(1, int(std::ceil(length / step)));
+  std::vector<PathSample> out;
+  out.reserve(n + 1);
+  for (int k = 0; k <= n; ++k) {
+    const double t = double(k) / n;
+    impl_->space.along(impl_->a, path, t, impl_->c);
+    PathSample p;
+    p.pose = k == n ? b : Impl::get(impl_->c);
+    p.s = t * length;
+    // The sense of travel: the sign of the segment that contains arc length s.
+    double seg_start = 0.0;
+    for (int i = 0; i < 5; ++i) {
+      const double len = std::abs(path.length_[i]) * rho_;
+      if (len == 0.0) continue;
+      p.direction = path.length_[i] < 0 ? -1 : 1;
+      if (p.s <= seg_start + len) break;
+      seg_start += len;
+    }
+    out.push_back(p);
+  }
+  out.front().pose = a;
+  return out;
+}
+
+}  // namespace mobman

@@ -1,0 +1,153 @@
+#include "mobman/planning/navigator.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "support/test_scene.h"
+#include "support/test_support.h"
+
+namespace mobman {
+namespace {
+
+using ::testing::HasSubstr;
+
+// The doorway world with an island in the right room: two corridors (below
+// and above it, 1.5 m wide) lead to the goal on its east side.
+Scene IslandScene() {
+  Scene s = testing::DoorwayScene();
+  s.obstacles.pop_back();  // no pillar
+  s.obstacles.push_back({"island", {{6.5, 1.5}, {8.5, 1.5}, {8.5, 4.5}, {6.5, 4.5}}, {}, 0});
+  return s;
+}
+
+const Pose2 kStart{1.5, 3.0, 0.0};
+const Pose2 kGoal{9.3, 3.0, M_PI / 2};
+
+Roadmap IslandRoadmap() {
+  RoadmapOptions o;
+  o.nodes = 400;
+  o.seed = 4;
+  return Roadmap::Learn(IslandScene(), testing::TablePlatformFootprint(), o,
+                        {{"A", {3.0, 3.0, 0.0}}, {"B", {6.0, 3.0, 0.0}}});
+}
+
+KinematicRunOptions RunOptions() {
+  KinematicRunOptions o;
+  o.t_max = 300;  // the runs take 80-120 s of simulated time
+  o.sonar.noise_sd = 0.01;
+  return o;
+}
+
+std::unique_ptr<LocalPlanner> Fuzzy() {
+  return std::make_unique<FuzzyBandPlanner>(FuzzyBandOptions{}, PlatformLimits{},
+                                            testing::TablePlatformFootprint());
+}
+
+std::unique_ptr<LocalPlanner> Dwa() {
+  return std::make_unique<DwaPlanner>(DwaOptions{}, PlatformLimits{},
+                                      testing::TablePlatformFootprint());
+}
+
+// Lowest and highest y of the route's waypoints in the corridors' x range.
+bool RouteBelowIsland(const RoadmapQuery& q) {
+  for (const auto& w : q.waypoints) {
+    if (w.x > 6.4 && w.x < 8.6) return w.y < 3.0;
+  }
+  return q.waypoints[q.waypoints.size() - 2].y < 3.0;
+}
+
+std::string Describe(const std::vector<NavigationEvent>& events) {
+  std::string out;
+  for (const auto& e : events) {
+    out += std::to_string(e.t) + " " + e.kind + " " + e.node + ": " + e.detail + "\n";
+  }
+  return out;
+}
+
+void ExpectReachesGoalSafely(LocalPlanner* planner) {
+  const Scene scene = IslandScene();
+  Roadmap map = IslandRoadmap();
+  const KinematicRun run =
+      RunKinematic(&map, scene, planner, NavigatorOptions{}, RunOptions(), kStart, kGoal);
+  ASSERT_TRUE(run.reached_goal) << ToString(run.final_state) << " at t = " << run.time << "\n"
+                                << Describe(run.events);
+  EXPECT_EQ(run.collisions, 0);
+  EXPECT_GT(run.min_clearance, 0.0);
+  const Pose2 end = run.samples.back().pose;
+  EXPECT_LT((end.position() - kGoal.position()).norm(), PlatformLimits{}.arrive_tolerance);
+  // The path is at least the straight line and the run ends by t_max.
+  EXPECT_GT(run.path_length, (kGoal.position() - kStart.position()).norm());
+  EXPECT_LT(run.time, RunOptions().t_max);
+}
+
+TEST(Navigator, FuzzyBandReachesTheGoalWithoutCollision) { ExpectReachesGoalSafely(Fuzzy().get()); }
+
+TEST(Navigator, DynamicWindowReachesTheGoalWithoutCollision) {
+  ExpectReachesGoalSafely(Dwa().get());
+}
+
+TEST(Navigator, ABandCutByAMovingObstacleSendsTheRobotBackAndReroutes) {
+  Scene scene = IslandScene();
+  Roadmap map = IslandRoadmap();
+  const RoadmapQuery first = Roadmap(map).query(scene, kStart, kGoal);
+  ASSERT_TRUE(first.solved());
+  // A barrier slides into the corridor the first route takes (from outside
+  // the world) and stays there: the map does not know it, the sonar sees it.
+  const bool below = RouteBelowIsland(first);
+  MovingObstacle barrier;
+  barrier.name = "barrier";
+  barrier.footprint_B = {{-0.2, -0.8}, {0.2, -0.8}, {0.2, 0.8}, {-0.2, 0.8}};
+  barrier.times = {0.0, 6.0};
+  barrier.poses = below ? std::vector<Pose2>{{7.5, -2.0, 0}, {7.5, 0.75, 0}}
+                        : std::vector<Pose2>{{7.5, 8.0, 0}, {7.5, 5.25, 0}};
+  scene.moving.push_back(barrier);
+  auto planner = Fuzzy();
+  const KinematicRun run =
+      RunKinematic(&map, scene, planner.get(), NavigatorOptions{}, RunOptions(), kStart, kGoal);
+  std::vector<std::string> kinds;
+  for (const auto& e : run.events) kinds.push_back(e.kind);
+  ASSERT_TRUE(run.reached_goal) << ToString(run.final_state) << "\n" << Describe(run.events);
+  EXPECT_EQ(run.collisions, 0);
+  // The first separation is followed by the return to the leg's first node
+  // and a replanning from it.
+  size_t cut = 0;
+  while (cut < run.events.size() && run.events[cut].kind != "band_separated") ++cut;
+  ASSERT_LT(cut + 3, run.events.size()) << ::testing::PrintToString(kinds);
+  EXPECT_EQ(run.events[cut + 1].kind, "return_to_node");
+  EXPECT_EQ(run.events[cut + 2].kind, "node_reached");
+  EXPECT_EQ(run.events[cut + 2].node, run.events[cut + 1].node);
+  EXPECT_EQ(run.events[cut + 3].kind, "replanned");
+  // The route that reached the goal takes the other corridor.
+  ASSERT_GE(run.routes.size(), 2u);
+  EXPECT_NE(RouteBelowIsland(run.routes.back()), below);
+  EXPECT_EQ(run.events.back().kind, "goal_reached");
+}
+
+TEST(Navigator, AnUnreachableGoalIsAStatus) {
+  Scene scene = IslandScene();
+  Roadmap map = IslandRoadmap();
+  auto planner = Fuzzy();
+  // The goal inside the island: invalid, reported as an event, no exception.
+  const KinematicRun run = RunKinematic(&map, scene, planner.get(), NavigatorOptions{},
+                                        RunOptions(), kStart, {7.5, 3.0, 0.0});
+  EXPECT_EQ(run.final_state, Navigator::State::kFailed);
+  ASSERT_FALSE(run.events.empty());
+  EXPECT_EQ(run.events.front().kind, "no_path");
+  EXPECT_THAT(run.events.front().detail, HasSubstr("goal (7.5, 3, 0) is outside the world"));
+}
+
+TEST(Navigator, RuleFileWithoutThePlannersVariablesIsRefused) {
+  const std::string path = ::testing::TempDir() + "/two_inputs.fll";
+  std::ofstream(path) << "Engine: e\nInputVariable: d_v\n  range: -1 1\n  term: A Triangle -1 0 1\n"
+                         "OutputVariable: F_v\n  range: 0 1\n  term: Z Constant 0\n"
+                         "RuleBlock: r\n  rule: if d_v is A then F_v is Z\n";
+  FuzzyBandOptions o;
+  o.rules = path;
+  EXPECT_THAT(testing::InputErrorOf([&] {
+                FuzzyBandPlanner(o, PlatformLimits{}, testing::TablePlatformFootprint());
+              }),
+              HasSubstr("needs exactly the inputs d_v, e_v, q_s and the outputs F_v, X_G"));
+}
+
+}  // namespace
+}  // namespace mobman
