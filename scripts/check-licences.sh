@@ -2,7 +2,9 @@
 # Fails if a binary loads a GPL library (the product is Apache-2.0):
 # SuiteSparse's SPQR, CHOLMOD and UMFPACK (what Debian's libceres pulls in,
 # hence the project's own Ceres build), fuzzylite, GSL, readline, or
-# Debian's shared libceres itself.
+# Debian's shared libceres itself. OMPL (BSD-3) brings ODE (used under its
+# BSD-3 option of the LGPL-2.1+/BSD dual licence), libccd (BSD-3) and Boost
+# (BSL-1.0): all permissive.
 # Usage: bash scripts/check-licences.sh BINARY...
 set -euo pipefail
 denied='libspqr|libcholmod|libumfpack|libfuzzylite|libgsl|libreadline|libceres'

@@ -11,10 +11,12 @@ add_library(mobman_studies
   src/identify.cc
   src/excite.cc
   src/idloop.cc
-  src/fuzzy_command.cc)
+  src/fuzzy_command.cc
+  src/scenario.cc
+  src/plan.cc)
 target_include_directories(mobman_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(mobman_studies
-  PUBLIC nlohmann_json::nlohmann_json mobman_model mobman_integrators mobman_control mobman_identification CLI11::CLI11
+  PUBLIC nlohmann_json::nlohmann_json mobman_model mobman_integrators mobman_control mobman_planning mobman_identification CLI11::CLI11
   PRIVATE yaml-cpp mobman_warnings)
 target_compile_definitions(mobman_studies PRIVATE MOBMAN_DATA_DIR="${MOBMAN_DATA_DIR}")
 

@@ -78,51 +78,90 @@ void Navigator::setRoute(RoadmapQuery q) {
   full_route_ = q;
   span_.clear();
   for (size_t k = 0; k < q.nodes.size(); ++k) span_.push_back(k);
-  if (options_.shortcut && q.solved()) {
-    auto labelled = [&](size_t k) {
-      return q.nodes[k] >= 0 && !roadmap_->nodes()[q.nodes[k]].label.empty();
-    };
-    std::vector<size_t> kept{0};
-    const size_t last = q.nodes.size() - 1;
-    for (size_t i = 0; i < last;) {
-      size_t j = i + 1;
-      while (j < last && !labelled(j)) ++j;  // never past a labelled node
-      for (; j > i + 1; --j) {
-        const bool ends_on_nodes = q.nodes[i] >= 0 && q.nodes[j] >= 0;
-        const double margin = ends_on_nodes ? roadmap_->options().clearance : 0.0;
-        if (roadmap_->pathFree(memory_, q.waypoints[i], q.waypoints[j], margin)) break;
+  if (!q.solved()) {
+    route_ = std::move(q);
+    routes_.push_back(route_);
+    return;
+  }
+  const size_t last = q.nodes.size() - 1;
+  // The clearance a leg keeps: G's, or less where it starts or ends at a
+  // start or goal that has less itself.
+  auto margin = [&](size_t i, size_t j) {
+    double m = roadmap_->options().clearance;
+    for (size_t k : {i, j}) {
+      if (q.nodes[k] < 0) {
+        const Polygon fp = Transform(roadmap_->footprint(), q.waypoints[k]);
+        m = std::min(m, 0.9 * memory_.staticClearance(fp).distance);
       }
-      kept.push_back(j);
-      i = j;
     }
-    span_ = kept;
-    std::vector<int> nodes;
-    std::vector<Pose2> poses;
-    for (size_t k : kept) {
-      nodes.push_back(q.nodes[k]);
-      poses.push_back(q.waypoints[k]);
+    return m;
+  };
+  auto labelled = [&](size_t k) {
+    return q.nodes[k] >= 0 && !roadmap_->nodes()[q.nodes[k]].label.empty();
+  };
+  // 1. Shortcut: each kept waypoint joined to the farthest later one with a
+  //    free path (never past a labelled node).
+  std::vector<size_t> kept{0};
+  for (size_t i = 0; i < last;) {
+    size_t j = i + 1;
+    if (options_.shortcut) {
+      while (j < last && !labelled(j)) ++j;
+      for (; j > i + 1; --j) {
+        if (roadmap_->pathFree(memory_, q.waypoints[i], q.waypoints[j], margin(i, j))) break;
+      }
     }
-    q.nodes = std::move(nodes);
-    q.waypoints = std::move(poses);
+    kept.push_back(j);
+    i = j;
   }
-  if (options_.free_headings && q.solved()) {
-    // A milestone's heading is a random sample: pass through it forwards
-    // along the chord of its neighbours instead of manoeuvring to it (the
-    // platform turns on the spot where it must). The goal keeps its heading.
-    std::vector<Pose2> w = q.waypoints;
-    for (size_t k = 1; k + 1 < w.size(); ++k) {
-      const Eigen::Vector2d chord = q.waypoints[k + 1].position() - w[k - 1].position();
-      if (chord.norm() > 1e-6) w[k].theta = std::atan2(chord.y(), chord.x());
+  // 2. Free headings: a milestone's heading is a random sample; pass through
+  //    it forwards along the chord of its neighbours (and approach the goal
+  //    forwards: the platform turns on the spot to its heading there,
+  //    State::kAligning). A leg whose path is no longer free with the new
+  //    headings gets its shortcut undone and its nodes' own headings back,
+  //    until every leg is free again (the full route at its own headings is
+  //    the roadmap's, certified).
+  std::vector<char> own(q.nodes.size(), !options_.free_headings);
+  own[0] = 1;
+  auto heading = [&](size_t pos) {
+    const size_t k = kept[pos];
+    if (own[k] || pos == 0) return q.waypoints[k].theta;
+    const Eigen::Vector2d a = q.waypoints[kept[pos - 1]].position();
+    const Eigen::Vector2d b =
+        pos + 1 < kept.size() ? q.waypoints[kept[pos + 1]].position() : q.waypoints[k].position();
+    const Eigen::Vector2d chord = b - a;
+    return chord.norm() > 1e-6 ? std::atan2(chord.y(), chord.x()) : q.waypoints[k].theta;
+  };
+  for (int pass = 0; pass < int(2 * q.nodes.size()) + 2; ++pass) {
+    std::vector<Pose2> w;
+    for (size_t pos = 0; pos < kept.size(); ++pos) {
+      Pose2 p = q.waypoints[kept[pos]];
+      p.theta = heading(pos);
+      w.push_back(p);
     }
-    // The goal is approached forwards too; the platform turns on the spot
-    // to the goal's heading once there (State::kAligning).
-    if (w.size() >= 2) {
-      const Eigen::Vector2d last = w.back().position() - w[w.size() - 2].position();
-      if (last.norm() > 1e-6) w.back().theta = std::atan2(last.y(), last.x());
+    bool changed = false;
+    for (size_t pos = 0; pos + 1 < kept.size() && !changed; ++pos) {
+      const size_t i = kept[pos], j = kept[pos + 1];
+      if (roadmap_->pathFree(memory_, w[pos], w[pos + 1], margin(i, j))) continue;
+      if (j > i + 1) {
+        std::vector<size_t> between;
+        for (size_t k = i + 1; k < j; ++k) between.push_back(k);
+        kept.insert(kept.begin() + pos + 1, between.begin(), between.end());
+      }
+      own[i] = own[j] = 1;
+      changed = true;
     }
-    q.waypoints = std::move(w);
+    if (!changed) {
+      span_ = kept;
+      RoadmapQuery r = q;
+      r.nodes.clear();
+      r.waypoints = w;
+      for (size_t k : kept) r.nodes.push_back(q.nodes[k]);
+      route_ = std::move(r);
+      routes_.push_back(route_);
+      return;
+    }
   }
-  route_ = std::move(q);
+  route_ = std::move(q);  // not reached: the full route at own headings is free
   routes_.push_back(route_);
 }
 
@@ -294,7 +333,11 @@ LocalOutput Navigator::step(LocalInput in, const BandObstacles& obstacles, doubl
     for (const auto& e : obstacles.echoes_W) {
       StaticObstacle seen;
       seen.name = "sensed at t = " + FormatNumber(in.t, 4);
-      seen.center = e;
+      // The disc lies behind the echo, seen from the robot: the surface that
+      // answered is its near side.
+      const Eigen::Vector2d away = e - in.pose.position();
+      seen.center =
+          away.norm() > 1e-9 ? Eigen::Vector2d(e + options_.memory_radius * away.normalized()) : e;
       seen.radius = options_.memory_radius;
       memory_.obstacles.push_back(seen);
     }

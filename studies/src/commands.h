@@ -30,6 +30,7 @@ void RegisterIdentify(CLI::App& app);
 void RegisterExcite(CLI::App& app);
 void RegisterIdloop(CLI::App& app);
 void RegisterFuzzy(CLI::App& app);
+void RegisterPlan(CLI::App& app);
 
 /// Exit status of the command that ran (set by the callbacks).
 int& CommandStatus();

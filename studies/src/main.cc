@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   mobman::RegisterExcite(app);
   mobman::RegisterIdloop(app);
   mobman::RegisterFuzzy(app);
+  mobman::RegisterPlan(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -42,7 +42,8 @@ struct NavigatorOptions {
   /// toward the next one [m], > 0.
   double pass_radius = 0.35;
   /// When a band is cut, each unexplained echo of that moment is remembered
-  /// as a disc of this radius for every later query of the run [m], > 0
+  /// as a disc of this radius, just behind the echo as seen from the robot,
+  /// for every later query of the run [m], > 0
   /// (the return to the previous node does not clear it).
   double memory_radius = 0.15;
   /// The goal's heading is reached within this [rad], > 0.

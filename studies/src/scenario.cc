@@ -1,0 +1,435 @@
+#include "scenario.h"
+
+#include <cmath>
+
+#include "yaml_config.h"
+
+namespace mobman {
+
+namespace {
+
+std::string Line(const YAML::Node& n) { return "line " + std::to_string(n.Mark().line + 1); }
+
+std::vector<double> Numbers(const YamlConfig& f, const YAML::Node& n, const std::string& where,
+                            size_t min_size, size_t max_size, const std::string& path) {
+  std::vector<double> v;
+  if (n.IsSequence()) {
+    try {
+      v = n.as<std::vector<double>>();
+    } catch (const YAML::Exception&) {
+      v.clear();
+    }
+  }
+  if (v.size() < min_size || v.size() > max_size) {
+    throw InputError("scenario '" + path + "', " + Line(n) + ": " + where + " must be a list of " +
+                     (min_size == max_size
+                          ? std::to_string(min_size)
+                          : std::to_string(min_size) + " to " + std::to_string(max_size)) +
+                     " numbers");
+  }
+  (void)f;
+  return v;
+}
+
+Pose2 PoseOf(const YamlConfig& f, const YAML::Node& n, const std::string& where,
+             const std::string& path) {
+  const auto v = Numbers(f, n, where + " (x, y, theta)", 3, 3, path);
+  return {v[0], v[1], v[2]};
+}
+
+Polygon PolygonOf(const YamlConfig& f, const YAML::Node& n, const std::string& where,
+                  const std::string& path) {
+  if (!n.IsSequence()) {
+    throw InputError("scenario '" + path + "', " + Line(n) + ": " + where +
+                     " must be a list of [x, y] vertices");
+  }
+  Polygon p;
+  for (const auto& v : n) {
+    const auto xy = Numbers(f, v, where + " vertex", 2, 2, path);
+    p.emplace_back(xy[0], xy[1]);
+  }
+  return p;
+}
+
+}  // namespace
+
+std::string DefaultScenarioPath() { return DataDirectory() + "/scenarios/doorway.yaml"; }
+
+Polygon PlatformFootprint(const RobotDescription& robot, double margin) {
+  const Link& base = robot.link(robot.platform.root_link);
+  if (!base.has_box) {
+    throw InputError("robot '" + robot.urdf_path + "': link '" + base.name +
+                     "' has no box collision geometry, which gives the platform's footprint");
+  }
+  const Eigen::Vector3d c = base.box_pose.translation();
+  return RectangleFootprint(base.box_size.x(), base.box_size.y(), {c.x(), c.y()}, margin);
+}
+
+void Scenario::validate() const {
+  ValidateScene(scene, "scenario '" + source + "'");
+  roadmap.validate();
+  sonar.validate();
+  platform.validate();
+  band.validate();
+  dwa.validate();
+  navigator.validate();
+  run.validate();
+  if (!(footprint_margin >= 0) || !std::isfinite(footprint_margin)) {
+    throw InputError("scenario '" + source + "': robot.footprint_margin = " +
+                     FormatNumber(footprint_margin) + ", must be >= 0 [m]");
+  }
+  if (planner != "fuzzy-band" && planner != "dwa") {
+    throw InputError("scenario '" + source + "': run.planner = '" + planner +
+                     "', expected fuzzy-band or dwa");
+  }
+  if (std::abs(platform.turning_radius - roadmap.turning_radius) > 1e-12) {
+    throw InputError("scenario '" + source + "': platform.turning_radius (" +
+                     FormatNumber(platform.turning_radius) + ") and roadmap.turning_radius (" +
+                     FormatNumber(roadmap.turning_radius) +
+                     ") must agree: the band and the roadmap share the Reeds-Shepp metric");
+  }
+}
+
+Scenario LoadScenario(const std::string& path) {
+  const YamlConfig f("scenario", path);
+  Scenario s;
+  s.source = path;
+  if (f.empty()) throw InputError("scenario '" + path + "' is empty");
+  const YAML::Node& r = f.root();
+  f.CheckKeys(r, "",
+              {"world", "robot", "roadmap", "query", "sonar", "platform", "band", "dwa",
+               "navigator", "run"});
+  const YAML::Node w = r["world"];
+  if (!w) throw InputError("scenario '" + path + "': the 'world' section is missing");
+  f.CheckKeys(w, "world", {"bounds", "obstacles", "moving", "arm_obstacles"});
+  if (w["bounds"]) {
+    const auto b = Numbers(f, w["bounds"], "world.bounds (x_min, y_min, x_max, y_max)", 4, 4, path);
+    s.scene.bounds_min = {b[0], b[1]};
+    s.scene.bounds_max = {b[2], b[3]};
+  }
+  if (w["obstacles"]) {
+    for (const auto& o : w["obstacles"]) {
+      f.CheckKeys(o, "world.obstacles", {"name", "polygon", "disc"});
+      StaticObstacle so;
+      so.name = o["name"] ? o["name"].as<std::string>() : "obstacle " + Line(o);
+      if (o["polygon"] && o["disc"]) {
+        throw InputError("scenario '" + path + "', " + Line(o) + ": obstacle '" + so.name +
+                         "' has both a polygon and a disc: give one");
+      }
+      if (o["polygon"]) {
+        so.polygon = PolygonOf(f, o["polygon"], "world.obstacles." + so.name + ".polygon", path);
+      } else if (o["disc"]) {
+        f.CheckKeys(o["disc"], "world.obstacles." + so.name + ".disc", {"center", "radius"});
+        const auto c = Numbers(f, o["disc"]["center"], "disc.center", 2, 2, path);
+        so.center = {c[0], c[1]};
+        f.Read(o["disc"], "radius", &so.radius, "world.obstacles." + so.name + ".disc");
+      } else {
+        throw InputError("scenario '" + path + "', " + Line(o) + ": obstacle '" + so.name +
+                         "' needs a polygon or a disc");
+      }
+      s.scene.obstacles.push_back(so);
+    }
+  }
+  if (w["moving"]) {
+    for (const auto& o : w["moving"]) {
+      f.CheckKeys(o, "world.moving", {"name", "footprint", "radius", "waypoints", "velocity"});
+      MovingObstacle m;
+      m.name = o["name"] ? o["name"].as<std::string>() : "moving " + Line(o);
+      const std::string where = "world.moving." + m.name;
+      if (o["footprint"]) m.footprint_B = PolygonOf(f, o["footprint"], where + ".footprint", path);
+      f.Read(o, "radius", &m.radius, where);
+      if (!o["waypoints"] || !o["waypoints"].IsSequence()) {
+        throw InputError("scenario '" + path + "', " + Line(o) + ": " + where +
+                         ".waypoints must be a list of [t, x, y] or [t, x, y, theta]");
+      }
+      for (const auto& wp : o["waypoints"]) {
+        const auto v = Numbers(f, wp, where + ".waypoints entry (t, x, y[, theta])", 3, 4, path);
+        m.times.push_back(v[0]);
+        m.poses.push_back({v[1], v[2], v.size() > 3 ? v[3] : 0.0});
+      }
+      if (o["velocity"]) {
+        const auto v = Numbers(f, o["velocity"], where + ".velocity", 2, 2, path);
+        m.velocity = {v[0], v[1]};
+      }
+      s.scene.moving.push_back(m);
+    }
+  }
+  if (w["arm_obstacles"]) {
+    for (const auto& o : w["arm_obstacles"]) {
+      f.CheckKeys(o, "world.arm_obstacles", {"name", "box", "cylinder"});
+      ArmObstacle a;
+      a.name = o["name"] ? o["name"].as<std::string>() : "arm obstacle " + Line(o);
+      const std::string where = "world.arm_obstacles." + a.name;
+      if (o["box"]) {
+        f.CheckKeys(o["box"], where + ".box", {"center", "size", "yaw"});
+        a.kind = ArmObstacle::Kind::kBox;
+        const auto c = Numbers(f, o["box"]["center"], where + ".box.center", 3, 3, path);
+        const auto z = Numbers(f, o["box"]["size"], where + ".box.size", 3, 3, path);
+        a.center = {c[0], c[1], c[2]};
+        a.size = {z[0], z[1], z[2]};
+        f.Read(o["box"], "yaw", &a.yaw, where + ".box");
+      } else if (o["cylinder"]) {
+        f.CheckKeys(o["cylinder"], where + ".cylinder", {"center", "radius", "z"});
+        a.kind = ArmObstacle::Kind::kCylinder;
+        const auto c = Numbers(f, o["cylinder"]["center"], where + ".cylinder.center", 2, 2, path);
+        const auto z =
+            Numbers(f, o["cylinder"]["z"], where + ".cylinder.z (z_min, z_max)", 2, 2, path);
+        a.center = {c[0], c[1], 0.0};
+        a.z_min = z[0];
+        a.z_max = z[1];
+        f.Read(o["cylinder"], "radius", &a.radius, where + ".cylinder");
+      } else {
+        throw InputError("scenario '" + path + "', " + Line(o) + ": " + where +
+                         " needs a box or a cylinder");
+      }
+      s.scene.arm_obstacles.push_back(a);
+    }
+  }
+  if (const YAML::Node n = r["robot"]) {
+    f.CheckKeys(n, "robot", {"footprint_margin"});
+    f.Read(n, "footprint_margin", &s.footprint_margin, "robot");
+  }
+  if (const YAML::Node n = r["roadmap"]) {
+    f.CheckKeys(n, "roadmap",
+                {"nodes", "neighbours", "turning_radius", "resolution", "clearance", "seed",
+                 "max_learning_time", "labels"});
+    f.Read(n, "nodes", &s.roadmap.nodes, "roadmap");
+    f.Read(n, "neighbours", &s.roadmap.neighbours, "roadmap");
+    f.Read(n, "turning_radius", &s.roadmap.turning_radius, "roadmap");
+    f.Read(n, "resolution", &s.roadmap.resolution, "roadmap");
+    f.Read(n, "clearance", &s.roadmap.clearance, "roadmap");
+    f.Read(n, "seed", &s.roadmap.seed, "roadmap");
+    f.Read(n, "max_learning_time", &s.roadmap.max_learning_time, "roadmap");
+    if (n["labels"]) {
+      if (!n["labels"].IsMap()) {
+        throw InputError("scenario '" + path + "', " + Line(n["labels"]) +
+                         ": roadmap.labels must map names to [x, y, theta]");
+      }
+      for (const auto& kv : n["labels"]) {
+        const std::string label = kv.first.as<std::string>();
+        s.labels.emplace_back(label, PoseOf(f, kv.second, "roadmap.labels." + label, path));
+      }
+    }
+  }
+  s.platform.turning_radius = s.roadmap.turning_radius;
+  if (const YAML::Node n = r["query"]) {
+    f.CheckKeys(n, "query", {"start", "goal"});
+    if (n["start"]) s.start = PoseOf(f, n["start"], "query.start", path);
+    if (n["goal"]) s.goal = PoseOf(f, n["goal"], "query.goal", path);
+  }
+  if (!r["query"] || !r["query"]["start"] || !r["query"]["goal"]) {
+    throw InputError("scenario '" + path + "': query.start and query.goal are required");
+  }
+  if (const YAML::Node n = r["sonar"]) {
+    f.CheckKeys(n, "sonar",
+                {"count", "mount_angles", "mount_radius", "beam_width", "rays_per_beam",
+                 "max_range", "noise_sd", "rate", "seed"});
+    f.Read(n, "count", &s.sonar.count, "sonar");
+    if (n["mount_angles"]) {
+      s.sonar.mount_angles = Numbers(f, n["mount_angles"], "sonar.mount_angles", 1, 1024, path);
+    }
+    f.Read(n, "mount_radius", &s.sonar.mount_radius, "sonar");
+    f.Read(n, "beam_width", &s.sonar.beam_width, "sonar");
+    f.Read(n, "rays_per_beam", &s.sonar.rays_per_beam, "sonar");
+    f.Read(n, "max_range", &s.sonar.max_range, "sonar");
+    f.Read(n, "noise_sd", &s.sonar.noise_sd, "sonar");
+    f.Read(n, "rate", &s.sonar.rate, "sonar");
+    f.Read(n, "seed", &s.sonar.seed, "sonar");
+  }
+  if (const YAML::Node n = r["platform"]) {
+    f.CheckKeys(n, "platform",
+                {"max_speed", "min_speed", "max_reverse_speed", "max_yaw_rate", "max_accel",
+                 "max_yaw_accel", "arrive_tolerance"});
+    f.Read(n, "max_speed", &s.platform.max_speed, "platform");
+    f.Read(n, "min_speed", &s.platform.min_speed, "platform");
+    f.Read(n, "max_reverse_speed", &s.platform.max_reverse_speed, "platform");
+    f.Read(n, "max_yaw_rate", &s.platform.max_yaw_rate, "platform");
+    f.Read(n, "max_accel", &s.platform.max_accel, "platform");
+    f.Read(n, "max_yaw_accel", &s.platform.max_yaw_accel, "platform");
+    f.Read(n, "arrive_tolerance", &s.platform.arrive_tolerance, "platform");
+  }
+  if (const YAML::Node n = r["band"]) {
+    f.CheckKeys(n, "band",
+                {"rules", "approach_distance", "longest_edge", "lookahead", "safety_horizon",
+                 "safety_margin", "max_off_band", "stall_time", "contraction_gain",
+                 "repulsion_gain", "influence_distance", "max_move", "min_radius", "spacing",
+                 "max_bubbles", "cusp_tolerance"});
+    f.Read(n, "rules", &s.band.rules, "band");
+    f.Read(n, "approach_distance", &s.band.approach_distance, "band");
+    f.Read(n, "longest_edge", &s.band.longest_edge, "band");
+    f.Read(n, "lookahead", &s.band.lookahead, "band");
+    f.Read(n, "safety_horizon", &s.band.safety_horizon, "band");
+    f.Read(n, "safety_margin", &s.band.safety_margin, "band");
+    f.Read(n, "max_off_band", &s.band.max_off_band, "band");
+    f.Read(n, "stall_time", &s.band.stall_time, "band");
+    f.Read(n, "contraction_gain", &s.band.band.contraction_gain, "band");
+    f.Read(n, "repulsion_gain", &s.band.band.repulsion_gain, "band");
+    f.Read(n, "influence_distance", &s.band.band.influence_distance, "band");
+    f.Read(n, "max_move", &s.band.band.max_move, "band");
+    f.Read(n, "min_radius", &s.band.band.min_radius, "band");
+    f.Read(n, "spacing", &s.band.band.spacing, "band");
+    f.Read(n, "max_bubbles", &s.band.band.max_bubbles, "band");
+    f.Read(n, "cusp_tolerance", &s.band.band.cusp_tolerance, "band");
+  }
+  if (const YAML::Node n = r["dwa"]) {
+    f.CheckKeys(n, "dwa",
+                {"speed_samples", "yaw_rate_samples", "horizon", "sim_step", "heading_weight",
+                 "clearance_weight", "speed_weight", "progress_weight", "clearance_cap",
+                 "lookahead", "stall_time"});
+    f.Read(n, "speed_samples", &s.dwa.speed_samples, "dwa");
+    f.Read(n, "yaw_rate_samples", &s.dwa.yaw_rate_samples, "dwa");
+    f.Read(n, "horizon", &s.dwa.horizon, "dwa");
+    f.Read(n, "sim_step", &s.dwa.sim_step, "dwa");
+    f.Read(n, "heading_weight", &s.dwa.heading_weight, "dwa");
+    f.Read(n, "clearance_weight", &s.dwa.clearance_weight, "dwa");
+    f.Read(n, "speed_weight", &s.dwa.speed_weight, "dwa");
+    f.Read(n, "progress_weight", &s.dwa.progress_weight, "dwa");
+    f.Read(n, "clearance_cap", &s.dwa.clearance_cap, "dwa");
+    f.Read(n, "lookahead", &s.dwa.lookahead, "dwa");
+    f.Read(n, "stall_time", &s.dwa.stall_time, "dwa");
+  }
+  if (const YAML::Node n = r["navigator"]) {
+    f.CheckKeys(n, "navigator",
+                {"max_replans", "hold_time", "max_return_retries", "shortcut", "free_headings",
+                 "pass_radius", "memory_radius", "heading_tolerance"});
+    f.Read(n, "max_replans", &s.navigator.max_replans, "navigator");
+    f.Read(n, "hold_time", &s.navigator.hold_time, "navigator");
+    f.Read(n, "max_return_retries", &s.navigator.max_return_retries, "navigator");
+    f.Read(n, "shortcut", &s.navigator.shortcut, "navigator");
+    f.Read(n, "free_headings", &s.navigator.free_headings, "navigator");
+    f.Read(n, "pass_radius", &s.navigator.pass_radius, "navigator");
+    f.Read(n, "memory_radius", &s.navigator.memory_radius, "navigator");
+    f.Read(n, "heading_tolerance", &s.navigator.heading_tolerance, "navigator");
+  }
+  if (const YAML::Node n = r["run"]) {
+    f.CheckKeys(n, "run", {"dt", "t_max", "planner"});
+    f.Read(n, "dt", &s.run.dt, "run");
+    f.Read(n, "t_max", &s.run.t_max, "run");
+    f.Read(n, "planner", &s.planner, "run");
+  }
+  s.run.sonar = s.sonar;
+  s.validate();
+  return s;
+}
+
+nlohmann::ordered_json ScenarioJson(const Scenario& s) {
+  using J = nlohmann::ordered_json;
+  auto pose = [](const Pose2& p) { return J::array({p.x, p.y, p.theta}); };
+  auto poly = [](const Polygon& p) {
+    J a = J::array();
+    for (const auto& v : p) a.push_back({v.x(), v.y()});
+    return a;
+  };
+  J world = {{"bounds",
+              {s.scene.bounds_min.x(), s.scene.bounds_min.y(), s.scene.bounds_max.x(),
+               s.scene.bounds_max.y()}}};
+  world["obstacles"] = J::array();
+  for (const auto& o : s.scene.obstacles) {
+    world["obstacles"].push_back(
+        o.isDisc() ? J{{"name", o.name},
+                       {"disc", {{"center", {o.center.x(), o.center.y()}}, {"radius", o.radius}}}}
+                   : J{{"name", o.name}, {"polygon", poly(o.polygon)}});
+  }
+  world["moving"] = J::array();
+  for (const auto& m : s.scene.moving) {
+    J wps = J::array();
+    for (size_t k = 0; k < m.poses.size(); ++k) {
+      wps.push_back({m.times[k], m.poses[k].x, m.poses[k].y, m.poses[k].theta});
+    }
+    world["moving"].push_back({{"name", m.name},
+                               {"footprint", poly(m.footprint_B)},
+                               {"radius", m.radius},
+                               {"waypoints", wps},
+                               {"velocity", {m.velocity.x(), m.velocity.y()}}});
+  }
+  world["arm_obstacles"] = J::array();
+  for (const auto& a : s.scene.arm_obstacles) {
+    world["arm_obstacles"].push_back(
+        a.kind == ArmObstacle::Kind::kBox
+            ? J{{"name", a.name},
+                {"box",
+                 {{"center", {a.center.x(), a.center.y(), a.center.z()}},
+                  {"size", {a.size.x(), a.size.y(), a.size.z()}},
+                  {"yaw", a.yaw}}}}
+            : J{{"name", a.name},
+                {"cylinder",
+                 {{"center", {a.center.x(), a.center.y()}},
+                  {"radius", a.radius},
+                  {"z", {a.z_min, a.z_max}}}}});
+  }
+  J labels = J::object();
+  for (const auto& [name, p] : s.labels) labels[name] = pose(p);
+  const auto& b = s.band.band;
+  return {{"source", s.source},
+          {"world", world},
+          {"robot", {{"footprint_margin", s.footprint_margin}}},
+          {"roadmap",
+           {{"nodes", s.roadmap.nodes},
+            {"neighbours", s.roadmap.neighbours},
+            {"turning_radius", s.roadmap.turning_radius},
+            {"resolution", s.roadmap.resolution},
+            {"clearance", s.roadmap.clearance},
+            {"seed", s.roadmap.seed},
+            {"max_learning_time", s.roadmap.max_learning_time},
+            {"labels", labels}}},
+          {"query", {{"start", pose(s.start)}, {"goal", pose(s.goal)}}},
+          {"sonar",
+           {{"count", s.sonar.count},
+            {"mount_angles", s.sonar.mount_angles},
+            {"mount_radius", s.sonar.mount_radius},
+            {"beam_width", s.sonar.beam_width},
+            {"rays_per_beam", s.sonar.rays_per_beam},
+            {"max_range", s.sonar.max_range},
+            {"noise_sd", s.sonar.noise_sd},
+            {"rate", s.sonar.rate},
+            {"seed", s.sonar.seed}}},
+          {"platform",
+           {{"max_speed", s.platform.max_speed},
+            {"min_speed", s.platform.min_speed},
+            {"max_reverse_speed", s.platform.max_reverse_speed},
+            {"max_yaw_rate", s.platform.max_yaw_rate},
+            {"max_accel", s.platform.max_accel},
+            {"max_yaw_accel", s.platform.max_yaw_accel},
+            {"arrive_tolerance", s.platform.arrive_tolerance}}},
+          {"band",
+           {{"rules", s.band.rules.empty() ? DefaultPlatformRules() : s.band.rules},
+            {"approach_distance", s.band.approach_distance},
+            {"longest_edge", s.band.longest_edge},
+            {"lookahead", s.band.lookahead},
+            {"safety_horizon", s.band.safety_horizon},
+            {"safety_margin", s.band.safety_margin},
+            {"max_off_band", s.band.max_off_band},
+            {"stall_time", s.band.stall_time},
+            {"contraction_gain", b.contraction_gain},
+            {"repulsion_gain", b.repulsion_gain},
+            {"influence_distance", b.influence_distance},
+            {"max_move", b.max_move},
+            {"min_radius", b.min_radius},
+            {"spacing", b.spacing},
+            {"max_bubbles", b.max_bubbles},
+            {"cusp_tolerance", b.cusp_tolerance}}},
+          {"dwa",
+           {{"speed_samples", s.dwa.speed_samples},
+            {"yaw_rate_samples", s.dwa.yaw_rate_samples},
+            {"horizon", s.dwa.horizon},
+            {"sim_step", s.dwa.sim_step},
+            {"heading_weight", s.dwa.heading_weight},
+            {"clearance_weight", s.dwa.clearance_weight},
+            {"speed_weight", s.dwa.speed_weight},
+            {"progress_weight", s.dwa.progress_weight},
+            {"clearance_cap", s.dwa.clearance_cap},
+            {"lookahead", s.dwa.lookahead},
+            {"stall_time", s.dwa.stall_time}}},
+          {"navigator",
+           {{"max_replans", s.navigator.max_replans},
+            {"hold_time", s.navigator.hold_time},
+            {"max_return_retries", s.navigator.max_return_retries},
+            {"shortcut", s.navigator.shortcut},
+            {"free_headings", s.navigator.free_headings},
+            {"pass_radius", s.navigator.pass_radius},
+            {"memory_radius", s.navigator.memory_radius},
+            {"heading_tolerance", s.navigator.heading_tolerance}}},
+          {"run", {{"dt", s.run.dt}, {"t_max", s.run.t_max}, {"planner", s.planner}}}};
+}
+
+}  // namespace mobman
