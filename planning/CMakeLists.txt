@@ -15,6 +15,8 @@ add_library(mobman_planning
   src/elastic_band.cc
   src/local_planner.cc
   src/navigator.cc
+  src/arm_planner.cc
+  src/cooperative.cc
 )
 target_include_directories(mobman_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(mobman_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include "mobman/model/robot_description.h"
 
@@ -193,13 +191,6 @@ bool ElasticBand::repair(const BandObstacles& obstacles) {
     if (mid.radius < options_.min_radius) mid = nudge(mid, a, b, obstacles);
     if (mid.radius < options_.min_radius || int(bubbles_.size()) >= options_.max_bubbles ||
         d < 2 * options_.min_radius) {
-      if (getenv("BANDDBG")) {
-        fprintf(stderr, "SEP n=%zu i=%zu d=%g ra=%g rb=%g mid r=%g\n", bubbles_.size(), i, d,
-                a.radius, b.radius, mid.radius);
-        for (auto& x : bubbles_)
-          fprintf(stderr, "   %.3f %.3f %.3f r %.3f dir %d\n", x.pose.x, x.pose.y, x.pose.theta,
-                  x.radius, x.direction);
-      }
       separated_ = true;
       reason_ = "gap between bubbles " + std::to_string(i) + " and " + std::to_string(i + 1) +
                 " at " + Where(mid.pose) + ": clearance " + FormatNumber(mid.clearance, 3) +

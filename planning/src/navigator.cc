@@ -205,7 +205,15 @@ bool Navigator::beginLeg(const Pose2& robot, const BandObstacles& obstacles) {
     fallback.push_back(full_route_.waypoints[j]);
   }
   if (!fallback.empty() && route_.nodes[target_] == RoadmapQuery::kGoal) fallback.back() = goal_;
-  return planner_->startLeg(robot, route_.waypoints[target_], obstacles, fallback);
+  Pose2 target = route_.waypoints[target_];
+  if (options_.free_headings && route_.nodes[target_] == RoadmapQuery::kGoal) {
+    // The last leg heads straight for the goal (the platform turns to the
+    // goal's heading on the spot, State::kAligning): no manoeuvre before it.
+    const Eigen::Vector2d to = target.position() - robot.position();
+    if (to.norm() > 1e-6) target.theta = std::atan2(to.y(), to.x());
+  }
+  route_.waypoints[target_] = target;
+  return planner_->startLeg(robot, target, obstacles, fallback);
 }
 
 LocalOutput Navigator::align(const LocalInput& in, const BandObstacles& obstacles, double dt) {

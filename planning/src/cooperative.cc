@@ -1,0 +1,214 @@
+#include "mobman/planning/cooperative.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "mobman/model/support_polygon.h"
+
+namespace mobman {
+
+StabilityModel::StabilityModel(const RobotDescription& robot, double gravity)
+    : arm_(BuildArmStructure(robot, gravity)), gravity_(gravity) {
+  // Pose of every link in its carrier's frame at q = 0: the carrier is the
+  // platform root (-1) or the nearest arm link above it.
+  std::map<std::string, int> arm_index;
+  for (int k = 0; k < arm_.n(); ++k) arm_index[arm_.link_names[k]] = k;
+  std::map<std::string, const Joint*> parent_joint;
+  for (const auto& j : robot.joints) parent_joint[j.child] = &j;
+  arm_mass_.assign(arm_.n(), 0.0);
+  arm_com_link_.assign(arm_.n(), Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> arm_moment(arm_.n(), Eigen::Vector3d::Zero());
+  Eigen::Vector3d platform_moment = Eigen::Vector3d::Zero();
+  for (const auto& link : robot.links) {
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();  // carrier <- link
+    std::string name = link.name;
+    int carrier = -1;
+    while (true) {
+      auto a = arm_index.find(name);
+      if (a != arm_index.end()) {
+        carrier = a->second;
+        break;
+      }
+      auto p = parent_joint.find(name);
+      if (p == parent_joint.end()) break;  // the root
+      X = p->second->origin * X;
+      name = p->second->parent;
+    }
+    const double m = link.inertia.mass;
+    const Eigen::Vector3d c = X * link.inertia.com;
+    if (carrier < 0) {
+      platform_mass_ += m;
+      platform_moment += m * c;
+    } else {
+      arm_mass_[carrier] += m;
+      arm_moment[carrier] += m * c;
+    }
+  }
+  if (robot.payload.mass > 0) {
+    auto a = arm_index.find(robot.payload.link);
+    if (a != arm_index.end()) {
+      arm_mass_[a->second] += robot.payload.mass;
+      arm_moment[a->second] += robot.payload.mass * robot.payload.position;
+    }
+  }
+  platform_com_B_ = platform_mass_ > 0 ? Eigen::Vector3d(platform_moment / platform_mass_)
+                                       : Eigen::Vector3d::Zero();
+  for (int k = 0; k < arm_.n(); ++k) {
+    if (arm_mass_[k] > 0) arm_com_link_[k] = arm_moment[k] / arm_mass_[k];
+  }
+  // The arm base's pose in the platform frame (fixed joints from the root).
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  std::string name = robot.arm_base_link;
+  while (parent_joint.count(name)) {
+    X = parent_joint[name]->origin * X;
+    name = parent_joint[name]->parent;
+  }
+  X_B_base_ = X;
+  // Support polygon: the wheel contacts (under the wheel joints) and casters.
+  std::vector<Eigen::Vector2d> contacts = robot.platform.caster_points;
+  for (const auto& wheel : {robot.platform.left_wheel_joint, robot.platform.right_wheel_joint}) {
+    const Eigen::Vector3d o = robot.joint(wheel).origin.translation();
+    contacts.emplace_back(o.x(), o.y());
+  }
+  support_B_ = ConvexHull(contacts);
+  for (const auto& p : support_B_) support_center_B_ += p / double(support_B_.size());
+}
+
+Eigen::Vector3d StabilityModel::centerOfMass(const Eigen::VectorXd& q) const {
+  Eigen::Vector3d moment = platform_mass_ * platform_com_B_;
+  double mass = platform_mass_;
+  Eigen::Isometry3d X = X_B_base_;
+  for (int k = 0; k < arm_.n(); ++k) {
+    X = X * arm_.X_parent_joint[k] * Eigen::Isometry3d(Eigen::AngleAxisd(q[k], arm_.axis[k]));
+    moment += arm_mass_[k] * (X * arm_com_link_[k]);
+    mass += arm_mass_[k];
+  }
+  return moment / mass;
+}
+
+double StabilityModel::margin(const Eigen::VectorXd& q, const Eigen::Vector2d& a_B,
+                              Eigen::Vector2d* zmp_B) const {
+  const Eigen::Vector3d c = centerOfMass(q);
+  const Eigen::Vector2d zmp = c.head<2>() - (c.z() / gravity_) * a_B;
+  if (zmp_B) *zmp_B = zmp;
+  return SignedDistanceToConvexPolygon(support_B_, zmp);
+}
+
+double StabilityModel::normalisedStability(const Eigen::VectorXd& q, const Eigen::Vector2d& a_B,
+                                           double reference) const {
+  Eigen::Vector2d zmp;
+  const double m = margin(q, a_B, &zmp);
+  const double magnitude = std::clamp(1.0 - m / std::max(reference, 1e-9), 0.0, 1.0);
+  Eigen::Vector2d half = Eigen::Vector2d::Zero();
+  for (const auto& p : support_B_) half = half.cwiseMax((p - support_center_B_).cwiseAbs());
+  const Eigen::Vector2d d = zmp - support_center_B_;
+  // The side that dominates relative to the polygon's half extent decides:
+  // left (+y) or back (-x) is negative, as the paper's LF/BC sets.
+  const bool lateral = std::abs(d.y()) / half.y() >= std::abs(d.x()) / half.x();
+  const double sign = lateral ? (d.y() > 0 ? -1.0 : 1.0) : (d.x() < 0 ? -1.0 : 1.0);
+  return sign * magnitude;
+}
+
+void CooperativeOptions::validate(int joints) const {
+  auto fail = [](const std::string& f, const std::string& what) {
+    throw InputError("Invalid option: cooperative." + f + " " + what);
+  };
+  if (travel_pose.size() != 0 && travel_pose.size() != joints) {
+    fail("travel_pose", "has " + std::to_string(travel_pose.size()) + " angles, expected " +
+                            std::to_string(joints));
+  }
+  if (narrow_pose.size() != 0 && narrow_pose.size() != joints) {
+    fail("narrow_pose", "has " + std::to_string(narrow_pose.size()) + " angles, expected " +
+                            std::to_string(joints));
+  }
+  if (!(waist_correction >= 0))
+    fail("waist_correction", "= " + FormatNumber(waist_correction) + ", must be >= 0");
+  if (!(shoulder_correction >= 0)) {
+    fail("shoulder_correction", "= " + FormatNumber(shoulder_correction) + ", must be >= 0");
+  }
+  if (!(narrow_dv > 0 && narrow_dv < 1))
+    fail("narrow_dv", "= " + FormatNumber(narrow_dv) + ", must be in (0, 1)");
+  if (!(min_margin >= 0)) fail("min_margin", "= " + FormatNumber(min_margin) + ", must be >= 0");
+}
+
+CooperativePlanner::CooperativePlanner(StabilityModel model, CooperativeOptions options,
+                                       Navigator* navigator)
+    : model_(std::move(model)), options_(std::move(options)), navigator_(navigator) {
+  const int n = model_.arm().n();
+  options_.validate(n);
+  // Built-in poses for a 5-joint arm like the RV-M1: the upper arm upright,
+  // the forearm folded back over it (travel), or tucked further (narrow).
+  if (options_.travel_pose.size() == 0) {
+    options_.travel_pose = Eigen::VectorXd::Zero(n);
+    if (n >= 3) options_.travel_pose.head(3) << 0.0, 0.2, 1.2;
+  }
+  if (options_.narrow_pose.size() == 0) {
+    options_.narrow_pose = options_.travel_pose;
+    if (n >= 3) options_.narrow_pose.head(3) << 0.0, 0.0, 1.6;
+  }
+  reference_ = model_.margin(options_.travel_pose, Eigen::Vector2d::Zero());
+}
+
+CooperativeStep CooperativePlanner::step(const LocalInput& in_raw, const BandObstacles& obstacles,
+                                         double dt, const Eigen::VectorXd& q_arm,
+                                         const Eigen::VectorXd& task_pose) {
+  CooperativeStep out;
+  LocalInput in = in_raw;
+  const Eigen::Vector2d a_now(0.0, in.v * in.omega);
+  out.q_s = model_.normalisedStability(q_arm, a_now, reference_);
+  in.q_s = out.q_s;
+  // 1. The platform first.
+  out.platform = navigator_->step(in, obstacles, dt);
+  // 2. The stability constraint on its command: the acceleration it asks
+  //    for (forward dv/dt, centripetal v omega) must leave the ZMP at least
+  //    min_margin inside; otherwise the change of speed is scaled down.
+  auto predicted = [&](double v, double w) {
+    return model_.margin(q_arm, Eigen::Vector2d((v - in.v) / std::max(dt, 1e-6), v * w));
+  };
+  out.margin = predicted(out.platform.v, out.platform.omega);
+  if (out.margin < options_.min_margin) {
+    double lo = 0.0, hi = 1.0;  // fraction of the commanded change kept
+    for (int k = 0; k < 30; ++k) {
+      const double f = 0.5 * (lo + hi);
+      const double v = in.v + f * (out.platform.v - in.v);
+      const double w = in.omega + f * (out.platform.omega - in.omega);
+      (predicted(v, w) >= options_.min_margin ? lo : hi) = f;
+    }
+    out.platform.v = in.v + lo * (out.platform.v - in.v);
+    out.platform.omega = in.omega + lo * (out.platform.omega - in.omega);
+    out.margin = predicted(out.platform.v, out.platform.omega);
+    out.limited = true;
+  }
+  // 3. Then the arm.
+  const int n = model_.arm().n();
+  if (navigator_->state() == Navigator::State::kArrived) {
+    out.arm_mode = "task";
+    out.arm_target = task_pose.size() == n ? task_pose : options_.travel_pose;
+    return out;
+  }
+  const bool narrow = std::abs(out.platform.d_v) < options_.narrow_dv;
+  out.arm_mode = narrow ? "narrow" : "travel";
+  out.arm_target = narrow ? options_.narrow_pose : options_.travel_pose;
+  // X_G: RG (+1) turns the waist to the right (negative about z) to bring
+  // the centre of mass back from the left; the shoulder leans the arm back
+  // in by the correction's size. Only these two joints move while driving.
+  const double xg = std::clamp(out.platform.x_g, -1.0, 1.0);
+  if (n >= 1) out.arm_target[0] -= options_.waist_correction * xg;
+  if (n >= 2) out.arm_target[1] -= options_.shoulder_correction * std::abs(xg);
+  return out;
+}
+
+Pose2 PlatformGoalForTask(const StabilityModel& model, const Eigen::Vector3d& task_W,
+                          double heading, double reach) {
+  // The arm base at distance `reach` behind the task point along the
+  // heading; the platform origin offset from it by the base's mounting.
+  const Eigen::Vector3d base_B = model.armBase().translation();
+  const double c = std::cos(heading), s = std::sin(heading);
+  const Eigen::Vector2d base_W(task_W.x() - reach * c, task_W.y() - reach * s);
+  return {base_W.x() - (c * base_B.x() - s * base_B.y()),
+          base_W.y() - (s * base_B.x() + c * base_B.y()), heading};
+}
+
+}  // namespace mobman

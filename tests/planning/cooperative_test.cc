@@ -1,0 +1,137 @@
+#include "mobman/planning/cooperative.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "support/test_scene.h"
+#include "support/test_support.h"
+
+namespace mobman {
+namespace {
+
+// Sums of products of metre-sized numbers.
+constexpr double kTol = 1e-12;
+
+const StabilityModel& Model() {
+  static const StabilityModel m(testing::DefaultRobot());
+  return m;
+}
+
+Eigen::VectorXd Travel() {
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(5);
+  q.head(3) << 0.0, 0.2, 1.2;
+  return q;
+}
+
+TEST(StabilityModel, ZmpIsTheCentreOfMassAtRestAndMovesBackUnderAcceleration) {
+  const Eigen::VectorXd q = Travel();
+  const Eigen::Vector3d c = Model().centerOfMass(q);
+  Eigen::Vector2d zmp0, zmp1;
+  const double m0 = Model().margin(q, Eigen::Vector2d::Zero(), &zmp0);
+  EXPECT_NEAR((zmp0 - c.head<2>()).norm(), 0.0, kTol);
+  EXPECT_GT(m0, 0.0);  // the travel pose is stable at rest
+  const double m1 = Model().margin(q, Eigen::Vector2d(20.0, 0.0), &zmp1);
+  EXPECT_NEAR(zmp1.x(), zmp0.x() - c.z() / 9.80665 * 20.0, kTol);  // cart-table model
+  EXPECT_NEAR(zmp1.y(), zmp0.y(), kTol);
+  EXPECT_LT(m1, m0);  // 2 g forward: the ZMP nears the back edge
+  // The platform's 100 kg dominate: the centre of mass is near its own.
+  EXPECT_GT(c.z(), 0.0);
+}
+
+TEST(StabilityModel, NormalisedStabilityIsZeroAtTheReferenceAndSignedBySide) {
+  const Eigen::VectorXd q = Travel();
+  const double ref = Model().margin(q, Eigen::Vector2d::Zero());
+  EXPECT_NEAR(Model().normalisedStability(q, Eigen::Vector2d::Zero(), ref), 0.0, kTol);
+  // Accelerating to the left (+y) throws the ZMP to the right: positive.
+  EXPECT_GT(Model().normalisedStability(q, Eigen::Vector2d(0.0, 3.0), ref), 0.0);
+  EXPECT_LT(Model().normalisedStability(q, Eigen::Vector2d(0.0, -3.0), ref), 0.0);
+  // Accelerating forward throws it back: negative (the paper's BC side).
+  EXPECT_LT(Model().normalisedStability(q, Eigen::Vector2d(20.0, 0.0), ref), 0.0);
+}
+
+TEST(PlatformGoalForTask, PutsTheTaskAtTheReachInFrontOfTheArmBase) {
+  const Eigen::Vector3d task(4.0, 2.0, 0.6);
+  const double heading = 0.7, reach = 0.35;
+  const Pose2 p = PlatformGoalForTask(Model(), task, heading, reach);
+  const Eigen::Vector3d b = Model().armBase().translation();
+  const Eigen::Vector2d base_W = p.toWorld({b.x(), b.y()});
+  EXPECT_NEAR((task.head<2>() - base_W).norm(), reach, 1e-12);
+  EXPECT_NEAR(std::atan2(task.y() - base_W.y(), task.x() - base_W.x()), heading, 1e-12);
+}
+
+TEST(CooperativePlanner, ArmHoldsItsTravelPoseWithTheStabilityConstraint) {
+  const Scene scene = testing::DoorwayScene();
+  const Polygon fp = testing::TablePlatformFootprint();
+  RoadmapOptions ro;
+  ro.nodes = 300;
+  ro.seed = 11;
+  Roadmap map = Roadmap::Learn(scene, fp, ro, {});
+  PlatformLimits limits;
+  limits.max_accel = 2.0;  // brisk: the constraint has something to do
+  FuzzyBandPlanner band(FuzzyBandOptions{}, limits, fp);
+  Navigator nav(&map, &scene, &band, NavigatorOptions{});
+  CooperativeOptions co;
+  co.min_margin = 0.145;  // just under the rest margin (0.154 m): turns must be gentle
+  CooperativePlanner coop(Model(), co, &nav);
+  UltrasonicOptions so;
+  so.noise_sd = 0.0;
+  UltrasonicRing ring(so, fp);
+  const Pose2 start{1.5, 2.0, 0.0}, goal{8.5, 3.0, 0.0};
+  Pose2 pose = start;
+  double v = 0, w = 0;
+  Eigen::VectorXd q = coop.options().travel_pose;
+  Eigen::VectorXd task = q;
+  task.head(3) << 0.0, 0.8, 0.9;  // reaching forward
+  UltrasonicScan scan = ring.measure(scene, pose, 0.0);
+  BandObstacles obstacles{&scene, ring.unknownEchoes(scan, scene, pose, 0.05)};
+  ASSERT_TRUE(nav.start(start, goal, 0.0, obstacles).solved());
+  const double dt = 0.05;
+  std::set<std::string> modes;
+  double min_margin = 1e9;
+  bool limited = false;
+  for (int k = 0; k < 6000 && nav.state() != Navigator::State::kArrived; ++k) {
+    const double t = k * dt;
+    if (ring.due(t)) {
+      scan = ring.measure(scene, pose, t);
+      obstacles.echoes_W = ring.unknownEchoes(scan, scene, pose, 0.05);
+    }
+    LocalInput in;
+    in.t = t;
+    in.pose = pose;
+    in.v = v;
+    in.omega = w;
+    in.scan = &scan;
+    const CooperativeStep s = coop.step(in, obstacles, dt, q, task);
+    modes.insert(s.arm_mode);
+    limited = limited || s.limited;
+    min_margin = std::min(min_margin, s.margin);
+    if (s.arm_mode != "task") {
+      const Eigen::VectorXd& base =
+          s.arm_mode == "narrow" ? coop.options().narrow_pose : coop.options().travel_pose;
+      // While driving only the waist and the shoulder are corrected (Fig. 15).
+      for (int j = 2; j < 5; ++j) EXPECT_EQ(s.arm_target[j], base[j]) << "joint " << j;
+    }
+    q += (s.arm_target - q) * std::min(1.0, dt / 0.3);  // a servo with a 0.3 s lag
+    v = s.platform.v;
+    w = s.platform.omega;
+    pose.x += v * std::cos(pose.theta) * dt;
+    pose.y += v * std::sin(pose.theta) * dt;
+    pose.theta = WrapAngle(pose.theta + w * dt);
+    EXPECT_FALSE(scene.staticCollision(Transform(fp, pose)));
+  }
+  ASSERT_EQ(nav.state(), Navigator::State::kArrived)
+      << ToString(nav.state()) << " at (" << pose.x << ", " << pose.y << ")"
+      << (nav.events().empty()
+              ? ""
+              : ", last event: " + nav.events().back().kind + " " + nav.events().back().detail);
+  EXPECT_TRUE(modes.count("travel"));
+  EXPECT_TRUE(modes.count("narrow"));  // the doorway
+  // The constraint holds the predicted margin (a bisection to 1e-9 of the
+  // command's change: 1 mm spares it).
+  EXPECT_GE(min_margin, co.min_margin - 1e-3);
+  EXPECT_TRUE(limited);  // the fuzzy commands ask for more than that margin allows
+}
+
+}  // namespace
+}  // namespace mobman
