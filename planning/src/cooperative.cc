@@ -165,7 +165,8 @@ CooperativeStep CooperativePlanner::step(const LocalInput& in_raw, const BandObs
   //    for (forward dv/dt, centripetal v omega) must leave the ZMP at least
   //    min_margin inside; otherwise the change of speed is scaled down.
   auto predicted = [&](double v, double w) {
-    return model_.margin(q_arm, Eigen::Vector2d((v - in.v) / std::max(dt, 1e-6), v * w));
+    const Eigen::Vector2d a((v - in.v) / std::max(dt, 1e-6), v * w);
+    return margin_ ? margin_(q_arm, a) : model_.margin(q_arm, a);
   };
   out.margin = predicted(out.platform.v, out.platform.omega);
   if (out.margin < options_.min_margin) {

@@ -4,6 +4,7 @@
 
 #include <set>
 
+#include "mobman/model/plant.h"
 #include "support/test_scene.h"
 #include "support/test_support.h"
 
@@ -131,6 +132,63 @@ TEST(CooperativePlanner, ArmHoldsItsTravelPoseWithTheStabilityConstraint) {
   // command's change: 1 mm spares it).
   EXPECT_GE(min_margin, co.min_margin - 1e-3);
   EXPECT_TRUE(limited);  // the fuzzy commands ask for more than that margin allows
+}
+
+}  // namespace
+}  // namespace mobman
+
+namespace mobman {
+namespace {
+
+// The planner's lumped quasi-static ZMP against the plant's (Simbody, the
+// foundation's stability margin) at rest, over seeded arm configurations.
+TEST(StabilityModel, AgreesWithThePlantsZmpAtRest) {
+  Plant plant(testing::DefaultRobot());
+  SimTK::State s = plant.defaultState();
+  std::mt19937 gen(8);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Eigen::VectorXd qa = testing::RandomArmConfiguration(testing::DefaultRobot(), gen);
+    Eigen::VectorXd q(3 + qa.size());
+    q << 0.0, 0.0, 0.0, qa;
+    plant.setConfiguration(s, q);
+    const ZmpReport z = plant.zmp(s, Eigen::VectorXd::Zero(plant.numSpeeds()));
+    Eigen::Vector2d zmp_B;
+    const double margin = Model().margin(qa, Eigen::Vector2d::Zero(), &zmp_B);
+    // The plant's 1 g rotor bodies sit on the joint axes, the lumped model
+    // counts them in their carriers: measured differences up to 1e-5 m; 0.1
+    // mm is far below what the planner acts on.
+    EXPECT_NEAR(zmp_B.x(), z.zmp.x(), 1e-4) << "trial " << trial;
+    EXPECT_NEAR(zmp_B.y(), z.zmp.y(), 1e-4) << "trial " << trial;
+    EXPECT_NEAR(margin, z.stability_margin, 1e-4) << "trial " << trial;
+  }
+}
+
+}  // namespace
+}  // namespace mobman
+
+namespace mobman {
+namespace {
+
+TEST(CooperativePlanner, AMarginFunctionReplacesTheLumpedModelInTheConstraint) {
+  const Scene scene = testing::DoorwayScene();
+  const Polygon fp = testing::TablePlatformFootprint();
+  RoadmapOptions ro;
+  ro.nodes = 150;
+  Roadmap map = Roadmap::Learn(scene, fp, ro, {});
+  FuzzyBandPlanner band(FuzzyBandOptions{}, PlatformLimits{}, fp);
+  Navigator nav(&map, &scene, &band, NavigatorOptions{});
+  CooperativePlanner coop(Model(), CooperativeOptions{}, &nav);
+  // A margin that is never enough: no change of speed may be commanded.
+  coop.setMarginFunction([](const Eigen::VectorXd&, const Eigen::Vector2d&) { return -1.0; });
+  ASSERT_TRUE(nav.start({1.5, 2.0, 0.0}, {3.5, 2.0, 0.0}, 0.0, {&scene, {}}).solved());
+  LocalInput in;
+  in.v = 0.1;
+  in.pose = {1.5, 2.0, 0.0};
+  const CooperativeStep s =
+      coop.step(in, {&scene, {}}, 0.05, coop.options().travel_pose, coop.options().travel_pose);
+  EXPECT_TRUE(s.limited);
+  EXPECT_EQ(s.platform.v, in.v);
+  EXPECT_EQ(s.platform.omega, in.omega);
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #define MOBMAN_PLANNING_COOPERATIVE_H_
 
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -92,6 +93,12 @@ class CooperativePlanner {
                        const Eigen::VectorXd& q_arm, const Eigen::VectorXd& task_pose);
   const StabilityModel& model() const { return model_; }
   const CooperativeOptions& options() const { return options_; }
+  /// The margin the constraint uses, for the arm at q under the platform's
+  /// acceleration a_B [m]; by default the lumped model's. A closed-loop study
+  /// can give the plant's own ZMP margin here.
+  using MarginFunction =
+      std::function<double(const Eigen::VectorXd& q, const Eigen::Vector2d& a_B)>;
+  void setMarginFunction(MarginFunction f) { margin_ = std::move(f); }
   /// The margin of the travel pose at rest [m]: q_s's reference.
   double referenceMargin() const { return reference_; }
 
@@ -100,6 +107,7 @@ class CooperativePlanner {
   CooperativeOptions options_;
   Navigator* navigator_;
   double reference_;
+  MarginFunction margin_;
 };
 
 /// Where to stop the platform so that a task point (W) lies `reach` metres
