@@ -167,14 +167,15 @@ LocalOutput FuzzyBandPlanner::step(const LocalInput& in, const BandObstacles& ob
     out.status = LocalOutput::Status::kArrived;
     return limit(out, in, dt);
   }
-  // Pure pursuit of the first bubble at least `lookahead` away when the arc
-  // to it is within the turning radius and in its sense of travel; else the
-  // first segment of the Reeds-Shepp path to that bubble (re-planned each
-  // cycle: the robot always drives the start of a feasible path).
   // The robot drifted off the band: lay a fresh one from where it is.
   const double off_band =
       (in.pose.position() - b[std::min<size_t>(1, b.size() - 1)].pose.position()).norm();
-  if (off_band > options_.max_off_band && band_.reset(in.pose, target_, obstacles)) ++relaid_;
+  if (off_band > options_.max_off_band && band_.reset(in.pose, target_, obstacles)) {
+    // The fresh band may be shorter: the cusp found on the old one is
+    // clamped to it (the sense of travel is re-read on the next cycle).
+    ++relaid_;
+    cusp = std::min(cusp, b.size() - 1);
+  }
   // Path tracking: pure pursuit, in the band's sense of travel, of the first
   // bubble at least `lookahead` away (not beyond the cusp), the curvature
   // within the Reeds-Shepp turning radius; slower near a cusp, stopped by

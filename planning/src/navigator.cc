@@ -297,15 +297,15 @@ LocalOutput Navigator::step(LocalInput in, const BandObstacles& obstacles, doubl
         state_ = State::kFailed;
         event(in.t, "no_path", return_node_,
               "gave up after max_replans = " + std::to_string(options_.max_replans));
-        return out;
+        return planner_->limit(stop, in, dt);
       }
-      // From where the robot stands (within arrive_tolerance of the node,
-      // at whatever heading): the new band starts there.
+      // From where the robot stands (within pass_radius of the node, at
+      // whatever heading): the new band starts there.
       setRoute(roadmap_->query(memory_, in.pose, goal_));
       if (!route_.solved()) {
         state_ = State::kFailed;
         event(in.t, "no_path", return_node_, route_.message);
-        return out;
+        return planner_->limit(stop, in, dt);
       }
       std::string via;
       for (int n : route_.nodes) via += (via.empty() ? "" : " ") + nodeName(n);
@@ -350,8 +350,9 @@ LocalOutput Navigator::step(LocalInput in, const BandObstacles& obstacles, doubl
       memory_.obstacles.push_back(seen);
     }
     return_node_ = a;
-    // Back to the leg's first node, facing it: the platform turns on the
-    // spot and drives forwards, rather than reversing the way it came.
+    // Back to the leg's first node, to arrive facing it: the band's
+    // Reeds-Shepp path turns the platform round rather than reversing it
+    // the whole way back.
     return_pose_ = route_.waypoints[target_ - 1];
     const Eigen::Vector2d back = return_pose_.position() - in.pose.position();
     if (back.norm() > 1e-6) return_pose_.theta = std::atan2(back.y(), back.x());

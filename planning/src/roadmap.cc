@@ -497,11 +497,12 @@ std::vector<PathSample> Roadmap::smooth(const Scene& scene, const std::vector<Po
     size_t j = waypoints.size() - 1;
     while (j > i + 1 && !pathFree(scene, waypoints[i], waypoints[j], options_.clearance)) --j;
     auto piece = metric_.sample(waypoints[i], waypoints[j], step);
+    // The junction sample leaves in the new piece's sense of travel.
+    if (piece.size() > 1) out.back().direction = piece[1].direction;
     for (size_t k = 1; k < piece.size(); ++k) {
       piece[k].s += s0;
       out.push_back(piece[k]);
     }
-    if (piece.size() > 1) out[out.size() - piece.size() + 1 - 1].direction = piece[1].direction;
     s0 = out.back().s;
     i = j;
   }

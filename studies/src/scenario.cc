@@ -90,8 +90,20 @@ void Scenario::validate() const {
   }
 }
 
+static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path);
+
 Scenario LoadScenario(const std::string& path) {
   const YamlConfig f("scenario", path);
+  try {
+    return LoadScenarioFile(f, path);
+  } catch (const YAML::Exception& e) {
+    // A value of the wrong kind where a name or a map was expected.
+    throw InputError("scenario '" + path + "', line " + std::to_string(e.mark.line + 1) + ": " +
+                     e.msg);
+  }
+}
+
+static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
   Scenario s;
   s.source = path;
   if (f.empty()) throw InputError("scenario '" + path + "' is empty");

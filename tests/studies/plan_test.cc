@@ -97,6 +97,8 @@ TEST(PlanCommand, BadScenariosAreOneLine) {
       HasSubstr("roadmap.neighbors"));
   EXPECT_THAT(error_of(testing::ReplaceOnce(DefaultScenario(), "radius: 0.3}", "radius: -1}")),
               HasSubstr("obstacle 'pillar': radius -1 must be > 0"));
+  EXPECT_THAT(error_of(testing::ReplaceOnce(DefaultScenario(), "- name: pillar", "- name: [1, 2]")),
+              HasSubstr("scenario '" + dir.file("s.yaml") + "', line 15"));
   testing::WriteText(dir.file("bad.fll"), "Engine: x\nInputVariable: d_v\n  term: A Wedge 1 2\n");
   EXPECT_THAT(error_of(DefaultScenario() + "band:\n  rules: " + dir.file("bad.fll") + "\n"),
               HasSubstr("line 3"));
