@@ -6,6 +6,7 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <set>
 
 #include "commands.h"
 #include "mobman/planning/navigator.h"
@@ -46,6 +47,52 @@ void WriteEvents(const std::string& path, const std::vector<NavigationEvent>& ev
     f.stream() << e.t << ',' << e.kind << ',' << e.node << ",\"" << detail << "\"\n";
   }
   f.commit();
+}
+
+// The resolved world of the run: the scenario's obstacles, the moving
+// obstacles' poses every 0.5 s up to t_end, the platform's footprint, the
+// labelled roadmap nodes and every node and edge the routes used.
+nlohmann::ordered_json SceneJson(const Scenario& s, const Polygon& footprint, const Roadmap& map,
+                                 const std::vector<RoadmapQuery>& routes, double t_end) {
+  using J = nlohmann::ordered_json;
+  J scene = ScenarioJson(s)["world"];
+  for (size_t i = 0; i < s.scene.moving.size(); ++i) {
+    J poses = J::array();
+    const int samples = int(std::floor(t_end / 0.5)) + 1;
+    for (int k = 0; k < samples; ++k) {
+      const Pose2 p = s.scene.moving[i].poseAt(0.5 * k);
+      poses.push_back({0.5 * k, p.x, p.y, p.theta});
+    }
+    scene["moving"][i]["poses"] = poses;
+  }
+  J fp = J::array();
+  for (const auto& v : footprint) fp.push_back({v.x(), v.y()});
+  scene["robot_footprint"] = fp;
+  std::set<int> used;
+  std::set<std::pair<int, int>> edges;
+  for (const auto& q : routes) {
+    for (size_t k = 0; k < q.nodes.size(); ++k) {
+      if (q.nodes[k] >= 0) used.insert(q.nodes[k]);
+      if (k + 1 < q.nodes.size() && q.nodes[k] >= 0 && q.nodes[k + 1] >= 0) {
+        edges.insert(std::minmax(q.nodes[k], q.nodes[k + 1]));
+      }
+    }
+  }
+  J nodes = J::array();
+  for (size_t i = 0; i < map.nodes().size(); ++i) {
+    const RoadmapNode& n = map.nodes()[i];
+    if (n.label.empty() && !used.count(int(i))) continue;
+    nodes.push_back(
+        {{"index", i}, {"label", n.label}, {"pose", {n.pose.x, n.pose.y, n.pose.theta}}});
+  }
+  scene["roadmap_nodes"] = nodes;
+  J used_edges = J::array();
+  for (const auto& [a, b] : edges) {
+    const int e = map.edge(a, b);
+    used_edges.push_back({{"a", a}, {"b", b}, {"blocked", e >= 0 && map.edges()[e].blocked}});
+  }
+  scene["edges_used"] = used_edges;
+  return scene;
 }
 
 }  // namespace
@@ -133,6 +180,9 @@ void RunPlan(const PlanArgs& a) {
     summary["roadmap"]["complete"] = learn.complete;
     summary["roadmap"]["message"] = learn.message;
   }
+  std::vector<RoadmapQuery> routes{q};
+  double t_end = 0.0;
+  for (const auto& m : s.scene.moving) t_end = std::max(t_end, m.times.back());
   if (a.simulate && q.solved()) {
     const auto ts = std::chrono::steady_clock::now();
     const KinematicRun run =
@@ -147,6 +197,8 @@ void RunPlan(const PlanArgs& a) {
     }
     traj.commit();
     WriteEvents(dir + "/events.csv", run.events);
+    routes = run.routes;
+    t_end = run.time;
     int replans = 0;
     for (const auto& e : run.events) replans += e.kind == "replanned";
     summary["simulation"] = {{"planner", planner->name()},
@@ -160,6 +212,7 @@ void RunPlan(const PlanArgs& a) {
                              {"wall_s", sim_s},
                              {"realtime_factor", sim_s > 0 ? run.time / sim_s : NAN}};
   }
+  WriteJson(dir + "/scene.json", SceneJson(s, footprint, map, routes, t_end));
   summary["plots"] = a.no_plots ? "skipped (--no-plots)" : RunPlotScript("plot_plan.py", dir);
   summary["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   WriteJson(dir + "/summary.json", summary);

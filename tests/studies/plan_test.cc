@@ -24,7 +24,8 @@ TEST(PlanCommand, WritesPathsRoadmapAndPlotAndReloadsIdentically) {
   const std::string first = dir.file("first");
   testing::CommandResult r = testing::RunMobman("plan --nodes 300 --out " + first);
   ASSERT_EQ(r.status, 0) << r.out;
-  for (const char* f : {"config.json", "roadmap.json", "nodes.csv", "path.csv", "summary.json"}) {
+  for (const char* f :
+       {"config.json", "roadmap.json", "nodes.csv", "path.csv", "scene.json", "summary.json"}) {
     EXPECT_TRUE(std::filesystem::exists(first + "/" + f)) << f;
   }
   const auto s = Summary(first);
@@ -52,6 +53,18 @@ TEST(PlanCommand, SimulateDrivesAroundTheTrolley) {
   EXPECT_GE(sim["replans"].get<int>(), 1);
   EXPECT_THAT(testing::ReadText(out + "/events.csv"), HasSubstr(",band_separated,"));
   EXPECT_THAT(testing::ReadText(out + "/events.csv"), HasSubstr(",goal_reached,goal,"));
+  // scene.json: the resolved world, the trolley's track up to the end of
+  // the run, the labelled nodes, the edges used (some blocked by the cut).
+  const auto scene = nlohmann::json::parse(testing::ReadText(out + "/scene.json"));
+  ASSERT_EQ(scene["moving"].size(), 1u);
+  EXPECT_EQ(scene["moving"][0]["name"], "trolley");
+  EXPECT_GE(scene["moving"][0]["poses"].size(), size_t(2 * 100));  // every 0.5 s, > 100 s
+  EXPECT_EQ(scene["robot_footprint"].size(), 4u);
+  int labelled = 0, blocked = 0;
+  for (const auto& n : scene["roadmap_nodes"]) labelled += !n["label"].get<std::string>().empty();
+  for (const auto& e : scene["edges_used"]) blocked += e["blocked"].get<bool>();
+  EXPECT_EQ(labelled, 5);  // A-E
+  EXPECT_GE(blocked, 1);
 }
 
 TEST(PlanCommand, UnreachableGoalIsAStatusWithItsOutputs) {
