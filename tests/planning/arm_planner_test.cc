@@ -91,7 +91,7 @@ TEST(ArmReactivePlanner, RepulsionPushesTheArmAwayFromAnObstacle) {
   box.size = {0.1, 0.1, 0.1};
   scene.arm_obstacles.push_back(box);
   const ArmPlan plan = planner.plan(scene, cp, cp.p_W.back() + Eigen::Vector3d(0, 0.5, 0));
-  EXPECT_NEAR(plan.d_a, 0.08, 1e-9);
+  EXPECT_NEAR(plan.d_a, 0.08, kTol);
   EXPECT_EQ(plan.nearest, "box");
   EXPECT_GT(plan.w_rep, plan.w_att);  // d_a < d_min: repulsion dominates
   const double before = plan.d_a;

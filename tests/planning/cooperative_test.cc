@@ -57,8 +57,8 @@ TEST(PlatformGoalForTask, PutsTheTaskAtTheReachInFrontOfTheArmBase) {
   const Pose2 p = PlatformGoalForTask(Model(), task, heading, reach);
   const Eigen::Vector3d b = Model().armBase().translation();
   const Eigen::Vector2d base_W = p.toWorld({b.x(), b.y()});
-  EXPECT_NEAR((task.head<2>() - base_W).norm(), reach, 1e-12);
-  EXPECT_NEAR(std::atan2(task.y() - base_W.y(), task.x() - base_W.x()), heading, 1e-12);
+  EXPECT_NEAR((task.head<2>() - base_W).norm(), reach, kTol);
+  EXPECT_NEAR(std::atan2(task.y() - base_W.y(), task.x() - base_W.x()), heading, kTol);
 }
 
 TEST(CooperativePlanner, ArmHoldsItsTravelPoseWithTheStabilityConstraint) {

@@ -16,6 +16,9 @@ using ::testing::HasSubstr;
 
 // Dense re-check: a fifth of the planner's own collision spacing.
 constexpr double kDenseStep = 0.004;
+// A stored edge length and a fresh Reeds-Shepp distance are the same
+// computation: they may differ only by rounding.
+constexpr double kSameComputation = 1e-12;
 
 RoadmapOptions SmallOptions() {
   RoadmapOptions o;
@@ -54,7 +57,7 @@ TEST(Roadmap, LearnsLabelledNodesFirstAndConnectsTheRoom) {
   for (const auto& e : map.edges()) {
     EXPECT_LT(e.a, e.b);
     EXPECT_NEAR(e.length, map.metric().distance(map.nodes()[e.a].pose, map.nodes()[e.b].pose),
-                1e-12);
+                kSameComputation);
   }
 }
 

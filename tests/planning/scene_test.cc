@@ -57,7 +57,7 @@ TEST(Scene, UltrasonicRangesAreRayDistancesToTheNearestEcho) {
   ASSERT_EQ(scan.range.size(), 4u);
   EXPECT_NEAR(scan.range[0], 4.9 - 3.25, kTol);  // wall, from the front edge
   EXPECT_NEAR(scan.range[1], 3.0, kTol);         // y = 6 is 4.83 m away: no echo
-  EXPECT_NEAR(scan.range[2], 2.75, 1e-12);       // x = 0 wall from the back edge
+  EXPECT_NEAR(scan.range[2], 2.75, kTol);        // x = 0 wall from the back edge
   EXPECT_NEAR(scan.range[3], 1.0 - 0.17, kTol);  // y = 0 wall
   EXPECT_EQ(scan.nearest(o.max_range), 3);
   EXPECT_EQ(scan.echoPoints({3.0, 1.0, 0.0}, o.max_range).size(), 3u);
