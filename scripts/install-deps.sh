@@ -26,7 +26,7 @@ packages=(
   libgtest-dev googletest
   libbenchmark-dev
   libompl-dev
-  python3 python3-matplotlib python3-numpy
+  python3 python3-matplotlib python3-numpy python3-pil
 )
 
 missing=()

@@ -5,7 +5,8 @@ add_library(mobman_test_support INTERFACE)
 target_include_directories(mobman_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(mobman_test_support INTERFACE
   MOBMAN_DATA_DIR="${MOBMAN_DATA_DIR}"
-  MOBMAN_BINARY="$<TARGET_FILE:mobman>")
+  MOBMAN_BINARY="$<TARGET_FILE:mobman>"
+  MOBMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 function(mobman_test name)
   add_executable(${name} ${ARGN})
@@ -24,9 +25,18 @@ mobman_test(model_test
 mobman_test(studies_test studies/cli_test.cc studies/accuracy_test.cc studies/uub_test.cc
   studies/identify_test.cc
   studies/excite_test.cc studies/idloop_test.cc studies/fuzzy_command_test.cc
-  studies/plan_test.cc)
-target_link_libraries(studies_test PRIVATE mobman_studies)
+  studies/plan_test.cc studies/navigate_test.cc)
+target_link_libraries(studies_test PRIVATE mobman_studies GTest::gmock)
 add_dependencies(studies_test mobman)
+
+# The full default navigation scenario: slow, but run by CI (ctest -L slow
+# selects it, -LE slow leaves it out).
+add_executable(navigate_slow_test studies/navigate_slow_test.cc)
+target_link_libraries(navigate_slow_test PRIVATE mobman_model mobman_test_support
+                      GTest::gtest GTest::gmock GTest::gtest_main mobman_warnings)
+add_dependencies(navigate_slow_test mobman)
+gtest_discover_tests(navigate_slow_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 1200 LABELS slow)
 
 add_test(NAME format_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
 add_test(NAME licence_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-licences.sh

@@ -263,7 +263,7 @@ ClosedLoopSummary ClosedLoop::Run(const SimTK::State& s0, const Eigen::VectorXd&
     }
     for (long k = 1;; ++k) {
       const double t = std::min(t0 + k * dt_rec, t_end);
-      const cvode::Status st = integ.stepTo(t, false);
+      const cvode::Status st = integ.stepTo(t, options_.stop_at_records);
       summary.t_end = integ.state().getTime();
       if (!st.ok) {
         summary.ok = false;

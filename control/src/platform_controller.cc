@@ -53,6 +53,10 @@ void PlatformControllerOptions::Validate() const {
 }
 
 void VelocityReference::Evaluate(double t, Eigen::Vector2d* v, Eigen::Vector2d* vdot) const {
+  if (trajectory) {
+    trajectory(t, v, vdot);
+    return;
+  }
   *v = Eigen::Vector2d::Zero();
   *vdot = Eigen::Vector2d::Zero();
   Eigen::Vector2d previous = Eigen::Vector2d::Zero();
@@ -76,7 +80,8 @@ PlatformController::PlatformController(NominalPlatformModel nominal,
       menn_(PlatformMennOptions(options.menn, n_arm)) {
   options_.Validate();
   options_.menn = menn_.options();
-  if (reference_.times.size() != reference_.values.size() || reference_.times.empty()) {
+  if (!reference_.trajectory &&
+      (reference_.times.size() != reference_.values.size() || reference_.times.empty())) {
     throw InputError("velocity reference: times and values must be non-empty and of equal size");
   }
   for (size_t i = 1; i < reference_.times.size(); ++i) {

@@ -165,6 +165,21 @@ void CvodeSimbodyIntegrator::initialize(const SimTK::State& state) {
   s.atol.assign(nq, options_.atol_q);
   s.atol.insert(s.atol.end(), nu, options_.atol_u);
   s.atol.insert(s.atol.end(), nz, options_.atol_z);
+  if (!options_.atol_scale.empty()) {
+    if (options_.atol_scale.size() != size_t(nq + nu + nz)) {
+      throw std::invalid_argument(
+          "Invalid option: tolerance.atol_scale has " + std::to_string(options_.atol_scale.size()) +
+          " entries, the system's state has " + std::to_string(nq + nu + nz));
+    }
+    for (int i = 0; i < nq + nu + nz; ++i) {
+      if (!(options_.atol_scale[i] > 0) || !std::isfinite(options_.atol_scale[i])) {
+        throw std::invalid_argument("Invalid option: tolerance.atol_scale[" + std::to_string(i) +
+                                    "] = " + std::to_string(options_.atol_scale[i]) +
+                                    ", must be > 0");
+      }
+      s.atol[i] *= options_.atol_scale[i];
+    }
+  }
   for (int i = 0; i < nx; ++i) s.atol.push_back(augmentation_->absoluteTolerance(i));
   atol_ = s.atol;
   if (augmentation_) {

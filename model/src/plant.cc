@@ -335,6 +335,24 @@ Eigen::VectorXd Plant::configuration(const SimTK::State& s) const {
   return q;
 }
 
+std::vector<double> Plant::toleranceScales(const SimTK::State& s) const {
+  const Eigen::MatrixXd S = speedMap(s);
+  std::vector<double> scale(s.getNY(), 1.0);
+  const int nq = s.getNQ();
+  for (SimTK::MobilizedBodyIndex b(1); b < matter().getNumBodies(); ++b) {
+    const SimTK::MobilizedBody& mb = matter().getMobilizedBody(b);
+    // Only one-degree-of-freedom mobilizers (pins: joints, wheels, rotors),
+    // whose q is the integral of their u; the platform's planar mobilizer
+    // carries the independent coordinates themselves.
+    if (mb.getNumU(s) != 1 || mb.getNumQ(s) != 1) continue;
+    const int u = mb.getFirstUIndex(s);
+    const double f = std::max(1.0, S.row(u).cwiseAbs().maxCoeff());
+    scale[nq + u] = f;
+    scale[mb.getFirstQIndex(s)] = f;
+  }
+  return scale;
+}
+
 Eigen::MatrixXd Plant::speedMap(const SimTK::State& s) const {
   const Impl& im = *impl_;
   Eigen::MatrixXd S = Eigen::MatrixXd::Zero(s.getNU(), numSpeeds());

@@ -74,6 +74,53 @@ void Navigator::event(double t, const std::string& kind, int node, const std::st
   events_.push_back({t, kind, nodeName(node), detail});
 }
 
+RoadmapQuery QueryVia(Roadmap* roadmap, const Scene& scene, const Pose2& start,
+                      const std::vector<int>& via, const Pose2& goal) {
+  if (via.empty()) return roadmap->query(scene, start, goal);
+  RoadmapQuery route;
+  Pose2 from = start;
+  for (size_t k = 0; k <= via.size(); ++k) {
+    const bool last = k == via.size();
+    if (!last && (via[k] < 0 || via[k] >= int(roadmap->nodes().size()))) {
+      throw InputError("via node " + std::to_string(via[k]) + " is not a node of the roadmap");
+    }
+    const Pose2 to = last ? goal : roadmap->nodes()[via[k]].pose;
+    RoadmapQuery part = roadmap->query(scene, from, to);
+    if (!part.solved()) {
+      if (!last)
+        part.message = "to via node " + roadmap->nodes()[via[k]].label + ": " + part.message;
+      return part;
+    }
+    // A pose on a node stands for that node: the part's goal is the via node
+    // (dropped if the part already ends on it), the next part's start too.
+    if (!last) {
+      const size_t n = part.nodes.size();
+      if (n >= 2 && part.nodes[n - 2] == via[k]) {
+        part.nodes.pop_back();
+        part.waypoints.pop_back();
+      } else {
+        part.nodes.back() = via[k];
+      }
+    }
+    // The next part starts on the via node: its start, and the via node
+    // itself if the part steps onto it first, are already in the route.
+    size_t skip = 0;
+    if (k > 0) skip = part.nodes.size() > 2 && part.nodes[1] == via[k - 1] ? 2 : 1;
+    route.nodes.insert(route.nodes.end(), part.nodes.begin() + skip, part.nodes.end());
+    route.waypoints.insert(route.waypoints.end(), part.waypoints.begin() + skip,
+                           part.waypoints.end());
+    route.length += part.length;
+    route.expanded += part.expanded;
+    route.status = part.status;
+    route.message = part.message;
+    from = to;
+  }
+  route.message = "path through " + std::to_string(route.nodes.size() - 2) +
+                  " roadmap nodes (via " + std::to_string(via.size()) + " given), " +
+                  FormatNumber(route.length, 4) + " m";
+  return route;
+}
+
 void Navigator::setRoute(RoadmapQuery q) {
   full_route_ = q;
   span_.clear();
@@ -180,17 +227,17 @@ void Navigator::invalidateLeg(size_t leg_end) {
 }
 
 RoadmapQuery Navigator::start(const Pose2& start, const Pose2& goal, double t,
-                              const BandObstacles& obstacles) {
+                              const BandObstacles& obstacles, const std::vector<int>& via) {
   goal_ = goal;
-  setRoute(roadmap_->query(*scene_, start, goal));
+  setRoute(QueryVia(roadmap_, *scene_, start, via, goal));
   if (!route_.solved()) {
     state_ = State::kFailed;
     event(t, "no_path", RoadmapQuery::kStart, route_.message);
     return route_;
   }
-  std::string via;
-  for (int n : route_.nodes) via += (via.empty() ? "" : " ") + nodeName(n);
-  event(t, "route", RoadmapQuery::kStart, via);
+  std::string text;
+  for (int n : route_.nodes) text += (text.empty() ? "" : " ") + nodeName(n);
+  event(t, "route", RoadmapQuery::kStart, text);
   target_ = 1;
   state_ = State::kDriving;
   beginLeg(start, obstacles);  // a leg blocked at once is handled by the next step
@@ -381,7 +428,7 @@ void KinematicRunOptions::validate() const {
 
 KinematicRun RunKinematic(Roadmap* roadmap, const Scene& scene, LocalPlanner* planner,
                           const NavigatorOptions& nav_options, const KinematicRunOptions& options,
-                          const Pose2& start, const Pose2& goal) {
+                          const Pose2& start, const Pose2& goal, const std::vector<int>& via) {
   options.validate();
   Scene known = scene;  // the map: moving obstacles are known only through the sonar
   known.moving.clear();
@@ -395,7 +442,7 @@ KinematicRun RunKinematic(Roadmap* roadmap, const Scene& scene, LocalPlanner* pl
   const double tolerance = 3.0 * options.sonar.noise_sd + 0.05;
   UltrasonicScan scan = ring.measure(scene, pose, 0.0);
   BandObstacles obstacles{&known, ring.unknownEchoes(scan, known, pose, tolerance)};
-  nav.start(start, goal, 0.0, obstacles);
+  nav.start(start, goal, 0.0, obstacles, via);
   const int steps = int(std::ceil(options.t_max / options.dt));
   for (int k = 0; k <= steps; ++k) {
     const double t = k * options.dt;

@@ -31,6 +31,7 @@ void RegisterExcite(CLI::App& app);
 void RegisterIdloop(CLI::App& app);
 void RegisterFuzzy(CLI::App& app);
 void RegisterPlan(CLI::App& app);
+void RegisterNavigate(CLI::App& app);
 
 /// Exit status of the command that ran (set by the callbacks).
 int& CommandStatus();

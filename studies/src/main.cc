@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   mobman::RegisterIdloop(app);
   mobman::RegisterFuzzy(app);
   mobman::RegisterPlan(app);
+  mobman::RegisterNavigate(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

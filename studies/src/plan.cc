@@ -6,10 +6,10 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
-#include <set>
 
 #include "commands.h"
 #include "mobman/planning/navigator.h"
+#include "navigation.h"
 #include "output.h"
 #include "scenario.h"
 
@@ -31,70 +31,6 @@ struct PlanArgs {
   long seed = -1;
 };
 
-std::string PoseText(const Pose2& p) {
-  return "(" + FormatNumber(p.x) + ", " + FormatNumber(p.y) + ", " + FormatNumber(p.theta) + ")";
-}
-
-void WriteEvents(const std::string& path, const std::vector<NavigationEvent>& events) {
-  AtomicFile f(path);
-  f.stream() << "t,kind,node,detail\n";
-  f.stream().precision(17);
-  for (const auto& e : events) {
-    std::string detail = e.detail;
-    for (char& c : detail) {
-      if (c == '"') c = '\'';
-    }
-    f.stream() << e.t << ',' << e.kind << ',' << e.node << ",\"" << detail << "\"\n";
-  }
-  f.commit();
-}
-
-// The resolved world of the run: the scenario's obstacles, the moving
-// obstacles' poses every 0.5 s up to t_end, the platform's footprint, the
-// labelled roadmap nodes and every node and edge the routes used.
-nlohmann::ordered_json SceneJson(const Scenario& s, const Polygon& footprint, const Roadmap& map,
-                                 const std::vector<RoadmapQuery>& routes, double t_end) {
-  using J = nlohmann::ordered_json;
-  J scene = ScenarioJson(s)["world"];
-  for (size_t i = 0; i < s.scene.moving.size(); ++i) {
-    J poses = J::array();
-    const int samples = int(std::floor(t_end / 0.5)) + 1;
-    for (int k = 0; k < samples; ++k) {
-      const Pose2 p = s.scene.moving[i].poseAt(0.5 * k);
-      poses.push_back({0.5 * k, p.x, p.y, p.theta});
-    }
-    scene["moving"][i]["poses"] = poses;
-  }
-  J fp = J::array();
-  for (const auto& v : footprint) fp.push_back({v.x(), v.y()});
-  scene["robot_footprint"] = fp;
-  std::set<int> used;
-  std::set<std::pair<int, int>> edges;
-  for (const auto& q : routes) {
-    for (size_t k = 0; k < q.nodes.size(); ++k) {
-      if (q.nodes[k] >= 0) used.insert(q.nodes[k]);
-      if (k + 1 < q.nodes.size() && q.nodes[k] >= 0 && q.nodes[k + 1] >= 0) {
-        edges.insert(std::minmax(q.nodes[k], q.nodes[k + 1]));
-      }
-    }
-  }
-  J nodes = J::array();
-  for (size_t i = 0; i < map.nodes().size(); ++i) {
-    const RoadmapNode& n = map.nodes()[i];
-    if (n.label.empty() && !used.count(int(i))) continue;
-    nodes.push_back(
-        {{"index", i}, {"label", n.label}, {"pose", {n.pose.x, n.pose.y, n.pose.theta}}});
-  }
-  scene["roadmap_nodes"] = nodes;
-  J used_edges = J::array();
-  for (const auto& [a, b] : edges) {
-    const int e = map.edge(a, b);
-    used_edges.push_back({{"a", a}, {"b", b}, {"blocked", e >= 0 && map.edges()[e].blocked}});
-  }
-  scene["edges_used"] = used_edges;
-  return scene;
-}
-
 }  // namespace
 
 void RunPlan(const PlanArgs& a) {
@@ -106,15 +42,7 @@ void RunPlan(const PlanArgs& a) {
   s.validate();
   const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
   const Polygon footprint = PlatformFootprint(robot, s.footprint_margin);
-  // Start and goal are checked before anything runs.
-  for (const auto& [what, p] : {std::pair<const char*, Pose2>{"query.start", s.start},
-                                std::pair<const char*, Pose2>{"query.goal", s.goal}}) {
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.theta) ||
-        s.scene.staticCollision(Transform(footprint, p))) {
-      throw InputError("scenario '" + s.source + "': " + what + " " + PoseText(p) +
-                       " puts the platform outside the world or into an obstacle");
-    }
-  }
+  CheckQuery(s, footprint);  // before anything runs
   // The local planner (and its rule file) is built before anything runs, so
   // a bad rule file stops the command even without --simulate.
   std::unique_ptr<LocalPlanner> planner;
@@ -140,7 +68,8 @@ void RunPlan(const PlanArgs& a) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - tl).count();
   map.save(dir + "/roadmap.json");
   const auto tq = std::chrono::steady_clock::now();
-  const RoadmapQuery q = map.query(s.scene, s.start, s.goal);
+  const std::vector<int> via = ViaNodes(s, map);
+  const RoadmapQuery q = QueryVia(&map, s.scene, s.start, via, s.goal);
   const double query_ms =
       1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - tq).count();
   {
@@ -186,7 +115,7 @@ void RunPlan(const PlanArgs& a) {
   if (a.simulate && q.solved()) {
     const auto ts = std::chrono::steady_clock::now();
     const KinematicRun run =
-        RunKinematic(&map, s.scene, planner.get(), s.navigator, s.run, s.start, s.goal);
+        RunKinematic(&map, s.scene, planner.get(), s.navigator, s.run, s.start, s.goal, via);
     const double sim_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
     CsvWriter traj(dir + "/trajectory.csv", {"t", "x", "y", "theta", "v", "omega", "clearance",

@@ -1,7 +1,9 @@
 #include "scenario.h"
 
+#include <algorithm>
 #include <cmath>
 
+#include "mobman/control/arm_controller.h"
 #include "yaml_config.h"
 
 namespace mobman {
@@ -55,6 +57,8 @@ Polygon PolygonOf(const YamlConfig& f, const YAML::Node& n, const std::string& w
 
 std::string DefaultScenarioPath() { return DataDirectory() + "/scenarios/doorway.yaml"; }
 
+std::string DefaultNavigationScenarioPath() { return DataDirectory() + "/scenarios/section5.yaml"; }
+
 Polygon PlatformFootprint(const RobotDescription& robot, double margin) {
   const Link& base = robot.link(robot.platform.root_link);
   if (!base.has_box) {
@@ -65,8 +69,63 @@ Polygon PlatformFootprint(const RobotDescription& robot, double margin) {
   return RectangleFootprint(base.box_size.x(), base.box_size.y(), {c.x(), c.y()}, margin);
 }
 
+std::vector<int> ViaNodes(const Scenario& s, const Roadmap& map) {
+  std::vector<int> via;
+  for (const std::string& label : s.via) {
+    const int k = map.find(label);
+    if (k < 0) {
+      throw InputError("scenario '" + s.source + "': query.via names '" + label +
+                       "', which the roadmap has no node for");
+    }
+    via.push_back(k);
+  }
+  return via;
+}
+
+void CheckQuery(const Scenario& s, const Polygon& footprint) {
+  for (const auto& [what, p] : {std::pair<const char*, Pose2>{"query.start", s.start},
+                                std::pair<const char*, Pose2>{"query.goal", s.goal}}) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.theta) ||
+        s.scene.staticCollision(Transform(footprint, p))) {
+      throw InputError("scenario '" + s.source + "': " + what + " (" + FormatNumber(p.x) + ", " +
+                       FormatNumber(p.y) + ", " + FormatNumber(p.theta) +
+                       ") puts the platform outside the world or into an obstacle");
+    }
+  }
+}
+
+void ClosedLoopScenario::validate(const std::string& source) const {
+  auto fail = [&](const std::string& field, double value, const std::string& expected) {
+    throw InputError("scenario '" + source + "': closed_loop." + field + " = " +
+                     FormatNumber(value) + ", must be " + expected);
+  };
+  ParseArmLaw(arm_law);
+  if (!(sample_rate >= 0) || !std::isfinite(sample_rate))
+    fail("sample_rate", sample_rate, ">= 0 [Hz]");
+  if (!(rtol > 0 && rtol < 1)) fail("rtol", rtol, "in (0, 1)");
+  if (max_order < 1 || max_order > 5) fail("max_order", max_order, "1 to 5");
+  if (!(velocity_ramp > 0) || !std::isfinite(velocity_ramp)) {
+    fail("velocity_ramp", velocity_ramp, "> 0 [s]");
+  }
+  if (!(record_interval > 0) || !std::isfinite(record_interval)) {
+    fail("record_interval", record_interval, "> 0 [s]");
+  }
+  if (!(arm_max_speed > 0) || !std::isfinite(arm_max_speed)) {
+    fail("arm_max_speed", arm_max_speed, "> 0 [rad/s]");
+  }
+  if (!(arm_min_move_time > 0) || !std::isfinite(arm_min_move_time)) {
+    fail("arm_min_move_time", arm_min_move_time, "> 0 [s]");
+  }
+  if (!std::isfinite(payload)) fail("payload", payload, "finite [kg]");
+  for (double v : task_pose) {
+    if (!std::isfinite(v)) fail("task_pose", v, "finite [rad]");
+  }
+  if (seed < 0) fail("seed", seed, ">= 0");
+}
+
 void Scenario::validate() const {
   ValidateScene(scene, "scenario '" + source + "'");
+  closed_loop.validate(source);
   roadmap.validate();
   sonar.validate();
   platform.validate();
@@ -110,7 +169,7 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
   const YAML::Node& r = f.root();
   f.CheckKeys(r, "",
               {"world", "robot", "roadmap", "query", "sonar", "platform", "band", "dwa",
-               "navigator", "run"});
+               "navigator", "run", "cooperative", "closed_loop"});
   const YAML::Node w = r["world"];
   if (!w) throw InputError("scenario '" + path + "': the 'world' section is missing");
   f.CheckKeys(w, "world", {"bounds", "obstacles", "moving", "arm_obstacles"});
@@ -225,7 +284,23 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
   }
   s.platform.turning_radius = s.roadmap.turning_radius;
   if (const YAML::Node n = r["query"]) {
-    f.CheckKeys(n, "query", {"start", "goal"});
+    f.CheckKeys(n, "query", {"start", "goal", "via"});
+    if (const YAML::Node v = n["via"]) {
+      if (!v.IsSequence()) {
+        throw InputError("scenario '" + path + "', " + Line(v) +
+                         ": query.via must be a list of labels of roadmap.labels");
+      }
+      for (const auto& label : v) {
+        const std::string name = label.as<std::string>();
+        const bool known = std::any_of(s.labels.begin(), s.labels.end(),
+                                       [&](const auto& l) { return l.first == name; });
+        if (!known) {
+          throw InputError("scenario '" + path + "', " + Line(label) + ": query.via names '" +
+                           name + "', which is not one of roadmap.labels");
+        }
+        s.via.push_back(name);
+      }
+    }
     if (n["start"]) s.start = PoseOf(f, n["start"], "query.start", path);
     if (n["goal"]) s.goal = PoseOf(f, n["goal"], "query.goal", path);
   }
@@ -319,6 +394,40 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
     f.Read(n, "t_max", &s.run.t_max, "run");
     f.Read(n, "planner", &s.planner, "run");
   }
+  if (const YAML::Node n = r["cooperative"]) {
+    f.CheckKeys(n, "cooperative",
+                {"travel_pose", "narrow_pose", "waist_correction", "shoulder_correction",
+                 "narrow_dv", "min_margin"});
+    auto pose = [&](const char* key, Eigen::VectorXd* out) {
+      if (!n[key]) return;
+      const auto v = Numbers(f, n[key], std::string("cooperative.") + key, 1, 32, path);
+      *out = Eigen::Map<const Eigen::VectorXd>(v.data(), Eigen::Index(v.size()));
+    };
+    pose("travel_pose", &s.cooperative.travel_pose);
+    pose("narrow_pose", &s.cooperative.narrow_pose);
+    f.Read(n, "waist_correction", &s.cooperative.waist_correction, "cooperative");
+    f.Read(n, "shoulder_correction", &s.cooperative.shoulder_correction, "cooperative");
+    f.Read(n, "narrow_dv", &s.cooperative.narrow_dv, "cooperative");
+    f.Read(n, "min_margin", &s.cooperative.min_margin, "cooperative");
+  }
+  if (const YAML::Node n = r["closed_loop"]) {
+    f.CheckKeys(n, "closed_loop",
+                {"arm_law", "sample_rate", "rtol", "max_order", "velocity_ramp", "record_interval",
+                 "arm_max_speed", "arm_min_move_time", "payload", "task_pose", "seed"});
+    f.Read(n, "max_order", &s.closed_loop.max_order, "closed_loop");
+    f.Read(n, "velocity_ramp", &s.closed_loop.velocity_ramp, "closed_loop");
+    f.Read(n, "arm_law", &s.closed_loop.arm_law, "closed_loop");
+    f.Read(n, "sample_rate", &s.closed_loop.sample_rate, "closed_loop");
+    f.Read(n, "rtol", &s.closed_loop.rtol, "closed_loop");
+    f.Read(n, "record_interval", &s.closed_loop.record_interval, "closed_loop");
+    f.Read(n, "arm_max_speed", &s.closed_loop.arm_max_speed, "closed_loop");
+    f.Read(n, "arm_min_move_time", &s.closed_loop.arm_min_move_time, "closed_loop");
+    f.Read(n, "payload", &s.closed_loop.payload, "closed_loop");
+    if (n["task_pose"]) {
+      s.closed_loop.task_pose = Numbers(f, n["task_pose"], "closed_loop.task_pose", 1, 32, path);
+    }
+    f.Read(n, "seed", &s.closed_loop.seed, "closed_loop");
+  }
   s.run.sonar = s.sonar;
   s.validate();
   return s;
@@ -327,6 +436,9 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
 nlohmann::ordered_json ScenarioJson(const Scenario& s) {
   using J = nlohmann::ordered_json;
   auto pose = [](const Pose2& p) { return J::array({p.x, p.y, p.theta}); };
+  auto vec = [](const Eigen::VectorXd& v) {
+    return std::vector<double>(v.data(), v.data() + v.size());
+  };
   auto poly = [](const Polygon& p) {
     J a = J::array();
     for (const auto& v : p) a.push_back({v.x(), v.y()});
@@ -384,7 +496,7 @@ nlohmann::ordered_json ScenarioJson(const Scenario& s) {
             {"seed", s.roadmap.seed},
             {"max_learning_time", s.roadmap.max_learning_time},
             {"labels", labels}}},
-          {"query", {{"start", pose(s.start)}, {"goal", pose(s.goal)}}},
+          {"query", {{"start", pose(s.start)}, {"goal", pose(s.goal)}, {"via", s.via}}},
           {"sonar",
            {{"count", s.sonar.count},
             {"mount_angles", s.sonar.mount_angles},
@@ -441,7 +553,26 @@ nlohmann::ordered_json ScenarioJson(const Scenario& s) {
             {"pass_radius", s.navigator.pass_radius},
             {"memory_radius", s.navigator.memory_radius},
             {"heading_tolerance", s.navigator.heading_tolerance}}},
-          {"run", {{"dt", s.run.dt}, {"t_max", s.run.t_max}, {"planner", s.planner}}}};
+          {"run", {{"dt", s.run.dt}, {"t_max", s.run.t_max}, {"planner", s.planner}}},
+          {"cooperative",
+           {{"travel_pose", vec(s.cooperative.travel_pose)},
+            {"narrow_pose", vec(s.cooperative.narrow_pose)},
+            {"waist_correction", s.cooperative.waist_correction},
+            {"shoulder_correction", s.cooperative.shoulder_correction},
+            {"narrow_dv", s.cooperative.narrow_dv},
+            {"min_margin", s.cooperative.min_margin}}},
+          {"closed_loop",
+           {{"arm_law", s.closed_loop.arm_law},
+            {"sample_rate", s.closed_loop.sample_rate},
+            {"rtol", s.closed_loop.rtol},
+            {"max_order", s.closed_loop.max_order},
+            {"velocity_ramp", s.closed_loop.velocity_ramp},
+            {"record_interval", s.closed_loop.record_interval},
+            {"arm_max_speed", s.closed_loop.arm_max_speed},
+            {"arm_min_move_time", s.closed_loop.arm_min_move_time},
+            {"payload", s.closed_loop.payload},
+            {"task_pose", s.closed_loop.task_pose},
+            {"seed", s.closed_loop.seed}}}};
 }
 
 }  // namespace mobman

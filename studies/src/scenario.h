@@ -12,11 +12,34 @@
 #include <vector>
 
 #include "mobman/model/robot_description.h"
+#include "mobman/planning/cooperative.h"
 #include "mobman/planning/local_planner.h"
 #include "mobman/planning/navigator.h"
 #include "mobman/planning/roadmap.h"
 
 namespace mobman {
+
+/// The closed loop of `mobman navigate` (section `closed_loop`): the
+/// controllers, the integrator and what is recorded.
+struct ClosedLoopScenario {
+  std::string arm_law = "menn";  ///< menn | pd_gravity | computed_torque
+  double sample_rate = 0.0;      ///< 0: continuous controllers; > 0: sampled [Hz]
+  double rtol = 1e-4;            ///< CVODE relative tolerance, > 0
+  /// BDF order limit, 1..5. 2 by default: BDF2 is A-stable, the higher
+  /// orders are not near the imaginary axis, where the lightly damped
+  /// electromechanical modes lie (docs/navigation.md has the measurements).
+  int max_order = 2;
+  /// The platform's velocity reference reaches each planner command in this
+  /// long along a C2 quintic [s], > 0 (shorter: less lag, more steps).
+  double velocity_ramp = 0.4;
+  double record_interval = 0.05;   ///< trajectory.csv rows [s], a divisor of run.dt
+  double arm_max_speed = 0.6;      ///< peak joint speed of the arm's reference moves [rad/s], > 0
+  double arm_min_move_time = 0.6;  ///< shortest arm reference move [s], > 0
+  double payload = -1.0;           ///< at the hand [kg]; negative: the actuation file's
+  std::vector<double> task_pose;   ///< arm goal once arrived [rad] (empty: stay in travel pose)
+  int seed = 1;                    ///< the MENNs' initial weights
+  void validate(const std::string& source) const;
+};
 
 struct Scenario {
   std::string source;  ///< the file it was read from ("built in" for the default)
@@ -25,6 +48,7 @@ struct Scenario {
   RoadmapOptions roadmap;
   std::vector<std::pair<std::string, Pose2>> labels;  ///< labelled roadmap nodes, in file order
   Pose2 start, goal;
+  std::vector<std::string> via;  ///< labels the first route passes through, in order
   UltrasonicOptions sonar;
   PlatformLimits platform;
   FuzzyBandOptions band;
@@ -32,19 +56,29 @@ struct Scenario {
   NavigatorOptions navigator;
   KinematicRunOptions run;
   std::string planner = "fuzzy-band";  ///< local planner: fuzzy-band | dwa
+  CooperativeOptions cooperative;      ///< Fig. 7 (navigate only)
+  ClosedLoopScenario closed_loop;      ///< navigate only
   /// Throws InputError naming the field (scene, options, start and goal finite).
   void validate() const;
 };
 
 /// Reads a scenario file. Throws InputError naming the file, line and key.
 Scenario LoadScenario(const std::string& path);
-/// The scenario shipped with mobman (studies/scenarios/doorway.yaml).
+/// The planning scenario shipped with mobman (studies/scenarios/doorway.yaml).
 std::string DefaultScenarioPath();
+/// The Section 5 scenario of `mobman navigate` (studies/scenarios/section5.yaml).
+std::string DefaultNavigationScenarioPath();
 /// The resolved scenario, every value, for config.json.
 nlohmann::ordered_json ScenarioJson(const Scenario& s);
 /// The platform's footprint from the robot description (the root link's
 /// collision box), grown by the scenario's margin.
 Polygon PlatformFootprint(const RobotDescription& robot, double margin);
+
+/// The roadmap node indices of the scenario's query.via labels.
+std::vector<int> ViaNodes(const Scenario& s, const Roadmap& map);
+/// Throws InputError naming the scenario if the query's start or goal puts
+/// the footprint outside the world or into a static obstacle.
+void CheckQuery(const Scenario& s, const Polygon& footprint);
 
 }  // namespace mobman
 

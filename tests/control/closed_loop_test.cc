@@ -3,8 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "mobman/control/uub_bounds.h"
 #include "mobman/model/nominal_model.h"
@@ -446,6 +448,69 @@ TEST(PlatformController, TracksAVelocityProfileOnTheFullPlant) {
 
 namespace mobman {
 namespace {
+
+// The whole robot with the arm held by computed torque and the platform's
+// velocity reference a function; `latest` is the largest time the
+// reference was evaluated at so far.
+struct PlannerRig {
+  Plant plant{DefaultRobot()};
+  double latest = -1.0;
+  std::unique_ptr<ArmController> arm;
+  std::unique_ptr<PlatformController> platform;
+  SimTK::State s;
+  explicit PlannerRig() {
+    const Eigen::VectorXd posture = (Eigen::VectorXd(5) << 0.0, 0.3, 1.2, 0.5, 0.0).finished();
+    ArmReference hold;
+    hold.start = hold.goal = posture;
+    ArmControllerOptions ao;
+    ao.law = ArmLaw::kComputedTorque;
+    arm = std::make_unique<ArmController>(MakeNominalArmModel(DefaultRobot(), 0.0), ao, hold, true);
+    s = plant.defaultState();
+    Eigen::VectorXd q0 = Eigen::VectorXd::Zero(plant.numCoordinates());
+    q0.tail(5) = posture;
+    plant.setConfiguration(s, q0);
+    plant.system().realize(s, SimTK::Stage::Velocity);
+    VelocityReference ref;
+    ref.trajectory = [this](double t, Eigen::Vector2d* v, Eigen::Vector2d* vdot) {
+      latest = std::max(latest, t);
+      // A smooth start to 0.3 m/s: v = 0.3 (1 - exp(-t / 0.2)).
+      *v << 0.3 * (1.0 - std::exp(-t / 0.2)), 0.0;
+      *vdot << 1.5 * std::exp(-t / 0.2), 0.0;
+    };
+    platform = std::make_unique<PlatformController>(MakeNominalPlatformModel(plant, s),
+                                                    PlatformControllerOptions{}, ref, 5);
+  }
+};
+
+TEST(ClosedLoop, StopAtRecordsNeverIntegratesPastTheRecordInstant) {
+  for (const bool stop : {true, false}) {
+    PlannerRig rig;
+    ClosedLoopOptions o;
+    o.integrator.rtol = 1e-4;
+    o.record_interval = 0.05;
+    o.stop_at_records = stop;
+    ClosedLoop loop(rig.plant, rig.arm.get(), rig.platform.get(), o);
+    const Eigen::VectorXd x0 = loop.initialState(rig.s, 1);
+    double worst_ahead = 0.0, v_end = 0.0;
+    const ClosedLoopSummary sum = loop.Run(rig.s, x0, 1.0, [&](const ClosedLoopSample& smp) {
+      // What a planner changing the reference here would have had the
+      // integrator use already beyond this instant (the recorder's own
+      // evaluation is at smp.t).
+      worst_ahead = std::max(worst_ahead, rig.latest - smp.t);
+      v_end = smp.nu[0];
+      return true;
+    });
+    ASSERT_TRUE(sum.ok) << sum.message;
+    if (stop) {
+      EXPECT_EQ(worst_ahead, 0.0);  // exact: CVODE's stop time is the record instant
+    } else {
+      EXPECT_GT(worst_ahead, 1e-4);  // BDF steps past the output times and interpolates
+    }
+    // The function reference is what the platform tracks: 0.3 (1 - e^-5)
+    // at t = 1 s, within the 2 cm/s of the profile test above.
+    EXPECT_NEAR(v_end, 0.3 * (1.0 - std::exp(-5.0)), 0.02) << "stop_at_records " << stop;
+  }
+}
 
 TEST(ClosedLoop, ANonFiniteSignalStopsTheRunWithAStatus) {
   // A sensor or model fault: from t = 0.2 s the disturbance is NaN. The run

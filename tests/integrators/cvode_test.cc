@@ -124,6 +124,51 @@ TEST(Cvode, EventOnThePlantStopsAtTheCrossing) {
   EXPECT_NEAR(plant.configuration(cv.state())[1], 0.5, 1e-6);
 }
 
+TEST(Cvode, ToleranceScalesAskTheSameAccuracyOfTheJointsForFewerSteps) {
+  // The shoulder falls against its motor's back-EMF. The rotors turn N times
+  // faster than their joints: their tolerances scaled by N (the plant's
+  // toleranceScales) ask the joints' accuracy of them, not N times more.
+  PlantOptions o;
+  o.fixed_base = true;
+  Plant plant(testing::DefaultRobot(), o);
+  SimTK::State s0 = plant.defaultState();
+  Eigen::VectorXd q(5);
+  q << 0.0, 0.3, 0.4, 0.6, 0.0;
+  plant.setConfiguration(s0, q);
+  auto run = [&](const std::vector<double>& scale, long* steps) {
+    CvodeOptions co;
+    co.rtol = 1e-6;
+    co.atol_scale = scale;
+    CvodeSimbodyIntegrator cv(plant.system(), co);
+    cv.initialize(s0);
+    const cvode::Status st = cv.stepTo(1.0);
+    EXPECT_TRUE(st.ok) << st.message;
+    *steps = cv.statistics().steps;
+    return plant.configuration(cv.state());
+  };
+  long plain = 0, scaled = 0;
+  const Eigen::VectorXd a = run({}, &plain);
+  const Eigen::VectorXd b = run(plant.toleranceScales(s0), &scaled);
+  // The joints agree to the tolerance asked (1e-6 relative of ~1 rad, ten
+  // times for the accumulation over the run).
+  EXPECT_TRUE(testing::CompareMatrices(a, b, 1e-5));
+  EXPECT_LE(scaled, plain);
+  // A scale of the wrong size, or not positive, is an error naming it.
+  CvodeOptions bad;
+  bad.atol_scale = {1.0, 2.0};
+  CvodeSimbodyIntegrator cv(plant.system(), bad);
+  EXPECT_THROW(
+      {
+        try {
+          cv.initialize(s0);
+        } catch (const std::invalid_argument& e) {
+          EXPECT_THAT(e.what(), ::testing::HasSubstr("atol_scale has 2 entries"));
+          throw;
+        }
+      },
+      std::invalid_argument);
+}
+
 // CVODE and Simbody's CPodes (which carries its own old SUNDIALS) in one
 // process, on the same plant: both run and agree (ENVIRONMENT pitfall 2).
 TEST(Cvode, RunsBesideSimbodyCPodesAndAgrees) {

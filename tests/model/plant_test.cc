@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <random>
 
 #include "support/test_support.h"
@@ -162,6 +163,46 @@ TEST(Plant, ZmpLeavesSupportUnderHardBraking) {
   const ZmpReport z = plant.zmp(s, nudot);
   EXPECT_LT(z.stability_margin, 0.0);
   EXPECT_GT(z.zmp.x(), 0.27);  // beyond the front casters
+}
+
+}  // namespace
+}  // namespace mobman
+
+namespace mobman {
+namespace {
+
+TEST(Plant, ToleranceScalesFollowTheSpeedMap) {
+  // A wheel turns 1/r times, its rotor N/r times, an arm rotor N times
+  // faster than the independent speed it follows (v; the yaw rate's factors
+  // b/(2r) and N b/(2r) are smaller here); everything else keeps 1.
+  const RobotDescription& robot = testing::DefaultRobot();
+  Plant plant(robot);
+  SimTK::State s = plant.defaultState();
+  const std::vector<double> scale = plant.toleranceScales(s);
+  ASSERT_EQ(int(scale.size()), s.getNY());
+  const double r = robot.platform.wheel_radius;
+  std::vector<double> expected;
+  for (const auto& m : robot.motors) {
+    const bool wheel =
+        m.joint == robot.platform.right_wheel_joint || m.joint == robot.platform.left_wheel_joint;
+    if (wheel) expected.push_back(1.0 / r);
+    if (m.rotor_inertia > 0.0) expected.push_back(wheel ? m.gear_ratio / r : m.gear_ratio);
+  }
+  std::sort(expected.begin(), expected.end());
+  const int nq = s.getNQ(), nu = s.getNU();
+  for (int part = 0; part < 2; ++part) {  // the angles, then the speeds
+    std::vector<double> got;
+    for (int i = 0; i < nu; ++i) {
+      const double f = scale[part * nq + i];
+      if (f != 1.0) got.push_back(f);
+    }
+    std::sort(got.begin(), got.end());
+    ASSERT_EQ(got.size(), expected.size()) << (part ? "speeds" : "angles");
+    for (size_t k = 0; k < got.size(); ++k) {
+      EXPECT_NEAR(got[k], expected[k], 1e-12 * expected[k]) << (part ? "speeds " : "angles ") << k;
+    }
+  }
+  for (int i = nq + nu; i < s.getNY(); ++i) EXPECT_EQ(scale[i], 1.0) << "current " << i - nq - nu;
 }
 
 }  // namespace

@@ -151,3 +151,39 @@ TEST(Navigator, RuleFileWithoutThePlannersVariablesIsRefused) {
 
 }  // namespace
 }  // namespace mobman
+
+namespace mobman {
+namespace {
+
+TEST(QueryVia, TheRoutePassesTheViaNodesInOrderOnce) {
+  const Scene scene = IslandScene();
+  Roadmap map = IslandRoadmap();
+  const int a = map.find("A"), b = map.find("B");
+  ASSERT_GE(a, 0);
+  ASSERT_GE(b, 0);
+  // Through B first, then back to A: a detour a plain query never takes.
+  const RoadmapQuery q = QueryVia(&map, scene, kStart, {b, a}, kGoal);
+  ASSERT_TRUE(q.solved()) << q.message;
+  EXPECT_EQ(q.nodes.front(), RoadmapQuery::kStart);
+  EXPECT_EQ(q.nodes.back(), RoadmapQuery::kGoal);
+  const auto at_b = std::find(q.nodes.begin(), q.nodes.end(), b);
+  ASSERT_NE(at_b, q.nodes.end());
+  EXPECT_NE(std::find(at_b, q.nodes.end(), a), q.nodes.end()) << "A after B";
+  EXPECT_EQ(std::count(q.nodes.begin(), q.nodes.end(), a), 1);
+  EXPECT_EQ(std::count(q.nodes.begin(), q.nodes.end(), b), 1);
+  ASSERT_EQ(q.nodes.size(), q.waypoints.size());
+  for (size_t k = 0; k + 1 < q.nodes.size(); ++k) EXPECT_NE(q.nodes[k], q.nodes[k + 1]) << k;
+  // Longer than the direct route by at least the way back from B to A.
+  const RoadmapQuery direct = map.query(scene, kStart, kGoal);
+  ASSERT_TRUE(direct.solved());
+  EXPECT_GT(q.length,
+            direct.length +
+                0.9 * (map.nodes()[b].pose.position() - map.nodes()[a].pose.position()).norm());
+  EXPECT_THAT(q.message, HasSubstr("via 2 given"));
+  // No via: the plain query.
+  EXPECT_EQ(QueryVia(&map, scene, kStart, {}, kGoal).nodes, direct.nodes);
+  EXPECT_THROW(QueryVia(&map, scene, kStart, {int(map.nodes().size())}, kGoal), InputError);
+}
+
+}  // namespace
+}  // namespace mobman

@@ -40,6 +40,12 @@ struct ClosedLoopOptions {
   /// accelerations measured for x_1 on a mobile base [s], > 0.
   double acceleration_filter_time_constant = 5e-3;
   double record_interval = 0.01;  ///< [s], > 0
+  /// Continuous mode: the integrator stops exactly at every record instant
+  /// (never steps past it), so the record callback may change what the
+  /// controllers' references do after it (a planner's commands) without
+  /// the integrator having used the old ones beyond it. The references must
+  /// stay continuous there (the solver is not restarted).
+  bool stop_at_records = false;
   void Validate() const;
 };
 

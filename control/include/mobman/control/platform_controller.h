@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "mobman/control/arm_controller.h"
@@ -58,11 +59,14 @@ struct PlatformControllerOptions {
 
 /// Velocity reference [v_d, omega_d]: smooth (minimum-jerk) ramps between
 /// constant segments. Segment i holds value[i] from time[i] (ramp_time
-/// to reach it).
+/// to reach it); or, if `trajectory` is set, that function alone (a
+/// planner's commands, say).
 struct VelocityReference {
+  using Trajectory = std::function<void(double t, Eigen::Vector2d* v, Eigen::Vector2d* vdot)>;
   std::vector<double> times;            ///< segment starts [s], increasing, times[0] = 0
   std::vector<Eigen::Vector2d> values;  ///< [m/s, rad/s]
   double ramp_time = 1.0;               ///< [s], > 0
+  Trajectory trajectory;                ///< replaces the segments when set
   void Evaluate(double t, Eigen::Vector2d* v, Eigen::Vector2d* vdot) const;
 };
 

@@ -25,6 +25,9 @@ struct CvodeOptions {
   long max_steps = 500000;  ///< internal steps per stepTo(), > 0
   double max_step = 0.0;    ///< [s], 0: unlimited
   double min_step = 0.0;    ///< [s], 0: none (cvode::Settings::min_step)
+  /// Factors of the absolute tolerances per entry of Y = [q, u, z] (empty:
+  /// all 1; else one per entry, each > 0), e.g. Plant::toleranceScales.
+  std::vector<double> atol_scale;
 };
 
 /// Continuous states outside the Simbody system (a controller's weights,

@@ -221,6 +221,13 @@ class Plant {
   /// ZMP with prescribed nudot (e.g. zero: quasi-static).
   ZmpReport zmp(const SimTK::State& s, const Eigen::VectorXd& nudot) const;
 
+  /// Per entry of the system's Y = [q, u, z]: how much larger the entry's
+  /// errors are than those of the independent coordinates and speeds it
+  /// follows, max(1, max_j |S_ij|) for a wheel's or rotor's angle and speed
+  /// (a wheel rotor turns N / r times faster than the platform drives), 1
+  /// otherwise. Absolute tolerances scaled by it ask the same accuracy of
+  /// the platform's motion from every entry (CvodeOptions::atol_scale).
+  std::vector<double> toleranceScales(const SimTK::State& s) const;
   /// S(q): full generalized speeds u = S nu (rows: Simbody u, cols: nu).
   Eigen::MatrixXd speedMap(const SimTK::State& s) const;
 

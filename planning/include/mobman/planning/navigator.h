@@ -58,10 +58,12 @@ class Navigator {
   /// The roadmap is changed (edges invalidated); all three must outlive this.
   Navigator(Roadmap* roadmap, const Scene* scene, LocalPlanner* planner, NavigatorOptions options);
 
-  /// Queries a route and starts its first leg. Returns the query (not solved:
-  /// the navigator is in kFailed and an event says why).
+  /// Queries a route (through the roadmap nodes `via`, in order, if given)
+  /// and starts its first leg. Returns the query (not solved: the navigator
+  /// is in kFailed and an event says why). A replanned route goes straight
+  /// for the goal (Section 5: "chooses an optimal path to reach its goal").
   RoadmapQuery start(const Pose2& start, const Pose2& goal, double t,
-                     const BandObstacles& obstacles);
+                     const BandObstacles& obstacles, const std::vector<int>& via = {});
   /// One cycle. `in.distance_to_go` is filled in here.
   LocalOutput step(LocalInput in, const BandObstacles& obstacles, double dt);
 
@@ -103,6 +105,13 @@ class Navigator {
 
 const char* ToString(Navigator::State state);
 
+/// The roadmap's route from start through the nodes `via` (in order) to
+/// goal: one query per part, joined at the via nodes. Not solved if a part
+/// is not (its message says which). Throws InputError for a via index that
+/// is not a node.
+RoadmapQuery QueryVia(Roadmap* roadmap, const Scene& scene, const Pose2& start,
+                      const std::vector<int>& via, const Pose2& goal);
+
 /// A kinematic differential-drive platform: the commanded (v, omega) is
 /// followed exactly (the planners limit accelerations themselves).
 struct KinematicRunOptions {
@@ -131,10 +140,11 @@ struct KinematicRun {
   bool reached_goal = false;
 };
 
-/// Runs the navigator on a kinematic platform from start to goal.
+/// Runs the navigator on a kinematic platform from start to goal (the
+/// first route through the roadmap nodes `via`, if given).
 KinematicRun RunKinematic(Roadmap* roadmap, const Scene& scene, LocalPlanner* planner,
                           const NavigatorOptions& nav, const KinematicRunOptions& options,
-                          const Pose2& start, const Pose2& goal);
+                          const Pose2& start, const Pose2& goal, const std::vector<int>& via = {});
 
 }  // namespace mobman
 

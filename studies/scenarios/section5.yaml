@@ -1,0 +1,59 @@
+# The navigation experiment of Section 5 of the paper (Figs. 11-19), the
+# default scenario of `mobman navigate`. The paper gives no geometry for
+# Fig. 11; this world does what its text says (docs/navigation.md): the
+# robot crosses a 1 m doorway from the left room at reduced speed, drives at
+# steady speed down the north corridor of the right room, meets a trolley
+# that comes toward it and stops in the corridor, returns to roadmap node E
+# (just past the doorway), takes the south corridor and reaches its goal.
+# Keys: docs/planning.md and docs/navigation.md. Units: m, s, rad.
+world:
+  bounds: [0, 0, 14, 6]
+  obstacles:
+    - name: wall_door_south
+      polygon: [[5.9, 0], [6.1, 0], [6.1, 3.5], [5.9, 3.5]]
+    - name: wall_door_north
+      polygon: [[5.9, 4.5], [6.1, 4.5], [6.1, 6], [5.9, 6]]
+    - name: island
+      polygon: [[7.8, 1.9], [12.0, 1.9], [12.0, 3.2], [7.8, 3.2]]
+    - name: wall_north
+      polygon: [[6.1, 5.1], [12.0, 5.1], [12.0, 6], [6.1, 6]]
+    - name: cabinet
+      polygon: [[2.6, 4.6], [4.0, 4.6], [4.0, 6], [2.6, 6]]
+  moving:
+    - name: trolley
+      footprint: [[-0.3, -0.85], [0.3, -0.85], [0.3, 0.85], [-0.3, 0.85]]
+      waypoints: [[0, 13.3, 4.15, 0], [46, 13.3, 4.15, 0], [62, 10.6, 4.15, 0]]
+robot:
+  footprint_margin: 0.0
+roadmap:
+  nodes: 600
+  neighbours: 10
+  turning_radius: 0.5
+  resolution: 0.02
+  clearance: 0.1
+  seed: 3
+  labels:
+    A: [2.2, 1.6, 0.6]
+    B: [4.8, 4.0, 0.0]
+    E: [7.0, 4.0, 0.0]
+    C: [12.8, 4.15, 0.0]
+    D: [7.4, 1.0, -1.5708]
+query:
+  start: [0.8, 1.0, 0.0]
+  goal: [13.2, 3.6, 1.5708]
+  via: [A, B, E, C]
+sonar:
+  count: 16
+  beam_width: 0.26
+  max_range: 3.0
+  noise_sd: 0.01
+  rate: 10
+  seed: 1
+platform:
+  max_speed: 0.3
+navigator:
+  memory_radius: 0.4
+run:
+  dt: 0.05
+  t_max: 300
+  planner: fuzzy-band

@@ -1,0 +1,170 @@
+// `mobman navigate`: the paper's navigation experiment (Section 5) on the
+// high-fidelity plant: see navigation.h and docs/navigation.md.
+#include "navigate.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "commands.h"
+#include "navigation.h"
+#include "output.h"
+#include "paper_checks.h"
+
+namespace mobman {
+
+namespace {
+
+// A one-line progress bar on stderr, redrawn at most five times a second.
+class ProgressBar {
+ public:
+  ProgressBar(bool enabled, double total) : enabled_(enabled), total_(total) {}
+  ~ProgressBar() {
+    if (enabled_ && drawn_) std::fputs("\n", stderr);
+  }
+  void update(double t, const std::string& state) {
+    if (!enabled_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (drawn_ && now - last_ < std::chrono::milliseconds(200)) return;
+    last_ = now;
+    drawn_ = true;
+    const int width = 30;
+    const int fill = int(std::lround(width * std::min(1.0, t / total_)));
+    std::fprintf(stderr, "\r[%s%s] t = %6.1f s of at most %.0f s  %-10s",
+                 std::string(fill, '#').c_str(), std::string(width - fill, ' ').c_str(), t, total_,
+                 state.c_str());
+    std::fflush(stderr);
+  }
+
+ private:
+  bool enabled_;
+  double total_;
+  bool drawn_ = false;
+  std::chrono::steady_clock::time_point last_;
+};
+
+}  // namespace
+
+NavigateOutcome RunNavigate(const NavigateArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Scenario s = LoadScenario(a.scenario.empty() ? DefaultNavigationScenarioPath() : a.scenario);
+  if (a.seed >= 0) {
+    s.closed_loop.seed = int(a.seed);
+    s.sonar.seed = unsigned(a.seed);
+    s.run.sonar.seed = unsigned(a.seed);
+  }
+  if (a.t_max > 0) s.run.t_max = a.t_max;
+  if (!a.planner.empty()) s.planner = a.planner;
+  s.validate();
+  const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
+  const Polygon footprint = PlatformFootprint(robot, s.footprint_margin);
+  CheckQuery(s, footprint);
+  CheckNavigationScenario(s, robot);
+  const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
+  nlohmann::ordered_json config = {{"study", "navigate"},
+                                   {"robot", robot.urdf_path},
+                                   {"actuation", a.files.actuationPath()},
+                                   {"roadmap_file", a.roadmap}};
+  config["scenario"] = ScenarioJson(s);
+  WriteJson(dir + "/config.json", config);
+
+  const auto tl = std::chrono::steady_clock::now();
+  LearnSummary learn;
+  Roadmap map = a.roadmap.empty() ? Roadmap::Learn(s.scene, footprint, s.roadmap, s.labels, &learn)
+                                  : Roadmap::Load(a.roadmap, s.scene);
+  const double learn_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - tl).count();
+  map.save(dir + "/roadmap.json");
+
+  ProgressBar bar(!a.quiet && isatty(STDERR_FILENO), s.run.t_max);
+  std::optional<CsvWriter> traj;
+  std::vector<NavigationSample> samples;
+  NavigationCallbacks cb;
+  cb.columns = [&](const std::vector<std::string>& c) { traj.emplace(dir + "/trajectory.csv", c); };
+  cb.sample = [&](const NavigationSample& smp) {
+    traj->row(TrajectoryRow(smp));
+    samples.push_back(smp);
+  };
+  cb.progress = [&](double t) { bar.update(t, samples.empty() ? "" : samples.back().arm_mode); };
+  const auto ts = std::chrono::steady_clock::now();
+  const NavigationResult r = RunNavigation(s, robot, &map, cb);
+  const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
+  bar.update(r.time, r.status);
+  if (traj) traj->commit();
+  WriteEvents(dir + "/events.csv", r.events);
+  WriteJson(dir + "/scene.json", SceneJson(s, footprint, map, r.routes, r.time));
+
+  nlohmann::ordered_json summary = NavigationSummaryJson(r);
+  summary["paper_checks"] = PaperChecks(s, r, samples);
+  summary["roadmap"] = {{"source", a.roadmap.empty() ? "learned" : a.roadmap},
+                        {"nodes", map.nodes().size()},
+                        {"edges", map.edges().size()},
+                        {"learning_s", learn_s}};
+  summary["wall_s"] = sim_s;
+  summary["realtime_factor"] = sim_s > 0 ? r.time / sim_s : NAN;
+  summary["total_wall_s"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // The figures read the summary (the paper checks' windows); it is written
+  // again with the plots' outcome.
+  summary["plots"] = a.no_plots ? "skipped (--no-plots)" : "pending";
+  WriteJson(dir + "/summary.json", summary);
+  if (!a.no_plots) {
+    summary["plots"] = RunPlotScript("plot_navigate.py", dir);
+    WriteJson(dir + "/summary.json", summary);
+  }
+  NavigateOutcome out;
+  out.dir = dir;
+  out.summary = summary;
+  return out;
+}
+
+void RegisterNavigate(CLI::App& app) {
+  auto a = std::make_shared<NavigateArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "navigate",
+      "The paper's navigation experiment (Section 5) in closed loop on the high-fidelity plant: "
+      "roadmap, fuzzy elastic band, cooperative planner, MENN controllers, motor electrics by "
+      "CVODE; writes trajectory, events, scene, summary with the paper's checks, and figures.");
+  a->files.add(*cmd);
+  cmd->add_option("--scenario", a->scenario,
+                  "scenario file (YAML; default: studies/scenarios/section5.yaml)");
+  cmd->add_option("--out", a->out,
+                  "run directory (default: runs/navigate, or the next free runs/navigate-N)");
+  cmd->add_option("--roadmap", a->roadmap, "load this roadmap file instead of learning one");
+  cmd->add_option("--seed", a->seed,
+                  "seed of the sonar noise and the MENNs' initial weights (overrides the "
+                  "scenario's sonar.seed and closed_loop.seed)");
+  cmd->add_option("--t-max", a->t_max, "stop the run at this time [s] (overrides run.t_max)");
+  cmd->add_option("--planner", a->planner, "local planner: fuzzy-band or dwa");
+  cmd->add_flag("--no-plots", a->no_plots, "do not draw the figures");
+  cmd->add_flag("--quiet", a->quiet, "no progress bar");
+  cmd->add_flag("--force", a->force, "write into an existing non-empty --out directory");
+  cmd->callback([a, cmd] {
+    NavigateArgs args = *a;
+    args.out_given = cmd->count("--out") > 0;
+    const NavigateOutcome o = RunNavigate(args);
+    const auto& sm = o.summary;
+    std::cout << "navigate: " << sm["status"].get<std::string>();
+    if (sm["reached_goal"].get<bool>()) {
+      std::cout << ", goal at t = " << FormatNumber(sm["time_to_goal"].get<double>(), 4) << " s";
+    }
+    std::cout << ", " << sm["collisions"].get<int>() << " collisions, " << sm["replans"].get<int>()
+              << " replans, " << FormatNumber(sm["realtime_factor"].get<double>(), 3)
+              << "x real time\n";
+    int failed = 0;
+    for (const auto& [name, c] : sm["paper_checks"].items()) {
+      if (c.contains("pass") && !c["pass"].get<bool>()) ++failed;
+    }
+    std::cout << "paper checks: " << sm["paper_checks"].size() - failed << " of "
+              << sm["paper_checks"].size() << " pass\n";
+    std::cout << "results and figures in " << o.dir << std::endl;
+    if (!sm["reached_goal"].get<bool>()) CommandStatus() = 1;
+  });
+}
+
+}  // namespace mobman

@@ -1,0 +1,453 @@
+#include "navigation.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <set>
+
+#include "mobman/control/closed_loop.h"
+#include "mobman/model/nominal_model.h"
+#include "mobman/model/plant.h"
+#include "output.h"
+
+namespace mobman {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Quintic segments per channel, each from the present value and its first
+// two derivatives to a target reached at rest (zero first and second
+// derivative) after `duration`, then held: a reference that a planner
+// retargets at its rate stays C2 (a jump in a lower derivative would excite
+// the controllers' fast filters at every planner tick and cost the
+// integrator a burst of short steps each time: docs/navigation.md).
+class QuinticShaper {
+ public:
+  explicit QuinticShaper(const Eigen::VectorXd& p0) : c_(Eigen::MatrixXd::Zero(p0.size(), 6)) {
+    c_.col(0) = p0;
+    target_ = p0;
+  }
+  void Retarget(double t, const Eigen::VectorXd& target, double duration) {
+    Eigen::VectorXd p0, v0, a0;
+    Evaluate(t, &p0, &v0, &a0);
+    const Eigen::VectorXd h = target - p0;
+    const double T = duration;
+    // p(0) = p0, p'(0) = v0, p''(0) = a0, p(T) = target, p'(T) = p''(T) = 0.
+    c_.col(0) = p0;
+    c_.col(1) = v0;
+    c_.col(2) = 0.5 * a0;
+    c_.col(3) = (20 * h - 12 * v0 * T - 3 * a0 * T * T) / (2 * std::pow(T, 3));
+    c_.col(4) = (-30 * h + 16 * v0 * T + 3 * a0 * T * T) / (2 * std::pow(T, 4));
+    c_.col(5) = (12 * h - 6 * v0 * T - a0 * T * T) / (2 * std::pow(T, 5));
+    t0_ = t;
+    duration_ = T;
+    target_ = target;
+  }
+  const Eigen::VectorXd& target() const { return target_; }
+  void Evaluate(double t, Eigen::VectorXd* p, Eigen::VectorXd* v, Eigen::VectorXd* a) const {
+    if (t - t0_ >= duration_) {
+      *p = target_;
+      v->setZero(p->size());
+      a->setZero(p->size());
+      return;
+    }
+    const double s = std::max(0.0, t - t0_);
+    *p = c_.col(0) +
+         s * (c_.col(1) + s * (c_.col(2) + s * (c_.col(3) + s * (c_.col(4) + s * c_.col(5)))));
+    *v = c_.col(1) +
+         s * (2 * c_.col(2) + s * (3 * c_.col(3) + s * (4 * c_.col(4) + s * 5 * c_.col(5))));
+    *a = 2 * c_.col(2) + s * (6 * c_.col(3) + s * (12 * c_.col(4) + s * 20 * c_.col(5)));
+  }
+
+ private:
+  Eigen::MatrixXd c_;  // coefficients of s^0..s^5 per channel
+  Eigen::VectorXd target_;
+  double t0_ = 0.0, duration_ = 0.0;
+};
+
+// The arm's joint reference toward the cooperative planner's target; a
+// move's duration keeps the peak joint speed (1.875 |h| / T for a
+// rest-to-rest quintic) under max_speed.
+class ArmShaper {
+ public:
+  ArmShaper(const Eigen::VectorXd& q0, double max_speed, double min_time)
+      : q_(q0), max_speed_(max_speed), min_time_(min_time) {}
+  void Retarget(double t, const Eigen::VectorXd& target) {
+    // 1e-9 rad: a target the planner repeats is not a new move.
+    if ((target - q_.target()).lpNorm<Eigen::Infinity>() < 1e-9) return;
+    Eigen::VectorXd p0, v0, a0;
+    q_.Evaluate(t, &p0, &v0, &a0);
+    const double h = (target - p0).lpNorm<Eigen::Infinity>();
+    q_.Retarget(t, target, std::max(min_time_, 1.875 * h / max_speed_));
+  }
+  void Evaluate(double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* qdd) const {
+    q_.Evaluate(t, q, qd, qdd);
+  }
+
+ private:
+  QuinticShaper q_;
+  double max_speed_, min_time_;
+};
+
+// The platform's velocity reference [v_d, omega_d]: the planner's command
+// reached in `ramp` seconds (C2 in v_d, so dv_d/dt of the feedforward is C1).
+class VelocityShaper {
+ public:
+  explicit VelocityShaper(double ramp) : v_(Eigen::VectorXd::Zero(2)), ramp_(ramp) {}
+  void Retarget(double t, const Eigen::Vector2d& command) {
+    if ((command - Eigen::Vector2d(v_.target())).lpNorm<Eigen::Infinity>() < 1e-12) return;
+    v_.Retarget(t, command, ramp_);
+  }
+  void Evaluate(double t, Eigen::Vector2d* v, Eigen::Vector2d* vdot) const {
+    Eigen::VectorXd p, d, dd;
+    v_.Evaluate(t, &p, &d, &dd);
+    *v = p;
+    *vdot = d;
+  }
+
+ private:
+  QuinticShaper v_;
+  double ramp_;
+};
+
+Eigen::VectorXd Vec(const std::vector<double>& v) {
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), Eigen::Index(v.size()));
+}
+
+}  // namespace
+
+std::vector<std::string> TrajectoryColumns(const std::vector<std::string>& joints,
+                                           const std::vector<std::string>& motors) {
+  std::vector<std::string> c = {"t", "x", "y", "theta", "v", "omega", "v_d", "omega_d"};
+  for (const auto& j : joints) c.push_back(j);
+  for (const auto& j : joints) c.push_back(j + "_d");
+  for (const auto& m : motors) c.push_back("i_" + m);
+  for (const auto& m : motors) c.push_back("u_" + m);
+  for (const char* k : {"zmp_margin", "clearance", "track_v", "track_omega"}) c.push_back(k);
+  for (const auto& j : joints) c.push_back("track_" + j);
+  for (const char* k : {"weight_norm_arm", "weight_norm_platform", "d_v", "e_v", "q_s", "F_v",
+                        "X_G", "arm_travel"}) {
+    c.push_back(k);
+  }
+  return c;
+}
+
+std::vector<double> TrajectoryRow(const NavigationSample& s) {
+  std::vector<double> r = {s.t, s.pose.x, s.pose.y, s.pose.theta, s.v, s.omega, s.v_d, s.omega_d};
+  for (int i = 0; i < s.q_arm.size(); ++i) r.push_back(s.q_arm[i]);
+  for (int i = 0; i < s.q_arm_d.size(); ++i) r.push_back(s.q_arm_d[i]);
+  for (int i = 0; i < s.currents.size(); ++i) r.push_back(s.currents[i]);
+  for (int i = 0; i < s.voltages.size(); ++i) r.push_back(s.voltages[i]);
+  r.push_back(s.zmp_margin);
+  r.push_back(s.clearance);
+  r.push_back(s.v_d - s.v);
+  r.push_back(s.omega_d - s.omega);
+  for (int i = 0; i < s.q_arm.size(); ++i) r.push_back(s.q_arm_d[i] - s.q_arm[i]);
+  for (double v : {s.weight_arm, s.weight_platform, s.fuzzy.d_v, s.fuzzy.e_v, s.fuzzy.q_s,
+                   s.fuzzy.f_v, s.fuzzy.x_g}) {
+    r.push_back(v);
+  }
+  r.push_back(s.arm_mode == "travel" ? 0.0 : s.arm_mode == "narrow" ? 1.0 : 2.0);
+  return r;
+}
+
+void CheckNavigationScenario(const Scenario& sc, const RobotDescription& robot) {
+  const ClosedLoopScenario& cl = sc.closed_loop;
+  const double dt = sc.run.dt;
+  const long records_per_cycle = std::lround(dt / cl.record_interval);
+  if (records_per_cycle < 1 ||
+      std::abs(double(records_per_cycle) * cl.record_interval - dt) > 1e-9 * dt) {
+    throw InputError("scenario '" + sc.source +
+                     "': closed_loop.record_interval = " + FormatNumber(cl.record_interval) +
+                     " must divide run.dt = " + FormatNumber(dt));
+  }
+  const int n = int(robot.armJoints().size());
+  try {
+    sc.cooperative.validate(n);
+  } catch (const InputError& e) {
+    throw InputError("scenario '" + sc.source + "': " + e.what());
+  }
+  if (!cl.task_pose.empty() && int(cl.task_pose.size()) != n) {
+    throw InputError("scenario '" + sc.source + "': closed_loop.task_pose has " +
+                     std::to_string(cl.task_pose.size()) + " angles, the arm has " +
+                     std::to_string(n) + " joints");
+  }
+}
+
+NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot, Roadmap* map,
+                               const NavigationCallbacks& cb) {
+  CheckNavigationScenario(sc, robot);
+  const ClosedLoopScenario& cl = sc.closed_loop;
+  const double dt = sc.run.dt;
+  const long records_per_cycle = std::lround(dt / cl.record_interval);
+  // --- the plant and its controllers (Section 4) ---
+  PlantOptions po;
+  po.payload_mass = cl.payload;
+  Plant plant(robot, po);
+  const int n = plant.numArmJoints();
+  StabilityModel stability(robot);
+  const CooperativeOptions& co = sc.cooperative;
+  const Scene known = [&] {
+    Scene k = sc.scene;  // the map: moving obstacles are known only through the sonar
+    k.moving.clear();
+    return k;
+  }();
+  std::unique_ptr<LocalPlanner> local;
+  const Polygon& footprint = map->footprint();
+  if (sc.planner == "dwa") {
+    local = std::make_unique<DwaPlanner>(sc.dwa, sc.platform, footprint);
+  } else {
+    local = std::make_unique<FuzzyBandPlanner>(sc.band, sc.platform, footprint);
+  }
+  Navigator nav(map, &known, local.get(), sc.navigator);
+  CooperativePlanner coop(stability, co, &nav);
+  const Eigen::VectorXd travel = coop.options().travel_pose;
+  Eigen::VectorXd task = cl.task_pose.empty() ? travel : Vec(cl.task_pose);
+
+  ArmShaper arm_ref(travel, cl.arm_max_speed, cl.arm_min_move_time);
+  VelocityShaper vel_ref(cl.velocity_ramp);
+  ArmReference ar;
+  ar.start = ar.goal = travel;
+  ar.trajectory = [&arm_ref](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd,
+                             Eigen::VectorXd* qdd) { arm_ref.Evaluate(t, q, qd, qdd); };
+  ArmControllerOptions ao;
+  ao.law = ParseArmLaw(cl.arm_law);
+  const ArmController arm(MakeNominalArmModel(robot), ao, ar, true);
+
+  SimTK::State s = plant.defaultState();
+  Eigen::VectorXd q0 = Eigen::VectorXd::Zero(plant.numCoordinates());
+  q0.head<3>() << sc.start.x, sc.start.y, sc.start.theta;
+  q0.tail(n) = travel;
+  plant.setConfiguration(s, q0);
+  plant.system().realize(s, SimTK::Stage::Velocity);
+  VelocityReference vr;
+  vr.trajectory = [&vel_ref](double t, Eigen::Vector2d* v, Eigen::Vector2d* vdot) {
+    vel_ref.Evaluate(t, v, vdot);
+  };
+  const PlatformController platform(MakeNominalPlatformModel(plant, s), PlatformControllerOptions{},
+                                    vr, n);
+  ClosedLoopOptions lo;
+  lo.integrator.rtol = cl.rtol;
+  lo.integrator.atol_q = 1e-6;
+  lo.integrator.atol_u = 1e-5;
+  lo.integrator.atol_z = 1e-4;
+  lo.atol_controller = 1e-4;
+  lo.sample_rate = cl.sample_rate;
+  lo.record_interval = cl.record_interval;
+  lo.stop_at_records = true;
+  lo.integrator.atol_scale = plant.toleranceScales(s);
+  lo.integrator.max_order = cl.max_order;
+  ClosedLoop loop(plant, &arm, &platform, lo);
+  if (cb.columns) cb.columns(TrajectoryColumns(plant.armJointNames(), plant.motorNames()));
+  // Start at rest holding the travel pose: the currents at the controller's
+  // first desired currents (the leading n + 2 controller states are the
+  // filters of I_ad and of the wheels' desired currents).
+  const auto seed = static_cast<std::uint64_t>(cl.seed);
+  Eigen::VectorXd x = loop.initialState(s, seed);
+  {
+    Eigen::VectorXd i0 = Eigen::VectorXd::Zero(plant.numMotors());
+    i0.head(n) = x.head(n);
+    i0.segment<2>(n) = x.segment<2>(n);
+    plant.setCurrents(s, i0);
+    plant.system().realize(s, SimTK::Stage::Velocity);
+    x = loop.initialState(s, seed);
+  }
+
+  // --- sensing and the planners (Section 3) ---
+  UltrasonicRing ring(sc.sonar, footprint);
+  const double tolerance = 3.0 * sc.sonar.noise_sd + 0.05;  // as RunKinematic
+  Pose2 pose = sc.start;
+  UltrasonicScan scan = ring.measure(sc.scene, pose, 0.0);
+  BandObstacles obstacles{&known, ring.unknownEchoes(scan, known, pose, tolerance)};
+
+  NavigationResult res;
+  res.travel_pose = coop.options().travel_pose;
+  res.narrow_pose = coop.options().narrow_pose;
+  res.min_clearance = kInf;
+  res.min_stability_margin = kInf;
+  nav.start(sc.start, sc.goal, 0.0, obstacles, ViaNodes(sc, *map));
+  CooperativeStep step;
+  step.arm_target = travel;
+  step.arm_mode = "travel";
+  Pose2 last_pose = pose;
+  res.status = "timeout";
+  res.message = "run.t_max = " + FormatNumber(sc.run.t_max) + " s reached before the goal";
+  long record = 0;
+  bool done = false;
+  // One integration over the whole run; the recorder is called every
+  // record_interval and, every run.dt, senses and plans (Section 3) and
+  // retargets the controllers' references from that instant on (they stay
+  // C1, so the solver is not restarted: docs/navigation.md).
+  const ClosedLoopSummary sum = loop.Run(s, x, sc.run.t_max, [&](const ClosedLoopSample& smp) {
+    const double t = smp.t;
+    const Pose2 p{smp.q[0], smp.q[1], WrapAngle(smp.q[2])};
+    for (int i = 0; i < smp.q.size(); ++i) {
+      if (!std::isfinite(smp.q[i])) {
+        res.status = "integrator_failed";
+        res.message = "at t = " + FormatNumber(t) + " s: the plant's state is not finite";
+        return false;
+      }
+    }
+    if (record++ % records_per_cycle == 0) {
+      const auto tp = std::chrono::steady_clock::now();
+      if (ring.due(t)) {
+        scan = ring.measure(sc.scene, p, t);
+        obstacles.echoes_W = ring.unknownEchoes(scan, known, p, tolerance);
+      }
+      LocalInput in;
+      in.t = t;
+      in.pose = p;
+      in.v = smp.nu[0];
+      in.omega = smp.nu[1];
+      in.scan = &scan;
+      in.sonar_range = sc.sonar.max_range;
+      step = coop.step(in, obstacles, dt, smp.q.tail(n), task);
+      res.planner_wall_s +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+      ++res.planner_cycles;
+      const Navigator::State ns = nav.state();
+      if (ns == Navigator::State::kArrived || ns == Navigator::State::kFailed) {
+        res.status = ns == Navigator::State::kArrived ? "arrived" : "failed";
+        res.message = nav.events().empty() ? "" : nav.events().back().detail;
+        if (ns == Navigator::State::kArrived) {
+          res.reached_goal = true;
+          res.time_to_goal = t;
+        }
+        done = true;  // the arm's task (if any) is not simulated past the arrival
+      } else {
+        vel_ref.Retarget(t, Eigen::Vector2d(step.platform.v, step.platform.omega));
+        arm_ref.Retarget(t, step.arm_target);
+      }
+      if (cb.progress) cb.progress(t);
+    }
+    NavigationSample ns_;
+    ns_.t = t;
+    ns_.pose = p;
+    ns_.v = smp.nu[0];
+    ns_.omega = smp.nu[1];
+    ns_.v_d = smp.platform.v_d[0];
+    ns_.omega_d = smp.platform.v_d[1];
+    ns_.q_arm = smp.q.tail(n);
+    ns_.q_arm_d = smp.arm.q_d;
+    ns_.currents = smp.currents;
+    ns_.voltages = smp.voltages;
+    ns_.zmp_margin = plant.zmp(*smp.state).stability_margin;
+    const Polygon fp = Transform(footprint, p);
+    ns_.clearance = sc.scene.clearance(fp, t).distance;
+    if (sc.scene.collision(fp, t)) ++res.collisions;
+    ns_.weight_arm = smp.arm.weight_norm;
+    ns_.weight_platform = smp.platform.weight_norm;
+    ns_.fuzzy = step.platform;
+    ns_.arm_mode = step.arm_mode;
+    res.min_clearance = std::min(res.min_clearance, ns_.clearance);
+    res.min_stability_margin = std::min(res.min_stability_margin, ns_.zmp_margin);
+    res.path_length += std::hypot(p.x - last_pose.x, p.y - last_pose.y);
+    last_pose = p;
+    res.time = t;
+    if (cb.sample) cb.sample(ns_);
+    return !done;
+  });
+  res.statistics = sum.statistics;
+  if (!sum.ok) {
+    res.status = "integrator_failed";
+    res.message = "at t = " + FormatNumber(sum.t_end) + " s: " + sum.message;
+  }
+  res.final_state = nav.state();
+  res.events = nav.events();
+  res.routes = nav.routes();
+  res.replans = nav.replans();
+  if (!std::isfinite(res.min_clearance)) res.min_clearance = NAN;
+  if (!std::isfinite(res.min_stability_margin)) res.min_stability_margin = NAN;
+  if (!res.reached_goal) res.time_to_goal = NAN;
+  return res;
+}
+
+void WriteEvents(const std::string& path, const std::vector<NavigationEvent>& events) {
+  AtomicFile f(path);
+  f.stream() << "t,kind,node,detail\n";
+  f.stream().precision(17);
+  for (const auto& e : events) {
+    std::string detail = e.detail;
+    for (char& c : detail) {
+      if (c == '"') c = '\'';
+    }
+    f.stream() << e.t << ',' << e.kind << ',' << e.node << ",\"" << detail << "\"\n";
+  }
+  f.commit();
+}
+
+nlohmann::ordered_json SceneJson(const Scenario& s, const Polygon& footprint, const Roadmap& map,
+                                 const std::vector<RoadmapQuery>& routes, double t_end) {
+  using J = nlohmann::ordered_json;
+  J scene = ScenarioJson(s)["world"];
+  for (size_t i = 0; i < s.scene.moving.size(); ++i) {
+    J poses = J::array();
+    const int samples = int(std::floor(t_end / 0.5)) + 1;
+    for (int k = 0; k < samples; ++k) {
+      const Pose2 p = s.scene.moving[i].poseAt(0.5 * k);
+      poses.push_back({0.5 * k, p.x, p.y, p.theta});
+    }
+    scene["moving"][i]["poses"] = poses;
+  }
+  J fp = J::array();
+  for (const auto& v : footprint) fp.push_back({v.x(), v.y()});
+  scene["robot_footprint"] = fp;
+  std::set<int> used;
+  std::set<std::pair<int, int>> edges;
+  for (const auto& q : routes) {
+    for (size_t k = 0; k < q.nodes.size(); ++k) {
+      if (q.nodes[k] >= 0) used.insert(q.nodes[k]);
+      if (k + 1 < q.nodes.size() && q.nodes[k] >= 0 && q.nodes[k + 1] >= 0) {
+        edges.insert(std::minmax(q.nodes[k], q.nodes[k + 1]));
+      }
+    }
+  }
+  J nodes = J::array();
+  for (size_t i = 0; i < map.nodes().size(); ++i) {
+    const RoadmapNode& n = map.nodes()[i];
+    if (n.label.empty() && !used.count(int(i))) continue;
+    nodes.push_back(
+        {{"index", i}, {"label", n.label}, {"pose", {n.pose.x, n.pose.y, n.pose.theta}}});
+  }
+  scene["roadmap_nodes"] = nodes;
+  J used_edges = J::array();
+  for (const auto& [a, b] : edges) {
+    const int e = map.edge(a, b);
+    used_edges.push_back({{"a", a}, {"b", b}, {"blocked", e >= 0 && map.edges()[e].blocked}});
+  }
+  scene["edges_used"] = used_edges;
+  return scene;
+}
+
+nlohmann::ordered_json NavigationSummaryJson(const NavigationResult& r) {
+  const cvode::Statistics& st = r.statistics;
+  return {{"status", r.status},
+          {"message", r.message},
+          {"navigator_state", ToString(r.final_state)},
+          {"reached_goal", r.reached_goal},
+          {"collisions", r.collisions},
+          {"min_clearance", r.min_clearance},
+          {"min_stability_margin", r.min_stability_margin},
+          {"time_to_goal", r.time_to_goal},
+          {"time_simulated", r.time},
+          {"path_length", r.path_length},
+          {"replans", r.replans},
+          {"integrator",
+           {{"steps", st.steps},
+            {"rhs_evals", st.rhs_evals},
+            {"rhs_evals_jacobian", st.rhs_evals_jacobian},
+            {"jacobian_evals", st.jacobian_evals},
+            {"newton_iterations", st.newton_iterations},
+            {"newton_failures", st.newton_failures},
+            {"error_test_failures", st.error_test_failures},
+            {"projections", st.projections},
+            {"last_step", st.last_step},
+            {"last_order", st.last_order}}},
+          {"planner_cycles", r.planner_cycles},
+          {"planner_wall_s", r.planner_wall_s}};
+}
+
+}  // namespace mobman

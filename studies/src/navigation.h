@@ -1,0 +1,101 @@
+// The closed loop of the paper's navigation scheme on the high-fidelity
+// plant (Section 5): sensing and the planners at the planner rate (the
+// roadmap route, the fuzzy elastic band or the DWA, the cooperative planner
+// of Fig. 7), the MENN controllers of Section 4 continuous (or sampled), and
+// the Simbody plant with its motor electrics integrated by CVODE. Used by
+// `mobman navigate` and the sweeps; see docs/navigation.md.
+#ifndef MOBMAN_STUDIES_NAVIGATION_H_
+#define MOBMAN_STUDIES_NAVIGATION_H_
+
+#include <Eigen/Core>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "mobman/control/arm_controller.h"
+#include "mobman/control/platform_controller.h"
+#include "mobman/integrators/cvode_core.h"
+#include "mobman/model/robot_description.h"
+#include "mobman/planning/cooperative.h"
+#include "mobman/planning/navigator.h"
+#include "scenario.h"
+
+namespace mobman {
+
+/// One recorded instant of a navigation run (a row of trajectory.csv).
+struct NavigationSample {
+  double t = 0.0;
+  Pose2 pose;
+  double v = 0.0, omega = 0.0;                     ///< measured [m/s, rad/s]
+  double v_d = 0.0, omega_d = 0.0;                 ///< the controller's reference
+  Eigen::VectorXd q_arm, q_arm_d;                  ///< arm joints and their reference [rad]
+  Eigen::VectorXd currents, voltages;              ///< per motor (Plant::motorNames order) [A, V]
+  double zmp_margin = 0.0;                         ///< the plant's ZMP stability margin [m]
+  double clearance = 0.0;                          ///< true clearance of the footprint [m]
+  double weight_arm = 0.0, weight_platform = 0.0;  ///< ||Z_hat||_F of the MENNs
+  LocalOutput fuzzy;                               ///< the local planner's last inputs and outputs
+  std::string arm_mode;                            ///< travel, narrow or task
+};
+
+struct NavigationResult {
+  std::string status;  ///< arrived, failed (the navigator gave up), integrator_failed, timeout
+  std::string message;
+  Navigator::State final_state = Navigator::State::kIdle;
+  bool reached_goal = false;
+  int collisions = 0;  ///< recorded instants in contact with an obstacle
+  double min_clearance = 0.0, min_stability_margin = 0.0;
+  double time = 0.0, time_to_goal = 0.0, path_length = 0.0;
+  int replans = 0;
+  std::vector<NavigationEvent> events;
+  std::vector<RoadmapQuery> routes;
+  cvode::Statistics statistics;              ///< summed over the planner periods
+  Eigen::VectorXd travel_pose, narrow_pose;  ///< the arm's poses (the cooperative planner's)
+  long planner_cycles = 0;
+  double planner_wall_s = 0.0;  ///< wall time in sensing and planning [s]
+};
+
+/// Called once with trajectory.csv's columns when the plant is built, with
+/// every recorded sample (in time order), and with the time reached after
+/// every planner period (for a progress bar).
+struct NavigationCallbacks {
+  std::function<void(const std::vector<std::string>& columns)> columns;
+  std::function<void(const NavigationSample&)> sample;
+  std::function<void(double t)> progress;
+};
+
+/// Runs the scenario's query on the plant built from `robot`, with the
+/// roadmap `map` (changed: blocked edges are invalidated). Numerical
+/// failure of the integrator ends the run with status integrator_failed
+/// (what was recorded stays valid). Throws InputError for bad options.
+NavigationResult RunNavigation(const Scenario& scenario, const RobotDescription& robot,
+                               Roadmap* map, const NavigationCallbacks& callbacks);
+
+/// Throws InputError naming the scenario for navigation options that do
+/// not fit the robot (arm poses of the wrong size) or each other
+/// (record_interval must divide run.dt). RunNavigation calls it first.
+void CheckNavigationScenario(const Scenario& scenario, const RobotDescription& robot);
+
+/// The column names of trajectory.csv for a plant's arm joints and motors
+/// (named as in the URDF: Plant::armJointNames, Plant::motorNames).
+std::vector<std::string> TrajectoryColumns(const std::vector<std::string>& joints,
+                                           const std::vector<std::string>& motors);
+/// A sample as a row in TrajectoryColumns order.
+std::vector<double> TrajectoryRow(const NavigationSample& s);
+
+/// summary.json's keys of the run (without paper_checks and wall times).
+nlohmann::ordered_json NavigationSummaryJson(const NavigationResult& r);
+
+/// events.csv: t,kind,node,detail.
+void WriteEvents(const std::string& path, const std::vector<NavigationEvent>& events);
+
+/// scene.json: the resolved world of the run (the scenario's obstacles, the
+/// moving obstacles' poses every 0.5 s up to t_end, the platform's
+/// footprint, the labelled roadmap nodes and every node and edge the routes
+/// used, with their blocked flags).
+nlohmann::ordered_json SceneJson(const Scenario& s, const Polygon& footprint, const Roadmap& map,
+                                 const std::vector<RoadmapQuery>& routes, double t_end);
+
+}  // namespace mobman
+
+#endif  // MOBMAN_STUDIES_NAVIGATION_H_

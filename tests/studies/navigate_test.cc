@@ -1,0 +1,198 @@
+// `mobman navigate` end to end on a shortened default scenario: the summary
+// against a committed answer, reproducibility, the output files and bad input.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "scenario.h"
+#include "support/test_support.h"
+
+namespace mobman {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+// The shortened default scenario: the platform leaves the start, passes A
+// and drives toward B (20 s of the 195 s run).
+constexpr const char* kShortRun = "navigate --t-max 20 --no-plots --quiet";
+
+std::string AnswerPath() {
+  return std::string(MOBMAN_SOURCE_DIR) + "/tests/data/navigate_short_answer.json";
+}
+
+nlohmann::json Json(const std::string& path) {
+  return nlohmann::json::parse(testing::ReadText(path));
+}
+
+// The part of a run's outputs the committed answer holds.
+nlohmann::json AnswerOf(const std::string& dir) {
+  const nlohmann::json s = Json(dir + "/summary.json");
+  nlohmann::json a;
+  for (const char* k : {"status", "navigator_state", "reached_goal", "collisions", "replans"}) {
+    a[k] = s[k];
+  }
+  for (const char* k : {"time_simulated", "path_length", "min_clearance", "min_stability_margin"}) {
+    a[k] = s[k];
+  }
+  const std::string traj = testing::ReadText(dir + "/trajectory.csv");
+  const size_t last = traj.find_last_of('\n', traj.size() - 2);
+  std::stringstream row(traj.substr(last + 1));
+  std::vector<double> v;
+  for (std::string cell; std::getline(row, cell, ',');) v.push_back(std::stod(cell));
+  a["final_pose"] = {v[1], v[2], v[3]};
+  a["events"] = nlohmann::json::array();
+  std::stringstream ev(testing::ReadText(dir + "/events.csv"));
+  std::string line;
+  std::getline(ev, line);  // header
+  while (std::getline(ev, line)) {
+    std::stringstream cells(line);
+    std::string t, kind, node;
+    std::getline(cells, t, ',');
+    std::getline(cells, kind, ',');
+    std::getline(cells, node, ',');
+    a["events"].push_back({std::stod(t), kind, node});
+  }
+  return a;
+}
+
+TEST(NavigateCommand, ShortenedDefaultScenarioMatchesTheCommittedAnswer) {
+  testing::TempDir dir;
+  const std::string out = dir.file("short");
+  const testing::CommandResult r = testing::RunMobman(std::string(kShortRun) + " --out " + out);
+  // Not at the goal after 20 s: a result (exit 1), all outputs written.
+  ASSERT_EQ(r.status, 1) << r.out;
+  const nlohmann::json got = AnswerOf(out);
+  if (std::getenv("MOBMAN_UPDATE_ANSWERS")) {
+    testing::WriteText(AnswerPath(), got.dump(2) + "\n");
+    GTEST_SKIP() << "answer written to " << AnswerPath();
+  }
+  const nlohmann::json want = Json(AnswerPath());
+  for (const char* k : {"status", "navigator_state", "reached_goal", "collisions", "replans"}) {
+    EXPECT_EQ(got[k], want[k]) << k;
+  }
+  // Continuous results to 3 significant digits: CVODE runs at rtol 1e-4, and
+  // a build with other floating-point contraction or evaluation order (the
+  // sanitizer build) takes other steps, which moves results by about that
+  // much; 1e-3 relative (or 1e-4 absolute near zero) is ten times that.
+  auto near = [](double a, double b) { return std::abs(a - b) <= 1e-3 * std::abs(b) + 1e-4; };
+  for (const char* k : {"time_simulated", "path_length", "min_clearance", "min_stability_margin"}) {
+    EXPECT_PRED2(near, got[k].get<double>(), want[k].get<double>()) << k;
+  }
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_PRED2(near, got["final_pose"][i].get<double>(), want["final_pose"][i].get<double>())
+        << "final pose " << i;
+  }
+  ASSERT_EQ(got["events"].size(), want["events"].size()) << got["events"].dump();
+  for (size_t i = 0; i < got["events"].size(); ++i) {
+    EXPECT_EQ(got["events"][i][1], want["events"][i][1]) << "event " << i;
+    EXPECT_EQ(got["events"][i][2], want["events"][i][2]) << "event " << i;
+    // Within one planner period (run.dt = 0.05 s), plus rounding.
+    EXPECT_NEAR(got["events"][i][0].get<double>(), want["events"][i][0].get<double>(), 0.051)
+        << "event " << i;
+  }
+  // The run directory: every output, the resolved configuration beside them.
+  for (const char* f : {"config.json", "roadmap.json", "trajectory.csv", "events.csv", "scene.json",
+                        "summary.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+  }
+  const nlohmann::json config = Json(out + "/config.json");
+  EXPECT_EQ(config["study"], "navigate");
+  EXPECT_EQ(config["scenario"]["run"]["t_max"], 20.0);
+  const nlohmann::json s = Json(out + "/summary.json");
+  EXPECT_EQ(s["status"], "timeout");
+  EXPECT_GT(s["integrator"]["steps"].get<long>(), 0);
+  EXPECT_GT(s["realtime_factor"].get<double>(), 0.0);
+  EXPECT_TRUE(s["paper_checks"].contains("returns_to_node_e_and_replans"));
+  // No progress bar when the output is not a terminal.
+  EXPECT_THAT(r.out, Not(HasSubstr("\r")));
+}
+
+TEST(NavigateCommand, TrajectoryHasTheDocumentedColumns) {
+  testing::TempDir dir;
+  const std::string out = dir.file("cols");
+  ASSERT_EQ(testing::RunMobman("navigate --t-max 0.5 --no-plots --quiet --out " + out).status, 1);
+  const std::string traj = testing::ReadText(out + "/trajectory.csv");
+  const std::string header = traj.substr(0, traj.find('\n'));
+  EXPECT_THAT(header, ::testing::StartsWith("t,x,y,theta,v,omega,v_d,omega_d,waist,shoulder,"));
+  for (const char* c : {",elbow_d,", ",i_waist,", ",i_wheel_left_joint,", ",u_wheel_right_joint,",
+                        ",zmp_margin,", ",track_v,", ",track_wrist_roll,", ",weight_norm_arm,",
+                        ",weight_norm_platform,", ",F_v,", ",X_G,"}) {
+    EXPECT_THAT(header, HasSubstr(c));
+  }
+  // One row every closed_loop.record_interval (0.05 s) from t = 0.
+  EXPECT_EQ(std::count(traj.begin(), traj.end(), '\n'), 1 + 11);
+}
+
+TEST(NavigateCommand, SameSeedGivesIdenticalFilesAndAnotherSeedDoesNot) {
+  testing::TempDir dir;
+  const std::string run = std::string("navigate --t-max 4 --no-plots --quiet --out ");
+  ASSERT_EQ(testing::RunMobman(run + dir.file("a")).status, 1);
+  ASSERT_EQ(testing::RunMobman(run + dir.file("b")).status, 1);
+  ASSERT_EQ(testing::RunMobman(run + dir.file("c") + " --seed 7").status, 1);
+  for (const char* f : {"trajectory.csv", "events.csv", "scene.json", "roadmap.json"}) {
+    EXPECT_EQ(testing::ReadText(dir.file("a") + "/" + f),
+              testing::ReadText(dir.file("b") + "/" + f))
+        << f;
+  }
+  // The seed draws the sonar noise and the MENNs' initial weights.
+  EXPECT_NE(testing::ReadText(dir.file("a") + "/trajectory.csv"),
+            testing::ReadText(dir.file("c") + "/trajectory.csv"));
+  EXPECT_EQ(Json(dir.file("c") + "/config.json")["scenario"]["closed_loop"]["seed"], 7);
+}
+
+TEST(NavigateCommand, BadInputIsOneMessageBeforeAnythingRuns) {
+  testing::TempDir dir;
+  const std::string base = testing::ReadText(DefaultNavigationScenarioPath());
+  struct Case {
+    std::string yaml, message;
+  };
+  const std::vector<Case> cases = {
+      {base + "closed_loop:\n  max_order: 7\n", "closed_loop.max_order = 7, must be 1 to 5"},
+      {base + "closed_loop:\n  rtl: 1e-4\n", "unknown key 'closed_loop.rtl'"},
+      {base + "closed_loop:\n  record_interval: 0.03\n", "must divide run.dt"},
+      {base + "closed_loop:\n  task_pose: [0, 1]\n", "closed_loop.task_pose has 2 angles"},
+      {base + "cooperative:\n  travel_pose: [0, 1, 2]\n", "cooperative.travel_pose has 3 angles"},
+      {testing::ReplaceOnce(base, "start: [0.8, 1.0, 0.0]", "start: [6.0, 1.0, 0.0]"),
+       "query.start (6, 1, 0) puts the platform outside the world or into an obstacle"},
+      {testing::ReplaceOnce(base, "via: [A, B, E, C]", "via: [A, Q]"),
+       "query.via names 'Q', which is not one of roadmap.labels"},
+  };
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const std::string file = dir.file("s" + std::to_string(i) + ".yaml");
+    testing::WriteText(file, cases[i].yaml);
+    const std::string out = dir.file("run" + std::to_string(i));
+    const testing::CommandResult r =
+        testing::RunMobman("navigate --no-plots --scenario " + file + " --out " + out);
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_THAT(r.out, HasSubstr(cases[i].message)) << "case " << i;
+    EXPECT_THAT(r.out, HasSubstr(file)) << "case " << i;
+    EXPECT_FALSE(std::filesystem::exists(out)) << "case " << i;
+  }
+  const testing::CommandResult r = testing::RunMobman("navigate --scenario " + dir.file("none"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("cannot be opened"));
+}
+
+TEST(NavigateCommand, AnExistingRunDirectoryIsNotOverwrittenWithoutForce) {
+  testing::TempDir dir;
+  const std::string out = dir.file("mine");
+  std::filesystem::create_directory(out);
+  testing::WriteText(out + "/notes.txt", "keep me");
+  testing::CommandResult r =
+      testing::RunMobman("navigate --t-max 0.2 --no-plots --quiet --out " + out);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("--force"));
+  EXPECT_EQ(testing::ReadText(out + "/notes.txt"), "keep me");
+  r = testing::RunMobman("navigate --t-max 0.2 --no-plots --quiet --force --out " + out);
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_EQ(testing::ReadText(out + "/notes.txt"), "keep me");
+  EXPECT_TRUE(std::filesystem::exists(out + "/summary.json"));
+}
+
+}  // namespace
+}  // namespace mobman
