@@ -16,7 +16,8 @@ add_library(mobman_studies
   src/plan.cc
   src/navigation.cc
   src/paper_checks.cc
-  src/navigate.cc)
+  src/navigate.cc
+  src/sweep.cc)
 target_include_directories(mobman_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(mobman_studies
   PUBLIC nlohmann_json::nlohmann_json mobman_model mobman_integrators mobman_control mobman_planning mobman_identification CLI11::CLI11

@@ -32,6 +32,7 @@ void RegisterIdloop(CLI::App& app);
 void RegisterFuzzy(CLI::App& app);
 void RegisterPlan(CLI::App& app);
 void RegisterNavigate(CLI::App& app);
+void RegisterSweep(CLI::App& app);
 
 /// Exit status of the command that ran (set by the callbacks).
 int& CommandStatus();

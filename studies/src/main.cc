@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   mobman::RegisterFuzzy(app);
   mobman::RegisterPlan(app);
   mobman::RegisterNavigate(app);
+  mobman::RegisterSweep(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

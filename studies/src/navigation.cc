@@ -240,6 +240,7 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
   lo.stop_at_records = true;
   lo.integrator.atol_scale = plant.toleranceScales(s);
   lo.integrator.max_order = cl.max_order;
+  lo.integrator.max_steps = cl.max_steps;
   ClosedLoop loop(plant, &arm, &platform, lo);
   if (cb.columns) cb.columns(TrajectoryColumns(plant.armJointNames(), plant.motorNames()));
   // Start at rest holding the travel pose: the currents at the controller's

@@ -83,6 +83,16 @@ std::vector<int> ViaNodes(const Scenario& s, const Roadmap& map) {
 }
 
 void CheckQuery(const Scenario& s, const Polygon& footprint) {
+  // The labelled nodes as the roadmap's learning checks them, before it.
+  for (const auto& [name, p] : s.labels) {
+    const Polygon fp = Transform(footprint, p);
+    if (s.scene.staticCollision(fp) || s.scene.staticClearance(fp).distance < s.roadmap.clearance) {
+      throw InputError("scenario '" + s.source + "': roadmap.labels." + name + " (" +
+                       FormatNumber(p.x) + ", " + FormatNumber(p.y) + ", " + FormatNumber(p.theta) +
+                       ") is outside the world, in collision or closer than roadmap.clearance = " +
+                       FormatNumber(s.roadmap.clearance) + " m to an obstacle");
+    }
+  }
   for (const auto& [what, p] : {std::pair<const char*, Pose2>{"query.start", s.start},
                                 std::pair<const char*, Pose2>{"query.goal", s.goal}}) {
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.theta) ||
@@ -104,6 +114,7 @@ void ClosedLoopScenario::validate(const std::string& source) const {
     fail("sample_rate", sample_rate, ">= 0 [Hz]");
   if (!(rtol > 0 && rtol < 1)) fail("rtol", rtol, "in (0, 1)");
   if (max_order < 1 || max_order > 5) fail("max_order", max_order, "1 to 5");
+  if (max_steps < 1) fail("max_steps", double(max_steps), ">= 1");
   if (!(velocity_ramp > 0) || !std::isfinite(velocity_ramp)) {
     fail("velocity_ramp", velocity_ramp, "> 0 [s]");
   }
@@ -411,11 +422,13 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
     f.Read(n, "min_margin", &s.cooperative.min_margin, "cooperative");
   }
   if (const YAML::Node n = r["closed_loop"]) {
-    f.CheckKeys(n, "closed_loop",
-                {"arm_law", "sample_rate", "rtol", "max_order", "velocity_ramp", "record_interval",
-                 "arm_max_speed", "arm_min_move_time", "payload", "task_pose", "seed"});
+    f.CheckKeys(
+        n, "closed_loop",
+        {"arm_law", "sample_rate", "rtol", "max_order", "velocity_ramp", "max_steps",
+         "record_interval", "arm_max_speed", "arm_min_move_time", "payload", "task_pose", "seed"});
     f.Read(n, "max_order", &s.closed_loop.max_order, "closed_loop");
     f.Read(n, "velocity_ramp", &s.closed_loop.velocity_ramp, "closed_loop");
+    f.Read(n, "max_steps", &s.closed_loop.max_steps, "closed_loop");
     f.Read(n, "arm_law", &s.closed_loop.arm_law, "closed_loop");
     f.Read(n, "sample_rate", &s.closed_loop.sample_rate, "closed_loop");
     f.Read(n, "rtol", &s.closed_loop.rtol, "closed_loop");
@@ -567,6 +580,7 @@ nlohmann::ordered_json ScenarioJson(const Scenario& s) {
             {"rtol", s.closed_loop.rtol},
             {"max_order", s.closed_loop.max_order},
             {"velocity_ramp", s.closed_loop.velocity_ramp},
+            {"max_steps", s.closed_loop.max_steps},
             {"record_interval", s.closed_loop.record_interval},
             {"arm_max_speed", s.closed_loop.arm_max_speed},
             {"arm_min_move_time", s.closed_loop.arm_min_move_time},

@@ -32,6 +32,9 @@ struct ClosedLoopScenario {
   /// The platform's velocity reference reaches each planner command in this
   /// long along a C2 quintic [s], > 0 (shorter: less lag, more steps).
   double velocity_ramp = 0.4;
+  /// CVODE's internal steps between two recorded instants, > 0; more ends
+  /// the run with status integrator_failed (a bound on a run's cost).
+  long max_steps = 500000;
   double record_interval = 0.05;   ///< trajectory.csv rows [s], a divisor of run.dt
   double arm_max_speed = 0.6;      ///< peak joint speed of the arm's reference moves [rad/s], > 0
   double arm_min_move_time = 0.6;  ///< shortest arm reference move [s], > 0
@@ -76,7 +79,8 @@ Polygon PlatformFootprint(const RobotDescription& robot, double margin);
 
 /// The roadmap node indices of the scenario's query.via labels.
 std::vector<int> ViaNodes(const Scenario& s, const Roadmap& map);
-/// Throws InputError naming the scenario if the query's start or goal puts
+/// Throws InputError naming the scenario if a labelled node is closer than
+/// roadmap.clearance to the static world, or the query's start or goal puts
 /// the footprint outside the world or into a static obstacle.
 void CheckQuery(const Scenario& s, const Polygon& footprint);
 

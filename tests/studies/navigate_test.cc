@@ -25,6 +25,11 @@ std::string AnswerPath() {
   return std::string(MOBMAN_SOURCE_DIR) + "/tests/data/navigate_short_answer.json";
 }
 
+std::string Write(const testing::TempDir& dir, const std::string& name, const std::string& text) {
+  testing::WriteText(dir.file(name), text);
+  return dir.file(name);
+}
+
 nlohmann::json Json(const std::string& path) {
   return nlohmann::json::parse(testing::ReadText(path));
 }
@@ -159,6 +164,8 @@ TEST(NavigateCommand, BadInputIsOneMessageBeforeAnythingRuns) {
       {base + "cooperative:\n  travel_pose: [0, 1, 2]\n", "cooperative.travel_pose has 3 angles"},
       {testing::ReplaceOnce(base, "start: [0.8, 1.0, 0.0]", "start: [6.0, 1.0, 0.0]"),
        "query.start (6, 1, 0) puts the platform outside the world or into an obstacle"},
+      {testing::ReplaceOnce(base, "C: [12.8, 4.15, 0.0]", "C: [12.8, 5.8, 0.0]"),
+       "roadmap.labels.C (12.8, 5.8, 0) is outside the world, in collision or closer than"},
       {testing::ReplaceOnce(base, "via: [A, B, E, C]", "via: [A, Q]"),
        "query.via names 'Q', which is not one of roadmap.labels"},
   };
@@ -176,6 +183,44 @@ TEST(NavigateCommand, BadInputIsOneMessageBeforeAnythingRuns) {
   const testing::CommandResult r = testing::RunMobman("navigate --scenario " + dir.file("none"));
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.out, HasSubstr("cannot be opened"));
+}
+
+TEST(NavigateCommand, AFailedRunWritesItsOutputsAndSaysWhatHappened) {
+  testing::TempDir dir;
+  const std::string base = testing::ReadText(DefaultNavigationScenarioPath());
+  // The integrator: at most 20 steps between two recorded instants, which
+  // the start (the controllers' transients) needs more of.
+  const std::string steps = Write(dir, "steps.yaml", base + "closed_loop:\n  max_steps: 20\n");
+  testing::CommandResult r = testing::RunMobman("navigate --no-plots --quiet --scenario " + steps +
+                                                " --out " + dir.file("a"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  auto s = Json(dir.file("a") + "/summary.json");
+  EXPECT_EQ(s["status"], "integrator_failed");
+  EXPECT_THAT(s["message"].get<std::string>(), HasSubstr("at t = "));
+  EXPECT_FALSE(s["reached_goal"].get<bool>());
+  EXPECT_TRUE(std::filesystem::exists(dir.file("a") + "/trajectory.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir.file("a") + "/events.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir.file("a") + "/scene.json"));
+  // The goal: walled in (a pen round it the roadmap cannot enter; node C,
+  // which would be in the pen's wall, left out).
+  std::string pen = testing::ReplaceOnce(base, "    C: [12.8, 4.15, 0.0]\n", "");
+  pen = testing::ReplaceOnce(pen, "via: [A, B, E, C]", "via: [A, B, E]");
+  const std::string walled = Write(
+      dir, "walled.yaml",
+      testing::ReplaceOnce(pen, "  obstacles:\n",
+                           "  obstacles:\n    - name: pen\n      polygon: [[12.4, 2.9], [13.9, "
+                           "2.9], [13.9, 3.0], [12.4, 3.0]]\n    - name: pen_w\n      polygon: "
+                           "[[12.4, 3.0], [12.5, 3.0], [12.5, 4.4], [12.4, 4.4]]\n    - name: "
+                           "pen_n\n      polygon: [[12.4, 4.4], [13.9, 4.4], [13.9, 4.5], [12.4, "
+                           "4.5]]\n"));
+  r = testing::RunMobman("navigate --no-plots --quiet --scenario " + walled + " --out " +
+                         dir.file("b"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  s = Json(dir.file("b") + "/summary.json");
+  EXPECT_EQ(s["status"], "failed");
+  EXPECT_EQ(s["navigator_state"], "failed");
+  EXPECT_THAT(testing::ReadText(dir.file("b") + "/events.csv"), HasSubstr(",no_path,"));
+  EXPECT_TRUE(std::filesystem::exists(dir.file("b") + "/trajectory.csv"));
 }
 
 TEST(NavigateCommand, AnExistingRunDirectoryIsNotOverwrittenWithoutForce) {

@@ -1,0 +1,68 @@
+// `mobman sweep` and `mobman merge`: many runs of a study (navigate,
+// accuracy, uub) over a grid and random draws of its configuration's
+// values, from one sweep file; local parallelism (--jobs) and disjoint
+// shards (--shard K/N) for clusters, merged back into one table. See
+// docs/sweeps.md.
+#ifndef MOBMAN_STUDIES_SWEEP_H_
+#define MOBMAN_STUDIES_SWEEP_H_
+
+#include <yaml-cpp/yaml.h>
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace mobman {
+
+/// One value of a swept key, as YAML (a number, a string or a boolean).
+struct SweepValue {
+  std::string key;   ///< dotted path in the study's configuration, e.g. closed_loop.rtol
+  YAML::Node value;  ///< written into the configuration as is
+  std::string text;  ///< as it appears in results.csv
+};
+
+/// One run of the sweep.
+struct SweepPoint {
+  int index = 0;                   ///< 0-based, stable: the same file gives the same points
+  std::vector<SweepValue> values;  ///< the grid's, then the random draws'
+  int world = -1;                  ///< random world number (worlds: only), else -1
+};
+
+/// The sweep file, resolved.
+struct SweepSpec {
+  std::string source;                ///< the sweep file
+  std::string study;                 ///< navigate | accuracy | uub
+  std::string base;                  ///< the study's configuration the values are written into
+  std::vector<std::string> args;     ///< extra arguments of every run
+  std::vector<std::string> metrics;  ///< summary.json keys (dotted) in results.csv
+  std::vector<std::string> grid_keys, random_keys;
+  int worlds = 0;  ///< random navigation worlds (navigate only), 0: none
+  std::uint64_t world_seed = 1;
+  std::vector<SweepPoint> points;
+  /// A hash of the resolved points and settings: the parts of one sweep
+  /// agree on it, parts of different sweeps do not.
+  std::string fingerprint;
+};
+
+/// Reads and resolves a sweep file (grid x random draws, every random
+/// value drawn from (seed, point index) so that shards and --jobs do not
+/// change them). Throws InputError naming the file, the line and the key.
+SweepSpec LoadSweep(const std::string& path);
+
+/// The configuration file of one point: the base with the point's values
+/// written in (or a random world for worlds:), as YAML text.
+std::string PointConfiguration(const SweepSpec& spec, const SweepPoint& point);
+
+/// A random navigation world (seeded): two rooms joined by a doorway of
+/// random position and width, boxes that make narrow passages, discs that
+/// cross the right room at random times; start on the left, goal on the
+/// right. YAML text of a scenario file.
+std::string RandomWorldScenario(std::uint64_t seed, int world);
+
+/// "K/N" with 1 <= K <= N; throws InputError naming --shard otherwise.
+std::pair<int, int> ParseShard(const std::string& text);
+
+}  // namespace mobman
+
+#endif  // MOBMAN_STUDIES_SWEEP_H_

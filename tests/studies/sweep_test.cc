@@ -1,0 +1,268 @@
+// `mobman sweep` and `mobman merge`: points, shards, merging, --jobs,
+// random worlds, bad input.
+#include "sweep.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "mobman/model/robot_description.h"
+#include "scenario.h"
+#include "support/test_support.h"
+
+namespace mobman {
+namespace {
+
+using ::testing::HasSubstr;
+
+// Four short navigation runs: two planners, two random draws each.
+const char* kNavigateSweep = R"(study: navigate
+args: [--t-max, "1.5"]
+grid:
+  run.planner: [fuzzy-band, dwa]
+random:
+  count: 2
+  seed: 5
+  integer:
+    sonar.seed: [1, 1000]
+  uniform:
+    platform.max_speed: [0.2, 0.4]
+)";
+
+std::string Write(const testing::TempDir& dir, const std::string& name, const std::string& text) {
+  testing::WriteText(dir.file(name), text);
+  return dir.file(name);
+}
+
+TEST(Sweep, PointsAreTheGridTimesTheDrawsAndDoNotDependOnTheShard) {
+  testing::TempDir dir;
+  const SweepSpec s = LoadSweep(Write(dir, "s.yaml", kNavigateSweep));
+  ASSERT_EQ(s.points.size(), 4u);
+  EXPECT_EQ(s.grid_keys, std::vector<std::string>{"run.planner"});
+  EXPECT_EQ(s.random_keys, (std::vector<std::string>{"platform.max_speed", "sonar.seed"}));
+  // The grid's last key varies slowest across draws: points 0, 1 fuzzy-band.
+  EXPECT_EQ(s.points[0].values[0].text, "fuzzy-band");
+  EXPECT_EQ(s.points[1].values[0].text, "fuzzy-band");
+  EXPECT_EQ(s.points[3].values[0].text, "dwa");
+  for (const auto& p : s.points) {
+    const double speed = std::stod(p.values[1].text);
+    EXPECT_GE(speed, 0.2);
+    EXPECT_LE(speed, 0.4);
+    const long seed = std::stol(p.values[2].text);
+    EXPECT_GE(seed, 1);
+    EXPECT_LE(seed, 1000);
+  }
+  // The point's configuration is the base with its values written in, and
+  // the scenario reader takes it.
+  testing::WriteText(dir.file("p.yaml"), PointConfiguration(s, s.points[3]));
+  const Scenario sc = LoadScenario(dir.file("p.yaml"));
+  EXPECT_EQ(sc.planner, "dwa");
+  EXPECT_EQ(sc.platform.max_speed, std::stod(s.points[3].values[1].text));
+  EXPECT_EQ(long(sc.sonar.seed), std::stol(s.points[3].values[2].text));
+  EXPECT_EQ(sc.via, (std::vector<std::string>{"A", "B", "E", "C"}));  // the rest untouched
+  // Loading again gives the same points and fingerprint; another seed does not.
+  const SweepSpec again = LoadSweep(dir.file("s.yaml"));
+  EXPECT_EQ(again.fingerprint, s.fingerprint);
+  const SweepSpec other =
+      LoadSweep(Write(dir, "t.yaml", testing::ReplaceOnce(kNavigateSweep, "seed: 5", "seed: 6")));
+  EXPECT_NE(other.fingerprint, s.fingerprint);
+}
+
+TEST(Sweep, ShardedAndMergedEqualsTheWholeSweepAtAnyJobs) {
+  testing::TempDir dir;
+  const std::string file = Write(dir, "s.yaml", kNavigateSweep);
+  const std::string whole = dir.file("whole"), p1 = dir.file("p1"), p2 = dir.file("p2"),
+                    merged = dir.file("merged"), serial = dir.file("serial");
+  testing::CommandResult r =
+      testing::RunMobman("sweep " + file + " --quiet --jobs 2 --out " + whole);  // with its figure
+  ASSERT_EQ(r.status, 0) << r.out;
+  ASSERT_EQ(testing::RunMobman("sweep " + file + " --quiet --no-plots --out " + serial).status, 0);
+  ASSERT_EQ(
+      testing::RunMobman("sweep " + file + " --quiet --no-plots --shard 2/2 --out " + p2).status,
+      0);
+  ASSERT_EQ(
+      testing::RunMobman("sweep " + file + " --quiet --no-plots --shard 1/2 --out " + p1).status,
+      0);
+  r = testing::RunMobman("merge " + p2 + " " + p1 + " --no-plots --out " + merged);
+  ASSERT_EQ(r.status, 0) << r.out;
+  for (const char* f : {"results.csv", "aggregate.csv"}) {
+    const std::string w = testing::ReadText(whole + "/" + f);
+    EXPECT_EQ(w, testing::ReadText(merged + "/" + f)) << f;
+    EXPECT_EQ(w, testing::ReadText(serial + "/" + f)) << f << " with --jobs 1";
+  }
+  // Each shard ran its own points only: 2 of 4, disjoint.
+  const std::string a = testing::ReadText(p1 + "/results.csv");
+  const std::string b = testing::ReadText(p2 + "/results.csv");
+  EXPECT_EQ(std::count(a.begin(), a.end(), '\n'), 3);
+  EXPECT_EQ(std::count(b.begin(), b.end(), '\n'), 3);
+  EXPECT_THAT(a, HasSubstr("\n0,"));
+  EXPECT_THAT(b, HasSubstr("\n1,"));
+  // Every run's directory and log are kept.
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_TRUE(std::filesystem::exists(whole + "/points/" + std::to_string(i) + "/summary.json"));
+    EXPECT_TRUE(std::filesystem::exists(whole + "/logs/" + std::to_string(i) + ".log"));
+  }
+  EXPECT_TRUE(std::filesystem::exists(whole + "/sweep.png"));
+  EXPECT_FALSE(std::filesystem::exists(serial + "/sweep.png"));
+  const auto j = nlohmann::json::parse(testing::ReadText(whole + "/sweep.json"));
+  EXPECT_EQ(j["rows"], 4);
+  EXPECT_EQ(j["run_errors"], 0);
+  // Merging an incomplete or mixed set of parts is refused.
+  r = testing::RunMobman("merge " + p1 + " --out " + dir.file("m2"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("shards 2 of 2 are missing"));
+  r = testing::RunMobman("merge " + p1 + " " + p1 + " --out " + dir.file("m3"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("shard 1 is given twice"));
+  const std::string other =
+      Write(dir, "o.yaml", testing::ReplaceOnce(kNavigateSweep, "seed: 5", "seed: 6"));
+  ASSERT_EQ(testing::RunMobman("sweep " + other + " --quiet --no-plots --shard 2/2 --out " +
+                               dir.file("o2"))
+                .status,
+            0);
+  r = testing::RunMobman("merge " + p1 + " " + dir.file("o2") + " --out " + dir.file("m4"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("is a part of another sweep"));
+}
+
+TEST(Sweep, AUubSweepRunsTheStudyPerPoint) {
+  testing::TempDir dir;
+  Write(dir, "uub.yaml", R"(trials: 1
+duration: 1.0
+transient: 0.5
+series_trials: 1
+baselines: [pd_gravity]
+reference:
+  move_time: 0.5
+bounds:
+  pilot_trials: 1
+kd_sweep:
+  values: [10.0]
+  trials: 1
+)");
+  const std::string file = Write(dir, "s.yaml", R"(study: uub
+base: uub.yaml
+grid:
+  controller.kd: [5.0, 20.0]
+)");
+  const testing::CommandResult r =
+      testing::RunMobman("sweep " + file + " --quiet --no-plots --jobs 2 --out " + dir.file("run"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string res = testing::ReadText(dir.file("run") + "/results.csv");
+  EXPECT_THAT(res, HasSubstr("point,controller.kd,exit_status,complete,trials,passed"));
+  EXPECT_THAT(res, HasSubstr("\n0,5.0,0,true,1,"));  // the value as written in the sweep file
+  EXPECT_THAT(res, HasSubstr("\n1,20.0,0,true,1,"));
+  const auto cfg =
+      nlohmann::json::parse(testing::ReadText(dir.file("run") + "/points/1/config.json"));
+  EXPECT_EQ(cfg["controller"]["kd"], 20.0);
+}
+
+TEST(Sweep, RandomWorldsAreValidScenariosWithAFreeStartAndGoal) {
+  testing::TempDir dir;
+  const RobotDescription& robot = testing::DefaultRobot();
+  const Polygon footprint = PlatformFootprint(robot, 0.0);
+  std::set<std::string> distinct;
+  for (int w = 0; w < 30; ++w) {
+    const std::string text = RandomWorldScenario(1, w);
+    distinct.insert(text);
+    testing::WriteText(dir.file("w.yaml"), text);
+    const Scenario s = LoadScenario(dir.file("w.yaml"));
+    EXPECT_NO_THROW(CheckQuery(s, footprint)) << "world " << w;
+    EXPECT_GE(s.scene.moving.size(), 1u) << "world " << w;
+    EXPECT_GE(s.scene.obstacles.size(), 2u) << "world " << w;  // the doorway's wall
+  }
+  EXPECT_EQ(distinct.size(), 30u);
+  EXPECT_EQ(RandomWorldScenario(1, 3), RandomWorldScenario(1, 3));
+  EXPECT_NE(RandomWorldScenario(1, 3), RandomWorldScenario(2, 3));
+}
+
+TEST(Sweep, BadInputStopsTheSweepBeforeAnyRun) {
+  testing::TempDir dir;
+  struct Case {
+    std::string yaml, message;
+  };
+  const std::vector<Case> cases = {
+      {"study: navigat\n", "study 'navigat' is not one of navigate, accuracy, uub"},
+      {"study: navigate\ngird:\n  run.planner: [dwa]\n", "unknown key 'gird'"},
+      {"study: navigate\ngrid:\n  run.planner: []\n", "grid.run.planner must be a non-empty list"},
+      {"study: navigate\nrandom:\n  count: 2\n  uniform:\n    platform.max_speed: [0.4, 0.2]\n",
+       "must be [low, high] with low <= high"},
+      {"study: navigate\nargs: [--out, x]\n", "args must not contain --out"},
+      {"study: navigate\ngrid:\n  closed_loop.max_order: [2, 9]\n",
+       "point 1 ( closed_loop.max_order=9 ): scenario"},
+      {"study: navigate\ngrid:\n  closed_loop.rtl: [1e-4]\n", "unknown key 'closed_loop.rtl'"},
+      {"study: navigate\ngrid:\n  a: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n  b: [1, 2, 3, 4, 5, 6, 7, "
+       "8, "
+       "9, 10]\n  c: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n  d: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n  e: "
+       "[1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]\n",
+       "more than 100000 points"},
+  };
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const std::string file = Write(dir, "s" + std::to_string(i) + ".yaml", cases[i].yaml);
+    const testing::CommandResult r = testing::RunMobman(
+        "sweep " + file + " --quiet --no-plots --out " + dir.file("r" + std::to_string(i)));
+    EXPECT_EQ(r.status, 2) << "case " << i << ": " << r.out;
+    EXPECT_THAT(r.out, HasSubstr(cases[i].message)) << "case " << i;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("r" + std::to_string(i)) + "/points/0"))
+        << "case " << i;
+  }
+  const std::string ok = Write(dir, "ok.yaml", "study: navigate\n");
+  for (const char* shard : {"0/2", "3/2", "1-2", "2"}) {
+    const testing::CommandResult r =
+        testing::RunMobman("sweep " + ok + " --shard " + std::string(shard));
+    EXPECT_EQ(r.status, 2) << shard;
+    EXPECT_THAT(r.out, HasSubstr("expected K/N with 1 <= K <= N")) << shard;
+  }
+}
+
+}  // namespace
+}  // namespace mobman
+
+namespace mobman {
+namespace {
+
+TEST(Sweep, TheSlurmScriptQueuesTheShardsAndTheirMerge) {
+  // A stand-in for sbatch that runs each job at once: the array's tasks one
+  // by one with SLURM_ARRAY_TASK_ID set, then the dependent merge.
+  testing::TempDir dir;
+  const std::string bin = dir.file("bin");
+  std::filesystem::create_directory(bin);
+  testing::WriteText(bin + "/sbatch", R"(#!/usr/bin/env bash
+array=""; wrap=""
+for a in "$@"; do
+  case "$a" in
+    --array=*) array="${a#--array=}" ;;
+    --wrap=*) wrap="${a#--wrap=}" ;;
+  esac
+done
+if [ -n "$array" ]; then
+  for k in $(seq "${array%-*}" "${array#*-}"); do SLURM_ARRAY_TASK_ID=$k bash -c "$wrap" >/dev/null; done
+else
+  bash -c "$wrap" >/dev/null
+fi
+echo 42
+)");
+  std::filesystem::permissions(bin + "/sbatch", std::filesystem::perms::owner_all);
+  const std::string sweep = Write(dir, "s.yaml", kNavigateSweep);
+  const std::string out = dir.file("cluster");
+  const std::string cmd = "PATH=" + bin + ":$PATH MOBMAN=" + MOBMAN_BINARY + " bash " +
+                          MOBMAN_SOURCE_DIR + "/scripts/slurm-sweep.sh " + sweep + " " + out +
+                          " 3 1 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string text;
+  char buf[4096];
+  for (size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) text.append(buf, n);
+  ASSERT_EQ(pclose(p), 0) << text;
+  // Three shards of four points (one shard holds two), merged: the whole sweep.
+  ASSERT_EQ(testing::RunMobman("sweep " + sweep + " --quiet --no-plots --out " + dir.file("whole"))
+                .status,
+            0);
+  EXPECT_EQ(testing::ReadText(out + "/merged/results.csv"),
+            testing::ReadText(dir.file("whole") + "/results.csv"));
+  EXPECT_FALSE(std::filesystem::exists(out + "/check"));
+}
+
+}  // namespace
+}  // namespace mobman
