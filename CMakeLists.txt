@@ -61,6 +61,26 @@ add_library(mobman_urdfdom INTERFACE)
 target_include_directories(mobman_urdfdom SYSTEM INTERFACE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(mobman_urdfdom INTERFACE ${urdfdom_LIBRARIES} tinyxml)
 
+# Simbody's LAPACK calls go to whichever libblas.so.3 / liblapack.so.3 the
+# system's alternatives name. ATLAS (pulled in by several -dev packages)
+# takes code paths that depend on the data's address, so the same run gave
+# results differing in the last bits, and then by the integration's chaos
+# visibly, when only the heap layout differed (a longer file name, one more
+# YAML key). The programs therefore carry a DT_RPATH to Debian's reference
+# BLAS and LAPACK (libblas3, liblapack3): DT_RPATH, unlike RUNPATH, also
+# applies to the libraries' own dependencies (docs/navigation.md).
+set(MOBMAN_REFERENCE_LAPACK_DIRS
+    "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/lapack;/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/blas")
+if(EXISTS "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/lapack/liblapack.so.3" AND
+   EXISTS "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/blas/libblas.so.3")
+  add_link_options("LINKER:--disable-new-dtags")
+  list(APPEND CMAKE_BUILD_RPATH ${MOBMAN_REFERENCE_LAPACK_DIRS})
+  list(APPEND CMAKE_INSTALL_RPATH ${MOBMAN_REFERENCE_LAPACK_DIRS})
+else()
+  message(WARNING "Debian's reference BLAS and LAPACK (libblas3, liblapack3) were not found: "
+                  "results may then differ in the last bits between runs (see CMakeLists.txt)")
+endif()
+
 # Where the shipped robot files and scripts live, for the default paths.
 set(MOBMAN_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/studies")
 

@@ -26,6 +26,7 @@ packages=(
   libgtest-dev googletest
   libbenchmark-dev
   libompl-dev
+  libblas3 liblapack3
   python3 python3-matplotlib python3-numpy python3-pil
 )
 

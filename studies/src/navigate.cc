@@ -71,6 +71,7 @@ NavigateOutcome RunNavigate(const NavigateArgs& a) {
                                    {"actuation", a.files.actuationPath()},
                                    {"roadmap_file", a.roadmap}};
   config["scenario"] = ScenarioJson(s);
+  config["libraries"] = RuntimeLibrariesJson();
   WriteJson(dir + "/config.json", config);
 
   const auto tl = std::chrono::steady_clock::now();

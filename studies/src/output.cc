@@ -1,5 +1,7 @@
 #include "output.h"
 
+#include <link.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +13,23 @@
 
 namespace mobman {
 namespace fs = std::filesystem;
+
+nlohmann::ordered_json RuntimeLibrariesJson() {
+  struct Found {
+    std::string blas = "not loaded", lapack = "not loaded";
+  } found;
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, size_t, void* data) {
+        auto* f = static_cast<Found*>(data);
+        const std::string name = info->dlpi_name ? info->dlpi_name : "";
+        const std::string base = name.substr(name.find_last_of('/') + 1);
+        if (base.rfind("libblas.so", 0) == 0) f->blas = name;
+        if (base.rfind("liblapack.so", 0) == 0) f->lapack = name;
+        return 0;
+      },
+      &found);
+  return {{"blas", found.blas}, {"lapack", found.lapack}};
+}
 
 std::string PrepareRunDirectory(const std::string& dir, bool explicit_path, bool force) {
   std::error_code ec;

@@ -60,6 +60,11 @@ class CsvWriter {
 /// not, for the summary.
 std::string RunPlotScript(const std::string& script, const std::string& run_dir);
 
+/// The shared libraries this process computes with whose choice can change
+/// results in the last bits: the paths of the loaded libblas and liblapack
+/// ("not loaded" if none), for config.json.
+nlohmann::ordered_json RuntimeLibrariesJson();
+
 /// Writes JSON (indented, keys in insertion order of nlohmann::ordered_json).
 void WriteJson(const std::string& path, const nlohmann::ordered_json& value);
 

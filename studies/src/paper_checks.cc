@@ -102,7 +102,13 @@ nlohmann::ordered_json PaperChecks(const Scenario& sc, const NavigationResult& r
            {"paper", "slows down in the doorway, t = 36-42 s (Fig. 14)"}};
     c["pass"] = door.valid() && vb.size() > 1 && door_mean < kSlowerFraction * before_mean;
     c["criterion"] = "doorway mean speed < 0.8 x the mean speed over the 10 s before it";
-    if (!door.valid()) c["note"] = "no narrow passage was driven";
+    if (!door.valid()) {
+      c["note"] = "no narrow passage was driven";
+    } else if (door.t0 > 42.0 || door.t1 < 36.0 || door.t0 < 30.0 || door.t1 > 48.0) {
+      c["note"] = "differs from the paper: the narrow passage is driven at t = " +
+                  FormatNumber(door.t0, 4) + "-" + FormatNumber(door.t1, 4) +
+                  " s, the paper's doorway at 36-42 s";
+    }
     checks["slows_in_doorway"] = c;
   }
   {
@@ -116,6 +122,10 @@ nlohmann::ordered_json PaperChecks(const Scenario& sc, const NavigationResult& r
     c["pass"] = steady.valid() && steady.t1 - steady.t0 >= 3.0 && cv < kSteadyCv;
     c["criterion"] =
         "over at least 3 s from 2 s after the doorway to the band's cut, sd / mean < 0.15";
+    if (steady.valid() && (std::abs(steady.t0 - 42.0) > 4.0 || std::abs(steady.t1 - 58.0) > 4.0)) {
+      c["note"] = "differs from the paper: steady from t = " + FormatNumber(steady.t0, 4) + " to " +
+                  FormatNumber(steady.t1, 4) + " s, the paper's 42-58 s";
+    }
     checks["steady_speed_after_doorway"] = c;
   }
   {
@@ -159,6 +169,12 @@ nlohmann::ordered_json PaperChecks(const Scenario& sc, const NavigationResult& r
     c["worst_other_joint"] = other_joint;
     c["pass"] = n_driving > 0 && max_other < kStillJoint;
     c["criterion"] = "elbow and wrist within 0.02 rad of the travel pose while driving";
+    if (n_driving > 0 && max_ws < 0.01) {
+      c["note"] =
+          "differs from the paper: the fuzzy correction moved the waist and the shoulder "
+          "by only " +
+          FormatNumber(max_ws, 3) + " rad; the paper's Fig. 15 shows them moving visibly";
+    }
     checks["only_waist_and_shoulder_move"] = c;
   }
   {

@@ -12,6 +12,8 @@
 namespace mobman {
 namespace {
 
+using testing::DataDir;
+
 TEST(NavigateSlow, TheDefaultScenarioShowsWhatSection5Reports) {
   testing::TempDir dir;
   const std::string out = dir.file("section5");
@@ -36,6 +38,30 @@ TEST(NavigateSlow, TheDefaultScenarioShowsWhatSection5Reports) {
     EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
     EXPECT_FALSE(std::filesystem::exists(out + "/" + f + ".partial.png")) << f;
   }
+}
+
+TEST(NavigateSlow, TheResultsDoNotDependOnTheProcessMemoryLayout) {
+  // The same scenario twice, once with one more key at its default value: a
+  // different heap layout only. With ATLAS as the system's BLAS this diverged
+  // after about 35-100 s; the reference BLAS and LAPACK the programs load
+  // (CMakeLists.txt) compute the same bits wherever the data lies.
+  testing::TempDir dir;
+  const std::string base = testing::ReadText(DataDir() + "/scenarios/section5.yaml");
+  testing::WriteText(dir.file("a.yaml"), base);
+  testing::WriteText(dir.file("b.yaml"), base + "closed_loop:\n  velocity_ramp: 0.4\n");
+  for (const char* f : {"a", "b"}) {
+    const testing::CommandResult r = testing::RunMobman(
+        std::string("navigate --t-max 100 --no-plots --quiet --scenario ") +
+        dir.file(std::string(f) + ".yaml") + " --out " + dir.file(std::string("run_") + f));
+    ASSERT_EQ(r.status, 1) << r.out;  // not at the goal by 100 s
+  }
+  EXPECT_EQ(testing::ReadText(dir.file("run_a") + "/trajectory.csv"),
+            testing::ReadText(dir.file("run_b") + "/trajectory.csv"));
+  const auto config = nlohmann::json::parse(testing::ReadText(dir.file("run_a") + "/config.json"));
+  EXPECT_THAT(config["libraries"]["blas"].get<std::string>(),
+              ::testing::HasSubstr("/blas/libblas.so.3"));
+  EXPECT_THAT(config["libraries"]["lapack"].get<std::string>(),
+              ::testing::HasSubstr("/lapack/liblapack.so.3"));
 }
 
 }  // namespace

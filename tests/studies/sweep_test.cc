@@ -17,9 +17,11 @@ namespace {
 
 using ::testing::HasSubstr;
 
-// Four short navigation runs: two planners, two random draws each.
+// Four short navigation runs: two planners, two random draws each. The runs
+// load one roadmap (learning it in each would be most of their cost,
+// minutes under the sanitizers).
 const char* kNavigateSweep = R"(study: navigate
-args: [--t-max, "1.5"]
+args: [--t-max, "1.5", --roadmap, ROADMAP]
 grid:
   run.planner: [fuzzy-band, dwa]
 random:
@@ -36,9 +38,21 @@ std::string Write(const testing::TempDir& dir, const std::string& name, const st
   return dir.file(name);
 }
 
+// The navigation sweep with the default scenario's roadmap learned once in dir.
+std::string NavigateSweep(const testing::TempDir& dir) {
+  const std::string roadmap = dir.file("roadmap") + "/roadmap.json";
+  if (!std::filesystem::exists(roadmap)) {
+    const testing::CommandResult r =
+        testing::RunMobman("plan --no-plots --scenario " + DefaultNavigationScenarioPath() +
+                           " --out " + dir.file("roadmap"));
+    EXPECT_EQ(r.status, 0) << r.out;
+  }
+  return testing::ReplaceOnce(kNavigateSweep, "ROADMAP", roadmap);
+}
+
 TEST(Sweep, PointsAreTheGridTimesTheDrawsAndDoNotDependOnTheShard) {
   testing::TempDir dir;
-  const SweepSpec s = LoadSweep(Write(dir, "s.yaml", kNavigateSweep));
+  const SweepSpec s = LoadSweep(Write(dir, "s.yaml", NavigateSweep(dir)));
   ASSERT_EQ(s.points.size(), 4u);
   EXPECT_EQ(s.grid_keys, std::vector<std::string>{"run.planner"});
   EXPECT_EQ(s.random_keys, (std::vector<std::string>{"platform.max_speed", "sonar.seed"}));
@@ -65,14 +79,14 @@ TEST(Sweep, PointsAreTheGridTimesTheDrawsAndDoNotDependOnTheShard) {
   // Loading again gives the same points and fingerprint; another seed does not.
   const SweepSpec again = LoadSweep(dir.file("s.yaml"));
   EXPECT_EQ(again.fingerprint, s.fingerprint);
-  const SweepSpec other =
-      LoadSweep(Write(dir, "t.yaml", testing::ReplaceOnce(kNavigateSweep, "seed: 5", "seed: 6")));
+  const SweepSpec other = LoadSweep(
+      Write(dir, "t.yaml", testing::ReplaceOnce(NavigateSweep(dir), "seed: 5", "seed: 6")));
   EXPECT_NE(other.fingerprint, s.fingerprint);
 }
 
 TEST(Sweep, ShardedAndMergedEqualsTheWholeSweepAtAnyJobs) {
   testing::TempDir dir;
-  const std::string file = Write(dir, "s.yaml", kNavigateSweep);
+  const std::string file = Write(dir, "s.yaml", NavigateSweep(dir));
   const std::string whole = dir.file("whole"), p1 = dir.file("p1"), p2 = dir.file("p2"),
                     merged = dir.file("merged"), serial = dir.file("serial");
   testing::CommandResult r =
@@ -117,7 +131,7 @@ TEST(Sweep, ShardedAndMergedEqualsTheWholeSweepAtAnyJobs) {
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.out, HasSubstr("shard 1 is given twice"));
   const std::string other =
-      Write(dir, "o.yaml", testing::ReplaceOnce(kNavigateSweep, "seed: 5", "seed: 6"));
+      Write(dir, "o.yaml", testing::ReplaceOnce(NavigateSweep(dir), "seed: 5", "seed: 6"));
   ASSERT_EQ(testing::RunMobman("sweep " + other + " --quiet --no-plots --shard 2/2 --out " +
                                dir.file("o2"))
                 .status,
@@ -245,7 +259,7 @@ fi
 echo 42
 )");
   std::filesystem::permissions(bin + "/sbatch", std::filesystem::perms::owner_all);
-  const std::string sweep = Write(dir, "s.yaml", kNavigateSweep);
+  const std::string sweep = Write(dir, "s.yaml", NavigateSweep(dir));
   const std::string out = dir.file("cluster");
   const std::string cmd = "PATH=" + bin + ":$PATH MOBMAN=" + MOBMAN_BINARY + " bash " +
                           MOBMAN_SOURCE_DIR + "/scripts/slurm-sweep.sh " + sweep + " " + out +
