@@ -15,6 +15,7 @@ endif()
 option(MOBMAN_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(MOBMAN_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(MOBMAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MOBMAN_FUZZ "Build the libFuzzer targets (clang; scripts/fuzz.sh)" OFF)
 
 if(MOBMAN_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
@@ -25,6 +26,19 @@ if(MOBMAN_SANITIZE)
   # malloc: a matrix allocated in Ceres and freed here would go to the wrong
   # free. glibc's and ASan's malloc both return 16-byte aligned blocks, which
   # is all Eigen needs on x86-64 (EIGEN_DEFAULT_ALIGN_BYTES 16).
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+
+if(MOBMAN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MOBMAN_FUZZ needs clang (libFuzzer): configure with "
+                        "-DCMAKE_CXX_COMPILER=clang++, or run scripts/fuzz.sh")
+  endif()
+  # Coverage for libFuzzer in all of the project's code, with the same
+  # sanitizers as MOBMAN_SANITIZE (and the same Eigen allocation note).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
@@ -95,4 +109,6 @@ if(MOBMAN_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+elseif(MOBMAN_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -8,6 +8,7 @@ add_library(mobman_model
   src/parametric_model.cc
   src/support_polygon.cc
   src/nominal_model.cc
+  src/input_limits.cc
 )
 target_include_directories(mobman_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(mobman_model PUBLIC cxx_std_17)

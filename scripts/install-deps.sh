@@ -15,6 +15,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake pkg-config clang-format curl xz-utils ca-certificates
+  clang libclang-rt-14-dev
   libsimbody-dev
   libsundials-dev
   libeigen3-dev

@@ -25,7 +25,8 @@ mobman_test(model_test
 mobman_test(studies_test studies/cli_test.cc studies/accuracy_test.cc studies/uub_test.cc
   studies/identify_test.cc
   studies/excite_test.cc studies/idloop_test.cc studies/fuzzy_command_test.cc
-  studies/plan_test.cc studies/navigate_test.cc studies/sweep_test.cc)
+  studies/plan_test.cc studies/navigate_test.cc studies/sweep_test.cc
+  studies/reliability_test.cc)
 target_link_libraries(studies_test PRIVATE mobman_studies GTest::gmock)
 add_dependencies(studies_test mobman)
 
@@ -42,6 +43,8 @@ add_test(NAME format_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-form
 add_test(NAME licence_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-licences.sh
          $<TARGET_FILE:mobman> $<TARGET_FILE:identification_test>
          $<TARGET_FILE:planning_test>)
+
+add_subdirectory(fuzz)
 
 mobman_test(integrators_test integrators/cvode_test.cc integrators/integrator_test.cc)
 target_link_libraries(integrators_test PRIVATE mobman_integrators)

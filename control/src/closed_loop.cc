@@ -67,6 +67,7 @@ ClosedLoop::~ClosedLoop() { plant_.setVoltageLaw(nullptr); }
 
 ClosedLoop::Measured ClosedLoop::Measure(const SimTK::State& s, const double* x) const {
   Measured m;
+  m.t = s.getTime();
   const Eigen::VectorXd q = plant_.configuration(s);
   m.nu = plant_.speeds(s);
   const Eigen::VectorXd& nu = m.nu;
@@ -117,6 +118,7 @@ void ClosedLoop::Evaluate(const Prepared& p, const double* x, Eigen::VectorXd* v
     std::copy(x + slow0, x + slow0 + arm_slow_, xa_.begin() + af);
     arm_->Compute(p.m.arm, p.arm, xa_.data(), arm_out, xdot ? xa_dot_.data() : nullptr);
     voltages->head(n_arm_) = arm_out->voltage;
+    if (p.m.t >= options_.arm_voltage_reversed_from) voltages->head(n_arm_) *= -1.0;
     if (xdot) {
       std::copy(xa_dot_.begin(), xa_dot_.begin() + af, xdot);
       std::copy(xa_dot_.begin() + af, xa_dot_.end(), xdot + slow0);

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "mobman/model/input_limits.h"
 #include "mobman/model/robot_description.h"
 
 namespace mobman {
@@ -299,11 +300,7 @@ FuzzyEngine FuzzyEngine::Parse(const std::string& text, const std::string& sourc
 }
 
 FuzzyEngine FuzzyEngine::Load(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw InputError("rules '" + path + "': cannot open the file");
-  std::stringstream buffer;
-  buffer << f.rdbuf();
-  return Parse(buffer.str(), path);
+  return Parse(ReadInputFile(path, "rules"), path);
 }
 
 FuzzyResult FuzzyEngine::Evaluate(const std::vector<double>& x) const {

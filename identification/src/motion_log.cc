@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "mobman/model/input_limits.h"
 #include "mobman/model/robot_description.h"
 
 namespace mobman {
@@ -170,14 +171,54 @@ Eigen::VectorXd ZeroPhaseLowPass(const Eigen::VectorXd& t, const Eigen::VectorXd
   return Interpolate(u.t, u.x, t);
 }
 
+namespace {
+
+// std::getline with the limits of docs/reliability.md: a line longer than
+// kMaxLogLineBytes (a file without line breaks, a binary file) and a file
+// longer than kMaxLogBytes are refused before they fill the memory.
+class LimitedLines {
+ public:
+  LimitedLines(std::istream& in, const std::string& where) : in_(in), where_(where) {}
+  bool next(std::string* line) {
+    line->clear();
+    std::streambuf* sb = in_.rdbuf();
+    for (;;) {
+      const int c = sb->sbumpc();
+      if (c == std::char_traits<char>::eof()) return !line->empty();
+      if (++bytes_ > limits::kMaxLogBytes) {
+        throw InputError(where_ + ": larger than the limit of " +
+                         FormatBytes(limits::kMaxLogBytes) + " (docs/reliability.md#input-limits)");
+      }
+      if (c == '\n') return true;
+      if (line->size() >= limits::kMaxLogLineBytes) {
+        throw InputError(where_ + ", line " + std::to_string(lineno_ + 1) +
+                         ": longer than the limit of " + FormatBytes(limits::kMaxLogLineBytes) +
+                         " (is this a CSV file?)");
+      }
+      line->push_back(static_cast<char>(c));
+    }
+  }
+  void counted() { ++lineno_; }
+
+ private:
+  std::istream& in_;
+  const std::string& where_;
+  std::size_t bytes_ = 0;
+  long lineno_ = 0;
+};
+
+}  // namespace
+
 MotionLog ReadMotionLog(const std::string& path, const std::vector<std::string>& joints,
                         const LogOptions& options, int min_rows) {
   options.Validate();
   const std::string where = "log '" + path + "'";
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(where + ": cannot be opened");
+  LimitedLines lines(in, where);
   std::string line;
-  if (!std::getline(in, line)) throw InputError(where + ": is empty, expected a header row");
+  if (!lines.next(&line)) throw InputError(where + ": is empty, expected a header row");
+  lines.counted();
   const std::vector<std::string> header = Split(line);
   // Column index of every known name.
   std::map<std::string, int> col;
@@ -246,8 +287,14 @@ MotionLog ReadMotionLog(const std::string& path, const std::vector<std::string>&
   if (any_u && !all_u) partial("u_", false);
 
   std::vector<std::vector<double>> rows;
-  for (int lineno = 2; std::getline(in, line); ++lineno) {
+  for (int lineno = 2; lines.next(&line); ++lineno) {
+    lines.counted();
     if (Trim(line).empty()) continue;
+    if (long(rows.size()) >= limits::kMaxLogRows) {
+      throw InputError(where + ", line " + std::to_string(lineno) + ": more than the limit of " +
+                       std::to_string(limits::kMaxLogRows) +
+                       " samples (docs/reliability.md#input-limits); downsample the log");
+    }
     const std::vector<std::string> f = Split(line);
     if (f.size() != header.size()) {
       throw InputError(where + ", line " + std::to_string(lineno) + ": " +

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
 
@@ -37,12 +38,28 @@ int CvodeSimbodyIntegrator::Rhs(double t, const double* y, double* ydot) {
     for (int i = 0; i < nY; ++i) ydot[i] = Yd[i];
     if (augmentation_) augmentation_->Derivatives(work_, ydot + nY);
     const int n = nY + static_cast<int>(x_.size());
+    InjectFaults(t, n, ydot);
     for (int i = 0; i < n; ++i) {
       if (!std::isfinite(ydot[i])) return 1;  // recoverable: CVODE retries smaller
     }
     return 0;
   } catch (const std::exception&) {
     return -1;
+  }
+}
+
+void CvodeSimbodyIntegrator::InjectFaults(double t, int n, double* ydot) {
+  const CvodeOptions::InjectedFaults& f = options_.faults;
+  if (t >= f.nan_from) ydot[0] = std::numeric_limits<double>::quiet_NaN();
+  if (t >= f.noise_from) {
+    for (int i = 0; i < n; ++i) {
+      // splitmix64 of the evaluation count: reproducible, new every call.
+      std::uint64_t z = (noise_calls_++ + 1) * 0x9E3779B97F4A7C15ull;
+      z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+      z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+      z ^= z >> 31;
+      ydot[i] += f.noise_amplitude * (double(z >> 11) * 0x1.0p-53 * 2.0 - 1.0);
+    }
   }
 }
 

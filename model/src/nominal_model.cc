@@ -5,6 +5,8 @@
 #include <cmath>
 #include <fstream>
 
+#include "mobman/model/input_limits.h"
+
 namespace mobman {
 
 Eigen::MatrixXd NominalArmModel::massMatrix(const Eigen::VectorXd& q) const {
@@ -54,11 +56,10 @@ NominalArmModel MakeNominalArmModel(const RobotDescription& robot, double payloa
 
 NominalArmModel LoadNominalArmModel(const std::string& path, const RobotDescription& robot) {
   const std::string where = "identified model '" + path + "'";
-  std::ifstream in(path);
-  if (!in) throw InputError(where + ": cannot be opened");
+  const std::string text = ReadInputFile(path, "identified model");
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw InputError(where + ", line " + std::to_string(e.mark.line + 1) +
                      ": not valid YAML: " + e.msg);

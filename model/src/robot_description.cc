@@ -13,6 +13,8 @@
 #include <map>
 #include <sstream>
 
+#include "mobman/model/input_limits.h"
+
 namespace mobman {
 
 std::string FormatNumber(double v, int precision) {
@@ -47,17 +49,6 @@ class CollectingHandler : public console_bridge::OutputHandler {
  private:
   std::string messages_;
 };
-
-std::string ReadFile(const std::string& path, const char* what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw InputError(std::string(what) + " '" + path +
-                     "': cannot be opened (does it exist and is it readable?)");
-  }
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
 
 Eigen::Isometry3d ToIsometry(const urdf::Pose& p) {
   double qx, qy, qz, qw;
@@ -363,7 +354,7 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
   const std::string urdf_where = "robot file '" + urdf_path + "'";
 
   // --- URDF ------------------------------------------------------------
-  const std::string text = ReadFile(urdf_path, "robot file");
+  const std::string text = ReadInputFile(urdf_path, "robot file");
   CollectingHandler handler;
   console_bridge::useOutputHandler(&handler);
   urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
@@ -442,7 +433,7 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
   }
 
   // --- actuation YAML --------------------------------------------------
-  const std::string atext = ReadFile(actuation_path, "actuation file");
+  const std::string atext = ReadInputFile(actuation_path, "actuation file");
   YamlReader y(actuation_path);
   YAML::Node root;
   try {

@@ -20,6 +20,7 @@
 #include <set>
 #include <sstream>
 
+#include "mobman/model/input_limits.h"
 #include "mobman/model/robot_description.h"
 
 namespace mobman {
@@ -533,21 +534,23 @@ void Roadmap::save(const std::string& path) const {
   {
     std::ofstream out(tmp);
     out << j.dump(1) << '\n';
-    out.flush();
-    if (!out) throw InputError("roadmap file '" + path + "': cannot write " + tmp);
+    out.close();
+    if (!out) {
+      throw OutputError("roadmap file '" + path + "': cannot write " + tmp +
+                        " (disk full, over a size limit or not writable)");
+    }
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    throw InputError("roadmap file '" + path + "': cannot rename " + tmp + " to it");
+    throw OutputError("roadmap file '" + path + "': cannot rename " + tmp + " to it");
   }
 }
 
 Roadmap Roadmap::Load(const std::string& path, const Scene& scene) {
   const std::string where = "roadmap file '" + path + "'";
-  std::ifstream in(path);
-  if (!in) throw InputError(where + ": cannot be opened");
+  const std::string text = ReadInputFile(path, "roadmap file", limits::kMaxRoadmapBytes);
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(where + ": not valid JSON (" + e.what() + ")");
   }
@@ -584,6 +587,11 @@ Roadmap Roadmap::Load(const std::string& path, const Scene& scene) {
       throw InputError(where + ": learned for a different world (scene fingerprint " +
                        map.fingerprint_ + ", this scenario's is " + Fingerprint(scene) +
                        "); rebuild the roadmap");
+    }
+    if (j.at("nodes").size() > std::size_t(limits::kMaxRoadmapNodes)) {
+      throw InputError(
+          where + ": " + std::to_string(j.at("nodes").size()) + " nodes, more than the limit of " +
+          std::to_string(limits::kMaxRoadmapNodes) + " (docs/reliability.md#input-limits)");
     }
     for (const auto& nd : j.at("nodes")) {
       RoadmapNode node;

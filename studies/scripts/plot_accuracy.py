@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Figures of `mobman accuracy`: reads work_precision.csv and
+"""Figures of `mobman accuracy`: reads work_precision.csv, timing.csv and
 inductance_sweep.csv from the run directory given as the only argument and
 writes work_precision.png and inductance_sweep.png there."""
 import math
@@ -19,10 +19,13 @@ def main():
         sys.exit("usage: plot_accuracy.py RUN_DIR")
     run = sys.argv[1]
     wp = rows(os.path.join(run, "work_precision.csv"))
+    # Wall times are in timing.csv (the machine's measurements), keyed by run.
+    wall = {(r["integrator"], r["tolerance"], r["step"]): num(r["wall_s"])
+            for r in rows(os.path.join(run, "timing.csv")) if r["kind"] == "sweep"}
     methods = sorted({r["integrator"] for r in wp})
     fig, ax = plt.subplots(1, 2, figsize=(13, 5))
     for m in methods:
-        pts = [(num(r["error"]), num(r["rhs_evals"]), num(r["wall_s"])) for r in wp
+        pts = [(num(r["error"]), num(r["rhs_evals"]), wall.get((r["integrator"], r["tolerance"], r["step"]), math.nan)) for r in wp
                if r["integrator"] == m and math.isfinite(num(r["error"])) and num(r["error"]) > 0]
         pts.sort(key=lambda p: p[1])
         if not pts:

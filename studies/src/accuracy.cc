@@ -230,13 +230,13 @@ void RunAccuracy(const AccuracyArgs& a) {
                        " s, longer than the run (" + FormatNumber(c.duration) + " s)");
     }
   }
+  const ResourceMeter meter;
   const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
 
   nlohmann::ordered_json config = {{"study", "accuracy"},
                                    {"robot_urdf", robot.urdf_path},
                                    {"actuation", robot.actuation_path},
                                    {"config_file", a.config.empty() ? "(defaults)" : a.config},
-                                   {"jobs", a.jobs},
                                    {"duration", c.duration},
                                    {"sample_interval", c.sample_interval},
                                    {"scenario",
@@ -283,6 +283,22 @@ void RunAccuracy(const AccuracyArgs& a) {
   RunJobs(jobs, robot, c, a.jobs, a.quiet);
   const double total_wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Wall times are what the machine measured: timing.csv and resources.json,
+  // never the result files (docs/reliability.md).
+  {
+    CsvWriter tm(dir + "/timing.csv",
+                 {"kind", "integrator", "tolerance", "step", "inductance", "wall_s"});
+    for (const Job& j : jobs) {
+      tm.rowText({j.kind, j.method, j.step > 0 ? "" : FormatNumber(j.tolerance),
+                  j.step > 0 ? FormatNumber(j.step) : "",
+                  j.kind.rfind("l-", 0) == 0 ? FormatNumber(j.inductance) : ""},
+                 {j.result.wall_s});
+    }
+    tm.commit();
+  }
+  // --jobs is how the study ran, not what it computed: here, not in config.json.
+  nlohmann::ordered_json timings = {
+      {"jobs", a.jobs}, {"runs_wall_s", total_wall}, {"reference_wall_s", jobs[0].result.wall_s}};
 
   const Job& ref = jobs[0];
   const Job& check = jobs[1];
@@ -294,6 +310,7 @@ void RunAccuracy(const AccuracyArgs& a) {
                {"failure", "the reference solution (CVODE at rtol " +
                                FormatNumber(c.reference_rtol) + ") failed: " + ref.result.failure},
                {"reference_reached_s", ref.result.end_time}});
+    WriteResources(dir, meter, timings);
     std::cerr << "mobman: the reference solution failed at t = " << ref.result.end_time << ": "
               << ref.result.failure << "\n";
     CommandStatus() = 1;
@@ -304,7 +321,7 @@ void RunAccuracy(const AccuracyArgs& a) {
   // work_precision.csv
   CsvWriter wp(dir + "/work_precision.csv",
                {"integrator", "tolerance", "step", "error", "error_q", "error_u", "error_current",
-                "constraint_error", "rhs_evals", "steps", "wall_s"});
+                "constraint_error", "rhs_evals", "steps"});
   nlohmann::ordered_json failures = nlohmann::ordered_json::array();
   std::map<std::string, std::vector<const Job*>> by_method;
   std::map<std::string, std::vector<TrajectoryError>> errs_by_method;
@@ -317,7 +334,7 @@ void RunAccuracy(const AccuracyArgs& a) {
                 j.step > 0 ? FormatNumber(j.step) : ""},
                {ok ? e.relative : nan, ok ? e.q : nan, ok ? e.nu : nan, ok ? e.current : nan,
                 ok ? e.constraint : nan, double(j.result.statistics.rhs_evals),
-                double(j.result.statistics.steps), j.result.wall_s});
+                double(j.result.statistics.steps)});
     if (!ok) {
       failures.push_back({{"integrator", j.method},
                           {"tolerance", j.tolerance},
@@ -340,8 +357,7 @@ void RunAccuracy(const AccuracyArgs& a) {
           {"requested", runs[k]->step > 0 ? runs[k]->step : runs[k]->tolerance},
           {"observed_error", runs[k]->result.complete ? Json(errs[k].relative) : Json(NAN)},
           {"complete", runs[k]->result.complete},
-          {"rhs_evals", runs[k]->result.statistics.rhs_evals},
-          {"wall_s", runs[k]->result.wall_s}};
+          {"rhs_evals", runs[k]->result.statistics.rhs_evals}};
       if (runs[k]->step > 0 && k > 0 && runs[k - 1]->result.complete && runs[k]->result.complete &&
           errs[k].relative > 0 && errs[k - 1].relative > 0) {
         r["observed_order"] = std::log(errs[k - 1].relative / errs[k].relative) /
@@ -361,22 +377,23 @@ void RunAccuracy(const AccuracyArgs& a) {
     targets["cvode_rhs_evals"] = cv.first;
     targets["rk_merson_rhs_evals"] = rk.first;
     targets["rhs_ratio_rk_merson_over_cvode"] = rk.first / cv.first;
-    targets["wall_ratio_rk_merson_over_cvode"] = rk.second / cv.second;
     targets["goal_rhs_ratio_at_least"] = 20.0;
-    targets["goal_wall_ratio_at_least"] = 10.0;
-    targets["note"] = a.jobs > 1 ? "wall times measured with runs sharing the cores (--jobs > 1)"
+    timings["at_error"] = 1e-6;
+    timings["wall_ratio_rk_merson_over_cvode"] = rk.second / cv.second;
+    timings["goal_wall_ratio_at_least"] = 10.0;
+    timings["note"] = a.jobs > 1 ? "wall times measured with runs sharing the cores (--jobs > 1)"
                                  : "wall times measured one run at a time";
   }
   for (const Job* j : by_method["cvode"]) {
     if (j->tolerance == 1e-6 && j->result.complete) {
-      targets["cvode_rtol_1e-6_realtime_factor"] = c.duration / j->result.wall_s;
-      targets["goal_realtime_factor_at_least"] = 50.0;
+      timings["cvode_rtol_1e-6_realtime_factor"] = c.duration / j->result.wall_s;
+      timings["goal_realtime_factor_at_least"] = 50.0;
     }
   }
 
   // Inductance sweep.
-  CsvWriter ls(dir + "/inductance_sweep.csv", {"inductance", "integrator", "tolerance", "step",
-                                               "error", "rhs_evals", "steps", "wall_s"});
+  CsvWriter ls(dir + "/inductance_sweep.csv",
+               {"inductance", "integrator", "tolerance", "step", "error", "rhs_evals", "steps"});
   nlohmann::ordered_json lsum = nlohmann::ordered_json::array();
   for (double L : c.l_values) {
     const Job* lref = nullptr;
@@ -389,13 +406,11 @@ void RunAccuracy(const AccuracyArgs& a) {
                             : std::numeric_limits<double>::quiet_NaN();
       ls.rowText({FormatNumber(L), j.method, j.step > 0 ? "" : FormatNumber(j.tolerance),
                   j.step > 0 ? FormatNumber(j.step) : ""},
-                 {err, double(j.result.statistics.rhs_evals), double(j.result.statistics.steps),
-                  j.result.wall_s});
+                 {err, double(j.result.statistics.rhs_evals), double(j.result.statistics.steps)});
       lsum.push_back({{"inductance", L},
                       {"integrator", j.method},
                       {"error", ok ? Json(err) : Json(NAN)},
                       {"rhs_evals", j.result.statistics.rhs_evals},
-                      {"wall_s", j.result.wall_s},
                       {"complete", j.result.complete},
                       {"failure", j.result.failure}});
     }
@@ -433,12 +448,10 @@ void RunAccuracy(const AccuracyArgs& a) {
       {"complete", true},
       {"runs", jobs.size()},
       {"failed_runs", failures.size()},
-      {"wall_s_total", total_wall},
       {"reference",
        {{"integrator", "cvode"},
         {"rtol", c.reference_rtol},
         {"rhs_evals", ref.result.statistics.rhs_evals},
-        {"wall_s", ref.result.wall_s},
         {"check_integrator", "cpodes"},
         {"check_complete", check.result.complete},
         {"agreement_relative", check.result.complete ? Json(agreement.relative) : Json(NAN)},
@@ -460,19 +473,22 @@ void RunAccuracy(const AccuracyArgs& a) {
   }
   summary["plots"] = plot_status;
   WriteJson(dir + "/summary.json", summary);
+  WriteResources(dir, meter, timings);
 
   std::cout << "reference: CVODE rtol " << c.reference_rtol << ", agreement with CPodes "
             << agreement.relative << " (relative)\n";
   if (targets.contains("rhs_ratio_rk_merson_over_cvode")) {
     std::cout << "at error 1e-6: RK-Merson / CVODE = " << targets["rhs_ratio_rk_merson_over_cvode"]
-              << " in RHS evaluations, " << targets["wall_ratio_rk_merson_over_cvode"]
+              << " in RHS evaluations, " << timings["wall_ratio_rk_merson_over_cvode"]
               << " in wall time\n";
   }
   if (!failures.empty()) std::cout << failures.size() << " run(s) failed; see summary.json\n";
-  std::cout << "results in " << std::filesystem::absolute(dir).string()
-            << "/: work_precision.csv, inductance_sweep.csv, config.json, summary.json"
-            << (plot_status == "written" ? ", work_precision.png, inductance_sweep.png" : "")
-            << "\n";
+  std::cout
+      << "results in " << std::filesystem::absolute(dir).string()
+      << "/: work_precision.csv, inductance_sweep.csv, timing.csv, config.json, summary.json, "
+         "resources.json (peak memory "
+      << FormatNumber(PeakRssMib(), 3) << " MiB)"
+      << (plot_status == "written" ? ", work_precision.png, inductance_sweep.png" : "") << "\n";
 }
 
 }  // namespace
@@ -528,7 +544,14 @@ void AccuracyConfig::Validate() const {
     bad("inductance_sweep.rk4_step is longer than inductance_sweep.duration");
 }
 
+static AccuracyConfig LoadAccuracyConfigUnguarded(const std::string& path);
+
 AccuracyConfig LoadAccuracyConfig(const std::string& path) {
+  return YamlConfig::Guarded("accuracy configuration '" + path + "'",
+                             [&] { return LoadAccuracyConfigUnguarded(path); });
+}
+
+static AccuracyConfig LoadAccuracyConfigUnguarded(const std::string& path) {
   const YamlConfig file("accuracy configuration", path);
   AccuracyConfig c;
   if (file.empty()) return c;

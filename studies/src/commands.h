@@ -22,6 +22,10 @@ struct RobotFiles {
 /// Parses "v1,v2,..." into numbers; throws InputError naming `option`.
 std::vector<double> ParseNumberList(const std::string& option, const std::string& text);
 
+/// Reads and validates an idloop configuration as `mobman idloop` does
+/// before it runs; throws InputError naming the file and the key.
+void CheckIdloopConfig(const std::string& path);
+
 void RegisterPlantDemo(CLI::App& app);
 void RegisterModelCommands(CLI::App& app);
 void RegisterAccuracy(CLI::App& app);

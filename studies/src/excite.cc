@@ -81,7 +81,14 @@ void ReadExciteSections(const YamlConfig& file, const YAML::Node& node, const st
   }
 }
 
+static ExciteConfig LoadExciteConfigUnguarded(const std::string& path);
+
 ExciteConfig LoadExciteConfig(const std::string& path) {
+  return YamlConfig::Guarded("excite configuration '" + path + "'",
+                             [&] { return LoadExciteConfigUnguarded(path); });
+}
+
+static ExciteConfig LoadExciteConfigUnguarded(const std::string& path) {
   const YamlConfig file("excite configuration", path);
   ExciteConfig c;
   if (!file.empty()) ReadExciteSections(file, file.root(), "", &c);
@@ -229,7 +236,7 @@ ExcitationRun RunExcitation(const ExciteConfig& c, const RobotDescription& robot
     ++count;
     return true;
   });
-  const double wall =
+  run.simulation_wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   run.ok = summary.ok;
   run.message = summary.message;
@@ -261,7 +268,6 @@ ExcitationRun RunExcitation(const ExciteConfig& c, const RobotDescription& robot
                  {"voltage_saturated_fraction", count ? saturated / (count * n) : 0.0},
                  {"torque_noise_floor", Vec(run.noise_floor)},
                  {"encoder_resolution", Vec(resolution)},
-                 {"simulation_wall_s", wall},
                  {"integrator",
                   {{"ok", summary.ok},
                    {"message", summary.message},
@@ -324,7 +330,7 @@ struct ExciteArgs {
 };
 
 void RunExcite(const ExciteArgs& a) {
-  const auto start = std::chrono::steady_clock::now();
+  const ResourceMeter meter;
   ExciteConfig c = a.config.empty() ? ExciteConfig{} : LoadExciteConfig(a.config);
   if (a.seed >= 0) {
     c.seed = a.seed;
@@ -352,13 +358,13 @@ void RunExcite(const ExciteArgs& a) {
   nlohmann::ordered_json summary = {
       {"status", run.ok ? "ok" : "failed"}, {"message", run.message}, {"trajectory", traj}};
   summary.update(run.summary);
-  summary["wall_s"] =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   WriteJson(dir + "/summary.json", summary);
+  WriteResources(dir, meter, {{"simulation_wall_s", run.simulation_wall_s}});
   std::cout << "mobman excite: condition number " << FormatNumber(run.design.condition_number)
             << " (best random start " << FormatNumber(run.design.initial_condition_number) << "), "
             << run.log.rows() << " samples at " << FormatNumber(c.rate) << " Hz, "
-            << (run.ok ? "ok" : "failed: " + run.message) << "\n"
+            << (run.ok ? "ok" : "failed: " + run.message) << ", peak memory "
+            << FormatNumber(PeakRssMib(), 3) << " MiB\n"
             << dir << std::endl;
   if (!run.ok) throw InputError("the excitation run failed: " + run.message);
 }

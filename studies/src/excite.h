@@ -58,6 +58,7 @@ struct ExcitationRun {
   Eigen::VectorXd true_pi;         ///< standard parameters of the simulated arm
   Eigen::VectorXd noise_floor;     ///< torque noise per joint, N K_T sigma_i [N m]
   nlohmann::ordered_json summary;  ///< run facts (tracking, saturation, integrator)
+  double simulation_wall_s = 0.0;  ///< the plant run's wall time (for resources.json)
   bool ok = true;
   std::string message;
 };

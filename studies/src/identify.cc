@@ -20,6 +20,7 @@
 #include "mobman/identification/least_squares.h"
 #include "mobman/identification/motion_log.h"
 #include "mobman/identification/motor_electrics.h"
+#include "mobman/model/input_limits.h"
 #include "mobman/model/parametric_model.h"
 #include "output.h"
 
@@ -96,6 +97,13 @@ IdentifyResult IdentifyToFile(const RobotDescription& robot, const std::string& 
   const BaseParameters base = ComputeBaseParameters(arm, arm.q_lower, arm.q_upper);
   const int min_rows = (base.rank + n - 1) / n + 1;
   MotionLog log = ReadMotionLog(log_path, arm.joint_names, lo, min_rows);
+  if (log.rows() > limits::kMaxIdentificationSamples) {
+    throw InputError("log '" + log_path + "': " + std::to_string(log.rows()) +
+                     " samples, more than the identification's limit of " +
+                     std::to_string(limits::kMaxIdentificationSamples) +
+                     " (its memory grows by about 15 KiB per sample: "
+                     "docs/reliability.md#input-limits); downsample the log");
+  }
   std::string torque_source = "tau columns";
   std::vector<MotorElectricsEstimate> electrics;
   std::vector<double> torque_constant = NominalTorqueConstants(robot, arm.joint_names);
@@ -334,6 +342,7 @@ void RunIdentify(const IdentifyArgs& a) {
   }
   const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
   IdentifyToFile(robot, a.log, a.validate, a.options, a.out, std::cout);
+  std::cout << "peak memory " << FormatNumber(PeakRssMib(), 3) << " MiB" << std::endl;
 }
 
 }  // namespace

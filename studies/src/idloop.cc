@@ -60,7 +60,14 @@ struct IdloopConfig {
   }
 };
 
+static IdloopConfig LoadIdloopConfigUnguarded(const std::string& path);
+
 IdloopConfig LoadIdloopConfig(const std::string& path) {
+  return YamlConfig::Guarded("idloop configuration '" + path + "'",
+                             [&] { return LoadIdloopConfigUnguarded(path); });
+}
+
+static IdloopConfig LoadIdloopConfigUnguarded(const std::string& path) {
   const YamlConfig file("idloop configuration", path);
   IdloopConfig c;
   if (file.empty()) return c;
@@ -157,7 +164,7 @@ struct IdloopArgs {
 };
 
 void RunIdloop(const IdloopArgs& a) {
-  const auto start = std::chrono::steady_clock::now();
+  const ResourceMeter meter;
   IdloopConfig c;
   if (!a.config.empty()) c = LoadIdloopConfig(a.config);
   c.Validate();
@@ -287,19 +294,21 @@ void RunIdloop(const IdloopArgs& a) {
         {"true_base_parameters_within_3_std_dev", within3},
         {"true_base_parameters_within_3_std_dev_fraction",
          static_cast<double>(within3) / id.base.rank}}},
-      {"tracking", tracking},
-      {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
+      {"tracking", tracking}};
   WriteJson(dir + "/summary.json", summary);
+  WriteResources(dir, meter, {{"excitation_wall_s", run.simulation_wall_s}});
   std::cout << "mobman idloop: mean tracking error RMS [rad] (prior / identified / truth):";
   for (const auto& [law, j] : tracking.items()) {
     std::cout << "\n  " << law << ": " << FormatNumber(j["prior_error_rms"].get<double>()) << " / "
               << FormatNumber(j["identified_error_rms"].get<double>()) << " / "
               << FormatNumber(j["truth_error_rms"].get<double>());
   }
-  std::cout << "\n" << dir << std::endl;
+  std::cout << "\npeak memory " << FormatNumber(PeakRssMib(), 3) << " MiB\n" << dir << std::endl;
 }
 
 }  // namespace
+
+void CheckIdloopConfig(const std::string& path) { LoadIdloopConfig(path).Validate(); }
 
 void RegisterIdloop(CLI::App& app) {
   auto a = std::make_shared<IdloopArgs>();

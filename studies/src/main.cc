@@ -4,6 +4,7 @@
 
 #include "commands.h"
 #include "mobman/model/robot_description.h"
+#include "output.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -30,6 +31,9 @@ int main(int argc, char** argv) {
   } catch (const mobman::InputError& e) {
     std::cerr << "mobman: error: " << e.what() << "\n";
     return 2;
+  } catch (const mobman::OutputError& e) {
+    std::cerr << "mobman: error: results not written: " << e.what() << "\n";
+    return 4;
   } catch (const std::exception& e) {
     std::cerr << "mobman: internal error: " << e.what() << "\n";
     return 3;

@@ -51,7 +51,7 @@ class ProgressBar {
 }  // namespace
 
 NavigateOutcome RunNavigate(const NavigateArgs& a) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const ResourceMeter meter;
   Scenario s = LoadScenario(a.scenario.empty() ? DefaultNavigationScenarioPath() : a.scenario);
   if (a.seed >= 0) {
     s.closed_loop.seed = int(a.seed);
@@ -81,6 +81,11 @@ NavigateOutcome RunNavigate(const NavigateArgs& a) {
   const double learn_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - tl).count();
   map.save(dir + "/roadmap.json");
+  if (a.roadmap.empty() && !learn.complete) {
+    std::cerr << "mobman: warning: " << learn.message
+              << ": the roadmap, and so the results, depend on this machine's speed "
+                 "(roadmap.max_learning_time; docs/reliability.md#reproducibility)\n";
+  }
 
   ProgressBar bar(!a.quiet && isatty(STDERR_FILENO), s.run.t_max);
   std::optional<CsvWriter> traj;
@@ -93,7 +98,24 @@ NavigateOutcome RunNavigate(const NavigateArgs& a) {
   };
   cb.progress = [&](double t) { bar.update(t, samples.empty() ? "" : samples.back().arm_mode); };
   const auto ts = std::chrono::steady_clock::now();
-  const NavigationResult r = RunNavigation(s, robot, &map, cb);
+  NavigationResult r;
+  try {
+    r = RunNavigation(s, robot, &map, cb);
+  } catch (const OutputError& e) {
+    // The disk refused a write (trajectory.csv stays under its .partial
+    // name): the summary says so if it can still be written; exit status 4.
+    nlohmann::ordered_json failed = {
+        {"status", "output_failed"},
+        {"message", std::string("at t = ") +
+                        FormatNumber(samples.empty() ? 0.0 : samples.back().t) + " s: " + e.what()},
+        {"reached_goal", false},
+        {"time_simulated", samples.empty() ? 0.0 : samples.back().t}};
+    try {
+      WriteJson(dir + "/summary.json", failed);
+    } catch (const OutputError&) {
+    }
+    throw;
+  }
   const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
   bar.update(r.time, r.status);
   if (traj) traj->commit();
@@ -104,12 +126,11 @@ NavigateOutcome RunNavigate(const NavigateArgs& a) {
   summary["paper_checks"] = PaperChecks(s, r, samples);
   summary["roadmap"] = {{"source", a.roadmap.empty() ? "learned" : a.roadmap},
                         {"nodes", map.nodes().size()},
-                        {"edges", map.edges().size()},
-                        {"learning_s", learn_s}};
-  summary["wall_s"] = sim_s;
-  summary["realtime_factor"] = sim_s > 0 ? r.time / sim_s : NAN;
-  summary["total_wall_s"] =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                        {"edges", map.edges().size()}};
+  if (a.roadmap.empty()) {
+    summary["roadmap"]["complete"] = learn.complete;  // false: stopped by max_learning_time
+    summary["roadmap"]["message"] = learn.message;
+  }
   // The figures read the summary (the paper checks' windows); it is written
   // again with the plots' outcome.
   summary["plots"] = a.no_plots ? "skipped (--no-plots)" : "pending";
@@ -119,6 +140,13 @@ NavigateOutcome RunNavigate(const NavigateArgs& a) {
     WriteJson(dir + "/summary.json", summary);
   }
   NavigateOutcome out;
+  const nlohmann::ordered_json timings = {{"learning_s", learn_s},
+                                          {"closed_loop_wall_s", sim_s},
+                                          {"realtime_factor", sim_s > 0 ? r.time / sim_s : NAN},
+                                          {"planner_wall_s", r.planner_wall_s}};
+  WriteResources(dir, meter, timings);
+  out.resources = meter.json();
+  out.resources.update(timings);
   out.dir = dir;
   out.summary = summary;
   return out;
@@ -155,8 +183,9 @@ void RegisterNavigate(CLI::App& app) {
       std::cout << ", goal at t = " << FormatNumber(sm["time_to_goal"].get<double>(), 4) << " s";
     }
     std::cout << ", " << sm["collisions"].get<int>() << " collisions, " << sm["replans"].get<int>()
-              << " replans, " << FormatNumber(sm["realtime_factor"].get<double>(), 3)
-              << "x real time\n";
+              << " replans, " << FormatNumber(o.resources["realtime_factor"].get<double>(), 3)
+              << "x real time, peak memory "
+              << FormatNumber(o.resources["peak_rss_mib"].get<double>(), 3) << " MiB\n";
     int failed = 0;
     for (const auto& [name, c] : sm["paper_checks"].items()) {
       if (c.contains("pass") && !c["pass"].get<bool>()) ++failed;

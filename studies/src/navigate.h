@@ -28,6 +28,7 @@ struct NavigateArgs {
 struct NavigateOutcome {
   std::string dir;
   nlohmann::ordered_json summary;
+  nlohmann::ordered_json resources;  ///< as in resources.json
 };
 
 /// Runs one navigation study and writes its run directory. Throws

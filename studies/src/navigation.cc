@@ -8,6 +8,7 @@
 #include <set>
 
 #include "mobman/control/closed_loop.h"
+#include "mobman/model/input_limits.h"
 #include "mobman/model/nominal_model.h"
 #include "mobman/model/plant.h"
 #include "output.h"
@@ -164,6 +165,14 @@ void CheckNavigationScenario(const Scenario& sc, const RobotDescription& robot) 
                      "': closed_loop.record_interval = " + FormatNumber(cl.record_interval) +
                      " must divide run.dt = " + FormatNumber(dt));
   }
+  // Every recorded instant is kept for the paper checks: bounded memory.
+  const double records = sc.run.t_max / cl.record_interval;
+  if (!(records <= double(limits::kMaxNavigationRecords))) {
+    throw InputError("scenario '" + sc.source + "': run.t_max / closed_loop.record_interval = " +
+                     FormatNumber(records) + " recorded instants, more than the limit of " +
+                     std::to_string(limits::kMaxNavigationRecords) +
+                     " (docs/reliability.md#input-limits); record less often");
+  }
   const int n = int(robot.armJoints().size());
   try {
     sc.cooperative.validate(n);
@@ -176,6 +185,43 @@ void CheckNavigationScenario(const Scenario& sc, const RobotDescription& robot) 
                      std::to_string(n) + " joints");
   }
 }
+
+namespace {
+
+// A scan is used only if every reading is a range: a sensor returning
+// garbage stops the platform, and the run after closed_loop.sensor_timeout.
+bool ValidScan(const UltrasonicScan& scan, double max_range) {
+  for (double r : scan.range) {
+    if (!(r >= 0.0 && r <= max_range)) return false;
+  }
+  return true;
+}
+
+// Why the controllers are taken to have diverged at this sample, or "".
+std::string Divergence(const ClosedLoopScenario& cl, const ClosedLoopSample& smp, int n) {
+  const double e_arm = (smp.arm.q_d - smp.q.tail(n)).norm();
+  const double e_v = std::abs(smp.platform.v_d[0] - smp.nu[0]);
+  const double e_w = std::abs(smp.platform.v_d[1] - smp.nu[1]);
+  auto beyond = [](const char* what, double e, const char* key, double limit, const char* unit) {
+    return std::string(what) + " = " + FormatNumber(e, 3) + " " + unit + " exceeds closed_loop." +
+           key + " = " + FormatNumber(limit) + " " + unit;
+  };
+  if (!(e_arm <= cl.divergence_arm_error)) {
+    return beyond("the arm's tracking error |q_d - q|", e_arm, "divergence_arm_error",
+                  cl.divergence_arm_error, "rad");
+  }
+  if (!(e_v <= cl.divergence_speed_error)) {
+    return beyond("the platform's speed error |v_d - v|", e_v, "divergence_speed_error",
+                  cl.divergence_speed_error, "m/s");
+  }
+  if (!(e_w <= cl.divergence_turn_error)) {
+    return beyond("the platform's turn-rate error |omega_d - omega|", e_w, "divergence_turn_error",
+                  cl.divergence_turn_error, "rad/s");
+  }
+  return "";
+}
+
+}  // namespace
 
 NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot, Roadmap* map,
                                const NavigationCallbacks& cb) {
@@ -241,6 +287,10 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
   lo.integrator.atol_scale = plant.toleranceScales(s);
   lo.integrator.max_order = cl.max_order;
   lo.integrator.max_steps = cl.max_steps;
+  // Injected faults (docs/reliability.md#fault-injection).
+  lo.integrator.faults.nan_from = sc.faults.plant_nan_at;
+  lo.integrator.faults.noise_from = sc.faults.step_collapse_at;
+  lo.arm_voltage_reversed_from = sc.faults.arm_voltage_reversed_at;
   ClosedLoop loop(plant, &arm, &platform, lo);
   if (cb.columns) cb.columns(TrajectoryColumns(plant.armJointNames(), plant.motorNames()));
   // Start at rest holding the travel pose: the currents at the controller's
@@ -278,6 +328,9 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
   res.message = "run.t_max = " + FormatNumber(sc.run.t_max) + " s reached before the goal";
   long record = 0;
   bool done = false;
+  std::vector<NavigationEvent> loop_events;  // the study's own, merged with the navigator's
+  double last_valid_scan = 0.0;
+  bool sensor_invalid = false;
   // One integration over the whole run; the recorder is called every
   // record_interval and, every run.dt, senses and plans (Section 3) and
   // retargets the controllers' references from that instant on (they stay
@@ -292,12 +345,50 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
         return false;
       }
     }
-    if (record++ % records_per_cycle == 0) {
-      const auto tp = std::chrono::steady_clock::now();
-      if (ring.due(t)) {
-        scan = ring.measure(sc.scene, p, t);
-        obstacles.echoes_W = ring.unknownEchoes(scan, known, p, tolerance);
+    const bool plan_now = record++ % records_per_cycle == 0;
+    // Divergence of the controllers (closed_loop.divergence_*).
+    const std::string diverged = Divergence(cl, smp, n);
+    if (!diverged.empty()) {
+      res.status = "controller_diverged";
+      res.message = "at t = " + FormatNumber(t) + " s: " + diverged;
+      loop_events.push_back({t, "controller_diverged", "", diverged});
+      done = true;
+    }
+    if (!done && plan_now && ring.due(t)) {
+      UltrasonicScan fresh = ring.measure(sc.scene, p, t);
+      if (t >= sc.faults.sonar_garbage_at) {
+        const double garbage[] = {NAN, INFINITY, -1.0, 1e300};
+        for (size_t k = 0; k < fresh.range.size(); ++k) fresh.range[k] = garbage[k % 4];
       }
+      if (ValidScan(fresh, sc.sonar.max_range)) {
+        scan = fresh;
+        obstacles.echoes_W = ring.unknownEchoes(scan, known, p, tolerance);
+        last_valid_scan = t;
+        if (sensor_invalid) {
+          loop_events.push_back({t, "sensor_valid", "", "sonar readings are ranges again"});
+        }
+        sensor_invalid = false;
+      } else if (!sensor_invalid) {
+        loop_events.push_back({t, "sensor_invalid", "",
+                               "a sonar reading is not a range in [0, max_range] (NaN, infinite "
+                               "or negative): the scan is not used and the platform stops"});
+        sensor_invalid = true;
+      }
+    }
+    if (!done && plan_now && sensor_invalid) {
+      if (t - last_valid_scan > cl.sensor_timeout) {
+        res.status = "sensor_failed";
+        res.message = "at t = " + FormatNumber(t) +
+                      " s: no valid sonar scan since t = " + FormatNumber(last_valid_scan) +
+                      " s (closed_loop.sensor_timeout = " + FormatNumber(cl.sensor_timeout) + " s)";
+        loop_events.push_back({t, "sensor_failed", "", res.message});
+        done = true;
+      } else {
+        vel_ref.Retarget(t, Eigen::Vector2d::Zero());  // stop, wait for valid readings
+      }
+      if (cb.progress) cb.progress(t);
+    } else if (!done && plan_now) {
+      const auto tp = std::chrono::steady_clock::now();
       LocalInput in;
       in.t = t;
       in.pose = p;
@@ -358,6 +449,9 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
   }
   res.final_state = nav.state();
   res.events = nav.events();
+  res.events.insert(res.events.end(), loop_events.begin(), loop_events.end());
+  std::stable_sort(res.events.begin(), res.events.end(),
+                   [](const NavigationEvent& a, const NavigationEvent& b) { return a.t < b.t; });
   res.routes = nav.routes();
   res.replans = nav.replans();
   if (!std::isfinite(res.min_clearance)) res.min_clearance = NAN;
@@ -447,8 +541,7 @@ nlohmann::ordered_json NavigationSummaryJson(const NavigationResult& r) {
             {"projections", st.projections},
             {"last_step", st.last_step},
             {"last_order", st.last_order}}},
-          {"planner_cycles", r.planner_cycles},
-          {"planner_wall_s", r.planner_wall_s}};
+          {"planner_cycles", r.planner_cycles}};
 }
 
 }  // namespace mobman

@@ -39,7 +39,9 @@ struct NavigationSample {
 };
 
 struct NavigationResult {
-  std::string status;  ///< arrived, failed (the navigator gave up), integrator_failed, timeout
+  /// arrived, failed (the navigator gave up), integrator_failed, timeout,
+  /// controller_diverged, sensor_failed (docs/reliability.md#fault-injection)
+  std::string status;
   std::string message;
   Navigator::State final_state = Navigator::State::kIdle;
   bool reached_goal = false;

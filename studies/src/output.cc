@@ -1,6 +1,9 @@
 #include "output.h"
 
+#include <fcntl.h>
 #include <link.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -43,19 +46,36 @@ std::string PrepareRunDirectory(const std::string& dir, bool explicit_path, bool
                        "' already exists and is not empty; choose another --out or pass "
                        "--force to write into it");
     }
-  } else {
-    for (int k = 2; fs::exists(chosen, ec); ++k) chosen = dir + "-" + std::to_string(k);
+    fs::create_directories(chosen, ec);
+    if (ec) {
+      throw InputError("output directory '" + chosen + "' cannot be created: " + ec.message());
+    }
+    return chosen;
   }
-  fs::create_directories(chosen, ec);
-  if (ec) {
-    throw InputError("output directory '" + chosen + "' cannot be created: " + ec.message());
+  // The study's default name: the first free one, claimed by creating it
+  // (create_directory is atomic), so two runs started together never share.
+  const fs::path parent = fs::path(dir).parent_path();
+  if (!parent.empty()) fs::create_directories(parent, ec);
+  for (int k = 2;; ++k) {
+    ec.clear();
+    if (fs::create_directory(chosen, ec)) return chosen;
+    if (ec) {
+      throw InputError("output directory '" + chosen + "' cannot be created: " + ec.message());
+    }
+    chosen = dir + "-" + std::to_string(k);
   }
-  return chosen;
 }
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)), tmp_(path_ + ".partial") {
   out_.open(tmp_, std::ios::binary | std::ios::trunc);
-  if (!out_) throw InputError("output file '" + tmp_ + "' cannot be created");
+  if (!out_) throw OutputError("output file '" + tmp_ + "' cannot be created");
+}
+
+void AtomicFile::check() {
+  if (!out_) {
+    throw OutputError("output file '" + path_ +
+                      "': the write failed (disk full, over a size limit or not writable)");
+  }
 }
 
 AtomicFile::~AtomicFile() {
@@ -67,12 +87,19 @@ void AtomicFile::commit() {
   const bool ok = static_cast<bool>(out_);
   out_.close();
   if (!ok || out_.fail()) {
-    throw InputError("output file '" + path_ + "': the write failed (disk full or not writable)");
+    throw OutputError("output file '" + path_ +
+                      "': the write failed (disk full, over a size limit or not writable)");
   }
+  // The data reaches the disk before the name does: after a crash of the
+  // machine, a file under its final name is complete too.
+  const int fd = ::open(tmp_.c_str(), O_RDONLY | O_CLOEXEC);
+  const bool synced = fd >= 0 && ::fsync(fd) == 0;
+  if (fd >= 0) ::close(fd);
+  if (!synced) throw OutputError("output file '" + path_ + "': cannot be synced to the disk");
   std::error_code ec;
   fs::rename(tmp_, path_, ec);
   if (ec)
-    throw InputError("output file '" + path_ + "' cannot be renamed into place: " + ec.message());
+    throw OutputError("output file '" + path_ + "' cannot be renamed into place: " + ec.message());
   committed_ = true;
 }
 
@@ -92,6 +119,7 @@ void CsvWriter::row(const std::vector<double>& values) {
   std::ostream& o = file_.stream();
   for (size_t i = 0; i < values.size(); ++i) o << (i ? "," : "") << values[i];
   o << "\n";
+  file_.check();
 }
 
 void CsvWriter::rowText(const std::vector<std::string>& text, const std::vector<double>& values) {
@@ -103,6 +131,7 @@ void CsvWriter::rowText(const std::vector<std::string>& text, const std::vector<
   for (size_t i = 0; i < text.size(); ++i) o << (i ? "," : "") << text[i];
   for (size_t i = 0; i < values.size(); ++i) o << (text.empty() && i == 0 ? "" : ",") << values[i];
   o << "\n";
+  file_.check();
 }
 
 std::string RunPlotScript(const std::string& script, const std::string& run_dir) {
@@ -116,6 +145,36 @@ void WriteJson(const std::string& path, const nlohmann::ordered_json& value) {
   AtomicFile f(path);
   f.stream() << value.dump(2) << "\n";
   f.commit();
+}
+
+ResourceMeter::ResourceMeter() : start_(std::chrono::steady_clock::now()) {}
+
+double ResourceMeter::wallSeconds() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+double PeakRssMib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+nlohmann::ordered_json ResourceMeter::json() const {
+  rusage self{}, children{};
+  getrusage(RUSAGE_SELF, &self);
+  getrusage(RUSAGE_CHILDREN, &children);
+  auto seconds = [](const timeval& v) { return double(v.tv_sec) + 1e-6 * double(v.tv_usec); };
+  return {{"wall_s", wallSeconds()},
+          {"cpu_s", seconds(self.ru_utime) + seconds(self.ru_stime)},
+          {"peak_rss_mib", double(self.ru_maxrss) / 1024.0},
+          {"children_peak_rss_mib", double(children.ru_maxrss) / 1024.0}};
+}
+
+void WriteResources(const std::string& dir, const ResourceMeter& meter,
+                    const nlohmann::ordered_json& timings) {
+  nlohmann::ordered_json j = meter.json();
+  for (const auto& [k, v] : timings.items()) j[k] = v;
+  WriteJson(dir + "/resources.json", j);
 }
 
 }  // namespace mobman

@@ -4,10 +4,14 @@
 #ifndef MOBMAN_STUDIES_OUTPUT_H_
 #define MOBMAN_STUDIES_OUTPUT_H_
 
+#include <chrono>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "mobman/model/robot_description.h"
 
 namespace mobman {
 
@@ -27,8 +31,11 @@ class AtomicFile {
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
   std::ostream& stream() { return out_; }
-  /// Flushes, checks for write errors, renames. Throws InputError naming
-  /// the file if the disk refused the write.
+  /// Throws OutputError naming the file if a write so far failed (the
+  /// writers call it as they go, so a full disk stops a run early).
+  void check();
+  /// Flushes, checks for write errors, syncs the data to the disk and
+  /// renames. Throws OutputError naming the file if the disk refused it.
   void commit();
   const std::string& path() const { return path_; }
 
@@ -67,6 +74,30 @@ nlohmann::ordered_json RuntimeLibrariesJson();
 
 /// Writes JSON (indented, keys in insertion order of nlohmann::ordered_json).
 void WriteJson(const std::string& path, const nlohmann::ordered_json& value);
+
+/// What the machine measured while a study ran: wall and CPU time and peak
+/// memory. These are the only numbers of a run that differ from one run to
+/// the next, so they go to resources.json, never into the result files
+/// (which are byte-identical for the same inputs: docs/reliability.md).
+class ResourceMeter {
+ public:
+  ResourceMeter();  ///< starts the wall clock
+  double wallSeconds() const;
+  /// {"wall_s", "cpu_s", "peak_rss_mib", "children_peak_rss_mib"}: the
+  /// process's peak resident memory so far and its children's largest.
+  nlohmann::ordered_json json() const;
+
+ private:
+  std::chrono::steady_clock::time_point start_;
+};
+
+/// Peak resident memory of this process so far [MiB] (getrusage).
+double PeakRssMib();
+
+/// Writes <dir>/resources.json: the meter's numbers and the study's own
+/// timings (wall time per run, real-time factors, ...).
+void WriteResources(const std::string& dir, const ResourceMeter& meter,
+                    const nlohmann::ordered_json& timings = nlohmann::ordered_json::object());
 
 }  // namespace mobman
 

@@ -34,7 +34,7 @@ struct PlanArgs {
 }  // namespace
 
 void RunPlan(const PlanArgs& a) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const ResourceMeter meter;
   Scenario s = LoadScenario(a.scenario.empty() ? DefaultScenarioPath() : a.scenario);
   if (a.nodes >= 0) s.roadmap.nodes = a.nodes;
   if (a.seed >= 0) s.roadmap.seed = unsigned(a.seed);
@@ -98,16 +98,20 @@ void RunPlan(const PlanArgs& a) {
                                     {"nodes_in_path", q.solved() ? q.nodes.size() - 2 : 0},
                                     {"path_length", q.length},
                                     {"smoothed_length", smooth_length},
-                                    {"astar_expansions", q.expanded},
-                                    {"query_ms", query_ms}};
+                                    {"astar_expansions", q.expanded}};
+  nlohmann::ordered_json timings = {{"learning_s", learn_s}, {"query_ms", query_ms}};
   summary["roadmap"] = {{"source", a.roadmap.empty() ? "learned" : a.roadmap},
                         {"nodes", map.nodes().size()},
-                        {"edges", map.edges().size()},
-                        {"learning_s", learn_s}};
+                        {"edges", map.edges().size()}};
   if (a.roadmap.empty()) {
     summary["roadmap"]["components"] = learn.components;
     summary["roadmap"]["complete"] = learn.complete;
     summary["roadmap"]["message"] = learn.message;
+    if (!learn.complete) {
+      std::cerr << "mobman: warning: " << learn.message
+                << ": the roadmap, and so the results, depend on this machine's speed "
+                   "(roadmap.max_learning_time; docs/reliability.md#reproducibility)\n";
+    }
   }
   std::vector<RoadmapQuery> routes{q};
   double t_end = 0.0;
@@ -130,27 +134,25 @@ void RunPlan(const PlanArgs& a) {
     t_end = run.time;
     int replans = 0;
     for (const auto& e : run.events) replans += e.kind == "replanned";
-    summary["simulation"] = {{"planner", planner->name()},
-                             {"state", ToString(run.final_state)},
-                             {"reached_goal", run.reached_goal},
-                             {"collisions", run.collisions},
-                             {"min_clearance", run.min_clearance},
-                             {"time_to_goal", run.reached_goal ? run.time : NAN},
-                             {"path_length", run.path_length},
-                             {"replans", replans},
-                             {"wall_s", sim_s},
-                             {"realtime_factor", sim_s > 0 ? run.time / sim_s : NAN}};
+    summary["simulation"] = {
+        {"planner", planner->name()},         {"state", ToString(run.final_state)},
+        {"reached_goal", run.reached_goal},   {"collisions", run.collisions},
+        {"min_clearance", run.min_clearance}, {"time_to_goal", run.reached_goal ? run.time : NAN},
+        {"path_length", run.path_length},     {"replans", replans}};
+    timings["simulation_wall_s"] = sim_s;
+    timings["simulation_realtime_factor"] = sim_s > 0 ? run.time / sim_s : NAN;
   }
   WriteJson(dir + "/scene.json", SceneJson(s, footprint, map, routes, t_end));
   summary["plots"] = a.no_plots ? "skipped (--no-plots)" : RunPlotScript("plot_plan.py", dir);
-  summary["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   WriteJson(dir + "/summary.json", summary);
+  WriteResources(dir, meter, timings);
   std::cout << "plan: " << ToString(q.status) << ": " << q.message << "\n";
   if (summary.contains("simulation")) {
     std::cout << "simulation (" << summary["simulation"]["planner"].get<std::string>()
               << "): " << summary["simulation"]["state"].get<std::string>() << "\n";
   }
-  std::cout << "results in " << dir << std::endl;
+  std::cout << "peak memory " << FormatNumber(PeakRssMib(), 3) << " MiB; results in " << dir
+            << std::endl;
   // An unreachable goal is a result (written out), not an input error:
   // status 1, as for a study whose checks fail.
   const bool sim_failed =

@@ -104,13 +104,15 @@ ScenarioResult Run(const Plant& plant, SimTK::State s, double duration, double d
   return r;
 }
 
+nlohmann::ordered_json Timing(const ScenarioResult& r, double duration) {
+  return {{"wall_s", r.wall_s}, {"realtime_factor", duration / std::max(r.wall_s, 1e-12)}};
+}
+
 nlohmann::ordered_json Summary(const ScenarioResult& r, double duration) {
   return {{"duration_s", duration},
           {"integrator", "Simbody CPodes (BDF)"},
           {"steps", r.steps},
           {"realizations", r.realizations},
-          {"wall_s", r.wall_s},
-          {"realtime_factor", duration / std::max(r.wall_s, 1e-12)},
           {"initial_energy_J", r.initial_energy},
           {"final_energy_J", r.final_energy},
           {"min_stability_margin_m", r.min_margin},
@@ -124,6 +126,7 @@ void RunDemo(const DemoArgs& a) {
   if (!(a.fall_duration > 0.0) || !(a.step_duration > 0.0)) {
     throw InputError("--fall-duration and --step-duration must be > 0 s");
   }
+  const ResourceMeter meter;
   const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
   const Plant plant(robot);
   const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
@@ -177,10 +180,13 @@ void RunDemo(const DemoArgs& a) {
                                     {"step", Summary(rs, a.step_duration)},
                                     {"plot", plot_status}};
   WriteJson(dir + "/summary.json", summary);
+  WriteResources(dir, meter,
+                 {{"fall", Timing(rf, a.fall_duration)}, {"step", Timing(rs, a.step_duration)}});
   std::cout << "  fall: " << rf.steps << " steps, " << rf.wall_s << " s wall; step: " << rs.steps
-            << " steps, " << rs.wall_s << " s wall\n";
+            << " steps, " << rs.wall_s << " s wall; peak memory " << FormatNumber(PeakRssMib(), 3)
+            << " MiB\n";
   std::cout << "results in " << std::filesystem::absolute(dir).string()
-            << "/: fall.csv, step.csv, config.json, summary.json"
+            << "/: fall.csv, step.csv, config.json, summary.json, resources.json"
             << (plot_status == "written" ? ", plant_demo.png" : "") << "\n";
   if (plot_status != "written" && !a.no_plots) {
     std::cerr << "mobman: warning: plot " << plot_status << "\n";

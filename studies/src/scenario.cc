@@ -132,11 +132,36 @@ void ClosedLoopScenario::validate(const std::string& source) const {
     if (!std::isfinite(v)) fail("task_pose", v, "finite [rad]");
   }
   if (seed < 0) fail("seed", seed, ">= 0");
+  for (const auto& [name, v] :
+       {std::pair<const char*, double>{"divergence_arm_error", divergence_arm_error},
+        {"divergence_speed_error", divergence_speed_error},
+        {"divergence_turn_error", divergence_turn_error},
+        {"sensor_timeout", sensor_timeout}}) {
+    if (!(v > 0) || !std::isfinite(v)) fail(name, v, "> 0 and finite");
+  }
+}
+
+bool InjectedFaults::any() const {
+  return std::isfinite(plant_nan_at) || std::isfinite(step_collapse_at) ||
+         std::isfinite(arm_voltage_reversed_at) || std::isfinite(sonar_garbage_at);
+}
+
+void InjectedFaults::validate(const std::string& source) const {
+  for (const auto& [name, v] : {std::pair<const char*, double>{"plant_nan_at", plant_nan_at},
+                                {"step_collapse_at", step_collapse_at},
+                                {"arm_voltage_reversed_at", arm_voltage_reversed_at},
+                                {"sonar_garbage_at", sonar_garbage_at}}) {
+    if (!(v >= 0)) {
+      throw InputError("scenario '" + source + "': faults." + name + " = " + FormatNumber(v) +
+                       ", must be >= 0 [s] (or .inf: never)");
+    }
+  }
 }
 
 void Scenario::validate() const {
   ValidateScene(scene, "scenario '" + source + "'");
   closed_loop.validate(source);
+  faults.validate(source);
   roadmap.validate();
   sonar.validate();
   platform.validate();
@@ -180,7 +205,7 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
   const YAML::Node& r = f.root();
   f.CheckKeys(r, "",
               {"world", "robot", "roadmap", "query", "sonar", "platform", "band", "dwa",
-               "navigator", "run", "cooperative", "closed_loop"});
+               "navigator", "run", "cooperative", "closed_loop", "faults"});
   const YAML::Node w = r["world"];
   if (!w) throw InputError("scenario '" + path + "': the 'world' section is missing");
   f.CheckKeys(w, "world", {"bounds", "obstacles", "moving", "arm_obstacles"});
@@ -422,10 +447,11 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
     f.Read(n, "min_margin", &s.cooperative.min_margin, "cooperative");
   }
   if (const YAML::Node n = r["closed_loop"]) {
-    f.CheckKeys(
-        n, "closed_loop",
-        {"arm_law", "sample_rate", "rtol", "max_order", "velocity_ramp", "max_steps",
-         "record_interval", "arm_max_speed", "arm_min_move_time", "payload", "task_pose", "seed"});
+    f.CheckKeys(n, "closed_loop",
+                {"arm_law", "sample_rate", "rtol", "max_order", "velocity_ramp", "max_steps",
+                 "record_interval", "arm_max_speed", "arm_min_move_time", "payload", "task_pose",
+                 "seed", "divergence_arm_error", "divergence_speed_error", "divergence_turn_error",
+                 "sensor_timeout"});
     f.Read(n, "max_order", &s.closed_loop.max_order, "closed_loop");
     f.Read(n, "velocity_ramp", &s.closed_loop.velocity_ramp, "closed_loop");
     f.Read(n, "max_steps", &s.closed_loop.max_steps, "closed_loop");
@@ -440,6 +466,19 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
       s.closed_loop.task_pose = Numbers(f, n["task_pose"], "closed_loop.task_pose", 1, 32, path);
     }
     f.Read(n, "seed", &s.closed_loop.seed, "closed_loop");
+    f.Read(n, "divergence_arm_error", &s.closed_loop.divergence_arm_error, "closed_loop");
+    f.Read(n, "divergence_speed_error", &s.closed_loop.divergence_speed_error, "closed_loop");
+    f.Read(n, "divergence_turn_error", &s.closed_loop.divergence_turn_error, "closed_loop");
+    f.Read(n, "sensor_timeout", &s.closed_loop.sensor_timeout, "closed_loop");
+  }
+  if (const YAML::Node n = r["faults"]) {
+    f.CheckKeys(
+        n, "faults",
+        {"plant_nan_at", "step_collapse_at", "arm_voltage_reversed_at", "sonar_garbage_at"});
+    f.Read(n, "plant_nan_at", &s.faults.plant_nan_at, "faults");
+    f.Read(n, "step_collapse_at", &s.faults.step_collapse_at, "faults");
+    f.Read(n, "arm_voltage_reversed_at", &s.faults.arm_voltage_reversed_at, "faults");
+    f.Read(n, "sonar_garbage_at", &s.faults.sonar_garbage_at, "faults");
   }
   s.run.sonar = s.sonar;
   s.validate();
@@ -449,6 +488,7 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
 nlohmann::ordered_json ScenarioJson(const Scenario& s) {
   using J = nlohmann::ordered_json;
   auto pose = [](const Pose2& p) { return J::array({p.x, p.y, p.theta}); };
+  auto never = [](double t) { return std::isfinite(t) ? J(t) : J(nullptr); };
   auto vec = [](const Eigen::VectorXd& v) {
     return std::vector<double>(v.data(), v.data() + v.size());
   };
@@ -586,7 +626,17 @@ nlohmann::ordered_json ScenarioJson(const Scenario& s) {
             {"arm_min_move_time", s.closed_loop.arm_min_move_time},
             {"payload", s.closed_loop.payload},
             {"task_pose", s.closed_loop.task_pose},
-            {"seed", s.closed_loop.seed}}}};
+            {"seed", s.closed_loop.seed},
+            {"divergence_arm_error", s.closed_loop.divergence_arm_error},
+            {"divergence_speed_error", s.closed_loop.divergence_speed_error},
+            {"divergence_turn_error", s.closed_loop.divergence_turn_error},
+            {"sensor_timeout", s.closed_loop.sensor_timeout}}},
+          // Infinity (never) is written as null: JSON has no infinity.
+          {"faults",
+           {{"plant_nan_at", never(s.faults.plant_nan_at)},
+            {"step_collapse_at", never(s.faults.step_collapse_at)},
+            {"arm_voltage_reversed_at", never(s.faults.arm_voltage_reversed_at)},
+            {"sonar_garbage_at", never(s.faults.sonar_garbage_at)}}}};
 }
 
 }  // namespace mobman

@@ -6,6 +6,7 @@
 #ifndef MOBMAN_STUDIES_SCENARIO_H_
 #define MOBMAN_STUDIES_SCENARIO_H_
 
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
@@ -41,6 +42,26 @@ struct ClosedLoopScenario {
   double payload = -1.0;           ///< at the hand [kg]; negative: the actuation file's
   std::vector<double> task_pose;   ///< arm goal once arrived [rad] (empty: stay in travel pose)
   int seed = 1;                    ///< the MENNs' initial weights
+  /// The run stops with status controller_diverged when a tracking error
+  /// exceeds these (normal runs stay below 1% of them: docs/reliability.md).
+  double divergence_arm_error = 0.2;    ///< |q_d - q| of the arm [rad], > 0
+  double divergence_speed_error = 0.2;  ///< |v_d - v| [m/s], > 0
+  double divergence_turn_error = 0.5;   ///< |omega_d - omega| [rad/s], > 0
+  /// Sonar scans with a reading that is not a range (not finite, < 0 or
+  /// beyond max_range) are not used: the platform stops; after this long
+  /// without a valid scan the run stops with status sensor_failed [s], > 0.
+  double sensor_timeout = 1.0;
+  void validate(const std::string& source) const;
+};
+
+/// Faults injected on purpose (navigate only; docs/reliability.md): times
+/// [s] from which each fault acts, infinity (the default) for never.
+struct InjectedFaults {
+  double plant_nan_at = std::numeric_limits<double>::infinity();             ///< RHS returns NaN
+  double step_collapse_at = std::numeric_limits<double>::infinity();         ///< RHS noise
+  double arm_voltage_reversed_at = std::numeric_limits<double>::infinity();  ///< diverges
+  double sonar_garbage_at = std::numeric_limits<double>::infinity();         ///< NaN/inf/<0 ranges
+  bool any() const;
   void validate(const std::string& source) const;
 };
 
@@ -61,6 +82,7 @@ struct Scenario {
   std::string planner = "fuzzy-band";  ///< local planner: fuzzy-band | dwa
   CooperativeOptions cooperative;      ///< Fig. 7 (navigate only)
   ClosedLoopScenario closed_loop;      ///< navigate only
+  InjectedFaults faults;               ///< navigate only
   /// Throws InputError naming the field (scene, options, start and goal finite).
   void validate() const;
 };

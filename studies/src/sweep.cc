@@ -26,6 +26,7 @@
 
 #include "accuracy.h"
 #include "commands.h"
+#include "mobman/model/input_limits.h"
 #include "mobman/model/robot_description.h"
 #include "output.h"
 #include "scenario.h"
@@ -42,16 +43,12 @@ namespace {
 
 // Input limits (docs/sweeps.md): a sweep larger than this is refused
 // before anything runs, not left to exhaust the disk or the queue.
-constexpr size_t kMaxPoints = 100000;
+constexpr size_t kMaxPoints = limits::kMaxSweepPoints;
 
 std::string Line(const YAML::Node& n) { return "line " + std::to_string(n.Mark().line + 1); }
 
 std::string ReadText(const std::string& path, const std::string& who) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(who + ": base '" + path + "' cannot be opened");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
+  return ReadInputFile(path, who + ": base");
 }
 
 std::string Scalar(const YAML::Node& n) {
@@ -159,7 +156,13 @@ std::pair<int, int> ParseShard(const std::string& text) {
   return {k, n};
 }
 
+static SweepSpec LoadSweepUnguarded(const std::string& path);
+
 SweepSpec LoadSweep(const std::string& path) {
+  return YamlConfig::Guarded("sweep file '" + path + "'", [&] { return LoadSweepUnguarded(path); });
+}
+
+static SweepSpec LoadSweepUnguarded(const std::string& path) {
   YamlConfig f("sweep file", path);
   if (f.empty()) throw InputError("sweep file '" + path + "' is empty");
   const YAML::Node& r = f.root();
@@ -343,7 +346,7 @@ SweepSpec LoadSweep(const std::string& path) {
 
 std::string PointConfiguration(const SweepSpec& spec, const SweepPoint& point) {
   YAML::Node root = point.world >= 0 ? YAML::Load(RandomWorldScenario(spec.world_seed, point.world))
-                                     : YAML::LoadFile(spec.base);
+                                     : YAML::Load(ReadText(spec.base, "sweep"));
   for (const SweepValue& v : point.values) SetDotted(root, v.key, v.value);
   YAML::Emitter e;
   e.SetDoublePrecision(17);
@@ -602,6 +605,7 @@ struct SweepArgs {
 };
 
 void RunSweep(const SweepArgs& a) {
+  const ResourceMeter meter;
   const auto t0 = std::chrono::steady_clock::now();
   const SweepSpec s = LoadSweep(a.file);
   const auto [k, n] = ParseShard(a.shard);
@@ -662,12 +666,15 @@ void RunSweep(const SweepArgs& a) {
       const auto ts = std::chrono::steady_clock::now();
       const int exit = Spawn(argv, dir + "/logs/" + std::to_string(p.index) + ".log");
       walls[i] = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
-      nlohmann::json summary;
-      try {
-        std::ifstream in(out + "/summary.json");
-        if (in) summary = nlohmann::json::parse(in);
-      } catch (const nlohmann::json::exception&) {
-        summary = nlohmann::json();
+      // Metrics are summary.json keys; the machine's measurements (wall
+      // times, peak memory) are looked up in resources.json.
+      nlohmann::json summary = nlohmann::json::object();
+      for (const char* file : {"/resources.json", "/summary.json"}) {
+        try {
+          std::ifstream in(out + file);
+          if (in) summary.update(nlohmann::json::parse(in));
+        } catch (const nlohmann::json::exception&) {
+        }
       }
       std::vector<std::string> row = {std::to_string(p.index)};
       if (s.worlds > 0) row.push_back(std::to_string(p.world));
@@ -694,19 +701,22 @@ void RunSweep(const SweepArgs& a) {
   int failed = 0;
   for (const auto& r : rows)
     failed += std::atoi(r[Header(s).size() - s.metrics.size() - 1].c_str()) >= 2;
-  WriteResults(dir, s, rows, std::to_string(k) + "/" + std::to_string(n),
-               {{"jobs", a.jobs},
-                {"run_errors", failed},
-                {"wall_s", wall},
-                {"runs_wall_s_sum", busy},
-                {"parallel_speedup", wall > 0 ? busy / wall : NAN}});
+  WriteResults(dir, s, rows, std::to_string(k) + "/" + std::to_string(n), {{"run_errors", failed}});
+  nlohmann::ordered_json point_walls = nlohmann::ordered_json::object();
+  for (size_t i = 0; i < mine.size(); ++i) point_walls[std::to_string(mine[i]->index)] = walls[i];
+  WriteResources(dir, meter,
+                 {{"jobs", a.jobs},
+                  {"runs_wall_s_sum", busy},
+                  {"parallel_speedup", wall > 0 ? busy / wall : NAN},
+                  {"point_wall_s", point_walls}});
   if (!a.no_plots) {
     const std::string plots = RunPlotScript("plot_sweep.py", dir);
     if (plots != "written" && !a.quiet) std::cout << "sweep.png: " << plots << std::endl;
   }
   std::cout << "sweep: " << rows.size() << " runs (shard " << k << "/" << n << "), " << failed
-            << " did not complete (exit status >= 2, see logs/); results in " << dir
-            << "/results.csv" << std::endl;
+            << " did not complete (exit status >= 2, see logs/); largest run's peak memory "
+            << FormatNumber(meter.json()["children_peak_rss_mib"].get<double>(), 3)
+            << " MiB; results in " << dir << "/results.csv" << std::endl;
   if (failed > 0) CommandStatus() = 1;
 }
 
@@ -725,20 +735,21 @@ void RunMerge(const MergeArgs& a) {
   std::string header;
   for (const std::string& part : a.parts) {
     nlohmann::json j;
+    std::string fp, shard;
     try {
-      std::ifstream in(part + "/sweep.json");
-      if (!in)
+      if (!fs::exists(part + "/sweep.json"))
         throw InputError("merge: '" + part +
                          "/sweep.json' cannot be opened (not a sweep part, or not finished)");
-      j = nlohmann::json::parse(in);
+      j = nlohmann::json::parse(ReadInputFile(part + "/sweep.json", "merge: sweep part"));
+      fp = j.value("fingerprint", "");
+      shard = j.value("shard", "");
+      if (fingerprint.empty()) sweep_file = j.value("sweep", "");
     } catch (const nlohmann::json::exception& e) {
-      throw InputError("merge: '" + part + "/sweep.json' is not valid JSON: " + e.what());
+      throw InputError("merge: '" + part + "/sweep.json' is not a sweep part's: " + e.what());
     }
-    const std::string fp = j.value("fingerprint", "");
-    const auto [k, n] = ParseShard(j.value("shard", ""));
+    const auto [k, n] = ParseShard(shard);
     if (fingerprint.empty()) {
       fingerprint = fp;
-      sweep_file = j.value("sweep", "");
       shards = n;
     } else if (fp != fingerprint) {
       throw InputError("merge: '" + part + "' is a part of another sweep (fingerprint " + fp +
@@ -759,7 +770,13 @@ void RunMerge(const MergeArgs& a) {
     if (h != header) throw InputError("merge: '" + part + "/results.csv' has other columns");
     for (std::string line; std::getline(in, line);) {
       if (line.empty()) continue;
-      const int idx = std::stoi(SplitCsv(line)[0]);
+      const std::string cell = SplitCsv(line)[0];
+      char* end = nullptr;
+      const long idx = std::strtol(cell.c_str(), &end, 10);
+      if (cell.empty() || *end != '\0' || idx < 0 || idx > long(kMaxPoints)) {
+        throw InputError("merge: '" + part + "/results.csv': a row's point '" + cell +
+                         "' is not a point index");
+      }
       if (!rows.emplace(idx, line).second) {
         throw InputError("merge: point " + std::to_string(idx) + " appears in two parts");
       }

@@ -524,6 +524,7 @@ void RunUub(const UubArgs& a) {
   sized(c.sine_amplitude, "sine_amplitude", true);
   std::vector<ArmLaw> baselines;
   for (const std::string& b : c.baselines) baselines.push_back(ParseArmLaw(b));
+  const ResourceMeter meter;
   const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
 
   nlohmann::ordered_json config = {
@@ -531,7 +532,6 @@ void RunUub(const UubArgs& a) {
       {"robot_urdf", robot.urdf_path},
       {"actuation", robot.actuation_path},
       {"config_file", a.config.empty() ? "(defaults)" : a.config},
-      {"jobs", a.jobs},
       {"trials", c.trials},
       {"seed", c.seed},
       {"duration", c.duration},
@@ -682,7 +682,7 @@ void RunUub(const UubArgs& a) {
        "disturbance", "initial_error", "in_ball",         "bound",         "ultimate_error",
        "entered_at",  "settled_at",    "weight_norm_max", "weight_bound",  "rms_error",
        "peak_error",  "effort_rms",    "eta_ultimate",    "rho2_measured", "x1_norm_max",
-       "pass",        "wall_s",        "steps",           "rhs_evals"});
+       "pass",        "steps",         "rhs_evals"});
   nlohmann::ordered_json per_trial = nlohmann::ordered_json::array();
   int n_pass = 0, n_fail = 0, n_numerical = 0;
   std::vector<std::string> trial_warnings;
@@ -708,7 +708,6 @@ void RunUub(const UubArgs& a) {
                  r.rho2_measured,
                  r.x1_norm_max,
                  theorem ? (passed(r, bounds.bound_a) ? 1.0 : 0.0) : kNaN,
-                 r.wall_s,
                  static_cast<double>(r.steps),
                  static_cast<double>(r.rhs_evals)});
   };
@@ -888,19 +887,26 @@ void RunUub(const UubArgs& a) {
   summary["controllers"] = controllers;
   summary["menn_vs_baselines_heavy_payload"] = comparison;
   summary["kd_sweep"] = sweep_json;
-  summary["wall_s"] = {{"total", wall},
-                       {"pilots", pilot_wall},
-                       {"trials", trial_wall},
-                       {"baselines", base_wall},
-                       {"kd_sweep", sweep_wall}};
   summary["plots"] = plots;
   WriteJson(dir + "/summary.json", summary);
+  nlohmann::ordered_json trial_walls = nlohmann::ordered_json::array();
+  for (const RunResult& r : trial_results) trial_walls.push_back(r.wall_s);
+  WriteResources(dir, meter,
+                 {{"jobs", a.jobs},  // how it ran, not what it computed
+                  {"phases_wall_s",
+                   {{"total", wall},
+                    {"pilots", pilot_wall},
+                    {"trials", trial_wall},
+                    {"baselines", base_wall},
+                    {"kd_sweep", sweep_wall}}},
+                  {"trial_wall_s", trial_walls}});
   if (!a.quiet) {
     std::cout << "mobman uub: " << n_pass << "/" << c.trials << " trials entered and stayed in "
               << "the bound ||a|| <= " << FormatNumber(bounds.bound_a)
               << " (K_D,min = " << FormatNumber(bounds.kd_min) << ", admissible ||a(0)|| < "
               << FormatNumber(ball) << "); trials " << FormatNumber(trial_wall) << " s wall, total "
-              << FormatNumber(wall) << " s" << std::endl;
+              << FormatNumber(wall) << " s, peak memory " << FormatNumber(PeakRssMib(), 3) << " MiB"
+              << std::endl;
     std::cout << dir << std::endl;
   }
 }
@@ -959,7 +965,14 @@ void UubConfig::Validate() const {
   }
 }
 
+static UubConfig LoadUubConfigUnguarded(const std::string& path);
+
 UubConfig LoadUubConfig(const std::string& path) {
+  return YamlConfig::Guarded("uub configuration '" + path + "'",
+                             [&] { return LoadUubConfigUnguarded(path); });
+}
+
+static UubConfig LoadUubConfigUnguarded(const std::string& path) {
   const YamlConfig file("uub configuration", path);
   UubConfig c;
   if (file.empty()) return c;

@@ -24,6 +24,19 @@ class YamlConfig {
   /// Throws unless n is a mapping whose keys are all in keys.
   void CheckKeys(const YAML::Node& n, const std::string& where,
                  const std::set<std::string>& keys) const;
+  /// Runs read(), turning a yaml-cpp exception (a value of another kind
+  /// where a name, a list or a map was expected) into InputError naming the
+  /// file and the line: what a reader throws is InputError only.
+  template <typename F>
+  static auto Guarded(const std::string& what, F&& read) -> decltype(read()) {
+    try {
+      return read();
+    } catch (const YAML::Exception& e) {
+      throw InputError(
+          what + (e.mark.is_null() ? std::string() : ", line " + std::to_string(e.mark.line + 1)) +
+          ": " + e.msg);
+    }
+  }
   /// Reads n[key] into out if present; throws naming where.key and its line.
   template <typename T>
   void Read(const YAML::Node& n, const char* key, T* out, const std::string& where) const {

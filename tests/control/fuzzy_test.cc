@@ -150,7 +150,7 @@ TEST(Fuzzy, BadRuleFilesNameTheLineAndTheTerm) {
               HasSubstr("rule weight must be in [0, 1]"));
   EXPECT_THAT(ParseError("Engine: x\n"), HasSubstr("needs at least one input and one output"));
   EXPECT_THAT(testing::InputErrorOf([] { FuzzyEngine::Load("/nonexistent/rules.fll"); }),
-              HasSubstr("rules '/nonexistent/rules.fll': cannot open the file"));
+              HasSubstr("rules '/nonexistent/rules.fll': cannot be opened"));
 }
 
 TEST(Fuzzy, InputsOutsideTheirRangeAreErrors) {

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <tuple>
+#include <utility>
 
 #include "mobman/integrators/cvode_core.h"
 #include "mobman/integrators/integrator.h"
@@ -100,16 +102,27 @@ TEST(Cvode, RootfindingLocatesZeroCrossing) {
   EXPECT_NEAR(solver.t(), M_PI / 20.0, 1e-8);
 }
 
-TEST(Cvode, EventOnThePlantStopsAtTheCrossing) {
-  // The shoulder falls under gravity against its motor's back-EMF; an event
-  // at q_shoulder = 0.5 rad (a joint-stop contact would be such an event).
+// The fixed-base arm, and its state with the shoulder, elbow and wrist
+// pitch at 0.3, 0.4 and 0.6 rad, from which the tests below let it fall.
+Plant FixedBaseArm() {
   PlantOptions o;
   o.fixed_base = true;
-  Plant plant(testing::DefaultRobot(), o);
+  return Plant(testing::DefaultRobot(), o);
+}
+
+SimTK::State ShoulderRaised(const Plant& plant) {
   SimTK::State s0 = plant.defaultState();
   Eigen::VectorXd q(5);
   q << 0.0, 0.3, 0.4, 0.6, 0.0;
   plant.setConfiguration(s0, q);
+  return s0;
+}
+
+TEST(Cvode, EventOnThePlantStopsAtTheCrossing) {
+  // The shoulder falls under gravity against its motor's back-EMF; an event
+  // at q_shoulder = 0.5 rad (a joint-stop contact would be such an event).
+  Plant plant = FixedBaseArm();
+  SimTK::State s0 = ShoulderRaised(plant);
   CvodeOptions co;
   co.rtol = 1e-8;
   CvodeSimbodyIntegrator cv(plant.system(), co);
@@ -124,17 +137,46 @@ TEST(Cvode, EventOnThePlantStopsAtTheCrossing) {
   EXPECT_NEAR(plant.configuration(cv.state())[1], 0.5, 1e-6);
 }
 
+// Injected faults (docs/reliability.md#fault-injection) end the integration
+// with a failed status at their time, the state before them intact; without
+// them the same run succeeds.
+TEST(Cvode, InjectedFaultsFailTheIntegrationAtTheirTime) {
+  Plant plant = FixedBaseArm();
+  SimTK::State s0 = ShoulderRaised(plant);
+  auto run = [&](const CvodeOptions& co) {
+    CvodeSimbodyIntegrator cv(plant.system(), co);
+    cv.initialize(s0);
+    cvode::Status st = cv.stepTo(0.1);
+    EXPECT_TRUE(st.ok) << st.message;  // before the faults
+    st = cv.stepTo(0.5);
+    return std::make_pair(st, cv.state().getTime());
+  };
+  CvodeOptions co;
+  co.rtol = 1e-6;
+  co.min_step = 1e-10;
+  co.max_step = 0.01;  // the failure is then located to within 0.01 s
+  EXPECT_TRUE(run(co).first.ok);
+  CvodeOptions nan = co;
+  nan.faults.nan_from = 0.2;
+  auto [st, t] = run(nan);
+  EXPECT_FALSE(st.ok);
+  EXPECT_THAT(st.message, HasSubstr("RHSFUNC"));
+  // The solver stops where the NaN starts, within its largest step.
+  EXPECT_NEAR(t, 0.2, 0.01);
+  CvodeOptions noise = co;
+  noise.faults.noise_from = 0.2;
+  std::tie(st, t) = run(noise);
+  EXPECT_FALSE(st.ok);
+  EXPECT_THAT(st.message, HasSubstr("hmin"));
+  EXPECT_NEAR(t, 0.2, 0.01);
+}
+
 TEST(Cvode, ToleranceScalesAskTheSameAccuracyOfTheJointsForFewerSteps) {
   // The shoulder falls against its motor's back-EMF. The rotors turn N times
   // faster than their joints: their tolerances scaled by N (the plant's
   // toleranceScales) ask the joints' accuracy of them, not N times more.
-  PlantOptions o;
-  o.fixed_base = true;
-  Plant plant(testing::DefaultRobot(), o);
-  SimTK::State s0 = plant.defaultState();
-  Eigen::VectorXd q(5);
-  q << 0.0, 0.3, 0.4, 0.6, 0.0;
-  plant.setConfiguration(s0, q);
+  Plant plant = FixedBaseArm();
+  SimTK::State s0 = ShoulderRaised(plant);
   auto run = [&](const std::vector<double>& scale, long* steps) {
     CvodeOptions co;
     co.rtol = 1e-6;
@@ -172,13 +214,8 @@ TEST(Cvode, ToleranceScalesAskTheSameAccuracyOfTheJointsForFewerSteps) {
 // CVODE and Simbody's CPodes (which carries its own old SUNDIALS) in one
 // process, on the same plant: both run and agree (ENVIRONMENT pitfall 2).
 TEST(Cvode, RunsBesideSimbodyCPodesAndAgrees) {
-  PlantOptions o;
-  o.fixed_base = true;
-  Plant plant(testing::DefaultRobot(), o);
-  SimTK::State s0 = plant.defaultState();
-  Eigen::VectorXd q(5);
-  q << 0.0, 0.3, 0.4, 0.6, 0.0;
-  plant.setConfiguration(s0, q);
+  Plant plant = FixedBaseArm();
+  SimTK::State s0 = ShoulderRaised(plant);
   plant.setHeldVoltages(s0, Eigen::VectorXd::Constant(5, 1.0));
 
   SimTK::CPodesIntegrator cp(plant.system(), SimTK::CPodes::BDF);
@@ -201,7 +238,7 @@ TEST(Cvode, RunsBesideSimbodyCPodesAndAgrees) {
   const Eigen::VectorXd q_cvode = plant.configuration(cv.state());
   // Two BDF codes at 1e-8: global errors ~1e-7 rad after 0.3 s.
   EXPECT_TRUE(testing::CompareMatrices(q_cvode, q_cpodes, 1e-5));
-  EXPECT_GT((q_cvode - q).norm(), 1e-2);  // the arm really moved
+  EXPECT_GT((q_cvode - plant.configuration(s0)).norm(), 1e-2);  // the arm really moved
   EXPECT_GT(cv.statistics().jacobian_evals, 0);
 }
 

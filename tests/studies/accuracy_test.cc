@@ -91,7 +91,7 @@ inductance_sweep:
   const std::string csv = testing::ReadText(out + "/work_precision.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "integrator,tolerance,step,error,error_q,error_u,error_current,constraint_error,"
-            "rhs_evals,steps,wall_s");
+            "rhs_evals,steps");
   const auto s = nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
   // The reference is checked by a second, different method.
   EXPECT_LT(s["reference"]["agreement_relative"].get<double>(), 1e-6);

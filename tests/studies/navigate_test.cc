@@ -102,7 +102,7 @@ TEST(NavigateCommand, ShortenedDefaultScenarioMatchesTheCommittedAnswer) {
   }
   // The run directory: every output, the resolved configuration beside them.
   for (const char* f : {"config.json", "roadmap.json", "trajectory.csv", "events.csv", "scene.json",
-                        "summary.json"}) {
+                        "summary.json", "resources.json"}) {
     EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
   }
   const nlohmann::json config = Json(out + "/config.json");
@@ -111,7 +111,11 @@ TEST(NavigateCommand, ShortenedDefaultScenarioMatchesTheCommittedAnswer) {
   const nlohmann::json s = Json(out + "/summary.json");
   EXPECT_EQ(s["status"], "timeout");
   EXPECT_GT(s["integrator"]["steps"].get<long>(), 0);
-  EXPECT_GT(s["realtime_factor"].get<double>(), 0.0);
+  // The machine's measurements are beside the results, not in them.
+  EXPECT_FALSE(s.contains("realtime_factor") || s.contains("wall_s"));
+  const nlohmann::json res = Json(out + "/resources.json");
+  EXPECT_GT(res["realtime_factor"].get<double>(), 0.0);
+  EXPECT_GT(res["peak_rss_mib"].get<double>(), 1.0);
   EXPECT_TRUE(s["paper_checks"].contains("returns_to_node_e_and_replans"));
   // No progress bar when the output is not a terminal.
   EXPECT_THAT(r.out, Not(HasSubstr("\r")));

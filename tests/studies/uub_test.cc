@@ -146,7 +146,7 @@ TEST(UubStudy, ShortStudyWritesEveryResultAndWarnsWhereTheTheoremDoesNotApply) {
       csv.substr(0, csv.find('\n')),
       "trial,controller,status,payload,mismatch,disturbance,initial_error,in_ball,bound,"
       "ultimate_error,entered_at,settled_at,weight_norm_max,weight_bound,rms_error,peak_error,"
-      "effort_rms,eta_ultimate,rho2_measured,x1_norm_max,pass,wall_s,steps,rhs_evals");
+      "effort_rms,eta_ultimate,rho2_measured,x1_norm_max,pass,steps,rhs_evals");
   EXPECT_TRUE(s["controllers"].contains("menn") && s["controllers"].contains("pd_gravity"));
 }
 

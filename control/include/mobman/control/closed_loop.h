@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,11 @@ struct ClosedLoopOptions {
   /// the integrator having used the old ones beyond it. The references must
   /// stay continuous there (the solver is not restarted).
   bool stop_at_records = false;
+  /// Fault injection (docs/reliability.md#fault-injection): from this time
+  /// the arm's voltages are applied with the wrong sign, as by motors wired
+  /// the wrong way round: positive feedback, the arm's control diverges.
+  /// Infinity: never.
+  double arm_voltage_reversed_from = std::numeric_limits<double>::infinity();
   void Validate() const;
 };
 
@@ -103,6 +109,7 @@ class ClosedLoop : public VoltageLaw, public StateAugmentation {
 
  private:
   struct Measured {
+    double t = 0.0;
     ArmMeasurement arm;
     PlatformMeasurement platform;
     Eigen::VectorXd nu;  // plant speeds

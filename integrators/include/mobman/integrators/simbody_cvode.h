@@ -5,7 +5,9 @@
 
 #include <Simbody.h>
 
+#include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -28,6 +30,20 @@ struct CvodeOptions {
   /// Factors of the absolute tolerances per entry of Y = [q, u, z] (empty:
   /// all 1; else one per entry, each > 0), e.g. Plant::toleranceScales.
   std::vector<double> atol_scale;
+  /// Faults injected on purpose, to test how a study degrades
+  /// (docs/reliability.md#fault-injection). Times [s]; infinity: never.
+  struct InjectedFaults {
+    /// From this time the plant's right-hand side returns NaN (a model that
+    /// breaks): the solver retries smaller steps, then fails.
+    double nan_from = std::numeric_limits<double>::infinity();
+    /// From this time the right-hand side carries a pseudo-random term of
+    /// `noise_amplitude`, new at every evaluation (deterministic): no step
+    /// passes the solver's tests and the step size collapses to min_step
+    /// (1e12: at any tolerance above 1e-10 no step longer than 1e-20 s could
+    /// pass; 1e3 was absorbed by small steps on a fixed-base arm).
+    double noise_from = std::numeric_limits<double>::infinity();
+    double noise_amplitude = 1e12;
+  } faults;
 };
 
 /// Continuous states outside the Simbody system (a controller's weights,
@@ -97,12 +113,14 @@ class CvodeSimbodyIntegrator {
   int Project(double t, const double* y, double* corr, double eps, double* err);
   int Events(double t, const double* y, double* g);
   int Jacobian(double t, const double* y, const double* fy, double* J);
+  void InjectFaults(double t, int n, double* ydot);  // options_.faults
   const SimTK::System& system_;
   CvodeOptions options_;
   SimTK::State work_;   // evaluation state of the callbacks
   SimTK::State state_;  // the solution at the last returned time
   std::unique_ptr<cvode::Solver> solver_;
   int num_events_ = 0;
+  std::uint64_t noise_calls_ = 0;
   EventFunction events_;
   StateAugmentation* augmentation_ = nullptr;
   std::vector<double> x_;  // augmented state at state_'s time

@@ -29,6 +29,14 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A result file could not be written (disk full, quota, file size limit,
+/// permissions): not the input's fault. The command line reports it with
+/// exit status 4 (docs/reliability.md).
+class OutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// A number as the messages print it: `precision` significant digits,
 /// the shortest form (ostream's default formatting).
 std::string FormatNumber(double v, int precision = 6);

@@ -89,7 +89,7 @@ class Roadmap {
 
   /// Writes G (options, footprint, a fingerprint of the static scene, nodes,
   /// edges and their blocked flags) as JSON, to a temporary name renamed when
-  /// complete. Throws InputError naming the file if it cannot be written.
+  /// complete. Throws OutputError naming the file if it cannot be written.
   void save(const std::string& path) const;
   /// Reads a file written by save(). Throws InputError naming the file and
   /// the field for a malformed file, and if the file was learned for a

@@ -1,0 +1,48 @@
+// The largest inputs mobman reads (docs/reliability.md#input-limits). A file
+// beyond a limit is refused with one message naming it and the limit, before
+// its size can exhaust the machine's memory; every reader reads at most its
+// limit plus one byte, so a pipe or a device (/dev/zero) cannot hang it.
+#ifndef MOBMAN_MODEL_INPUT_LIMITS_H_
+#define MOBMAN_MODEL_INPUT_LIMITS_H_
+
+#include <cstddef>
+#include <string>
+
+namespace mobman::limits {
+
+/// URDF, actuation, study configurations, scenarios, rule files, sweep
+/// files, identified models: hand-written text, 16 MiB is far beyond any.
+constexpr std::size_t kMaxTextFileBytes = std::size_t(16) << 20;
+/// Motion logs (CSV).
+constexpr std::size_t kMaxLogBytes = std::size_t(1) << 30;
+constexpr long kMaxLogRows = 1000000;
+constexpr std::size_t kMaxLogLineBytes = std::size_t(1) << 20;
+/// Samples an identification uses: its memory grows by about 15 KiB per
+/// sample (measured: docs/reliability.md), so 250000 samples take ~4 GiB.
+constexpr long kMaxIdentificationSamples = 250000;
+/// Saved roadmaps (JSON, ~0.4 KiB per node): the parsed document takes
+/// about ten times the file's size.
+constexpr std::size_t kMaxRoadmapBytes = std::size_t(512) << 20;
+constexpr long kMaxRoadmapNodes = 1000000;
+/// Points of one sweep.
+constexpr long kMaxSweepPoints = 100000;
+/// Recorded instants of one navigation run (run.t_max / record_interval):
+/// every instant is kept for the paper checks (about 3 KiB each).
+constexpr long kMaxNavigationRecords = 2000000;
+
+}  // namespace mobman::limits
+
+namespace mobman {
+
+/// Reads the whole file `path` (`what` names it in messages: "scenario").
+/// Throws InputError naming the file if it cannot be opened, cannot be read
+/// or is larger than max_bytes.
+std::string ReadInputFile(const std::string& path, const std::string& what,
+                          std::size_t max_bytes = limits::kMaxTextFileBytes);
+
+/// "16 MiB", "1 GiB", "512 KiB" or "N bytes", for messages.
+std::string FormatBytes(std::size_t bytes);
+
+}  // namespace mobman
+
+#endif  // MOBMAN_MODEL_INPUT_LIMITS_H_

@@ -1,0 +1,123 @@
+#!/usr/bin/env bash
+# Fuzzes every reader of user input with libFuzzer (docs/reliability.md):
+# builds the targets with clang, AddressSanitizer and UndefinedBehaviorSanitizer
+# in build-fuzz/, runs each target from its seeds (the project's own files),
+# the inputs of earlier findings (tests/fuzz/regressions/<target>/) and the
+# corpus grown by earlier campaigns (build-fuzz/corpus/<target>/), two at a
+# time, and writes build-fuzz/fuzz-report.json and a table.
+# Usage: bash scripts/fuzz.sh [--seconds N] [--target NAME]
+#   --seconds N   per target (default 20: the CI campaign, about 2.5 min);
+#                 a longer campaign: --seconds 1800
+#   --target NAME only this target (names: MOBMAN_FUZZ_LIST=1 build-fuzz/tests/fuzz/mobman_fuzz)
+# Exit status 1 if any target found a crash, a leak, a timeout or an
+# out-of-memory; the input is in build-fuzz/artifacts/<target>/.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="$here/build-fuzz"
+seconds=20
+only=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --seconds) seconds="${2:?--seconds needs a number}"; shift 2 ;;
+    --target) only="${2:?--target needs a name}"; shift 2 ;;
+    *) echo "usage: bash scripts/fuzz.sh [--seconds N] [--target NAME]" >&2; exit 2 ;;
+  esac
+done
+case "$seconds" in '' | *[!0-9]*) echo "fuzz.sh: --seconds '$seconds' is not a whole number" >&2; exit 2 ;; esac
+
+bash "$here/scripts/install-deps.sh"
+CC=clang CXX=clang++ cmake -S "$here" -B "$build" -DMOBMAN_FUZZ=ON -DMOBMAN_BUILD_TESTS=OFF \
+  -DMOBMAN_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" >/dev/null
+cmake --build "$build" -j"$(nproc)" --target mobman_fuzz
+fuzzer="$build/tests/fuzz/mobman_fuzz"
+
+targets=()
+declare -A seeds
+while read -r name list; do
+  if [ -z "$only" ] || [ "$only" = "$name" ]; then
+    targets+=("$name")
+    seeds[$name]="$list"
+  fi
+done < <(MOBMAN_FUZZ_LIST=1 "$fuzzer")
+if [ ${#targets[@]} -eq 0 ]; then
+  echo "fuzz.sh: no target named '$only'" >&2
+  exit 2
+fi
+
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+run_target() {
+  local name="$1"
+  local corpus="$build/corpus/$name" seed_dir="$build/seeds/$name"
+  local artifacts="$build/artifacts/$name/"
+  mkdir -p "$corpus" "$artifacts"
+  rm -rf "$seed_dir"
+  mkdir -p "$seed_dir"
+  local s
+  IFS=';' read -r -a list <<<"${seeds[$name]}"
+  for s in "${list[@]}"; do cp "$here/$s" "$seed_dir/"; done
+  if [ -d "$here/tests/fuzz/regressions/$name" ]; then
+    cp "$here/tests/fuzz/regressions/$name/"* "$seed_dir/" 2>/dev/null || true
+  fi
+  # -timeout: one input may take 10 s (a sweep file validating 100000
+  # points); -rss_limit_mb: an input that needs more memory is a finding.
+  MOBMAN_FUZZ_TARGET="$name" "$fuzzer" "$corpus" "$seed_dir" -max_total_time="$seconds" \
+    -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$artifacts" \
+    >"$build/fuzz-$name.log" 2>&1
+}
+
+status=0
+pids=()
+names=()
+for name in "${targets[@]}"; do
+  run_target "$name" &
+  pids+=($!)
+  names+=("$name")
+  # Two at a time (one per core).
+  if [ ${#pids[@]} -ge "$(nproc)" ]; then
+    wait "${pids[0]}" || status=1
+    pids=("${pids[@]:1}")
+  fi
+done
+for p in "${pids[@]}"; do wait "$p" || status=1; done
+
+# The report: libFuzzer's final statistics of each target.
+python3 - "$build" "$seconds" "$(clang++ --version | head -1)" "${targets[@]}" <<'PY'
+import json, os, re, sys
+build, seconds, compiler, names = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4:]
+rows = []
+for name in names:
+    stats = {}
+    with open(os.path.join(build, f"fuzz-{name}.log"), errors="replace") as f:
+        for line in f:
+            m = re.match(r"stat::(\w+):\s*(\d+)", line)
+            if m:
+                stats[m.group(1)] = int(m.group(2))
+    count = lambda d: len(os.listdir(os.path.join(build, d, name)))
+    rows.append({"target": name,
+                 "executions": stats.get("number_of_executed_units"),
+                 "executions_per_second": stats.get("average_exec_per_sec"),
+                 "new_units": stats.get("new_units_added"),
+                 "peak_rss_mb": stats.get("peak_rss_mb"),
+                 "corpus_files": count("corpus"),
+                 "findings": count("artifacts")})
+report = os.path.join(build, "fuzz-report.json")
+with open(report + ".partial", "w") as f:
+    json.dump({"seconds_per_target": seconds, "compiler": compiler, "targets": rows}, f, indent=2)
+    f.write("\n")
+os.replace(report + ".partial", report)
+print(f"{'target':18} {'executions':>11} {'exec/s':>8} {'corpus':>7} {'peak MB':>8} {'findings':>8}")
+for r in rows:
+    print(f"{r['target']:18} {r['executions'] or 0:>11} {r['executions_per_second'] or 0:>8} "
+          f"{r['corpus_files']:>7} {r['peak_rss_mb'] or 0:>8} {r['findings']:>8}")
+print(f"report: {report}")
+PY
+for name in "${targets[@]}"; do
+  if [ -n "$(find "$build/artifacts/$name" -type f)" ]; then
+    status=1
+    echo "fuzz.sh: finding(s) of $name (log: build-fuzz/fuzz-$name.log):" >&2
+    find "$build/artifacts/$name" -type f | sed 's/^/  /' >&2
+  fi
+done
+exit $status
