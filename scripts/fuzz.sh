@@ -5,9 +5,11 @@
 # the inputs of earlier findings (tests/fuzz/regressions/<target>/) and the
 # corpus grown by earlier campaigns (build-fuzz/corpus/<target>/), two at a
 # time, and writes build-fuzz/fuzz-report.json and a table.
-# Usage: bash scripts/fuzz.sh [--seconds N] [--target NAME]
+# Usage: bash scripts/fuzz.sh [--seconds N] [--target NAME] [--seed N]
 #   --seconds N   per target (default 20: the CI campaign, about 2.5 min);
 #                 a longer campaign: --seconds 1800
+#   --seed N      libFuzzer's random seed (default 1, so that a campaign
+#                 repeats the same mutations; 0: a new seed every run)
 #   --target NAME only this target (names: MOBMAN_FUZZ_LIST=1 build-fuzz/tests/fuzz/mobman_fuzz)
 # Exit status 1 if any target found a crash, a leak, a timeout or an
 # out-of-memory; the input is in build-fuzz/artifacts/<target>/.
@@ -15,15 +17,18 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="$here/build-fuzz"
 seconds=20
+seed=1
 only=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) seconds="${2:?--seconds needs a number}"; shift 2 ;;
     --target) only="${2:?--target needs a name}"; shift 2 ;;
-    *) echo "usage: bash scripts/fuzz.sh [--seconds N] [--target NAME]" >&2; exit 2 ;;
+    --seed) seed="${2:?--seed needs a number}"; shift 2 ;;
+    *) echo "usage: bash scripts/fuzz.sh [--seconds N] [--target NAME] [--seed N]" >&2; exit 2 ;;
   esac
 done
 case "$seconds" in '' | *[!0-9]*) echo "fuzz.sh: --seconds '$seconds' is not a whole number" >&2; exit 2 ;; esac
+case "$seed" in '' | *[!0-9]*) echo "fuzz.sh: --seed '$seed' is not a whole number" >&2; exit 2 ;; esac
 
 bash "$here/scripts/install-deps.sh"
 CC=clang CXX=clang++ cmake -S "$here" -B "$build" -DMOBMAN_FUZZ=ON -DMOBMAN_BUILD_TESTS=OFF \
@@ -62,7 +67,7 @@ run_target() {
   fi
   # -timeout: one input may take 10 s (a sweep file validating 100000
   # points); -rss_limit_mb: an input that needs more memory is a finding.
-  MOBMAN_FUZZ_TARGET="$name" "$fuzzer" "$corpus" "$seed_dir" -max_total_time="$seconds" \
+  MOBMAN_FUZZ_TARGET="$name" "$fuzzer" "$corpus" "$seed_dir" -max_total_time="$seconds" -seed="$seed" \
     -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$artifacts" \
     >"$build/fuzz-$name.log" 2>&1
 }
