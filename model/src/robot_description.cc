@@ -100,6 +100,51 @@ std::vector<std::pair<std::string, int>> JointOrder(const std::string& text) {
 
 // --- YAML helpers: every read names the file and the key path. -------------
 
+// TinyXML parses nested elements recursively: a file nested some 50000
+// deep overflows the stack (a crash, not a message). A URDF is four deep;
+// anything beyond kMaxXmlDepth is refused before the parser sees it.
+constexpr int kMaxXmlDepth = 256;
+
+void CheckXmlNesting(const std::string& text, const std::string& where) {
+  int depth = 0;
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (text[i] != '<') continue;
+    auto skip_to = [&](const char* end) {
+      const size_t k = text.find(end, i);
+      i = k == std::string::npos ? text.size() : k;
+    };
+    if (text.compare(i, 4, "<!--") == 0) {
+      skip_to("-->");
+    } else if (text.compare(i, 9, "<![CDATA[") == 0) {
+      skip_to("]]>");
+    } else if (text.compare(i, 2, "<?") == 0 || text.compare(i, 2, "<!") == 0) {
+      skip_to(">");
+    } else if (text.compare(i, 2, "</") == 0) {
+      --depth;
+      skip_to(">");
+    } else {
+      // A start tag: to its '>', quoted attribute values skipped.
+      char quote = 0;
+      size_t k = i + 1;
+      for (; k < text.size(); ++k) {
+        if (quote) {
+          if (text[k] == quote) quote = 0;
+        } else if (text[k] == '"' || text[k] == '\'') {
+          quote = text[k];
+        } else if (text[k] == '>') {
+          break;
+        }
+      }
+      if (k >= text.size() || text[k - 1] != '/') ++depth;
+      if (depth > kMaxXmlDepth) {
+        throw InputError(where + ": elements nested more than " + std::to_string(kMaxXmlDepth) +
+                         " deep; not a URDF");
+      }
+      i = k;
+    }
+  }
+}
+
 class YamlReader {
  public:
   explicit YamlReader(std::string path) : path_(std::move(path)) {}
@@ -355,6 +400,7 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
 
   // --- URDF ------------------------------------------------------------
   const std::string text = ReadInputFile(urdf_path, "robot file");
+  CheckXmlNesting(text, urdf_where);
   CollectingHandler handler;
   console_bridge::useOutputHandler(&handler);
   urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);

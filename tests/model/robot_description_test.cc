@@ -68,6 +68,24 @@ TEST_F(BadInput, MalformedUrdf) {
   EXPECT_THAT(Load(), AllOf(HasSubstr("r.urdf"), HasSubstr("not a valid URDF")));
 }
 
+// Elements nested 100000 deep overflowed TinyXML's recursive parser's
+// stack (a crash, found reviewing the readers for issue 8): now a message.
+TEST_F(BadInput, DeeplyNestedXmlIsAMessageNotACrash) {
+  std::string deep;
+  for (int k = 0; k < 100000; ++k) deep += "<a>";
+  urdf_ = ReplaceOnce(urdf_, "</robot>", deep + "</robot>");
+  EXPECT_THAT(Load(), AllOf(HasSubstr("r.urdf"), HasSubstr("nested more than 256 deep")));
+}
+
+// The depth check reads comments, CDATA, quoted '>' and empty elements
+// right: the shipped URDF, commented and with such attributes, still loads.
+TEST_F(BadInput, TheNestingCheckAcceptsCommentsAndEmptyElements) {
+  std::string noise = "<!-- <a><b><c> -->";
+  for (int k = 0; k < 300; ++k) noise += "<e note=\"a>b\"/><![CDATA[<x><y>]]>";
+  urdf_ = ReplaceOnce(urdf_, "</robot>", noise + "</robot>");
+  EXPECT_EQ(Load(), "no error");
+}
+
 TEST_F(BadInput, RevoluteJointWithoutLimits) {
   urdf_ = ReplaceOnce(
       urdf_, R"(<limit lower="-2.6179939" upper="2.6179939" effort="26.0" velocity="2.0943951"/>)",
