@@ -16,10 +16,19 @@ option(MOBMAN_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(MOBMAN_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(MOBMAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MOBMAN_FUZZ "Build the libFuzzer targets (clang; scripts/fuzz.sh)" OFF)
+option(MOBMAN_PCH "With clang, precompile the heavy third-party headers (Simbody, Eigen, CLI11, JSON, GoogleTest)" ON)
 
-if(MOBMAN_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
+# Three of UndefinedBehaviorSanitizer's checks are left out: object-size,
+# pointer-overflow and alignment. Their code in every one of Eigen's small
+# fixed-size expressions stopped clang from inlining them (the sanitized
+# navigation ran 20 times slower than the plain one, 10 times with these
+# three off). AddressSanitizer finds the out-of-bounds accesses object-size
+# looks for, and a misaligned Eigen vector faults in any build (aligned SSE
+# loads); address arithmetic that wraps around is the one class of undefined
+# behaviour left unchecked.
+if(MOBMAN_SANITIZE AND NOT MOBMAN_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=object-size,pointer-overflow,alignment
+                      -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
   # Under ASan, Eigen switches to its own aligned malloc (it cannot trust
   # glibc's alignment check there), while Ceres, built without ASan, uses
@@ -35,9 +44,13 @@ if(MOBMAN_FUZZ)
                         "-DCMAKE_CXX_COMPILER=clang++, or run scripts/fuzz.sh")
   endif()
   # Coverage for libFuzzer in all of the project's code, with the same
-  # sanitizers as MOBMAN_SANITIZE (and the same Eigen allocation note).
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
+  # sanitizers as MOBMAN_SANITIZE (and the same Eigen allocation note). With
+  # MOBMAN_BUILD_TESTS the same objects also make the sanitized test
+  # programs (linked without libFuzzer): one build serves both, which is
+  # how .ci/run uses it (scripts/test.sh --sanitize).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize=object-size,pointer-overflow,alignment
+                      -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+                      -fsanitize-coverage-ignorelist=${PROJECT_SOURCE_DIR}/tests/fuzz/coverage_ignorelist.txt)
   add_link_options(-fsanitize=address,undefined)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
@@ -46,6 +59,20 @@ endif()
 add_library(mobman_warnings INTERFACE)
 target_compile_options(mobman_warnings INTERFACE
   -Wall -Wextra -Wshadow -Wnon-virtual-dtor -Woverloaded-virtual)
+
+# Precompiled headers, with clang only (the sanitizer and fuzzing build):
+# Simbody.h alone costs 4 s and 340 MB per translation unit, CLI11 5.6 s,
+# nlohmann/json 2 s, GoogleTest 1.4 s, and most translation units include
+# several of them. Measured on this project: with clang a PCH made a study's
+# translation unit 17 % and a test's 32 % faster to compile; with GCC 12 it
+# made them slower (14.5 s instead of 12.0 s: its 330 MB .gch costs more to
+# load than the headers to parse), so GCC builds without; and since CI
+# builds with both, a PCH cannot hide a missing #include.
+function(mobman_precompile target)
+  if(MOBMAN_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    target_precompile_headers(${target} PRIVATE ${ARGN})
+  endif()
+endfunction()
 
 # --- Dependencies (Debian packages, see scripts/install-deps.sh) -------------
 find_package(Simbody CONFIG REQUIRED)

@@ -14,6 +14,7 @@ target_compile_features(mobman_control PUBLIC cxx_std_17)
 target_link_libraries(mobman_control
   PUBLIC mobman_model mobman_integrators
   PRIVATE mobman_warnings)
+mobman_precompile(mobman_control <Eigen/Core> <Eigen/LU>)
 
 if(MOBMAN_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

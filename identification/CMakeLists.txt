@@ -15,6 +15,7 @@ find_package(Threads REQUIRED)
 target_link_libraries(mobman_identification
   PUBLIC mobman_model Eigen3::Eigen
   PRIVATE Ceres::ceres Threads::Threads mobman_warnings)
+mobman_precompile(mobman_identification <Eigen/Core> <Eigen/QR> <Eigen/SVD> <Eigen/Eigenvalues>)
 
 if(MOBMAN_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

@@ -21,6 +21,7 @@ target_link_options(mobman_cvode PRIVATE -Wl,--exclude-libs,ALL -Wl,-Bsymbolic)
 add_library(mobman_integrators src/simbody_cvode.cc src/integrator.cc src/trajectory.cc)
 target_include_directories(mobman_integrators PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mobman_integrators PUBLIC mobman_cvode mobman_model PRIVATE mobman_warnings)
+mobman_precompile(mobman_integrators <Simbody.h> <Eigen/Core>)
 
 if(MOBMAN_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

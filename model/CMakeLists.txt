@@ -16,6 +16,7 @@ target_link_libraries(mobman_model
   PUBLIC mobman_simbody Eigen3::Eigen
   PRIVATE mobman_urdfdom yaml-cpp mobman_warnings)
 target_compile_definitions(mobman_model PRIVATE MOBMAN_DATA_DIR="${MOBMAN_DATA_DIR}")
+mobman_precompile(mobman_model <Simbody.h> <Eigen/Core> <Eigen/Geometry> <yaml-cpp/yaml.h>)
 
 if(MOBMAN_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

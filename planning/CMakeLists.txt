@@ -24,6 +24,7 @@ target_compile_features(mobman_planning PUBLIC cxx_std_17)
 target_link_libraries(mobman_planning
   PUBLIC mobman_control Eigen3::Eigen
   PRIVATE ${MOBMAN_OMPL_LIBRARY} nlohmann_json::nlohmann_json mobman_warnings)
+mobman_precompile(mobman_planning <Eigen/Core>)
 
 if(MOBMAN_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

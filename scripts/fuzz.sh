@@ -1,21 +1,25 @@
 #!/usr/bin/env bash
 # Fuzzes every reader of user input with libFuzzer (docs/reliability.md):
-# builds the targets with clang, AddressSanitizer and UndefinedBehaviorSanitizer
-# in build-fuzz/, runs each target from its seeds (the project's own files),
-# the inputs of earlier findings (tests/fuzz/regressions/<target>/) and the
-# corpus grown by earlier campaigns (build-fuzz/corpus/<target>/), two at a
-# time, and writes build-fuzz/fuzz-report.json and a table.
+# builds mobman_fuzz in the sanitizer build (build-sanitize/: clang,
+# AddressSanitizer, UndefinedBehaviorSanitizer, libFuzzer's coverage; the
+# same tree as scripts/test.sh --sanitize), runs each target from its seeds
+# (the project's own files), the inputs of earlier findings
+# (tests/fuzz/regressions/<target>/) and the corpus grown by earlier
+# campaigns (build-sanitize/fuzz/corpus/<target>/), two at a time, and
+# writes build-sanitize/fuzz/fuzz-report.json and a table.
 # Usage: bash scripts/fuzz.sh [--seconds N] [--target NAME] [--seed N]
 #   --seconds N   per target (default 20: the CI campaign, about 2.5 min);
 #                 a longer campaign: --seconds 1800
 #   --seed N      libFuzzer's random seed (default 1, so that a campaign
 #                 repeats the same mutations; 0: a new seed every run)
-#   --target NAME only this target (names: MOBMAN_FUZZ_LIST=1 build-fuzz/tests/fuzz/mobman_fuzz)
+#   --target NAME only this target (names: MOBMAN_FUZZ_LIST=1 build-sanitize/tests/fuzz/mobman_fuzz)
 # Exit status 1 if any target found a crash, a leak, a timeout or an
-# out-of-memory; the input is in build-fuzz/artifacts/<target>/.
+# out-of-memory; the input is in build-sanitize/fuzz/artifacts/<target>/.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-build="$here/build-fuzz"
+. "$here/scripts/lib/common.sh"
+build="$here/build-sanitize"
+out="$build/fuzz"
 seconds=20
 seed=1
 only=""
@@ -30,11 +34,10 @@ done
 case "$seconds" in '' | *[!0-9]*) echo "fuzz.sh: --seconds '$seconds' is not a whole number" >&2; exit 2 ;; esac
 case "$seed" in '' | *[!0-9]*) echo "fuzz.sh: --seed '$seed' is not a whole number" >&2; exit 2 ;; esac
 
-bash "$here/scripts/install-deps.sh"
-CC=clang CXX=clang++ cmake -S "$here" -B "$build" -DMOBMAN_FUZZ=ON -DMOBMAN_BUILD_TESTS=OFF \
-  -DMOBMAN_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" >/dev/null
-cmake --build "$build" -j"$(nproc)" --target mobman_fuzz
+stage "install-deps" bash "$here/scripts/install-deps.sh"
+stage "configure (sanitizers)" configure_sanitize "$here" "$build"
+stage "build mobman_fuzz" cmake --build "$build" -j"$(nproc)" --target mobman_fuzz
+mkdir -p "$out"
 fuzzer="$build/tests/fuzz/mobman_fuzz"
 
 targets=()
@@ -50,12 +53,11 @@ if [ ${#targets[@]} -eq 0 ]; then
   exit 2
 fi
 
-export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
-export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+sanitizer_environment
 run_target() {
   local name="$1"
-  local corpus="$build/corpus/$name" seed_dir="$build/seeds/$name"
-  local artifacts="$build/artifacts/$name/"
+  local corpus="$out/corpus/$name" seed_dir="$out/seeds/$name"
+  local artifacts="$out/artifacts/$name/"
   mkdir -p "$corpus" "$artifacts"
   rm -rf "$seed_dir"
   mkdir -p "$seed_dir"
@@ -69,7 +71,7 @@ run_target() {
   # points); -rss_limit_mb: an input that needs more memory is a finding.
   MOBMAN_FUZZ_TARGET="$name" "$fuzzer" "$corpus" "$seed_dir" -max_total_time="$seconds" -seed="$seed" \
     -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$artifacts" \
-    >"$build/fuzz-$name.log" 2>&1
+    >"$out/fuzz-$name.log" 2>&1
 }
 
 status=0
@@ -88,7 +90,7 @@ done
 for p in "${pids[@]}"; do wait "$p" || status=1; done
 
 # The report: libFuzzer's final statistics of each target.
-python3 - "$build" "$seconds" "$(clang++ --version | head -1)" "${targets[@]}" <<'PY'
+/usr/bin/python3 - "$out" "$seconds" "$(clang++ --version | head -1)" "${targets[@]}" <<'PY'
 import json, os, re, sys
 build, seconds, compiler, names = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4:]
 rows = []
@@ -119,10 +121,10 @@ for r in rows:
 print(f"report: {report}")
 PY
 for name in "${targets[@]}"; do
-  if [ -n "$(find "$build/artifacts/$name" -type f)" ]; then
+  if [ -n "$(find "$out/artifacts/$name" -type f)" ]; then
     status=1
-    echo "fuzz.sh: finding(s) of $name (log: build-fuzz/fuzz-$name.log):" >&2
-    find "$build/artifacts/$name" -type f | sed 's/^/  /' >&2
+    echo "fuzz.sh: finding(s) of $name (log: build-sanitize/fuzz/fuzz-$name.log):" >&2
+    find "$out/artifacts/$name" -type f | sed 's/^/  /' >&2
   fi
 done
 exit $status

@@ -11,6 +11,7 @@
 # as a static library in $MOBMAN_DEPS_PREFIX (default /opt/mobman-deps).
 # About 3 minutes on 2 cores, once per machine.
 # Usage: sudo scripts/install-deps.sh   (or as root)
+#        scripts/install-deps.sh --print-packages   (the list, for scripts/check-deps.py)
 set -euo pipefail
 
 packages=(
@@ -24,12 +25,20 @@ packages=(
   libcli11-dev
   libtinyxml-dev
   nlohmann-json3-dev
-  libgtest-dev googletest
+  libgtest-dev libgmock-dev googletest
   libbenchmark-dev
   libompl-dev
   libblas3 liblapack3
   python3 python3-matplotlib python3-numpy python3-pil
 )
+
+if [ "${1:-}" = "--print-packages" ]; then
+  printf '%s\n' "${packages[@]}"
+  exit 0
+elif [ -n "${1:-}" ]; then
+  echo "usage: scripts/install-deps.sh [--print-packages]" >&2
+  exit 2
+fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -62,7 +71,8 @@ install_ceres() {
   echo "install-deps: building Ceres ${version} without SuiteSparse into $prefix (about 3 min)"
   local work
   work="$(mktemp -d)"
-  trap 'rm -rf "$work"' RETURN
+  # EXIT, not RETURN: the error paths below leave with exit.
+  trap 'rm -rf "$work"' EXIT
   curl -fsSL -o "$work/$tarball" \
     "http://deb.debian.org/debian/pool/main/c/ceres-solver/$tarball"
   if ! echo "$sha256  $work/$tarball" | sha256sum -c --quiet -; then
@@ -78,6 +88,9 @@ install_ceres() {
   rm -rf "$prefix"
   cmake --install "$work/build" >/dev/null
   echo "$stamp" >"$prefix/.mobman-complete"
+  rm -rf "$work"
+  trap - EXIT
+  echo "install-deps: Ceres ${version} built"
 }
 
 if [ ${#missing[@]} -eq 0 ]; then
@@ -88,9 +101,20 @@ else
     echo "install-deps: run this script as root (or with sudo) to install them" >&2
     exit 1
   fi
-  echo "install-deps: installing ${missing[*]}"
+  # apt's own output goes to a log; on a fresh Debian 12 this step fetches
+  # and unpacks about 600 packages (the SUNDIALS -dev package alone pulls in
+  # PETSc, hypre and MPI).
+  log="$(mktemp /tmp/mobman-install-deps.XXXXXX.log)"
+  echo "install-deps: installing ${#missing[@]} packages and what they need from Debian's archive" \
+    "(several minutes on a fresh machine; apt's output: $log)"
+  echo "install-deps: ${missing[*]}"
   export DEBIAN_FRONTEND=noninteractive
-  apt-get update -qq
-  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  if ! { apt-get update -qq && apt-get install -y -qq --no-install-recommends "${missing[@]}"; } \
+    >"$log" 2>&1; then
+    tail -30 "$log" >&2
+    echo "install-deps: apt-get failed (whole log: $log)" >&2
+    exit 1
+  fi
+  echo "install-deps: packages installed"
 fi
 install_ceres

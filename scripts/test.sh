@@ -1,23 +1,38 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds everything and runs the whole test suite.
 # Usage: bash scripts/test.sh [--sanitize]
-#   --sanitize  build in build-sanitize/ with AddressSanitizer and
-#               UndefinedBehaviorSanitizer and run the suite there.
+#   --sanitize  the sanitizer build instead (build-sanitize/: clang with
+#               AddressSanitizer, UndefinedBehaviorSanitizer and libFuzzer's
+#               coverage, the tree scripts/fuzz.sh fuzzes from) and the suite
+#               there, without the tests that only run whole studies again
+#               (listed below; the plain suite runs them).
+# Prints the time of each stage.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-build="$here/build"
-extra=()
+. "$here/scripts/lib/common.sh"
+sanitize=0
 if [ "${1:-}" = "--sanitize" ]; then
-  build="$here/build-sanitize"
-  extra=(-DMOBMAN_SANITIZE=ON -DMOBMAN_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo)
-  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
-  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  sanitize=1
 elif [ -n "${1:-}" ]; then
   echo "usage: bash scripts/test.sh [--sanitize]" >&2
   exit 2
 fi
-bash "$here/scripts/install-deps.sh"
-cmake -S "$here" -B "$build" "${extra[@]}" >/dev/null
-cmake --build "$build" -j"$(nproc)"
+stage "install-deps" bash "$here/scripts/install-deps.sh"
+if [ $sanitize -eq 1 ]; then
+  build="$here/build-sanitize"
+  stage "configure (sanitizers)" configure_sanitize "$here" "$build"
+  sanitizer_environment
+  # Under the sanitizers, not: the full default scenario (label slow), and
+  # the tests that rerun a whole study to compare its files (byte-identical
+  # reruns, runs killed at random moments). They execute no code that the
+  # other tests do not, and took 3.0 of the 6.8 minutes the whole suite
+  # took under the sanitizers (docs/reliability.md#ci).
+  filter=(-LE slow -E "^(KilledRuns|Reproducible|Studies/ReproducibleTwice)\\.")
+else
+  build="$here/build"
+  stage "configure" cmake -S "$here" -B "$build" >/dev/null
+  filter=()
+fi
+stage "build" cmake --build "$build" -j"$(nproc)"
 cd "$build"
-ctest --output-on-failure -j"$(nproc)"
+stage "tests" ctest --output-on-failure -j"$(nproc)" "${filter[@]}"

@@ -23,6 +23,8 @@ target_link_libraries(mobman_studies
   PUBLIC nlohmann_json::nlohmann_json mobman_model mobman_integrators mobman_control mobman_planning mobman_identification CLI11::CLI11
   PRIVATE yaml-cpp mobman_warnings)
 target_compile_definitions(mobman_studies PRIVATE MOBMAN_DATA_DIR="${MOBMAN_DATA_DIR}")
+mobman_precompile(mobman_studies <CLI/CLI.hpp> <nlohmann/json.hpp> <yaml-cpp/yaml.h> <Simbody.h>
+                  <Eigen/Core>)
 
 add_executable(mobman src/main.cc)
 target_link_libraries(mobman PRIVATE mobman_studies mobman_warnings)

@@ -8,11 +8,22 @@ target_compile_definitions(mobman_test_support INTERFACE
   MOBMAN_BINARY="$<TARGET_FILE:mobman>"
   MOBMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# One precompiled header for every test program (GoogleTest, GoogleMock and
+# the heavy headers most tests include): built with model_test, reused by
+# the others, whose compile options are the same.
 function(mobman_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE mobman_model mobman_test_support
-                        GTest::gtest GTest::gtest_main mobman_warnings)
+                        GTest::gtest GTest::gmock GTest::gtest_main mobman_warnings)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  if(MOBMAN_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    if(name STREQUAL "model_test")
+      target_precompile_headers(model_test PRIVATE <gtest/gtest.h> <gmock/gmock.h> <Simbody.h>
+                                <Eigen/Core> <nlohmann/json.hpp>)
+    else()
+      target_precompile_headers(${name} REUSE_FROM model_test)
+    endif()
+  endif()
 endfunction()
 
 mobman_test(model_test
@@ -61,3 +72,8 @@ mobman_test(planning_test planning/geometry_test.cc planning/scene_test.cc
   planning/roadmap_test.cc planning/elastic_band_test.cc planning/navigator_test.cc
   planning/platform_rules_test.cc planning/arm_planner_test.cc planning/cooperative_test.cc)
 target_link_libraries(planning_test PRIVATE mobman_planning GTest::gmock)
+
+# The dependency guard: every package the build used comes from
+# scripts/install-deps.sh, and the guard names one left out of its list.
+add_test(NAME deps_guard COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scripts/check_deps_test.sh
+         ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})

@@ -18,8 +18,10 @@ Scene BenchScene() {
   Scene s;
   s.bounds_min = {0, 0};
   s.bounds_max = {10, 6};
-  s.obstacles.push_back({"wall_south", {{4.9, 0}, {5.1, 0}, {5.1, 2.5}, {4.9, 2.5}}, {}, 0});
-  s.obstacles.push_back({"wall_north", {{4.9, 3.5}, {5.1, 3.5}, {5.1, 6}, {4.9, 6}}, {}, 0});
+  s.obstacles.push_back(
+      {"wall_south", {{4.9, 0}, {5.1, 0}, {5.1, 2.5}, {4.9, 2.5}}, Eigen::Vector2d::Zero(), 0});
+  s.obstacles.push_back(
+      {"wall_north", {{4.9, 3.5}, {5.1, 3.5}, {5.1, 6}, {4.9, 6}}, Eigen::Vector2d::Zero(), 0});
   StaticObstacle pillar;
   pillar.name = "pillar";
   pillar.center = {2.5, 4.5};

@@ -34,20 +34,27 @@ constexpr int kFileVersion = 1;
 
 // Uniform samples of the world's rectangle and heading from a seeded
 // generator of our own, so the same seed grows the same roadmap whatever
-// OMPL's global seed is.
+// OMPL's global seed is. Each draw is a statement of its own: as two
+// arguments of one call their order is unspecified, and GCC and clang gave
+// different roadmaps for the same seed. y is drawn before x, the order GCC
+// chose, so the roadmaps of earlier versions are unchanged.
 class SeededSampler : public ob::StateSampler {
  public:
   SeededSampler(const ob::StateSpace* space, unsigned seed) : ob::StateSampler(space), gen_(seed) {}
   void sampleUniform(ob::State* state) override {
     const auto& b = space_->as<ob::SE2StateSpace>()->getBounds();
     auto* s = state->as<ob::SE2StateSpace::StateType>();
-    s->setXY(Uniform(b.low[0], b.high[0]), Uniform(b.low[1], b.high[1]));
+    const double y = Uniform(b.low[1], b.high[1]);
+    const double x = Uniform(b.low[0], b.high[0]);
+    s->setXY(x, y);
     s->setYaw(Uniform(-M_PI, M_PI));
   }
   void sampleUniformNear(ob::State* state, const ob::State* near, double distance) override {
     const auto* n = near->as<ob::SE2StateSpace::StateType>();
     auto* s = state->as<ob::SE2StateSpace::StateType>();
-    s->setXY(n->getX() + Uniform(-distance, distance), n->getY() + Uniform(-distance, distance));
+    const double dy = Uniform(-distance, distance);
+    const double dx = Uniform(-distance, distance);
+    s->setXY(n->getX() + dx, n->getY() + dy);
     s->setYaw(WrapAngle(n->getYaw() + Uniform(-distance, distance)));
     space_->enforceBounds(state);
   }
@@ -55,7 +62,9 @@ class SeededSampler : public ob::StateSampler {
     std::normal_distribution<double> g(0.0, sd);
     const auto* m = mean->as<ob::SE2StateSpace::StateType>();
     auto* s = state->as<ob::SE2StateSpace::StateType>();
-    s->setXY(m->getX() + g(gen_), m->getY() + g(gen_));
+    const double dy = g(gen_);
+    const double dx = g(gen_);
+    s->setXY(m->getX() + dx, m->getY() + dy);
     s->setYaw(WrapAngle(m->getYaw() + g(gen_)));
     space_->enforceBounds(state);
   }
@@ -173,8 +182,13 @@ std::string Roadmap::Fingerprint(const Scene& scene) {
   std::ostringstream os;
   os.precision(17);
   os << scene.bounds_min.transpose() << ' ' << scene.bounds_max.transpose();
+  // A polygon's centre and radius are unused (and left uninitialised by an
+  // aggregate's `{}`, which made the fingerprint differ from run to run):
+  // they enter as zeros, what the scenario reader gives them, so the
+  // fingerprints of saved roadmaps are unchanged.
   for (const auto& o : scene.obstacles) {
-    os << '|' << o.center.transpose() << ' ' << o.radius;
+    const Eigen::Vector2d center = o.isDisc() ? o.center : Eigen::Vector2d::Zero();
+    os << '|' << center.transpose() << ' ' << (o.isDisc() ? o.radius : 0.0);
     for (const auto& v : o.polygon) os << ' ' << v.transpose();
   }
   uint64_t h = 1469598103934665603ull;  // FNV-1a 64

@@ -16,7 +16,8 @@ using ::testing::HasSubstr;
 Scene IslandScene() {
   Scene s = testing::DoorwayScene();
   s.obstacles.pop_back();  // no pillar
-  s.obstacles.push_back({"island", {{6.5, 1.5}, {8.5, 1.5}, {8.5, 4.5}, {6.5, 4.5}}, {}, 0});
+  s.obstacles.push_back(
+      {"island", {{6.5, 1.5}, {8.5, 1.5}, {8.5, 4.5}, {6.5, 4.5}}, Eigen::Vector2d::Zero(), 0});
   return s;
 }
 

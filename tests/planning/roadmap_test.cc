@@ -169,10 +169,14 @@ TEST(Roadmap, InvalidQueriesAreStatusesNotExceptions) {
   EXPECT_EQ(q.status, RoadmapQuery::Status::kGoalInvalid);
   // A goal boxed in by a ring of obstacles added after learning.
   Scene boxed = scene;
-  boxed.obstacles.push_back({"cage_s", {{7, 2}, {9, 2}, {9, 2.2}, {7, 2.2}}, {}, 0});
-  boxed.obstacles.push_back({"cage_n", {{7, 3.8}, {9, 3.8}, {9, 4}, {7, 4}}, {}, 0});
-  boxed.obstacles.push_back({"cage_w", {{7, 2}, {7.2, 2}, {7.2, 4}, {7, 4}}, {}, 0});
-  boxed.obstacles.push_back({"cage_e", {{8.8, 2}, {9, 2}, {9, 4}, {8.8, 4}}, {}, 0});
+  boxed.obstacles.push_back(
+      {"cage_s", {{7, 2}, {9, 2}, {9, 2.2}, {7, 2.2}}, Eigen::Vector2d::Zero(), 0});
+  boxed.obstacles.push_back(
+      {"cage_n", {{7, 3.8}, {9, 3.8}, {9, 4}, {7, 4}}, Eigen::Vector2d::Zero(), 0});
+  boxed.obstacles.push_back(
+      {"cage_w", {{7, 2}, {7.2, 2}, {7.2, 4}, {7, 4}}, Eigen::Vector2d::Zero(), 0});
+  boxed.obstacles.push_back(
+      {"cage_e", {{8.8, 2}, {9, 2}, {9, 4}, {8.8, 4}}, Eigen::Vector2d::Zero(), 0});
   // The goal joins the nodes inside the cage, whose edges out are found
   // blocked by the lazy re-check: no path, or no connection at all.
   q = map.query(boxed, {1, 1, 0}, {8, 3, 0});

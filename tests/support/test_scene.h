@@ -14,8 +14,10 @@ inline Scene DoorwayScene(double door = 1.0) {
   s.bounds_min = {0, 0};
   s.bounds_max = {10, 6};
   const double lo = 3.0 - 0.5 * door, hi = 3.0 + 0.5 * door;
-  s.obstacles.push_back({"wall_south", {{4.9, 0}, {5.1, 0}, {5.1, lo}, {4.9, lo}}, {}, 0});
-  s.obstacles.push_back({"wall_north", {{4.9, hi}, {5.1, hi}, {5.1, 6}, {4.9, 6}}, {}, 0});
+  s.obstacles.push_back(
+      {"wall_south", {{4.9, 0}, {5.1, 0}, {5.1, lo}, {4.9, lo}}, Eigen::Vector2d::Zero(), 0});
+  s.obstacles.push_back(
+      {"wall_north", {{4.9, hi}, {5.1, hi}, {5.1, 6}, {4.9, 6}}, Eigen::Vector2d::Zero(), 0});
   StaticObstacle pillar;
   pillar.name = "pillar";
   pillar.center = {2.5, 4.5};
