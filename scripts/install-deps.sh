@@ -14,9 +14,12 @@
 #        scripts/install-deps.sh --print-packages   (the list, for scripts/check-deps.py)
 set -euo pipefail
 
+# clang, libclang-rt-14-dev and llvm: the sanitizer and fuzzing build (CMake
+# archives clang's objects with llvm-ar; llvm-symbolizer gives the
+# sanitizers' reports their source lines).
 packages=(
   build-essential cmake pkg-config clang-format curl xz-utils ca-certificates
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev llvm
   libsimbody-dev
   libsundials-dev
   libeigen3-dev
