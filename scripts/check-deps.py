@@ -22,10 +22,14 @@ recursively: install-deps installs without recommends), nor a bootstrapped
 Debian 12 has (Essential and Priority: required, and git).
 
 Usage:
-  scripts/check-deps.py [--build DIR]... [--files LIST] [--packages LIST]
+  scripts/check-deps.py [--build DIR]... [--files LIST] [--save-used FILE] [--packages LIST]
                         [--python-scripts DIR]... [--tools] [--verbose]
   --build DIR           a build tree to scan (repeatable)
-  --files LIST          a file naming used files, one path per line
+  --files LIST          a file naming used files, one path per line (a tab
+                        and the reason may follow the path, as --save-used
+                        writes them)
+  --save-used FILE      write every used file and why it was used to FILE
+                        (a build's dependency list, for --files)
   --packages LIST       the package list to check against (one per line,
                         '#' comments); default: install-deps.sh --print-packages
   --python-scripts DIR  scan the imports of DIR/*.py (repeatable)
@@ -357,6 +361,7 @@ def main(argv):
     ap = argparse.ArgumentParser(add_help=True, usage=__doc__.split("Usage:")[1].split("Exit")[0])
     ap.add_argument("--build", action="append", default=[])
     ap.add_argument("--files")
+    ap.add_argument("--save-used")
     ap.add_argument("--packages")
     ap.add_argument("--python-scripts", action="append", default=[])
     ap.add_argument("--tools", action="store_true")
@@ -382,13 +387,22 @@ def main(argv):
     for b in args.build:
         scan_build(os.path.abspath(b), used)
     if args.files:
-        for p in read_list(args.files):
-            used.setdefault(os.path.normpath(p), "listed in " + args.files)
+        with open(args.files) as f:
+            for line in f:
+                path, _, why = line.rstrip("\n").partition("\t")
+                if path.strip():
+                    used.setdefault(os.path.normpath(path.strip()),
+                                    why or "listed in " + args.files)
     if args.python_scripts or args.tools:
         problems += scan_python(args.python_scripts,
                                 TOOL_PYTHON_MODULES if args.tools else [], used)
     if args.tools:
         problems += scan_tools(used)
+
+    if args.save_used:
+        with open(args.save_used, "w") as f:
+            for path, why in sorted(used.items()):
+                f.write(f"{path}\t{why}\n")
 
     own = [HERE] + [os.path.abspath(b) for b in args.build]
     deps_prefix = os.environ.get("MOBMAN_DEPS_PREFIX", "/opt/mobman-deps")

@@ -43,16 +43,19 @@ expect_named() {  # package left out, guard arguments...
   fi
 }
 
+# The real tree, once: its dependency list (every file the build used and
+# why) is saved, and the lists with one package left out are checked
+# against it.
 expect_pass "build tree, plot scripts and tools" --build "$build" \
-  --python-scripts "$src/studies/scripts" --tools
+  --python-scripts "$src/studies/scripts" --tools --save-used "$work/used"
 # The package the Quick start lacked on a fresh Debian 12 (GTest::gmock).
-expect_named libgmock-dev --build "$build"
+expect_named libgmock-dev --files "$work/used"
 # A header-only library the build compiles against.
-expect_named libcli11-dev --build "$build"
+expect_named libcli11-dev --files "$work/used"
 # A module the figures import.
-expect_named python3-matplotlib --python-scripts "$src/studies/scripts"
+expect_named python3-matplotlib --files "$work/used"
 # A tool CI runs.
-expect_named clang-format --tools
+expect_named clang-format --files "$work/used"
 
 # A file that no package installed (as a library installed by hand would
 # be): /etc/hostname exists on every Debian system and no package owns it.
