@@ -4,6 +4,7 @@
 #include <random>
 #include <sstream>
 
+#include "mobman/model/input_limits.h"
 #include "mobman/model/robot_description.h"
 
 namespace mobman {
@@ -16,6 +17,14 @@ void MennOptions::Validate(const std::string& prefix) const {
   if (inputs <= 0) fail("inputs", std::to_string(inputs), "> 0");
   if (outputs <= 0) fail("outputs", std::to_string(outputs), "> 0");
   if (hidden <= 0) fail("hidden", std::to_string(hidden), "> 0");
+  // The weights take hidden * (inputs + outputs) numbers and every step
+  // costs as much: bounded so that a typo cannot take the machine's memory.
+  if (hidden > limits::kMaxHiddenUnits) {
+    fail("hidden", std::to_string(hidden), "<= " + std::to_string(limits::kMaxHiddenUnits));
+  }
+  if (inputs > limits::kMaxHiddenUnits) {
+    fail("inputs", std::to_string(inputs), "<= " + std::to_string(limits::kMaxHiddenUnits));
+  }
   if (!(context_time_constant > 0) || !std::isfinite(context_time_constant))
     fail("context_time_constant", FormatNumber(context_time_constant), "> 0");
   if (!(gain_w > 0) || !std::isfinite(gain_w)) fail("gain_w", FormatNumber(gain_w), "> 0");

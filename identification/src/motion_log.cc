@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -136,6 +137,19 @@ Uniform FilterUniform(const Eigen::VectorXd& t, const Eigen::VectorXd& x, const 
   std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
   Uniform u;
   u.h = steps[steps.size() / 2];
+  // The uniform grid spans the log at its median step: one long gap, or
+  // times in microseconds read as seconds, would make it enormous.
+  if (!(u.h >= 1e-6)) {
+    throw InputError("the median time step " + FormatNumber(u.h) +
+                     " s is below 1e-6 s (a sampling rate above 1 MHz); are the times in seconds?");
+  }
+  const double grid = (t[n - 1] - t[0]) / u.h + 1.0;
+  if (!(grid <= double(limits::kMaxLogSamples))) {
+    throw InputError("t spans " + FormatNumber(t[n - 1] - t[0]) + " s, " + FormatNumber(grid) +
+                     " samples at the median step of " + FormatNumber(u.h) +
+                     " s, more than the limit of " + std::to_string(limits::kMaxLogSamples) +
+                     " (docs/reliability.md#input-limits); is there a gap in the time column?");
+  }
   const double rate = 1.0 / u.h;
   if (!(o.derivative_cutoff_hz < 0.5 * rate)) {
     throw InputError("log.derivative_cutoff_hz = " + FormatNumber(o.derivative_cutoff_hz) +
@@ -147,7 +161,13 @@ Uniform FilterUniform(const Eigen::VectorXd& t, const Eigen::VectorXd& x, const 
   const Eigen::VectorXd xu = Interpolate(t, x, u.t);
   // Pad by three periods of the cut-off, as filtfilt pads by several time
   // constants of the filter.
-  const int pad = static_cast<int>(std::ceil(3.0 * rate / o.derivative_cutoff_hz));
+  const double pad_samples = std::ceil(3.0 * rate / o.derivative_cutoff_hz);
+  if (!(pad_samples <= double(limits::kMaxLogSamples))) {
+    throw InputError("log.derivative_cutoff_hz = " + FormatNumber(o.derivative_cutoff_hz) +
+                     " Hz needs a filter padding of " + FormatNumber(pad_samples) +
+                     " samples, more than the limit of " + std::to_string(limits::kMaxLogSamples));
+  }
+  const int pad = static_cast<int>(pad_samples);
   u.x = FiltFilt(Butterworth(o.filter_order, o.derivative_cutoff_hz / rate), xu, pad);
   return u;
 }
@@ -213,12 +233,19 @@ MotionLog ReadMotionLog(const std::string& path, const std::vector<std::string>&
                         const LogOptions& options, int min_rows) {
   options.Validate();
   const std::string where = "log '" + path + "'";
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw InputError(where + ": is a directory, expected a CSV file");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(where + ": cannot be opened");
   LimitedLines lines(in, where);
   std::string line;
   if (!lines.next(&line)) throw InputError(where + ": is empty, expected a header row");
   lines.counted();
+  // A UTF-8 byte order mark (spreadsheets write one) is not part of the
+  // first column's name.
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
   const std::vector<std::string> header = Split(line);
   // Column index of every known name.
   std::map<std::string, int> col;

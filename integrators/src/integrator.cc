@@ -154,7 +154,8 @@ class FixedStep : public Integrator {
         name_(o.method),
         h_(o.step),
         rk4_(o.method == "rk4"),
-        projection_(o.projection) {}
+        projection_(o.projection),
+        max_steps_(o.max_steps) {}
   void initialize(const SimTK::State& s) override {
     state_ = s;
     system_.realize(state_, SimTK::Stage::Time);
@@ -166,7 +167,17 @@ class FixedStep : public Integrator {
   StepResult stepTo(double t, bool /*stop: never steps past t*/) override {
     StepResult r;
     try {
+      // max_steps bounds the steps of one call, as for the adaptive methods:
+      // a tiny step on a long interval ends with a message, not after hours.
+      long taken = 0;
       while (state_.getTime() < t) {
+        if (taken++ >= max_steps_) {
+          r.ok = false;
+          r.message = name_ + ": the step limit (max_steps = " + std::to_string(max_steps_) +
+                      " per stepTo) was reached at t = " + FormatNumber(state_.getTime()) +
+                      " with step " + FormatNumber(h_) + " s";
+          break;
+        }
         const double t0 = state_.getTime();
         // Land exactly on t; steps within 1e-9 h of t count as reaching it.
         const double h = (t - t0 < h_ * (1 + 1e-9)) ? t - t0 : h_;
@@ -244,6 +255,7 @@ class FixedStep : public Integrator {
   double h_;
   bool rk4_;
   bool projection_;
+  long max_steps_;
   bool constrained_ = false;
   SimTK::State state_;
   SimTK::State work_;

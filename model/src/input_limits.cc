@@ -1,6 +1,12 @@
 #include "mobman/model/input_limits.h"
 
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <set>
+#include <sstream>
 
 #include "mobman/model/robot_description.h"
 
@@ -17,7 +23,60 @@ std::string FormatBytes(std::size_t bytes) {
   return std::to_string(bytes) + " bytes";
 }
 
+void CheckLimit(const std::string& what, double value, double limit) {
+  if (!(value <= limit)) {
+    std::ostringstream m;
+    m << what << ": " << value << " is above the limit of " << limit
+      << " (docs/reliability.md#input-limits)";
+    throw InputError(m.str());
+  }
+}
+
+namespace {
+
+// Every mapping of the document, recursively: a key given twice is an
+// error (YAML 1.2 requires keys to be unique; yaml-cpp keeps the first).
+// `budget` bounds the values visited: aliases can make a small file expand
+// exponentially ("billion laughs"), and no configuration has millions.
+void CheckUniqueKeys(const YAML::Node& n, const std::string& where, int depth, long* budget) {
+  if (depth > 64) throw InputError(where + ": nested deeper than 64 levels");
+  if (--*budget < 0) {
+    throw InputError(where + ": more than 2000000 values (counting what its aliases repeat)");
+  }
+  if (n.IsMap()) {
+    std::set<std::string> seen;
+    for (const auto& kv : n) {
+      if (kv.first.IsScalar() && !seen.insert(kv.first.Scalar()).second) {
+        throw InputError(where + ", line " + std::to_string(kv.first.Mark().line + 1) + ": key '" +
+                         kv.first.Scalar() + "' is given twice in one mapping");
+      }
+      CheckUniqueKeys(kv.second, where, depth + 1, budget);
+    }
+  } else if (n.IsSequence()) {
+    for (const auto& e : n) CheckUniqueKeys(e, where, depth + 1, budget);
+  }
+}
+
+}  // namespace
+
+YAML::Node LoadYaml(const std::string& text, const std::string& where) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(where + ", line " + std::to_string(e.mark.line + 1) +
+                     ": not valid YAML: " + e.msg);
+  }
+  long budget = 2000000;
+  CheckUniqueKeys(root, where, 0, &budget);
+  return root;
+}
+
 std::string ReadInputFile(const std::string& path, const std::string& what, std::size_t max_bytes) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw InputError(what + " '" + path + "': is a directory, expected a file");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw InputError(what + " '" + path +

@@ -57,13 +57,7 @@ NominalArmModel MakeNominalArmModel(const RobotDescription& robot, double payloa
 NominalArmModel LoadNominalArmModel(const std::string& path, const RobotDescription& robot) {
   const std::string where = "identified model '" + path + "'";
   const std::string text = ReadInputFile(path, "identified model");
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(where + ", line " + std::to_string(e.mark.line + 1) +
-                     ": not valid YAML: " + e.msg);
-  }
+  const YAML::Node root = LoadYaml(text, where);
   NominalArmModel m = MakeNominalArmModel(robot, 0.0);
   try {
     if (!root.IsMap() || !root["joints"] || !root["standard_parameters"])

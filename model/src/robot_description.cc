@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -59,9 +60,21 @@ Eigen::Isometry3d ToIsometry(const urdf::Pose& p) {
   return X;
 }
 
+// Physical ranges of a robot's data, far beyond any robot a mobile
+// manipulator study models but small enough that Simbody and the
+// integrators compute with them (1e300 kg makes Simbody's mass matrix
+// overflow): docs/reliability.md#input-limits.
+constexpr double kMaxLinkMass = 1e5;         // kg
+constexpr double kMaxPrincipalMoment = 1e6;  // kg m^2
+constexpr double kMaxLength = 1e3;           // m: joint offsets, wheel radius, track
+
 void CheckInertia(const std::string& where, const LinkInertia& in) {
-  if (!std::isfinite(in.mass) || in.mass <= 0.0) {
-    throw InputError(where + ": mass = " + Fmt(in.mass) + ", expected a finite value > 0 kg");
+  if (!std::isfinite(in.mass) || in.mass <= 0.0 || in.mass > kMaxLinkMass) {
+    throw InputError(where + ": mass = " + Fmt(in.mass) +
+                     ", expected a finite value > 0 and <= " + Fmt(kMaxLinkMass) + " kg");
+  }
+  if (!(in.com.cwiseAbs().maxCoeff() <= kMaxLength)) {
+    throw InputError(where + ": centre of mass offset beyond " + Fmt(kMaxLength) + " m");
   }
   const Eigen::Matrix3d& I = in.inertia_com;
   if (!I.allFinite() || (I - I.transpose()).cwiseAbs().maxCoeff() > 1e-12) {
@@ -72,6 +85,10 @@ void CheckInertia(const std::string& where, const LinkInertia& in) {
   if (p(0) <= 0.0) {
     throw InputError(where + ": inertia has principal moment " + Fmt(p(0)) +
                      " kg m^2, expected every principal moment > 0");
+  }
+  if (p(2) > kMaxPrincipalMoment) {
+    throw InputError(where + ": inertia has principal moment " + Fmt(p(2)) +
+                     " kg m^2, expected at most " + Fmt(kMaxPrincipalMoment));
   }
   // Triangle inequality on the principal moments: I1 + I2 >= I3 (with a
   // relative slack of 1e-9 for values rounded in the file).
@@ -302,10 +319,49 @@ void ValidateRobotDescription(const RobotDescription& robot) {
     throw InputError(act + ": platform.root_link = '" + robot.platform.root_link +
                      "' is not a link of the URDF");
   }
+  // The links make one tree rooted at platform.root_link: no joint joins a
+  // link to itself, no link is the child of two joints, and every link is
+  // reached from the root (a cycle or a second tree is not). The plant
+  // builds its bodies by walking this tree.
+  std::map<std::string, std::string> parent_joint;
   for (const Joint& j : robot.joints) {
     if (robot.linkIndex(j.parent) < 0 || robot.linkIndex(j.child) < 0) {
       throw InputError(urdf + ": joint '" + j.name + "' connects unknown links");
     }
+    if (j.parent == j.child) {
+      throw InputError(urdf + ": joint '" + j.name + "' has link '" + j.child +
+                       "' as both its parent and its child; the links must form a tree");
+    }
+    if (!parent_joint.emplace(j.child, j.name).second) {
+      throw InputError(urdf + ": link '" + j.child + "' is the child of two joints ('" +
+                       parent_joint[j.child] + "' and '" + j.name +
+                       "'); the links must form a tree");
+    }
+    if (!(j.origin.translation().cwiseAbs().maxCoeff() <= kMaxLength)) {
+      throw InputError(urdf + ": joint '" + j.name + "' <origin> is farther than " +
+                       Fmt(kMaxLength) + " m from its parent");
+    }
+  }
+  if (parent_joint.count(robot.platform.root_link)) {
+    throw InputError(urdf + ": platform.root_link '" + robot.platform.root_link +
+                     "' is the child of joint '" + parent_joint[robot.platform.root_link] +
+                     "'; the root of the tree has no parent");
+  }
+  {
+    std::vector<std::string> reached = {robot.platform.root_link};
+    for (size_t k = 0; k < reached.size(); ++k) {
+      for (const Joint& j : robot.joints)
+        if (j.parent == reached[k]) reached.push_back(j.child);
+      if (reached.size() > robot.links.size()) break;  // cannot happen in a tree
+    }
+    for (const Link& l : robot.links) {
+      if (std::find(reached.begin(), reached.end(), l.name) == reached.end()) {
+        throw InputError(urdf + ": link '" + l.name + "' is not connected to platform.root_link '" +
+                         robot.platform.root_link + "' (a joint cycle or a second tree)");
+      }
+    }
+  }
+  for (const Joint& j : robot.joints) {
     if (j.type == JointType::kFixed) continue;
     if (std::abs(j.axis.norm() - 1.0) > 1e-6) {
       throw InputError(urdf + ": joint '" + j.name + "' <axis> has length " + Fmt(j.axis.norm()) +
@@ -350,8 +406,10 @@ void ValidateRobotDescription(const RobotDescription& robot) {
   // Wheels: continuous joints on the root link, axle through the platform
   // origin, at height r_v and lateral offset +-b/2, axis +y (eq. 5).
   const PlatformGeometry& p = robot.platform;
-  if (!(p.wheel_radius > 0.0) || !(p.track > 0.0)) {
-    throw InputError(act + ": platform.wheel_radius and platform.track must be > 0 m");
+  if (!(p.wheel_radius > 0.0) || !(p.track > 0.0) || !(p.wheel_radius <= kMaxLength) ||
+      !(p.track <= kMaxLength)) {
+    throw InputError(act + ": platform.wheel_radius and platform.track must be > 0 m and <= " +
+                     Fmt(kMaxLength) + " m");
   }
   for (int side = 0; side < 2; ++side) {
     const std::string& jn = side == 0 ? p.left_wheel_joint : p.right_wheel_joint;
@@ -375,8 +433,9 @@ void ValidateRobotDescription(const RobotDescription& robot) {
                        "actuation file's wheel_radius and track");
     }
   }
-  if (robot.payload.mass < 0.0 || !std::isfinite(robot.payload.mass)) {
-    throw InputError(act + ": payload.mass = " + Fmt(robot.payload.mass) + ", expected >= 0 kg");
+  if (!(robot.payload.mass >= 0.0) || !(robot.payload.mass <= kMaxLinkMass)) {
+    throw InputError(act + ": payload.mass = " + Fmt(robot.payload.mass) +
+                     ", expected >= 0 and <= " + Fmt(kMaxLinkMass) + " kg");
   }
   if (robot.linkIndex(robot.payload.link) < 0) {
     throw InputError(act + ": payload.link = '" + robot.payload.link +
@@ -481,13 +540,7 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
   // --- actuation YAML --------------------------------------------------
   const std::string atext = ReadInputFile(actuation_path, "actuation file");
   YamlReader y(actuation_path);
-  YAML::Node root;
-  try {
-    root = YAML::Load(atext);
-  } catch (const YAML::Exception& e) {
-    throw InputError("actuation file '" + actuation_path + "', line " +
-                     std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-  }
+  const YAML::Node root = LoadYaml(atext, "actuation file '" + actuation_path + "'");
   if (!root.IsMap()) {
     throw InputError("actuation file '" + actuation_path +
                      "': expected a mapping with keys platform, arm, payload, motors");

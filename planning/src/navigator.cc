@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "mobman/model/input_limits.h"
 #include "mobman/model/robot_description.h"
 
 namespace mobman {
@@ -420,8 +421,15 @@ void KinematicRunOptions::validate() const {
   if (!(dt > 0) || !std::isfinite(dt)) {
     throw InputError("Invalid option: run.dt = " + FormatNumber(dt) + ", must be > 0 [s]");
   }
-  if (!(t_max > 0) || !std::isfinite(t_max)) {
-    throw InputError("Invalid option: run.t_max = " + FormatNumber(t_max) + ", must be > 0 [s]");
+  if (!(t_max > 0) || !(t_max <= limits::kMaxSimulatedSeconds)) {
+    throw InputError("Invalid option: run.t_max = " + FormatNumber(t_max) +
+                     ", must be > 0 and <= " + FormatNumber(limits::kMaxSimulatedSeconds) + " [s]");
+  }
+  if (!(t_max / dt <= double(limits::kMaxRecordedSamples))) {
+    throw InputError("Invalid option: run.t_max / run.dt = " + FormatNumber(t_max / dt) +
+                     " steps, more than the limit of " +
+                     std::to_string(limits::kMaxRecordedSamples) +
+                     " (docs/reliability.md#input-limits)");
   }
   sonar.validate();
 }

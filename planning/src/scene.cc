@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mobman/model/input_limits.h"
 #include "mobman/model/robot_description.h"
 
 namespace mobman {
@@ -205,6 +206,14 @@ void ValidateScene(const Scene& scene, const std::string& source) {
                             "world.bounds must be finite with x_min < x_max and "
                             "y_min < y_max"));
   }
+  // The planners sample and grid the world (OMPL's state space asserts on
+  // bounds whose width overflows): a world of at most 10 km.
+  if (!(scene.bounds_min.cwiseAbs().maxCoeff() <= limits::kMaxWorldExtent) ||
+      !(scene.bounds_max.cwiseAbs().maxCoeff() <= limits::kMaxWorldExtent)) {
+    throw InputError(Prefix(source, "world.bounds reach beyond +-" +
+                                        FormatNumber(limits::kMaxWorldExtent) +
+                                        " m (docs/reliability.md#input-limits)"));
+  }
   auto check_polygon = [&](const Polygon& p, const std::string& what) {
     if (p.size() < 3) {
       throw InputError(Prefix(
@@ -292,6 +301,14 @@ void UltrasonicOptions::validate() const {
                      bound);
   };
   if (mount_angles.empty() && count < 1) fail("count", count, ">= 1");
+  if (mount_angles.empty() && count > limits::kMaxSonarRays) {
+    fail("count", count, "<= " + std::to_string(limits::kMaxSonarRays));
+  }
+  if (long(mount_angles.size()) > limits::kMaxSonarRays) {
+    fail("mount_angles", double(mount_angles.size()),
+         "at most " + std::to_string(limits::kMaxSonarRays) + " angles");
+  }
+  if (rays_per_beam > 64) fail("rays_per_beam", rays_per_beam, "<= 64");
   if (!(beam_width >= 0) || !(beam_width < M_PI)) fail("beam_width", beam_width, "in [0, pi)");
   if (rays_per_beam < 1) fail("rays_per_beam", rays_per_beam, ">= 1");
   if (!(max_range > 0) || !std::isfinite(max_range)) fail("max_range", max_range, "> 0");

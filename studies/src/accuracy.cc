@@ -24,6 +24,7 @@
 
 #include "commands.h"
 #include "mobman/integrators/trajectory.h"
+#include "mobman/model/input_limits.h"
 #include "mobman/model/plant.h"
 #include "output.h"
 #include "yaml_config.h"
@@ -554,7 +555,6 @@ AccuracyConfig LoadAccuracyConfig(const std::string& path) {
 static AccuracyConfig LoadAccuracyConfigUnguarded(const std::string& path) {
   const YamlConfig file("accuracy configuration", path);
   AccuracyConfig c;
-  if (file.empty()) return c;
   const YAML::Node& root = file.root();
   file.CheckKeys(root, "",
                  {"duration", "sample_interval", "seed", "scenario", "reference", "sweep",
@@ -613,7 +613,8 @@ void RegisterAccuracy(CLI::App& app) {
   cmd->add_flag("--force", a->force, "write into an existing non-empty --out directory");
   cmd->add_flag("--no-plots", a->no_plots, "skip the figures");
   cmd->add_flag("--quiet", a->quiet, "no progress lines");
-  cmd->add_option("--jobs", a->jobs, "runs in parallel (threads), default 1");
+  cmd->add_option("--jobs", a->jobs, "runs in parallel (threads), default 1")
+      ->check(Count(1, limits::kMaxJobs));
   cmd->callback([a, cmd] {
     AccuracyArgs args = *a;
     args.out_given = cmd->count("--out") > 0;

@@ -1,10 +1,12 @@
 // Shared helpers of the sub-commands.
 #include "commands.h"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
 
+#include "mobman/model/input_limits.h"
 #include "mobman/model/robot_description.h"
 
 namespace mobman {
@@ -42,6 +44,36 @@ std::vector<double> ParseNumberList(const std::string& option, const std::string
   }
   return out;
 }
+
+CLI::Validator FinitePositive() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0' || !std::isfinite(v) || !(v > 0.0)) {
+          return "'" + text + "' is not a finite number > 0";
+        }
+        return "";
+      },
+      "FINITE > 0");
+}
+
+CLI::Validator Count(long lo, long hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const long long v = std::strtoll(text.c_str(), &end, 10);
+        if (text.empty() || *end != '\0' || errno == ERANGE || v < lo || v > hi) {
+          return "'" + text + "' is not an integer from " + std::to_string(lo) + " to " +
+                 std::to_string(hi) + " (docs/reliability.md#input-limits)";
+        }
+        return "";
+      },
+      "INT in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+CLI::Validator Seed() { return Count(0, 2147483647); }
 
 int& CommandStatus() {
   static int status = 0;

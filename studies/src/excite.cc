@@ -91,7 +91,7 @@ ExciteConfig LoadExciteConfig(const std::string& path) {
 static ExciteConfig LoadExciteConfigUnguarded(const std::string& path) {
   const YamlConfig file("excite configuration", path);
   ExciteConfig c;
-  if (!file.empty()) ReadExciteSections(file, file.root(), "", &c);
+  ReadExciteSections(file, file.root(), "", &c);
   return c;
 }
 
@@ -382,8 +382,8 @@ void RegisterExcite(CLI::App& app) {
   cmd->add_option("--out", a->out,
                   "run directory (default: runs/excite, or the next free "
                   "runs/excite-N)");
-  cmd->add_option("--seed", a->seed, "excitation seed (the sensors use seed + 1)");
-  cmd->add_option("--duration", a->duration, "run duration [s]");
+  cmd->add_option("--seed", a->seed, "excitation seed (the sensors use seed + 1)")->check(Seed());
+  cmd->add_option("--duration", a->duration, "run duration [s]")->check(FinitePositive());
   cmd->add_flag("--force", a->force, "write into an existing non-empty --out directory");
   cmd->callback([a, cmd] {
     ExciteArgs args = *a;

@@ -70,7 +70,6 @@ IdloopConfig LoadIdloopConfig(const std::string& path) {
 static IdloopConfig LoadIdloopConfigUnguarded(const std::string& path) {
   const YamlConfig file("idloop configuration", path);
   IdloopConfig c;
-  if (file.empty()) return c;
   const YAML::Node& root = file.root();
   file.CheckKeys(root, "", {"excite", "identify", "tracking"});
   if (YAML::Node e = root["excite"]) ReadExciteSections(file, e, "excite", &c.excite);

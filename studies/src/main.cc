@@ -1,12 +1,56 @@
 // mobman: high-fidelity simulation studies of mobile manipulators.
+#include <SimTKcommon/internal/Exception.h>
+
 #include <CLI/CLI.hpp>
+#include <csignal>
+#include <cstdio>
 #include <iostream>
+#include <new>
+#include <string>
 
 #include "commands.h"
 #include "mobman/model/robot_description.h"
 #include "output.h"
 
+namespace {
+
+// A message as one line on the terminal: control characters (a file's
+// content echoed in a message may hold escape sequences or line breaks) are
+// printed as \xNN, so a message can neither span lines nor drive the
+// terminal. UTF-8 text stays as it is, except its C1 controls (U+0080-009F).
+std::string Printable(const std::string& text) {
+  std::string out;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    const bool c1 = c == 0xC2 && i + 1 < text.size() &&
+                    static_cast<unsigned char>(text[i + 1]) >= 0x80 &&
+                    static_cast<unsigned char>(text[i + 1]) <= 0x9F;
+    if (c < 0x20 || c == 0x7F || c1) {
+      const unsigned char shown = c1 ? static_cast<unsigned char>(text[++i]) : c;
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02X", shown);
+      out += buf;
+    } else {
+      out += text[i];
+    }
+  }
+  return out;
+}
+
+int Fail(int status, const std::string& kind, const std::string& what) {
+  std::cerr << "mobman: " << kind << Printable(what) << "\n";
+  return status;
+}
+
+}  // namespace
+
+// The exit contract (README, docs/reliability.md): 0 success; 1 a result
+// that failed its checks or a numerical failure of a run; 2 bad input or a
+// bad command line; 3 an internal error (a bug); 4 results not written.
 int main(int argc, char** argv) {
+  // Over a file-size limit (ulimit -f) a write fails with EFBIG instead of
+  // the process being killed: the writers report it as exit 4.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{
       "mobman: high-fidelity simulation studies of mobile manipulators "
       "(Mbede et al., neuro-fuzzy navigation)",
@@ -27,16 +71,31 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version are "errors" of exit code 0 to CLI11.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+      known |= argc > 1 && sub->get_name() == argv[1];
+    if (argc > 1 && argv[1][0] != '-' && !known) {
+      return Fail(2, "error: ",
+                  "unknown command '" + std::string(argv[1]) + "' (mobman --help lists them)");
+    }
+    return Fail(2, "error: ", std::string(e.what()) + " (mobman --help lists the options)");
   } catch (const mobman::InputError& e) {
-    std::cerr << "mobman: error: " << e.what() << "\n";
-    return 2;
+    return Fail(2, "error: ", e.what());
   } catch (const mobman::OutputError& e) {
-    std::cerr << "mobman: error: results not written: " << e.what() << "\n";
-    return 4;
+    return Fail(4, "error: results not written: ", e.what());
+  } catch (const mobman::NumericalError& e) {
+    return Fail(1, "numerical failure: ", e.what());
+  } catch (const SimTK::Exception::Base& e) {
+    // Simbody refuses a state it cannot compute with (a singular mass
+    // matrix, a constraint it cannot satisfy): a failed run, not a bug.
+    return Fail(1, "numerical failure in Simbody: ", e.getMessageText());
+  } catch (const std::bad_alloc&) {
+    return Fail(3, "internal error: ",
+                "out of memory (an input limit is missing: please report the command)");
   } catch (const std::exception& e) {
-    std::cerr << "mobman: internal error: " << e.what() << "\n";
-    return 3;
+    return Fail(3, "internal error: ", e.what());
   }
   return mobman::CommandStatus();
 }

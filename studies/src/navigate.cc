@@ -167,8 +167,10 @@ void RegisterNavigate(CLI::App& app) {
   cmd->add_option("--roadmap", a->roadmap, "load this roadmap file instead of learning one");
   cmd->add_option("--seed", a->seed,
                   "seed of the sonar noise and the MENNs' initial weights (overrides the "
-                  "scenario's sonar.seed and closed_loop.seed)");
-  cmd->add_option("--t-max", a->t_max, "stop the run at this time [s] (overrides run.t_max)");
+                  "scenario's sonar.seed and closed_loop.seed)")
+      ->check(Seed());
+  cmd->add_option("--t-max", a->t_max, "stop the run at this time [s] (overrides run.t_max)")
+      ->check(FinitePositive());
   cmd->add_option("--planner", a->planner, "local planner: fuzzy-band or dwa");
   cmd->add_flag("--no-plots", a->no_plots, "do not draw the figures");
   cmd->add_flag("--quiet", a->quiet, "no progress bar");

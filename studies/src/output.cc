@@ -2,17 +2,25 @@
 
 #include <fcntl.h>
 #include <link.h>
+#include <spawn.h>
+#include <sys/file.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iomanip>
+#include <iostream>
 #include <limits>
 #include <stdexcept>
 
 #include "mobman/model/robot_description.h"
+
+extern char** environ;
 
 namespace mobman {
 namespace fs = std::filesystem;
@@ -34,8 +42,63 @@ nlohmann::ordered_json RuntimeLibrariesJson() {
   return {{"blas", found.blas}, {"lapack", found.lapack}};
 }
 
-std::string PrepareRunDirectory(const std::string& dir, bool explicit_path, bool force) {
+namespace {
+
+// Locks the run directory for the rest of the process (flock on a
+// descriptor kept open; O_CLOEXEC, so the plot scripts and a sweep's points
+// do not inherit it): a second run into it is refused, even with --force,
+// while this one runs. The kernel drops the lock when the process ends,
+// however it ends.
+void LockRunDirectory(const std::string& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) {
+    throw InputError("output directory '" + dir + "' cannot be opened: " + std::strerror(errno));
+  }
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd);
+    if (err == EWOULDBLOCK) {
+      throw InputError("output directory '" + dir +
+                       "' is in use by another mobman run; wait for it to end or choose "
+                       "another --out");
+    }
+    throw InputError("output directory '" + dir + "' cannot be locked: " + std::strerror(err));
+  }
+  static std::vector<int> held;  // never closed: the lock lasts as long as the process
+  held.push_back(fd);
+}
+
+// The directory with its parent resolved once (symbolic links among the
+// parents are followed here, and the resolved path is the one printed and
+// written to); a symbolic link as the run directory itself is refused, so
+// that a link planted in an earlier run's directory cannot redirect this
+// one's results.
+std::string ResolveRunDirectory(const std::string& dir) {
   std::error_code ec;
+  const fs::path p = fs::absolute(fs::path(dir).lexically_normal(), ec);
+  if (ec) throw InputError("output directory '" + dir + "': " + ec.message());
+  const fs::path name = p.filename().empty() ? p.parent_path().filename() : p.filename();
+  const fs::path parent = p.filename().empty() ? p.parent_path().parent_path() : p.parent_path();
+  if (fs::is_symlink(fs::symlink_status(p, ec))) {
+    throw InputError("output directory '" + dir + "' is a symbolic link (to '" +
+                     fs::read_symlink(p, ec).string() +
+                     "'); give the directory it points to, or another --out");
+  }
+  fs::create_directories(parent, ec);
+  if (ec) {
+    throw InputError("output directory '" + dir + "': its parent '" + parent.string() +
+                     "' cannot be created: " + ec.message());
+  }
+  const fs::path real_parent = fs::canonical(parent, ec);
+  if (ec) throw InputError("output directory '" + dir + "': " + ec.message());
+  return (real_parent / name).string();
+}
+
+}  // namespace
+
+std::string PrepareRunDirectory(const std::string& given, bool explicit_path, bool force) {
+  std::error_code ec;
+  const std::string dir = ResolveRunDirectory(given);
   std::string chosen = dir;
   if (explicit_path) {
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
@@ -50,15 +113,17 @@ std::string PrepareRunDirectory(const std::string& dir, bool explicit_path, bool
     if (ec) {
       throw InputError("output directory '" + chosen + "' cannot be created: " + ec.message());
     }
+    LockRunDirectory(chosen);
     return chosen;
   }
   // The study's default name: the first free one, claimed by creating it
   // (create_directory is atomic), so two runs started together never share.
-  const fs::path parent = fs::path(dir).parent_path();
-  if (!parent.empty()) fs::create_directories(parent, ec);
   for (int k = 2;; ++k) {
     ec.clear();
-    if (fs::create_directory(chosen, ec)) return chosen;
+    if (fs::create_directory(chosen, ec)) {
+      LockRunDirectory(chosen);
+      return chosen;
+    }
     if (ec) {
       throw InputError("output directory '" + chosen + "' cannot be created: " + ec.message());
     }
@@ -67,8 +132,18 @@ std::string PrepareRunDirectory(const std::string& dir, bool explicit_path, bool
 }
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)), tmp_(path_ + ".partial") {
-  out_.open(tmp_, std::ios::binary | std::ios::trunc);
-  if (!out_) throw OutputError("output file '" + tmp_ + "' cannot be created");
+  // A stale temporary of an interrupted run, or anything planted under its
+  // name, is removed first; unlink removes a symbolic link, not its target.
+  if (::unlink(tmp_.c_str()) != 0 && errno != ENOENT) {
+    throw OutputError("output file '" + tmp_ +
+                      "' exists and cannot be removed: " + std::strerror(errno));
+  }
+  const int fd = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    throw OutputError("output file '" + tmp_ + "' cannot be created: " + std::strerror(errno));
+  }
+  buf_ = std::make_unique<__gnu_cxx::stdio_filebuf<char>>(fd, std::ios::out | std::ios::binary);
+  out_.rdbuf(buf_.get());
 }
 
 void AtomicFile::check() {
@@ -79,22 +154,21 @@ void AtomicFile::check() {
 }
 
 AtomicFile::~AtomicFile() {
-  if (!committed_) out_.close();
+  if (buf_) buf_->close();
 }
 
 void AtomicFile::commit() {
   out_.flush();
   const bool ok = static_cast<bool>(out_);
-  out_.close();
-  if (!ok || out_.fail()) {
+  // The data reaches the disk before the name does: after a crash of the
+  // machine, a file under its final name is complete too.
+  const bool synced = ok && ::fsync(buf_->fd()) == 0;
+  const bool closed = buf_->close() != nullptr;
+  buf_.reset();
+  if (!ok || !closed) {
     throw OutputError("output file '" + path_ +
                       "': the write failed (disk full, over a size limit or not writable)");
   }
-  // The data reaches the disk before the name does: after a crash of the
-  // machine, a file under its final name is complete too.
-  const int fd = ::open(tmp_.c_str(), O_RDONLY | O_CLOEXEC);
-  const bool synced = fd >= 0 && ::fsync(fd) == 0;
-  if (fd >= 0) ::close(fd);
   if (!synced) throw OutputError("output file '" + path_ + "': cannot be synced to the disk");
   std::error_code ec;
   fs::rename(tmp_, path_, ec);
@@ -103,10 +177,22 @@ void AtomicFile::commit() {
   committed_ = true;
 }
 
+std::string CsvField(const std::string& text) {
+  const bool quote = text.find_first_of(",\"\r\n") != std::string::npos ||
+                     (!text.empty() && (text.front() == ' ' || text.back() == ' '));
+  if (!quote) return text;
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
 CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& columns)
     : file_(path), n_(columns.size()) {
   std::ostream& o = file_.stream();
-  for (size_t i = 0; i < columns.size(); ++i) o << (i ? "," : "") << columns[i];
+  for (size_t i = 0; i < columns.size(); ++i) o << (i ? "," : "") << CsvField(columns[i]);
   o << "\n";
   o << std::setprecision(std::numeric_limits<double>::max_digits10);
 }
@@ -128,17 +214,51 @@ void CsvWriter::rowText(const std::vector<std::string>& text, const std::vector<
                            " values for " + std::to_string(n_) + " columns");
   }
   std::ostream& o = file_.stream();
-  for (size_t i = 0; i < text.size(); ++i) o << (i ? "," : "") << text[i];
+  for (size_t i = 0; i < text.size(); ++i) o << (i ? "," : "") << CsvField(text[i]);
   for (size_t i = 0; i < values.size(); ++i) o << (text.empty() && i == 0 ? "" : ",") << values[i];
   o << "\n";
   file_.check();
 }
 
+int RunProgram(const std::vector<std::string>& argv, const std::string& log, std::string* error) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  if (!log.empty()) {
+    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW, 0644);
+    posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+  }
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, argv[0].c_str(), &fa, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) {
+    if (error) *error = argv[0] + " cannot be started: " + std::strerror(rc);
+    return -1;
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) {
+      if (error) *error = argv[0] + ": waitpid: " + std::strerror(errno);
+      return -1;
+    }
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
 std::string RunPlotScript(const std::string& script, const std::string& run_dir) {
   const char* env = std::getenv("MOBMAN_DATA_DIR");
   const std::string path = std::string(env ? env : MOBMAN_DATA_DIR) + "/scripts/" + script;
-  const int rc = std::system(("/usr/bin/python3 '" + path + "' '" + run_dir + "'").c_str());
-  return rc == 0 ? "written" : "failed (python3 with matplotlib is needed; see above)";
+  std::string error;
+  const int rc = RunProgram({"/usr/bin/python3", path, run_dir}, "", &error);
+  if (rc == 0) return "written";
+  const std::string why = rc < 0 ? error
+                                 : script + " exited with status " + std::to_string(rc) +
+                                       " (python3 with matplotlib is needed; its message is above)";
+  std::cerr << "mobman: warning: figures not drawn: " << why << "\n";
+  return "failed: " + why;
 }
 
 void WriteJson(const std::string& path, const nlohmann::ordered_json& value) {

@@ -5,8 +5,10 @@
 #define MOBMAN_STUDIES_OUTPUT_H_
 
 #include <chrono>
-#include <fstream>
+#include <ext/stdio_filebuf.h>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <ostream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -23,7 +25,11 @@ std::string PrepareRunDirectory(const std::string& dir, bool explicit_path, bool
 
 /// A file written to "<path>.partial" and renamed to <path> by commit().
 /// Destroyed without commit(), the partial file is left under its
-/// temporary name, which no reader takes for a result.
+/// temporary name, which no reader takes for a result. The temporary is
+/// created with O_CREAT | O_EXCL | O_NOFOLLOW after removing any stale
+/// entry of that name (a symbolic link is removed, never followed), and the
+/// rename replaces a link planted under the final name instead of writing
+/// through it: a write never reaches outside the run directory.
 class AtomicFile {
  public:
   explicit AtomicFile(std::string path);
@@ -42,17 +48,23 @@ class AtomicFile {
  private:
   std::string path_;
   std::string tmp_;
-  std::ofstream out_;
+  std::unique_ptr<__gnu_cxx::stdio_filebuf<char>> buf_;
+  std::ostream out_{nullptr};
   bool committed_ = false;
 };
 
+/// A CSV field as RFC 4180 writes it: quoted (with its quotes doubled) if it
+/// holds a comma, a quote, a line break or leading or trailing spaces, as
+/// it is otherwise.
+std::string CsvField(const std::string& text);
+
 /// CSV with a header row; numbers printed with 17 significant digits so a
-/// double round-trips.
+/// double round-trips. Column names and text cells are written by CsvField.
 class CsvWriter {
  public:
   CsvWriter(const std::string& path, const std::vector<std::string>& columns);
   void row(const std::vector<double>& values);
-  /// A row whose first columns are text (not quoted: no commas allowed).
+  /// A row whose first columns are text (quoted where CsvField must).
   void rowText(const std::vector<std::string>& text, const std::vector<double>& values);
   void commit() { file_.commit(); }
   size_t columns() const { return n_; }
@@ -62,9 +74,17 @@ class CsvWriter {
   size_t n_;
 };
 
+/// Runs the program argv[0] with the arguments argv[1..] (posix_spawn, no
+/// shell: no argument is ever interpreted) and waits for it. Its output goes
+/// to `log` (created without following a symbolic link) if not empty, to
+/// this process's otherwise. Returns its exit status, 128 + the signal that
+/// ended it, or -1 (with *error set) if it could not be started.
+int RunProgram(const std::vector<std::string>& argv, const std::string& log = "",
+               std::string* error = nullptr);
+
 /// Runs studies/scripts/<script> with /usr/bin/python3 on the run directory
-/// (MOBMAN_DATA_DIR overrides the data directory). Returns "written" or why
-/// not, for the summary.
+/// (MOBMAN_DATA_DIR overrides the data directory). Returns "written", or
+/// "failed: <why>" for the summary, and then also warns on stderr.
 std::string RunPlotScript(const std::string& script, const std::string& run_dir);
 
 /// The shared libraries this process computes with whose choice can change

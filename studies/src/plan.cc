@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "mobman/model/input_limits.h"
 #include "mobman/planning/navigator.h"
 #include "navigation.h"
 #include "output.h"
@@ -172,8 +173,10 @@ void RegisterPlan(CLI::App& app) {
   cmd->add_option("--out", a->out,
                   "run directory (default: runs/plan, or the next free runs/plan-N)");
   cmd->add_option("--roadmap", a->roadmap, "load this roadmap file instead of learning one");
-  cmd->add_option("--nodes", a->nodes, "roadmap nodes (overrides roadmap.nodes)");
-  cmd->add_option("--seed", a->seed, "roadmap sampling seed (overrides roadmap.seed)");
+  cmd->add_option("--nodes", a->nodes, "roadmap nodes (overrides roadmap.nodes)")
+      ->check(Count(1, limits::kMaxRoadmapNodes));
+  cmd->add_option("--seed", a->seed, "roadmap sampling seed (overrides roadmap.seed)")
+      ->check(Seed());
   cmd->add_option("--planner", a->planner, "local planner for --simulate: fuzzy-band or dwa");
   cmd->add_flag("--simulate", a->simulate,
                 "drive the route on a kinematic platform with the local planner");

@@ -188,9 +188,6 @@ void RunDemo(const DemoArgs& a) {
   std::cout << "results in " << std::filesystem::absolute(dir).string()
             << "/: fall.csv, step.csv, config.json, summary.json, resources.json"
             << (plot_status == "written" ? ", plant_demo.png" : "") << "\n";
-  if (plot_status != "written" && !a.no_plots) {
-    std::cerr << "mobman: warning: plot " << plot_status << "\n";
-  }
 }
 
 }  // namespace

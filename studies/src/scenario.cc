@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "mobman/control/arm_controller.h"
+#include "mobman/model/input_limits.h"
 #include "yaml_config.h"
 
 namespace mobman {
@@ -110,8 +111,9 @@ void ClosedLoopScenario::validate(const std::string& source) const {
                      FormatNumber(value) + ", must be " + expected);
   };
   ParseArmLaw(arm_law);
-  if (!(sample_rate >= 0) || !std::isfinite(sample_rate))
-    fail("sample_rate", sample_rate, ">= 0 [Hz]");
+  if (!(sample_rate >= 0) || !(sample_rate <= limits::kMaxSampleRate))
+    fail("sample_rate", sample_rate,
+         ">= 0 and <= " + FormatNumber(limits::kMaxSampleRate) + " [Hz]");
   if (!(rtol > 0 && rtol < 1)) fail("rtol", rtol, "in (0, 1)");
   if (max_order < 1 || max_order > 5) fail("max_order", max_order, "1 to 5");
   if (max_steps < 1) fail("max_steps", double(max_steps), ">= 1");
@@ -201,7 +203,6 @@ Scenario LoadScenario(const std::string& path) {
 static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
   Scenario s;
   s.source = path;
-  if (f.empty()) throw InputError("scenario '" + path + "' is empty");
   const YAML::Node& r = f.root();
   f.CheckKeys(r, "",
               {"world", "robot", "roadmap", "query", "sonar", "platform", "band", "dwa",

@@ -164,7 +164,6 @@ SweepSpec LoadSweep(const std::string& path) {
 
 static SweepSpec LoadSweepUnguarded(const std::string& path) {
   YamlConfig f("sweep file", path);
-  if (f.empty()) throw InputError("sweep file '" + path + "' is empty");
   const YAML::Node& r = f.root();
   f.CheckKeys(r, "", {"study", "base", "args", "metrics", "grid", "random", "worlds"});
   SweepSpec s;
@@ -184,10 +183,13 @@ static SweepSpec LoadSweepUnguarded(const std::string& path) {
   if (r["args"]) f.Read(r, "args", &s.args, "");
   s.metrics = DefaultMetrics(s.study);
   if (r["metrics"]) f.Read(r, "metrics", &s.metrics, "");
+  // The options the sweep gives every run itself, in either of CLI11's
+  // spellings ("--out x" and "--out=x"): given twice, every run would fail.
   for (const std::string& a : s.args) {
-    for (const char* reserved : {"--out", "--force", "--scenario", "--config"}) {
-      if (a == reserved) {
-        throw InputError(where + ": args must not contain " + std::string(reserved) +
+    for (const std::string reserved :
+         {"--out", "--force", "--scenario", "--config", "--no-plots", "--quiet"}) {
+      if (a == reserved || a.rfind(reserved + "=", 0) == 0) {
+        throw InputError(where + ": args must not contain " + reserved +
                          " (the sweep sets it for every run)");
       }
     }
@@ -345,8 +347,9 @@ static SweepSpec LoadSweepUnguarded(const std::string& path) {
 }
 
 std::string PointConfiguration(const SweepSpec& spec, const SweepPoint& point) {
-  YAML::Node root = point.world >= 0 ? YAML::Load(RandomWorldScenario(spec.world_seed, point.world))
-                                     : YAML::Load(ReadText(spec.base, "sweep"));
+  YAML::Node root = point.world >= 0
+                        ? YAML::Load(RandomWorldScenario(spec.world_seed, point.world))
+                        : LoadYaml(ReadText(spec.base, "sweep"), "sweep base '" + spec.base + "'");
   for (const SweepValue& v : point.values) SetDotted(root, v.key, v.value);
   YAML::Emitter e;
   e.SetDoublePrecision(17);
@@ -423,27 +426,6 @@ struct PointOutcome {
   std::string row;
 };
 
-// Runs this program on one point (its output in logs/<index>.log).
-int Spawn(const std::vector<std::string>& argv, const std::string& log) {
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                   0644);
-  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, argv[0].c_str(), &fa, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) return -1;
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return -1;
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
 std::string SelfPath() {
   std::error_code ec;
   const fs::path p = fs::read_symlink("/proc/self/exe", ec);
@@ -451,13 +433,15 @@ std::string SelfPath() {
   return p.string();
 }
 
+// The header of results.csv: names as RFC 4180 fields (a metric's name may
+// hold a comma or a quote).
 std::vector<std::string> Header(const SweepSpec& s) {
   std::vector<std::string> h = {"point"};
   if (s.worlds > 0) h.push_back("world");
-  for (const auto& k : s.grid_keys) h.push_back(k);
-  for (const auto& k : s.random_keys) h.push_back(k);
+  for (const auto& k : s.grid_keys) h.push_back(CsvField(k));
+  for (const auto& k : s.random_keys) h.push_back(CsvField(k));
   h.push_back("exit_status");
-  for (const auto& m : s.metrics) h.push_back(m);
+  for (const auto& m : s.metrics) h.push_back(CsvField(m));
   return h;
 }
 
@@ -528,14 +512,15 @@ void WriteAggregate(const std::string& path, const SweepSpec& s,
     }
     kind[m] = !any ? kNone : all_bool ? kRate : any_number ? kNumber : kNone;
   }
-  std::vector<std::string> header(s.grid_keys);
+  std::vector<std::string> header;
+  for (const auto& k : s.grid_keys) header.push_back(CsvField(k));
   header.push_back("runs");
   header.push_back("run_errors");
   for (size_t m = 0; m < s.metrics.size(); ++m) {
-    if (kind[m] == kRate) header.push_back(s.metrics[m] + "_rate");
+    if (kind[m] == kRate) header.push_back(CsvField(s.metrics[m] + "_rate"));
     if (kind[m] == kNumber) {
       for (const char* stat : {"_mean", "_min", "_max", "_count"}) {
-        header.push_back(s.metrics[m] + stat);
+        header.push_back(CsvField(s.metrics[m] + stat));
       }
     }
   }
@@ -576,9 +561,11 @@ void WriteAggregate(const std::string& path, const SweepSpec& s,
   f.commit();
 }
 
-void WriteResults(const std::string& dir, const SweepSpec& s,
-                  const std::vector<std::vector<std::string>>& rows, const std::string& shard,
-                  nlohmann::ordered_json extra) {
+// Writes results.csv, aggregate.csv and sweep.json; returns sweep.json's
+// content (written again with the figure's outcome).
+nlohmann::ordered_json WriteResults(const std::string& dir, const SweepSpec& s,
+                                    const std::vector<std::vector<std::string>>& rows,
+                                    const std::string& shard, nlohmann::ordered_json extra) {
   AtomicFile f(dir + "/results.csv");
   f.stream() << Join(Header(s)) << "\n";
   for (const auto& r : rows) f.stream() << Join(r) << "\n";
@@ -595,7 +582,15 @@ void WriteResults(const std::string& dir, const SweepSpec& s,
                               {"metrics", s.metrics},
                               {"rows", rows.size()}};
   for (auto& [k, v] : extra.items()) j[k] = v;
+  j["plots"] = "pending";
   WriteJson(dir + "/sweep.json", j);
+  return j;
+}
+
+// Draws sweep.png and records the outcome in sweep.json.
+void PlotSweep(const std::string& dir, bool no_plots, nlohmann::ordered_json sweep_json) {
+  sweep_json["plots"] = no_plots ? "skipped (--no-plots)" : RunPlotScript("plot_sweep.py", dir);
+  WriteJson(dir + "/sweep.json", sweep_json);
 }
 
 struct SweepArgs {
@@ -664,7 +659,7 @@ void RunSweep(const SweepArgs& a) {
                                        "--out", out,     "--no-plots",       "--quiet"};
       argv.insert(argv.end(), s.args.begin(), s.args.end());
       const auto ts = std::chrono::steady_clock::now();
-      const int exit = Spawn(argv, dir + "/logs/" + std::to_string(p.index) + ".log");
+      const int exit = RunProgram(argv, dir + "/logs/" + std::to_string(p.index) + ".log");
       walls[i] = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
       // Metrics are summary.json keys; the machine's measurements (wall
       // times, peak memory) are looked up in resources.json.
@@ -701,7 +696,8 @@ void RunSweep(const SweepArgs& a) {
   int failed = 0;
   for (const auto& r : rows)
     failed += std::atoi(r[Header(s).size() - s.metrics.size() - 1].c_str()) >= 2;
-  WriteResults(dir, s, rows, std::to_string(k) + "/" + std::to_string(n), {{"run_errors", failed}});
+  const nlohmann::ordered_json sweep_json = WriteResults(
+      dir, s, rows, std::to_string(k) + "/" + std::to_string(n), {{"run_errors", failed}});
   nlohmann::ordered_json point_walls = nlohmann::ordered_json::object();
   for (size_t i = 0; i < mine.size(); ++i) point_walls[std::to_string(mine[i]->index)] = walls[i];
   WriteResources(dir, meter,
@@ -709,10 +705,7 @@ void RunSweep(const SweepArgs& a) {
                   {"runs_wall_s_sum", busy},
                   {"parallel_speedup", wall > 0 ? busy / wall : NAN},
                   {"point_wall_s", point_walls}});
-  if (!a.no_plots) {
-    const std::string plots = RunPlotScript("plot_sweep.py", dir);
-    if (plots != "written" && !a.quiet) std::cout << "sweep.png: " << plots << std::endl;
-  }
+  PlotSweep(dir, a.no_plots, sweep_json);
   std::cout << "sweep: " << rows.size() << " runs (shard " << k << "/" << n << "), " << failed
             << " did not complete (exit status >= 2, see logs/); largest run's peak memory "
             << FormatNumber(meter.json()["children_peak_rss_mib"].get<double>(), 3)
@@ -799,11 +792,7 @@ void RunMerge(const MergeArgs& a) {
   const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
   std::vector<std::vector<std::string>> table;
   for (const auto& [idx, line] : rows) table.push_back(SplitCsv(line));
-  WriteResults(dir, s, table, "1/1", {{"merged_from", a.parts}});
-  if (!a.no_plots) {
-    const std::string plots = RunPlotScript("plot_sweep.py", dir);
-    if (plots != "written") std::cout << "sweep.png: " << plots << std::endl;
-  }
+  PlotSweep(dir, a.no_plots, WriteResults(dir, s, table, "1/1", {{"merged_from", a.parts}}));
   std::cout << "merge: " << table.size() << " runs from " << a.parts.size() << " parts; results in "
             << dir << "/results.csv" << std::endl;
 }
@@ -820,7 +809,8 @@ void RegisterSweep(CLI::App& app) {
   cmd->add_option("file", a->file, "sweep file (YAML; docs/sweeps.md)")->required();
   cmd->add_option("--out", a->out,
                   "sweep directory (default: runs/sweep, or the next free runs/sweep-N)");
-  cmd->add_option("--jobs", a->jobs, "runs at a time (processes), default 1");
+  cmd->add_option("--jobs", a->jobs, "runs at a time (processes), default 1")
+      ->check(Count(1, limits::kMaxJobs));
   cmd->add_option("--shard", a->shard, "run only part K of N (points with index % N == K - 1)");
   cmd->add_flag("--force", a->force, "write into an existing non-empty --out directory");
   cmd->add_flag("--quiet", a->quiet, "no progress lines");

@@ -17,6 +17,7 @@
 #include "commands.h"
 #include "mobman/control/closed_loop.h"
 #include "mobman/control/uub_bounds.h"
+#include "mobman/model/input_limits.h"
 #include "mobman/model/nominal_model.h"
 #include "mobman/model/plant.h"
 #include "output.h"
@@ -920,13 +921,26 @@ void UubConfig::Validate() const {
   auto positive = [&](double v, const std::string& name) {
     if (!(v > 0) || !std::isfinite(v)) bad(name + " = " + FormatNumber(v) + ", must be > 0");
   };
-  if (trials < 1) bad("trials = " + std::to_string(trials) + ", must be >= 1");
+  if (trials < 1 || trials > limits::kMaxTrials)
+    bad("trials = " + std::to_string(trials) +
+        ", must be >= 1 and <= " + std::to_string(limits::kMaxTrials));
   positive(duration, "duration");
+  if (!(duration <= limits::kMaxSimulatedSeconds))
+    bad("duration = " + FormatNumber(duration) +
+        ", must be <= " + FormatNumber(limits::kMaxSimulatedSeconds) + " [s]");
   if (!(transient >= 0) || !(transient < duration))
     bad("transient = " + FormatNumber(transient) + ", must be >= 0 and < duration (" +
         FormatNumber(duration) + ")");
   positive(record_interval, "record_interval");
-  if (series_trials < 0) bad("series_trials must be >= 0");
+  if (!(duration / record_interval <= double(limits::kMaxRecordedSamples)))
+    bad("duration / record_interval = " + FormatNumber(duration / record_interval) +
+        " recorded instants per trial, more than the limit of " +
+        std::to_string(limits::kMaxRecordedSamples) + " (docs/reliability.md#input-limits)");
+  if (series_trials < 0 || series_trials > limits::kMaxTrials)
+    bad("series_trials = " + std::to_string(series_trials) +
+        ", must be >= 0 and <= " + std::to_string(limits::kMaxTrials));
+  if (pilot_trials > limits::kMaxTrials)
+    bad("bounds.pilot_trials must be <= " + std::to_string(limits::kMaxTrials));
   if (!(payload_min >= 0) || !(payload_max >= payload_min))
     bad("plant.payload_min/payload_max = " + FormatNumber(payload_min) + "/" +
         FormatNumber(payload_max) + ", need 0 <= min <= max");
@@ -950,7 +964,9 @@ void UubConfig::Validate() const {
   if (!(controller.lambda > 0))
     bad("controller.lambda = " + FormatNumber(controller.lambda) +
         ", must be > 0 for the bounds (c_x = 1 / lambda + 2)");
-  if (!(sample_rate >= 0)) bad("controller.sample_rate must be >= 0");
+  if (!(sample_rate >= 0) || !(sample_rate <= limits::kMaxSampleRate))
+    bad("controller.sample_rate = " + FormatNumber(sample_rate) +
+        ", must be >= 0 and <= " + FormatNumber(limits::kMaxSampleRate) + " [Hz]");
   for (double v : {rtol, atol_q, atol_u, atol_z, atol_controller})
     positive(v, "integrator tolerances");
   if (pilot_trials < 1) bad("bounds.pilot_trials must be >= 1");
@@ -959,7 +975,9 @@ void UubConfig::Validate() const {
   if (z_m && !(*z_m > 0)) bad("bounds.z_m must be > 0");
   if (r_x && !(*r_x > 0)) bad("bounds.r_x must be > 0");
   for (double kd : kd_sweep) positive(kd, "kd_sweep.values");
-  if (kd_sweep_trials < 0) bad("kd_sweep.trials must be >= 0");
+  if (kd_sweep_trials < 0 || kd_sweep_trials > limits::kMaxTrials)
+    bad("kd_sweep.trials must be >= 0 and <= " + std::to_string(limits::kMaxTrials));
+  if (long(kd_sweep.size()) > 1000) bad("kd_sweep.values: more than 1000 values");
   for (const std::string& b : baselines) {
     if (ParseArmLaw(b) == ArmLaw::kMenn) bad("baselines: 'menn' is the method under test");
   }
@@ -975,7 +993,6 @@ UubConfig LoadUubConfig(const std::string& path) {
 static UubConfig LoadUubConfigUnguarded(const std::string& path) {
   const YamlConfig file("uub configuration", path);
   UubConfig c;
-  if (file.empty()) return c;
   const YAML::Node& root = file.root();
   file.CheckKeys(
       root, "",
@@ -1091,11 +1108,13 @@ void RegisterUub(CLI::App& app) {
                   "study configuration (YAML; default: the values of studies/configs/uub.yaml)");
   cmd->add_option("--out", a->out,
                   "run directory (default: runs/uub, or the next free runs/uub-N)");
-  cmd->add_option("--trials", a->trials, "number of trials (overrides the configuration)");
+  cmd->add_option("--trials", a->trials, "number of trials (overrides the configuration)")
+      ->check(Count(1, limits::kMaxTrials));
   cmd->add_flag("--force", a->force, "write into an existing non-empty --out directory");
   cmd->add_flag("--no-plots", a->no_plots, "skip the figures");
   cmd->add_flag("--quiet", a->quiet, "no progress lines");
-  cmd->add_option("--jobs", a->jobs, "runs in parallel (threads), default 1");
+  cmd->add_option("--jobs", a->jobs, "runs in parallel (threads), default 1")
+      ->check(Count(1, limits::kMaxJobs));
   cmd->callback([a, cmd] {
     UubArgs args = *a;
     args.out_given = cmd->count("--out") > 0;

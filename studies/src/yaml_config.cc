@@ -9,11 +9,13 @@ namespace mobman {
 YamlConfig::YamlConfig(std::string kind, std::string path)
     : kind_(std::move(kind)), path_(std::move(path)) {
   const std::string text = ReadInputFile(path_, kind_);
-  try {
-    root_ = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(prefix() + ", line " + std::to_string(e.mark.line + 1) +
-                     ": not valid YAML: " + e.msg);
+  root_ = LoadYaml(text, prefix());
+  // An empty file is a mistake more often than a wish for the defaults
+  // (a truncated copy, the wrong file): the defaults are asked for by
+  // leaving out the option, or by "{}".
+  if (!root_ || root_.IsNull()) {
+    throw InputError(prefix() +
+                     ": is empty; leave out the option to run the defaults, or write {} in it");
   }
 }
 

@@ -16,11 +16,10 @@ namespace mobman {
 class YamlConfig {
  public:
   /// Loads path; kind names the file in messages ("uub configuration").
-  /// Throws InputError if it cannot be opened or is not valid YAML.
+  /// Throws InputError if it cannot be opened, is not valid YAML, gives a
+  /// key twice or is empty ("{}" is the file that asks for the defaults).
   YamlConfig(std::string kind, std::string path);
   const YAML::Node& root() const { return root_; }
-  /// True for an empty file (all defaults).
-  bool empty() const { return !root_ || root_.IsNull(); }
   /// Throws unless n is a mapping whose keys are all in keys.
   void CheckKeys(const YAML::Node& n, const std::string& where,
                  const std::set<std::string>& keys) const;

@@ -15,6 +15,7 @@
 #include "mobman/control/fuzzy.h"
 #include "mobman/identification/motion_log.h"
 #include "mobman/model/nominal_model.h"
+#include "mobman/model/plant.h"
 #include "mobman/model/robot_description.h"
 #include "mobman/planning/roadmap.h"
 #include "navigation.h"
@@ -40,12 +41,19 @@ const Scene& RoadmapScene() {
   return scene;
 }
 
-void ReadUrdf(const std::string& path) { LoadRobotDescription(path, DefaultActuationPath()); }
+// What every command does with a robot file: read it and build the plant
+// (a URDF that parses but makes no tree must stop at the reader's checks).
+void ReadUrdf(const std::string& path) {
+  Plant plant(LoadRobotDescription(path, DefaultActuationPath()));
+}
 
 void ReadActuation(const std::string& path) { LoadRobotDescription(DefaultUrdfPath(), path); }
 
 void ReadIdentifiedModel(const std::string& path) { LoadNominalArmModel(path, DefaultRobot()); }
 
+// Reading a log derives the missing speeds and accelerations on a uniform
+// grid (the seed has positions and currents only): degenerate times reach
+// the resampling.
 void ReadMotionLogFile(const std::string& path) { ReadMotionLog(path, DefaultRobot().armJoints()); }
 
 void ReadRules(const std::string& path) { FuzzyEngine::Load(path); }

@@ -179,11 +179,9 @@ TEST_P(EveryIntegrator, StepLimitIsAFailureNamingTheTime) {
   auto integ = MakeIntegrator(sys.system(), o);
   integ->initialize(sys.initial(1.0, 1.0));
   const StepResult r = integ->stepTo(0.1);
-  if (o.fixedStep()) {
-    // Fixed-step methods take exactly the steps they need: no limit applies.
-    EXPECT_TRUE(r.ok) << r.message;
-    return;
-  }
+  // The fixed-step methods too: 0.1 s needs more than 20 of their steps
+  // (Tight gives them a step far below 5 ms).
+  if (o.fixedStep()) ASSERT_LT(o.step * 20, 0.1);
   EXPECT_FALSE(r.ok);
   EXPECT_LT(r.time, 0.1);
   EXPECT_THAT(r.message, ::testing::AnyOf(HasSubstr("step limit"), HasSubstr("CV_TOO_MUCH_WORK")));

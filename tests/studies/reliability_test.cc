@@ -116,10 +116,11 @@ void ExpectAllComplete(const std::string& dir) {
 }
 
 // Runs mobman with writes limited to `kib` KiB per file (RLIMIT_FSIZE, as a
-// full disk: writes beyond fail with EFBIG; SIGXFSZ ignored).
+// full disk). SIGXFSZ keeps its default action, which kills a process: mobman
+// itself ignores it, so that its writes fail with EFBIG and it exits 4.
 testing::CommandResult RunWithFileSizeLimit(const std::string& args, unsigned long kib) {
-  const std::string cmd = "bash -c \"trap '' XFSZ; ulimit -f " + std::to_string(kib) + "; exec " +
-                          MOBMAN_BINARY + " " + args + "\" 2>&1";
+  const std::string cmd = "bash -c \"ulimit -f " + std::to_string(kib) + "; exec " + MOBMAN_BINARY +
+                          " " + args + "\" 2>&1";
   testing::CommandResult r;
   FILE* p = popen(cmd.c_str(), "r");
   char buf[4096];
@@ -484,8 +485,12 @@ TEST(InputLimits, ALogLineBeyondTheLimitIsRefused) {
 
 TEST(InputLimits, ANavigationRunRecordingTooManyInstantsIsRefusedBeforeItRuns) {
   testing::TempDir dir;
-  const testing::CommandResult r =
-      testing::RunMobman("navigate --t-max 1e6 --quiet --out " + dir.file("o"));
+  // 1e5 s (the limit of run.t_max) recorded every 0.01 s: 1e7 instants.
+  const std::string scenario = dir.file("s.yaml");
+  testing::WriteText(scenario, testing::ReadText(testing::DataDir() + "/scenarios/section5.yaml") +
+                                   "closed_loop:\n  record_interval: 0.01\n");
+  const testing::CommandResult r = testing::RunMobman("navigate --t-max 1e5 --quiet --scenario " +
+                                                      scenario + " --out " + dir.file("o"));
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_THAT(r.out, HasSubstr("recorded instants, more than the limit of 2000000"));
   EXPECT_FALSE(fs::exists(dir.file("o")));

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <Eigen/Core>
 #include <array>
@@ -14,6 +15,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "mobman/model/robot_description.h"
 
@@ -127,6 +129,38 @@ struct CommandResult {
   int status = -1;
   std::string out;  ///< stdout and stderr
 };
+
+/// Runs the mobman program with exactly these arguments (no shell between:
+/// a payload reaches mobman as it is), with `env` ("NAME=value") added to
+/// the environment. Output (stdout and stderr) and exit status; a death by a
+/// signal is status 128 + the signal.
+inline CommandResult RunMobmanArgv(const std::vector<std::string>& args,
+                                   const std::vector<std::string>& env = {}) {
+  int fds[2];
+  if (pipe(fds) != 0) return {};
+  const pid_t pid = fork();
+  if (pid == 0) {
+    dup2(fds[1], 1);
+    dup2(fds[1], 2);
+    close(fds[0]);
+    close(fds[1]);
+    for (const std::string& e : env) putenv(const_cast<char*>(e.c_str()));
+    std::vector<char*> argv = {const_cast<char*>(MOBMAN_BINARY)};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  close(fds[1]);
+  CommandResult r;
+  char buf[4096];
+  for (ssize_t n; (n = read(fds[0], buf, sizeof buf)) > 0;) r.out.append(buf, size_t(n));
+  close(fds[0]);
+  int st = 0;
+  waitpid(pid, &st, 0);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+  return r;
+}
 
 /// Runs the mobman program with the arguments (a shell word list).
 inline CommandResult RunMobman(const std::string& args) {

@@ -8,6 +8,10 @@
 #include <cstddef>
 #include <string>
 
+namespace YAML {
+class Node;
+}
+
 namespace mobman::limits {
 
 /// URDF, actuation, study configurations, scenarios, rule files, sweep
@@ -29,6 +33,22 @@ constexpr long kMaxSweepPoints = 100000;
 /// Recorded instants of one navigation run (run.t_max / record_interval):
 /// every instant is kept for the paper checks (about 3 KiB each).
 constexpr long kMaxNavigationRecords = 2000000;
+/// Sizes a configuration sets directly (docs/reliability.md#input-limits):
+/// each bounds memory or work that grows with it, far above any real use.
+constexpr long kMaxSonarRays = 1024;          ///< sonar.count
+constexpr long kMaxHiddenUnits = 10000;       ///< hidden units of one MENN
+constexpr long kMaxTrials = 100000;           ///< Monte Carlo trials of one study
+constexpr long kMaxJobs = 256;                ///< parallel runs of a sweep
+constexpr double kMaxSampleRate = 100000.0;   ///< samples per second of a log or an excitation [Hz]
+constexpr long kMaxLogSamples = 10000000;     ///< samples of a log after resampling
+constexpr double kMaxSimulatedSeconds = 1e5;  ///< simulated time of one run [s]
+constexpr long kMaxRecordedSamples =
+    10000000;                            ///< recorded instants of one run (duration / interval)
+constexpr double kMaxWorldExtent = 1e4;  ///< |coordinate| of a scenario's world [m]
+
+/// Throws InputError "<what>: <value> is above the limit of <limit>
+/// (docs/reliability.md#input-limits)" if value > limit.
+void CheckLimit(const std::string& what, double value, double limit);
 
 }  // namespace mobman::limits
 
@@ -39,6 +59,11 @@ namespace mobman {
 /// or is larger than max_bytes.
 std::string ReadInputFile(const std::string& path, const std::string& what,
                           std::size_t max_bytes = limits::kMaxTextFileBytes);
+
+/// Parses YAML text (`where` names the file in messages: "scenario 'x.yaml'").
+/// Throws InputError naming the file and the line for invalid YAML and for
+/// a key given twice in one mapping (yaml-cpp silently keeps the first).
+YAML::Node LoadYaml(const std::string& text, const std::string& where);
 
 /// "16 MiB", "1 GiB", "512 KiB" or "N bytes", for messages.
 std::string FormatBytes(std::size_t bytes);

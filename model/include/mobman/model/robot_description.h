@@ -37,6 +37,14 @@ class OutputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A computation that could not go on (an integrator that cannot meet its
+/// tolerance, a factorization of a singular matrix) on input that passed
+/// every check: a result, reported with exit status 1, not a bug.
+class NumericalError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// A number as the messages print it: `precision` significant digits,
 /// the shortest form (ostream's default formatting).
 std::string FormatNumber(double v, int precision = 6);

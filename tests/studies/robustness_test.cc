@@ -1,0 +1,370 @@
+// Robustness of the program around the readers (docs/reliability.md): no
+// shell, no write through a planted symbolic link, no crash, bounded
+// resources, the exit contract. Every test runs the mobman program as a user
+// would and asserts the exit status, the one line it prints and what is left
+// on disk. The payloads are this file's own.
+#include <fcntl.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "output.h"
+#include "support/test_support.h"
+
+namespace mobman {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::CommandResult;
+using ::testing::HasSubstr;
+using ::testing::Not;
+using testing::RunMobmanArgv;
+using ::testing::StartsWith;
+
+// The lines of the output that are not empty.
+std::vector<std::string> Lines(const std::string& out) {
+  std::vector<std::string> lines;
+  std::string cur;
+  for (char c : out) {
+    if (c == '\n') {
+      if (!cur.empty()) lines.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  if (!cur.empty()) lines.push_back(cur);
+  return lines;
+}
+
+// Bad input: exit status 2 and exactly one line, "mobman: error: ...",
+// which contains `names`.
+void ExpectOneLineError(const CommandResult& r, const std::string& names) {
+  EXPECT_EQ(r.status, 2) << r.out;
+  const std::vector<std::string> lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 1u) << r.out;
+  EXPECT_THAT(lines[0], StartsWith("mobman: error: "));
+  EXPECT_THAT(lines[0], HasSubstr(names));
+}
+
+// A short plant demonstration (about 0.5 s of simulated time) into `out`.
+std::vector<std::string> ShortDemo(const std::string& out) {
+  return {"plant-demo", "--fall-duration", "0.05", "--step-duration", "0.05", "--out", out};
+}
+
+std::string Edited(const std::string& path, const std::string& from, const std::string& to) {
+  return testing::ReplaceOnce(testing::ReadText(path), from, to);
+}
+
+// --- no shell ---------------------------------------------------------------
+
+TEST(NoShell, AQuoteInTheRunDirectoryRunsNothingAndTheFiguresAreDrawn) {
+  testing::TempDir dir;
+  const std::string marker = dir.file("INJECTED");
+  // Under the old `sh -c "python3 '<script>' '<dir>'"` this closed the
+  // quote and ran touch.
+  const std::string out = dir.file("x'; touch " + marker + "; echo '");
+  const CommandResult r = RunMobmanArgv(ShortDemo(out));
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_FALSE(fs::exists(marker)) << "a command in --out was run";
+  const auto summary = nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
+  EXPECT_EQ(summary["plot"], "written") << r.out;
+  EXPECT_TRUE(fs::exists(out + "/plant_demo.png"));
+}
+
+TEST(NoShell, AFailingFigureIsReportedAsFailedInTheSummary) {
+  testing::TempDir dir;
+  // A data directory whose plot script fails; the robots are the shipped ones.
+  const std::string data = dir.file("data");
+  fs::create_directories(data + "/scripts");
+  fs::create_directory_symlink(testing::DataDir() + "/robots", data + "/robots");
+  testing::WriteText(data + "/scripts/plot_plant_demo.py", "import sys\nsys.exit(7)\n");
+  const std::string out = dir.file("bob's run");
+  const CommandResult r = RunMobmanArgv(ShortDemo(out), {"MOBMAN_DATA_DIR=" + data});
+  EXPECT_EQ(r.status, 0) << r.out;
+  const auto summary = nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
+  EXPECT_THAT(summary["plot"].get<std::string>(), StartsWith("failed: "));
+  EXPECT_THAT(summary["plot"].get<std::string>(), HasSubstr("status 7"));
+  EXPECT_THAT(r.out, HasSubstr("warning: figures not drawn"));
+}
+
+// --- output files created safely ---------------------------------------------
+
+TEST(SafeOutput, APlantedSymlinkIsReplacedNotWrittenThrough) {
+  testing::TempDir dir;
+  const std::string out = dir.file("run");
+  fs::create_directory(out);
+  const std::string victim = dir.file("victim"), victim2 = dir.file("victim2");
+  testing::WriteText(victim, "precious\n");
+  testing::WriteText(victim2, "precious too\n");
+  fs::create_symlink(victim, out + "/fall.csv.partial");  // the temporary's name
+  fs::create_symlink(victim2, out + "/summary.json");     // a final name
+  std::vector<std::string> args = ShortDemo(out);
+  args.insert(args.end(), {"--force", "--no-plots"});
+  const CommandResult r = RunMobmanArgv(args);
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(testing::ReadText(victim), "precious\n");
+  EXPECT_EQ(testing::ReadText(victim2), "precious too\n");
+  EXPECT_FALSE(fs::is_symlink(out + "/summary.json"));
+  EXPECT_FALSE(fs::is_symlink(out + "/fall.csv"));
+  EXPECT_TRUE(fs::is_regular_file(out + "/fall.csv"));
+}
+
+TEST(SafeOutput, ARunDirectoryThatIsASymlinkIsRefused) {
+  testing::TempDir dir;
+  fs::create_directory(dir.file("elsewhere"));
+  fs::create_directory_symlink(dir.file("elsewhere"), dir.file("link"));
+  std::vector<std::string> args = ShortDemo(dir.file("link"));
+  args.push_back("--force");
+  ExpectOneLineError(RunMobmanArgv(args), "is a symbolic link");
+  EXPECT_TRUE(fs::is_empty(dir.file("elsewhere")));
+}
+
+TEST(SafeOutput, ARunDirectoryInUseIsRefusedEvenWithForce) {
+  testing::TempDir dir;
+  const std::string out = dir.file("busy");
+  fs::create_directory(out);
+  // This process holds the lock a running mobman would hold.
+  const int fd = open(out.c_str(), O_RDONLY | O_DIRECTORY);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(flock(fd, LOCK_EX | LOCK_NB), 0);
+  std::vector<std::string> args = ShortDemo(out);
+  args.push_back("--force");
+  ExpectOneLineError(RunMobmanArgv(args), "is in use by another mobman run");
+  EXPECT_TRUE(fs::is_empty(out));
+  close(fd);
+  // Released, the same command runs.
+  EXPECT_EQ(RunMobmanArgv(args).status, 0);
+}
+
+// --- crashes become one line ---------------------------------------------------
+
+TEST(NoCrash, AJointWhoseChildIsItsParentIsATreeError) {
+  testing::TempDir dir;
+  const std::string urdf = dir.file("loop.urdf");
+  // urdfdom accepts a joint from the hand to the hand (the hand's parent
+  // becomes the hand); building the bodies then recursed without end.
+  testing::WriteText(urdf, testing::ReplaceOnce(testing::ReadText(testing::RobotUrdf()), "</robot>",
+                                                "  <joint name=\"loop\" type=\"fixed\">\n"
+                                                "    <parent link=\"hand\"/>\n"
+                                                "    <child link=\"hand\"/>\n"
+                                                "  </joint>\n</robot>"));
+  ExpectOneLineError(
+      RunMobmanArgv({"model", "inspect", "--robot", urdf, "--q", "0,0,0,0,0,0,0,0,0,0,0,0"}),
+      "as both its parent and its child");
+}
+
+TEST(NoCrash, AHugeMassIsOutOfRange) {
+  testing::TempDir dir;
+  const std::string urdf = dir.file("heavy.urdf");
+  const std::string text = testing::ReadText(testing::RobotUrdf());
+  const size_t mass = text.find("<mass value=\"");
+  ASSERT_NE(mass, std::string::npos);
+  std::string edited = text;
+  edited.replace(mass + 13, text.find('"', mass + 13) - mass - 13, "1e300");
+  testing::WriteText(urdf, edited);
+  std::vector<std::string> args = ShortDemo(dir.file("o"));
+  args.insert(args.end(), {"--robot", urdf});
+  ExpectOneLineError(RunMobmanArgv(args), "mass = 1e+300");
+  EXPECT_FALSE(fs::exists(dir.file("o")));
+}
+
+TEST(NoCrash, WorldBoundsBeyondTheLimitAreRefused) {
+  testing::TempDir dir;
+  const std::string scenario = dir.file("huge.yaml");
+  testing::WriteText(scenario, Edited(testing::DataDir() + "/scenarios/section5.yaml",
+                                      "bounds: [0, 0, 14, 6]", "bounds: [0, 0, 1e308, 6]"));
+  ExpectOneLineError(
+      RunMobmanArgv({"plan", "--scenario", scenario, "--no-plots", "--out", dir.file("o")}),
+      "world.bounds reach beyond");
+}
+
+TEST(NoCrash, JobsBeyondTheLimitAreAParseError) {
+  testing::TempDir dir;
+  ExpectOneLineError(RunMobmanArgv({"uub", "--jobs", "100000", "--out", dir.file("o")}), "--jobs");
+  EXPECT_FALSE(fs::exists(dir.file("o")));
+}
+
+// A torque log of the shipped arm's joints with the given times.
+std::string TorqueLog(const std::vector<double>& times) {
+  const std::vector<std::string> joints = {"waist", "shoulder", "elbow", "wrist_pitch",
+                                           "wrist_roll"};
+  std::string text = "t";
+  for (const auto& j : joints) text += ",q_" + j + ",tau_" + j;
+  text += "\n";
+  for (size_t k = 0; k < times.size(); ++k) {
+    text += FormatNumber(times[k], 17);
+    for (size_t j = 0; j < joints.size(); ++j) text += ",0.1,0.2";
+    text += "\n";
+  }
+  return text;
+}
+
+TEST(NoCrash, DegenerateLogTimesAreRefusedByName) {
+  testing::TempDir dir;
+  std::vector<double> tiny, gap;
+  for (int k = 0; k < 50; ++k) tiny.push_back(1e-300 * k);
+  for (int k = 0; k < 50; ++k) gap.push_back(0.001 * k);
+  gap.push_back(1e7);  // one gap: the grid at the median step would be 1e10 samples
+  for (const auto& [name, times, says] :
+       {std::tuple<std::string, std::vector<double>, std::string>{"tiny.csv", tiny, "below 1e-6 s"},
+        {"gap.csv", gap, "is there a gap in the time column"}}) {
+    testing::WriteText(dir.file(name), TorqueLog(times));
+    ExpectOneLineError(
+        RunMobmanArgv({"identify", "--log", dir.file(name), "--out", dir.file(name + ".yaml")}),
+        says);
+    EXPECT_FALSE(fs::exists(dir.file(name + ".yaml")));
+  }
+}
+
+// --- sizes a user controls -------------------------------------------------------
+
+TEST(Limits, SizesInAConfigurationAreBounded) {
+  testing::TempDir dir;
+  const std::string uub = testing::DataDir() + "/configs/uub.yaml";
+  const std::string scenario = testing::DataDir() + "/scenarios/section5.yaml";
+  struct Case {
+    std::string file, from, to, says, command;
+  };
+  const std::vector<Case> cases = {
+      {scenario, "count: 16", "count: 100000000", "sonar.count", "plan"},
+      {uub, "hidden: 8", "hidden: 100000000", "hidden", "uub"},
+      {uub, "trials: 100 ", "trials: 1000000000 ", "trials", "uub"},
+      {uub, "duration: 10.0 ", "duration: 1e9 ", "duration", "uub"},
+      {uub, "record_interval: 0.01 ", "record_interval: 1e-12 ", "record_interval", "uub"},
+      {uub, "sample_rate: 0.0 ", "sample_rate: 1e12 ", "sample_rate", "uub"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.to);
+    const std::string file = dir.file("edited.yaml");
+    testing::WriteText(file, Edited(c.file, c.from, c.to));
+    const std::string flag = c.command == "plan" ? "--scenario" : "--config";
+    std::vector<std::string> args = {c.command, flag, file, "--out", dir.file("o"), "--no-plots"};
+    ExpectOneLineError(RunMobmanArgv(args), c.says);
+    EXPECT_FALSE(fs::exists(dir.file("o")));
+  }
+}
+
+TEST(Limits, FixedStepMethodsStopAtMaxSteps) {
+  testing::TempDir dir;
+  const std::string config = dir.file("accuracy.yaml");
+  // Explicit Euler at 1e-9 s over the sample interval: without the step
+  // limit, 1e7 steps per sample.
+  testing::WriteText(config,
+                     "duration: 0.02\nsample_interval: 0.01\n"
+                     "sweep:\n  adaptive: [cvode]\n  tolerances: [1e-4]\n  fixed: [euler]\n"
+                     "  steps: [1e-9]\n  max_steps: 1000\n"
+                     "inductance_sweep:\n  values: [2.0e-3]\n  duration: 0.001\n"
+                     "  integrators: [cvode]\n");
+  const CommandResult r = RunMobmanArgv(
+      {"accuracy", "--config", config, "--out", dir.file("o"), "--no-plots", "--quiet"});
+  ASSERT_TRUE(fs::exists(dir.file("o") + "/summary.json")) << r.out;
+  EXPECT_THAT(testing::ReadText(dir.file("o") + "/summary.json"),
+              HasSubstr("the step limit (max_steps = 1000"));
+}
+
+// --- the exit contract ---------------------------------------------------------
+
+TEST(ExitContract, ParseErrorsAreOneLineWithStatus2) {
+  ExpectOneLineError(RunMobmanArgv({"navigate", "--bogus"}), "--bogus");
+  ExpectOneLineError(RunMobmanArgv({"navigate", "--t-max", "abc"}), "--t-max");
+  ExpectOneLineError(RunMobmanArgv({"frobnicate"}), "unknown command 'frobnicate'");
+  // --help and --version still succeed.
+  EXPECT_EQ(RunMobmanArgv({"--version"}).status, 0);
+  EXPECT_EQ(RunMobmanArgv({"navigate", "--help"}).status, 0);
+}
+
+TEST(ExitContract, AnOverrideIsNeverReplacedByADefault) {
+  testing::TempDir dir;
+  const std::string o = dir.file("o");
+  ExpectOneLineError(RunMobmanArgv({"navigate", "--t-max", "-1", "--out", o}), "--t-max");
+  ExpectOneLineError(RunMobmanArgv({"navigate", "--t-max", "nan", "--out", o}), "--t-max");
+  ExpectOneLineError(RunMobmanArgv({"navigate", "--seed", "-4", "--out", o}), "--seed");
+  ExpectOneLineError(RunMobmanArgv({"uub", "--trials", "-3", "--out", o}), "--trials");
+  ExpectOneLineError(RunMobmanArgv({"plan", "--nodes", "-5", "--out", o}), "--nodes");
+  ExpectOneLineError(RunMobmanArgv({"excite", "--duration", "0", "--out", o}), "--duration");
+  EXPECT_FALSE(fs::exists(o));
+}
+
+TEST(ExitContract, ADirectoryAsTheLogIsInputError) {
+  testing::TempDir dir;
+  ExpectOneLineError(RunMobmanArgv({"identify", "--log", dir.path(), "--out", dir.file("m.yaml")}),
+                     "is a directory");
+}
+
+TEST(ExitContract, ControlCharactersInAMessageAreEscaped) {
+  testing::TempDir dir;
+  const std::string log = dir.file("esc.csv");
+  testing::WriteText(log, "t,q_\x1b[31mred\n0,1\n");
+  const CommandResult r = RunMobmanArgv({"identify", "--log", log, "--out", dir.file("m.yaml")});
+  ExpectOneLineError(r, "\\x1B[31mred");
+  EXPECT_EQ(r.out.find('\x1b'), std::string::npos) << "a raw escape reached the terminal";
+}
+
+// --- smaller defects -------------------------------------------------------------
+
+TEST(Config, ADuplicateKeyIsAnError) {
+  testing::TempDir dir;
+  const std::string config = dir.file("dup.yaml");
+  testing::WriteText(config, "trials: 3\nseed: 1\ntrials: 5\n");
+  ExpectOneLineError(RunMobmanArgv({"uub", "--config", config, "--out", dir.file("o")}),
+                     "line 3: key 'trials' is given twice");
+  // In a robot's actuation file too (the model library's reader).
+  const std::string act = dir.file("act.yaml");
+  testing::WriteText(act, testing::ReadText(testing::RobotActuation()) + "\npayload:\n  mass: 1\n");
+  ExpectOneLineError(
+      RunMobmanArgv({"model", "inspect", "--actuation", act, "--q", "0,0,0,0,0,0,0,0,0,0,0,0"}),
+      "key 'payload' is given twice");
+}
+
+TEST(Config, AnEmptyConfigurationFileIsRefused) {
+  testing::TempDir dir;
+  const std::string config = dir.file("empty.yaml");
+  testing::WriteText(config, "# nothing yet\n");
+  ExpectOneLineError(RunMobmanArgv({"uub", "--config", config, "--out", dir.file("o")}),
+                     "is empty");
+  EXPECT_FALSE(fs::exists(dir.file("o")));
+}
+
+TEST(Config, ASweepCannotRepeatAReservedOption) {
+  testing::TempDir dir;
+  const std::string sweep = dir.file("sweep.yaml");
+  testing::WriteText(sweep, "study: uub\nargs: [\"--out=elsewhere\"]\ngrid:\n  seed: [1, 2]\n");
+  ExpectOneLineError(RunMobmanArgv({"sweep", sweep, "--out", dir.file("o")}),
+                     "args must not contain --out");
+}
+
+TEST(Csv, ABomBeforeTheHeaderIsNotPartOfTheFirstName) {
+  testing::TempDir dir;
+  const std::string log = dir.file("bom.csv");
+  // With the mark, the first column would be "\xEF\xBB\xBFt", an unknown
+  // column; without it the header is accepted and the next check (too few
+  // samples) speaks.
+  testing::WriteText(log, "\xEF\xBB\xBFt,q_waist\n0,1\n");
+  const CommandResult r = RunMobmanArgv({"identify", "--log", log, "--out", dir.file("m.yaml")});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, Not(HasSubstr("unknown column")));
+}
+
+TEST(Csv, NamesAndTextCellsWithCommasOrQuotesAreQuoted) {
+  EXPECT_EQ(CsvField("plain"), "plain");
+  EXPECT_EQ(CsvField("a,b"), "\"a,b\"");
+  EXPECT_EQ(CsvField("say \"hi\""), "\"say \"\"hi\"\"\"");
+  EXPECT_EQ(CsvField(" padded"), "\" padded\"");
+  testing::TempDir dir;
+  CsvWriter w(dir.file("t.csv"), {"label", "metric, with comma", "x"});
+  w.rowText({"A, \"B\""}, {1.0, 2.0});
+  w.commit();
+  EXPECT_EQ(testing::ReadText(dir.file("t.csv")),
+            "label,\"metric, with comma\",x\n\"A, \"\"B\"\"\",1,2\n");
+}
+
+}  // namespace
+}  // namespace mobman
