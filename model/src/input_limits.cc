@@ -2,11 +2,9 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
-#include <sstream>
 
 #include "mobman/model/robot_description.h"
 
@@ -21,15 +19,6 @@ std::string FormatBytes(std::size_t bytes) {
     }
   }
   return std::to_string(bytes) + " bytes";
-}
-
-void CheckLimit(const std::string& what, double value, double limit) {
-  if (!(value <= limit)) {
-    std::ostringstream m;
-    m << what << ": " << value << " is above the limit of " << limit
-      << " (docs/reliability.md#input-limits)";
-    throw InputError(m.str());
-  }
 }
 
 namespace {

@@ -485,14 +485,15 @@ TEST(InputLimits, ALogLineBeyondTheLimitIsRefused) {
 
 TEST(InputLimits, ANavigationRunRecordingTooManyInstantsIsRefusedBeforeItRuns) {
   testing::TempDir dir;
-  // 1e5 s (the limit of run.t_max) recorded every 0.01 s: 1e7 instants.
+  // 4e4 s recorded every 0.01 s: 4e6 instants (the steps of run.dt =
+  // 0.05 s are within their limit).
   const std::string scenario = dir.file("s.yaml");
   testing::WriteText(scenario, testing::ReadText(testing::DataDir() + "/scenarios/section5.yaml") +
                                    "closed_loop:\n  record_interval: 0.01\n");
-  const testing::CommandResult r = testing::RunMobman("navigate --t-max 1e5 --quiet --scenario " +
+  const testing::CommandResult r = testing::RunMobman("navigate --t-max 4e4 --quiet --scenario " +
                                                       scenario + " --out " + dir.file("o"));
   EXPECT_EQ(r.status, 2) << r.out;
-  EXPECT_THAT(r.out, HasSubstr("recorded instants, more than the limit of 2000000"));
+  EXPECT_THAT(r.out, HasSubstr("recorded instants, more than the limit of 500000"));
   EXPECT_FALSE(fs::exists(dir.file("o")));
 }
 

@@ -31,24 +31,26 @@ constexpr long kMaxRoadmapNodes = 1000000;
 /// Points of one sweep.
 constexpr long kMaxSweepPoints = 100000;
 /// Recorded instants of one navigation run (run.t_max / record_interval):
-/// every instant is kept for the paper checks (about 3 KiB each).
-constexpr long kMaxNavigationRecords = 2000000;
-/// Sizes a configuration sets directly (docs/reliability.md#input-limits):
-/// each bounds memory or work that grows with it, far above any real use.
-constexpr long kMaxSonarRays = 1024;          ///< sonar.count
-constexpr long kMaxHiddenUnits = 10000;       ///< hidden units of one MENN
-constexpr long kMaxTrials = 100000;           ///< Monte Carlo trials of one study
-constexpr long kMaxJobs = 256;                ///< parallel runs of a sweep
-constexpr double kMaxSampleRate = 100000.0;   ///< samples per second of a log or an excitation [Hz]
-constexpr long kMaxLogSamples = 10000000;     ///< samples of a log after resampling
-constexpr double kMaxSimulatedSeconds = 1e5;  ///< simulated time of one run [s]
-constexpr long kMaxRecordedSamples =
-    10000000;                            ///< recorded instants of one run (duration / interval)
-constexpr double kMaxWorldExtent = 1e4;  ///< |coordinate| of a scenario's world [m]
-
-/// Throws InputError "<what>: <value> is above the limit of <limit>
-/// (docs/reliability.md#input-limits)" if value > limit.
-void CheckLimit(const std::string& what, double value, double limit);
+/// every instant is kept for the paper checks (about 3 KiB each, so the
+/// limit is about 1.5 GiB).
+constexpr long kMaxNavigationRecords = 500000;
+/// Sizes a configuration or an option sets directly
+/// (docs/reliability.md#input-limits): each bounds memory or work that grows
+/// with it, far above any real use.
+constexpr long kMaxSonarRays = 1024;     ///< sonar.count
+constexpr long kMaxHiddenUnits = 10000;  ///< hidden units (and inputs) of one MENN
+constexpr long kMaxTrials = 100000;      ///< Monte Carlo trials of one study
+constexpr long kMaxJobs = 64;            ///< threads or processes of one study
+/// Samples per second of a controller or an excitation [Hz].
+constexpr double kMaxSampleRate = 100000.0;
+/// Samples of a log's uniform grid (its speeds and accelerations derived).
+constexpr long kMaxLogSamples = 10000000;
+/// Simulated time of one run [s].
+constexpr double kMaxSimulatedSeconds = 1e5;
+/// Recorded instants or steps of one run (duration / interval).
+constexpr long kMaxRecordedSamples = 1000000;
+/// |coordinate| of a scenario's world [m].
+constexpr double kMaxWorldExtent = 1e4;
 
 }  // namespace mobman::limits
 
