@@ -73,4 +73,63 @@ UubBounds ComputeUubBounds(const UubConstants& c, double kd, double kz, double k
   return b;
 }
 
+bool UubPremise::evaluable() const { return std::isfinite(required) && std::isfinite(actual); }
+
+bool UubPremise::holds() const {
+  if (!evaluable()) return false;
+  return at_least ? actual >= required : actual <= required;
+}
+
+const char* ToString(UubVerdict v) {
+  switch (v) {
+    case UubVerdict::kHolds:
+      return "holds";
+    case UubVerdict::kViolated:
+      return "violated";
+    case UubVerdict::kNotApplicable:
+      return "not_applicable";
+    case UubVerdict::kInconclusive:
+      return "inconclusive";
+  }
+  return "?";
+}
+
+bool InsideUubBounds(const UubTrialOutcome& t, double bound_a, double weight_bound) {
+  return t.completed && t.ultimate_error <= bound_a &&
+         (!std::isfinite(weight_bound) || t.ultimate_weight <= weight_bound);
+}
+
+UubTheoremResult EvaluateUubTheorem(std::vector<UubPremise> premises,
+                                    const std::vector<UubTrialOutcome>& trials, double bound_a,
+                                    double weight_bound) {
+  UubTheoremResult r;
+  r.premises = std::move(premises);
+  for (const UubPremise& p : r.premises) {
+    if (p.holds()) continue;
+    r.failed_premises.push_back(p.name + ": " + (p.evaluable() ? "" : "cannot be evaluated, ") +
+                                "required " + (p.at_least ? ">= " : "<= ") + Num4(p.required) +
+                                ", actual " + Num4(p.actual));
+  }
+  r.trials = int(trials.size());
+  for (const UubTrialOutcome& t : trials) {
+    if (!t.completed) {
+      ++r.incomplete;
+    } else if (InsideUubBounds(t, bound_a, weight_bound)) {
+      ++r.inside;
+    } else {
+      ++r.outside;
+    }
+  }
+  if (!r.failed_premises.empty()) {
+    r.verdict = UubVerdict::kNotApplicable;
+  } else if (r.outside > 0) {
+    r.verdict = UubVerdict::kViolated;
+  } else if (r.incomplete > 0 || r.trials == 0) {
+    r.verdict = UubVerdict::kInconclusive;
+  } else {
+    r.verdict = UubVerdict::kHolds;
+  }
+  return r;
+}
+
 }  // namespace mobman

@@ -77,7 +77,8 @@ std::vector<std::string> DefaultMetrics(const std::string& study) {
           "passed",
           "failed",
           "numerical_failures",
-          "worst_ultimate_error_over_bound"};
+          "worst_ultimate_error_over_bound",
+          "theorem.verdict"};
 }
 
 // Writes value at the dotted key of root (creating maps on the way).

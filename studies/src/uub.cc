@@ -671,19 +671,48 @@ void RunUub(const UubArgs& a) {
   const double sweep_wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_phase).count();
 
-  // --- outputs ---
+  // --- the theorem's verdict from its premises ---
   const double weight_bound = K.z_m + bounds.bound_z;  // ||Z_hat|| <= Z_M + ||Z_tilde||
-  auto passed = [&](const RunResult& r, double bound_a) {
-    return r.status == "ok" && r.ultimate_error <= bound_a &&
-           (!std::isfinite(weight_bound) || r.weight_norm_ultimate <= weight_bound);
+  // The premises measured on the trials: rho_2 >= ||f2_tilde|| (eq. 41),
+  // ||x_1|| <= r_x (the approximation ball), ||a(0)|| in the ball (eq. 36).
+  double rho2_max = 0.0, x1_max = 0.0, initial_max = 0.0;
+  int rho2_exceeded = 0, x1_outside = 0;
+  std::vector<UubTrialOutcome> outcomes;
+  for (const RunResult& r : trial_results) {
+    outcomes.push_back({r.status == "ok", r.ultimate_error, r.weight_norm_ultimate});
+    initial_max = std::max(initial_max, r.initial_error);
+    if (r.status != "ok") continue;
+    rho2_max = std::max(rho2_max, r.rho2_measured);
+    x1_max = std::max(x1_max, r.x1_norm_max);
+    rho2_exceeded += r.rho2_measured > c.controller.current.rho2;
+    x1_outside += r.x1_norm_max > K.r_x;
+  }
+  const UubTheoremResult theorem_result = EvaluateUubTheorem(
+      {{"kd", "K_D >= K_D,min (eq. 37)", bounds.kd_min, c.controller.kd, true},
+       {"kz", "K_z >= C_2 (eq. 38)", bounds.c2, c.controller.kz, true},
+       {"z_max", "z_max >= Z_M, the ideal weights' bound (eq. 38)", K.z_m, c.controller.z_max,
+        true},
+       {"rho2", "rho_2 >= the measured ||f2 - f2_hat|| (eq. 41)", rho2_max,
+        c.controller.current.rho2, true},
+       {"x1_ball", "||x_1|| <= r_x, where the MENN approximates (measured maximum)", K.r_x, x1_max,
+        false},
+       {"initial_ball", "||a(0)|| inside the admissible ball (eq. 36, largest trial)", ball,
+        initial_max, false}},
+      outcomes, bounds.bound_a, weight_bound);
+  const bool applicable = theorem_result.verdict != UubVerdict::kNotApplicable;
+  const auto inside = [&](const RunResult& r, double bound_a) {
+    return InsideUubBounds({r.status == "ok", r.ultimate_error, r.weight_norm_ultimate}, bound_a,
+                           weight_bound);
   };
+
+  // --- outputs ---
   CsvWriter csv(
       dir + "/trials.csv",
-      {"trial",       "controller",    "status",          "payload",       "mismatch",
-       "disturbance", "initial_error", "in_ball",         "bound",         "ultimate_error",
-       "entered_at",  "settled_at",    "weight_norm_max", "weight_bound",  "rms_error",
-       "peak_error",  "effort_rms",    "eta_ultimate",    "rho2_measured", "x1_norm_max",
-       "pass",        "steps",         "rhs_evals"});
+      {"trial",        "controller",    "status",          "payload",       "mismatch",
+       "disturbance",  "initial_error", "in_ball",         "bound",         "ultimate_error",
+       "entered_at",   "settled_at",    "weight_norm_max", "weight_bound",  "rms_error",
+       "peak_error",   "effort_rms",    "eta_ultimate",    "rho2_measured", "x1_norm_max",
+       "inside_bound", "pass",          "steps",           "rhs_evals"});
   nlohmann::ordered_json per_trial = nlohmann::ordered_json::array();
   int n_pass = 0, n_fail = 0, n_numerical = 0;
   std::vector<std::string> trial_warnings;
@@ -691,32 +720,20 @@ void RunUub(const UubArgs& a) {
     const bool in_ball = r.initial_error < ball;
     const std::string status = r.status == "ok" ? "ok" : "failed";
     csv.rowText({std::to_string(s.index), ArmLawName(s.law), status},
-                {r.payload,
-                 r.mismatch,
-                 r.disturbance,
-                 r.initial_error,
-                 in_ball ? 1.0 : 0.0,
-                 theorem ? bounds.bound_a : kNaN,
-                 r.ultimate_error,
-                 r.entered_at,
-                 r.settled_at,
-                 r.weight_norm_max,
-                 theorem ? weight_bound : kNaN,
-                 r.rms_error,
-                 r.peak_error,
-                 r.effort_rms,
-                 r.eta_ultimate,
-                 r.rho2_measured,
-                 r.x1_norm_max,
-                 theorem ? (passed(r, bounds.bound_a) ? 1.0 : 0.0) : kNaN,
-                 static_cast<double>(r.steps),
-                 static_cast<double>(r.rhs_evals)});
+                {r.payload, r.mismatch, r.disturbance, r.initial_error, in_ball ? 1.0 : 0.0,
+                 theorem ? bounds.bound_a : kNaN, r.ultimate_error, r.entered_at, r.settled_at,
+                 r.weight_norm_max, theorem ? weight_bound : kNaN, r.rms_error, r.peak_error,
+                 r.effort_rms, r.eta_ultimate, r.rho2_measured, r.x1_norm_max,
+                 theorem ? (inside(r, bounds.bound_a) ? 1.0 : 0.0) : kNaN,
+                 // Passed only against a bound whose premises hold.
+                 theorem && applicable ? (inside(r, bounds.bound_a) ? 1.0 : 0.0) : kNaN,
+                 static_cast<double>(r.steps), static_cast<double>(r.rhs_evals)});
   };
   for (size_t i = 0; i < trials.size(); ++i) {
     const RunResult& r = trial_results[i];
     write_row(trials[i], r, true);
-    const bool ok = passed(r, bounds.bound_a);
-    (ok ? n_pass : n_fail)++;
+    const bool ok = inside(r, bounds.bound_a);
+    if (applicable) (ok ? n_pass : n_fail)++;
     if (r.status != "ok") ++n_numerical;
     if (r.status == "ok" && !(r.initial_error < ball)) {
       trial_warnings.push_back("trial " + std::to_string(i) + ": initial error " +
@@ -731,7 +748,8 @@ void RunUub(const UubArgs& a) {
                          {"settled_at", Finite(r.settled_at)},
                          {"weight_norm_max", r.weight_norm_max},
                          {"initial_error", Finite(r.initial_error)},
-                         {"pass", ok}});
+                         {"inside_bound", ok},
+                         {"pass", applicable ? nlohmann::ordered_json(ok) : nullptr}});
   }
   for (size_t i = 0; i < base_runs.size(); ++i) write_row(base_runs[i], base_results[i], false);
   csv.commit();
@@ -824,17 +842,6 @@ void RunUub(const UubArgs& a) {
         {"menn_rms_over_baseline_rms", Finite(count ? menn / base : kNaN)}};
   }
 
-  // The theorem's assumptions, checked on the trials: rho_2 >= ||f2_tilde||
-  // (eq. 41) and ||x_1|| <= r_x (the approximation ball).
-  double rho2_max = 0.0, x1_max = 0.0;
-  int rho2_exceeded = 0, x1_outside = 0;
-  for (const RunResult& r : trial_results) {
-    if (r.status != "ok") continue;
-    rho2_max = std::max(rho2_max, r.rho2_measured);
-    x1_max = std::max(x1_max, r.x1_norm_max);
-    rho2_exceeded += r.rho2_measured > c.controller.current.rho2;
-    x1_outside += r.x1_norm_max > K.r_x;
-  }
   if (rho2_exceeded > 0) {
     warnings.push_back("measured ||f2 - f2_hat|| reaches " + FormatNumber(rho2_max) +
                        " V > rho_2 = " + FormatNumber(c.controller.current.rho2) +
@@ -867,8 +874,25 @@ void RunUub(const UubArgs& a) {
   summary["study"] = "uub";
   summary["complete"] = true;
   summary["trials"] = c.trials;
-  summary["passed"] = n_pass;
-  summary["failed"] = n_fail;
+  nlohmann::ordered_json premises = nlohmann::ordered_json::object();
+  for (const UubPremise& p : theorem_result.premises) {
+    premises[p.name] = {{"description", p.description},
+                        {"required", Finite(p.required)},
+                        {"actual", Finite(p.actual)},
+                        {"relation", p.at_least ? ">=" : "<="},
+                        {"holds", p.evaluable() ? nlohmann::ordered_json(p.holds())
+                                                : nlohmann::ordered_json("not_evaluable")}};
+  }
+  summary["theorem"] = {{"verdict", ToString(theorem_result.verdict)},
+                        {"failed_premises", theorem_result.failed_premises},
+                        {"trials_inside_bound", theorem_result.inside},
+                        {"trials_outside_bound", theorem_result.outside},
+                        {"trials_incomplete", theorem_result.incomplete},
+                        {"premises", premises}};
+  // Counted only when the theorem applies: against a bound whose premises
+  // fail, a trial inside it proves nothing.
+  summary["passed"] = applicable ? nlohmann::ordered_json(n_pass) : nullptr;
+  summary["failed"] = applicable ? nlohmann::ordered_json(n_fail) : nullptr;
   summary["numerical_failures"] = n_numerical;
   double worst = 0.0;
   for (const RunResult& r : trial_results)
@@ -901,8 +925,20 @@ void RunUub(const UubArgs& a) {
                     {"baselines", base_wall},
                     {"kd_sweep", sweep_wall}}},
                   {"trial_wall_s", trial_walls}});
+  if (theorem_result.verdict == UubVerdict::kViolated ||
+      theorem_result.verdict == UubVerdict::kInconclusive) {
+    CommandStatus() = 1;
+  }
   if (!a.quiet) {
-    std::cout << "mobman uub: " << n_pass << "/" << c.trials << " trials entered and stayed in "
+    std::cout << "mobman uub: theorem " << ToString(theorem_result.verdict);
+    if (!applicable) {
+      std::cout << " (failed premises: ";
+      for (size_t i = 0; i < theorem_result.failed_premises.size(); ++i)
+        std::cout << (i ? "; " : "") << theorem_result.failed_premises[i];
+      std::cout << ")";
+    }
+    std::cout << "; " << theorem_result.inside << "/" << c.trials
+              << " trials entered and stayed in "
               << "the bound ||a|| <= " << FormatNumber(bounds.bound_a)
               << " (K_D,min = " << FormatNumber(bounds.kd_min) << ", admissible ||a(0)|| < "
               << FormatNumber(ball) << "); trials " << FormatNumber(trial_wall) << " s wall, total "

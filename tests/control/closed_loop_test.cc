@@ -537,5 +537,43 @@ TEST(ClosedLoop, ANonFiniteSignalStopsTheRunWithAStatus) {
   EXPECT_LE(last, 0.2 + 1e-9);  // nothing recorded past the fault
 }
 
+// The theorem's verdict on crafted numbers: a failing (or unevaluable)
+// premise makes it not_applicable whatever the trials did; with every premise
+// holding, one trial outside the bound makes it violated, a trial that did
+// not complete inconclusive, and only all trials inside give holds.
+TEST(UubTheorem, VerdictFollowsPremisesThenTrials) {
+  const std::vector<UubPremise> ok = {{"kd", "K_D >= K_D,min", 6.875, 10.0, true},
+                                      {"initial_ball", "||a(0)|| in the ball", 2.0, 1.5, false}};
+  const double bound = 1.0, weight_bound = 5.0;
+  const UubTrialOutcome in{true, 0.5, 3.0}, out{true, 1.5, 3.0}, heavy{true, 0.5, 6.0},
+      broken{false, 0.0, 0.0};
+  EXPECT_EQ(EvaluateUubTheorem(ok, {in, in}, bound, weight_bound).verdict, UubVerdict::kHolds);
+  const UubTheoremResult v = EvaluateUubTheorem(ok, {in, out}, bound, weight_bound);
+  EXPECT_EQ(v.verdict, UubVerdict::kViolated);
+  EXPECT_EQ(v.inside, 1);
+  EXPECT_EQ(v.outside, 1);
+  // The weights' bound counts too.
+  EXPECT_EQ(EvaluateUubTheorem(ok, {heavy}, bound, weight_bound).verdict, UubVerdict::kViolated);
+  EXPECT_EQ(EvaluateUubTheorem(ok, {in, broken}, bound, weight_bound).verdict,
+            UubVerdict::kInconclusive);
+  EXPECT_EQ(EvaluateUubTheorem(ok, {}, bound, weight_bound).verdict, UubVerdict::kInconclusive);
+
+  std::vector<UubPremise> low_kd = ok;
+  low_kd[0].actual = 5.0;  // K_D below K_D,min
+  const UubTheoremResult na = EvaluateUubTheorem(low_kd, {in, out}, bound, weight_bound);
+  EXPECT_EQ(na.verdict, UubVerdict::kNotApplicable);  // even with a trial outside
+  ASSERT_EQ(na.failed_premises.size(), 1u);
+  EXPECT_EQ(na.failed_premises[0], "kd: required >= 6.875, actual 5");
+  std::vector<UubPremise> outside_ball = ok;
+  outside_ball[1].actual = 2.5;  // an initial error outside the admissible ball
+  EXPECT_EQ(EvaluateUubTheorem(outside_ball, {in}, bound, weight_bound).verdict,
+            UubVerdict::kNotApplicable);
+  std::vector<UubPremise> unknown = ok;
+  unknown[0].required = std::numeric_limits<double>::infinity();  // K_D,min without a ball
+  const UubTheoremResult ne = EvaluateUubTheorem(unknown, {in}, bound, weight_bound);
+  EXPECT_EQ(ne.verdict, UubVerdict::kNotApplicable);
+  EXPECT_NE(ne.failed_premises[0].find("cannot be evaluated"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace mobman

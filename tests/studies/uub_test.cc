@@ -126,7 +126,16 @@ TEST(UubStudy, ShortStudyWritesEveryResultAndWarnsWhereTheTheoremDoesNotApply) {
   EXPECT_THAT(r.out, HasSubstr("warning: K_D = 10 < K_D,min"));
   const auto s = nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
   EXPECT_EQ(s["trials"], 3);
-  EXPECT_EQ(s["passed"].get<int>() + s["failed"].get<int>(), 3);
+  // With K_D and K_z far below what eqs. (37)-(38) require, the theorem does
+  // not apply: no trial is counted as passed or failed against its bound.
+  EXPECT_EQ(s["theorem"]["verdict"], "not_applicable");
+  EXPECT_EQ(s["theorem"]["premises"]["kd"]["holds"], false);
+  EXPECT_EQ(s["theorem"]["premises"]["kz"]["holds"], false);
+  EXPECT_THAT(s["theorem"]["failed_premises"][0].get<std::string>(), HasSubstr("kd: required >= "));
+  EXPECT_TRUE(s["passed"].is_null() && s["failed"].is_null());
+  EXPECT_EQ(s["theorem"]["trials_inside_bound"].get<int>() +
+                s["theorem"]["trials_outside_bound"].get<int>(),
+            3);
   ASSERT_EQ(s["per_trial"].size(), 3u);
   for (const auto& t : s["per_trial"]) {
     EXPECT_TRUE(t.contains("bound") && t.contains("ultimate_error") && t.contains("entered_at"));
@@ -146,7 +155,7 @@ TEST(UubStudy, ShortStudyWritesEveryResultAndWarnsWhereTheTheoremDoesNotApply) {
       csv.substr(0, csv.find('\n')),
       "trial,controller,status,payload,mismatch,disturbance,initial_error,in_ball,bound,"
       "ultimate_error,entered_at,settled_at,weight_norm_max,weight_bound,rms_error,peak_error,"
-      "effort_rms,eta_ultimate,rho2_measured,x1_norm_max,pass,steps,rhs_evals");
+      "effort_rms,eta_ultimate,rho2_measured,x1_norm_max,inside_bound,pass,steps,rhs_evals");
   EXPECT_TRUE(s["controllers"].contains("menn") && s["controllers"].contains("pd_gravity"));
 }
 

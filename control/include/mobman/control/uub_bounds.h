@@ -46,6 +46,52 @@ struct UubBounds {
 /// Throws InputError naming the constant if one is out of range.
 UubBounds ComputeUubBounds(const UubConstants& c, double kd, double kz, double k);
 
+/// One premise of the theorem: `actual` must be at least `required`
+/// (at_least), or at most it. A premise with a non-finite number cannot be
+/// evaluated and does not hold.
+struct UubPremise {
+  std::string name;         ///< "kd", "kz", "z_max", "rho2", "x1_ball", "initial_ball"
+  std::string description;  ///< what it states, with the equation
+  double required = 0.0;
+  double actual = 0.0;
+  bool at_least = true;
+  bool evaluable() const;
+  bool holds() const;
+};
+
+/// The theorem's verdict on a set of trials:
+/// - kHolds: every premise holds and every trial ended inside the bound;
+/// - kViolated: every premise holds and a trial ended outside the bound;
+/// - kNotApplicable: a premise fails (or cannot be evaluated): the theorem
+///   guarantees nothing, and no trial is counted as passed or failed;
+/// - kInconclusive: every premise holds, no trial left the bound, but a
+///   trial did not complete (a numerical failure) or there was no trial.
+enum class UubVerdict { kHolds, kViolated, kNotApplicable, kInconclusive };
+const char* ToString(UubVerdict v);
+
+/// What a trial ended with, for the verdict.
+struct UubTrialOutcome {
+  bool completed = false;        ///< the run reached its duration
+  double ultimate_error = 0.0;   ///< sup ||a(t)|| after the transient
+  double ultimate_weight = 0.0;  ///< sup ||Z_hat||_F after the transient
+};
+
+struct UubTheoremResult {
+  UubVerdict verdict = UubVerdict::kNotApplicable;
+  std::vector<UubPremise> premises;
+  std::vector<std::string> failed_premises;  ///< "name: required R, actual A"
+  int trials = 0, inside = 0, outside = 0, incomplete = 0;
+};
+
+/// The verdict of the premises and the trials against the bounds on ||a||
+/// and on the weights (a non-finite weight bound is not checked).
+UubTheoremResult EvaluateUubTheorem(std::vector<UubPremise> premises,
+                                    const std::vector<UubTrialOutcome>& trials, double bound_a,
+                                    double weight_bound);
+
+/// A trial inside both bounds.
+bool InsideUubBounds(const UubTrialOutcome& t, double bound_a, double weight_bound);
+
 }  // namespace mobman
 
 #endif  // MOBMAN_CONTROL_UUB_BOUNDS_H_
