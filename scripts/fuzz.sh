@@ -58,6 +58,12 @@ run_target() {
   local name="$1"
   local corpus="$out/corpus/$name" seed_dir="$out/seeds/$name"
   local artifacts="$out/artifacts/$name/"
+  # The findings of an earlier campaign move to earlier-artifacts/ (kept,
+  # not counted): this campaign's findings are its own.
+  if [ -n "$(find "$artifacts" -type f 2>/dev/null)" ]; then
+    mkdir -p "$out/earlier-artifacts/$name"
+    mv "$artifacts"* "$out/earlier-artifacts/$name/"
+  fi
   mkdir -p "$corpus" "$artifacts"
   rm -rf "$seed_dir"
   mkdir -p "$seed_dir"

@@ -115,6 +115,49 @@ std::vector<std::pair<std::string, int>> JointOrder(const std::string& text) {
   return order;
 }
 
+// The joints' parent -> child graph must have no cycle before urdfdom sees
+// it: urdfdom links parents to children with shared pointers, so a cycle (a
+// joint from a link to itself, a link with two parents, A -> B -> A) leaks
+// the whole model even when it then refuses the file. Joints without both
+// links are left to urdfdom's own messages.
+void CheckJointCycles(const std::string& text, const std::string& where) {
+  TiXmlDocument doc;
+  doc.Parse(text.c_str());
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  if (robot == nullptr) return;
+  std::map<std::string, std::string> parent_of;  // child link -> parent link
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j != nullptr;
+       j = j->NextSiblingElement("joint")) {
+    const TiXmlElement* p = j->FirstChildElement("parent");
+    const TiXmlElement* c = j->FirstChildElement("child");
+    const char* pl = p ? p->Attribute("link") : nullptr;
+    const char* cl = c ? c->Attribute("link") : nullptr;
+    if (pl == nullptr || cl == nullptr) continue;
+    const char* name = j->Attribute("name");
+    const std::string joint = name ? name : "?";
+    if (std::string(pl) == cl) {
+      throw InputError(where + ", line " + std::to_string(j->Row()) + ": joint '" + joint +
+                       "' has link '" + cl +
+                       "' as both its parent and its child; the links must form a tree");
+    }
+    if (!parent_of.emplace(cl, pl).second) {
+      throw InputError(where + ", line " + std::to_string(j->Row()) + ": link '" + cl +
+                       "' is the child of a second joint ('" + joint +
+                       "'); the links must form a tree");
+    }
+  }
+  for (const auto& [start, unused] : parent_of) {
+    std::string at = start;
+    for (size_t steps = 0; parent_of.count(at); ++steps) {
+      at = parent_of.at(at);
+      if (at == start || steps > parent_of.size()) {
+        throw InputError(where + ": the joints make a cycle through link '" + start +
+                         "'; the links must form a tree");
+      }
+    }
+  }
+}
+
 // --- YAML helpers: every read names the file and the key path. -------------
 
 // TinyXML parses nested elements recursively: a file nested some 50000
@@ -460,6 +503,7 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
   // --- URDF ------------------------------------------------------------
   const std::string text = ReadInputFile(urdf_path, "robot file");
   CheckXmlNesting(text, urdf_where);
+  CheckJointCycles(text, urdf_where);
   CollectingHandler handler;
   console_bridge::useOutputHandler(&handler);
   urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
@@ -468,6 +512,19 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
     throw InputError(urdf_where + ": not a valid URDF" +
                      (handler.messages().empty() ? std::string() : ": " + handler.messages()));
   }
+  // urdfdom links the tree with shared pointers from parent to child: a
+  // joint from a link to itself (refused below) makes a cycle that would
+  // never be freed. The links are unlinked when this function leaves.
+  struct Unlink {
+    urdf::ModelInterface* m;
+    ~Unlink() {
+      for (auto& kv : m->links_) {
+        kv.second->child_links.clear();
+        kv.second->child_joints.clear();
+        kv.second->parent_joint.reset();
+      }
+    }
+  } unlink{model.get()};
   robot.name = model->getName();
 
   std::vector<std::string> link_names;

@@ -86,6 +86,32 @@ TEST_F(BadInput, TheNestingCheckAcceptsCommentsAndEmptyElements) {
   EXPECT_EQ(Load(), "no error");
 }
 
+// The links must make one tree: checked before urdfdom builds its model
+// (a cycle there leaked it, under LeakSanitizer) and after.
+TEST_F(BadInput, JointsThatMakeNoTreeAreRefused) {
+  const std::string good = urdf_;
+  auto with_joint = [&](const std::string& parent, const std::string& child) {
+    urdf_ = ReplaceOnce(good, "</robot>",
+                        "<joint name=\"extra\" type=\"fixed\"><parent link=\"" + parent +
+                            "\"/><child link=\"" + child + "\"/></joint></robot>");
+    return Load();
+  };
+  EXPECT_THAT(with_joint("hand", "hand"), HasSubstr("'hand' as both its parent and its child"));
+  EXPECT_THAT(with_joint("forearm", "waist_link"),
+              HasSubstr("link 'waist_link' is the child of a second joint ('extra')"));
+  // Two links that are each other's parent, and nobody else's child.
+  urdf_ = ReplaceOnce(good, "</robot>",
+                      "<link name=\"x\"/><link name=\"y\"/>"
+                      "<joint name=\"xy\" type=\"fixed\"><parent link=\"x\"/>"
+                      "<child link=\"y\"/></joint>"
+                      "<joint name=\"yx\" type=\"fixed\"><parent link=\"y\"/>"
+                      "<child link=\"x\"/></joint></robot>");
+  EXPECT_THAT(Load(), HasSubstr("the joints make a cycle through link"));
+  // A second tree beside the robot: urdfdom finds two roots.
+  urdf_ = ReplaceOnce(good, "</robot>", "<link name=\"island\"/></robot>");
+  EXPECT_THAT(Load(), HasSubstr("not a valid URDF"));
+}
+
 TEST_F(BadInput, RevoluteJointWithoutLimits) {
   urdf_ = ReplaceOnce(
       urdf_, R"(<limit lower="-2.6179939" upper="2.6179939" effort="26.0" velocity="2.0943951"/>)",
