@@ -79,9 +79,10 @@ std::string ResolveRunDirectory(const std::string& dir) {
   if (ec) throw InputError("output directory '" + dir + "': " + ec.message());
   const fs::path name = p.filename().empty() ? p.parent_path().filename() : p.filename();
   const fs::path parent = p.filename().empty() ? p.parent_path().parent_path() : p.parent_path();
-  if (fs::is_symlink(fs::symlink_status(p, ec))) {
+  // parent / name, not p: "link/" with its trailing slash would be followed.
+  if (fs::is_symlink(fs::symlink_status(parent / name, ec))) {
     throw InputError("output directory '" + dir + "' is a symbolic link (to '" +
-                     fs::read_symlink(p, ec).string() +
+                     fs::read_symlink(parent / name, ec).string() +
                      "'); give the directory it points to, or another --out");
   }
   fs::create_directories(parent, ec);

@@ -124,6 +124,10 @@ TEST(SafeOutput, ARunDirectoryThatIsASymlinkIsRefused) {
   std::vector<std::string> args = ShortDemo(dir.file("link"));
   args.push_back("--force");
   ExpectOneLineError(RunMobmanArgv(args), "is a symbolic link");
+  // With a trailing slash too, which makes the system follow the link.
+  args = ShortDemo(dir.file("link") + "/");
+  args.push_back("--force");
+  ExpectOneLineError(RunMobmanArgv(args), "is a symbolic link");
   EXPECT_TRUE(fs::is_empty(dir.file("elsewhere")));
 }
 
