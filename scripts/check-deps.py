@@ -128,9 +128,9 @@ class Dpkg:
         """Packages that installing `roots` installs: the roots and their
         Depends and Pre-Depends, recursively. Of alternatives and virtual
         packages, the ones installed here count (apt takes an installed one)."""
-        seen, todo = set(), [r for r in roots]
-        while todo:
-            p = todo.pop()
+        seen, pending = set(), [r for r in roots]
+        while pending:
+            p = pending.pop()
             if p in seen:
                 continue
             seen.add(p)
@@ -141,7 +141,7 @@ class Dpkg:
                 if not chosen:
                     continue
                 if not any(c in seen for c in chosen):
-                    todo.append(chosen[0])
+                    pending.append(chosen[0])
         return seen
 
     def owner(self, path):

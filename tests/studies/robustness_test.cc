@@ -63,6 +63,12 @@ std::string Edited(const std::string& path, const std::string& from, const std::
   return testing::ReplaceOnce(testing::ReadText(path), from, to);
 }
 
+// `mobman model inspect` at the zero configuration with one robot file
+// replaced (`flag`: --robot or --actuation).
+CommandResult InspectWith(const std::string& flag, const std::string& file) {
+  return RunMobmanArgv({"model", "inspect", flag, file, "--q", "0,0,0,0,0,0,0,0,0,0,0,0"});
+}
+
 // --- no shell ---------------------------------------------------------------
 
 TEST(NoShell, AQuoteInTheRunDirectoryRunsNothingAndTheFiguresAreDrawn) {
@@ -160,9 +166,7 @@ TEST(NoCrash, AJointWhoseChildIsItsParentIsATreeError) {
                                                 "    <parent link=\"hand\"/>\n"
                                                 "    <child link=\"hand\"/>\n"
                                                 "  </joint>\n</robot>"));
-  ExpectOneLineError(
-      RunMobmanArgv({"model", "inspect", "--robot", urdf, "--q", "0,0,0,0,0,0,0,0,0,0,0,0"}),
-      "as both its parent and its child");
+  ExpectOneLineError(InspectWith("--robot", urdf), "as both its parent and its child");
 }
 
 TEST(NoCrash, AHugeMassIsOutOfRange) {
@@ -323,9 +327,7 @@ TEST(Config, ADuplicateKeyIsAnError) {
   // In a robot's actuation file too (the model library's reader).
   const std::string act = dir.file("act.yaml");
   testing::WriteText(act, testing::ReadText(testing::RobotActuation()) + "\npayload:\n  mass: 1\n");
-  ExpectOneLineError(
-      RunMobmanArgv({"model", "inspect", "--actuation", act, "--q", "0,0,0,0,0,0,0,0,0,0,0,0"}),
-      "key 'payload' is given twice");
+  ExpectOneLineError(InspectWith("--actuation", act), "key 'payload' is given twice");
 }
 
 TEST(Config, AnEmptyConfigurationFileIsRefused) {
