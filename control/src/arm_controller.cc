@@ -227,8 +227,12 @@ void ArmController::Compute(const ArmMeasurement& m, const ArmPrepared& p, const
     out->weight_norm = std::hypot(out->norm_w, out->norm_v);
     // Eq. (38); it enters tau_d with a minus sign (docs/control.md), eq. (29).
     const double robust = options_.kz * (out->weight_norm + options_.z_max);
-    out->tau_d += ev.y + robust * p.a;
-    if (xdot) menn_.Derivatives(xm, ev, p.a, xdot + n);  // eqs. (39)-(40)
+    out->tau_d += ev.y + (options_.robust_sign_as_printed ? -robust : robust) * p.a;
+    if (xdot) {
+      menn_.Derivatives(xm, ev, p.a, xdot + n);  // eqs. (39)-(40)
+      // Without adaptation the weights stay; the context units still run.
+      if (!options_.adaptation) std::fill(xdot + n, xdot + n + menn_.sizeW() + menn_.sizeV(), 0.0);
+    }
   } else {
     out->f1_hat = Eigen::VectorXd::Zero(n);
     out->sigma.resize(0);

@@ -95,8 +95,21 @@ const char* ToString(UubVerdict v) {
 }
 
 bool InsideUubBounds(const UubTrialOutcome& t, double bound_a, double weight_bound) {
-  return t.completed && t.ultimate_error <= bound_a &&
+  const double bound = std::isnan(t.bound) ? bound_a : t.bound;
+  return t.completed && t.ultimate_error <= bound &&
          (!std::isfinite(weight_bound) || t.ultimate_weight <= weight_bound);
+}
+
+double TightUltimateBound(double rate, double disturbance, double nu_start, double elapsed) {
+  for (const auto& [v, name] : {std::pair{disturbance, "disturbance"},
+                                std::pair{nu_start, "nu_start"}, std::pair{elapsed, "elapsed"}}) {
+    if (!(v >= 0) || !std::isfinite(v))
+      throw InputError(std::string("tight bound: ") + name + " = " + Num4(v) +
+                       ", expected a finite number >= 0");
+  }
+  if (!(rate > 0)) return std::numeric_limits<double>::infinity();
+  // Comparison lemma on d nu/dt <= -rate nu + ||w||_{M^-1} ([D12]).
+  return nu_start * std::exp(-rate * elapsed) + disturbance / rate;
 }
 
 UubTheoremResult EvaluateUubTheorem(std::vector<UubPremise> premises,

@@ -1,9 +1,11 @@
-# mobman uub: Monte Carlo verification of the UUB bound of the robust MENN
-# arm controller (Section 4.1 of the paper) on the high-fidelity plant.
+# mobman uub: Monte Carlo verification of the UUB claims of the robust MENN
+# controllers (Section 4 of the paper) on the high-fidelity plant: the
+# paper's theorem from its premises, and a tight bound for the arm on a fixed
+# base, the arm on the moving platform and the platform, with negative controls.
 # These are the built-in defaults; docs/uub.md explains every field and
 # docs/control.md the bound. Units SI.
 
-trials: 100                 # Monte Carlo trials
+trials: 100                 # Monte Carlo trials per subsystem
 seed: 1                     # every random draw derives from it
 duration: 10.0              # per trial [s]
 transient: 5.0              # the ultimate error is sup ||a(t)|| for t >= transient [s]
@@ -57,9 +59,12 @@ integrator:                 # CVODE on [plant; controller states]
   atol_u: 1.0e-5
   atol_z: 1.0e-4
   atol_controller: 1.0e-4
+  whole_robot_max_order: 2  # BDF order of the whole robot's runs (2 is A-stable; its lightly
+                            # damped modes held orders 3-5 at microsecond steps)
 
 bounds:                     # constants of eqs. (35)-(37); a number here replaces the estimate
-  pilot_trials: 4
+  pilot_trials: 8           # per plant (fixed base, whole robot); they also set the tight
+                            # bound's disturbance bound W_bar = margin * their sup ||w||
   margin: 1.2               # safety factor on the estimated eps_N and Z_M
   epsilon_n: estimate
   z_m: estimate
@@ -68,3 +73,23 @@ bounds:                     # constants of eqs. (35)-(37); a number here replace
 kd_sweep:
   values: [2.5, 5.0, 10.0, 20.0, 40.0]
   trials: 8                 # the first trials, rerun at each K_D
+
+subsystems: [arm_fixed_base, arm_on_platform, platform]   # the last two: the same whole-robot runs
+
+platform:                   # the whole robot's runs: the platform drives this reference
+  reference:                # segment i holds [v_i, omega_i] from times_i (minimum-jerk ramps)
+    times: [0.0, 3.0, 6.0]
+    v: [0.3, 0.4, 0.2]      # [m/s]
+    omega: [0.0, 0.3, -0.2] # [rad/s]
+    ramp_time: 1.0
+  disturbance: 0.5          # wheel torque disturbance amplitude bound [N m], as plant.disturbance
+  acceleration_filter_time_constant: 0.005   # the MENNs' acceleration estimates [s]
+  controller:               # eqs. (49), (58)
+    k_v: 1500.0
+    k_omega: 150.0
+    kz: 0.05
+    z_max: 20.0
+
+negative_controls:          # deliberately broken loops; the verification must find each violated
+  names: [adaptation_off, robust_sign_as_printed, kd_hundredth, disturbance_beyond_bound]
+  trials: 3                 # the first trials' plants, per control

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""Figures of `mobman uub`: reads series.csv, kd_sweep.csv, trials.csv and
-bounds.json from the run directory given as the only argument and writes
-uub_error_vs_bound.png, uub_kd_sweep.png and uub_controllers.png there."""
+"""Figures of `mobman uub`: reads series.csv, kd_sweep.csv, trials.csv,
+negative_controls.csv and bounds.json from the run directory given as the
+only argument and writes uub_error_vs_bound.png, uub_kd_sweep.png,
+uub_controllers.png and uub_tight_bound.png there."""
 import json
 import math
 import os
@@ -44,6 +45,8 @@ def main():
     sweep = rows(os.path.join(run, "kd_sweep.csv"))
     kd = [num(r["kd"]) for r in sweep]
     fig, ax = plt.subplots(figsize=(6, 4.5))
+    if not kd:
+        ax.text(0.5, 0.5, "no K_D sweep in this run", ha="center", va="center")
     ax.loglog(kd, [num(r["bound"]) for r in sweep], "k--o", label="bound (theorem)")
     ax.loglog(kd, [num(r["ultimate_error_max"]) for r in sweep], "r-s",
               label="measured, max over trials")
@@ -59,7 +62,8 @@ def main():
     plt.close(fig)
 
     # Tracking RMS per controller on the same trials.
-    trials = rows(os.path.join(run, "trials.csv"))
+    all_rows = rows(os.path.join(run, "trials.csv"))
+    trials = [r for r in all_rows if r["subsystem"] == "arm_fixed_base"]
     names = []
     for r in trials:
         if r["controller"] not in names:
@@ -74,6 +78,39 @@ def main():
     ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
     save(fig, os.path.join(run, "uub_controllers.png"))
+    plt.close(fig)
+
+    # The tight bound: each trial's ultimate error in the energy metric
+    # against its bound, per subsystem, and the negative controls.
+    negative = rows(os.path.join(run, "negative_controls.csv"))
+    fig, ax = plt.subplots(figsize=(7, 5))
+    markers = {"arm_fixed_base": "o", "arm_on_platform": "s", "platform": "^"}
+    top = 0.0
+    for sub, marker in markers.items():
+        rs = [r for r in all_rows if r["subsystem"] == sub and r["status"] == "ok"
+              and math.isfinite(num(r["tight_bound"]))]
+        if not rs:
+            continue
+        b = [num(r["tight_bound"]) for r in rs]
+        e = [num(r["tight_error"]) for r in rs]
+        top = max([top] + b + e)
+        ax.scatter(b, e, marker=marker, s=18, label=sub)
+    for name in sorted({r["negative_control"] for r in negative}):
+        rs = [r for r in negative if r["negative_control"] == name and r["status"] == "ok"]
+        b = [num(r["tight_bound"]) for r in rs]
+        e = [num(r["tight_error"]) for r in rs]
+        top = max([top] + b + e)
+        ax.scatter(b, e, marker="x", s=30, label="negative control: " + name)
+    if top > 0:
+        ax.plot([0, top], [0, top], "k--", lw=0.8, label="error = bound")
+        ax.plot([0, top], [0, 0.1 * top], "k:", lw=0.8, label="error = bound / 10")
+    ax.set_xlabel("tight bound on sup ||x||_M after the transient")
+    ax.set_ylabel("measured sup ||x||_M after the transient")
+    ax.set_title("Tight bound per trial (below the dashed line: inside)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    save(fig, os.path.join(run, "uub_tight_bound.png"))
     plt.close(fig)
 
 

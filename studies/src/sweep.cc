@@ -78,7 +78,9 @@ std::vector<std::string> DefaultMetrics(const std::string& study) {
           "failed",
           "numerical_failures",
           "worst_ultimate_error_over_bound",
-          "theorem.verdict"};
+          "theorem.verdict",
+          "subsystems.arm_fixed_base.verdict",
+          "negative_controls_detected"};
 }
 
 // Writes value at the dotted key of root (creating maps on the way).

@@ -16,6 +16,7 @@
 
 #include "commands.h"
 #include "mobman/control/closed_loop.h"
+#include "mobman/control/platform_controller.h"
 #include "mobman/control/uub_bounds.h"
 #include "mobman/model/input_limits.h"
 #include "mobman/model/nominal_model.h"
@@ -32,7 +33,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // --- one closed-loop run ------------------------------------------------------
 
-enum class RunKind { kPilot, kTrial, kSweep };
+enum class RunKind { kPilot, kTrial, kSweep, kNegative };
 
 const char* KindName(RunKind k) {
   switch (k) {
@@ -42,6 +43,8 @@ const char* KindName(RunKind k) {
       return "trial";
     case RunKind::kSweep:
       return "kd_sweep";
+    case RunKind::kNegative:
+      return "negative_control";
   }
   return "?";
 }
@@ -56,6 +59,9 @@ struct Draw {
   Eigen::VectorXd error_direction;  // unit vector of a(0)
   double error_radius_fraction = 0.0;
   double max_relative_mismatch = 0.0;
+  // The wheels' disturbance torques (the mobile plant), drawn last.
+  Eigen::Vector2d wheel_amplitude = Eigen::Vector2d::Zero(),
+                  wheel_frequency = Eigen::Vector2d::Zero(), wheel_phase = Eigen::Vector2d::Zero();
 };
 
 Draw MakeDraw(const UubConfig& c, const RobotDescription& robot, int n, std::uint64_t stream,
@@ -73,21 +79,25 @@ Draw MakeDraw(const UubConfig& c, const RobotDescription& robot, int n, std::uin
   d.payload = c.payload_min + (c.payload_max - c.payload_min) * unit(rng);
   for (size_t i = 0; i < robot.links.size(); ++i) d.link_factor.push_back(factor(d));
   for (size_t i = 0; i < 6 * robot.motors.size(); ++i) d.motor_factor.push_back(factor(d));
+  const auto sine = [&](double amplitude, double* a, double* f, double* phi) {
+    *a = amplitude * (0.5 + 0.5 * unit(rng));
+    *f = c.disturbance_frequency_min +
+         (c.disturbance_frequency_max - c.disturbance_frequency_min) * unit(rng);
+    *phi = 2 * M_PI * unit(rng);
+  };
   d.dist_amplitude.resize(n);
   d.dist_frequency.resize(n);
   d.dist_phase.resize(n);
-  for (int i = 0; i < n; ++i) {
-    d.dist_amplitude[i] = c.disturbance * (0.5 + 0.5 * unit(rng));
-    d.dist_frequency[i] = c.disturbance_frequency_min +
-                          (c.disturbance_frequency_max - c.disturbance_frequency_min) * unit(rng);
-    d.dist_phase[i] = 2 * M_PI * unit(rng);
-  }
+  for (int i = 0; i < n; ++i)
+    sine(c.disturbance, &d.dist_amplitude[i], &d.dist_frequency[i], &d.dist_phase[i]);
   std::normal_distribution<double> normal;
   d.error_direction.resize(n);
   for (int i = 0; i < n; ++i) d.error_direction[i] = normal(rng);
   d.error_direction.normalize();
   // Uniform in the n-ball: radius fraction u^(1/n).
   d.error_radius_fraction = std::pow(unit(rng), 1.0 / n);
+  for (int k = 0; k < 2; ++k)
+    sine(c.wheel_disturbance, &d.wheel_amplitude[k], &d.wheel_frequency[k], &d.wheel_phase[k]);
   return d;
 }
 
@@ -111,29 +121,67 @@ RobotDescription TrueRobot(const RobotDescription& nominal, const Draw& d) {
   return r;
 }
 
-// tau_d,i(t) = A_i sin(2 pi f_i t + phi_i) on the arm joints (the Lemma's tau_d).
+// tau_d,i(t) = A_i sin(2 pi f_i t + phi_i) on the arm joints (the Lemma's
+// tau_d), times `scale`; on the mobile plant also on the two wheels.
 class SineDisturbance : public DisturbanceLaw {
  public:
-  SineDisturbance(const Draw& d, int n_motors) : d_(d), n_motors_(n_motors) {}
+  SineDisturbance(const Draw& d, int n_motors, double scale)
+      : d_(d), n_motors_(n_motors), scale_(scale) {}
   void Compute(double t, Eigen::VectorXd* tau) const override {
     tau->setZero(n_motors_);
-    for (int i = 0; i < d_.dist_amplitude.size(); ++i)
-      (*tau)[i] =
-          d_.dist_amplitude[i] * std::sin(2 * M_PI * d_.dist_frequency[i] * t + d_.dist_phase[i]);
+    const int n = static_cast<int>(d_.dist_amplitude.size());
+    for (int i = 0; i < n; ++i)
+      (*tau)[i] = scale_ * d_.dist_amplitude[i] *
+                  std::sin(2 * M_PI * d_.dist_frequency[i] * t + d_.dist_phase[i]);
+    for (int k = 0; k < 2 && n + k < n_motors_; ++k)
+      (*tau)[n + k] = scale_ * d_.wheel_amplitude[k] *
+                      std::sin(2 * M_PI * d_.wheel_frequency[k] * t + d_.wheel_phase[k]);
   }
 
  private:
   const Draw& d_;
   int n_motors_;
+  double scale_;
 };
+
+// Which plant a run simulates: the arm on a fixed base, or the whole robot
+// (arm and platform controllers together; its runs give the arm_on_platform
+// and the platform rows).
+enum class Plantform { kFixedBase, kMobile };
 
 struct RunSpec {
   RunKind kind = RunKind::kTrial;
+  Plantform plantform = Plantform::kFixedBase;
   int index = 0;  // trial (or pilot) number
   ArmLaw law = ArmLaw::kMenn;
   double kd = 0.0;
   double initial_error = 0.0;  // ||a(0)|| [rad/s]
   double bound = kInf;         // ultimate bound on ||a|| used for entered_at
+  // Deliberate breakage (negative controls); the defaults are the design.
+  bool adaptation = true;
+  bool robust_sign_as_printed = false;
+  double disturbance_scale = 1.0;
+  std::optional<double> payload;  // replaces the drawn payload
+  std::string negative_control;   // its name, empty for the design
+};
+
+// The tight bound's measurements of one controlled error (docs/control.md,
+// Section 4b), from t_w = transient / 2 on: sup ||w||_{M^-1} of the lumped
+// disturbance, sup lambda_max(M), the energy norm ||.||_M at t_w and its sup
+// after the transient, and the largest skew-symmetry residual of dM/dt - 2 C
+// per ||a||^2 [N m s/rad] (the arm; the platform's M is constant).
+struct TightMeasure {
+  double w_sup = 0.0, lambda_max_sup = 0.0, lambda_min_inf = kInf;
+  double nu_tw = kNaN, nu_ultimate = 0.0, skew_residual = 0.0;
+  void Add(double t, double t_w, double transient, double nu, double w_m, double lmin,
+           double lmax) {
+    if (t < t_w) return;
+    w_sup = std::max(w_sup, w_m);
+    lambda_max_sup = std::max(lambda_max_sup, lmax);
+    lambda_min_inf = std::min(lambda_min_inf, lmin);
+    if (std::isnan(nu_tw)) nu_tw = nu;
+    if (t >= transient) nu_ultimate = std::max(nu_ultimate, nu);
+  }
 };
 
 struct RunResult {
@@ -146,6 +194,12 @@ struct RunResult {
   double rms_error = kNaN, peak_error = kNaN, effort_rms = kNaN;
   double eta_ultimate = 0.0, rho2_measured = 0.0, x1_norm_max = 0.0, a_max = 0.0;
   double inertia_condition = 1.0;
+  TightMeasure arm_tight;
+  // The platform controller (mobile runs): ||e_v|| after the transient, its
+  // RMS, the tight bound's measurements with Mv0_bar.
+  double ev_ultimate = kNaN, ev_rms = kNaN;
+  TightMeasure platform_tight;
+  double platform_rate = 0.0;  // alpha_v of the design with this run's Mv0_bar [1/s]
   double wall_s = 0.0, t_end = 0.0;
   long steps = 0, rhs_evals = 0;
   // series (trials flagged for it) and pilot data
@@ -168,28 +222,79 @@ ArmReference MakeReference(const UubConfig& c) {
   return r;
 }
 
+VelocityReference MakePlatformReference(const UubConfig& c) {
+  VelocityReference r;
+  r.times = c.platform_times;
+  for (size_t i = 0; i < c.platform_v.size(); ++i)
+    r.values.emplace_back(c.platform_v[i], c.platform_omega[i]);
+  r.ramp_time = c.platform_ramp_time;
+  return r;
+}
+
+// The damping the platform design gives e_v in the energy metric of Mv0_bar:
+// alpha_v = lambda_min(Mv0^-1/2 K_min Mv0^-1/2), K_min = diag(k_v, k_omega) +
+// (K_z z_max + 1) I (eqs. 49, 58 with ||Z_hat|| >= 0).
+double PlatformDampingRate(const PlatformControllerOptions& o, const Eigen::Matrix2d& Mv0) {
+  const double robust = o.kz * o.z_max + 1.0;
+  Eigen::Matrix2d K = Eigen::Vector2d(o.k_v + robust, o.k_omega + robust).asDiagonal();
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix2d> g(K, Mv0, Eigen::EigenvaluesOnly);
+  return g.eigenvalues().minCoeff();
+}
+
+// The nominal platform model of the controller: Mv_bar and E of the nominal
+// robot (no payload) at the run's initial posture, never of the true plant.
+NominalPlatformModel NominalPlatform(const RobotDescription& robot, const Eigen::VectorXd& q0) {
+  Plant nominal_plant(robot);
+  SimTK::State s = nominal_plant.defaultState();
+  nominal_plant.setConfiguration(s, q0);
+  nominal_plant.system().realize(s, SimTK::Stage::Velocity);
+  return MakeNominalPlatformModel(nominal_plant, s);
+}
+
 RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription& robot,
                  const NominalArmModel& nominal, bool keep_series) {
   const auto start = std::chrono::steady_clock::now();
   RunResult res;
   const int n = nominal.n();
-  const std::uint64_t stream = spec.kind == RunKind::kPilot ? 1 : 0;
+  const bool mobile = spec.plantform == Plantform::kMobile;
+  // Pilots draw from stream 1, the mobile plant's runs from 2 and 3.
+  const std::uint64_t stream = (spec.kind == RunKind::kPilot ? 1 : 0) + (mobile ? 2 : 0);
   const Draw d = MakeDraw(c, robot, n, stream, spec.index);
-  res.payload = d.payload;
+  res.payload = spec.payload ? *spec.payload : d.payload;
   res.mismatch = d.max_relative_mismatch;
-  res.disturbance = d.dist_amplitude.norm();
+  res.disturbance = spec.disturbance_scale * d.dist_amplitude.norm();
   const RobotDescription truth = TrueRobot(robot, d);
   PlantOptions po;
-  po.fixed_base = true;
-  po.payload_mass = d.payload;
+  po.fixed_base = !mobile;
+  po.payload_mass = res.payload;
   Plant plant(truth, po);
-  SineDisturbance disturbance(d, plant.numMotors());
+  SineDisturbance disturbance(d, plant.numMotors(), spec.disturbance_scale);
   plant.setDisturbanceLaw(&disturbance);
   ArmControllerOptions co = c.controller;
   co.law = spec.law;
   co.kd = spec.kd;
+  co.adaptation = spec.adaptation;
+  co.robust_sign_as_printed = spec.robust_sign_as_printed;
   const ArmReference ref = MakeReference(c);
-  const ArmController ctrl(nominal, co, ref, false);
+  const ArmController ctrl(nominal, co, ref, mobile);
+  // Initial state: at rest with q(0) = q_d(0) - e(0), a(0) = Lambda e(0).
+  Eigen::VectorXd qd0, qdd0, qref0;
+  ref.Evaluate(0.0, &qref0, &qd0, &qdd0);
+  const Eigen::VectorXd e0 = d.error_direction * (spec.initial_error / co.lambda);
+  Eigen::VectorXd q0 = Eigen::VectorXd::Zero(plant.numCoordinates());
+  Eigen::VectorXd nu0 = Eigen::VectorXd::Zero(plant.numSpeeds());
+  q0.tail(n) = qref0 - e0;
+  nu0.tail(n) = qd0;
+  std::unique_ptr<PlatformController> platform;
+  const VelocityReference vref = MakePlatformReference(c);
+  Eigen::Matrix2d Mv0 = Eigen::Matrix2d::Identity();
+  double platform_rate = 0.0;
+  if (mobile) {
+    const NominalPlatformModel np = NominalPlatform(robot, q0);
+    Mv0 = np.Mv_bar;
+    platform_rate = PlatformDampingRate(c.platform_controller, Mv0);
+    platform = std::make_unique<PlatformController>(np, c.platform_controller, vref, n);
+  }
   ClosedLoopOptions lo;
   lo.integrator.rtol = c.rtol;
   lo.integrator.atol_q = c.atol_q;
@@ -198,30 +303,41 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
   lo.atol_controller = c.atol_controller;
   lo.sample_rate = c.sample_rate;
   lo.record_interval = c.record_interval;
-  ClosedLoop loop(plant, &ctrl, nullptr, lo);
-  // Initial state: at rest with q(0) = q_d(0) - e(0), a(0) = Lambda e(0).
-  Eigen::VectorXd qd0, qdd0, qref0;
-  ref.Evaluate(0.0, &qref0, &qd0, &qdd0);
-  const Eigen::VectorXd e0 = d.error_direction * (spec.initial_error / co.lambda);
+  lo.acceleration_filter_time_constant = c.acceleration_filter_time_constant;
   SimTK::State s = plant.defaultState();
-  plant.setConfiguration(s, qref0 - e0);
-  plant.setSpeeds(s, qd0);
+  plant.setConfiguration(s, q0);
+  plant.setSpeeds(s, nu0);
   plant.system().realize(s, SimTK::Stage::Velocity);
+  if (mobile) {
+    // As in navigate (docs/navigation.md): the wheels' and rotors' tolerances
+    // scaled by how much faster they turn, and an A-stable BDF order.
+    lo.integrator.atol_scale = plant.toleranceScales(s);
+    lo.integrator.max_order = c.whole_robot_max_order;
+  }
+  ClosedLoop loop(plant, &ctrl, platform.get(), lo);
   Eigen::VectorXd x0 = loop.initialState(s, static_cast<std::uint64_t>(c.seed));
-  // The arm holds its start under control before the trial: the currents
-  // start at I_ad(0) (the first n controller states, the I_ad filter).
-  plant.setCurrents(s, x0.head(n));
+  // The robot holds its start under control before the trial: the currents
+  // start at their desired values (the first controller states are the
+  // filters of I_ad, then of the wheels' i_d).
+  plant.setCurrents(s, x0.head(plant.numMotors()));
   plant.system().realize(s, SimTK::Stage::Velocity);
   x0 = loop.initialState(s, static_cast<std::uint64_t>(c.seed));
-  if (spec.law == ArmLaw::kMenn && spec.kind == RunKind::kPilot) {
+  if (spec.law == ArmLaw::kMenn && spec.kind == RunKind::kPilot && !mobile) {
     const Menn& net = *ctrl.menn();
     res.v0 = net.V(x0.data() + (x0.size() - ctrl.numSlow())).eval();
   }
   // True motor constants for the measured ||f2 - f2_hat|| (eq. 20).
   std::vector<Motor> true_motors(plant.motors().begin(), plant.motors().begin() + n);
   const Eigen::VectorXd k1_nominal = nominal.torquePerAmpere();
+  // The damping the design gives a ([D4], [D5]): K_D plus the robust term's
+  // K_z (||Z_hat||_F + z_max) for the MENN law (with its corrected sign).
+  const auto design_damping = [&](double weight_norm) {
+    return spec.kd +
+           (spec.law == ArmLaw::kMenn ? c.controller.kz * (weight_norm + c.controller.z_max) : 0.0);
+  };
+  const double t_w = 0.5 * c.transient;
   std::vector<std::pair<double, double>> norm_a;  // (t, ||a||) for settled_at
-  double sum_e2 = 0.0, sum_u2 = 0.0;
+  double sum_e2 = 0.0, sum_u2 = 0.0, sum_ev2 = 0.0;
   long count = 0;
   double last_violation = -1.0;
   double last_t = 0.0;
@@ -229,18 +345,22 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
   res.initial_error = kNaN;
   res.ultimate_error = 0.0;
   res.peak_error = 0.0;
+  if (mobile) res.ev_ultimate = 0.0;
   const auto summary = loop.Run(s, x0, c.duration, [&](const ClosedLoopSample& smp) {
     const ArmOutput& o = smp.arm;
     const double na = o.a.norm(), ne = o.e.norm();
-    for (double v : {na, ne, o.weight_norm}) {
+    const double nev = mobile ? smp.platform.e_v.norm() : 0.0;
+    for (double v : {na, ne, o.weight_norm, nev}) {
       if (!std::isfinite(v)) {
         res.status = "failed: measured signal not finite at t = " + FormatNumber(smp.t) + " s";
         return false;
       }
     }
+    const Eigen::VectorXd q = smp.q.tail(n), qd = smp.nu.tail(n);
     if (std::isnan(res.initial_error)) res.initial_error = na;
     norm_a.emplace_back(smp.t, na);
     sum_e2 += ne * ne;
+    sum_ev2 += nev * nev;
     sum_u2 += smp.voltages.head(n).squaredNorm();
     ++count;
     last_t = smp.t;
@@ -253,6 +373,7 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
       res.peak_error = std::max(res.peak_error, ne);
       res.weight_norm_ultimate = std::max(res.weight_norm_ultimate, o.weight_norm);
       res.eta_ultimate = std::max(res.eta_ultimate, o.eta.norm());
+      if (mobile) res.ev_ultimate = std::max(res.ev_ultimate, nev);
     }
     // ||f2 - f2_hat|| without the derivative-filter part (docs/uub.md).
     Eigen::VectorXd f2t(n);
@@ -262,22 +383,66 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
       f2t[k] =
           (mt.resistance - mn.resistance) * smp.currents[k] +
           (mt.inductance - mn.inductance) * o.i_ad_rate[k] +
-          (mt.gear_ratio * mt.back_emf_constant - mn.gear_ratio * mn.back_emf_constant) * smp.nu[k];
+          (mt.gear_ratio * mt.back_emf_constant - mn.gear_ratio * mn.back_emf_constant) * qd[k];
     }
     res.rho2_measured = std::max(res.rho2_measured, f2t.norm());
-    if (spec.kind == RunKind::kPilot) {
+    const bool pilot_fit = spec.kind == RunKind::kPilot && !mobile;
+    if (!pilot_fit && smp.t < t_w) {
+      if (keep_series) res.series.push_back({smp.t, na, o.weight_norm, ne});
+      return true;
+    }
+    const Eigen::VectorXd udot = plant.forwardDynamics(*smp.state);
+    const Eigen::VectorXd qdd = udot.tail(n);
+    Eigen::VectorXd q_d, qd_d, qdd_d;
+    ref.Evaluate(smp.t, &q_d, &qd_d, &qdd_d);
+    const Eigen::VectorXd adot = (qdd_d - qdd) + co.lambda * (qd_d - qd);
+    const Eigen::MatrixXd M0 = nominal.massMatrix(q);
+    const Eigen::VectorXd c0a = nominal.coriolisTimes(q, qd, o.a);
+    if (smp.t >= t_w) {
+      // [D5] with the design's damping: M_a0 adot = -(k_d(t) I + C_a10) a + w.
+      const Eigen::VectorXd w = M0 * adot + c0a + design_damping(o.weight_norm) * o.a;
+      const Eigen::LLT<Eigen::MatrixXd> llt(M0);
+      const Eigen::VectorXd ev =
+          Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M0, Eigen::EigenvaluesOnly).eigenvalues();
+      res.arm_tight.Add(smp.t, t_w, c.transient, std::sqrt(o.a.dot(M0 * o.a)),
+                        std::sqrt(std::max(0.0, w.dot(llt.solve(w)))), ev.minCoeff(),
+                        ev.maxCoeff());
+      // The skew-symmetry of dM_a0/dt - 2 C_a10 the bound rests on, along
+      // the plant's velocity: |a^T (dM/dt / 2 - C) a| / ||a||^2, which eats
+      // that much of the damping in [D13] (docs/control.md, Section 4b).
+      const double a2 = o.a.squaredNorm();
+      if (a2 > 1e-18) {
+        const double h = 1e-6;
+        const Eigen::MatrixXd Mdot =
+            (nominal.massMatrix(q + h * qd) - nominal.massMatrix(q - h * qd)) / (2 * h);
+        const double skew = std::abs(0.5 * o.a.dot(Mdot * o.a) - o.a.dot(c0a));
+        res.arm_tight.skew_residual = std::max(res.arm_tight.skew_residual, skew / a2);
+      }
+      if (mobile) {
+        // Eqs. (49), (50), (58) with the design's damping:
+        // Mv0 de_v/dt = -K(t) e_v + w_v, K(t) = diag(k_v, k_omega) + (K_z (||Z_hat|| + z_max) + 1)
+        // I.
+        const PlatformControllerOptions& pc = c.platform_controller;
+        const Eigen::Vector2d e_v = smp.platform.e_v;
+        Eigen::Vector2d v_d, vd_dot;
+        vref.Evaluate(smp.t, &v_d, &vd_dot);
+        const Eigen::Vector2d ev_dot = vd_dot - udot.head<2>();
+        const double robust = pc.kz * (smp.platform.weight_norm + pc.z_max) + 1.0;
+        const Eigen::Vector2d K(pc.k_v + robust, pc.k_omega + robust);
+        const Eigen::Vector2d wv = Mv0 * ev_dot + K.cwiseProduct(e_v);
+        const Eigen::Vector2d ev2 =
+            Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(Mv0).eigenvalues();
+        res.platform_tight.Add(smp.t, t_w, c.transient, std::sqrt(e_v.dot(Mv0 * e_v)),
+                               std::sqrt(std::max(0.0, wv.dot(Mv0.ldlt().solve(wv)))),
+                               ev2.minCoeff(), ev2.maxCoeff());
+      }
+    }
+    if (pilot_fit) {
       // Sample of the function the MENN approximates: g = f1 + tau_dist - f1_0, with
       // f1 = M_a0 adot + C_a10 a + K_1,0 I (eq. 10 written with the nominal K_1).
-      const Eigen::VectorXd qdd = plant.forwardDynamics(*smp.state);
-      Eigen::VectorXd q_d, qd_d, qdd_d;
-      ref.Evaluate(smp.t, &q_d, &qd_d, &qdd_d);
-      const Eigen::VectorXd q = smp.q, qd = smp.nu;
-      const Eigen::VectorXd adot = (qdd_d - qdd) + co.lambda * (qd_d - qd);
-      const Eigen::MatrixXd M0 = nominal.massMatrix(q);
       Eigen::VectorXd tau_dist;
       disturbance.Compute(smp.t, &tau_dist);
-      const Eigen::VectorXd f1 = M0 * adot + nominal.coriolisTimes(q, qd, o.a) +
-                                 k1_nominal.cwiseProduct(smp.currents.head(n));
+      const Eigen::VectorXd f1 = M0 * adot + c0a + k1_nominal.cwiseProduct(smp.currents.head(n));
       Eigen::VectorXd ff = o.f1_nominal;
       if (ff.size() != n) ff = Eigen::VectorXd::Zero(n);
       res.fit_target.push_back(f1 + tau_dist.head(n) - ff);
@@ -289,11 +454,13 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
     if (keep_series) res.series.push_back({smp.t, na, o.weight_norm, ne});
     return true;
   });
+  res.platform_rate = platform_rate;
   if (!summary.ok) res.status = "failed: " + summary.message;
   if (lambda_max > 0) res.inertia_condition = std::sqrt(lambda_max / lambda_min);
   if (count > 0) {
     res.rms_error = std::sqrt(sum_e2 / count);
     res.effort_rms = std::sqrt(sum_u2 / count);
+    if (mobile) res.ev_rms = std::sqrt(sum_ev2 / count);
   }
   // Entered the bound after the last sample outside it; never if the last
   // sample is outside or the run stopped early.
@@ -309,6 +476,7 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
       if (v > 2.0 * res.ultimate_error) res.settled_at = t + c.record_interval;
   } else {
     res.ultimate_error = kNaN;
+    res.ev_ultimate = kNaN;
   }
   res.t_end = summary.t_end;
   res.steps = summary.statistics.steps;
@@ -339,9 +507,12 @@ std::vector<RunResult> RunAll(const std::vector<RunSpec>& specs, const UubConfig
         const RunResult& r = results[i];
         std::cout << "  [" << phase << " " << i + 1 << "/" << specs.size() << "] "
                   << KindName(sp.kind) << " " << sp.index << " " << ArmLawName(sp.law) << " K_D "
-                  << FormatNumber(sp.kd) << ": ultimate |a| " << FormatNumber(r.ultimate_error)
-                  << ", rms |e| " << FormatNumber(r.rms_error) << ", " << FormatNumber(r.wall_s)
-                  << " s" << (r.status == "ok" ? "" : "  " + r.status) << std::endl;
+                  << FormatNumber(sp.kd)
+                  << (sp.plantform == Plantform::kMobile ? " (whole robot)" : "")
+                  << (sp.negative_control.empty() ? "" : " " + sp.negative_control)
+                  << ": ultimate |a| " << FormatNumber(r.ultimate_error) << ", rms |e| "
+                  << FormatNumber(r.rms_error) << ", " << FormatNumber(r.wall_s) << " s"
+                  << (r.status == "ok" ? "" : "  " + r.status) << std::endl;
       }
     }
   };
@@ -491,6 +662,144 @@ nlohmann::ordered_json Finite(double v) {
   return nullptr;
 }
 
+// --- the tight bound (docs/control.md, Section 4b) ------------------------------
+
+const std::vector<std::string>& NegativeControlNames() {
+  static const std::vector<std::string> names = {"adaptation_off", "robust_sign_as_printed",
+                                                 "kd_hundredth", "disturbance_beyond_bound"};
+  return names;
+}
+
+std::string NegativeControlDescription(const std::string& name) {
+  if (name == "adaptation_off")
+    return "the tuning laws (39)-(40) off (weights stay at W = 0) with the largest payload";
+  if (name == "robust_sign_as_printed")
+    return "the robust term with the sign printed in eq. (15) (+gamma_1: anti-damping)";
+  if (name == "kd_hundredth") return "K_D a hundred times smaller than designed";
+  if (name == "disturbance_beyond_bound")
+    return "joint disturbances 20 times the assumed amplitude (plant.disturbance), beyond the "
+           "disturbance bound W_bar";
+  return "?";
+}
+
+// Breaks the run as the negative control `name` says.
+void ApplyNegativeControl(const std::string& name, const UubConfig& c, RunSpec* s) {
+  if (name == "adaptation_off") {
+    s->adaptation = false;
+    s->payload = c.payload_max;
+  } else if (name == "robust_sign_as_printed") {
+    s->robust_sign_as_printed = true;
+  } else if (name == "kd_hundredth") {
+    s->kd = c.controller.kd / 100.0;
+  } else if (name == "disturbance_beyond_bound") {
+    s->disturbance_scale = 20.0;
+  } else {
+    throw InputError("uub: unknown negative control '" + name + "'");
+  }
+}
+
+// One subsystem's tight bound, premises and verdict.
+struct TightSubsystem {
+  std::string name;
+  double disturbance_bound = kNaN;  // W_bar = margin * the pilots' sup ||w||_{M^-1}
+  int pilots_completed = 0;
+  std::vector<double> rate, bound, error, tightness;  // per trial (NaN if incomplete)
+  UubTheoremResult result;
+  int passed = 0;
+  int beyond_disturbance_bound = 0;  // trials whose sup ||w|| exceeded W_bar
+  double tightness_median = kNaN, tightness_min = kNaN, tightness_max = kNaN;
+};
+
+double Median(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+// The arm's rate is the design's damping over sup lambda_max(M_a0) of the
+// trial; the platform's, lambda_min(Mv0^-1/2 K_min Mv0^-1/2) of the run.
+TightSubsystem EvaluateTight(const std::string& name, const std::vector<RunResult>& pilots,
+                             const std::vector<RunResult>& trials, const UubConfig& c,
+                             double arm_damping, bool platform) {
+  TightSubsystem t;
+  t.name = name;
+  const auto measure = [&](const RunResult& r) -> const TightMeasure& {
+    return platform ? r.platform_tight : r.arm_tight;
+  };
+  double w_pilots = 0.0;
+  for (const RunResult& p : pilots) {
+    if (p.status != "ok") continue;
+    ++t.pilots_completed;
+    w_pilots = std::max(w_pilots, measure(p).w_sup);
+  }
+  if (t.pilots_completed > 0) t.disturbance_bound = c.margin * w_pilots;
+  const double elapsed = c.transient - 0.5 * c.transient;
+  double rate_min = kInf, lambda_min = kInf, skew_max = 0.0;
+  std::vector<UubTrialOutcome> outcomes;
+  for (const RunResult& r : trials) {
+    const TightMeasure& m = measure(r);
+    const bool ok = r.status == "ok" && std::isfinite(m.nu_tw);
+    double rate = kNaN, bound = kNaN, error = kNaN;
+    if (ok) {
+      // A skew residual s ||a||^2 takes s from the damping ([D13]).
+      rate = platform ? r.platform_rate : (arm_damping - m.skew_residual) / m.lambda_max_sup;
+      rate_min = std::min(rate_min, rate);
+      lambda_min = std::min(lambda_min, m.lambda_min_inf);
+      skew_max = std::max(skew_max, m.skew_residual);
+      error = m.nu_ultimate;
+      t.beyond_disturbance_bound += m.w_sup > t.disturbance_bound;
+      if (std::isfinite(t.disturbance_bound))
+        bound = TightUltimateBound(rate, t.disturbance_bound, m.nu_tw, elapsed);
+    }
+    t.rate.push_back(rate);
+    t.bound.push_back(bound);
+    t.error.push_back(error);
+    t.tightness.push_back(error / bound);
+    outcomes.push_back({ok, error, 0.0, std::isfinite(bound) ? bound : kInf});
+  }
+  std::vector<UubPremise> premises = {
+      {"pilots", "pilot runs completed, for the disturbance bound W_bar", 1.0,
+       double(t.pilots_completed), true},
+      {"damping", "the design's damping rate in the energy metric (> 0) [1/s]", 1e-12, rate_min,
+       true},
+      {"inertia", "M positive definite along the trials (smallest eigenvalue)", 1e-12, lambda_min,
+       true}};
+  if (!platform) {
+    premises.push_back({"skew_symmetry",
+                        "dM_a0/dt - 2 C_a10 skew-symmetric along the trials: the largest "
+                        "|a^T (dM/dt / 2 - C) a| / ||a||^2 at most 1 % of the damping "
+                        "K_D + K_z z_max [N m s/rad]",
+                        0.01 * arm_damping, skew_max, false});
+  }
+  if (trials.empty()) premises[1].actual = premises[2].actual = kNaN;
+  t.result = EvaluateUubTheorem(premises, outcomes, kInf, kInf);
+  t.passed = t.result.verdict == UubVerdict::kNotApplicable ? 0 : t.result.inside;
+  t.tightness_median = Median(t.tightness);
+  for (double v : t.tightness) {
+    if (!std::isfinite(v)) continue;
+    t.tightness_min = std::isnan(t.tightness_min) ? v : std::min(t.tightness_min, v);
+    t.tightness_max = std::isnan(t.tightness_max) ? v : std::max(t.tightness_max, v);
+  }
+  return t;
+}
+
+nlohmann::ordered_json PremisesJson(const std::vector<UubPremise>& ps) {
+  nlohmann::ordered_json premises = nlohmann::ordered_json::object();
+  for (const UubPremise& p : ps) {
+    premises[p.name] = {{"description", p.description},
+                        {"required", p.required},
+                        {"actual", p.actual},
+                        {"relation", p.at_least ? ">=" : "<="},
+                        {"holds", p.evaluable() ? nlohmann::ordered_json(p.holds())
+                                                : nlohmann::ordered_json("not_evaluable")}};
+    if (!std::isfinite(p.required)) premises[p.name]["required"] = nullptr;
+    if (!std::isfinite(p.actual)) premises[p.name]["actual"] = nullptr;
+  }
+  return premises;
+}
+
 // --- command ------------------------------------------------------------------
 
 struct UubArgs {
@@ -577,14 +886,31 @@ void RunUub(const UubArgs& a) {
         {"atol_q", c.atol_q},
         {"atol_u", c.atol_u},
         {"atol_z", c.atol_z},
-        {"atol_controller", c.atol_controller}}},
+        {"atol_controller", c.atol_controller},
+        {"whole_robot_max_order", c.whole_robot_max_order}}},
       {"bounds",
        {{"pilot_trials", c.pilot_trials},
         {"margin", c.margin},
         {"epsilon_n", c.epsilon_n ? nlohmann::ordered_json(*c.epsilon_n) : "estimated"},
         {"z_m", c.z_m ? nlohmann::ordered_json(*c.z_m) : "estimated"},
         {"r_x", c.r_x ? nlohmann::ordered_json(*c.r_x) : "estimated"}}},
-      {"kd_sweep", {{"values", c.kd_sweep}, {"trials", c.kd_sweep_trials}}}};
+      {"kd_sweep", {{"values", c.kd_sweep}, {"trials", c.kd_sweep_trials}}},
+      {"subsystems", c.subsystems},
+      {"platform",
+       {{"reference",
+         {{"times", c.platform_times},
+          {"v", c.platform_v},
+          {"omega", c.platform_omega},
+          {"ramp_time", c.platform_ramp_time}}},
+        {"disturbance", c.wheel_disturbance},
+        {"acceleration_filter_time_constant", c.acceleration_filter_time_constant},
+        {"controller",
+         {{"k_v", c.platform_controller.k_v},
+          {"k_omega", c.platform_controller.k_omega},
+          {"kz", c.platform_controller.kz},
+          {"z_max", c.platform_controller.z_max}}}}},
+      {"negative_controls",
+       {{"names", c.negative_controls}, {"trials", c.negative_control_trials}}}};
   WriteJson(dir + "/config.json", config);
   if (!a.quiet) {
     std::cout << "mobman uub: " << c.trials << " trials of " << FormatNumber(c.duration)
@@ -671,6 +997,78 @@ void RunUub(const UubArgs& a) {
   const double sweep_wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_phase).count();
 
+  // Phase 3: the whole robot (pilots, then trials): the arm on the moving
+  // platform and the platform controller, each against its tight bound.
+  const bool want_mobile = std::count(c.subsystems.begin(), c.subsystems.end(), "arm_on_platform") +
+                               std::count(c.subsystems.begin(), c.subsystems.end(), "platform") >
+                           0;
+  std::vector<RunSpec> mobile_pilots, mobile_trials;
+  if (want_mobile) {
+    for (const RunSpec& p : pilots) {
+      RunSpec m = p;
+      m.plantform = Plantform::kMobile;
+      mobile_pilots.push_back(m);
+    }
+    for (int i = 0; i < c.trials; ++i) {
+      const Draw d = MakeDraw(c, robot, n, 2, i);
+      RunSpec m;
+      m.plantform = Plantform::kMobile;
+      m.index = i;
+      m.kd = c.controller.kd;
+      m.initial_error = c.initial_error_scale * ball * d.error_radius_fraction;
+      m.bound = bounds.bound_a;
+      mobile_trials.push_back(m);
+    }
+  }
+  t_phase = std::chrono::steady_clock::now();
+  const std::vector<RunResult> mobile_pilot_results =
+      RunAll(mobile_pilots, c, robot, nominal, a.jobs, a.quiet, "whole-robot pilots");
+  const std::vector<RunResult> mobile_results =
+      RunAll(mobile_trials, c, robot, nominal, a.jobs, a.quiet, "whole-robot trials");
+  const double mobile_wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_phase).count();
+
+  // Phase 4: the negative controls, on the first trials' plants.
+  std::vector<RunSpec> negative_runs;
+  for (const std::string& name : c.negative_controls) {
+    for (int i = 0; i < std::min(c.negative_control_trials, c.trials); ++i) {
+      RunSpec s = trials[i];
+      s.kind = RunKind::kNegative;
+      s.negative_control = name;
+      s.bound = kInf;
+      ApplyNegativeControl(name, c, &s);
+      negative_runs.push_back(s);
+    }
+  }
+  t_phase = std::chrono::steady_clock::now();
+  const std::vector<RunResult> negative_results =
+      RunAll(negative_runs, c, robot, nominal, a.jobs, a.quiet, "negative controls");
+  const double negative_wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_phase).count();
+
+  // --- the tight bound of every subsystem (docs/control.md, Section 4b) ---
+  const double arm_damping = c.controller.kd + c.controller.kz * c.controller.z_max;
+  const TightSubsystem arm_fixed =
+      EvaluateTight("arm_fixed_base", pilot_results, trial_results, c, arm_damping, false);
+  std::vector<TightSubsystem> subsystems = {arm_fixed};
+  if (want_mobile) {
+    for (const char* name : {"arm_on_platform", "platform"}) {
+      if (std::count(c.subsystems.begin(), c.subsystems.end(), name) == 0) continue;
+      subsystems.push_back(EvaluateTight(name, mobile_pilot_results, mobile_results, c, arm_damping,
+                                         std::string(name) == "platform"));
+    }
+  }
+  // A negative control is judged against the design's bound: the disturbance
+  // bound of the design's pilots and the design's damping.
+  std::vector<TightSubsystem> negatives;
+  for (size_t k = 0; k < c.negative_controls.size(); ++k) {
+    const int per = std::min(c.negative_control_trials, c.trials);
+    const std::vector<RunResult> rs(negative_results.begin() + k * per,
+                                    negative_results.begin() + (k + 1) * per);
+    negatives.push_back(
+        EvaluateTight(c.negative_controls[k], pilot_results, rs, c, arm_damping, false));
+  }
+
   // --- the theorem's verdict from its premises ---
   const double weight_bound = K.z_m + bounds.bound_z;  // ||Z_hat|| <= Z_M + ||Z_tilde||
   // The premises measured on the trials: rho_2 >= ||f2_tilde|| (eq. 41),
@@ -708,30 +1106,47 @@ void RunUub(const UubArgs& a) {
   // --- outputs ---
   CsvWriter csv(
       dir + "/trials.csv",
-      {"trial",        "controller",    "status",          "payload",       "mismatch",
-       "disturbance",  "initial_error", "in_ball",         "bound",         "ultimate_error",
-       "entered_at",   "settled_at",    "weight_norm_max", "weight_bound",  "rms_error",
-       "peak_error",   "effort_rms",    "eta_ultimate",    "rho2_measured", "x1_norm_max",
-       "inside_bound", "pass",          "steps",           "rhs_evals"});
+      {"trial",          "subsystem",    "controller",    "status",          "payload",
+       "mismatch",       "disturbance",  "initial_error", "in_ball",         "bound",
+       "ultimate_error", "entered_at",   "settled_at",    "weight_norm_max", "weight_bound",
+       "rms_error",      "peak_error",   "effort_rms",    "eta_ultimate",    "rho2_measured",
+       "x1_norm_max",    "inside_bound", "pass",          "tight_error",     "tight_bound",
+       "tight_pass",     "w_sup",        "w_bound",       "steps",           "rhs_evals"});
   nlohmann::ordered_json per_trial = nlohmann::ordered_json::array();
   int n_pass = 0, n_fail = 0, n_numerical = 0;
   std::vector<std::string> trial_warnings;
-  auto write_row = [&](const RunSpec& s, const RunResult& r, bool theorem) {
+  // theorem: the row is the fixed-base MENN's (the paper's bound applies);
+  // tight: that subsystem's tight bound of this trial (nullptr: none).
+  auto write_row = [&](const RunSpec& s, const RunResult& r, const std::string& subsystem,
+                       bool theorem, const TightSubsystem* tight, size_t k) {
     const bool in_ball = r.initial_error < ball;
+    const bool platform_row = subsystem == "platform";
     const std::string status = r.status == "ok" ? "ok" : "failed";
-    csv.rowText({std::to_string(s.index), ArmLawName(s.law), status},
-                {r.payload, r.mismatch, r.disturbance, r.initial_error, in_ball ? 1.0 : 0.0,
-                 theorem ? bounds.bound_a : kNaN, r.ultimate_error, r.entered_at, r.settled_at,
-                 r.weight_norm_max, theorem ? weight_bound : kNaN, r.rms_error, r.peak_error,
-                 r.effort_rms, r.eta_ultimate, r.rho2_measured, r.x1_norm_max,
+    const TightMeasure& m = platform_row ? r.platform_tight : r.arm_tight;
+    const double tight_pass =
+        tight && tight->result.verdict != UubVerdict::kNotApplicable && r.status == "ok"
+            ? (tight->error[k] <= tight->bound[k] ? 1.0 : 0.0)
+            : kNaN;
+    csv.rowText({std::to_string(s.index), subsystem,
+                 platform_row ? std::string("platform_menn") : ArmLawName(s.law), status},
+                {r.payload, r.mismatch, r.disturbance, platform_row ? kNaN : r.initial_error,
+                 platform_row ? kNaN : (in_ball ? 1.0 : 0.0), theorem ? bounds.bound_a : kNaN,
+                 platform_row ? r.ev_ultimate : r.ultimate_error, theorem ? r.entered_at : kNaN,
+                 platform_row ? kNaN : r.settled_at, platform_row ? kNaN : r.weight_norm_max,
+                 theorem ? weight_bound : kNaN, platform_row ? r.ev_rms : r.rms_error,
+                 platform_row ? kNaN : r.peak_error, platform_row ? kNaN : r.effort_rms,
+                 platform_row ? kNaN : r.eta_ultimate, platform_row ? kNaN : r.rho2_measured,
+                 platform_row ? kNaN : r.x1_norm_max,
                  theorem ? (inside(r, bounds.bound_a) ? 1.0 : 0.0) : kNaN,
                  // Passed only against a bound whose premises hold.
                  theorem && applicable ? (inside(r, bounds.bound_a) ? 1.0 : 0.0) : kNaN,
+                 tight ? tight->error[k] : kNaN, tight ? tight->bound[k] : kNaN, tight_pass,
+                 tight ? m.w_sup : kNaN, tight ? tight->disturbance_bound : kNaN,
                  static_cast<double>(r.steps), static_cast<double>(r.rhs_evals)});
   };
   for (size_t i = 0; i < trials.size(); ++i) {
     const RunResult& r = trial_results[i];
-    write_row(trials[i], r, true);
+    write_row(trials[i], r, "arm_fixed_base", true, &arm_fixed, i);
     const bool ok = inside(r, bounds.bound_a);
     if (applicable) (ok ? n_pass : n_fail)++;
     if (r.status != "ok") ++n_numerical;
@@ -749,10 +1164,61 @@ void RunUub(const UubArgs& a) {
                          {"weight_norm_max", r.weight_norm_max},
                          {"initial_error", Finite(r.initial_error)},
                          {"inside_bound", ok},
-                         {"pass", applicable ? nlohmann::ordered_json(ok) : nullptr}});
+                         {"pass", applicable ? nlohmann::ordered_json(ok) : nullptr},
+                         {"tight_error", Finite(arm_fixed.error[i])},
+                         {"tight_bound", Finite(arm_fixed.bound[i])}});
   }
-  for (size_t i = 0; i < base_runs.size(); ++i) write_row(base_runs[i], base_results[i], false);
+  for (size_t i = 0; i < base_runs.size(); ++i)
+    write_row(base_runs[i], base_results[i], "arm_fixed_base", false, nullptr, 0);
+  for (const TightSubsystem& t : subsystems) {
+    if (t.name == "arm_fixed_base") continue;
+    for (size_t i = 0; i < mobile_trials.size(); ++i) {
+      write_row(mobile_trials[i], mobile_results[i], t.name, false, &t, i);
+      if (mobile_results[i].status != "ok") ++n_numerical;
+    }
+  }
   csv.commit();
+
+  // The negative controls, one row per run.
+  CsvWriter negative_csv(
+      dir + "/negative_controls.csv",
+      {"negative_control", "trial", "status", "payload", "kd", "tight_error", "tight_bound",
+       "tight_pass", "w_sup", "w_bound", "ultimate_error", "rms_error"});
+  nlohmann::ordered_json negative_json = nlohmann::ordered_json::array();
+  int negatives_detected = 0;
+  for (size_t k = 0; k < negatives.size(); ++k) {
+    const TightSubsystem& t = negatives[k];
+    const int per = std::min(c.negative_control_trials, c.trials);
+    for (int i = 0; i < per; ++i) {
+      const RunSpec& sp = negative_runs[k * per + i];
+      const RunResult& r = negative_results[k * per + i];
+      negative_csv.rowText({t.name, std::to_string(sp.index), r.status == "ok" ? "ok" : "failed"},
+                           {r.payload, sp.kd, t.error[i], t.bound[i],
+                            r.status == "ok" ? (t.error[i] <= t.bound[i] ? 1.0 : 0.0) : kNaN,
+                            r.arm_tight.w_sup, t.disturbance_bound, r.ultimate_error, r.rms_error});
+    }
+    const bool detected = t.result.verdict == UubVerdict::kViolated;
+    negatives_detected += detected;
+    nlohmann::ordered_json entry = {{"name", t.name},
+                                    {"description", NegativeControlDescription(t.name)},
+                                    {"verdict", ToString(t.result.verdict)},
+                                    {"trials", t.result.trials},
+                                    {"trials_violating", t.result.outside},
+                                    {"trials_incomplete", t.result.incomplete},
+                                    {"error_over_bound_median", Finite(t.tightness_median)},
+                                    {"error_over_bound_max", Finite(t.tightness_max)},
+                                    {"detected", detected}};
+    if (!t.result.failed_premises.empty()) entry["failed_premises"] = t.result.failed_premises;
+    negative_json.push_back(entry);
+    if (!detected) {
+      warnings.push_back("negative control '" + t.name + "' (" +
+                         NegativeControlDescription(t.name) + ") was not found violated (verdict " +
+                         ToString(t.result.verdict) + ", largest error / bound " +
+                         FormatNumber(t.tightness_max, 3) +
+                         "): the verification cannot tell this broken loop from the design");
+    }
+  }
+  negative_csv.commit();
 
   // Series of ||a(t)|| for the plots.
   CsvWriter series(dir + "/series.csv", {"trial", "t", "norm_a", "weight_norm", "norm_e"});
@@ -858,6 +1324,45 @@ void RunUub(const UubArgs& a) {
         {"measured_max", rho2_max},
         {"trials_exceeding", rho2_exceeded}}},
       {"r_x", {{"value", K.r_x}, {"x1_norm_max", x1_max}, {"trials_outside", x1_outside}}}};
+  nlohmann::ordered_json subsystems_json = nlohmann::ordered_json::object();
+  bool tight_violated = false;
+  for (const TightSubsystem& t : subsystems) {
+    tight_violated |=
+        t.result.verdict == UubVerdict::kViolated || t.result.verdict == UubVerdict::kInconclusive;
+    subsystems_json[t.name] = {
+        {"trials", t.result.trials},
+        {"tight_passed", t.result.verdict == UubVerdict::kNotApplicable
+                             ? nlohmann::ordered_json(nullptr)
+                             : nlohmann::ordered_json(t.passed)},
+        {"tight_violated", t.result.outside},
+        {"trials_incomplete", t.result.incomplete},
+        {"tightness_median", Finite(t.tightness_median)},
+        {"tightness_min", Finite(t.tightness_min)},
+        {"tightness_max", Finite(t.tightness_max)},
+        {"verdict", ToString(t.result.verdict)},
+        {"failed_premises", t.result.failed_premises},
+        {"disturbance_bound", Finite(t.disturbance_bound)},
+        {"trials_beyond_disturbance_bound", t.beyond_disturbance_bound},
+        {"pilots_completed", t.pilots_completed},
+        {"premises", PremisesJson(t.result.premises)},
+        {"bound",
+         "sup_{t >= transient} ||x||_M <= nu(t_w) exp(-rate (transient - t_w)) + "
+         "disturbance_bound / rate, t_w = transient / 2 (docs/control.md, [D13])"}};
+  }
+  for (const TightSubsystem& t : subsystems) {
+    if (t.result.verdict == UubVerdict::kNotApplicable) {
+      std::string why;
+      for (const std::string& f : t.result.failed_premises) why += (why.empty() ? "" : "; ") + f;
+      warnings.push_back(t.name + ": the tight bound does not apply (" + why + ")");
+    }
+    if (t.beyond_disturbance_bound == 0) continue;
+    // The estimate W_bar is what these trials test.
+    warnings.push_back(t.name +
+                       ": the lumped disturbance ||w||_{M^-1} exceeded its bound W_bar = " +
+                       FormatNumber(t.disturbance_bound, 4) + " (estimated on the pilots) in " +
+                       std::to_string(t.beyond_disturbance_bound) + " of " +
+                       std::to_string(t.result.trials) + " trials");
+  }
   for (const std::string& w : warnings) std::cerr << "mobman uub: warning: " << w << "\n";
   if (!trial_warnings.empty()) {
     std::cerr << "mobman uub: warning: " << trial_warnings.size()
@@ -874,15 +1379,7 @@ void RunUub(const UubArgs& a) {
   summary["study"] = "uub";
   summary["complete"] = true;
   summary["trials"] = c.trials;
-  nlohmann::ordered_json premises = nlohmann::ordered_json::object();
-  for (const UubPremise& p : theorem_result.premises) {
-    premises[p.name] = {{"description", p.description},
-                        {"required", Finite(p.required)},
-                        {"actual", Finite(p.actual)},
-                        {"relation", p.at_least ? ">=" : "<="},
-                        {"holds", p.evaluable() ? nlohmann::ordered_json(p.holds())
-                                                : nlohmann::ordered_json("not_evaluable")}};
-  }
+  const nlohmann::ordered_json premises = PremisesJson(theorem_result.premises);
   summary["theorem"] = {{"verdict", ToString(theorem_result.verdict)},
                         {"failed_premises", theorem_result.failed_premises},
                         {"trials_inside_bound", theorem_result.inside},
@@ -908,6 +1405,9 @@ void RunUub(const UubArgs& a) {
   summary["assumption_checks"] = assumptions;
   summary["warnings"] = warnings;
   summary["trial_warnings"] = trial_warnings;
+  summary["subsystems"] = subsystems_json;
+  summary["negative_controls"] = negative_json;
+  summary["negative_controls_detected"] = negatives_detected;
   summary["per_trial"] = per_trial;
   summary["controllers"] = controllers;
   summary["menn_vs_baselines_heavy_payload"] = comparison;
@@ -923,10 +1423,12 @@ void RunUub(const UubArgs& a) {
                     {"pilots", pilot_wall},
                     {"trials", trial_wall},
                     {"baselines", base_wall},
-                    {"kd_sweep", sweep_wall}}},
+                    {"kd_sweep", sweep_wall},
+                    {"whole_robot", mobile_wall},
+                    {"negative_controls", negative_wall}}},
                   {"trial_wall_s", trial_walls}});
   if (theorem_result.verdict == UubVerdict::kViolated ||
-      theorem_result.verdict == UubVerdict::kInconclusive) {
+      theorem_result.verdict == UubVerdict::kInconclusive || tight_violated) {
     CommandStatus() = 1;
   }
   if (!a.quiet) {
@@ -944,6 +1446,14 @@ void RunUub(const UubArgs& a) {
               << FormatNumber(ball) << "); trials " << FormatNumber(trial_wall) << " s wall, total "
               << FormatNumber(wall) << " s, peak memory " << FormatNumber(PeakRssMib(), 3) << " MiB"
               << std::endl;
+    for (const TightSubsystem& t : subsystems) {
+      std::cout << "mobman uub: " << t.name << ": tight bound " << ToString(t.result.verdict)
+                << ", " << t.result.inside << "/" << t.result.trials
+                << " trials inside, median error / bound " << FormatNumber(t.tightness_median, 3)
+                << std::endl;
+    }
+    std::cout << "mobman uub: negative controls found violated: " << negatives_detected << "/"
+              << negatives.size() << std::endl;
     std::cout << dir << std::endl;
   }
 }
@@ -1005,6 +1515,9 @@ void UubConfig::Validate() const {
         ", must be >= 0 and <= " + FormatNumber(limits::kMaxSampleRate) + " [Hz]");
   for (double v : {rtol, atol_q, atol_u, atol_z, atol_controller})
     positive(v, "integrator tolerances");
+  if (whole_robot_max_order < 1 || whole_robot_max_order > 5)
+    bad("integrator.whole_robot_max_order = " + std::to_string(whole_robot_max_order) +
+        ", must be 1..5");
   if (pilot_trials < 1) bad("bounds.pilot_trials must be >= 1");
   if (!(margin >= 1)) bad("bounds.margin = " + FormatNumber(margin) + ", must be >= 1");
   if (epsilon_n && !(*epsilon_n >= 0)) bad("bounds.epsilon_n must be >= 0");
@@ -1017,6 +1530,46 @@ void UubConfig::Validate() const {
   for (const std::string& b : baselines) {
     if (ParseArmLaw(b) == ArmLaw::kMenn) bad("baselines: 'menn' is the method under test");
   }
+  const std::vector<std::string> known = {"arm_fixed_base", "arm_on_platform", "platform"};
+  for (const std::string& name : subsystems) {
+    if (std::find(known.begin(), known.end(), name) == known.end())
+      bad("subsystems: '" + name + "' is not one of arm_fixed_base, arm_on_platform, platform");
+    if (std::count(subsystems.begin(), subsystems.end(), name) > 1)
+      bad("subsystems: '" + name + "' is listed twice");
+  }
+  if (std::find(subsystems.begin(), subsystems.end(), "arm_fixed_base") == subsystems.end())
+    bad("subsystems must include arm_fixed_base: the theorem's verdict, the baselines and the "
+        "negative controls are evaluated on it");
+  if (platform_times.empty() || platform_times.size() != platform_v.size() ||
+      platform_times.size() != platform_omega.size())
+    bad("platform.reference: times, v and omega must be non-empty lists of equal length");
+  if (platform_times.size() > 1000) bad("platform.reference: more than 1000 segments");
+  if (platform_times.front() != 0.0) bad("platform.reference.times must start at 0");
+  for (size_t i = 0; i < platform_times.size(); ++i) {
+    if (!std::isfinite(platform_v[i]) || !std::isfinite(platform_omega[i]) ||
+        std::abs(platform_v[i]) > 5.0 || std::abs(platform_omega[i]) > 10.0)
+      bad("platform.reference: segment " + std::to_string(i) +
+          " has a non-finite or implausible speed (|v| <= 5 m/s, |omega| <= 10 rad/s)");
+    if (i > 0 && !(platform_times[i] > platform_times[i - 1]))
+      bad("platform.reference.times must increase");
+  }
+  positive(platform_ramp_time, "platform.reference.ramp_time");
+  positive(acceleration_filter_time_constant, "platform.acceleration_filter_time_constant");
+  if (!(wheel_disturbance >= 0) || !std::isfinite(wheel_disturbance))
+    bad("platform.disturbance = " + FormatNumber(wheel_disturbance) + ", must be >= 0");
+  platform_controller.Validate();
+  for (const std::string& name : negative_controls) {
+    const auto& names = NegativeControlNames();
+    if (std::find(names.begin(), names.end(), name) == names.end())
+      bad("negative_controls.names: '" + name +
+          "' is not one of adaptation_off, robust_sign_as_printed, kd_hundredth, "
+          "disturbance_beyond_bound");
+    if (std::count(negative_controls.begin(), negative_controls.end(), name) > 1)
+      bad("negative_controls.names: '" + name + "' is listed twice");
+  }
+  if (negative_control_trials < 1 || negative_control_trials > limits::kMaxTrials)
+    bad("negative_controls.trials = " + std::to_string(negative_control_trials) +
+        ", must be >= 1 and <= " + std::to_string(limits::kMaxTrials));
 }
 
 static UubConfig LoadUubConfigUnguarded(const std::string& path);
@@ -1033,7 +1586,35 @@ static UubConfig LoadUubConfigUnguarded(const std::string& path) {
   file.CheckKeys(
       root, "",
       {"trials", "seed", "duration", "transient", "record_interval", "baselines", "series_trials",
-       "plant", "initial_error", "reference", "controller", "integrator", "bounds", "kd_sweep"});
+       "plant", "initial_error", "reference", "controller", "integrator", "bounds", "kd_sweep",
+       "subsystems", "platform", "negative_controls"});
+  file.Read(root, "subsystems", &c.subsystems, "");
+  if (YAML::Node pl = root["platform"]) {
+    file.CheckKeys(pl, "platform",
+                   {"reference", "disturbance", "controller", "acceleration_filter_time_constant"});
+    file.Read(pl, "acceleration_filter_time_constant", &c.acceleration_filter_time_constant,
+              "platform");
+    if (YAML::Node r = pl["reference"]) {
+      file.CheckKeys(r, "platform.reference", {"times", "v", "omega", "ramp_time"});
+      file.Read(r, "times", &c.platform_times, "platform.reference");
+      file.Read(r, "v", &c.platform_v, "platform.reference");
+      file.Read(r, "omega", &c.platform_omega, "platform.reference");
+      file.Read(r, "ramp_time", &c.platform_ramp_time, "platform.reference");
+    }
+    file.Read(pl, "disturbance", &c.wheel_disturbance, "platform");
+    if (YAML::Node k = pl["controller"]) {
+      file.CheckKeys(k, "platform.controller", {"k_v", "k_omega", "kz", "z_max"});
+      file.Read(k, "k_v", &c.platform_controller.k_v, "platform.controller");
+      file.Read(k, "k_omega", &c.platform_controller.k_omega, "platform.controller");
+      file.Read(k, "kz", &c.platform_controller.kz, "platform.controller");
+      file.Read(k, "z_max", &c.platform_controller.z_max, "platform.controller");
+    }
+  }
+  if (YAML::Node nc = root["negative_controls"]) {
+    file.CheckKeys(nc, "negative_controls", {"names", "trials"});
+    file.Read(nc, "names", &c.negative_controls, "negative_controls");
+    file.Read(nc, "trials", &c.negative_control_trials, "negative_controls");
+  }
   file.Read(root, "trials", &c.trials, "");
   file.Read(root, "seed", &c.seed, "");
   file.Read(root, "duration", &c.duration, "");
@@ -1103,7 +1684,10 @@ static UubConfig LoadUubConfigUnguarded(const std::string& path) {
     }
   }
   if (YAML::Node i = root["integrator"]) {
-    file.CheckKeys(i, "integrator", {"rtol", "atol_q", "atol_u", "atol_z", "atol_controller"});
+    file.CheckKeys(
+        i, "integrator",
+        {"rtol", "atol_q", "atol_u", "atol_z", "atol_controller", "whole_robot_max_order"});
+    file.Read(i, "whole_robot_max_order", &c.whole_robot_max_order, "integrator");
     file.Read(i, "rtol", &c.rtol, "integrator");
     file.Read(i, "atol_q", &c.atol_q, "integrator");
     file.Read(i, "atol_u", &c.atol_u, "integrator");
@@ -1137,8 +1721,10 @@ void RegisterUub(CLI::App& app) {
   auto a = std::make_shared<UubArgs>();
   CLI::App* cmd = app.add_subcommand(
       "uub",
-      "Monte Carlo verification of the UUB bound of the robust MENN arm controller on the "
-      "high-fidelity plant, with baselines and a K_D sweep.");
+      "Monte Carlo verification of the UUB claims of the robust MENN controllers on the "
+      "high-fidelity plant: the paper's theorem from its premises, a tight bound for the arm on "
+      "a fixed base, the arm on the moving platform and the platform, negative controls, "
+      "baselines and a K_D sweep.");
   a->files.add(*cmd);
   cmd->add_option("--config", a->config,
                   "study configuration (YAML; default: the values of studies/configs/uub.yaml)");

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "mobman/control/arm_controller.h"
+#include "mobman/control/platform_controller.h"
 
 namespace mobman {
 
@@ -42,8 +43,28 @@ struct UubConfig {
   // integrator
   double rtol = 1e-4;
   double atol_q = 1e-6, atol_u = 1e-5, atol_z = 1e-4, atol_controller = 1e-4;
+  /// BDF order limit of the whole robot's runs (2: A-stable; the whole robot
+  /// has lightly damped modes that orders 3-5 resolve with tiny steps).
+  int whole_robot_max_order = 2;
+  // subsystems: "arm_fixed_base", "arm_on_platform", "platform" (the last two
+  // come from the same runs of the whole robot)
+  std::vector<std::string> subsystems = {"arm_fixed_base", "arm_on_platform", "platform"};
+  // the platform's velocity reference: segment i holds [v_i, omega_i] from times_i
+  std::vector<double> platform_times = {0.0, 3.0, 6.0};
+  std::vector<double> platform_v = {0.3, 0.4, 0.2};       ///< [m/s]
+  std::vector<double> platform_omega = {0.0, 0.3, -0.2};  ///< [rad/s]
+  double platform_ramp_time = 1.0;                        ///< [s]
+  double wheel_disturbance = 0.5;  ///< amplitude bound on each wheel joint [N m], >= 0
+  PlatformControllerOptions platform_controller;
+  /// The whole robot's acceleration estimates (the MENNs' qddot inputs) are
+  /// first-order filters of the speeds with this time constant [s], > 0.
+  double acceleration_filter_time_constant = 0.005;
+  // negative controls: deliberately broken loops the verification must find violated
+  std::vector<std::string> negative_controls = {"adaptation_off", "robust_sign_as_printed",
+                                                "kd_hundredth", "disturbance_beyond_bound"};
+  int negative_control_trials = 3;  ///< the first trials' plants, per control
   // bound constants: absent (nullopt) = estimated from pilot trials
-  int pilot_trials = 4;
+  int pilot_trials = 8;
   double margin = 1.2;  ///< safety factor on the estimated constants, >= 1
   std::optional<double> epsilon_n, z_m, r_x;
   // K_D sweep

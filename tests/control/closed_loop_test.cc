@@ -573,6 +573,24 @@ TEST(UubTheorem, VerdictFollowsPremisesThenTrials) {
   const UubTheoremResult ne = EvaluateUubTheorem(unknown, {in}, bound, weight_bound);
   EXPECT_EQ(ne.verdict, UubVerdict::kNotApplicable);
   EXPECT_NE(ne.failed_premises[0].find("cannot be evaluated"), std::string::npos);
+
+  // A trial with its own bound (the tight bound depends on the trial's
+  // measurements) is judged against it, not against the common one.
+  UubTrialOutcome own = in;
+  own.bound = 0.4;  // below its ultimate error 0.5
+  EXPECT_EQ(EvaluateUubTheorem(ok, {in, own}, bound, weight_bound).verdict, UubVerdict::kViolated);
+  own.bound = 0.6;
+  EXPECT_EQ(EvaluateUubTheorem(ok, {own}, bound, weight_bound).verdict, UubVerdict::kHolds);
+}
+
+TEST(UubTheorem, TightBoundIsTheComparisonLemmasSolution) {
+  // d nu/dt <= -2 nu + 4 from nu(t_w) = 3: after 1 s, nu <= 3 e^-2 + 4 / 2 (exact, [D13]).
+  EXPECT_DOUBLE_EQ(TightUltimateBound(2.0, 4.0, 3.0, 1.0), 3.0 * std::exp(-2.0) + 2.0);
+  // Long after t_w only the disturbance's part is left.
+  EXPECT_DOUBLE_EQ(TightUltimateBound(2.0, 4.0, 3.0, 1e3), 2.0);
+  EXPECT_TRUE(std::isinf(TightUltimateBound(0.0, 4.0, 3.0, 1.0)));  // no damping, no bound
+  EXPECT_THROW(TightUltimateBound(2.0, std::nan(""), 3.0, 1.0), InputError);
+  EXPECT_THROW(TightUltimateBound(2.0, 4.0, -1.0, 1.0), InputError);
 }
 
 }  // namespace

@@ -192,11 +192,17 @@ kd_sweep:
   trials: 1
 )";
 
+// The sweeps below test the sweep machinery: the fixed-base arm alone.
+const std::string kShortUubArmOnly =
+    std::string(kShortUub) + "subsystems: [arm_fixed_base]\nnegative_controls:\n  names: []\n";
+
 TEST(Reproducible, UubAcrossJobs) {
   testing::TempDir dir;
-  testing::WriteText(dir.file("c.yaml"), kShortUub);
+  // Every phase: the whole robot's runs and one run per negative control too.
+  testing::WriteText(dir.file("c.yaml"),
+                     std::string(kShortUub) + "negative_controls:\n  trials: 1\n");
   const std::string args = "uub --quiet --no-plots --config " + dir.file("c.yaml");
-  ExpectReproducible(dir, args + " --jobs 1", args + " --jobs 2", 6);
+  ExpectReproducible(dir, args + " --jobs 1", args + " --jobs 2", 7);
 }
 
 // excite, then identify on its log, then idloop (excite, identify, track).
@@ -227,12 +233,12 @@ TEST(Reproducible, ExciteIdentifyAndIdloop) {
 // point's run directory the same.
 TEST(Reproducible, SweepAcrossJobs) {
   testing::TempDir dir;
-  testing::WriteText(dir.file("c.yaml"), kShortUub);
+  testing::WriteText(dir.file("c.yaml"), kShortUubArmOnly);
   testing::WriteText(dir.file("s.yaml"),
                      "study: uub\nbase: c.yaml\ngrid:\n  seed: [1, 2, 3]\n"
                      "metrics: [complete, passed, worst_ultimate_error_over_bound]\n");
   const std::string args = "sweep --quiet --no-plots " + dir.file("s.yaml");
-  ExpectReproducible(dir, args + " --jobs 1", args + " --jobs 2", 3 + 3 * 6);
+  ExpectReproducible(dir, args + " --jobs 1", args + " --jobs 2", 3 + 3 * 7);
 }
 
 // --- injected faults: a navigation run stops as documented ----------------
@@ -429,7 +435,7 @@ TEST(KilledRuns, NavigateNeverLeavesAFileThatLooksComplete) {
 
 TEST(KilledRuns, SweepNeverLeavesAFileThatLooksComplete) {
   testing::TempDir dir;
-  testing::WriteText(dir.file("c.yaml"), kShortUub);
+  testing::WriteText(dir.file("c.yaml"), kShortUubArmOnly);
   testing::WriteText(dir.file("s.yaml"),
                      "study: uub\nbase: c.yaml\ngrid:\n  seed: [1, 2, 3, 4]\n"
                      "metrics: [complete, passed]\n");

@@ -155,6 +155,9 @@ bounds:
 kd_sweep:
   values: [10.0]
   trials: 1
+subsystems: [arm_fixed_base]
+negative_controls:
+  names: []
 )");
   const std::string file = Write(dir, "s.yaml", R"(study: uub
 base: uub.yaml

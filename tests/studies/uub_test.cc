@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "mobman/model/robot_description.h"
@@ -73,6 +74,20 @@ TEST(UubConfig, ShippedFileEqualsStructDefaults) {
   EXPECT_EQ(f.r_x.has_value(), d.r_x.has_value());
   EXPECT_EQ(f.kd_sweep, d.kd_sweep);
   EXPECT_EQ(f.kd_sweep_trials, d.kd_sweep_trials);
+  EXPECT_EQ(f.whole_robot_max_order, d.whole_robot_max_order);
+  EXPECT_EQ(f.subsystems, d.subsystems);
+  EXPECT_EQ(f.platform_times, d.platform_times);
+  EXPECT_EQ(f.platform_v, d.platform_v);
+  EXPECT_EQ(f.platform_omega, d.platform_omega);
+  EXPECT_EQ(f.platform_ramp_time, d.platform_ramp_time);
+  EXPECT_EQ(f.wheel_disturbance, d.wheel_disturbance);
+  EXPECT_EQ(f.acceleration_filter_time_constant, d.acceleration_filter_time_constant);
+  EXPECT_EQ(f.platform_controller.k_v, d.platform_controller.k_v);
+  EXPECT_EQ(f.platform_controller.k_omega, d.platform_controller.k_omega);
+  EXPECT_EQ(f.platform_controller.kz, d.platform_controller.kz);
+  EXPECT_EQ(f.platform_controller.z_max, d.platform_controller.z_max);
+  EXPECT_EQ(f.negative_controls, d.negative_controls);
+  EXPECT_EQ(f.negative_control_trials, d.negative_control_trials);
 }
 
 TEST(UubConfig, BadValuesNameTheField) {
@@ -93,6 +108,18 @@ TEST(UubConfig, BadValuesNameTheField) {
   EXPECT_THAT(ConfigError("controler:\n  kd: 1\n"),
               AllOf(HasSubstr("line 1"), HasSubstr("unknown key 'controler'")));
   EXPECT_THAT(ConfigError("bounds:\n  z_m: lots\n"), HasSubstr("bounds.z_m has the wrong type"));
+  EXPECT_THAT(ConfigError("subsystems: [arm_fixed_base, wheels]\n"),
+              HasSubstr("subsystems: 'wheels' is not one of"));
+  EXPECT_THAT(ConfigError("subsystems: [platform]\n"),
+              HasSubstr("subsystems must include arm_fixed_base"));
+  EXPECT_THAT(ConfigError("negative_controls:\n  names: [no_motors]\n"),
+              HasSubstr("negative_controls.names: 'no_motors' is not one of"));
+  EXPECT_THAT(ConfigError("platform:\n  reference:\n    v: [0.3]\n"),
+              HasSubstr("platform.reference: times, v and omega must be non-empty lists of equal"));
+  EXPECT_THAT(ConfigError("platform:\n  controller:\n    k_v: 0\n"),
+              HasSubstr("platform.k_v = 0, must be > 0"));
+  EXPECT_THAT(ConfigError("integrator:\n  whole_robot_max_order: 7\n"),
+              HasSubstr("integrator.whole_robot_max_order = 7, must be 1..5"));
 }
 
 // A shortened study: 3 trials of 1.5 s, one baseline, a two-gain sweep.
@@ -109,6 +136,9 @@ bounds:
 kd_sweep:
   values: [5.0, 20.0]
   trials: 1
+subsystems: [arm_fixed_base]
+negative_controls:
+  names: []
 )" + extra;
 }
 
@@ -153,10 +183,74 @@ TEST(UubStudy, ShortStudyWritesEveryResultAndWarnsWhereTheTheoremDoesNotApply) {
   const std::string csv = testing::ReadText(out + "/trials.csv");
   EXPECT_EQ(
       csv.substr(0, csv.find('\n')),
-      "trial,controller,status,payload,mismatch,disturbance,initial_error,in_ball,bound,"
+      "trial,subsystem,controller,status,payload,mismatch,disturbance,initial_error,in_ball,bound,"
       "ultimate_error,entered_at,settled_at,weight_norm_max,weight_bound,rms_error,peak_error,"
-      "effort_rms,eta_ultimate,rho2_measured,x1_norm_max,inside_bound,pass,steps,rhs_evals");
+      "effort_rms,eta_ultimate,rho2_measured,x1_norm_max,inside_bound,pass,tight_error,"
+      "tight_bound,tight_pass,w_sup,w_bound,steps,rhs_evals");
   EXPECT_TRUE(s["controllers"].contains("menn") && s["controllers"].contains("pd_gravity"));
+}
+
+TEST(UubStudy, TheTightBoundHoldsOnEverySubsystemAndTheNegativeControlsViolateIt) {
+  // Two trials of 6 s per subsystem (the tight bound's t_w = 1.5 s, its
+  // ultimate error from 3 s), two pilots per plant, every negative control on
+  // the first two trials' plants.
+  testing::TempDir dir;
+  testing::WriteText(dir.file("c.yaml"), R"(trials: 2
+duration: 6.0
+transient: 3.0
+series_trials: 0
+baselines: []
+bounds:
+  pilot_trials: 2
+kd_sweep:
+  values: []
+  trials: 0
+negative_controls:
+  trials: 2
+)");
+  const std::string out = dir.file("run");
+  const testing::CommandResult r = testing::RunMobman("uub --quiet --no-plots --jobs 2 --config " +
+                                                      dir.file("c.yaml") + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto s = nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
+  for (const char* name : {"arm_fixed_base", "arm_on_platform", "platform"}) {
+    SCOPED_TRACE(name);
+    const auto& sub = s["subsystems"][name];
+    EXPECT_EQ(sub["verdict"], "holds");
+    EXPECT_EQ(sub["trials"], 2);
+    EXPECT_EQ(sub["tight_passed"], 2);
+    // The issue's goal: within 10x of what the plant does (0.22, 0.29 and
+    // 0.65 measured on this run); at most 1, since the bound held.
+    EXPECT_GE(sub["tightness_median"].get<double>(), 0.1);
+    EXPECT_LE(sub["tightness_max"].get<double>(), 1.0);
+    for (const auto& [premise, p] : sub["premises"].items()) EXPECT_EQ(p["holds"], true) << premise;
+  }
+  // Each broken loop leaves the design's bound (measured: largest error /
+  // bound 3.6, 3.1 and 1.6), so the verification can tell it from the design.
+  std::map<std::string, nlohmann::json> controls;
+  for (const auto& n : s["negative_controls"]) controls[n["name"]] = n;
+  ASSERT_EQ(controls.size(), 4u);
+  for (const char* name : {"adaptation_off", "kd_hundredth", "disturbance_beyond_bound"}) {
+    EXPECT_EQ(controls[name]["verdict"], "violated") << name;
+    EXPECT_GE(controls[name]["trials_violating"].get<int>(), 1) << name;
+    EXPECT_EQ(controls[name]["detected"], true) << name;
+  }
+  // The robust term's sign costs K_z (||Z_hat|| + z_max) = 1.5 of K_D = 10
+  // in damping: the error grows by a third, inside a bound 2.4 times above
+  // it. A control the study cannot detect is a finding: reported, never hidden.
+  const auto& sign = controls["robust_sign_as_printed"];
+  EXPECT_EQ(s["negative_controls_detected"].get<int>(), 3 + (sign["detected"] == true ? 1 : 0));
+  if (sign["detected"] != true) {
+    EXPECT_THAT(r.out, HasSubstr("negative control 'robust_sign_as_printed'"));
+    EXPECT_THAT(r.out, HasSubstr("cannot tell this broken loop from the design"));
+  }
+  // One row per trial and subsystem, and one per negative-control run.
+  const std::string csv = testing::ReadText(out + "/trials.csv");
+  for (const char* row : {"\n0,arm_fixed_base,menn,ok,", "\n1,arm_on_platform,menn,ok,",
+                          "\n1,platform,platform_menn,ok,"})
+    EXPECT_THAT(csv, HasSubstr(row));
+  const std::string negative = testing::ReadText(out + "/negative_controls.csv");
+  EXPECT_EQ(std::count(negative.begin(), negative.end(), '\n'), 1 + 4 * 2);
 }
 
 TEST(UubStudy, SameSeedGivesTheSameTrialsWhateverTheJobs) {

@@ -68,6 +68,14 @@ struct ArmControllerOptions {
   double kz = 0.05;                 ///< K_z of eq. (38) [N m s/rad], >= 0
   double z_max = 20.0;              ///< Z_M of eq. (38), bound on ||Z||_F, > 0
   bool nominal_feedforward = true;  ///< f1_hat = f1_0 + MENN (false: the MENN alone)
+  /// The tuning laws (39)-(40) run (false: the weights stay at their initial
+  /// values; a deliberately broken controller for the negative controls of
+  /// `mobman uub`).
+  bool adaptation = true;
+  /// The robust term enters I_ad with the sign printed in eq. (15), +gamma_1,
+  /// which makes it anti-damping (docs/control.md, Section 1); a deliberately
+  /// broken controller for the negative controls. Default: the corrected sign.
+  bool robust_sign_as_printed = false;
   CurrentLoopOptions current;
   /// Hidden units, gains, e-modification, context; inputs and outputs are set
   /// by the controller.

@@ -6,6 +6,7 @@
 #ifndef MOBMAN_CONTROL_UUB_BOUNDS_H_
 #define MOBMAN_CONTROL_UUB_BOUNDS_H_
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -74,6 +75,9 @@ struct UubTrialOutcome {
   bool completed = false;        ///< the run reached its duration
   double ultimate_error = 0.0;   ///< sup ||a(t)|| after the transient
   double ultimate_weight = 0.0;  ///< sup ||Z_hat||_F after the transient
+  /// The trial's own bound on ultimate_error (a bound that depends on the
+  /// trial's measurements); NaN: the common bound_a.
+  double bound = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct UubTheoremResult {
@@ -89,8 +93,17 @@ UubTheoremResult EvaluateUubTheorem(std::vector<UubPremise> premises,
                                     const std::vector<UubTrialOutcome>& trials, double bound_a,
                                     double weight_bound);
 
-/// A trial inside both bounds.
+/// A trial inside both bounds (its own bound, if it has one, replaces bound_a).
 bool InsideUubBounds(const UubTrialOutcome& t, double bound_a, double weight_bound);
+
+/// The tight ultimate bound of docs/control.md, Section 4b, on the energy
+/// norm nu = ||x||_M of a controlled error x with M x' = -(K + C) x + w,
+/// dM/dt - 2C skew, x^T K x >= rate * nu^2, and ||w||_{M^-1} <= disturbance
+/// from the start time t_w on:
+///   sup_{t >= t_w + elapsed} nu(t) <= nu_start e^{-rate elapsed} + disturbance / rate   [D13]
+/// where nu_start = nu(t_w). Infinite for rate <= 0; throws InputError for a
+/// negative or non-finite disturbance, nu_start or elapsed.
+double TightUltimateBound(double rate, double disturbance, double nu_start, double elapsed);
 
 }  // namespace mobman
 
