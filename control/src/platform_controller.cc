@@ -33,6 +33,18 @@ NominalPlatformModel MakeNominalPlatformModel(const Plant& plant, const SimTK::S
   return m;
 }
 
+NominalPlatformModel MakeNominalPlatformModel(const RobotDescription& robot,
+                                              const Eigen::VectorXd& q) {
+  const Plant plant(robot);
+  if (q.size() != plant.numCoordinates())
+    throw InputError("nominal platform: " + std::to_string(q.size()) +
+                     " coordinates, the plant has " + std::to_string(plant.numCoordinates()));
+  SimTK::State s = plant.defaultState();
+  plant.setConfiguration(s, q);
+  plant.system().realize(s, SimTK::Stage::Velocity);
+  return MakeNominalPlatformModel(plant, s);
+}
+
 Eigen::Vector2d NominalPlatformModel::friction(const Eigen::Vector2d& v) const {
   const Eigen::Vector2d phidot = E.transpose() * v;
   Eigen::Vector2d tau;

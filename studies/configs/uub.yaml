@@ -12,6 +12,8 @@ transient: 5.0              # the ultimate error is sup ||a(t)|| for t >= transi
 record_interval: 0.01       # [s]
 baselines: [pd_gravity, computed_torque]   # run on the same trials
 series_trials: 6            # trials whose ||a(t)|| goes to series.csv and the plot
+nominal_model: robot        # the arm controller's nominal model: robot (the files' values, no
+                            # payload), identified (studies/models/rv-m1-identified.yaml) or a file
 
 plant:                      # the true plant of each trial
   payload_min: 0.0          # payload at the hand, uniform in [min, max] [kg]

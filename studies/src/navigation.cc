@@ -157,6 +157,12 @@ std::vector<double> TrajectoryRow(const NavigationSample& s) {
 
 void CheckNavigationScenario(const Scenario& sc, const RobotDescription& robot) {
   const ClosedLoopScenario& cl = sc.closed_loop;
+  try {
+    std::string source;
+    NavigationNominalArm(cl, robot, &source);
+  } catch (const InputError& e) {
+    throw InputError("scenario '" + sc.source + "': closed_loop.nominal_model: " + e.what());
+  }
   const double dt = sc.run.dt;
   const long records_per_cycle = std::lround(dt / cl.record_interval);
   if (records_per_cycle < 1 ||
@@ -223,6 +229,26 @@ std::string Divergence(const ClosedLoopScenario& cl, const ClosedLoopSample& smp
 
 }  // namespace
 
+RobotDescription NominalRobot(const ClosedLoopScenario& cl, const RobotDescription& robot) {
+  RobotDescription r = robot;
+  for (auto& link : r.links) {
+    link.inertia.mass *= cl.nominal_mass_scale;
+    link.inertia.inertia_com *= cl.nominal_mass_scale;
+  }
+  return r;
+}
+
+NominalArmModel NavigationNominalArm(const ClosedLoopScenario& cl, const RobotDescription& robot,
+                                     std::string* source) {
+  if (cl.nominal_model == "robot") {
+    *source = "robot";
+    return MakeNominalArmModel(NominalRobot(cl, robot));
+  }
+  *source = cl.nominal_model == "identified" ? DataDirectory() + "/models/rv-m1-identified.yaml"
+                                             : cl.nominal_model;
+  return LoadNominalArmModel(*source, robot);
+}
+
 NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot, Roadmap* map,
                                const NavigationCallbacks& cb) {
   CheckNavigationScenario(sc, robot);
@@ -261,7 +287,8 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
                              Eigen::VectorXd* qdd) { arm_ref.Evaluate(t, q, qd, qdd); };
   ArmControllerOptions ao;
   ao.law = ParseArmLaw(cl.arm_law);
-  const ArmController arm(MakeNominalArmModel(robot), ao, ar, true);
+  std::string nominal_source;
+  const ArmController arm(NavigationNominalArm(cl, robot, &nominal_source), ao, ar, true);
 
   SimTK::State s = plant.defaultState();
   Eigen::VectorXd q0 = Eigen::VectorXd::Zero(plant.numCoordinates());
@@ -273,8 +300,9 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
   vr.trajectory = [&vel_ref](double t, Eigen::Vector2d* v, Eigen::Vector2d* vdot) {
     vel_ref.Evaluate(t, v, vdot);
   };
-  const PlatformController platform(MakeNominalPlatformModel(plant, s), PlatformControllerOptions{},
-                                    vr, n);
+  // The nominal platform of the stated values at the start, not the plant's.
+  const PlatformController platform(MakeNominalPlatformModel(NominalRobot(cl, robot), q0),
+                                    PlatformControllerOptions{}, vr, n);
   ClosedLoopOptions lo;
   lo.integrator.rtol = cl.rtol;
   lo.integrator.atol_q = 1e-6;
@@ -315,6 +343,9 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
   BandObstacles obstacles{&known, ring.unknownEchoes(scan, known, pose, tolerance)};
 
   NavigationResult res;
+  res.nominal_model = nominal_source;
+  double sum_arm2 = 0.0, sum_platform2 = 0.0;
+  long tracked = 0;
   res.travel_pose = coop.options().travel_pose;
   res.narrow_pose = coop.options().narrow_pose;
   res.min_clearance = kInf;
@@ -439,10 +470,17 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
     res.path_length += std::hypot(p.x - last_pose.x, p.y - last_pose.y);
     last_pose = p;
     res.time = t;
+    sum_arm2 += (ns_.q_arm_d - ns_.q_arm).squaredNorm();
+    sum_platform2 += (smp.platform.v_d - smp.nu.head<2>()).squaredNorm();
+    ++tracked;
     if (cb.sample) cb.sample(ns_);
     return !done;
   });
   res.statistics = sum.statistics;
+  if (tracked > 0) {
+    res.arm_tracking_rms = std::sqrt(sum_arm2 / tracked);
+    res.platform_tracking_rms = std::sqrt(sum_platform2 / tracked);
+  }
   if (!sum.ok) {
     res.status = "integrator_failed";
     res.message = "at t = " + FormatNumber(sum.t_end) + " s: " + sum.message;
@@ -541,7 +579,10 @@ nlohmann::ordered_json NavigationSummaryJson(const NavigationResult& r) {
             {"projections", st.projections},
             {"last_step", st.last_step},
             {"last_order", st.last_order}}},
-          {"planner_cycles", r.planner_cycles}};
+          {"planner_cycles", r.planner_cycles},
+          {"nominal_model", r.nominal_model},
+          {"arm_tracking_rms", r.arm_tracking_rms},
+          {"platform_tracking_rms", r.platform_tracking_rms}};
 }
 
 }  // namespace mobman

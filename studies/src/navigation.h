@@ -16,6 +16,7 @@
 #include "mobman/control/arm_controller.h"
 #include "mobman/control/platform_controller.h"
 #include "mobman/integrators/cvode_core.h"
+#include "mobman/model/nominal_model.h"
 #include "mobman/model/robot_description.h"
 #include "mobman/planning/cooperative.h"
 #include "mobman/planning/navigator.h"
@@ -55,6 +56,10 @@ struct NavigationResult {
   Eigen::VectorXd travel_pose, narrow_pose;  ///< the arm's poses (the cooperative planner's)
   long planner_cycles = 0;
   double planner_wall_s = 0.0;  ///< wall time in sensing and planning [s]
+  std::string nominal_model;    ///< the arm's nominal model used (file or "robot")
+  /// Tracking RMS over the recorded instants: ||q_d - q|| of the arm [rad],
+  /// ||v_d - v|| of the platform ([v, omega], eq. 46).
+  double arm_tracking_rms = 0.0, platform_tracking_rms = 0.0;
 };
 
 /// Called once with trajectory.csv's columns when the plant is built, with
@@ -65,6 +70,17 @@ struct NavigationCallbacks {
   std::function<void(const NavigationSample&)> sample;
   std::function<void(double t)> progress;
 };
+
+/// The controllers' nominal robot: `robot` with every link's mass and
+/// inertia times closed_loop.nominal_mass_scale (the stated mismatch).
+RobotDescription NominalRobot(const ClosedLoopScenario& cl, const RobotDescription& robot);
+
+/// The arm controller's nominal model of closed_loop.nominal_model
+/// ("identified": the shipped file, "robot": NominalRobot's, or a file);
+/// `source` is set to what was used (the resolved file or "robot").
+/// Throws InputError naming the file for a bad or foreign model file.
+NominalArmModel NavigationNominalArm(const ClosedLoopScenario& cl, const RobotDescription& robot,
+                                     std::string* source);
 
 /// Runs the scenario's query on the plant built from `robot`, with the
 /// roadmap `map` (changed: blocked edges are invalidated). Numerical

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "mobman/control/arm_controller.h"
 #include "mobman/model/input_limits.h"
@@ -116,6 +117,11 @@ void ClosedLoopScenario::validate(const std::string& source) const {
          ">= 0 and <= " + FormatNumber(limits::kMaxSampleRate) + " [Hz]");
   if (!(rtol > 0 && rtol < 1)) fail("rtol", rtol, "in (0, 1)");
   if (max_order < 1 || max_order > 5) fail("max_order", max_order, "1 to 5");
+  if (!(nominal_mass_scale > 0) || !(nominal_mass_scale <= 100))
+    fail("nominal_mass_scale", nominal_mass_scale, "> 0 and <= 100");
+  if (nominal_model.empty())
+    throw InputError("scenario '" + source +
+                     "': closed_loop.nominal_model is empty; expected identified, robot or a file");
   if (max_steps < 1) fail("max_steps", double(max_steps), ">= 1");
   if (!(velocity_ramp > 0) || !std::isfinite(velocity_ramp)) {
     fail("velocity_ramp", velocity_ramp, "> 0 [s]");
@@ -452,7 +458,14 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
                 {"arm_law", "sample_rate", "rtol", "max_order", "velocity_ramp", "max_steps",
                  "record_interval", "arm_max_speed", "arm_min_move_time", "payload", "task_pose",
                  "seed", "divergence_arm_error", "divergence_speed_error", "divergence_turn_error",
-                 "sensor_timeout"});
+                 "sensor_timeout", "nominal_model", "nominal_mass_scale"});
+    f.Read(n, "nominal_model", &s.closed_loop.nominal_model, "closed_loop");
+    f.Read(n, "nominal_mass_scale", &s.closed_loop.nominal_mass_scale, "closed_loop");
+    std::string& nm = s.closed_loop.nominal_model;
+    if (nm != "identified" && nm != "robot" && !nm.empty() && nm[0] != '/') {
+      const std::string base = std::filesystem::path(path).parent_path().string();
+      nm = (base.empty() ? std::string(".") : base) + "/" + nm;
+    }
     f.Read(n, "max_order", &s.closed_loop.max_order, "closed_loop");
     f.Read(n, "velocity_ramp", &s.closed_loop.velocity_ramp, "closed_loop");
     f.Read(n, "max_steps", &s.closed_loop.max_steps, "closed_loop");
@@ -626,6 +639,8 @@ nlohmann::ordered_json ScenarioJson(const Scenario& s) {
             {"arm_max_speed", s.closed_loop.arm_max_speed},
             {"arm_min_move_time", s.closed_loop.arm_min_move_time},
             {"payload", s.closed_loop.payload},
+            {"nominal_model", s.closed_loop.nominal_model},
+            {"nominal_mass_scale", s.closed_loop.nominal_mass_scale},
             {"task_pose", s.closed_loop.task_pose},
             {"seed", s.closed_loop.seed},
             {"divergence_arm_error", s.closed_loop.divergence_arm_error},

@@ -40,8 +40,18 @@ struct ClosedLoopScenario {
   double arm_max_speed = 0.6;      ///< peak joint speed of the arm's reference moves [rad/s], > 0
   double arm_min_move_time = 0.6;  ///< shortest arm reference move [s], > 0
   double payload = -1.0;           ///< at the hand [kg]; negative: the actuation file's
-  std::vector<double> task_pose;   ///< arm goal once arrived [rad] (empty: stay in travel pose)
-  int seed = 1;                    ///< the MENNs' initial weights
+  /// The controllers' nominal arm model (eq. 10's M_a0, C_a10, G_0, F_0, K_1):
+  /// "identified" (the shipped RV-M1 model identified by the idloop
+  /// pipeline, studies/models/rv-m1-identified.yaml), "robot" (the robot
+  /// description's own values: the truth, up to nominal_mass_scale), or an
+  /// identified model file (relative paths from the scenario's directory).
+  std::string nominal_model = "identified";
+  /// A stated mismatch: the nominal platform (always) and, with
+  /// nominal_model "robot", the nominal arm take every link's mass and
+  /// inertia times this factor, > 0. The plant keeps the truth.
+  double nominal_mass_scale = 1.0;
+  std::vector<double> task_pose;  ///< arm goal once arrived [rad] (empty: stay in travel pose)
+  int seed = 1;                   ///< the MENNs' initial weights
   /// The run stops with status controller_diverged when a tracking error
   /// exceeds these (normal runs stay below 1% of them: docs/reliability.md).
   double divergence_arm_error = 0.2;    ///< |q_d - q| of the arm [rad], > 0

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <mutex>
@@ -241,16 +242,6 @@ double PlatformDampingRate(const PlatformControllerOptions& o, const Eigen::Matr
   return g.eigenvalues().minCoeff();
 }
 
-// The nominal platform model of the controller: Mv_bar and E of the nominal
-// robot (no payload) at the run's initial posture, never of the true plant.
-NominalPlatformModel NominalPlatform(const RobotDescription& robot, const Eigen::VectorXd& q0) {
-  Plant nominal_plant(robot);
-  SimTK::State s = nominal_plant.defaultState();
-  nominal_plant.setConfiguration(s, q0);
-  nominal_plant.system().realize(s, SimTK::Stage::Velocity);
-  return MakeNominalPlatformModel(nominal_plant, s);
-}
-
 RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription& robot,
                  const NominalArmModel& nominal, bool keep_series) {
   const auto start = std::chrono::steady_clock::now();
@@ -290,7 +281,8 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
   Eigen::Matrix2d Mv0 = Eigen::Matrix2d::Identity();
   double platform_rate = 0.0;
   if (mobile) {
-    const NominalPlatformModel np = NominalPlatform(robot, q0);
+    // The controller's nominal: the nominal robot at the initial posture.
+    const NominalPlatformModel np = MakeNominalPlatformModel(robot, q0);
     Mv0 = np.Mv_bar;
     platform_rate = PlatformDampingRate(c.platform_controller, Mv0);
     platform = std::make_unique<PlatformController>(np, c.platform_controller, vref, n);
@@ -821,7 +813,15 @@ void RunUub(const UubArgs& a) {
   c.Validate();
   if (a.jobs < 1) throw InputError("--jobs = " + std::to_string(a.jobs) + ", expected >= 1");
   const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
-  const NominalArmModel nominal = MakeNominalArmModel(robot, 0.0);
+  std::string nominal_source = "robot";
+  if (c.nominal_model != "robot") {
+    nominal_source = c.nominal_model == "identified"
+                         ? DataDirectory() + "/models/rv-m1-identified.yaml"
+                         : c.nominal_model;
+  }
+  const NominalArmModel nominal = nominal_source == "robot"
+                                      ? MakeNominalArmModel(robot, 0.0)
+                                      : LoadNominalArmModel(nominal_source, robot);
   const int n = nominal.n();
   auto sized = [&](const std::vector<double>& v, const char* name, bool optional) {
     if ((optional && v.empty()) || static_cast<int>(v.size()) == n) return;
@@ -842,6 +842,7 @@ void RunUub(const UubArgs& a) {
       {"robot_urdf", robot.urdf_path},
       {"actuation", robot.actuation_path},
       {"config_file", a.config.empty() ? "(defaults)" : a.config},
+      {"nominal_model", nominal_source},
       {"trials", c.trials},
       {"seed", c.seed},
       {"duration", c.duration},
@@ -1530,6 +1531,7 @@ void UubConfig::Validate() const {
   for (const std::string& b : baselines) {
     if (ParseArmLaw(b) == ArmLaw::kMenn) bad("baselines: 'menn' is the method under test");
   }
+  if (nominal_model.empty()) bad("nominal_model is empty; expected robot, identified or a file");
   const std::vector<std::string> known = {"arm_fixed_base", "arm_on_platform", "platform"};
   for (const std::string& name : subsystems) {
     if (std::find(known.begin(), known.end(), name) == known.end())
@@ -1586,9 +1588,15 @@ static UubConfig LoadUubConfigUnguarded(const std::string& path) {
   file.CheckKeys(
       root, "",
       {"trials", "seed", "duration", "transient", "record_interval", "baselines", "series_trials",
-       "plant", "initial_error", "reference", "controller", "integrator", "bounds", "kd_sweep",
-       "subsystems", "platform", "negative_controls"});
+       "nominal_model", "plant", "initial_error", "reference", "controller", "integrator", "bounds",
+       "kd_sweep", "subsystems", "platform", "negative_controls"});
   file.Read(root, "subsystems", &c.subsystems, "");
+  file.Read(root, "nominal_model", &c.nominal_model, "");
+  if (c.nominal_model != "robot" && c.nominal_model != "identified" && !c.nominal_model.empty() &&
+      c.nominal_model[0] != '/') {
+    const std::string base = std::filesystem::path(path).parent_path().string();
+    c.nominal_model = (base.empty() ? std::string(".") : base) + "/" + c.nominal_model;
+  }
   if (YAML::Node pl = root["platform"]) {
     file.CheckKeys(pl, "platform",
                    {"reference", "disturbance", "controller", "acceleration_filter_time_constant"});

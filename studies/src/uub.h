@@ -37,6 +37,12 @@ struct UubConfig {
   double move_time = 3.0;
   std::vector<double> sine_amplitude = {0.15, 0.15, 0.15, 0.15, 0.15};
   double sine_frequency = 0.4;
+  /// The arm controller's nominal model: "robot" (the robot files' values,
+  /// no payload: each trial's plant differs from it by the random mismatch),
+  /// "identified" (studies/models/rv-m1-identified.yaml, identified by the
+  /// idloop pipeline) or an identified model file (relative paths from the
+  /// configuration file's directory).
+  std::string nominal_model = "robot";
   // controller
   ArmControllerOptions controller;  ///< law is ignored: MENN, then each baseline
   double sample_rate = 0.0;         ///< 0: continuous controller states; > 0: sampled [Hz]

@@ -76,6 +76,12 @@ TEST(NavigateCommand, ShortenedDefaultScenarioMatchesTheCommittedAnswer) {
     testing::WriteText(AnswerPath(), got.dump(2) + "\n");
     GTEST_SKIP() << "answer written to " << AnswerPath();
   }
+  // The controllers' nominal arm is the shipped identified model, not the
+  // plant's own description, and the run says so.
+  const nlohmann::json summary = Json(out + "/summary.json");
+  EXPECT_THAT(summary["nominal_model"].get<std::string>(),
+              ::testing::EndsWith("/models/rv-m1-identified.yaml"));
+  EXPECT_EQ(Json(out + "/config.json")["scenario"]["closed_loop"]["nominal_model"], "identified");
   const nlohmann::json want = Json(AnswerPath());
   for (const char* k : {"status", "navigator_state", "reached_goal", "collisions", "replans"}) {
     EXPECT_EQ(got[k], want[k]) << k;
@@ -172,6 +178,9 @@ TEST(NavigateCommand, BadInputIsOneMessageBeforeAnythingRuns) {
        "roadmap.labels.C (12.8, 5.8, 0) is outside the world, in collision or closer than"},
       {testing::ReplaceOnce(base, "via: [A, B, E, C]", "via: [A, Q]"),
        "query.via names 'Q', which is not one of roadmap.labels"},
+      {base + "closed_loop:\n  nominal_model: no-such-model.yaml\n", "no-such-model.yaml"},
+      {base + "closed_loop:\n  nominal_mass_scale: 0\n",
+       "closed_loop.nominal_mass_scale = 0, must be > 0"},
   };
   for (size_t i = 0; i < cases.size(); ++i) {
     const std::string file = dir.file("s" + std::to_string(i) + ".yaml");

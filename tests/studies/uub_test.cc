@@ -75,6 +75,7 @@ TEST(UubConfig, ShippedFileEqualsStructDefaults) {
   EXPECT_EQ(f.kd_sweep, d.kd_sweep);
   EXPECT_EQ(f.kd_sweep_trials, d.kd_sweep_trials);
   EXPECT_EQ(f.whole_robot_max_order, d.whole_robot_max_order);
+  EXPECT_EQ(f.nominal_model, d.nominal_model);
   EXPECT_EQ(f.subsystems, d.subsystems);
   EXPECT_EQ(f.platform_times, d.platform_times);
   EXPECT_EQ(f.platform_v, d.platform_v);
@@ -271,6 +272,25 @@ TEST(UubStudy, SameSeedGivesTheSameTrialsWhateverTheJobs) {
   ASSERT_EQ(a["per_trial"].size(), 2u);
   EXPECT_EQ(a["per_trial"], b["per_trial"]);
   EXPECT_EQ(a["bounds"], b["bounds"]);
+}
+
+TEST(UubStudy, AnIdentifiedNominalModelIsUsedAndRecorded) {
+  testing::TempDir dir;
+  testing::WriteText(dir.file("c.yaml"), ShortConfig("nominal_model: identified\n"));
+  const std::string out = dir.file("run");
+  const testing::CommandResult r = testing::RunMobman(
+      "uub --quiet --no-plots --trials 1 --config " + dir.file("c.yaml") + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto config = nlohmann::json::parse(testing::ReadText(out + "/config.json"));
+  EXPECT_THAT(config["nominal_model"].get<std::string>(),
+              ::testing::EndsWith("/models/rv-m1-identified.yaml"));
+  // A file that is not there: one line naming it, before anything runs.
+  testing::WriteText(dir.file("bad.yaml"), "nominal_model: missing-model.yaml\n");
+  const testing::CommandResult bad =
+      testing::RunMobman("uub --config " + dir.file("bad.yaml") + " --out " + dir.file("o"));
+  EXPECT_EQ(bad.status, 2) << bad.out;
+  EXPECT_THAT(bad.out, HasSubstr(dir.file("missing-model.yaml")));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("o")));
 }
 
 TEST(UubStudy, BadConfigurationIsOneLineAndNoRunDirectory) {

@@ -39,6 +39,13 @@ struct NominalPlatformModel {
 /// Mv_bar and E of a (nominal) mobile plant at the configuration of state.
 NominalPlatformModel MakeNominalPlatformModel(const Plant& plant, const SimTK::State& state);
 
+/// The same of a description (its stated values, no payload beyond the
+/// description's) at the mobile plant's coordinates q (size of
+/// Plant::numCoordinates()): the controller's nominal model, never read off
+/// the true plant.
+NominalPlatformModel MakeNominalPlatformModel(const RobotDescription& robot,
+                                              const Eigen::VectorXd& q);
+
 struct PlatformControllerOptions {
   double k_v = 1500.0;     ///< K of eq. (49), forward row [N s/m], > 0
   double k_omega = 150.0;  ///< K of eq. (49), yaw row [N m s/rad], > 0
