@@ -138,15 +138,18 @@ CooperativePlanner::CooperativePlanner(StabilityModel model, CooperativeOptions 
     : model_(std::move(model)), options_(std::move(options)), navigator_(navigator) {
   const int n = model_.arm().n();
   options_.validate(n);
-  // Built-in poses for a 5-joint arm like the RV-M1: the upper arm upright,
-  // the forearm folded back over it (travel), or tucked further (narrow).
+  // Built-in poses for a 5-joint arm like the RV-M1: the upper arm nearly
+  // upright, the forearm folded back over it (travel); in narrow passages
+  // the shoulder leans the folded arm back (narrow). Only the waist and the
+  // shoulder reconfigure the arm while the platform drives, as in the
+  // paper's Fig. 15: the elbow and the wrist keep their travel angles.
   if (options_.travel_pose.size() == 0) {
     options_.travel_pose = Eigen::VectorXd::Zero(n);
     if (n >= 3) options_.travel_pose.head(3) << 0.0, 0.2, 1.2;
   }
   if (options_.narrow_pose.size() == 0) {
     options_.narrow_pose = options_.travel_pose;
-    if (n >= 3) options_.narrow_pose.head(3) << 0.0, 0.0, 1.6;
+    if (n >= 2) options_.narrow_pose.head(2) << 0.0, -0.2;
   }
   reference_ = model_.margin(options_.travel_pose, Eigen::Vector2d::Zero());
 }

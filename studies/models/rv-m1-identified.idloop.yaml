@@ -21,6 +21,6 @@ identify:
 tracking:                   # only a check of the identified model
   trials: 1
   seed: 3
-  duration: 4.0
+  duration: 2.0
   transient: 1.0
   laws: [computed_torque]

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -69,7 +70,8 @@ NavigateOutcome RunNavigate(const NavigateArgs& a) {
   nlohmann::ordered_json config = {{"study", "navigate"},
                                    {"robot", robot.urdf_path},
                                    {"actuation", a.files.actuationPath()},
-                                   {"roadmap_file", a.roadmap}};
+                                   {"roadmap_file", a.roadmap},
+                                   {"negative_controls", a.negative_controls}};
   config["scenario"] = ScenarioJson(s);
   config["libraries"] = RuntimeLibrariesJson();
   WriteJson(dir + "/config.json", config);
@@ -124,6 +126,47 @@ NavigateOutcome RunNavigate(const NavigateArgs& a) {
 
   nlohmann::ordered_json summary = NavigationSummaryJson(r);
   summary["paper_checks"] = PaperChecks(s, r, samples);
+  if (a.negative_controls) {
+    // Each paper check on the variant designed to break it: the same
+    // roadmap (reloaded: a run invalidates blocked edges), the same length.
+    nlohmann::ordered_json controls = nlohmann::ordered_json::object();
+    int detected = 0;
+    std::filesystem::create_directories(dir + "/negative_controls");
+    for (PaperCheckVariant& v : PaperCheckVariants(s)) {
+      if (!v.rules_text.empty()) {
+        const std::string rules = dir + "/negative_controls/" + v.variant + ".fll";
+        AtomicFile f(rules);
+        f.stream() << v.rules_text;
+        f.commit();
+        v.scenario.band.rules = rules;
+      }
+      if (!a.quiet)
+        std::cout << "negative control for " << v.check << ": " << v.variant << std::endl;
+      Roadmap variant_map = Roadmap::Load(dir + "/roadmap.json", v.scenario.scene);
+      std::vector<NavigationSample> vs;
+      NavigationCallbacks vcb;
+      vcb.sample = [&](const NavigationSample& smp) { vs.push_back(smp); };
+      const NavigationResult vr = RunNavigation(v.scenario, robot, &variant_map, vcb);
+      nlohmann::ordered_json entry = {{"variant", v.variant}, {"description", v.description}};
+      const nlohmann::ordered_json check = PaperChecks(v.scenario, vr, vs)[v.check];
+      entry["pass"] = check["pass"];
+      entry["status"] = vr.status;
+      entry["time_simulated"] = vr.time;
+      for (const auto& [key, value] : check.items()) {
+        if (key != "pass" && key != "paper") entry[key] = value;
+      }
+      const bool broke = check["pass"] == false;
+      detected += broke;
+      if (!broke) {
+        std::cerr << "mobman: warning: the paper check " << v.check << " passed on its negative "
+                  << "control " << v.variant
+                  << ": it cannot tell that variant from the experiment\n";
+      }
+      controls[v.check] = entry;
+    }
+    summary["negative_controls"] = controls;
+    summary["negative_controls_detected"] = detected;
+  }
   summary["roadmap"] = {{"source", a.roadmap.empty() ? "learned" : a.roadmap},
                         {"nodes", map.nodes().size()},
                         {"edges", map.edges().size()}};
@@ -173,6 +216,9 @@ void RegisterNavigate(CLI::App& app) {
       ->check(FinitePositive());
   cmd->add_option("--planner", a->planner, "local planner: fuzzy-band or dwa");
   cmd->add_flag("--no-plots", a->no_plots, "do not draw the figures");
+  cmd->add_flag("--negative-controls", a->negative_controls,
+                "after the run, run for every paper check a variant designed to break it "
+                "(summary.json negative_controls)");
   cmd->add_flag("--quiet", a->quiet, "no progress bar");
   cmd->add_flag("--force", a->force, "write into an existing non-empty --out directory");
   cmd->callback([a, cmd] {

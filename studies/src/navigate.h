@@ -23,6 +23,9 @@ struct NavigateArgs {
   double t_max = -1;    ///< > 0: overrides run.t_max [s]
   bool no_plots = false;
   bool quiet = false;
+  /// After the run, one run per paper check of a variant designed to break
+  /// it (summary.json negative_controls; docs/navigation.md).
+  bool negative_controls = false;
 };
 
 struct NavigateOutcome {

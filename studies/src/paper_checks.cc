@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
+
+#include "mobman/model/input_limits.h"
+#include "mobman/planning/local_planner.h"
 
 namespace mobman {
 
@@ -27,6 +31,13 @@ constexpr double kSlowerFraction = 0.8;
 // of their pose while the platform drives [rad] (the tracking error of the
 // arm's controller under the platform's accelerations is a few mrad).
 constexpr double kStillJoint = 0.02;
+// ... and the waist or the shoulder moves through at least this [rad]: a
+// motion Fig. 15 shows at a glance (its waist and shoulder sweep tenths of
+// a radian); the fuzzy correction X_G alone moves them by millimetres.
+constexpr double kMovingJoint = 0.05;
+// Stable throughout: the ZMP margin stays above this fraction of its value
+// at rest (a margin near zero is a robot about to tip).
+constexpr double kStableFraction = 0.5;
 
 struct Window {
   double t0 = kNaN, t1 = kNaN;
@@ -129,52 +140,40 @@ nlohmann::ordered_json PaperChecks(const Scenario& sc, const NavigationResult& r
     checks["steady_speed_after_doorway"] = c;
   }
   {
-    // While driving in the travel pose, away from mode switches (the arm's
-    // reference moves between poses take up to arm_min_move_time or the
-    // speed-limited time; 1 s more for the tracking to settle).
+    // Fig. 15: while the platform drives (in the travel or the narrow
+    // configuration, mode switches included: they are reconfigurations
+    // while driving), the elbow and the wrist keep their angles and the
+    // waist and the shoulder move. After the start's settling only.
     double max_other = 0.0, max_ws = 0.0;
     int other_joint = -1;
     long n_driving = 0;
-    std::vector<double> switches;
-    for (size_t k = 1; k < samples.size(); ++k) {
-      if (samples[k].arm_mode != samples[k - 1].arm_mode) switches.push_back(samples[k].t);
-    }
     const Eigen::VectorXd& travel = r.travel_pose;
-    const double move = r.narrow_pose.size() == travel.size()
-                            ? (r.narrow_pose - travel).lpNorm<Eigen::Infinity>()
-                            : 0.0;
-    const double settle =
-        std::max(sc.closed_loop.arm_min_move_time, 1.875 * move / sc.closed_loop.arm_max_speed) +
-        1.0;
+    const double settle = sc.closed_loop.arm_min_move_time + 1.0;
+    Eigen::VectorXd ws_min, ws_max;
     for (const auto& s : samples) {
-      if (s.arm_mode != "travel" || std::abs(s.v) < kDrivingSpeed) continue;
-      bool near_switch = s.t < settle;
-      for (double t : switches) near_switch = near_switch || (s.t >= t && s.t < t + settle);
-      if (near_switch) continue;
+      if (s.arm_mode == "task" || std::abs(s.v) < kDrivingSpeed || s.t < settle) continue;
       ++n_driving;
-      for (int j = 0; j < s.q_arm.size(); ++j) {
+      if (ws_min.size() == 0) ws_min = ws_max = s.q_arm;
+      ws_min = ws_min.cwiseMin(s.q_arm);
+      ws_max = ws_max.cwiseMax(s.q_arm);
+      for (int j = 2; j < s.q_arm.size(); ++j) {
         const double d = std::abs(s.q_arm[j] - travel[j]);
-        if (j < 2) {
-          max_ws = std::max(max_ws, d);
-        } else if (d > max_other) {
+        if (d > max_other) {
           max_other = d;
           other_joint = j;
         }
       }
     }
+    if (n_driving > 0) max_ws = (ws_max - ws_min).head(2).maxCoeff();
     J c = {{"driving_samples", n_driving},
-           {"waist_shoulder_max_motion", max_ws},
+           {"waist_shoulder_range", max_ws},
            {"other_joints_max_motion", max_other},
            {"paper", "only the waist and the shoulder move while the platform drives (Fig. 15)"}};
     c["worst_other_joint"] = other_joint;
-    c["pass"] = n_driving > 0 && max_other < kStillJoint;
-    c["criterion"] = "elbow and wrist within 0.02 rad of the travel pose while driving";
-    if (n_driving > 0 && max_ws < 0.01) {
-      c["note"] =
-          "differs from the paper: the fuzzy correction moved the waist and the shoulder "
-          "by only " +
-          FormatNumber(max_ws, 3) + " rad; the paper's Fig. 15 shows them moving visibly";
-    }
+    c["pass"] = n_driving > 0 && max_other < kStillJoint && max_ws >= kMovingJoint;
+    c["criterion"] =
+        "while driving: elbow and wrist within 0.02 rad of the travel pose, and the waist or the "
+        "shoulder moving through at least 0.05 rad";
     checks["only_waist_and_shoulder_move"] = c;
   }
   {
@@ -203,16 +202,108 @@ nlohmann::ordered_json PaperChecks(const Scenario& sc, const NavigationResult& r
     checks["returns_to_node_e_and_replans"] = c;
   }
   {
+    // Stable throughout, read as: the ZMP margin never fell below half of
+    // its value at rest in the start configuration (the first sample).
+    const double rest = samples.empty() ? kNaN : samples.front().zmp_margin;
+    const double ratio = r.min_stability_margin / rest;
     J c = {{"reached_goal", r.reached_goal},
            {"time_to_goal", r.time_to_goal},
            {"collisions", r.collisions},
            {"min_clearance", r.min_clearance},
            {"min_stability_margin", r.min_stability_margin},
+           {"rest_stability_margin", rest},
+           {"stability_margin_over_rest", ratio},
            {"paper", "reaches the goal without collision, stable throughout (Figs. 16-19)"}};
-    c["pass"] = r.reached_goal && r.collisions == 0 && r.min_stability_margin > 0;
+    c["pass"] = r.reached_goal && r.collisions == 0 && rest > 0 && ratio >= kStableFraction;
+    c["criterion"] =
+        "reached, no collision, ZMP margin at least 0.5 x its value at rest throughout";
     checks["goal_without_collision_stable"] = c;
   }
   return checks;
+}
+
+std::string ConstantSpeedRules(const std::string& fll) {
+  std::istringstream in(fll);
+  std::ostringstream out;
+  bool in_fv = false, found = false;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("OutputVariable:", 0) == 0 || line.rfind("InputVariable:", 0) == 0 ||
+        line.rfind("RuleBlock:", 0) == 0) {
+      in_fv = line.find("F_v") != std::string::npos && line.rfind("OutputVariable:", 0) == 0;
+      found = found || in_fv;
+    }
+    const std::string key = "  term: ";
+    if (in_fv && line.rfind(key, 0) == 0 && line.find(" Constant ") != std::string::npos) {
+      const std::string name = line.substr(key.size(), line.find(' ', key.size()) - key.size());
+      if (name != "Z") line = key + name + " Constant 0.500";
+    }
+    out << line << "\n";
+  }
+  if (!found) throw InputError("platform rules: no OutputVariable F_v to make constant");
+  return out.str();
+}
+
+std::vector<PaperCheckVariant> PaperCheckVariants(const Scenario& base) {
+  std::vector<PaperCheckVariant> v;
+  {
+    PaperCheckVariant c{"slows_in_doorway", "constant_speed",
+                        "the fuzzy speed rule replaced by a constant speed (every F_v term 0.5 of "
+                        "the maximum, the steering rules kept): nothing slows the platform in the "
+                        "doorway but the safety check",
+                        base, ""};
+    // The doorway before the band's cut (53.8 s in the default run).
+    c.scenario.run.t_max = std::min(base.run.t_max, 60.0);
+    c.rules_text = ConstantSpeedRules(ReadInputFile(
+        base.band.rules.empty() ? DefaultPlatformRules() : base.band.rules, "platform rules"));
+    v.push_back(c);
+  }
+  {
+    PaperCheckVariant c{"steady_speed_after_doorway", "sonar_dropout",
+                        "the sonar returns garbage from t = 48 s (faults.sonar_garbage_at): the "
+                        "platform stops in the corridor after the doorway",
+                        base, ""};
+    c.scenario.faults.sonar_garbage_at = 48.0;
+    v.push_back(c);
+  }
+  {
+    PaperCheckVariant c{"only_waist_and_shoulder_move", "elbow_folds_in_narrow_passages",
+                        "the narrow-passage configuration folds the elbow to 1.6 rad (and the "
+                        "shoulder upright), as this planner did before 2026-12-18",
+                        base, ""};
+    Eigen::VectorXd narrow = base.cooperative.travel_pose;
+    if (narrow.size() == 0) narrow = (Eigen::VectorXd(5) << 0.0, 0.2, 1.2, 0.0, 0.0).finished();
+    if (narrow.size() >= 3) narrow.head(3) << 0.0, 0.0, 1.6;
+    c.scenario.cooperative.narrow_pose = narrow;
+    c.scenario.run.t_max = std::min(base.run.t_max, 50.0);  // past the doorway
+    v.push_back(c);
+  }
+  {
+    PaperCheckVariant c{"returns_to_node_e_and_replans", "no_moving_obstacle",
+                        "no moving obstacle: nothing cuts the band, so there is no return", base,
+                        ""};
+    c.scenario.scene.moving.clear();
+    // Past the time the trolley cut the band in the default run (53.8 s).
+    c.scenario.run.t_max = std::min(base.run.t_max, 70.0);
+    v.push_back(c);
+  }
+  {
+    PaperCheckVariant c{"goal_without_collision_stable", "heavy_payload_far_out",
+                        "a 12 kg payload (ten times Table 1's 1.2 kg) held out to the side (waist "
+                        "1.57 rad, shoulder 1.2 rad, elbow 0.3 rad) in every configuration, the "
+                        "arm's divergence limit lifted so that the run goes on while the arm "
+                        "sags under it: the ZMP moves toward the support polygon's side",
+                        base, ""};
+    c.scenario.closed_loop.payload = 12.0;
+    c.scenario.closed_loop.divergence_arm_error = 100.0;
+    Eigen::VectorXd out = base.cooperative.travel_pose;
+    if (out.size() == 0) out = Eigen::VectorXd::Zero(5);
+    if (out.size() >= 3) out.head(3) << 1.57, 1.2, 0.3;
+    c.scenario.cooperative.travel_pose = out;
+    c.scenario.cooperative.narrow_pose = out;
+    c.scenario.run.t_max = std::min(base.run.t_max, 30.0);  // the arm sags within seconds
+    v.push_back(c);
+  }
+  return v;
 }
 
 }  // namespace mobman

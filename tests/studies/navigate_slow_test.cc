@@ -17,7 +17,8 @@ using testing::DataDir;
 TEST(NavigateSlow, TheDefaultScenarioShowsWhatSection5Reports) {
   testing::TempDir dir;
   const std::string out = dir.file("section5");
-  const testing::CommandResult r = testing::RunMobman("navigate --quiet --out " + out);
+  const testing::CommandResult r =
+      testing::RunMobman("navigate --quiet --negative-controls --out " + out);
   ASSERT_EQ(r.status, 0) << r.out;
   const auto s = nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
   EXPECT_EQ(s["status"], "arrived");
@@ -31,6 +32,34 @@ TEST(NavigateSlow, TheDefaultScenarioShowsWhatSection5Reports) {
   // The return is to node E, after the band was cut on the leg E -> C.
   EXPECT_EQ(s["paper_checks"]["returns_to_node_e_and_replans"]["returned_to"], "E");
   EXPECT_THAT(testing::ReadText(out + "/events.csv"), ::testing::HasSubstr(",band_separated,C,"));
+  // Every check fails on the run of the variant designed to break it.
+  const auto& checks = s["paper_checks"];
+  const auto& controls = s["negative_controls"];
+  ASSERT_EQ(controls.size(), 5u);
+  for (const auto& [name, control] : controls.items()) {
+    EXPECT_EQ(control["pass"], false) << name << ": " << control.dump();
+    EXPECT_TRUE(checks.contains(name)) << name;
+  }
+  EXPECT_EQ(s["negative_controls_detected"], 5);
+  // And for the reason it was designed to. At a constant speed the doorway
+  // is driven as fast as its approach (measured: 0.150 and 0.149 m/s).
+  EXPECT_GT(controls["slows_in_doorway"]["doorway_mean_speed"].get<double>(),
+            0.8 * controls["slows_in_doorway"]["approach_mean_speed"].get<double>());
+  // The elbow folds by 0.4 rad in the narrow passage, against 0.6 mrad of
+  // tracking error on the run (the limit: 0.02 rad); the waist and shoulder
+  // sweep 0.40 rad on the run.
+  EXPECT_GT(controls["only_waist_and_shoulder_move"]["other_joints_max_motion"].get<double>(), 0.3);
+  EXPECT_LT(checks["only_waist_and_shoulder_move"]["other_joints_max_motion"].get<double>(), 0.02);
+  EXPECT_GE(checks["only_waist_and_shoulder_move"]["waist_shoulder_range"].get<double>(), 0.05);
+  // Without the trolley nothing cuts the band.
+  EXPECT_TRUE(controls["returns_to_node_e_and_replans"]["band_cut_at"].is_null());
+  // Stability: the run keeps 0.99 of its resting ZMP margin; 12 kg held out
+  // to the side leaves 0.29 of it (a 4 cm margin).
+  EXPECT_GE(checks["goal_without_collision_stable"]["stability_margin_over_rest"].get<double>(),
+            0.5);
+  EXPECT_LT(controls["goal_without_collision_stable"]["stability_margin_over_rest"].get<double>(),
+            0.5);
+  EXPECT_TRUE(std::filesystem::exists(out + "/negative_controls/constant_speed.fll"));
   EXPECT_EQ(s["plots"], "written");
   for (const char* f : {"fig12_top_view.png", "fig13_pose.png", "fig14_velocity.png",
                         "fig15_arm_joints.png", "stability_margin.png", "currents_voltages.png",

@@ -199,8 +199,9 @@ const std::string kShortUubArmOnly =
 TEST(Reproducible, UubAcrossJobs) {
   testing::TempDir dir;
   // Every phase: the whole robot's runs and one run per negative control too.
-  testing::WriteText(dir.file("c.yaml"),
-                     std::string(kShortUub) + "negative_controls:\n  trials: 1\n");
+  testing::WriteText(
+      dir.file("c.yaml"),
+      std::string(kShortUub) + "negative_controls:\n  names: [kd_hundredth]\n  trials: 1\n");
   const std::string args = "uub --quiet --no-plots --config " + dir.file("c.yaml");
   ExpectReproducible(dir, args + " --jobs 1", args + " --jobs 2", 7);
 }

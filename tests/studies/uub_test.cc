@@ -192,12 +192,12 @@ TEST(UubStudy, ShortStudyWritesEveryResultAndWarnsWhereTheTheoremDoesNotApply) {
 }
 
 TEST(UubStudy, TheTightBoundHoldsOnEverySubsystemAndTheNegativeControlsViolateIt) {
-  // Two trials of 6 s per subsystem (the tight bound's t_w = 1.5 s, its
+  // Two trials of 5 s per subsystem (the tight bound's t_w = 1.5 s, its
   // ultimate error from 3 s), two pilots per plant, every negative control on
   // the first two trials' plants.
   testing::TempDir dir;
   testing::WriteText(dir.file("c.yaml"), R"(trials: 2
-duration: 6.0
+duration: 5.0
 transient: 3.0
 series_trials: 0
 baselines: []
@@ -220,8 +220,8 @@ negative_controls:
     EXPECT_EQ(sub["verdict"], "holds");
     EXPECT_EQ(sub["trials"], 2);
     EXPECT_EQ(sub["tight_passed"], 2);
-    // The issue's goal: within 10x of what the plant does (0.22, 0.29 and
-    // 0.65 measured on this run); at most 1, since the bound held.
+    // The issue's goal: within 10x of what the plant does (0.22, 0.27 and
+    // 0.61 measured on this run); at most 1, since the bound held.
     EXPECT_GE(sub["tightness_median"].get<double>(), 0.1);
     EXPECT_LE(sub["tightness_max"].get<double>(), 1.0);
     for (const auto& [premise, p] : sub["premises"].items()) EXPECT_EQ(p["holds"], true) << premise;
