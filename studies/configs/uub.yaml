@@ -93,5 +93,6 @@ platform:                   # the whole robot's runs: the platform drives this r
     z_max: 20.0
 
 negative_controls:          # deliberately broken loops; the verification must find each violated
-  names: [adaptation_off, robust_sign_as_printed, kd_hundredth, disturbance_beyond_bound]
+  names: [adaptation_off, robust_sign_as_printed, kd_hundredth, disturbance_beyond_bound,
+          platform_gains_hundredth]       # the last: the platform controller's bound
   trials: 3                 # the first trials' plants, per control

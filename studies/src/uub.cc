@@ -162,8 +162,9 @@ struct RunSpec {
   bool adaptation = true;
   bool robust_sign_as_printed = false;
   double disturbance_scale = 1.0;
-  std::optional<double> payload;  // replaces the drawn payload
-  std::string negative_control;   // its name, empty for the design
+  double platform_gain_scale = 1.0;  // multiplies the platform controller's k_v, k_omega
+  std::optional<double> payload;     // replaces the drawn payload
+  std::string negative_control;      // its name, empty for the design
 };
 
 // The tight bound's measurements of one controlled error (docs/control.md,
@@ -285,7 +286,10 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
     const NominalPlatformModel np = MakeNominalPlatformModel(robot, q0);
     Mv0 = np.Mv_bar;
     platform_rate = PlatformDampingRate(c.platform_controller, Mv0);
-    platform = std::make_unique<PlatformController>(np, c.platform_controller, vref, n);
+    PlatformControllerOptions pco = c.platform_controller;
+    pco.k_v *= spec.platform_gain_scale;
+    pco.k_omega *= spec.platform_gain_scale;
+    platform = std::make_unique<PlatformController>(np, pco, vref, n);
   }
   ClosedLoopOptions lo;
   lo.integrator.rtol = c.rtol;
@@ -411,9 +415,8 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
         res.arm_tight.skew_residual = std::max(res.arm_tight.skew_residual, skew / a2);
       }
       if (mobile) {
-        // Eqs. (49), (50), (58) with the design's damping:
-        // Mv0 de_v/dt = -K(t) e_v + w_v, K(t) = diag(k_v, k_omega) + (K_z (||Z_hat|| + z_max) + 1)
-        // I.
+        // Eqs. (49), (50), (58) with the design's damping: Mv0 de_v/dt =
+        // -K(t) e_v + w_v, K(t) = diag(k_v, k_omega) + (K_z (||Z_hat|| + z_max) + 1) I.
         const PlatformControllerOptions& pc = c.platform_controller;
         const Eigen::Vector2d e_v = smp.platform.e_v;
         Eigen::Vector2d v_d, vd_dot;
@@ -658,9 +661,14 @@ nlohmann::ordered_json Finite(double v) {
 
 const std::vector<std::string>& NegativeControlNames() {
   static const std::vector<std::string> names = {"adaptation_off", "robust_sign_as_printed",
-                                                 "kd_hundredth", "disturbance_beyond_bound"};
+                                                 "kd_hundredth", "disturbance_beyond_bound",
+                                                 "platform_gains_hundredth"};
   return names;
 }
+
+// The control of the platform controller's bound (the whole robot's runs);
+// the others break the fixed-base arm.
+bool IsPlatformControl(const std::string& name) { return name == "platform_gains_hundredth"; }
 
 std::string NegativeControlDescription(const std::string& name) {
   if (name == "adaptation_off")
@@ -671,6 +679,9 @@ std::string NegativeControlDescription(const std::string& name) {
   if (name == "disturbance_beyond_bound")
     return "joint disturbances 20 times the assumed amplitude (plant.disturbance), beyond the "
            "disturbance bound W_bar";
+  if (name == "platform_gains_hundredth")
+    return "the platform controller's K (k_v, k_omega of eq. 49) a hundred times smaller than "
+           "designed, judged against the platform's bound";
   return "?";
 }
 
@@ -685,6 +696,8 @@ void ApplyNegativeControl(const std::string& name, const UubConfig& c, RunSpec* 
     s->kd = c.controller.kd / 100.0;
   } else if (name == "disturbance_beyond_bound") {
     s->disturbance_scale = 20.0;
+  } else if (name == "platform_gains_hundredth") {
+    s->platform_gain_scale = 0.01;
   } else {
     throw InputError("uub: unknown negative control '" + name + "'");
   }
@@ -1033,7 +1046,7 @@ void RunUub(const UubArgs& a) {
   std::vector<RunSpec> negative_runs;
   for (const std::string& name : c.negative_controls) {
     for (int i = 0; i < std::min(c.negative_control_trials, c.trials); ++i) {
-      RunSpec s = trials[i];
+      RunSpec s = IsPlatformControl(name) ? mobile_trials[i] : trials[i];
       s.kind = RunKind::kNegative;
       s.negative_control = name;
       s.bound = kInf;
@@ -1066,8 +1079,10 @@ void RunUub(const UubArgs& a) {
     const int per = std::min(c.negative_control_trials, c.trials);
     const std::vector<RunResult> rs(negative_results.begin() + k * per,
                                     negative_results.begin() + (k + 1) * per);
-    negatives.push_back(
-        EvaluateTight(c.negative_controls[k], pilot_results, rs, c, arm_damping, false));
+    const bool platform = IsPlatformControl(c.negative_controls[k]);
+    negatives.push_back(EvaluateTight(c.negative_controls[k],
+                                      platform ? mobile_pilot_results : pilot_results, rs, c,
+                                      arm_damping, platform));
   }
 
   // --- the theorem's verdict from its premises ---
@@ -1193,10 +1208,13 @@ void RunUub(const UubArgs& a) {
     for (int i = 0; i < per; ++i) {
       const RunSpec& sp = negative_runs[k * per + i];
       const RunResult& r = negative_results[k * per + i];
-      negative_csv.rowText({t.name, std::to_string(sp.index), r.status == "ok" ? "ok" : "failed"},
-                           {r.payload, sp.kd, t.error[i], t.bound[i],
-                            r.status == "ok" ? (t.error[i] <= t.bound[i] ? 1.0 : 0.0) : kNaN,
-                            r.arm_tight.w_sup, t.disturbance_bound, r.ultimate_error, r.rms_error});
+      negative_csv.rowText(
+          {t.name, std::to_string(sp.index), r.status == "ok" ? "ok" : "failed"},
+          {r.payload, sp.kd, t.error[i], t.bound[i],
+           r.status == "ok" ? (t.error[i] <= t.bound[i] ? 1.0 : 0.0) : kNaN,
+           IsPlatformControl(t.name) ? r.platform_tight.w_sup : r.arm_tight.w_sup,
+           t.disturbance_bound, IsPlatformControl(t.name) ? r.ev_ultimate : r.ultimate_error,
+           IsPlatformControl(t.name) ? r.ev_rms : r.rms_error});
     }
     const bool detected = t.result.verdict == UubVerdict::kViolated;
     negatives_detected += detected;
@@ -1565,9 +1583,13 @@ void UubConfig::Validate() const {
     if (std::find(names.begin(), names.end(), name) == names.end())
       bad("negative_controls.names: '" + name +
           "' is not one of adaptation_off, robust_sign_as_printed, kd_hundredth, "
-          "disturbance_beyond_bound");
+          "disturbance_beyond_bound, platform_gains_hundredth");
     if (std::count(negative_controls.begin(), negative_controls.end(), name) > 1)
       bad("negative_controls.names: '" + name + "' is listed twice");
+    if (IsPlatformControl(name) &&
+        std::find(subsystems.begin(), subsystems.end(), "platform") == subsystems.end())
+      bad("negative_controls.names: '" + name +
+          "' breaks the platform controller, which needs 'platform' in subsystems");
   }
   if (negative_control_trials < 1 || negative_control_trials > limits::kMaxTrials)
     bad("negative_controls.trials = " + std::to_string(negative_control_trials) +

@@ -67,7 +67,8 @@ struct UubConfig {
   double acceleration_filter_time_constant = 0.005;
   // negative controls: deliberately broken loops the verification must find violated
   std::vector<std::string> negative_controls = {"adaptation_off", "robust_sign_as_printed",
-                                                "kd_hundredth", "disturbance_beyond_bound"};
+                                                "kd_hundredth", "disturbance_beyond_bound",
+                                                "platform_gains_hundredth"};
   int negative_control_trials = 3;  ///< the first trials' plants, per control
   // bound constants: absent (nullopt) = estimated from pilot trials
   int pilot_trials = 8;

@@ -115,6 +115,8 @@ TEST(UubConfig, BadValuesNameTheField) {
               HasSubstr("subsystems must include arm_fixed_base"));
   EXPECT_THAT(ConfigError("negative_controls:\n  names: [no_motors]\n"),
               HasSubstr("negative_controls.names: 'no_motors' is not one of"));
+  EXPECT_THAT(ConfigError("subsystems: [arm_fixed_base]\n"),
+              HasSubstr("'platform_gains_hundredth' breaks the platform controller"));
   EXPECT_THAT(ConfigError("platform:\n  reference:\n    v: [0.3]\n"),
               HasSubstr("platform.reference: times, v and omega must be non-empty lists of equal"));
   EXPECT_THAT(ConfigError("platform:\n  controller:\n    k_v: 0\n"),
@@ -227,11 +229,13 @@ negative_controls:
     for (const auto& [premise, p] : sub["premises"].items()) EXPECT_EQ(p["holds"], true) << premise;
   }
   // Each broken loop leaves the design's bound (measured: largest error /
-  // bound 3.6, 3.1 and 1.6), so the verification can tell it from the design.
+  // bound 3.6, 3.1, 1.6 and, for the platform's, 5.5), so the verification
+  // can tell it from the design.
   std::map<std::string, nlohmann::json> controls;
   for (const auto& n : s["negative_controls"]) controls[n["name"]] = n;
-  ASSERT_EQ(controls.size(), 4u);
-  for (const char* name : {"adaptation_off", "kd_hundredth", "disturbance_beyond_bound"}) {
+  ASSERT_EQ(controls.size(), 5u);
+  for (const char* name : {"adaptation_off", "kd_hundredth", "disturbance_beyond_bound",
+                           "platform_gains_hundredth"}) {
     EXPECT_EQ(controls[name]["verdict"], "violated") << name;
     EXPECT_GE(controls[name]["trials_violating"].get<int>(), 1) << name;
     EXPECT_EQ(controls[name]["detected"], true) << name;
@@ -240,7 +244,7 @@ negative_controls:
   // in damping: the error grows by a third, inside a bound 2.4 times above
   // it. A control the study cannot detect is a finding: reported, never hidden.
   const auto& sign = controls["robust_sign_as_printed"];
-  EXPECT_EQ(s["negative_controls_detected"].get<int>(), 3 + (sign["detected"] == true ? 1 : 0));
+  EXPECT_EQ(s["negative_controls_detected"].get<int>(), 4 + (sign["detected"] == true ? 1 : 0));
   if (sign["detected"] != true) {
     EXPECT_THAT(r.out, HasSubstr("negative control 'robust_sign_as_printed'"));
     EXPECT_THAT(r.out, HasSubstr("cannot tell this broken loop from the design"));
@@ -251,7 +255,7 @@ negative_controls:
                           "\n1,platform,platform_menn,ok,"})
     EXPECT_THAT(csv, HasSubstr(row));
   const std::string negative = testing::ReadText(out + "/negative_controls.csv");
-  EXPECT_EQ(std::count(negative.begin(), negative.end(), '\n'), 1 + 4 * 2);
+  EXPECT_EQ(std::count(negative.begin(), negative.end(), '\n'), 1 + 5 * 2);
 }
 
 TEST(UubStudy, SameSeedGivesTheSameTrialsWhateverTheJobs) {
