@@ -234,8 +234,8 @@ negative_controls:
   std::map<std::string, nlohmann::json> controls;
   for (const auto& n : s["negative_controls"]) controls[n["name"]] = n;
   ASSERT_EQ(controls.size(), 5u);
-  for (const char* name : {"adaptation_off", "kd_hundredth", "disturbance_beyond_bound",
-                           "platform_gains_hundredth"}) {
+  for (const char* name :
+       {"adaptation_off", "kd_hundredth", "disturbance_beyond_bound", "platform_gains_hundredth"}) {
     EXPECT_EQ(controls[name]["verdict"], "violated") << name;
     EXPECT_GE(controls[name]["trials_violating"].get<int>(), 1) << name;
     EXPECT_EQ(controls[name]["detected"], true) << name;
