@@ -17,6 +17,7 @@ add_library(mobman_planning
   src/navigator.cc
   src/arm_planner.cc
   src/cooperative.cc
+  src/multibody_stability.cc
 )
 target_include_directories(mobman_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(mobman_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
@@ -31,4 +32,6 @@ if(MOBMAN_BUILD_BENCHMARKS)
   add_executable(mobman_planning_benchmark benchmark/planning_benchmark.cc)
   target_link_libraries(mobman_planning_benchmark PRIVATE mobman_planning benchmark::benchmark
                         mobman_warnings)
+  target_compile_definitions(mobman_planning_benchmark PRIVATE
+    MOBMAN_DATA_DIR="${MOBMAN_DATA_DIR}")
 endif()

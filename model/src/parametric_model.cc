@@ -2,6 +2,7 @@
 // double instantiation of the templates.
 #include "mobman/model/parametric_model.h"
 
+#include <Eigen/Eigenvalues>
 #include <functional>
 
 #include "mobman/model/parametric_model_impl.h"
@@ -144,6 +145,75 @@ Eigen::VectorXd StandardParameters(const RobotDescription& robot, const ArmStruc
     }
   }
   return pi;
+}
+
+RobotDescription WithStandardParameters(const RobotDescription& robot, const ArmStructure& arm,
+                                        const Eigen::VectorXd& pi) {
+  ArmStructure check;
+  std::vector<std::vector<MergedLink>> bodies;
+  Walk(robot, robot.arm_base_link, &check, &bodies);
+  const int n = arm.n();
+  if (check.joint_names != arm.joint_names) {
+    throw InputError("WithStandardParameters: the arm structure does not belong to robot '" +
+                     robot.name + "'");
+  }
+  if (pi.size() != arm.numParameters()) {
+    throw InputError("WithStandardParameters: " + std::to_string(pi.size()) +
+                     " parameters, expected " + std::to_string(arm.numParameters()));
+  }
+  RobotDescription out = robot;
+  out.payload.mass = 0.0;  // counted in its link's parameters
+  for (int i = 0; i < n; ++i) {
+    double m = pi[10 * i];
+    Eigen::Vector3d h = pi.segment<3>(10 * i + 1);
+    Eigen::Matrix3d Io;
+    Io << pi[10 * i + 4], pi[10 * i + 5], pi[10 * i + 6], pi[10 * i + 5], pi[10 * i + 7],
+        pi[10 * i + 8], pi[10 * i + 6], pi[10 * i + 8], pi[10 * i + 9];
+    // The next joint's rotor body, which StandardParameters counted here.
+    const Motor* next = i + 1 < n ? robot.findMotor(arm.joint_names[i + 1]) : nullptr;
+    if (next != nullptr && next->rotor_inertia > 0.0) {
+      const Eigen::Vector3d p = arm.X_parent_joint[i + 1].translation();
+      m -= kRotorBodyMass;
+      h -= kRotorBodyMass * p;
+      Io -= kRotorBodyMass * (p.squaredNorm() * Eigen::Matrix3d::Identity() - p * p.transpose());
+    }
+    const std::string& name = arm.link_names[i];
+    if (!(m > 0.0)) {
+      throw InputError("the parameters give arm link '" + name + "' a mass of " + FormatNumber(m) +
+                       " kg; a multibody model needs a positive mass");
+    }
+    const Eigen::Vector3d c = h / m;
+    const Eigen::Matrix3d Ic =
+        Io - m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+    const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(Ic).eigenvalues();
+    if (!(ev.minCoeff() > 0.0) || !(ev[0] + ev[1] >= ev[2] * (1.0 - 1e-9))) {
+      throw InputError("the parameters give arm link '" + name +
+                       "' an inertia about its centre of mass with principal moments " +
+                       FormatNumber(ev[0]) + ", " + FormatNumber(ev[1]) + ", " +
+                       FormatNumber(ev[2]) +
+                       " kg m^2; a multibody model needs them positive and obeying the triangle "
+                       "inequality");
+    }
+    for (const MergedLink& ml : bodies[i]) {
+      Link& l = out.links[out.linkIndex(ml.link)];
+      if (ml.link == name) {
+        l.inertia.mass = m;
+        l.inertia.com = c;
+        l.inertia.inertia_com = Ic;
+      } else {
+        l.inertia.mass = 0.0;
+        l.inertia.com.setZero();
+        l.inertia.inertia_com.setZero();
+      }
+    }
+    for (Motor& motor : out.motors) {
+      if (motor.joint != arm.joint_names[i]) continue;
+      motor.rotor_inertia = pi[10 * n + i];
+      motor.viscous_friction = pi[11 * n + i];
+      motor.coulomb_friction = pi[12 * n + i];
+    }
+  }
+  return out;
 }
 
 template VectorX<double> InverseDynamics<double>(const ArmStructure&, const VectorX<double>&,

@@ -6,8 +6,11 @@
 #include <random>
 
 #include "mobman/control/fuzzy.h"
+#include "mobman/model/robot_description.h"
+#include "mobman/planning/cooperative.h"
 #include "mobman/planning/elastic_band.h"
 #include "mobman/planning/local_planner.h"
+#include "mobman/planning/multibody_stability.h"
 #include "mobman/planning/roadmap.h"
 
 namespace mobman {
@@ -124,6 +127,42 @@ void BM_ReedsSheppDistance(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ReedsSheppDistance);
+
+const RobotDescription& BenchRobot() {
+  static const RobotDescription r =
+      LoadRobotDescription(MOBMAN_DATA_DIR "/robots/rv_m1_platform.urdf",
+                           MOBMAN_DATA_DIR "/robots/rv_m1_actuation.yaml");
+  return r;
+}
+
+// One candidate command as the cooperative planner's bisection evaluates it:
+// the configuration fixed over the cycle, the speeds and accelerations new.
+StabilityQuery BenchQuery(int i) {
+  StabilityQuery q;
+  q.q_arm = Eigen::VectorXd::Zero(5);
+  q.q_arm.head(3) << 0.1, 0.2, 1.2;
+  q.qd_arm = Eigen::VectorXd::Constant(5, 0.1);
+  q.qdd_arm = Eigen::VectorXd::Constant(5, 0.5);
+  q.v = 0.3 + 1e-3 * (i % 7);
+  q.omega = 0.2;
+  q.vdot = 0.5;
+  q.omegadot = 0.1;
+  return q;
+}
+
+void BM_StabilityMarginLumped(benchmark::State& state) {
+  const StabilityModel model(BenchRobot());
+  int i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(model.evaluate(BenchQuery(i++)).margin);
+}
+BENCHMARK(BM_StabilityMarginLumped)->Unit(benchmark::kMicrosecond);
+
+void BM_StabilityMarginMultibody(benchmark::State& state) {
+  const MultibodyStabilityModel model(BenchRobot());
+  int i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(model.evaluate(BenchQuery(i++)).margin);
+}
+BENCHMARK(BM_StabilityMarginMultibody)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace mobman

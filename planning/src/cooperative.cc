@@ -96,11 +96,22 @@ double StabilityModel::margin(const Eigen::VectorXd& q, const Eigen::Vector2d& a
   return SignedDistanceToConvexPolygon(support_B_, zmp);
 }
 
+StabilityEstimate StabilityModel::evaluate(const StabilityQuery& query) const {
+  StabilityEstimate e;
+  e.margin = margin(query.q_arm, Eigen::Vector2d(query.vdot, query.v * query.omega), &e.zmp_B);
+  return e;
+}
+
 double StabilityModel::normalisedStability(const Eigen::VectorXd& q, const Eigen::Vector2d& a_B,
                                            double reference) const {
-  Eigen::Vector2d zmp;
-  const double m = margin(q, a_B, &zmp);
-  const double magnitude = std::clamp(1.0 - m / std::max(reference, 1e-9), 0.0, 1.0);
+  StabilityEstimate e;
+  e.margin = margin(q, a_B, &e.zmp_B);
+  return normalisedStability(e, reference);
+}
+
+double StabilityModel::normalisedStability(const StabilityEstimate& e, double reference) const {
+  const Eigen::Vector2d& zmp = e.zmp_B;
+  const double magnitude = std::clamp(1.0 - e.margin / std::max(reference, 1e-9), 0.0, 1.0);
   Eigen::Vector2d half = Eigen::Vector2d::Zero();
   for (const auto& p : support_B_) half = half.cwiseMax((p - support_center_B_).cwiseAbs());
   const Eigen::Vector2d d = zmp - support_center_B_;
@@ -131,6 +142,9 @@ void CooperativeOptions::validate(int joints) const {
   if (!(narrow_dv > 0 && narrow_dv < 1))
     fail("narrow_dv", "= " + FormatNumber(narrow_dv) + ", must be in (0, 1)");
   if (!(min_margin >= 0)) fail("min_margin", "= " + FormatNumber(min_margin) + ", must be >= 0");
+  if (stability_model != "multibody" && stability_model != "lumped") {
+    fail("stability_model", "= '" + stability_model + "', expected multibody or lumped");
+  }
 }
 
 CooperativePlanner::CooperativePlanner(StabilityModel model, CooperativeOptions options,
@@ -154,22 +168,42 @@ CooperativePlanner::CooperativePlanner(StabilityModel model, CooperativeOptions 
   reference_ = model_.margin(options_.travel_pose, Eigen::Vector2d::Zero());
 }
 
+void CooperativePlanner::setMarginFunction(MarginFunction f) {
+  margin_ = std::move(f);
+  StabilityQuery rest;
+  rest.q_arm = options_.travel_pose;
+  reference_ = margin_ ? margin_(rest).margin : model_.evaluate(rest).margin;
+}
+
 CooperativeStep CooperativePlanner::step(const LocalInput& in_raw, const BandObstacles& obstacles,
                                          double dt, const Eigen::VectorXd& q_arm,
-                                         const Eigen::VectorXd& task_pose) {
+                                         const Eigen::VectorXd& task_pose,
+                                         const Eigen::VectorXd& qd_arm,
+                                         const Eigen::VectorXd& qdd_arm) {
   CooperativeStep out;
   LocalInput in = in_raw;
-  const Eigen::Vector2d a_now(0.0, in.v * in.omega);
-  out.q_s = model_.normalisedStability(q_arm, a_now, reference_);
+  StabilityQuery query;
+  query.q_arm = q_arm;
+  query.qd_arm = qd_arm;
+  query.qdd_arm = qdd_arm;
+  auto evaluate = [&](double v, double w, double vdot, double wdot) {
+    query.v = v;
+    query.omega = w;
+    query.vdot = vdot;
+    query.omegadot = wdot;
+    return margin_ ? margin_(query) : model_.evaluate(query);
+  };
+  // q_s: the present state, holding its speeds.
+  out.q_s = model_.normalisedStability(evaluate(in.v, in.omega, 0.0, 0.0), reference_);
   in.q_s = out.q_s;
   // 1. The platform first.
   out.platform = navigator_->step(in, obstacles, dt);
   // 2. The stability constraint on its command: the acceleration it asks
   //    for (forward dv/dt, centripetal v omega) must leave the ZMP at least
   //    min_margin inside; otherwise the change of speed is scaled down.
+  const double period = std::max(dt, 1e-6);
   auto predicted = [&](double v, double w) {
-    const Eigen::Vector2d a((v - in.v) / std::max(dt, 1e-6), v * w);
-    return margin_ ? margin_(q_arm, a) : model_.margin(q_arm, a);
+    return evaluate(v, w, (v - in.v) / period, (w - in.omega) / period).margin;
   };
   out.margin = predicted(out.platform.v, out.platform.omega);
   if (out.margin < options_.min_margin) {

@@ -67,6 +67,15 @@ NavigateOutcome RunNavigate(const NavigateArgs& a) {
   const Polygon footprint = PlatformFootprint(robot, s.footprint_margin);
   CheckQuery(s, footprint);
   CheckNavigationScenario(s, robot);
+  // The roadmap before the run directory: a goal it cannot reach is bad
+  // input, refused before anything is written.
+  const auto tl = std::chrono::steady_clock::now();
+  LearnSummary learn;
+  Roadmap map = a.roadmap.empty() ? Roadmap::Learn(s.scene, footprint, s.roadmap, s.labels, &learn)
+                                  : Roadmap::Load(a.roadmap, s.scene);
+  const double learn_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - tl).count();
+  CheckGoalReachable(s, &map);
   const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
   nlohmann::ordered_json config = {{"study", "navigate"},
                                    {"robot", robot.urdf_path},
@@ -77,12 +86,6 @@ NavigateOutcome RunNavigate(const NavigateArgs& a) {
   config["libraries"] = RuntimeLibrariesJson();
   WriteJson(dir + "/config.json", config);
 
-  const auto tl = std::chrono::steady_clock::now();
-  LearnSummary learn;
-  Roadmap map = a.roadmap.empty() ? Roadmap::Learn(s.scene, footprint, s.roadmap, s.labels, &learn)
-                                  : Roadmap::Load(a.roadmap, s.scene);
-  const double learn_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - tl).count();
   map.save(dir + "/roadmap.json");
   if (a.roadmap.empty() && !learn.complete) {
     std::cerr << "mobman: warning: " << learn.message

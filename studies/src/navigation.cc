@@ -11,6 +11,7 @@
 #include "mobman/model/input_limits.h"
 #include "mobman/model/nominal_model.h"
 #include "mobman/model/plant.h"
+#include "mobman/planning/multibody_stability.h"
 #include "output.h"
 
 namespace mobman {
@@ -287,6 +288,24 @@ std::string Divergence(const ClosedLoopScenario& cl, const ClosedLoopSample& smp
 
 }  // namespace
 
+void CheckGoalReachable(const Scenario& sc, Roadmap* map) {
+  Scene known = sc.scene;  // what the map knows: no moving obstacles
+  known.moving.clear();
+  const std::vector<int> via = ViaNodes(sc, *map);
+  const RoadmapQuery q = QueryVia(map, known, sc.start, via, sc.goal);
+  if (q.solved()) return;
+  std::string through;
+  for (const auto& label : sc.via) through += (through.empty() ? "" : ", ") + label;
+  throw InputError("scenario '" + sc.source + "': query.goal (" + FormatNumber(sc.goal.x) + ", " +
+                   FormatNumber(sc.goal.y) + ", " + FormatNumber(sc.goal.theta) +
+                   ") cannot be reached from query.start" +
+                   (via.empty() ? std::string() : " through query.via [" + through + "]") +
+                   " on the " + std::to_string(map->nodes().size()) +
+                   "-node roadmap: " + q.message +
+                   " (walled in, or beyond a passage the roadmap does not cross: more "
+                   "roadmap.nodes can help there)");
+}
+
 RobotDescription NominalRobot(const ClosedLoopScenario& cl, const RobotDescription& robot) {
   RobotDescription r = robot;
   for (auto& link : r.links) {
@@ -346,7 +365,24 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
   ArmControllerOptions ao;
   ao.law = ParseArmLaw(cl.arm_law);
   std::string nominal_source;
-  const ArmController arm(NavigationNominalArm(cl, robot, &nominal_source), ao, ar, true);
+  const NominalArmModel nominal_arm = NavigationNominalArm(cl, robot, &nominal_source);
+  const ArmController arm(nominal_arm, ao, ar, true);
+  // Section 3.3: the planner's multibody stability model is the robot as
+  // the controllers know it: the nominal platform and the nominal or
+  // identified arm (docs/planning.md#stability-models).
+  std::unique_ptr<MultibodyStabilityModel> multibody;
+  try {
+    multibody = std::make_unique<MultibodyStabilityModel>(
+        WithStandardParameters(NominalRobot(cl, robot), nominal_arm.arm, nominal_arm.parameters));
+  } catch (const InputError& e) {
+    if (co.stability_model == "multibody") {
+      throw InputError("scenario '" + sc.source +
+                       "': cooperative.stability_model = multibody: the controllers' model (" +
+                       nominal_source + ") cannot be built as a multibody system: " + e.what() +
+                       "; use cooperative.stability_model: lumped");
+    }
+  }
+  if (co.stability_model == "multibody") coop.setMarginFunction(multibody->marginFunction());
 
   SimTK::State s = plant.defaultState();
   Eigen::VectorXd q0 = Eigen::VectorXd::Zero(plant.numCoordinates());
@@ -458,6 +494,31 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
     if (std::isfinite(ap.d_a)) res.arm_min_clearance = std::min(res.arm_min_clearance, ap.d_a);
     res.artificial_force_max = std::max(res.artificial_force_max, ap.f_art.norm());
   };
+  // Both stability models against the plant's truth, each given the
+  // measured state and the plant's actual accelerations.
+  res.stability.model = co.stability_model;
+  double sum_lumped2 = 0.0, sum_multibody2 = 0.0;
+  double max_lumped = 0.0, max_multibody = 0.0;
+  auto compare_stability = [&](const ClosedLoopSample& smp, double truth) {
+    const Eigen::VectorXd nudot = plant.forwardDynamics(*smp.state);
+    StabilityQuery query;
+    query.q_arm = smp.q.tail(n);
+    query.qd_arm = smp.nu.tail(n);
+    query.qdd_arm = nudot.tail(n);
+    query.v = smp.nu[0];
+    query.omega = smp.nu[1];
+    query.vdot = nudot[0];
+    query.omegadot = nudot[1];
+    const double el = stability.evaluate(query).margin - truth;
+    sum_lumped2 += el * el;
+    max_lumped = std::max(max_lumped, std::abs(el));
+    if (multibody) {
+      const double em = multibody->evaluate(query).margin - truth;
+      sum_multibody2 += em * em;
+      max_multibody = std::max(max_multibody, std::abs(em));
+    }
+    ++res.stability.samples;
+  };
   // One integration over the whole run; the recorder is called every
   // record_interval and, every run.dt, senses and plans (Section 3) and
   // retargets the controllers' references from that instant on (they stay
@@ -543,7 +604,11 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
       in.omega = smp.nu[1];
       in.scan = &scan;
       in.sonar_range = sc.sonar.max_range;
-      step = coop.step(in, obstacles, dt, smp.q.tail(n), task);
+      {
+        Eigen::VectorXd q_c, qd_c, qdd_c;  // the arm's commanded accelerations
+        arm_ref.Evaluate(t, &q_c, &qd_c, &qdd_c);
+        step = coop.step(in, obstacles, dt, smp.q.tail(n), task, smp.nu.tail(n), qdd_c);
+      }
       update_f_art(t, p, smp);
       res.planner_wall_s +=
           std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
@@ -585,6 +650,7 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
     ns_.currents = smp.currents;
     ns_.voltages = smp.voltages;
     ns_.zmp_margin = plant.zmp(*smp.state).stability_margin;
+    if (plan_now) compare_stability(smp, ns_.zmp_margin);
     const Polygon fp = Transform(footprint, p);
     ns_.clearance = sc.scene.clearance(fp, t).distance;
     if (sc.scene.collision(fp, t)) ++res.collisions;
@@ -610,6 +676,15 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
     return !done;
   });
   res.statistics = sum.statistics;
+  if (res.stability.samples > 0) {
+    const double k = static_cast<double>(res.stability.samples);
+    res.stability.lumped_max_abs = max_lumped;
+    res.stability.lumped_rms = std::sqrt(sum_lumped2 / k);
+    if (multibody) {
+      res.stability.multibody_max_abs = max_multibody;
+      res.stability.multibody_rms = std::sqrt(sum_multibody2 / k);
+    }
+  }
   if (tracked > 0) {
     res.arm_tracking_rms = std::sqrt(sum_arm2 / tracked);
     res.platform_tracking_rms = std::sqrt(sum_platform2 / tracked);
@@ -720,6 +795,14 @@ nlohmann::ordered_json NavigationSummaryJson(const NavigationResult& r) {
       {"platform_tracking_rms", r.platform_tracking_rms},
       {"arm",
        {{"min_clearance", r.arm_min_clearance}, {"artificial_force_max", r.artificial_force_max}}},
+      {"stability_model", r.stability.model},
+      {"stability_models_vs_plant",
+       {{"samples", r.stability.samples},
+        {"lumped",
+         {{"max_abs_error", r.stability.lumped_max_abs}, {"rms_error", r.stability.lumped_rms}}},
+        {"multibody",
+         {{"max_abs_error", r.stability.multibody_max_abs},
+          {"rms_error", r.stability.multibody_rms}}}}},
       {"goal_task",
        r.goal_task.asked
            ? nlohmann::ordered_json{{"done", r.goal_task.done},

@@ -74,6 +74,16 @@ struct NavigationResult {
     double final_error = NAN;           ///< max |q - task_pose| at the end [rad]
     double min_stability_margin = NAN;  ///< over the task [m]
   } goal_task;
+  /// The cooperative planner's stability model (cooperative.stability_model)
+  /// and both models' errors against the plant's ZMP margin (the referee) at
+  /// every planner cycle, each given the measured state and the plant's
+  /// actual accelerations [m] (error = model - plant).
+  struct StabilityComparison {
+    std::string model;
+    long samples = 0;
+    double lumped_max_abs = NAN, lumped_rms = NAN;
+    double multibody_max_abs = NAN, multibody_rms = NAN;
+  } stability;
 };
 
 /// Called once with trajectory.csv's columns when the plant is built, with
@@ -84,6 +94,11 @@ struct NavigationCallbacks {
   std::function<void(const NavigationSample&)> sample;
   std::function<void(double t)> progress;
 };
+
+/// Throws InputError naming query.goal (and query.via) if the roadmap finds
+/// no route to it from query.start in the known map (the static world: a
+/// goal walled in, or beyond a passage the roadmap does not cross).
+void CheckGoalReachable(const Scenario& sc, Roadmap* map);
 
 /// The controllers' nominal robot: `robot` with every link's mass and
 /// inertia times closed_loop.nominal_mass_scale (the stated mismatch).

@@ -451,7 +451,7 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
   if (const YAML::Node n = r["cooperative"]) {
     f.CheckKeys(n, "cooperative",
                 {"travel_pose", "narrow_pose", "waist_correction", "shoulder_correction",
-                 "narrow_dv", "min_margin"});
+                 "narrow_dv", "min_margin", "stability_model"});
     auto pose = [&](const char* key, Eigen::VectorXd* out) {
       if (!n[key]) return;
       const auto v = Numbers(f, n[key], std::string("cooperative.") + key, 1, 32, path);
@@ -463,6 +463,7 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
     f.Read(n, "shoulder_correction", &s.cooperative.shoulder_correction, "cooperative");
     f.Read(n, "narrow_dv", &s.cooperative.narrow_dv, "cooperative");
     f.Read(n, "min_margin", &s.cooperative.min_margin, "cooperative");
+    f.Read(n, "stability_model", &s.cooperative.stability_model, "cooperative");
   }
   if (const YAML::Node n = r["arm_planner"]) {
     f.CheckKeys(n, "arm_planner",
@@ -678,7 +679,8 @@ nlohmann::ordered_json ScenarioJson(const Scenario& s) {
             {"waist_correction", s.cooperative.waist_correction},
             {"shoulder_correction", s.cooperative.shoulder_correction},
             {"narrow_dv", s.cooperative.narrow_dv},
-            {"min_margin", s.cooperative.min_margin}}},
+            {"min_margin", s.cooperative.min_margin},
+            {"stability_model", s.cooperative.stability_model}}},
           {"closed_loop",
            {{"arm_law", s.closed_loop.arm_law},
             {"sample_rate", s.closed_loop.sample_rate},

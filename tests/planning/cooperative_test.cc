@@ -5,6 +5,7 @@
 #include <set>
 
 #include "mobman/model/plant.h"
+#include "mobman/planning/multibody_stability.h"
 #include "support/test_scene.h"
 #include "support/test_support.h"
 
@@ -179,7 +180,7 @@ TEST(CooperativePlanner, AMarginFunctionReplacesTheLumpedModelInTheConstraint) {
   Navigator nav(&map, &scene, &band, NavigatorOptions{});
   CooperativePlanner coop(Model(), CooperativeOptions{}, &nav);
   // A margin that is never enough: no change of speed may be commanded.
-  coop.setMarginFunction([](const Eigen::VectorXd&, const Eigen::Vector2d&) { return -1.0; });
+  coop.setMarginFunction([](const StabilityQuery&) { return StabilityEstimate{-1.0, {}}; });
   ASSERT_TRUE(nav.start({1.5, 2.0, 0.0}, {3.5, 2.0, 0.0}, 0.0, {&scene, {}}).solved());
   LocalInput in;
   in.v = 0.1;
@@ -189,6 +190,132 @@ TEST(CooperativePlanner, AMarginFunctionReplacesTheLumpedModelInTheConstraint) {
   EXPECT_TRUE(s.limited);
   EXPECT_EQ(s.platform.v, in.v);
   EXPECT_EQ(s.platform.omega, in.omega);
+}
+
+}  // namespace
+}  // namespace mobman
+
+namespace mobman {
+namespace {
+
+// The multibody model with the true parameters (the description's arm
+// through its standard parameters and back, a 0.8 kg payload) against the
+// plant's own ZMP: at rest (quasi-static) and in motion, with the plant's
+// forward-dynamics accelerations given to the planner as the commanded ones.
+TEST(MultibodyStabilityModel, WithTheTrueParametersIsThePlantsZmpAtRestAndInMotion) {
+  const RobotDescription& robot = testing::DefaultRobot();
+  const double payload = 0.8;
+  const ArmStructure arm = BuildArmStructure(robot);
+  const MultibodyStabilityModel planner(
+      WithStandardParameters(robot, arm, StandardParameters(robot, arm, payload)));
+  PlantOptions po;
+  po.payload_mass = payload;
+  Plant plant(robot, po);
+  const int n = plant.numArmJoints();
+  std::mt19937 gen(21);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double largest_motion_effect = 0.0;
+  for (int trial = 0; trial < 8; ++trial) {
+    SimTK::State s = plant.defaultState();
+    Eigen::VectorXd q(3 + n);
+    q << 5.0 * u(gen), 3.0 * u(gen), M_PI * u(gen), testing::RandomArmConfiguration(robot, gen);
+    plant.setConfiguration(s, q);
+    const bool moving = trial % 2 == 1;
+    Eigen::VectorXd nu = Eigen::VectorXd::Zero(2 + n);
+    if (moving) {
+      nu[0] = 0.4 * u(gen);
+      nu[1] = 0.8 * u(gen);
+      for (int i = 0; i < n; ++i) nu[2 + i] = 1.0 * u(gen);
+      Eigen::VectorXd currents(plant.numMotors());
+      for (int i = 0; i < currents.size(); ++i) currents[i] = 1.5 * u(gen);
+      plant.setCurrents(s, currents);
+    }
+    plant.setSpeeds(s, nu);
+    Eigen::VectorXd nudot = Eigen::VectorXd::Zero(2 + n);
+    ZmpReport truth;
+    if (moving) {
+      nudot = plant.forwardDynamics(s);
+      truth = plant.zmp(s);  // the plant's own accelerations
+    } else {
+      truth = plant.zmp(s, nudot);
+    }
+    StabilityQuery query;
+    query.q_arm = q.tail(n);
+    query.qd_arm = nu.tail(n);
+    query.qdd_arm = nudot.tail(n);
+    query.v = nu[0];
+    query.omega = nu[1];
+    query.vdot = nudot[0];
+    query.omegadot = nudot[1];
+    const StabilityEstimate e = planner.evaluate(query);
+    // The truth in the platform frame: B's origin at (x, y), heading theta.
+    const Eigen::Vector2d d = truth.zmp - q.head<2>();
+    const double c = std::cos(q[2]), sn = std::sin(q[2]);
+    const Eigen::Vector2d zmp_B(c * d.x() + sn * d.y(), -sn * d.x() + c * d.y());
+    // The same Simbody code on the same mass distribution: only rounding
+    // (the round trip of the parameters, a different pose) separates them,
+    // 1e-9 m is many orders above it and far below any margin that matters.
+    EXPECT_NEAR(e.margin, truth.stability_margin, 1e-9) << "trial " << trial;
+    EXPECT_NEAR((e.zmp_B - zmp_B).norm(), 0.0, 1e-9) << "trial " << trial;
+    if (moving) {
+      StabilityQuery still;
+      still.q_arm = query.q_arm;
+      largest_motion_effect =
+          std::max(largest_motion_effect, std::abs(planner.evaluate(still).margin - e.margin));
+    }
+  }
+  // The motion cases are real tests of the dynamic terms: they move the
+  // ZMP by centimetres, not by rounding.
+  EXPECT_GT(largest_motion_effect, 0.01);
+}
+
+// Negative control: the lumped model is not the plant's ZMP in motion (it
+// ignores the arm's accelerations), so the agreement above is the multibody
+// model's, not the test's.
+TEST(MultibodyStabilityModel, TheLumpedModelDisagreesWithThePlantInMotion) {
+  const RobotDescription& robot = testing::DefaultRobot();
+  Plant plant(robot);
+  const int n = plant.numArmJoints();
+  SimTK::State s = plant.defaultState();
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(3 + n);
+  q.tail(n) << 0.3, 0.4, 0.8, 0.2, 0.0;
+  plant.setConfiguration(s, q);
+  Eigen::VectorXd nu = Eigen::VectorXd::Zero(2 + n);
+  nu.tail(n) << 1.0, -0.8, 1.2, 0.5, 0.0;
+  plant.setSpeeds(s, nu);
+  Eigen::VectorXd nudot = Eigen::VectorXd::Zero(2 + n);
+  nudot.tail(n) << 6.0, -5.0, 8.0, 3.0, 0.0;
+  const ZmpReport truth = plant.zmp(s, nudot);
+  StabilityQuery query;
+  query.q_arm = q.tail(n);
+  query.qd_arm = nu.tail(n);
+  query.qdd_arm = nudot.tail(n);
+  const StabilityModel lumped(robot);
+  // The arm's 5 kg against the platform's 100: these accelerations move the
+  // ZMP by 3.4 mm (measured); 1 mm is a million times the tolerance below.
+  EXPECT_GT(std::abs(lumped.evaluate(query).margin - truth.stability_margin), 1e-3);
+  const MultibodyStabilityModel planner(robot);
+  EXPECT_NEAR(planner.evaluate(query).margin, truth.stability_margin, 1e-9);
+}
+
+TEST(WithStandardParameters, RoundTripsTheParametersAndRefusesUnphysicalOnes) {
+  const RobotDescription& robot = testing::DefaultRobot();
+  const ArmStructure arm = BuildArmStructure(robot);
+  const Eigen::VectorXd pi = StandardParameters(robot, arm, 0.5);
+  const Eigen::VectorXd back = StandardParameters(WithStandardParameters(robot, arm, pi), arm);
+  // Sums of products of metre-sized numbers, rounded twice.
+  EXPECT_LT((back - pi).lpNorm<Eigen::Infinity>(), 1e-12);
+  Eigen::VectorXd bad = pi;
+  bad[10] = -0.1;  // the second link's mass
+  try {
+    WithStandardParameters(robot, arm, bad);
+    ADD_FAILURE() << "a negative mass was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(arm.link_names[1]), std::string::npos) << e.what();
+  }
+  bad = pi;
+  bad[4] = -1.0;  // I_xx of the first link
+  EXPECT_THROW(WithStandardParameters(robot, arm, bad), InputError);
 }
 
 }  // namespace

@@ -31,6 +31,18 @@ TEST(NavigateSlow, TheDefaultScenarioShowsWhatSection5Reports) {
   EXPECT_GT(s["arm"]["min_clearance"].get<double>(), 0.0);
   EXPECT_LT(s["arm"]["min_clearance"].get<double>(), 0.3);
   EXPECT_GT(s["arm"]["artificial_force_max"].get<double>(), 0.01);
+  // The planner's multibody stability model (Section 3.3) by default, in
+  // summary.json and config.json; compared with the plant's ZMP at every
+  // planner cycle it errs by what the controllers do not know (the 1 kg
+  // payload, the identified arm: measured 1.1 mm at most), less than the
+  // lumped model that also leaves out the dynamics (5.1 mm).
+  EXPECT_EQ(s["stability_model"], "multibody");
+  const auto config = nlohmann::json::parse(testing::ReadText(out + "/config.json"));
+  EXPECT_EQ(config["scenario"]["cooperative"]["stability_model"], "multibody") << config.dump();
+  const auto& cmp = s["stability_models_vs_plant"];
+  EXPECT_GT(cmp["samples"].get<long>(), 1000);
+  EXPECT_LT(cmp["multibody"]["max_abs_error"].get<double>(), 0.005);
+  EXPECT_LT(cmp["multibody"]["rms_error"].get<double>(), cmp["lumped"]["rms_error"].get<double>());
   // The goal task (Fig. 19): at the goal the arm carries the 1 kg payload
   // to closed_loop.task_pose, within its 0.01 rad tolerance, the ZMP margin
   // positive throughout, and the run ends there.

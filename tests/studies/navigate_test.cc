@@ -188,6 +188,20 @@ TEST(NavigateCommand, BadInputIsOneMessageBeforeAnythingRuns) {
       {testing::ReplaceOnce(base, "task_pose: [0.0, 0.7, 0.9, 0.4, 0.0]",
                             "task_pose: [0.0, 0.7, 3.0, 0.4, 0.0]"),
        "closed_loop.task_pose[2] = 3 rad is outside joint 'elbow''s limits"},
+      {base + "cooperative:\n  stability_model: rigid\n",
+       "cooperative.stability_model = 'rigid', expected multibody or lumped"},
+      // The goal walled in: a pen round it the roadmap cannot enter (node
+      // C, which would be in the pen's wall, left out).
+      {testing::ReplaceOnce(
+           testing::ReplaceOnce(testing::ReplaceOnce(base, "    C: [12.8, 4.15, 0.0]\n", ""),
+                                "via: [A, B, E, C]", "via: [A, B, E]"),
+           "  obstacles:\n",
+           "  obstacles:\n    - name: pen\n      polygon: [[12.4, 2.9], [13.9, 2.9], [13.9, "
+           "3.0], [12.4, 3.0]]\n    - name: pen_w\n      polygon: [[12.4, 3.0], [12.5, 3.0], "
+           "[12.5, 4.4], [12.4, 4.4]]\n    - name: pen_n\n      polygon: [[12.4, 4.4], [13.9, "
+           "4.4], [13.9, 4.5], [12.4, 4.5]]\n"),
+       "query.goal (13.2, 3.6, 1.5708) cannot be reached from query.start through query.via "
+       "[A, B, E]"},
   };
   for (size_t i = 0; i < cases.size(); ++i) {
     const std::string file = dir.file("s" + std::to_string(i) + ".yaml");
@@ -223,19 +237,16 @@ TEST(NavigateCommand, AFailedRunWritesItsOutputsAndSaysWhatHappened) {
   EXPECT_TRUE(std::filesystem::exists(dir.file("a") + "/trajectory.csv"));
   EXPECT_TRUE(std::filesystem::exists(dir.file("a") + "/events.csv"));
   EXPECT_TRUE(std::filesystem::exists(dir.file("a") + "/scene.json"));
-  // The goal: walled in (a pen round it the roadmap cannot enter; node C,
-  // which would be in the pen's wall, left out).
-  std::string pen = testing::ReplaceOnce(base, "    C: [12.8, 4.15, 0.0]\n", "");
-  pen = testing::ReplaceOnce(pen, "via: [A, B, E, C]", "via: [A, B, E]");
-  const std::string walled = Write(
-      dir, "walled.yaml",
-      testing::ReplaceOnce(pen, "  obstacles:\n",
-                           "  obstacles:\n    - name: pen\n      polygon: [[12.4, 2.9], [13.9, "
-                           "2.9], [13.9, 3.0], [12.4, 3.0]]\n    - name: pen_w\n      polygon: "
-                           "[[12.4, 3.0], [12.5, 3.0], [12.5, 4.4], [12.4, 4.4]]\n    - name: "
-                           "pen_n\n      polygon: [[12.4, 4.4], [13.9, 4.4], [13.9, 4.5], [12.4, "
-                           "4.5]]\n"));
-  r = testing::RunMobman("navigate --no-plots --quiet --scenario " + walled + " --out " +
+  // The navigator gives up: a gate the map does not know (a moving obstacle
+  // that never moves) shuts the only doorway; the sonar finds it, the band
+  // is cut, and back at B no route remains (measured: t = 24.35 s).
+  const std::string gate = Write(
+      dir, "gate.yaml",
+      testing::ReplaceOnce(base, "  moving:\n",
+                           "  moving:\n    - name: gate\n      footprint: [[-0.1, -0.5], [0.1, "
+                           "-0.5], [0.1, 0.5], [-0.1, 0.5]]\n      waypoints: [[0, 6.0, 4.0, 0], "
+                           "[1, 6.0, 4.0, 0]]\n"));
+  r = testing::RunMobman("navigate --no-plots --quiet --scenario " + gate + " --out " +
                          dir.file("b"));
   EXPECT_EQ(r.status, 1) << r.out;
   s = Json(dir.file("b") + "/summary.json");

@@ -64,6 +64,18 @@ ArmStructure BuildArmStructure(const RobotDescription& robot, double gravity = 9
 Eigen::VectorXd StandardParameters(const RobotDescription& robot, const ArmStructure& arm,
                                    double payload_mass = -1.0);
 
+/// The inverse of StandardParameters: the description whose arm links carry
+/// the parameters pi (13 n; nominal or identified) and whose arm motors
+/// carry its rotor inertias and friction. Each moving body's parameters go
+/// to its arm link (links merged into it and the payload then have no mass:
+/// pi already counts them); the rotor body masses that StandardParameters
+/// adds are taken out again, so that a Plant built from the result has the
+/// mass distribution pi describes (a round trip reproduces pi to rounding).
+/// Throws InputError naming the link if pi gives a body no positive mass or
+/// an inertia that is not positive definite (not physical: Simbody needs it).
+RobotDescription WithStandardParameters(const RobotDescription& robot, const ArmStructure& arm,
+                                        const Eigen::VectorXd& pi);
+
 /// What the inverse dynamics includes.
 struct DynamicsTerms {
   bool inertia = true;   ///< the terms in qddot

@@ -6,12 +6,14 @@
 // compact configuration in narrow passages, and reaches for its task once
 // the platform has brought it into its preferred operating region.
 //
-// The planner's stability model is quasi-static and lumped: the zero-moment
-// point of the whole robot's centre of mass under the platform's
-// acceleration (the cart-table model: zmp = c_xy - (c_z / g) a_xy), against
-// the support polygon of the wheels and casters. The closed-loop studies
-// report the plant's own ZMP; this model is what the planner can afford at
-// its rate (docs/planning.md).
+// The constraint's stability model is a margin function of one candidate
+// command (StabilityQuery). Two are provided: the lumped quasi-static model
+// below (the ZMP of the whole robot's centre of mass under the platform's
+// acceleration, the cart-table model zmp = c_xy - (c_z / g) a_xy) and the
+// multibody model of multibody_stability.h (every body's momentum rate for
+// the measured state and the commanded accelerations, as the controllers
+// know the robot). The closed-loop studies use the multibody one by default
+// and report the plant's own ZMP as the referee (docs/planning.md).
 #ifndef MOBMAN_PLANNING_COOPERATIVE_H_
 #define MOBMAN_PLANNING_COOPERATIVE_H_
 
@@ -26,6 +28,27 @@
 #include "mobman/planning/navigator.h"
 
 namespace mobman {
+
+/// One candidate command as the stability constraint sees it: the arm's
+/// measured configuration and speeds, its commanded accelerations, the
+/// platform's speeds at the end of the planner period (the candidate's) and
+/// the accelerations that take it there. The ZMP does not depend on where
+/// the platform is on level ground: results are in the platform frame B.
+struct StabilityQuery {
+  Eigen::VectorXd q_arm;        ///< [rad]
+  Eigen::VectorXd qd_arm;       ///< [rad/s]; empty: at rest
+  Eigen::VectorXd qdd_arm;      ///< [rad/s^2]; empty: zero
+  double v = 0.0, omega = 0.0;  ///< platform speeds [m/s, rad/s]
+  double vdot = 0.0;            ///< forward acceleration [m/s^2]
+  double omegadot = 0.0;        ///< angular acceleration [rad/s^2]
+};
+
+/// A stability model's answer: the ZMP's signed distance to the support
+/// polygon's edge [m] (positive: stable) and the ZMP in B [m].
+struct StabilityEstimate {
+  double margin = 0.0;
+  Eigen::Vector2d zmp_B = Eigen::Vector2d::Zero();
+};
 
 /// The lumped stability model of a mobile manipulator.
 class StabilityModel {
@@ -49,6 +72,11 @@ class StabilityModel {
   /// LF/BC; positive right or front), 0 when the margin is the reference.
   double normalisedStability(const Eigen::VectorXd& q, const Eigen::Vector2d& a_B,
                              double reference) const;
+  /// The same for any model's estimate (same support polygon).
+  double normalisedStability(const StabilityEstimate& e, double reference) const;
+  /// The lumped model as a margin function: a_B = (vdot, v omega); the arm's
+  /// speeds and accelerations and omegadot are ignored (quasi-static).
+  StabilityEstimate evaluate(const StabilityQuery& query) const;
 
  private:
   ArmStructure arm_;
@@ -69,6 +97,11 @@ struct CooperativeOptions {
   double shoulder_correction = 0.3;  ///< shoulder lean back per unit |X_G| [rad], >= 0
   double narrow_dv = 0.08;   ///< |d_v| (normalised) below this is a narrow passage, in (0, 1)
   double min_margin = 0.03;  ///< the stability constraint: least ZMP margin [m], >= 0
+  /// The margin function a closed-loop study gives the planner: multibody
+  /// (multibody_stability.h, from the controllers' model) or lumped
+  /// (StabilityModel). The planner itself uses whatever setMarginFunction
+  /// gave it, the lumped model by default.
+  std::string stability_model = "multibody";
   void validate(int joints) const;
 };
 
@@ -88,17 +121,18 @@ class CooperativePlanner {
   /// The navigator must outlive this.
   CooperativePlanner(StabilityModel model, CooperativeOptions options, Navigator* navigator);
   /// One cycle. `q_arm` is the arm's present configuration, `task_pose` the
-  /// arm's goal once the platform has arrived.
+  /// arm's goal once the platform has arrived; `qd_arm` its present speeds
+  /// and `qdd_arm` its commanded accelerations (empty: zero), which only a
+  /// dynamic margin function uses.
   CooperativeStep step(const LocalInput& in, const BandObstacles& obstacles, double dt,
-                       const Eigen::VectorXd& q_arm, const Eigen::VectorXd& task_pose);
+                       const Eigen::VectorXd& q_arm, const Eigen::VectorXd& task_pose,
+                       const Eigen::VectorXd& qd_arm = {}, const Eigen::VectorXd& qdd_arm = {});
   const StabilityModel& model() const { return model_; }
   const CooperativeOptions& options() const { return options_; }
-  /// The margin the constraint uses, for the arm at q under the platform's
-  /// acceleration a_B [m]; by default the lumped model's. A closed-loop study
-  /// can give the plant's own ZMP margin here.
-  using MarginFunction =
-      std::function<double(const Eigen::VectorXd& q, const Eigen::Vector2d& a_B)>;
-  void setMarginFunction(MarginFunction f) { margin_ = std::move(f); }
+  /// The stability model the constraint and q_s use; by default the lumped
+  /// model's. Setting one also recomputes the reference margin with it.
+  using MarginFunction = std::function<StabilityEstimate(const StabilityQuery&)>;
+  void setMarginFunction(MarginFunction f);
   /// The margin of the travel pose at rest [m]: q_s's reference.
   double referenceMargin() const { return reference_; }
 
