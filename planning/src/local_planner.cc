@@ -76,6 +76,7 @@ void FuzzyBandOptions::validate() const {
   Positive("band.safety_horizon", safety_horizon);
   Positive("band.max_off_band", max_off_band);
   Positive("band.stall_time", stall_time);
+  Positive("band.spot_turn_tolerance", spot_turn_tolerance);
   NonNegative("band.safety_margin", safety_margin);
   band.validate();
 }
@@ -114,6 +115,9 @@ bool FuzzyBandPlanner::startLeg(const Pose2& robot, const Pose2& target,
   fallback_ = fallback;
   relaid_ = 0;
   stopped_since_ = -1.0;
+  turning_ = false;
+  reverse_allowed_ = false;
+  spot_turns_ = 0;
   if (band_.reset(robot, target, obstacles)) return true;
   if (fallback_.empty()) return false;
   std::vector<Pose2> through{robot};
@@ -176,6 +180,33 @@ LocalOutput FuzzyBandPlanner::step(const LocalInput& in, const BandObstacles& ob
     ++relaid_;
     cusp = std::min(cusp, b.size() - 1);
   }
+  // A reverse stretch ahead: turn on the spot to face where the band leads
+  // (its first bubble at least two lookaheads away), then lay the band
+  // afresh from the turned pose. Reverse only if the turn is blocked or the
+  // fresh band still starts backwards.
+  if (direction > 0) reverse_allowed_ = false;
+  if (options_.turn_on_spot && direction < 0 && !reverse_allowed_) {
+    if (!turning_) {
+      size_t k = b.size() - 1;
+      for (size_t i = 1; i < b.size(); ++i) {
+        if ((b[i].pose.position() - in.pose.position()).norm() >= 2.0 * options_.lookahead) {
+          k = i;
+          break;
+        }
+      }
+      const Eigen::Vector2d to = b[k].pose.position() - in.pose.position();
+      turn_heading_ = to.norm() > 1e-6 ? std::atan2(to.y(), to.x()) : in.pose.theta;
+      turning_ = true;
+      ++spot_turns_;
+    }
+    if (spotTurn(in, obstacles, &out)) return limit(out, in, dt);
+    // The turn is over: a fresh band from here, driven as it comes.
+    reverse_allowed_ = true;
+    if (band_.reset(in.pose, target_, obstacles)) {
+      ++relaid_;
+      return limit(out, in, dt);  // this cycle: stand; the next follows the fresh band
+    }
+  }
   // Path tracking: pure pursuit, in the band's sense of travel, of the first
   // bubble at least `lookahead` away (not beyond the cusp), the curvature
   // within the Reeds-Shepp turning radius; slower near a cusp, stopped by
@@ -223,6 +254,32 @@ LocalOutput FuzzyBandPlanner::step(const LocalInput& in, const BandObstacles& ob
         "the safety governor held the platform for " + FormatNumber(options_.stall_time) + " s";
   }
   return limit(out, in, dt);
+}
+
+bool FuzzyBandPlanner::spotTurn(const LocalInput& in, const BandObstacles& obstacles,
+                                LocalOutput* out) {
+  const double error = WrapAngle(turn_heading_ - in.pose.theta);
+  if (std::abs(error) <= options_.spot_turn_tolerance) {
+    turning_ = false;
+    return false;
+  }
+  const double omega = std::clamp(2.0 * error, -limits_.max_yaw_rate, limits_.max_yaw_rate);
+  // The swept footprint over the next safety horizon must stay clear.
+  const int n = 5;
+  const double h = options_.safety_horizon / n;
+  for (int k = 1; k <= n; ++k) {
+    Pose2 p = in.pose;
+    const double turn = omega * h * k;
+    p.theta = WrapAngle(p.theta + (std::abs(turn) < std::abs(error) ? turn : error));
+    if (band_.clearanceAt(p, obstacles).distance < options_.safety_margin) {
+      turning_ = false;
+      return false;
+    }
+  }
+  out->v = 0.0;
+  out->omega = omega;
+  stopped_since_ = -1.0;  // turning is moving
+  return true;
 }
 
 void DwaOptions::validate() const {

@@ -28,6 +28,10 @@ void NavigatorOptions::validate() const {
     throw InputError("Invalid option: navigator.heading_tolerance = " +
                      FormatNumber(heading_tolerance) + ", must be > 0 [rad]");
   }
+  if (!(label_snap_radius >= 0) || !std::isfinite(label_snap_radius)) {
+    throw InputError("Invalid option: navigator.label_snap_radius = " +
+                     FormatNumber(label_snap_radius) + ", must be >= 0 [m]");
+  }
   if (max_return_retries < 0) {
     throw InputError("Invalid option: navigator.max_return_retries = " +
                      std::to_string(max_return_retries) + ", must be >= 0");
@@ -122,7 +126,49 @@ RoadmapQuery QueryVia(Roadmap* roadmap, const Scene& scene, const Pose2& start,
   return route;
 }
 
-void Navigator::setRoute(RoadmapQuery q) {
+void Navigator::snapLabels(RoadmapQuery* q) const {
+  const auto& nodes = roadmap_->nodes();
+  const double clearance = roadmap_->options().clearance;
+  for (int li = 0; li < int(nodes.size()); ++li) {
+    if (nodes[li].label.empty()) continue;
+    if (std::find(q->nodes.begin(), q->nodes.end(), li) != q->nodes.end()) continue;
+    const Eigen::Vector2d c = nodes[li].pose.position();
+    size_t best_leg = 0;
+    double best = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i + 1 < q->waypoints.size(); ++i) {
+      for (const PathSample& smp :
+           roadmap_->metric().sample(q->waypoints[i], q->waypoints[i + 1], 0.05)) {
+        const double d = (smp.pose.position() - c).norm();
+        if (d < best) {
+          best = d;
+          best_leg = i;
+        }
+      }
+    }
+    if (!(best <= options_.label_snap_radius)) continue;
+    // Both new legs free at the node's own heading (a start or goal end
+    // keeps what clearance it has, as the shortcut does).
+    auto leg_margin = [&](size_t k) {
+      if (q->nodes[k] >= 0) return clearance;
+      const Polygon fp = Transform(roadmap_->footprint(), q->waypoints[k]);
+      return std::min(clearance, 0.9 * memory_.staticClearance(fp).distance);
+    };
+    const Pose2& a = q->waypoints[best_leg];
+    const Pose2& b = q->waypoints[best_leg + 1];
+    const Pose2& l = nodes[li].pose;
+    if (!roadmap_->pathFree(memory_, a, l, std::min(clearance, leg_margin(best_leg))) ||
+        !roadmap_->pathFree(memory_, l, b, std::min(clearance, leg_margin(best_leg + 1)))) {
+      continue;
+    }
+    q->length += roadmap_->metric().distance(a, l) + roadmap_->metric().distance(l, b) -
+                 roadmap_->metric().distance(a, b);
+    q->nodes.insert(q->nodes.begin() + best_leg + 1, li);
+    q->waypoints.insert(q->waypoints.begin() + best_leg + 1, l);
+  }
+}
+
+void Navigator::setRoute(RoadmapQuery q, bool snap) {
+  if (snap && q.solved() && options_.label_snap_radius > 0) snapLabels(&q);
   full_route_ = q;
   span_.clear();
   for (size_t k = 0; k < q.nodes.size(); ++k) span_.push_back(k);
@@ -230,7 +276,8 @@ void Navigator::invalidateLeg(size_t leg_end) {
 RoadmapQuery Navigator::start(const Pose2& start, const Pose2& goal, double t,
                               const BandObstacles& obstacles, const std::vector<int>& via) {
   goal_ = goal;
-  setRoute(QueryVia(roadmap_, *scene_, start, via, goal));
+  route_length_ = 0.0;
+  setRoute(QueryVia(roadmap_, *scene_, start, via, goal), true);
   if (!route_.solved()) {
     state_ = State::kFailed;
     event(t, "no_path", RoadmapQuery::kStart, route_.message);
@@ -363,6 +410,8 @@ LocalOutput Navigator::step(LocalInput in, const BandObstacles& obstacles, doubl
       beginLeg(in.pose, obstacles);
       return out;
     }
+    route_length_ +=
+        roadmap_->metric().distance(route_.waypoints[target_ - 1], route_.waypoints[target_]);
     const int node = route_.nodes[target_];
     if (node == RoadmapQuery::kGoal) {
       state_ = State::kAligning;
@@ -403,6 +452,7 @@ LocalOutput Navigator::step(LocalInput in, const BandObstacles& obstacles, doubl
     // the whole way back.
     return_pose_ = route_.waypoints[target_ - 1];
     const Eigen::Vector2d back = return_pose_.position() - in.pose.position();
+    route_length_ += 2.0 * back.norm();  // there and back
     if (back.norm() > 1e-6) return_pose_.theta = std::atan2(back.y(), back.x());
     event(in.t, "return_to_node", a, "");
     return_retries_ = 0;

@@ -1,10 +1,12 @@
 # The navigation experiment of Section 5 of the paper (Figs. 11-19), the
 # default scenario of `mobman navigate`. The paper gives no geometry for
 # Fig. 11; this world does what its text says (docs/navigation.md): the
-# robot crosses a 1 m doorway from the left room at reduced speed, drives at
-# steady speed down the north corridor of the right room, meets a trolley
-# that comes toward it and stops in the corridor, returns to roadmap node E
-# (just past the doorway), takes the south corridor and reaches its goal.
+# global planner's shortest route crosses a 1 m doorway from the left room
+# (at reduced speed) and takes the north corridor of the right room, where
+# the robot drives at steady speed, meets a trolley that comes toward it and
+# stops in the corridor, returns to roadmap node E (just past the doorway),
+# takes the south corridor and reaches its goal. No route is prescribed:
+# the labelled nodes A-E are the roadmap's nodes the route passes.
 # Keys: docs/planning.md and docs/navigation.md. Units: m, s, rad.
 world:
   bounds: [0, 0, 14, 6]
@@ -21,11 +23,11 @@ world:
       polygon: [[2.6, 4.6], [4.0, 4.6], [4.0, 6], [2.6, 6]]
   arm_obstacles:             # 3-D, for the arm's reactive planner (Section 3.1); the platform
     - name: duct            # passes below: an overhead duct across the north corridor
-      box: {center: [8.8, 4.2, 1.2], size: [0.3, 1.8, 0.2]}
+      box: {center: [7.9, 4.2, 1.2], size: [0.3, 1.8, 0.2]}
   moving:
     - name: trolley
       footprint: [[-0.3, -0.85], [0.3, -0.85], [0.3, 0.85], [-0.3, 0.85]]
-      waypoints: [[0, 13.3, 4.15, 0], [46, 13.3, 4.15, 0], [62, 10.6, 4.15, 0]]
+      waypoints: [[0, 13.3, 4.15, 0], [28, 13.3, 4.15, 0], [40, 10.6, 4.15, 0]]
 robot:
   footprint_margin: 0.0
 roadmap:
@@ -39,12 +41,11 @@ roadmap:
     A: [2.2, 1.6, 0.6]
     B: [4.8, 4.0, 0.0]
     E: [7.0, 4.0, 0.0]
-    C: [12.8, 4.15, 0.0]
+    C: [12.6, 3.7, -0.3]
     D: [7.4, 1.0, -1.5708]
 query:
   start: [0.8, 1.0, 0.0]
   goal: [13.2, 3.6, 1.5708]
-  via: [A, B, E, C]
 sonar:
   count: 16
   beam_width: 0.26
@@ -53,7 +54,10 @@ sonar:
   rate: 10
   seed: 1
 platform:
-  max_speed: 0.3
+  max_speed: 0.5            # 65 % of the wheels' no-load speed (docs/robot-parameters.md)
+  min_speed: 0.05
+band:
+  longest_edge: 1.5         # chi of e_v: the rule base slows down within about 0.9 chi of the goal
 navigator:
   memory_radius: 0.4
 run:

@@ -458,6 +458,7 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
   NavigationResult res;
   res.nominal_model = nominal_source;
   double sum_arm2 = 0.0, sum_platform2 = 0.0;
+  double driving_time = 0.0, driving_length = 0.0;
   long tracked = 0;
   res.travel_pose = coop.options().travel_pose;
   res.narrow_pose = coop.options().narrow_pose;
@@ -666,7 +667,13 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
               ? ns_.zmp_margin
               : std::min(res.goal_task.min_stability_margin, ns_.zmp_margin);
     }
-    res.path_length += std::hypot(p.x - last_pose.x, p.y - last_pose.y);
+    const double stride = std::hypot(p.x - last_pose.x, p.y - last_pose.y);
+    res.path_length += stride;
+    if (!res.reached_goal && std::abs(ns_.v) >= 0.01) {
+      driving_time += cl.record_interval;
+      driving_length += stride;
+    }
+    if (ns_.v < -0.01) res.reverse_distance += stride;
     last_pose = p;
     res.time = t;
     sum_arm2 += (ns_.q_arm_d - ns_.q_arm).squaredNorm();
@@ -700,6 +707,8 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
                    [](const NavigationEvent& a, const NavigationEvent& b) { return a.t < b.t; });
   res.routes = nav.routes();
   res.replans = nav.replans();
+  res.route_length = nav.routeLength();
+  res.mean_driving_speed = driving_time > 0 ? driving_length / driving_time : 0.0;
   if (!std::isfinite(res.min_clearance)) res.min_clearance = NAN;
   if (!std::isfinite(res.arm_min_clearance)) res.arm_min_clearance = NAN;
   if (!std::isfinite(res.min_stability_margin)) res.min_stability_margin = NAN;
@@ -777,6 +786,9 @@ nlohmann::ordered_json NavigationSummaryJson(const NavigationResult& r) {
       {"time_to_goal", r.time_to_goal},
       {"time_simulated", r.time},
       {"path_length", r.path_length},
+      {"route_length", r.route_length},
+      {"mean_driving_speed", r.mean_driving_speed},
+      {"reverse_distance", r.reverse_distance},
       {"replans", r.replans},
       {"integrator",
        {{"steps", st.steps},

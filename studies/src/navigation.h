@@ -50,6 +50,11 @@ struct NavigationResult {
   int collisions = 0;  ///< recorded instants in contact with an obstacle
   double min_clearance = 0.0, min_stability_margin = 0.0;
   double time = 0.0, time_to_goal = 0.0, path_length = 0.0;
+  /// The routes the robot was sent along [m] (Navigator::routeLength).
+  double route_length = 0.0;
+  /// Mean speed over the recorded instants the platform drove (|v| >= 0.01
+  /// m/s) up to the goal [m/s], and the distance it drove backwards [m].
+  double mean_driving_speed = 0.0, reverse_distance = 0.0;
   int replans = 0;
   std::vector<NavigationEvent> events;
   std::vector<RoadmapQuery> routes;

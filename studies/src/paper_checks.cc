@@ -251,7 +251,7 @@ std::vector<PaperCheckVariant> PaperCheckVariants(const Scenario& base) {
                         "the maximum, the steering rules kept): nothing slows the platform in the "
                         "doorway but the safety check",
                         base, ""};
-    // The doorway before the band's cut (53.8 s in the default run).
+    // The doorway before the band's cut (33.9 s in the default run).
     c.scenario.run.t_max = std::min(base.run.t_max, 60.0);
     c.rules_text = ConstantSpeedRules(ReadInputFile(
         base.band.rules.empty() ? DefaultPlatformRules() : base.band.rules, "platform rules"));
@@ -259,10 +259,12 @@ std::vector<PaperCheckVariant> PaperCheckVariants(const Scenario& base) {
   }
   {
     PaperCheckVariant c{"steady_speed_after_doorway", "sonar_dropout",
-                        "the sonar returns garbage from t = 48 s (faults.sonar_garbage_at): the "
+                        "the sonar returns garbage from t = 30 s (faults.sonar_garbage_at): the "
                         "platform stops in the corridor after the doorway",
                         base, ""};
-    c.scenario.faults.sonar_garbage_at = 48.0;
+    // Inside the default run's steady stretch (27.5-33.9 s: from 2 s after
+    // the doorway to the band's cut).
+    c.scenario.faults.sonar_garbage_at = 30.0;
     v.push_back(c);
   }
   {
@@ -282,7 +284,7 @@ std::vector<PaperCheckVariant> PaperCheckVariants(const Scenario& base) {
                         "no moving obstacle: nothing cuts the band, so there is no return", base,
                         ""};
     c.scenario.scene.moving.clear();
-    // Past the time the trolley cut the band in the default run (53.8 s).
+    // Past the time the trolley cut the band in the default run (33.9 s).
     c.scenario.run.t_max = std::min(base.run.t_max, 70.0);
     v.push_back(c);
   }

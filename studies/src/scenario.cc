@@ -394,7 +394,7 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
                 {"rules", "approach_distance", "longest_edge", "lookahead", "safety_horizon",
                  "safety_margin", "max_off_band", "stall_time", "contraction_gain",
                  "repulsion_gain", "influence_distance", "max_move", "min_radius", "spacing",
-                 "max_bubbles", "cusp_tolerance"});
+                 "max_bubbles", "cusp_tolerance", "turn_on_spot", "spot_turn_tolerance"});
     f.Read(n, "rules", &s.band.rules, "band");
     f.Read(n, "approach_distance", &s.band.approach_distance, "band");
     f.Read(n, "longest_edge", &s.band.longest_edge, "band");
@@ -403,6 +403,8 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
     f.Read(n, "safety_margin", &s.band.safety_margin, "band");
     f.Read(n, "max_off_band", &s.band.max_off_band, "band");
     f.Read(n, "stall_time", &s.band.stall_time, "band");
+    f.Read(n, "turn_on_spot", &s.band.turn_on_spot, "band");
+    f.Read(n, "spot_turn_tolerance", &s.band.spot_turn_tolerance, "band");
     f.Read(n, "contraction_gain", &s.band.band.contraction_gain, "band");
     f.Read(n, "repulsion_gain", &s.band.band.repulsion_gain, "band");
     f.Read(n, "influence_distance", &s.band.band.influence_distance, "band");
@@ -432,7 +434,7 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
   if (const YAML::Node n = r["navigator"]) {
     f.CheckKeys(n, "navigator",
                 {"max_replans", "hold_time", "max_return_retries", "shortcut", "free_headings",
-                 "pass_radius", "memory_radius", "heading_tolerance"});
+                 "pass_radius", "memory_radius", "heading_tolerance", "label_snap_radius"});
     f.Read(n, "max_replans", &s.navigator.max_replans, "navigator");
     f.Read(n, "hold_time", &s.navigator.hold_time, "navigator");
     f.Read(n, "max_return_retries", &s.navigator.max_return_retries, "navigator");
@@ -441,6 +443,7 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
     f.Read(n, "pass_radius", &s.navigator.pass_radius, "navigator");
     f.Read(n, "memory_radius", &s.navigator.memory_radius, "navigator");
     f.Read(n, "heading_tolerance", &s.navigator.heading_tolerance, "navigator");
+    f.Read(n, "label_snap_radius", &s.navigator.label_snap_radius, "navigator");
   }
   if (const YAML::Node n = r["run"]) {
     f.CheckKeys(n, "run", {"dt", "t_max", "planner"});
@@ -634,6 +637,8 @@ nlohmann::ordered_json ScenarioJson(const Scenario& s) {
             {"safety_margin", s.band.safety_margin},
             {"max_off_band", s.band.max_off_band},
             {"stall_time", s.band.stall_time},
+            {"turn_on_spot", s.band.turn_on_spot},
+            {"spot_turn_tolerance", s.band.spot_turn_tolerance},
             {"contraction_gain", b.contraction_gain},
             {"repulsion_gain", b.repulsion_gain},
             {"influence_distance", b.influence_distance},
@@ -661,6 +666,7 @@ nlohmann::ordered_json ScenarioJson(const Scenario& s) {
             {"shortcut", s.navigator.shortcut},
             {"free_headings", s.navigator.free_headings},
             {"pass_radius", s.navigator.pass_radius},
+            {"label_snap_radius", s.navigator.label_snap_radius},
             {"memory_radius", s.navigator.memory_radius},
             {"heading_tolerance", s.navigator.heading_tolerance}}},
           {"run", {{"dt", s.run.dt}, {"t_max", s.run.t_max}, {"planner", s.planner}}},

@@ -87,6 +87,46 @@ TEST(Navigator, DynamicWindowReachesTheGoalWithoutCollision) {
   ExpectReachesGoalSafely(Dwa().get());
 }
 
+// Starting 0.7 m before the doorway with its back to it, the shortest
+// Reeds-Shepp band reverses through it. The tracker turns on the spot instead and
+// crosses the doorway forwards; the negative control (turn_on_spot off)
+// drives the band's reverse stretch through the doorway.
+TEST(Navigator, TheTrackerCrossesADoorwayWithoutReversing) {
+  const Scene scene = testing::DoorwayScene();
+  RoadmapOptions ro;
+  ro.nodes = 300;
+  ro.seed = 11;
+  const Pose2 start{4.2, 3.0, M_PI}, goal{8.0, 3.0, 0.0};
+  auto run = [&](bool turn_on_spot) {
+    Roadmap map = Roadmap::Learn(scene, testing::TablePlatformFootprint(), ro, {});
+    FuzzyBandOptions fo;
+    fo.turn_on_spot = turn_on_spot;
+    FuzzyBandPlanner planner(fo, PlatformLimits{}, testing::TablePlatformFootprint());
+    return RunKinematic(&map, scene, &planner, NavigatorOptions{}, RunOptions(), start, goal);
+  };
+  // Backwards through the doorway's 0.2 m either side of the wall (x 4.9-5.1).
+  auto reverse_in_doorway = [](const KinematicRun& r) {
+    double d = 0.0;
+    for (size_t k = 1; k < r.samples.size(); ++k) {
+      const KinematicSample& s = r.samples[k];
+      if (s.v < -1e-3 && std::abs(s.pose.x - 5.0) < 0.7) {
+        d += (s.pose.position() - r.samples[k - 1].pose.position()).norm();
+      }
+    }
+    return d;
+  };
+  const KinematicRun forward = run(true);
+  ASSERT_TRUE(forward.reached_goal) << Describe(forward.events);
+  EXPECT_EQ(forward.collisions, 0);
+  double least_v = 0.0;
+  for (const auto& s : forward.samples) least_v = std::min(least_v, s.v);
+  EXPECT_GE(least_v, 0.0);  // not a single backward command
+  EXPECT_EQ(reverse_in_doorway(forward), 0.0);
+  const KinematicRun manoeuvre = run(false);
+  // The band's reverse stretch: more than 1 m of the 1.4 m band of x.
+  EXPECT_GT(reverse_in_doorway(manoeuvre), 1.0) << Describe(manoeuvre.events);
+}
+
 TEST(Navigator, ABandCutByAMovingObstacleSendsTheRobotBackAndReroutes) {
   Scene scene = IslandScene();
   Roadmap map = IslandRoadmap();

@@ -37,7 +37,20 @@ TEST(NavigateSlow, TheDefaultScenarioShowsWhatSection5Reports) {
   // payload, the identified arm: measured 1.1 mm at most), less than the
   // lumped model that also leaves out the dynamics (5.1 mm).
   EXPECT_EQ(s["stability_model"], "multibody");
+  // A platform that drives like the paper's (issue 20): no driving
+  // backwards (the tracker turns on the spot, the return included), a path
+  // at most 1.3 times the routes it was sent along (measured 1.00), a mean
+  // driving speed of at least 0.2 m/s (measured 0.205).
+  EXPECT_EQ(s["reverse_distance"].get<double>(), 0.0);
+  EXPECT_LE(s["path_length"].get<double>(), 1.3 * s["route_length"].get<double>());
+  EXPECT_GE(s["mean_driving_speed"].get<double>(), 0.2);
+  // The route is the global planner's: no via; it passes A, B and E (the
+  // labelled nodes it goes by) and the doorway, and the trolley cuts it
+  // after E.
+  const std::string events = testing::ReadText(out + "/events.csv");
+  EXPECT_THAT(events, ::testing::HasSubstr(",route,start,\"start A B E C goal\""));
   const auto config = nlohmann::json::parse(testing::ReadText(out + "/config.json"));
+  EXPECT_TRUE(config["scenario"]["query"]["via"].empty()) << config["scenario"]["query"].dump();
   EXPECT_EQ(config["scenario"]["cooperative"]["stability_model"], "multibody") << config.dump();
   const auto& cmp = s["stability_models_vs_plant"];
   EXPECT_GT(cmp["samples"].get<long>(), 1000);

@@ -175,13 +175,13 @@ TEST(NavigateCommand, BadInputIsOneMessageBeforeAnythingRuns) {
       {base + "cooperative:\n  travel_pose: [0, 1, 2]\n", "cooperative.travel_pose has 3 angles"},
       {testing::ReplaceOnce(base, "start: [0.8, 1.0, 0.0]", "start: [6.0, 1.0, 0.0]"),
        "query.start (6, 1, 0) puts the platform outside the world or into an obstacle"},
-      {testing::ReplaceOnce(base, "C: [12.8, 4.15, 0.0]", "C: [12.8, 5.8, 0.0]"),
+      {testing::ReplaceOnce(base, "C: [12.6, 3.7, -0.3]", "C: [12.8, 5.8, 0.0]"),
        "roadmap.labels.C (12.8, 5.8, 0) is outside the world, in collision or closer than"},
-      {testing::ReplaceOnce(base, "via: [A, B, E, C]", "via: [A, Q]"),
+      {testing::ReplaceOnce(base, "query:\n", "query:\n  via: [A, Q]\n"),
        "query.via names 'Q', which is not one of roadmap.labels"},
       {base + "  nominal_model: no-such-model.yaml\n", "no-such-model.yaml"},
       {base + "  nominal_mass_scale: 0\n", "closed_loop.nominal_mass_scale = 0, must be > 0"},
-      {testing::ReplaceOnce(base, "box: {center: [8.8, 4.2, 1.2], size: [0.3, 1.8, 0.2]}",
+      {testing::ReplaceOnce(base, "box: {center: [7.9, 4.2, 1.2], size: [0.3, 1.8, 0.2]}",
                             "box: {center: [0.8, 1.0, 0.2], size: [0.3, 0.3, 0.3]}"),
        "world.arm_obstacles.duct overlaps the robot at the start"},
       {base + "arm_planner:\n  d_min: -1\n", "arm_planner.d_min = -1, must be > 0"},
@@ -193,8 +193,8 @@ TEST(NavigateCommand, BadInputIsOneMessageBeforeAnythingRuns) {
       // The goal walled in: a pen round it the roadmap cannot enter (node
       // C, which would be in the pen's wall, left out).
       {testing::ReplaceOnce(
-           testing::ReplaceOnce(testing::ReplaceOnce(base, "    C: [12.8, 4.15, 0.0]\n", ""),
-                                "via: [A, B, E, C]", "via: [A, B, E]"),
+           testing::ReplaceOnce(testing::ReplaceOnce(base, "    C: [12.6, 3.7, -0.3]\n", ""),
+                                "query:\n", "query:\n  via: [A, B, E]\n"),
            "  obstacles:\n",
            "  obstacles:\n    - name: pen\n      polygon: [[12.4, 2.9], [13.9, 2.9], [13.9, "
            "3.0], [12.4, 3.0]]\n    - name: pen_w\n      polygon: [[12.4, 3.0], [12.5, 3.0], "

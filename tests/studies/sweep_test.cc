@@ -75,7 +75,11 @@ TEST(Sweep, PointsAreTheGridTimesTheDrawsAndDoNotDependOnTheShard) {
   EXPECT_EQ(sc.planner, "dwa");
   EXPECT_EQ(sc.platform.max_speed, std::stod(s.points[3].values[1].text));
   EXPECT_EQ(long(sc.sonar.seed), std::stol(s.points[3].values[2].text));
-  EXPECT_EQ(sc.via, (std::vector<std::string>{"A", "B", "E", "C"}));  // the rest untouched
+  // The rest untouched: the base's labels (and no via: the planner routes).
+  EXPECT_TRUE(sc.via.empty());
+  ASSERT_EQ(sc.labels.size(), 5u);
+  EXPECT_EQ(sc.labels[3].first, "C");
+  EXPECT_EQ(sc.labels[3].second.x, 12.6);
   // Loading again gives the same points and fingerprint; another seed does not.
   const SweepSpec again = LoadSweep(dir.file("s.yaml"));
   EXPECT_EQ(again.fingerprint, s.fingerprint);

@@ -91,6 +91,15 @@ struct FuzzyBandOptions {
   double max_off_band = 0.3;
   /// Held by the safety governor this long: the leg is blocked [s], > 0
   double stall_time = 5.0;
+  /// A differential drive turns on the spot: where the band would have the
+  /// platform reverse, it turns to face the way it is going (if its swept
+  /// footprint stays safety_margin clear) and the band is laid afresh from
+  /// there; it reverses only where that turn is blocked or the fresh band
+  /// still starts backwards (a cusp the band cannot avoid). false: the
+  /// band's cusps are driven as Reeds-Shepp manoeuvres.
+  bool turn_on_spot = true;
+  /// The spot turn ends within this of the heading it aims at [rad], > 0.
+  double spot_turn_tolerance = 0.15;
   ElasticBandOptions band;
   void validate() const;
 };
@@ -112,8 +121,13 @@ class FuzzyBandPlanner : public LocalPlanner {
   /// Bands laid afresh on this leg after a gap the update could not fill.
   int relaid() const { return relaid_; }
   const FuzzyEngine& engine() const { return engine_; }
+  /// Spot turns made on this leg instead of reversing.
+  int spotTurns() const { return spot_turns_; }
 
  private:
+  /// The turn on the spot toward turn_heading_; false once it is over (done
+  /// or blocked: *out untouched then).
+  bool spotTurn(const LocalInput& in, const BandObstacles& obstacles, LocalOutput* out);
   FuzzyBandOptions options_;
   FuzzyEngine engine_;
   ElasticBand band_;
@@ -123,6 +137,10 @@ class FuzzyBandPlanner : public LocalPlanner {
   double f_v_ = 0.0;
   int relaid_ = 0;
   double stopped_since_ = -1.0;
+  bool turning_ = false;          // a spot turn is under way
+  bool reverse_allowed_ = false;  // the spot turn did not help: this reverse stretch is driven
+  double turn_heading_ = 0.0;
+  int spot_turns_ = 0;
 };
 
 struct DwaOptions {

@@ -48,6 +48,12 @@ struct NavigatorOptions {
   double memory_radius = 0.15;
   /// The goal's heading is reached within this [rad], > 0.
   double heading_tolerance = 0.1;
+  /// A labelled node (Fig. 11's A-E) that the first route's leg passes
+  /// within this distance becomes a node of the route, if both new legs are
+  /// free at its own heading: the route the planner chose, through the named
+  /// places it goes by [m], >= 0 (0: routes are A*'s nodes only). Replanned
+  /// routes are A*'s.
+  double label_snap_radius = 0.3;
   void validate() const;
 };
 
@@ -73,13 +79,23 @@ class Navigator {
   /// Every route taken, the first and the replanned ones.
   const std::vector<RoadmapQuery>& routes() const { return routes_; }
   int replans() const { return replans_; }
+  /// The length of the routes the robot was sent along so far [m]: every
+  /// leg completed (Reeds-Shepp, as planned), and for a leg whose band was
+  /// cut the straight distance from its first node to where the robot was
+  /// and back (the way back to the node it returns to: a differential
+  /// drive turns on the spot).
+  double routeLength() const { return route_length_; }
   /// Index in route().waypoints of the leg's target.
   size_t target() const { return target_; }
   std::string nodeName(int node) const;
 
  private:
   void event(double t, const std::string& kind, int node, const std::string& detail);
-  void setRoute(RoadmapQuery q);
+  // snap: insert the labelled nodes the route passes (the first route only:
+  // a replanned route goes straight for the goal).
+  void setRoute(RoadmapQuery q, bool snap = false);
+  // Inserts the labelled nodes the route passes within label_snap_radius.
+  void snapLabels(RoadmapQuery* q) const;
   void invalidateLeg(size_t leg_end);
   bool beginLeg(const Pose2& robot, const BandObstacles& obstacles);
   double distanceToGo(const Pose2& robot) const;
@@ -100,6 +116,7 @@ class Navigator {
   Pose2 return_pose_;
   double hold_until_ = 0.0;
   int replans_ = 0, return_retries_ = 0;
+  double route_length_ = 0.0;
   std::vector<NavigationEvent> events_;
 };
 
