@@ -133,10 +133,7 @@ LocalOutput FuzzyBandPlanner::step(const LocalInput& in, const BandObstacles& ob
     // is: a gap that deformation or tracking opened next to the known map is
     // not a cut; a gap that no fresh chain of bubbles avoids is.
     const std::string why = band_.reason();
-    std::vector<Pose2> through{in.pose};
-    through.insert(through.end(), fallback_.begin(), fallback_.end());
-    if (!band_.reset(in.pose, target_, obstacles) &&
-        (fallback_.empty() || !band_.reset(through, obstacles))) {
+    if (!relay(in.pose, obstacles)) {
       out.status = LocalOutput::Status::kBlocked;
       out.reason = why + "; no fresh band either: " + band_.reason();
       return limit(out, in, dt);
@@ -202,7 +199,7 @@ LocalOutput FuzzyBandPlanner::step(const LocalInput& in, const BandObstacles& ob
     if (spotTurn(in, obstacles, &out)) return limit(out, in, dt);
     // The turn is over: a fresh band from here, driven as it comes.
     reverse_allowed_ = true;
-    if (band_.reset(in.pose, target_, obstacles)) {
+    if (relay(in.pose, obstacles)) {
       ++relaid_;
       return limit(out, in, dt);  // this cycle: stand; the next follows the fresh band
     }
@@ -212,9 +209,14 @@ LocalOutput FuzzyBandPlanner::step(const LocalInput& in, const BandObstacles& ob
   // within the Reeds-Shepp turning radius; slower near a cusp, stopped by
   // the safety governor if the arc held for the safety horizon would bring
   // the footprint within safety_margin of the map or the echoes.
+  // Near an obstacle (a doorway's jamb) the aim comes closer, so that the
+  // arc cuts no corner of the band: the lookahead at most three times the
+  // footprint's clearance, and at least a quarter of it.
+  const double lookahead =
+      std::clamp(3.0 * b[0].clearance, 0.25 * options_.lookahead, options_.lookahead);
   size_t aim = cusp;
   for (size_t i = 1; i <= cusp; ++i) {
-    if ((b[i].pose.position() - in.pose.position()).norm() >= options_.lookahead) {
+    if ((b[i].pose.position() - in.pose.position()).norm() >= lookahead) {
       aim = i;
       break;
     }
@@ -254,6 +256,28 @@ LocalOutput FuzzyBandPlanner::step(const LocalInput& in, const BandObstacles& ob
         "the safety governor held the platform for " + FormatNumber(options_.stall_time) + " s";
   }
   return limit(out, in, dt);
+}
+
+bool FuzzyBandPlanner::relay(const Pose2& robot, const BandObstacles& obstacles) {
+  if (band_.reset(robot, target_, obstacles)) return true;
+  if (fallback_.empty()) return false;
+  // From the fallback pose nearest the robot, or the next one if the robot
+  // is already past it (nearer to the next than it is).
+  size_t k = 0;
+  for (size_t i = 1; i < fallback_.size(); ++i) {
+    if ((fallback_[i].position() - robot.position()).norm() <
+        (fallback_[k].position() - robot.position()).norm()) {
+      k = i;
+    }
+  }
+  if (k + 1 < fallback_.size() &&
+      (fallback_[k + 1].position() - robot.position()).norm() <
+          (fallback_[k + 1].position() - fallback_[k].position()).norm()) {
+    ++k;
+  }
+  std::vector<Pose2> through{robot};
+  through.insert(through.end(), fallback_.begin() + long(k), fallback_.end());
+  return band_.reset(through, obstacles);
 }
 
 bool FuzzyBandPlanner::spotTurn(const LocalInput& in, const BandObstacles& obstacles,

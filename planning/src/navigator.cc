@@ -1,5 +1,6 @@
 #include "mobman/planning/navigator.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "mobman/model/input_limits.h"
@@ -293,6 +294,7 @@ RoadmapQuery Navigator::start(const Pose2& start, const Pose2& goal, double t,
 }
 
 bool Navigator::beginLeg(const Pose2& robot, const BandObstacles& obstacles) {
+  leg_track_.assign(1, robot);
   // The roadmap's own way: the full route's nodes this leg stands for, at
   // their sampled headings, ending at the target's node.
   std::vector<Pose2> fallback;
@@ -363,7 +365,7 @@ LocalOutput Navigator::step(LocalInput in, const BandObstacles& obstacles, doubl
   }
   if (state_ == State::kHolding) {
     if (in.t < hold_until_) return planner_->limit(stop, in, dt);
-    if (planner_->startLeg(in.pose, return_pose_, obstacles)) {
+    if (planner_->startLeg(in.pose, return_pose_, obstacles, return_fallback_)) {
       state_ = State::kReturning;
     } else if (++return_retries_ > options_.max_return_retries) {
       state_ = State::kFailed;
@@ -376,6 +378,10 @@ LocalOutput Navigator::step(LocalInput in, const BandObstacles& obstacles, doubl
   }
   if (state_ == State::kAligning) return align(in, obstacles, dt);
   in.distance_to_go = distanceToGo(in.pose);
+  if (state_ == State::kDriving &&
+      (in.pose.position() - leg_track_.back().position()).norm() >= 0.25) {
+    leg_track_.push_back(in.pose);
+  }
   LocalOutput out;
   if (state_ == State::kDriving && target_ + 1 < route_.waypoints.size() && passed(in.pose)) {
     out.status = LocalOutput::Status::kArrived;  // a via node: passing it is reaching it
@@ -396,7 +402,22 @@ LocalOutput Navigator::step(LocalInput in, const BandObstacles& obstacles, doubl
       }
       // From where the robot stands (within pass_radius of the node, at
       // whatever heading): the new band starts there.
-      setRoute(roadmap_->query(memory_, in.pose, goal_));
+      RoadmapQuery q = roadmap_->query(memory_, in.pose, goal_);
+      if (q.status == RoadmapQuery::Status::kGoalInvalid) {
+        // The goal is free in the map (the first query found it so): what
+        // covers it now is a remembered echo of something that moved on.
+        // Those discs are forgotten, the rest kept.
+        const Polygon fp = Transform(roadmap_->footprint(), goal_);
+        const size_t known = scene_->obstacles.size();
+        auto& obs = memory_.obstacles;
+        obs.erase(std::remove_if(obs.begin() + long(known), obs.end(),
+                                 [&](const StaticObstacle& o) {
+                                   return PolygonDiscDistance(fp, o.center, o.radius) <= 0.0;
+                                 }),
+                  obs.end());
+        q = roadmap_->query(memory_, in.pose, goal_);
+      }
+      setRoute(q);
       if (!route_.solved()) {
         state_ = State::kFailed;
         event(in.t, "no_path", return_node_, route_.message);
@@ -456,7 +477,19 @@ LocalOutput Navigator::step(LocalInput in, const BandObstacles& obstacles, doubl
     if (back.norm() > 1e-6) return_pose_.theta = std::atan2(back.y(), back.x());
     event(in.t, "return_to_node", a, "");
     return_retries_ = 0;
-    if (planner_->startLeg(in.pose, return_pose_, obstacles)) {
+    // The way back along the track the robot drove on this leg (free when
+    // it drove it), facing back, for a return whose direct band does not fit
+    // (a doorway's jambs).
+    return_fallback_.clear();
+    for (auto it = leg_track_.rbegin(); it != leg_track_.rend(); ++it) {
+      if ((it->position() - in.pose.position()).norm() < 0.25) continue;
+      if ((it->position() - return_pose_.position()).norm() < 0.3) continue;
+      Pose2 back_pose = *it;
+      back_pose.theta = WrapAngle(back_pose.theta + M_PI);
+      return_fallback_.push_back(back_pose);
+    }
+    return_fallback_.push_back(return_pose_);
+    if (planner_->startLeg(in.pose, return_pose_, obstacles, return_fallback_)) {
       state_ = State::kReturning;
     } else {
       event(in.t, "return_blocked", a, planner_->reason());

@@ -56,6 +56,7 @@ sonar:
 platform:
   max_speed: 0.5            # 65 % of the wheels' no-load speed (docs/robot-parameters.md)
   min_speed: 0.05
+  arrive_tolerance: 0.04    # the goal within 4 cm: the payload lands near closed_loop.task_point
 band:
   longest_edge: 1.5         # chi of e_v: the rule base slows down within about 0.9 chi of the goal
 navigator:
@@ -67,3 +68,4 @@ run:
 closed_loop:
   payload: 1.0              # at the hand [kg] (Table 1: up to 1.2 kg with the hand)
   task_pose: [0.0, 0.7, 0.9, 0.4, 0.0]   # Fig. 19: at the goal the arm reaches forward with it
+  task_point: [13.2, 4.416, 0.63]        # where the payload goes: query.goal's x, y are placed for it

@@ -65,6 +65,7 @@ NavigateOutcome RunNavigate(const NavigateArgs& a) {
   const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
   RequirePlatform(robot, "navigate");
   const Polygon footprint = PlatformFootprint(robot, s.footprint_margin);
+  ResolveTaskGoal(&s, robot, footprint);  // the goal for closed_loop.task_point, if given
   CheckQuery(s, footprint);
   CheckNavigationScenario(s, robot);
   // The roadmap before the run directory: a goal it cannot reach is bad

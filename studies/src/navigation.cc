@@ -119,6 +119,20 @@ Eigen::VectorXd Vec(const std::vector<double>& v) {
   return Eigen::Map<const Eigen::VectorXd>(v.data(), Eigen::Index(v.size()));
 }
 
+// The payload's point in the last link's frame (the tool point of the arm's
+// control points), as the arm planner takes it.
+Eigen::Vector3d ToolPoint(const RobotDescription& robot, const ArmStructure& arm) {
+  return robot.payload.link == arm.link_names.back() ? robot.payload.position
+                                                     : Eigen::Vector3d::Zero();
+}
+
+Eigen::Isometry3d PlatformFrame(const Pose2& p) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() << p.x, p.y, 0.0;
+  X.linear() = Eigen::AngleAxisd(p.theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return X;
+}
+
 }  // namespace
 
 std::vector<std::string> TrajectoryColumns(const std::vector<std::string>& joints,
@@ -213,12 +227,7 @@ void CheckNavigationScenario(const Scenario& sc, const RobotDescription& robot) 
   // An arm obstacle may not overlap the robot at the start: the arm's
   // control points (travel pose) and the corners and centre of the platform
   // link's collision box, before the run.
-  const Eigen::Isometry3d X_W_start = [&] {
-    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-    X.translation() << sc.start.x, sc.start.y, 0.0;
-    X.linear() = Eigen::AngleAxisd(sc.start.theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    return X;
-  }();
+  const Eigen::Isometry3d X_W_start = PlatformFrame(sc.start);
   {
     const StabilityModel stability(robot);
     const Eigen::VectorXd travel_pose =
@@ -287,6 +296,46 @@ std::string Divergence(const ClosedLoopScenario& cl, const ClosedLoopSample& smp
 }
 
 }  // namespace
+
+bool ResolveTaskGoal(Scenario* sc, const RobotDescription& robot, const Polygon& footprint) {
+  const ClosedLoopScenario& cl = sc->closed_loop;
+  if (cl.task_point.empty()) return false;
+  const StabilityModel stability(robot);
+  const ArmStructure arm = BuildArmStructure(robot);
+  // A task pose of the wrong size or outside the joint limits:
+  // CheckNavigationScenario says so.
+  if (int(cl.task_pose.size()) != arm.n()) return false;
+  for (size_t i = 0; i < cl.task_pose.size(); ++i) {
+    const Joint& j = robot.joint(arm.joint_names[i]);
+    if (j.type == JointType::kRevolute &&
+        !(cl.task_pose[i] >= j.lower && cl.task_pose[i] <= j.upper))
+      return false;
+  }
+  // The tool point of the task pose in the platform frame B.
+  const Eigen::Vector3d tool_B =
+      ComputeArmControlPoints(arm, stability.armBase(), Vec(cl.task_pose), ToolPoint(robot, arm))
+          .p_W.back();
+  const Eigen::Vector3d task(cl.task_point[0], cl.task_point[1], cl.task_point[2]);
+  const std::string where = "scenario '" + sc->source + "': closed_loop.task_point (" +
+                            FormatNumber(task.x()) + ", " + FormatNumber(task.y()) + ", " +
+                            FormatNumber(task.z()) + ")";
+  if (std::abs(tool_B.z() - task.z()) > 0.05) {
+    throw InputError(
+        where + ": closed_loop.task_pose holds the payload at z = " + FormatNumber(tool_B.z(), 4) +
+        " m; the platform cannot change the height, so the task point must be "
+        "within 0.05 m of it (or give another task pose)");
+  }
+  const double c = std::cos(sc->goal.theta), s = std::sin(sc->goal.theta);
+  sc->goal.x = task.x() - (c * tool_B.x() - s * tool_B.y());
+  sc->goal.y = task.y() - (s * tool_B.x() + c * tool_B.y());
+  if (sc->scene.staticCollision(Transform(footprint, sc->goal))) {
+    throw InputError(where + ": the platform's goal that brings it there, (" +
+                     FormatNumber(sc->goal.x, 4) + ", " + FormatNumber(sc->goal.y, 4) + ", " +
+                     FormatNumber(sc->goal.theta, 4) +
+                     "), puts the platform outside the world or into an obstacle");
+  }
+  return true;
+}
 
 void CheckGoalReachable(const Scenario& sc, Roadmap* map) {
   Scene known = sc.scene;  // what the map knows: no moving obstacles
@@ -403,9 +452,7 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
   // as a known torque, reached smoothly over the period (the loop is not
   // restarted: it stays C2).
   const ArmStructure arm_structure = BuildArmStructure(robot);
-  const Eigen::Vector3d tool_B = robot.payload.link == arm_structure.link_names.back()
-                                     ? robot.payload.position
-                                     : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d tool_B = ToolPoint(robot, arm_structure);
   std::unique_ptr<ArmReactivePlanner> arm_planner;
   if (sc.arm_planner_enabled) arm_planner = std::make_unique<ArmReactivePlanner>(sc.arm_planner);
   QuinticShaper f_art(Eigen::VectorXd::Zero(n));
@@ -482,10 +529,7 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
   bool sensor_invalid = false;
   auto update_f_art = [&](double t, const Pose2& p, const ClosedLoopSample& smp) {
     if (!arm_planner) return;
-    Eigen::Isometry3d X_W_B = Eigen::Isometry3d::Identity();
-    X_W_B.translation() << p.x, p.y, 0.0;
-    X_W_B.linear() = Eigen::AngleAxisd(p.theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    const Eigen::Isometry3d X_W_base = X_W_B * stability.armBase();
+    const Eigen::Isometry3d X_W_base = PlatformFrame(p) * stability.armBase();
     const ArmControlPoints points =
         ComputeArmControlPoints(arm_structure, X_W_base, smp.q.tail(n), tool_B);
     const Eigen::Vector3d goal =
@@ -583,6 +627,14 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
       const double err = (smp.q.tail(n) - task).lpNorm<Eigen::Infinity>();
       const double speed = smp.nu.tail(n).lpNorm<Eigen::Infinity>();
       res.goal_task.final_error = err;
+      if (!cl.task_point.empty()) {
+        const Eigen::Vector3d tool =
+            ComputeArmControlPoints(arm_structure, PlatformFrame(p) * stability.armBase(),
+                                    smp.q.tail(n), tool_B)
+                .p_W.back();
+        res.goal_task.tool_point_error =
+            (tool - Eigen::Vector3d(cl.task_point[0], cl.task_point[1], cl.task_point[2])).norm();
+      }
       if (err < cl.task_tolerance && speed < 0.01) {
         res.goal_task.done = true;
         res.goal_task.time = t;
@@ -820,7 +872,8 @@ nlohmann::ordered_json NavigationSummaryJson(const NavigationResult& r) {
            ? nlohmann::ordered_json{{"done", r.goal_task.done},
                                     {"time", r.goal_task.time},
                                     {"final_error", r.goal_task.final_error},
-                                    {"min_stability_margin", r.goal_task.min_stability_margin}}
+                                    {"min_stability_margin", r.goal_task.min_stability_margin},
+                                    {"tool_point_error", r.goal_task.tool_point_error}}
            : nlohmann::ordered_json(nullptr)}};
 }
 

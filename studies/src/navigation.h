@@ -78,6 +78,8 @@ struct NavigationResult {
     double time = NAN;                  ///< when it was done [s] (NaN: not done)
     double final_error = NAN;           ///< max |q - task_pose| at the end [rad]
     double min_stability_margin = NAN;  ///< over the task [m]
+    /// With closed_loop.task_point: the payload's distance from it at the end [m].
+    double tool_point_error = NAN;
   } goal_task;
   /// The cooperative planner's stability model (cooperative.stability_model)
   /// and both models' errors against the plant's ZMP margin (the referee) at
@@ -99,6 +101,14 @@ struct NavigationCallbacks {
   std::function<void(const NavigationSample&)> sample;
   std::function<void(double t)> progress;
 };
+
+/// With closed_loop.task_point: sets query.goal's x and y (its heading
+/// kept) so that closed_loop.task_pose puts the payload (the tool point) on
+/// the task point, and returns true. Throws InputError naming
+/// closed_loop.task_point if that pose holds the payload more than 0.05 m
+/// above or below it (the platform cannot change the height) or the goal it
+/// gives puts the platform into an obstacle.
+bool ResolveTaskGoal(Scenario* sc, const RobotDescription& robot, const Polygon& footprint);
 
 /// Throws InputError naming query.goal (and query.via) if the roadmap finds
 /// no route to it from query.start in the known map (the static world: a

@@ -139,6 +139,18 @@ void ClosedLoopScenario::validate(const std::string& source) const {
   for (double v : task_pose) {
     if (!std::isfinite(v)) fail("task_pose", v, "finite [rad]");
   }
+  for (double v : task_point) {
+    if (!std::isfinite(v)) fail("task_point", v, "finite [m]");
+  }
+  if (!task_point.empty() && task_point.size() != 3) {
+    throw InputError("scenario '" + source + "': closed_loop.task_point has " +
+                     std::to_string(task_point.size()) + " values, expected 3 (x, y, z) [m]");
+  }
+  if (!task_point.empty() && task_pose.empty()) {
+    throw InputError("scenario '" + source +
+                     "': closed_loop.task_point needs closed_loop.task_pose (the arm's "
+                     "configuration that reaches it)");
+  }
   if (seed < 0) fail("seed", seed, ">= 0");
   for (const auto& [name, v] :
        {std::pair<const char*, double>{"divergence_arm_error", divergence_arm_error},
@@ -494,6 +506,7 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
                  "arm_min_move_time",
                  "payload",
                  "task_pose",
+                 "task_point",
                  "seed",
                  "divergence_arm_error",
                  "divergence_speed_error",
@@ -520,6 +533,9 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
     f.Read(n, "arm_max_speed", &s.closed_loop.arm_max_speed, "closed_loop");
     f.Read(n, "arm_min_move_time", &s.closed_loop.arm_min_move_time, "closed_loop");
     f.Read(n, "payload", &s.closed_loop.payload, "closed_loop");
+    if (n["task_point"]) {
+      s.closed_loop.task_point = Numbers(f, n["task_point"], "closed_loop.task_point", 3, 3, path);
+    }
     if (n["task_pose"]) {
       s.closed_loop.task_pose = Numbers(f, n["task_pose"], "closed_loop.task_pose", 1, 32, path);
     }
@@ -701,6 +717,7 @@ nlohmann::ordered_json ScenarioJson(const Scenario& s) {
             {"nominal_model", s.closed_loop.nominal_model},
             {"nominal_mass_scale", s.closed_loop.nominal_mass_scale},
             {"task_pose", s.closed_loop.task_pose},
+            {"task_point", s.closed_loop.task_point},
             {"seed", s.closed_loop.seed},
             {"divergence_arm_error", s.closed_loop.divergence_arm_error},
             {"divergence_speed_error", s.closed_loop.divergence_speed_error},

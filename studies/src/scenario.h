@@ -52,6 +52,11 @@ struct ClosedLoopScenario {
   /// inertia times this factor, > 0. The plant keeps the truth.
   double nominal_mass_scale = 1.0;
   std::vector<double> task_pose;  ///< arm goal once arrived [rad] (empty: stay in travel pose)
+  /// Where the payload is to go (W, [m]; empty: none). With it the platform's
+  /// goal is placed so that task_pose puts the payload there (the arm's
+  /// preferred operating region, Fig. 19): query.goal's heading is kept, its
+  /// x and y are computed (ResolveTaskGoal). Needs task_pose.
+  std::vector<double> task_point;
   /// The goal task (Fig. 19) is done when every arm joint is within this of
   /// task_pose [rad] and slower than 0.01 rad/s; it is given up after
   /// task_timeout [s] from the arrival.

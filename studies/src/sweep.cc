@@ -360,6 +360,46 @@ std::string PointConfiguration(const SweepSpec& spec, const SweepPoint& point) {
   return std::string(e.c_str()) + "\n";
 }
 
+bool WorldSolvable(double width, double height, const std::vector<std::array<double, 4>>& rects,
+                   const Eigen::Vector2d& start, const Eigen::Vector2d& goal, double radius) {
+  // Free cells: centres at least `radius` from every rectangle and the
+  // bounds, on a 2.5 cm grid; a 4-connected flood fill from the start.
+  const double h = 0.025;
+  const int nx = int(std::ceil(width / h)), ny = int(std::ceil(height / h));
+  auto free_at = [&](int i, int j) {
+    const double x = (i + 0.5) * h, y = (j + 0.5) * h;
+    if (x < radius || y < radius || x > width - radius || y > height - radius) return false;
+    for (const auto& r : rects) {
+      const double dx = std::max({r[0] - x, 0.0, x - r[2]});
+      const double dy = std::max({r[1] - y, 0.0, y - r[3]});
+      if (dx * dx + dy * dy < radius * radius) return false;
+    }
+    return true;
+  };
+  auto cell = [&](const Eigen::Vector2d& p) {
+    return std::make_pair(std::clamp(int(p.x() / h), 0, nx - 1),
+                          std::clamp(int(p.y() / h), 0, ny - 1));
+  };
+  const auto [si, sj] = cell(start);
+  const auto [gi, gj] = cell(goal);
+  if (!free_at(si, sj) || !free_at(gi, gj)) return false;
+  std::vector<char> seen(size_t(nx) * ny, 0);
+  std::vector<std::pair<int, int>> queue{{si, sj}};
+  seen[size_t(sj) * nx + si] = 1;
+  for (size_t k = 0; k < queue.size(); ++k) {
+    const auto [i, j] = queue[k];
+    if (i == gi && j == gj) return true;
+    const int di[] = {1, -1, 0, 0}, dj[] = {0, 0, 1, -1};
+    for (int d = 0; d < 4; ++d) {
+      const int a = i + di[d], b = j + dj[d];
+      if (a < 0 || b < 0 || a >= nx || b >= ny || seen[size_t(b) * nx + a]) continue;
+      seen[size_t(b) * nx + a] = 1;
+      if (free_at(a, b)) queue.push_back({a, b});
+    }
+  }
+  return false;
+}
+
 std::string RandomWorldScenario(std::uint64_t seed, int world) {
   std::seed_seq seq{std::uint32_t(seed), std::uint32_t(seed >> 32), std::uint32_t(world), 0x77u};
   std::mt19937_64 rng(seq);
@@ -381,20 +421,40 @@ std::string RandomWorldScenario(std::uint64_t seed, int world) {
   // doorway's mouths (1.2 m around each).
   const std::vector<Eigen::Vector2d> keep = {
       {1.0, start_y}, {W - 1.0, goal_y}, {wall - 0.8, door_y}, {wall + 0.8, door_y}};
-  int boxes = 0;
-  for (int attempt = 0; attempt < 60 && boxes < 4; ++attempt) {
-    const bool right = attempt % 3 != 0;
-    const double cx = right ? U(6.5, 10.0) : U(1.8, 3.8), cy = U(0.8, 5.2);
-    const double sx = U(0.4, 1.2), sy = U(0.4, 1.6);
-    bool ok = true;
-    for (const auto& k : keep) {
-      ok = ok && (std::abs(k.x() - cx) > sx / 2 + 1.2 || std::abs(k.y() - cy) > sy / 2 + 1.2);
+  // A world is kept only if it is solvable: the start and the goal joined
+  // by free space for the platform turning on the spot (WorldSolvable);
+  // otherwise its boxes are drawn again (the same seed, the same worlds).
+  struct Box {
+    double cx, cy, sx, sy;
+  };
+  std::vector<Box> boxes;
+  for (int draw = 0; draw < 50; ++draw) {
+    boxes.clear();
+    for (int attempt = 0; attempt < 60 && boxes.size() < 4; ++attempt) {
+      const bool right = attempt % 3 != 0;
+      const double cx = right ? U(6.5, 10.0) : U(1.8, 3.8), cy = U(0.8, 5.2);
+      const double sx = U(0.4, 1.2), sy = U(0.4, 1.6);
+      bool ok = true;
+      for (const auto& k : keep) {
+        ok = ok && (std::abs(k.x() - cx) > sx / 2 + 1.2 || std::abs(k.y() - cy) > sy / 2 + 1.2);
+      }
+      if (ok) boxes.push_back({cx, cy, sx, sy});
     }
-    if (!ok) continue;
-    y << "    - name: box" << boxes << "\n      polygon: [[" << cx - sx / 2 << ", " << cy - sy / 2
-      << "], [" << cx + sx / 2 << ", " << cy - sy / 2 << "], [" << cx + sx / 2 << ", "
-      << cy + sy / 2 << "], [" << cx - sx / 2 << ", " << cy + sy / 2 << "]]\n";
-    ++boxes;
+    std::vector<std::array<double, 4>> rects = {{wall - 0.1, 0.0, wall + 0.1, door_y - door_w / 2},
+                                                {wall - 0.1, door_y + door_w / 2, wall + 0.1, H}};
+    for (const Box& b : boxes) {
+      rects.push_back({b.cx - b.sx / 2, b.cy - b.sy / 2, b.cx + b.sx / 2, b.cy + b.sy / 2});
+    }
+    if (WorldSolvable(W, H, rects, {1.0, start_y}, {W - 1.0, goal_y}, kRandomWorldRobotRadius)) {
+      break;
+    }
+  }
+  for (size_t b = 0; b < boxes.size(); ++b) {
+    const Box& x = boxes[b];
+    y << "    - name: box" << b << "\n      polygon: [[" << x.cx - x.sx / 2 << ", "
+      << x.cy - x.sy / 2 << "], [" << x.cx + x.sx / 2 << ", " << x.cy - x.sy / 2 << "], ["
+      << x.cx + x.sx / 2 << ", " << x.cy + x.sy / 2 << "], [" << x.cx - x.sx / 2 << ", "
+      << x.cy + x.sy / 2 << "]]\n";
   }
   // Discs crossing the right room from south to north (or back) at random
   // times and speeds.

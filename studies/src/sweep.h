@@ -8,6 +8,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -59,6 +61,17 @@ std::string PointConfiguration(const SweepSpec& spec, const SweepPoint& point);
 /// cross the right room at random times; start on the left, goal on the
 /// right. YAML text of a scenario file.
 std::string RandomWorldScenario(std::uint64_t seed, int world);
+
+/// The platform's circumscribed radius in the random worlds (the default
+/// RV-M1 platform's footprint, 0.345 m, and 5 cm to spare) [m].
+inline constexpr double kRandomWorldRobotRadius = 0.4;
+
+/// True if a disc of `radius` can move from start to goal in the width x
+/// height world with these axis-aligned rectangles {x0, y0, x1, y1} (a
+/// differential drive that turns on the spot needs no more): a flood fill
+/// on a 2.5 cm grid. RandomWorldScenario keeps only solvable worlds.
+bool WorldSolvable(double width, double height, const std::vector<std::array<double, 4>>& rects,
+                   const Eigen::Vector2d& start, const Eigen::Vector2d& goal, double radius);
 
 /// "K/N" with 1 <= K <= N; throws InputError naming --shard otherwise.
 std::pair<int, int> ParseShard(const std::string& text);

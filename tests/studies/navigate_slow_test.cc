@@ -40,7 +40,7 @@ TEST(NavigateSlow, TheDefaultScenarioShowsWhatSection5Reports) {
   // A platform that drives like the paper's (issue 20): no driving
   // backwards (the tracker turns on the spot, the return included), a path
   // at most 1.3 times the routes it was sent along (measured 1.00), a mean
-  // driving speed of at least 0.2 m/s (measured 0.205).
+  // driving speed of at least 0.2 m/s (measured 0.202).
   EXPECT_EQ(s["reverse_distance"].get<double>(), 0.0);
   EXPECT_LE(s["path_length"].get<double>(), 1.3 * s["route_length"].get<double>());
   EXPECT_GE(s["mean_driving_speed"].get<double>(), 0.2);
@@ -64,6 +64,10 @@ TEST(NavigateSlow, TheDefaultScenarioShowsWhatSection5Reports) {
   EXPECT_LT(s["goal_task"]["final_error"].get<double>(), 0.01);
   EXPECT_GT(s["goal_task"]["min_stability_margin"].get<double>(), 0.0);
   EXPECT_GT(s["goal_task"]["time"].get<double>(), s["time_to_goal"].get<double>());
+  // The platform placed the arm for closed_loop.task_point: the payload
+  // ends within the goal's 4 cm arrival tolerance and 1 cm of the arm's
+  // tracking (measured 0.032 m).
+  EXPECT_LT(s["goal_task"]["tool_point_error"].get<double>(), 0.05);
   EXPECT_NEAR(s["time_simulated"].get<double>(), s["goal_task"]["time"].get<double>(), 1e-9);
   ASSERT_EQ(s["paper_checks"].size(), 5u);
   for (const auto& [name, check] : s["paper_checks"].items()) {

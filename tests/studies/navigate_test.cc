@@ -8,6 +8,9 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "mobman/planning/arm_planner.h"
+#include "mobman/planning/cooperative.h"
+#include "navigation.h"
 #include "scenario.h"
 #include "support/test_support.h"
 
@@ -160,6 +163,43 @@ TEST(NavigateCommand, SameSeedGivesIdenticalFilesAndAnotherSeedDoesNot) {
   EXPECT_EQ(Json(dir.file("c") + "/config.json")["scenario"]["closed_loop"]["seed"], 7);
 }
 
+// closed_loop.task_point: the platform's goal is placed so that the task
+// pose puts the payload on the point (the heading kept); moving the point
+// moves the goal by as much.
+TEST(ResolveTaskGoal, PlacesThePlatformSoThatTheTaskPoseReachesThePoint) {
+  Scenario s = LoadScenario(DefaultNavigationScenarioPath());
+  ASSERT_EQ(s.closed_loop.task_point.size(), 3u);
+  const RobotDescription& robot = testing::DefaultRobot();
+  const Polygon footprint = PlatformFootprint(robot, 0.0);
+  const double heading = s.goal.theta;
+  ASSERT_TRUE(ResolveTaskGoal(&s, robot, footprint));
+  EXPECT_EQ(s.goal.theta, heading);
+  const ArmStructure arm = BuildArmStructure(robot);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() << s.goal.x, s.goal.y, 0.0;
+  X.linear() = Eigen::AngleAxisd(s.goal.theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::VectorXd q =
+      Eigen::Map<const Eigen::VectorXd>(s.closed_loop.task_pose.data(), arm.n());
+  const Eigen::Vector3d tool =
+      ComputeArmControlPoints(arm, X * StabilityModel(robot).armBase(), q, robot.payload.position)
+          .p_W.back();
+  // Sums of products of metre-sized numbers.
+  EXPECT_NEAR(tool.x(), s.closed_loop.task_point[0], 1e-12);
+  EXPECT_NEAR(tool.y(), s.closed_loop.task_point[1], 1e-12);
+  EXPECT_NEAR(tool.z(), s.closed_loop.task_point[2], 0.05);
+  const Pose2 goal = s.goal;
+  s.closed_loop.task_point[0] -= 0.3;
+  s.closed_loop.task_point[1] += 0.2;
+  ASSERT_TRUE(ResolveTaskGoal(&s, robot, footprint));
+  EXPECT_NEAR(s.goal.x, goal.x - 0.3, 1e-12);
+  EXPECT_NEAR(s.goal.y, goal.y + 0.2, 1e-12);
+  // Into the island: refused, naming the key.
+  s.closed_loop.task_point[0] = 10.0;
+  s.closed_loop.task_point[1] = 2.5;
+  EXPECT_THAT(testing::InputErrorOf([&] { ResolveTaskGoal(&s, robot, footprint); }),
+              HasSubstr("closed_loop.task_point (10, 2.5"));
+}
+
 TEST(NavigateCommand, BadInputIsOneMessageBeforeAnythingRuns) {
   testing::TempDir dir;
   const std::string base = testing::ReadText(DefaultNavigationScenarioPath());
@@ -188,6 +228,10 @@ TEST(NavigateCommand, BadInputIsOneMessageBeforeAnythingRuns) {
       {testing::ReplaceOnce(base, "task_pose: [0.0, 0.7, 0.9, 0.4, 0.0]",
                             "task_pose: [0.0, 0.7, 3.0, 0.4, 0.0]"),
        "closed_loop.task_pose[2] = 3 rad is outside joint 'elbow''s limits"},
+      {testing::ReplaceOnce(base, "task_point: [", "task_point: [0, 0, 0.1]\n  #"),
+       "closed_loop.task_pose holds the payload at z = "},
+      {testing::ReplaceOnce(base, "task_point: [", "task_point: [1.0, 1.0]\n  #"),
+       "closed_loop.task_point must be a list of 3"},
       {base + "cooperative:\n  stability_model: rigid\n",
        "cooperative.stability_model = 'rigid', expected multibody or lumped"},
       // The goal walled in: a pen round it the roadmap cannot enter (node
@@ -200,8 +244,7 @@ TEST(NavigateCommand, BadInputIsOneMessageBeforeAnythingRuns) {
            "3.0], [12.4, 3.0]]\n    - name: pen_w\n      polygon: [[12.4, 3.0], [12.5, 3.0], "
            "[12.5, 4.4], [12.4, 4.4]]\n    - name: pen_n\n      polygon: [[12.4, 4.4], [13.9, "
            "4.4], [13.9, 4.5], [12.4, 4.5]]\n"),
-       "query.goal (13.2, 3.6, 1.5708) cannot be reached from query.start through query.via "
-       "[A, B, E]"},
+       ") cannot be reached from query.start through query.via [A, B, E]"},
   };
   for (size_t i = 0; i < cases.size(); ++i) {
     const std::string file = dir.file("s" + std::to_string(i) + ".yaml");

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mobman/model/robot_description.h"
+#include "navigation.h"
 #include "scenario.h"
 #include "support/test_support.h"
 
@@ -197,6 +198,37 @@ TEST(Sweep, RandomWorldsAreValidScenariosWithAFreeStartAndGoal) {
   EXPECT_EQ(distinct.size(), 30u);
   EXPECT_EQ(RandomWorldScenario(1, 3), RandomWorldScenario(1, 3));
   EXPECT_NE(RandomWorldScenario(1, 3), RandomWorldScenario(2, 3));
+}
+
+// The solvability check: a disc of the platform's radius through a wall's
+// doorway (the negative controls: no doorway, and one narrower than the
+// disc).
+TEST(Sweep, WorldSolvableFindsTheWayThroughADoorwayAndNoneWithout) {
+  const Eigen::Vector2d start(1.0, 3.0), goal(11.0, 3.0);
+  auto wall = [](double lo, double hi) {
+    return std::vector<std::array<double, 4>>{{4.9, 0.0, 5.1, lo}, {4.9, hi, 5.1, 6.0}};
+  };
+  EXPECT_TRUE(WorldSolvable(12, 6, wall(2.5, 3.5), start, goal, 0.4));     // a 1 m door
+  EXPECT_FALSE(WorldSolvable(12, 6, wall(2.65, 3.35), start, goal, 0.4));  // 0.7 m < 0.8 m
+  EXPECT_FALSE(WorldSolvable(12, 6, wall(3.0, 3.0), start, goal, 0.4));    // no door
+  // A box round the goal closes it off, even with the door.
+  auto boxed = wall(2.5, 3.5);
+  boxed.push_back({10.2, 2.2, 11.8, 2.3});
+  boxed.push_back({10.2, 3.7, 11.8, 3.8});
+  boxed.push_back({10.2, 2.2, 10.3, 3.8});
+  EXPECT_FALSE(WorldSolvable(12, 6, boxed, start, goal, 0.4));
+}
+
+// World 4 of seed 1 had boxes that closed the right room (no route at all:
+// docs/sweeps.md, before 2026-12-18); its boxes are now drawn again until
+// the roadmap finds a route, which `mobman navigate` checks before it runs.
+TEST(Sweep, EveryRandomWorldOfTheBenchmarkHasARouteToItsGoal) {
+  testing::TempDir dir;
+  testing::WriteText(dir.file("w4.yaml"), RandomWorldScenario(1, 4));
+  const Scenario s = LoadScenario(dir.file("w4.yaml"));
+  const Polygon footprint = PlatformFootprint(testing::DefaultRobot(), 0.0);
+  Roadmap map = Roadmap::Learn(s.scene, footprint, s.roadmap, s.labels);
+  EXPECT_NO_THROW(CheckGoalReachable(s, &map));
 }
 
 TEST(Sweep, BadInputStopsTheSweepBeforeAnyRun) {

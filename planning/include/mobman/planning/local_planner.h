@@ -128,6 +128,9 @@ class FuzzyBandPlanner : public LocalPlanner {
   /// The turn on the spot toward turn_heading_; false once it is over (done
   /// or blocked: *out untouched then).
   bool spotTurn(const LocalInput& in, const BandObstacles& obstacles, LocalOutput* out);
+  // A fresh band from the robot: straight to the target, else through the
+  // fallback poses from the one the robot is at or before.
+  bool relay(const Pose2& robot, const BandObstacles& obstacles);
   FuzzyBandOptions options_;
   FuzzyEngine engine_;
   ElasticBand band_;

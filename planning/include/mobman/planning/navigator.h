@@ -114,6 +114,9 @@ class Navigator {
   size_t target_ = 1;
   int return_node_ = 0;  // roadmap node (or kStart) returned to
   Pose2 return_pose_;
+  // The robot's track since the leg began (every 0.25 m), and the way back
+  // along it for a return whose direct band does not fit (facing back).
+  std::vector<Pose2> leg_track_, return_fallback_;
   double hold_until_ = 0.0;
   int replans_ = 0, return_retries_ = 0;
   double route_length_ = 0.0;
