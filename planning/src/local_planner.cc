@@ -232,6 +232,9 @@ LocalOutput FuzzyBandPlanner::step(const LocalInput& in, const BandObstacles& ob
       std::clamp(PursuitCurvature(in.pose, b[aim].pose.position()), -1.0 / rho, 1.0 / rho);
   out.v = direction * speed;
   out.omega = out.v * kappa;
+  // An arc that only moves away from what the platform is already too close
+  // to (beside a jamb, within safety_margin) is allowed: it can only gain.
+  const double now = band_.clearanceAt(in.pose, obstacles).distance;
   Pose2 p = in.pose;
   const int n = 5;
   const double h = options_.safety_horizon / n;
@@ -239,7 +242,8 @@ LocalOutput FuzzyBandPlanner::step(const LocalInput& in, const BandObstacles& ob
     p.x += out.v * std::cos(p.theta) * h;
     p.y += out.v * std::sin(p.theta) * h;
     p.theta = WrapAngle(p.theta + out.omega * h);
-    if (band_.clearanceAt(p, obstacles).distance < options_.safety_margin) {
+    const double c = band_.clearanceAt(p, obstacles).distance;
+    if (c < options_.safety_margin && c <= now) {
       out.v = 0.0;
       out.omega = 0.0;
       break;
