@@ -298,4 +298,11 @@ double ElasticBand::minClearance() const {
   return c;
 }
 
+int ElasticBand::cusps() const {
+  int n = 0;
+  for (size_t i = 1; i < bubbles_.size(); ++i)
+    n += bubbles_[i].direction != bubbles_[i - 1].direction;
+  return n;
+}
+
 }  // namespace mobman

@@ -49,6 +49,24 @@ LocalPlanner::LocalPlanner(PlatformLimits limits) : limits_(std::move(limits)) {
   limits_.validate();
 }
 
+bool SafetyGovernorHolds(const Pose2& pose, double v, double omega, double horizon, double margin,
+                         const std::function<double(const Pose2&)>& clearance) {
+  // An arc that only moves away from what the platform is already too close
+  // to (beside a jamb, within the margin) is allowed: it can only gain.
+  const double now = clearance(pose);
+  Pose2 p = pose;
+  const int n = 5;
+  const double h = horizon / n;
+  for (int k = 0; k < n; ++k) {
+    p.x += v * std::cos(p.theta) * h;
+    p.y += v * std::sin(p.theta) * h;
+    p.theta = WrapAngle(p.theta + omega * h);
+    const double c = clearance(p);
+    if (c < margin && c <= now) return true;
+  }
+  return false;
+}
+
 LocalOutput LocalPlanner::limit(LocalOutput out, const LocalInput& in, double dt) const {
   out.v = std::clamp(out.v, -limits_.max_reverse_speed, limits_.max_speed);
   out.v = std::clamp(out.v, in.v - limits_.max_accel * dt, in.v + limits_.max_accel * dt);
@@ -118,11 +136,22 @@ bool FuzzyBandPlanner::startLeg(const Pose2& robot, const Pose2& target,
   turning_ = false;
   reverse_allowed_ = false;
   spot_turns_ = 0;
-  if (band_.reset(robot, target, obstacles)) return true;
-  if (fallback_.empty()) return false;
+  return layBand(robot, 0, obstacles);
+}
+
+bool FuzzyBandPlanner::layBand(const Pose2& robot, size_t from, const BandObstacles& obstacles) {
+  const bool direct = band_.reset(robot, target_, obstacles);
+  if (direct && band_.cusps() == 0) return true;
+  if (from >= fallback_.size()) return direct;
+  // The direct band does not fit, or it manoeuvres (near a jamb its
+  // bubbles are small and the Reeds-Shepp gaps between them fill with
+  // cusps): the way through the fallback poses if it fits with fewer.
+  const ElasticBand first = band_;
   std::vector<Pose2> through{robot};
-  through.insert(through.end(), fallback_.begin(), fallback_.end());
-  return band_.reset(through, obstacles);
+  through.insert(through.end(), fallback_.begin() + long(from), fallback_.end());
+  if (band_.reset(through, obstacles) && (!direct || band_.cusps() < first.cusps())) return true;
+  if (direct) band_ = first;
+  return direct;
 }
 
 LocalOutput FuzzyBandPlanner::step(const LocalInput& in, const BandObstacles& obstacles,
@@ -143,13 +172,25 @@ LocalOutput FuzzyBandPlanner::step(const LocalInput& in, const BandObstacles& ob
   const auto& b = band_.bubbles();
   // The robot is between bubbles 0 and 1; the sense of travel is that into
   // bubble 1, up to the first cusp (where the sense changes).
-  const int direction = b.size() > 1 ? b[1].direction : 1;
+  int direction = b.size() > 1 ? b[1].direction : 1;
   size_t cusp = b.size() - 1;
   for (size_t i = 1; i + 1 < b.size(); ++i) {
     if (b[i + 1].direction != direction) {
       cusp = i;
       break;
     }
+  }
+  // The last stretch: the leg's end within one lookahead and ahead (within
+  // 45 degrees of the heading). A node is reached by position, so the
+  // platform drives straight at it; the band's end heading would ask this
+  // close for a Reeds-Shepp manoeuvre (forwards and back on the spot).
+  const Eigen::Vector2d to_end = target_.position() - in.pose.position();
+  const bool last_stretch =
+      to_end.norm() < options_.lookahead &&
+      std::abs(WrapAngle(std::atan2(to_end.y(), to_end.x()) - in.pose.theta)) < M_PI / 4;
+  if (last_stretch) {
+    direction = 1;
+    cusp = b.size() - 1;
   }
   double x[3];
   x[in_dv_] = NormalisedDv(in.scan, in.sonar_range, options_.approach_distance);
@@ -171,7 +212,8 @@ LocalOutput FuzzyBandPlanner::step(const LocalInput& in, const BandObstacles& ob
   // The robot drifted off the band: lay a fresh one from where it is.
   const double off_band =
       (in.pose.position() - b[std::min<size_t>(1, b.size() - 1)].pose.position()).norm();
-  if (off_band > options_.max_off_band && band_.reset(in.pose, target_, obstacles)) {
+  if (!last_stretch && off_band > options_.max_off_band &&
+      band_.reset(in.pose, target_, obstacles)) {
     // The fresh band may be shorter: the cusp found on the old one is
     // clamped to it (the sense of travel is re-read on the next cycle).
     ++relaid_;
@@ -228,26 +270,15 @@ LocalOutput FuzzyBandPlanner::step(const LocalInput& in, const BandObstacles& ob
     const double to_cusp = (b[cusp].pose.position() - in.pose.position()).norm();
     speed = std::min(speed, std::max(limits_.min_speed, to_cusp));  // 1 m/s per m to the cusp
   }
-  const double kappa =
-      std::clamp(PursuitCurvature(in.pose, b[aim].pose.position()), -1.0 / rho, 1.0 / rho);
+  const Eigen::Vector2d aim_W = last_stretch ? target_.position() : b[aim].pose.position();
+  const double kappa = std::clamp(PursuitCurvature(in.pose, aim_W), -1.0 / rho, 1.0 / rho);
   out.v = direction * speed;
   out.omega = out.v * kappa;
-  // An arc that only moves away from what the platform is already too close
-  // to (beside a jamb, within safety_margin) is allowed: it can only gain.
-  const double now = band_.clearanceAt(in.pose, obstacles).distance;
-  Pose2 p = in.pose;
-  const int n = 5;
-  const double h = options_.safety_horizon / n;
-  for (int k = 0; k < n; ++k) {
-    p.x += out.v * std::cos(p.theta) * h;
-    p.y += out.v * std::sin(p.theta) * h;
-    p.theta = WrapAngle(p.theta + out.omega * h);
-    const double c = band_.clearanceAt(p, obstacles).distance;
-    if (c < options_.safety_margin && c <= now) {
-      out.v = 0.0;
-      out.omega = 0.0;
-      break;
-    }
+  if (SafetyGovernorHolds(
+          in.pose, out.v, out.omega, options_.safety_horizon, options_.safety_margin,
+          [&](const Pose2& p) { return band_.clearanceAt(p, obstacles).distance; })) {
+    out.v = 0.0;
+    out.omega = 0.0;
   }
   // Stopped for long: the way ahead is blocked.
   if (std::abs(out.v) > 1e-3) {
@@ -263,8 +294,7 @@ LocalOutput FuzzyBandPlanner::step(const LocalInput& in, const BandObstacles& ob
 }
 
 bool FuzzyBandPlanner::relay(const Pose2& robot, const BandObstacles& obstacles) {
-  if (band_.reset(robot, target_, obstacles)) return true;
-  if (fallback_.empty()) return false;
+  if (fallback_.empty()) return band_.reset(robot, target_, obstacles);
   // From the fallback pose nearest the robot, or the next one if the robot
   // is already past it (nearer to the next than it is).
   size_t k = 0;
@@ -279,9 +309,7 @@ bool FuzzyBandPlanner::relay(const Pose2& robot, const BandObstacles& obstacles)
           (fallback_[k + 1].position() - fallback_[k].position()).norm()) {
     ++k;
   }
-  std::vector<Pose2> through{robot};
-  through.insert(through.end(), fallback_.begin() + long(k), fallback_.end());
-  return band_.reset(through, obstacles);
+  return layBand(robot, k, obstacles);
 }
 
 bool FuzzyBandPlanner::spotTurn(const LocalInput& in, const BandObstacles& obstacles,

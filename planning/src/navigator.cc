@@ -215,18 +215,27 @@ void Navigator::setRoute(RoadmapQuery q, bool snap) {
   //    headings gets its shortcut undone and its nodes' own headings back,
   //    until every leg is free again (the full route at its own headings is
   //    the roadmap's, certified).
-  std::vector<char> own(q.nodes.size(), !options_.free_headings);
-  own[0] = 1;
+  //    A node whose own heading points against the way the route goes
+  //    through it first gets that heading turned round (the platform turns
+  //    on the spot; the Reeds-Shepp band would reverse into it or loop
+  //    round beside it), then its own heading.
+  enum Heading : char { kChord, kOwnForwards, kOwn };
+  std::vector<char> level(q.nodes.size(), options_.free_headings ? kChord : kOwn);
+  level[0] = kOwn;
   auto heading = [&](size_t pos) {
     const size_t k = kept[pos];
-    if (own[k] || pos == 0) return q.waypoints[k].theta;
+    const double own = q.waypoints[k].theta;
+    if (level[k] == kOwn || pos == 0) return own;
     const Eigen::Vector2d a = q.waypoints[kept[pos - 1]].position();
     const Eigen::Vector2d b =
         pos + 1 < kept.size() ? q.waypoints[kept[pos + 1]].position() : q.waypoints[k].position();
     const Eigen::Vector2d chord = b - a;
-    return chord.norm() > 1e-6 ? std::atan2(chord.y(), chord.x()) : q.waypoints[k].theta;
+    if (chord.norm() <= 1e-6) return own;
+    const double along = std::atan2(chord.y(), chord.x());
+    if (level[k] == kChord) return along;
+    return std::cos(own - along) < 0.0 ? WrapAngle(own + M_PI) : own;
   };
-  for (int pass = 0; pass < int(2 * q.nodes.size()) + 2; ++pass) {
+  for (int pass = 0; pass < int(3 * q.nodes.size()) + 2; ++pass) {
     std::vector<Pose2> w;
     for (size_t pos = 0; pos < kept.size(); ++pos) {
       Pose2 p = q.waypoints[kept[pos]];
@@ -242,7 +251,7 @@ void Navigator::setRoute(RoadmapQuery q, bool snap) {
         for (size_t k = i + 1; k < j; ++k) between.push_back(k);
         kept.insert(kept.begin() + pos + 1, between.begin(), between.end());
       }
-      own[i] = own[j] = 1;
+      for (size_t k : {i, j}) level[k] = char(std::min<int>(level[k] + 1, kOwn));
       changed = true;
     }
     if (!changed) {
@@ -393,6 +402,9 @@ LocalOutput Navigator::step(LocalInput in, const BandObstacles& obstacles, doubl
   }
   if (out.status == LocalOutput::Status::kArrived) {
     if (state_ == State::kReturning) {
+      // Back at once (the cut came at the node): replan only hold_time after
+      // the cut, or a passing obstacle cuts every new band at once.
+      if (in.t < cut_at_ + options_.hold_time) return planner_->limit(stop, in, dt);
       event(in.t, "node_reached", return_node_, "returned");
       if (++replans_ > options_.max_replans) {
         state_ = State::kFailed;
@@ -415,6 +427,18 @@ LocalOutput Navigator::step(LocalInput in, const BandObstacles& obstacles, doubl
                                    return PolygonDiscDistance(fp, o.center, o.radius) <= 0.0;
                                  }),
                   obs.end());
+        q = roadmap_->query(memory_, in.pose, goal_);
+      }
+      const size_t known = scene_->obstacles.size();
+      if (!q.solved() && memory_.obstacles.size() > known) {
+        // What the robot learnt while driving closes every way to the goal
+        // (a remembered echo of a moving obstacle stays where it was seen):
+        // it is all forgotten, the echoes and the legs found blocked, and
+        // the robot goes to look again (at most max_replans times).
+        memory_.obstacles.resize(known);
+        roadmap_->restoreAll();
+        event(in.t, "forgot", return_node_,
+              "no way to the goal past what was sensed: " + q.message);
         q = roadmap_->query(memory_, in.pose, goal_);
       }
       setRoute(q);
@@ -468,6 +492,7 @@ LocalOutput Navigator::step(LocalInput in, const BandObstacles& obstacles, doubl
       memory_.obstacles.push_back(seen);
     }
     return_node_ = a;
+    cut_at_ = in.t;
     // Back to the leg's first node, to arrive facing it: the band's
     // Reeds-Shepp path turns the platform round rather than reversing it
     // the whole way back.

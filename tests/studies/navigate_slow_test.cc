@@ -35,11 +35,11 @@ TEST(NavigateSlow, TheDefaultScenarioShowsWhatSection5Reports) {
   // summary.json and config.json; compared with the plant's ZMP at every
   // planner cycle it errs by what the controllers do not know (the 1 kg
   // payload, the identified arm: measured 1.1 mm at most), less than the
-  // lumped model that also leaves out the dynamics (5.1 mm).
+  // lumped model that also leaves out the dynamics (5.0 mm).
   EXPECT_EQ(s["stability_model"], "multibody");
   // A platform that drives like the paper's (issue 20): no driving
   // backwards (the tracker turns on the spot, the return included), a path
-  // at most 1.3 times the routes it was sent along (measured 1.00), a mean
+  // at most 1.3 times the routes it was sent along (measured 1.009), a mean
   // driving speed of at least 0.2 m/s (measured 0.202).
   EXPECT_EQ(s["reverse_distance"].get<double>(), 0.0);
   EXPECT_LE(s["path_length"].get<double>(), 1.3 * s["route_length"].get<double>());
@@ -66,7 +66,7 @@ TEST(NavigateSlow, TheDefaultScenarioShowsWhatSection5Reports) {
   EXPECT_GT(s["goal_task"]["time"].get<double>(), s["time_to_goal"].get<double>());
   // The platform placed the arm for closed_loop.task_point: the payload
   // ends within the goal's 4 cm arrival tolerance and 1 cm of the arm's
-  // tracking (measured 0.032 m).
+  // tracking (measured 0.030 m).
   EXPECT_LT(s["goal_task"]["tool_point_error"].get<double>(), 0.05);
   EXPECT_NEAR(s["time_simulated"].get<double>(), s["goal_task"]["time"].get<double>(), 1e-9);
   ASSERT_EQ(s["paper_checks"].size(), 5u);

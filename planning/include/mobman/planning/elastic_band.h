@@ -79,6 +79,8 @@ class ElasticBand {
   double length() const;
   /// The smallest clearance over the bubbles [m].
   double minClearance() const;
+  /// Changes of the sense of travel along the band (its Reeds-Shepp cusps).
+  int cusps() const;
   /// Clearance of the footprint at a pose (static map and echoes) [m].
   Clearance clearanceAt(const Pose2& pose, const BandObstacles& obstacles) const;
   const ReedsShepp& metric() const { return metric_; }

@@ -7,6 +7,7 @@
 #ifndef MOBMAN_PLANNING_LOCAL_PLANNER_H_
 #define MOBMAN_PLANNING_LOCAL_PLANNER_H_
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -80,6 +81,15 @@ class LocalPlanner {
 /// right or in front; +(range - d_a) / range when nothing is seen.
 double NormalisedDv(const UltrasonicScan* scan, double range, double approach_distance);
 
+/// The band tracker's safety governor: true (hold the platform) if the
+/// command (v, omega) held for `horizon` [s] (five Euler steps) brings the
+/// footprint within `margin` [m] of an obstacle at a pose no farther from it
+/// than the platform is now. An arc that only moves away from what the
+/// platform is already too close to is allowed. `clearance` gives the
+/// footprint's clearance at a pose [m].
+bool SafetyGovernorHolds(const Pose2& pose, double v, double omega, double horizon, double margin,
+                         const std::function<double(const Pose2&)>& clearance);
+
 struct FuzzyBandOptions {
   std::string rules;               ///< FLL rule file (default: studies/rules/platform.fll)
   double approach_distance = 0.3;  ///< d_a: the given minimum approach distance [m], >= 0
@@ -131,6 +141,10 @@ class FuzzyBandPlanner : public LocalPlanner {
   // A fresh band from the robot: straight to the target, else through the
   // fallback poses from the one the robot is at or before.
   bool relay(const Pose2& robot, const BandObstacles& obstacles);
+  // The band from the robot to the target: the direct one, or the one
+  // through fallback_[from...] if the direct one does not fit or has more
+  // cusps than it.
+  bool layBand(const Pose2& robot, size_t from, const BandObstacles& obstacles);
   FuzzyBandOptions options_;
   FuzzyEngine engine_;
   ElasticBand band_;

@@ -20,14 +20,17 @@ namespace mobman {
 struct NavigationEvent {
   double t = 0.0;
   std::string kind;    ///< route, node_reached, band_separated, return_to_node,
-                       ///< replanned, goal_reached, no_path, return_blocked
+                       ///< forgot, replanned, goal_reached, no_path, return_blocked
   std::string node;    ///< the roadmap node's label or index ("start", "goal" for those)
   std::string detail;  ///< one line
 };
 
 struct NavigatorOptions {
-  int max_replans = 10;        ///< give up after this many replannings, >= 0
-  double hold_time = 2.0;      ///< wait before retrying a blocked return [s], > 0
+  int max_replans = 10;  ///< give up after this many replannings, >= 0
+  /// Wait before retrying a blocked return, and before replanning after a
+  /// return that took less than this (the robot was still at the node: what
+  /// cut the band may be passing) [s], > 0
+  double hold_time = 2.0;
   int max_return_retries = 5;  ///< blocked returns before giving up, >= 0
   /// Drive a shortcut route: each kept node joined to the farthest later one
   /// with a free Reeds-Shepp path, never past a labelled node (random
@@ -118,6 +121,7 @@ class Navigator {
   // along it for a return whose direct band does not fit (facing back).
   std::vector<Pose2> leg_track_, return_fallback_;
   double hold_until_ = 0.0;
+  double cut_at_ = 0.0;  // when the last band was cut [s]
   int replans_ = 0, return_retries_ = 0;
   double route_length_ = 0.0;
   std::vector<NavigationEvent> events_;
