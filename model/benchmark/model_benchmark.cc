@@ -46,6 +46,26 @@ void BM_PlantRhs(benchmark::State& st) {
 }
 BENCHMARK(BM_PlantRhs)->Arg(0)->Arg(1);
 
+// The same right-hand side after a change of one kind of state only, as a
+// Jacobian column by differences makes it: q (every stage from Position
+// again), u (from Velocity), z, the currents (from Dynamics).
+void BM_PlantRhsAfter(benchmark::State& st) {
+  Plant plant(Robot());
+  SimTK::State s = MovingState(plant);
+  plant.system().realize(s, SimTK::Stage::Acceleration);
+  double d = 1e-9;
+  for (auto _ : st) {
+    d = -d;
+    if (st.range(0) == 0) s.updQ()[3] += d;
+    if (st.range(0) == 1) s.updU()[3] += d;
+    if (st.range(0) == 2) s.updZ()[0] += d;
+    plant.system().realize(s, SimTK::Stage::Acceleration);
+    benchmark::DoNotOptimize(s.getYDot()[0]);
+  }
+  st.SetLabel(st.range(0) == 0 ? "q changed" : st.range(0) == 1 ? "u changed" : "z changed");
+}
+BENCHMARK(BM_PlantRhsAfter)->Arg(0)->Arg(1)->Arg(2);
+
 void BM_ParametricMassMatrix(benchmark::State& st) {
   const ArmStructure arm = BuildArmStructure(Robot());
   const Eigen::VectorXd pi = StandardParameters(Robot(), arm);

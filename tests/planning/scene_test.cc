@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "support/test_scene.h"
 #include "support/test_support.h"
@@ -43,6 +44,34 @@ TEST(Scene, CollisionAndClearanceAgainstWallAndBounds) {
   const Clearance c = s.staticClearance(Transform(fp, {4.0, 1, 0}));
   EXPECT_NEAR(c.distance, 0.65, kTol);
   EXPECT_EQ(c.obstacle, "wall_south");
+}
+
+// staticClearance skips an obstacle whose bounding box is farther than the
+// nearest found so far; the result must be the nearest over every obstacle
+// taken alone (and the bounds), exactly, and staticCollision must agree
+// with it. Seeded random footprints all over the doorway world.
+TEST(Scene, ClearanceIsTheNearestOverEveryObstacleAlone) {
+  const Scene scene = testing::DoorwayScene();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> x(0.0, 10.0), y(0.0, 6.0), th(-M_PI, M_PI);
+  int hits = 0;
+  for (int k = 0; k < 500; ++k) {
+    const Polygon fp = Transform(testing::TablePlatformFootprint(), {x(rng), y(rng), th(rng)});
+    Scene none = scene;
+    none.obstacles.clear();
+    double nearest = none.staticClearance(fp).distance;
+    for (const auto& o : scene.obstacles) {
+      Scene alone = none;
+      alone.obstacles.push_back(o);
+      nearest = std::min(nearest, alone.staticClearance(fp).distance);
+    }
+    ASSERT_EQ(scene.staticClearance(fp).distance, nearest) << "footprint " << k;
+    EXPECT_EQ(scene.staticCollision(fp), nearest == 0.0) << "footprint " << k;
+    hits += nearest == 0.0;
+  }
+  // The draw has both kinds: footprints touching something and free ones.
+  EXPECT_GT(hits, 10);
+  EXPECT_LT(hits, 490);
 }
 
 TEST(Scene, UltrasonicRangesAreRayDistancesToTheNearestEcho) {
