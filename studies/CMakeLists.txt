@@ -17,8 +17,19 @@ add_library(mobman_studies
   src/navigation.cc
   src/paper_checks.cc
   src/navigate.cc
-  src/sweep.cc)
+  src/sweep.cc
+  ${CMAKE_CURRENT_BINARY_DIR}/provenance.cc)
 target_include_directories(mobman_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# The version and the git commit, regenerated at every build (the file is
+# rewritten only when its text changes): config.json's version and commit.
+add_custom_target(mobman_provenance
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/provenance.cc -DVERSION=${PROJECT_VERSION}
+          -P ${PROJECT_SOURCE_DIR}/cmake/provenance.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/provenance.cc
+  COMMENT "provenance: version ${PROJECT_VERSION} and the git commit"
+  VERBATIM)
+add_dependencies(mobman_studies mobman_provenance)
 target_link_libraries(mobman_studies
   PUBLIC nlohmann_json::nlohmann_json mobman_model mobman_integrators mobman_control mobman_planning mobman_identification CLI11::CLI11
   PRIVATE yaml-cpp mobman_warnings)
@@ -28,7 +39,6 @@ mobman_precompile(mobman_studies <CLI/CLI.hpp> <nlohmann/json.hpp> <yaml-cpp/yam
 
 add_executable(mobman src/main.cc)
 target_link_libraries(mobman PRIVATE mobman_studies mobman_warnings)
-target_compile_definitions(mobman PRIVATE MOBMAN_VERSION="${PROJECT_VERSION}")
 
 if(MOBMAN_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

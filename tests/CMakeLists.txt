@@ -39,6 +39,7 @@ mobman_test(studies_test studies/cli_test.cc studies/accuracy_test.cc studies/uu
   studies/plan_test.cc studies/navigate_test.cc studies/sweep_test.cc
   studies/reliability_test.cc studies/robustness_test.cc)
 target_link_libraries(studies_test PRIVATE mobman_studies GTest::gmock)
+target_compile_definitions(studies_test PRIVATE MOBMAN_PROJECT_VERSION="${PROJECT_VERSION}")
 add_dependencies(studies_test mobman)
 
 # The full default navigation scenario: slow, but run by CI (ctest -L slow

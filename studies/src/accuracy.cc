@@ -261,7 +261,7 @@ void RunAccuracy(const AccuracyArgs& a) {
                                      {"rtol", c.l_rtol},
                                      {"integrators", c.l_integrators},
                                      {"rk4_step", c.l_rk4_step}}}};
-  WriteJson(dir + "/config.json", config);
+  WriteJson(dir + "/config.json", WithProvenance(config));
 
   std::vector<Job> jobs;
   jobs.push_back({"reference", "cvode", c.reference_rtol, 0, 0, c.duration, {}});

@@ -351,7 +351,7 @@ void RunExcite(const ExciteArgs& a) {
   nlohmann::ordered_json config = {
       {"study", "excite"}, {"robot", robot.urdf_path}, {"actuation", a.files.actuationPath()}};
   config.update(ExciteConfigJson(c));
-  WriteJson(dir + "/config.json", config);
+  WriteJson(dir + "/config.json", WithProvenance(config));
   const ExcitationRun run = RunExcitation(c, robot);
   WriteCurrentLog(run.log, dir + "/log.csv");
   WriteTruthModel(run, robot, dir + "/truth.yaml");

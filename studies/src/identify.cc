@@ -638,7 +638,9 @@ void RunIdentify(const IdentifyArgs& a) {
     AtomicFile f(csv);
     f.stream().precision(9);
     f.stream() << "sample";
-    for (const std::string& j : joints) f.stream() << ",measured_" << j << ",predicted_" << j;
+    for (const std::string& j : joints) {
+      f.stream() << ',' << CsvField("measured_" + j) << ',' << CsvField("predicted_" + j);
+    }
     f.stream() << "\n";
     const int samples = static_cast<int>(r.validation_measured.size()) / std::max(1, n);
     for (int k = 0; k < samples; ++k) {

@@ -196,7 +196,7 @@ void RunIdloop(const IdloopArgs& a) {
                                      {"sine_frequency", c.sine_frequency},
                                      {"range_margin", c.range_margin},
                                      {"rtol", c.rtol}}}};
-  WriteJson(dir + "/config.json", config);
+  WriteJson(dir + "/config.json", WithProvenance(config));
 
   // 1. Excitation on the plant, its log and truth.
   if (!a.quiet) std::cout << "mobman idloop: excitation run\n" << std::flush;

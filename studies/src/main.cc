@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "mobman/model/robot_description.h"
 #include "output.h"
+#include "provenance.h"
 
 namespace {
 
@@ -55,7 +56,8 @@ int main(int argc, char** argv) {
       "mobman: high-fidelity simulation studies of mobile manipulators "
       "(Mbede et al., neuro-fuzzy navigation)",
       "mobman"};
-  app.set_version_flag("--version", std::string("mobman ") + MOBMAN_VERSION);
+  app.set_version_flag("--version", std::string("mobman ") + mobman::MobmanVersion() + "\ncommit " +
+                                        mobman::MobmanCommit());
   app.require_subcommand(1);
   mobman::RegisterPlantDemo(app);
   mobman::RegisterModelCommands(app);

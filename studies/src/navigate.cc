@@ -85,7 +85,7 @@ NavigateOutcome RunNavigate(const NavigateArgs& a) {
                                    {"negative_controls", a.negative_controls}};
   config["scenario"] = ScenarioJson(s);
   config["libraries"] = RuntimeLibrariesJson();
-  WriteJson(dir + "/config.json", config);
+  WriteJson(dir + "/config.json", WithProvenance(config));
 
   map.save(dir + "/roadmap.json");
   if (a.roadmap.empty() && !learn.complete) {

@@ -772,12 +772,11 @@ void WriteEvents(const std::string& path, const std::vector<NavigationEvent>& ev
   AtomicFile f(path);
   f.stream() << "t,kind,node,detail\n";
   f.stream().precision(17);
+  // RFC 4180: a node's label may hold commas or quotes; the detail is
+  // always quoted (its quotes doubled).
   for (const auto& e : events) {
-    std::string detail = e.detail;
-    for (char& c : detail) {
-      if (c == '"') c = '\'';
-    }
-    f.stream() << e.t << ',' << e.kind << ',' << e.node << ",\"" << detail << "\"\n";
+    f.stream() << e.t << ',' << CsvField(e.kind) << ',' << CsvField(e.node) << ','
+               << CsvQuoted(e.detail) << '\n';
   }
   f.commit();
 }

@@ -19,6 +19,7 @@
 #include <stdexcept>
 
 #include "mobman/model/robot_description.h"
+#include "provenance.h"
 
 extern char** environ;
 
@@ -181,7 +182,10 @@ void AtomicFile::commit() {
 std::string CsvField(const std::string& text) {
   const bool quote = text.find_first_of(",\"\r\n") != std::string::npos ||
                      (!text.empty() && (text.front() == ' ' || text.back() == ' '));
-  if (!quote) return text;
+  return quote ? CsvQuoted(text) : text;
+}
+
+std::string CsvQuoted(const std::string& text) {
   std::string out = "\"";
   for (char c : text) {
     if (c == '"') out += '"';
@@ -260,6 +264,21 @@ std::string RunPlotScript(const std::string& script, const std::string& run_dir)
                                        " (python3 with matplotlib is needed; its message is above)";
   std::cerr << "mobman: warning: figures not drawn: " << why << "\n";
   return "failed: " + why;
+}
+
+nlohmann::ordered_json WithProvenance(const nlohmann::ordered_json& config) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::object();
+  auto stamp = [&] {
+    out["version"] = MobmanVersion();
+    out["commit"] = MobmanCommit();
+  };
+  if (!config.contains("study")) stamp();
+  for (const auto& [key, value] : config.items()) {
+    if (key == "version" || key == "commit") continue;
+    out[key] = value;
+    if (key == "study") stamp();
+  }
+  return out;
 }
 
 void WriteJson(const std::string& path, const nlohmann::ordered_json& value) {

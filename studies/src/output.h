@@ -57,6 +57,8 @@ class AtomicFile {
 /// holds a comma, a quote, a line break or leading or trailing spaces, as
 /// it is otherwise.
 std::string CsvField(const std::string& text);
+/// The field always quoted, its quotes doubled (RFC 4180).
+std::string CsvQuoted(const std::string& text);
 
 /// CSV with a header row; numbers printed with 17 significant digits so a
 /// double round-trips. Column names and text cells are written by CsvField.
@@ -91,6 +93,10 @@ std::string RunPlotScript(const std::string& script, const std::string& run_dir)
 /// results in the last bits: the paths of the loaded libblas and liblapack
 /// ("not loaded" if none), for config.json.
 nlohmann::ordered_json RuntimeLibrariesJson();
+
+/// The configuration with the program's "version" and "commit" (provenance.h)
+/// right after its "study" key (or first): every config.json gets them.
+nlohmann::ordered_json WithProvenance(const nlohmann::ordered_json& config);
 
 /// Writes JSON (indented, keys in insertion order of nlohmann::ordered_json).
 void WriteJson(const std::string& path, const nlohmann::ordered_json& value);

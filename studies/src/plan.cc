@@ -60,7 +60,7 @@ void RunPlan(const PlanArgs& a) {
                                    {"roadmap_file", a.roadmap},
                                    {"simulate", a.simulate}};
   config["scenario"] = ScenarioJson(s);
-  WriteJson(dir + "/config.json", config);
+  WriteJson(dir + "/config.json", WithProvenance(config));
 
   LearnSummary learn;
   const auto tl = std::chrono::steady_clock::now();

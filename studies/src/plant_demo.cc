@@ -147,7 +147,7 @@ void RunDemo(const DemoArgs& a) {
                                      {"arm_volts", a.step_arm_volts},
                                      {"wheel_volts", a.step_wheel_volts},
                                      {"q0", {0.0, 0.0, 0.0, 0.0, 0.2, 1.4, 0.8, 0.0}}}}};
-  WriteJson(dir + "/config.json", config);
+  WriteJson(dir + "/config.json", WithProvenance(config));
 
   // (1) Fall: motors shorted (0 V); the back-EMF current opposes the motion.
   SimTK::State fall = plant.defaultState();

@@ -646,6 +646,7 @@ nlohmann::ordered_json WriteResults(const std::string& dir, const SweepSpec& s,
                               {"rows", rows.size()}};
   for (auto& [k, v] : extra.items()) j[k] = v;
   j["plots"] = "pending";
+  j = WithProvenance(j);
   WriteJson(dir + "/sweep.json", j);
   return j;
 }

@@ -931,7 +931,7 @@ void RunUub(const UubArgs& a) {
           {"z_max", c.platform_controller.z_max}}}}},
       {"negative_controls",
        {{"names", c.negative_controls}, {"trials", c.negative_control_trials}}}};
-  WriteJson(dir + "/config.json", config);
+  WriteJson(dir + "/config.json", WithProvenance(config));
   if (!a.quiet) {
     std::cout << "mobman uub: " << c.trials << " trials of " << FormatNumber(c.duration)
               << " s (MENN"

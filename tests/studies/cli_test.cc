@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "output.h"
+#include "provenance.h"
 #include "support/test_support.h"
 
 namespace mobman {
@@ -88,6 +90,16 @@ TEST(Cli, PlantDemoWritesResultsAndRefusesToOverwrite) {
     EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
   const auto summary = nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
   EXPECT_TRUE(summary["complete"].get<bool>());
+  // Provenance: the program's version and commit, as --version gives them,
+  // right after the study's name.
+  const auto config = nlohmann::ordered_json::parse(testing::ReadText(out + "/config.json"));
+  auto key = config.items().begin();
+  EXPECT_EQ(key.key(), "study");
+  EXPECT_EQ((++key).key(), "version");
+  EXPECT_EQ((++key).key(), "commit");
+  EXPECT_EQ(config["version"], MOBMAN_PROJECT_VERSION);
+  EXPECT_THAT(RunMobman("--version").out,
+              HasSubstr("commit " + config["commit"].get<std::string>() + "\n"));
   // The header names every column; 0.05 s at 1 ms is 51 rows.
   const std::string csv = testing::ReadText(out + "/fall.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 52);
@@ -98,6 +110,44 @@ TEST(Cli, PlantDemoWritesResultsAndRefusesToOverwrite) {
   EXPECT_EQ(again.status, 2);
   EXPECT_THAT(again.out, AllOf(HasSubstr("already exists"), HasSubstr("--force")));
   EXPECT_EQ(RunMobman(args + " --force").status, 0);
+}
+
+// The version is the CMake project's; the commit the source tree's at build
+// time: 40 hex digits, "-dirty" if tracked files had changes, or "unknown"
+// outside a git checkout.
+TEST(Cli, VersionNamesTheVersionAndTheCommit) {
+  const Result r = RunMobman("--version");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, ::testing::MatchesRegex("mobman " MOBMAN_PROJECT_VERSION
+                                             "\ncommit ([0-9a-f]{40}(-dirty)?|unknown)\n"));
+}
+
+// A configuration that carries keys named version or commit (a scenario
+// echoed from an older run) gets the program's own, once, after "study".
+TEST(Cli, ProvenanceReplacesStaleKeys) {
+  nlohmann::ordered_json c = {{"commit", "old"}, {"study", "x"}, {"a", 1}, {"version", "0.0.1"}};
+  const nlohmann::ordered_json p = WithProvenance(c);
+  ASSERT_EQ(p.size(), 4u) << p.dump();
+  auto key = p.items().begin();
+  EXPECT_EQ(key.key(), "study");
+  EXPECT_EQ((++key).key(), "version");
+  EXPECT_EQ((++key).key(), "commit");
+  EXPECT_EQ((++key).key(), "a");
+  EXPECT_EQ(p["version"], MobmanVersion());
+  EXPECT_EQ(p["commit"], MobmanCommit());
+  // Without a study key they come first.
+  EXPECT_EQ(WithProvenance({{"b", 2}}).items().begin().key(), "version");
+}
+
+// CITATION.cff gives the program's version and the paper's title as its
+// text gives it.
+TEST(Cli, CitationFileMatchesTheProject) {
+  const std::string cff = testing::ReadText(MOBMAN_SOURCE_DIR "/CITATION.cff");
+  EXPECT_THAT(cff, HasSubstr("\nversion: " MOBMAN_PROJECT_VERSION "\n"));
+  EXPECT_THAT(cff, HasSubstr("title: \"Intelligent mobile manipulator navigation using adaptive "
+                             "neuro-fuzzy systems\""));
+  EXPECT_THAT(cff, HasSubstr("license: Apache-2.0"));
+  EXPECT_THAT(cff, ::testing::Not(HasSubstr("doi:")));
 }
 
 TEST(Cli, BadOptionValue) {

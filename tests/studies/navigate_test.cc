@@ -68,6 +68,20 @@ nlohmann::json AnswerOf(const std::string& dir) {
   return a;
 }
 
+// events.csv is RFC 4180: a roadmap label with a comma and a detail with
+// quotes come back intact (the detail was once written with its quotes
+// turned into apostrophes, and a label's comma split its row).
+TEST(NavigateCommand, EventsCsvQuotesTextCells) {
+  testing::TempDir dir;
+  const std::string path = dir.file("events.csv");
+  WriteEvents(path, {{1.5, "node_reached", "dock, north", "said \"stop\""},
+                     {2.0, "route", "start", "start A goal"}});
+  EXPECT_EQ(testing::ReadText(path),
+            "t,kind,node,detail\n"
+            "1.5,node_reached,\"dock, north\",\"said \"\"stop\"\"\"\n"
+            "2,route,start,\"start A goal\"\n");
+}
+
 TEST(NavigateCommand, ShortenedDefaultScenarioMatchesTheCommittedAnswer) {
   testing::TempDir dir;
   const std::string out = dir.file("short");
