@@ -56,7 +56,7 @@ HERE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # Shell built-ins are left out.
 TOOLS = [
     "bash", "cmake", "ctest", "make", "c++", "g++", "gcc", "cc", "clang", "clang++",
-    "clang-format", "/usr/bin/python3", "curl", "sha256sum", "tar", "xz", "ldd",
+    "clang-format", "/usr/bin/python3", "awk", "sha256sum", "tar", "xz", "ldd",
     "grep", "sed", "find", "sort", "nproc", "mktemp", "dpkg-query", "apt-get", "git",
     "timeout", "date",
 ]

@@ -6,7 +6,9 @@
 # Ceres: Debian's libceres links SuiteSparse's SPQR and CHOLMOD (GPL-2+
 # parts), which must not be linked into the Apache-2.0 product. This script
 # therefore builds Debian's own Ceres source (the same 2.1.0 as libceres-dev,
-# fetched from the Debian archive and checked against its SHA-256) without
+# fetched with `apt-get source` through deb-src entries derived from the apt
+# sources this machine already has, in a private apt state directory that
+# leaves the system's configuration alone, and checked against its SHA-256) without
 # SuiteSparse, CXSparse, Eigen's LGPL sparse code, LAPACK, glog and gflags,
 # as a static library in $MOBMAN_DEPS_PREFIX (default /opt/mobman-deps).
 # About 3 minutes on 2 cores, once per machine.
@@ -18,7 +20,7 @@ set -euo pipefail
 # archives clang's objects with llvm-ar; llvm-symbolizer gives the
 # sanitizers' reports their source lines).
 packages=(
-  build-essential cmake pkg-config clang-format curl xz-utils ca-certificates
+  build-essential cmake pkg-config clang-format xz-utils ca-certificates
   clang libclang-rt-14-dev llvm
   libsimbody-dev
   libsundials-dev
@@ -51,8 +53,40 @@ for p in "${packages[@]}"; do
   fi
 done
 
+# Downloads the source package ceres-solver=$2 into $1 with apt-get source:
+# the deb lines of /etc/apt/sources.list and sources.list.d/*.list and the
+# deb822 stanzas of sources.list.d/*.sources, as deb-src, in a private apt
+# configuration and state under $1 (the system's lists are not touched).
+# apt checks the files against the signed Sources index.
+fetch_ceres_source() {
+  local work="$1" source_version="$2" apt="$1/apt"
+  mkdir -p "$apt/lists/partial" "$apt/parts"
+  : >"$apt/sources.list"
+  local f
+  for f in /etc/apt/sources.list /etc/apt/sources.list.d/*.list; do
+    [ -f "$f" ] && sed -n 's/^[[:space:]]*deb[[:space:]]/deb-src /p' "$f" >>"$apt/sources.list"
+  done
+  for f in /etc/apt/sources.list.d/*.sources; do
+    [ -f "$f" ] && awk -f "$(dirname "${BASH_SOURCE[0]}")/lib/deb-src.awk" "$f" \
+      >"$apt/parts/$(basename "$f")"
+  done
+  local opts=(-o "Dir::Etc::SourceList=$apt/sources.list" -o "Dir::Etc::SourceParts=$apt/parts"
+    -o "Dir::State::Lists=$apt/lists" -o "APT::Sandbox::User=root")
+  # A configured archive without sources makes update complain; what counts
+  # is whether the source package is then found.
+  apt-get "${opts[@]}" update >"$work/apt-update.log" 2>&1 || true
+  if ! (cd "$work" && apt-get "${opts[@]}" source --download-only \
+    "ceres-solver=$source_version") >"$work/apt-source.log" 2>&1; then
+    tail -20 "$work/apt-update.log" "$work/apt-source.log" >&2
+    echo "install-deps: apt-get source ceres-solver=$source_version failed: does this" \
+      "machine's apt configuration reach a Debian 12 archive?" >&2
+    exit 1
+  fi
+}
+
 install_ceres() {
   local version=2.1.0
+  local source_version="${version}+really${version}+dfsg-1"  # Debian 12's
   local tarball="ceres-solver_${version}+really${version}+dfsg.orig.tar.xz"
   local sha256=acd5774187a8ea92bdf9e6d1faeb22c00bf30b1ad226ef6e2ade8b7636bbc336
   local prefix="${MOBMAN_DEPS_PREFIX:-/opt/mobman-deps}/ceres-${version}"
@@ -77,8 +111,7 @@ install_ceres() {
   work="$(mktemp -d)"
   # EXIT, not RETURN: the error paths below leave with exit.
   trap 'rm -rf "$work"' EXIT
-  curl -fsSL -o "$work/$tarball" \
-    "http://deb.debian.org/debian/pool/main/c/ceres-solver/$tarball"
+  fetch_ceres_source "$work" "$source_version"
   if ! echo "$sha256  $work/$tarball" | sha256sum -c --quiet -; then
     echo "install-deps: $tarball does not match its SHA-256 $sha256" >&2
     exit 1
