@@ -208,6 +208,8 @@ void CvodeSimbodyIntegrator::initialize(const SimTK::State& state) {
   s.max_steps = options_.max_steps;
   s.max_step = options_.max_step;
   s.min_step = options_.min_step;
+  s.max_jacobian_age = options_.max_jacobian_age;
+  s.max_newton_iterations = options_.max_newton_iterations;
   s.projection = static_cast<bool>(p.project);
   s.num_slow = augmentation_ ? augmentation_->numSlow() : 0;
   const SimTK::Vector& Y = state_.getY();

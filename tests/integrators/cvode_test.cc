@@ -42,6 +42,39 @@ TEST(Cvode, StiffDahlquistIsAccurateAndCheap) {
   EXPECT_LT(solver.statistics().steps, 500);
 }
 
+// max_jacobian_age reaches CVODE: on a stiff problem with slowly varying
+// forcing, y' = -1e4 (y - cos t) - sin t (solution cos t), a Jacobian that
+// may serve 1000 steps is formed far less often than one that may serve 5
+// (CVODE sets the Newton matrix up every 20 steps at most); the solution
+// is the same to its tolerance (Newton converges to the same BDF solution).
+TEST(Cvode, JacobianAgeSetsHowOftenTheJacobianIsFormed) {
+  auto run = [](long age, int iterations) {
+    cvode::Problem p;
+    p.n = 1;
+    p.rhs = [](double t, const double* y, double* yd) {
+      yd[0] = -1e4 * (y[0] - std::cos(t)) - std::sin(t);
+      return 0;
+    };
+    p.jacobian = [](double, const double*, const double*, double* J) {
+      J[0] = -1e4;
+      return 0;
+    };
+    cvode::Settings s;
+    s.rtol = 1e-8;
+    s.atol = {1e-10};
+    s.max_jacobian_age = age;
+    s.max_newton_iterations = iterations;
+    cvode::Solver solver(p, s, 0.0, {1.0});
+    EXPECT_TRUE(solver.advance(20.0, true).ok);
+    EXPECT_NEAR(solver.y()[0], std::cos(20.0), 1e-6);  // rtol 1e-8 over 20 s
+    return solver.statistics();
+  };
+  const cvode::Statistics often = run(5, 3), seldom = run(1000, 5);
+  EXPECT_GT(often.steps, 100);  // premise: enough steps for the age to matter
+  EXPECT_GE(often.jacobian_evals, 3 * seldom.jacobian_evals)
+      << often.jacobian_evals << " against " << seldom.jacobian_evals;
+}
+
 TEST(Cvode, BadSettingsNameTheField) {
   cvode::Settings s;
   s.rtol = -1;
@@ -54,6 +87,17 @@ TEST(Cvode, BadSettingsNameTheField) {
   }
   s.rtol = 1e-6;
   s.atol = {0.0};
+  EXPECT_THROW(cvode::Solver(Dahlquist(-1.0), s, 0.0, {1.0}), std::invalid_argument);
+  s.atol = {1e-8};
+  s.max_jacobian_age = 0;
+  try {
+    cvode::Solver solver(Dahlquist(-1.0), s, 0.0, {1.0});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("max_jacobian_age = 0, must be > 0"));
+  }
+  s.max_jacobian_age = 51;
+  s.max_newton_iterations = 0;
   EXPECT_THROW(cvode::Solver(Dahlquist(-1.0), s, 0.0, {1.0}), std::invalid_argument);
 }
 

@@ -54,6 +54,12 @@ struct Settings {
   bool projection = false;            ///< use Problem::project (needs it set)
   int max_error_test_failures = 7;    ///< per step
   int max_convergence_failures = 10;  ///< per step
+  /// Steps a Newton matrix's Jacobian may serve before it is formed anew
+  /// (CVodeSetJacEvalFrequency; CVODE's default 51), > 0.
+  long max_jacobian_age = 51;
+  /// Newton iterations per step before a convergence failure
+  /// (CVodeSetMaxNonlinIters; CVODE's default 3), > 0.
+  int max_newton_iterations = 3;
   /// The last num_slow components are non-stiff (adaptive-controller
   /// weights): the Newton iteration matrix I - gamma J keeps the rows of the
   /// other components exactly and replaces the slow rows by the identity,
