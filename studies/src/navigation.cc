@@ -475,8 +475,8 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
   lo.integrator.atol_scale = plant.toleranceScales(s);
   lo.integrator.max_order = cl.max_order;
   lo.integrator.max_steps = cl.max_steps;
-  lo.integrator.max_jacobian_age = cl.jacobian_max_age;
-  lo.integrator.max_newton_iterations = cl.newton_max_iterations;
+  lo.integrator.max_jacobian_age = cl.max_jacobian_age;
+  lo.integrator.max_newton_iterations = cl.max_newton_iterations;
   // Injected faults (docs/reliability.md#fault-injection).
   lo.integrator.faults.nan_from = sc.faults.plant_nan_at;
   lo.integrator.faults.noise_from = sc.faults.step_collapse_at;

@@ -123,9 +123,9 @@ void ClosedLoopScenario::validate(const std::string& source) const {
     throw InputError("scenario '" + source +
                      "': closed_loop.nominal_model is empty; expected identified, robot or a file");
   if (max_steps < 1) fail("max_steps", double(max_steps), ">= 1");
-  if (jacobian_max_age < 1) fail("jacobian_max_age", double(jacobian_max_age), ">= 1");
-  if (newton_max_iterations < 1 || newton_max_iterations > 100)
-    fail("newton_max_iterations", newton_max_iterations, "1 to 100");
+  if (max_jacobian_age < 1) fail("max_jacobian_age", double(max_jacobian_age), ">= 1");
+  if (max_newton_iterations < 1 || max_newton_iterations > 100)
+    fail("max_newton_iterations", max_newton_iterations, "1 to 100");
   if (!(velocity_ramp > 0) || !std::isfinite(velocity_ramp)) {
     fail("velocity_ramp", velocity_ramp, "> 0 [s]");
   }
@@ -504,8 +504,8 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
                  "max_order",
                  "velocity_ramp",
                  "max_steps",
-                 "jacobian_max_age",
-                 "newton_max_iterations",
+                 "max_jacobian_age",
+                 "max_newton_iterations",
                  "record_interval",
                  "arm_max_speed",
                  "arm_min_move_time",
@@ -531,8 +531,8 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
     f.Read(n, "max_order", &s.closed_loop.max_order, "closed_loop");
     f.Read(n, "velocity_ramp", &s.closed_loop.velocity_ramp, "closed_loop");
     f.Read(n, "max_steps", &s.closed_loop.max_steps, "closed_loop");
-    f.Read(n, "jacobian_max_age", &s.closed_loop.jacobian_max_age, "closed_loop");
-    f.Read(n, "newton_max_iterations", &s.closed_loop.newton_max_iterations, "closed_loop");
+    f.Read(n, "max_jacobian_age", &s.closed_loop.max_jacobian_age, "closed_loop");
+    f.Read(n, "max_newton_iterations", &s.closed_loop.max_newton_iterations, "closed_loop");
     f.Read(n, "arm_law", &s.closed_loop.arm_law, "closed_loop");
     f.Read(n, "sample_rate", &s.closed_loop.sample_rate, "closed_loop");
     f.Read(n, "rtol", &s.closed_loop.rtol, "closed_loop");
@@ -717,8 +717,8 @@ nlohmann::ordered_json ScenarioJson(const Scenario& s) {
             {"max_order", s.closed_loop.max_order},
             {"velocity_ramp", s.closed_loop.velocity_ramp},
             {"max_steps", s.closed_loop.max_steps},
-            {"jacobian_max_age", s.closed_loop.jacobian_max_age},
-            {"newton_max_iterations", s.closed_loop.newton_max_iterations},
+            {"max_jacobian_age", s.closed_loop.max_jacobian_age},
+            {"max_newton_iterations", s.closed_loop.max_newton_iterations},
             {"record_interval", s.closed_loop.record_interval},
             {"arm_max_speed", s.closed_loop.arm_max_speed},
             {"arm_min_move_time", s.closed_loop.arm_min_move_time},

@@ -39,9 +39,9 @@ struct ClosedLoopScenario {
   long max_steps = 500000;
   /// Steps one Jacobian of the Newton matrix serves at most, > 0 (CVODE's
   /// 51; docs/navigation.md#speed measures larger ones).
-  long jacobian_max_age = 51;
+  long max_jacobian_age = 51;
   /// Newton iterations per step before CVODE calls it a failure, > 0 (3).
-  int newton_max_iterations = 3;
+  int max_newton_iterations = 3;
   double record_interval = 0.05;   ///< trajectory.csv rows [s], a divisor of run.dt
   double arm_max_speed = 0.6;      ///< peak joint speed of the arm's reference moves [rad/s], > 0
   double arm_min_move_time = 0.6;  ///< shortest arm reference move [s], > 0

@@ -222,9 +222,9 @@ TEST(NavigateCommand, BadInputIsOneMessageBeforeAnythingRuns) {
   };
   const std::vector<Case> cases = {
       {base + "  max_order: 7\n", "closed_loop.max_order = 7, must be 1 to 5"},
-      {base + "  jacobian_max_age: 0\n", "closed_loop.jacobian_max_age = 0, must be >= 1"},
-      {base + "  newton_max_iterations: 101\n",
-       "closed_loop.newton_max_iterations = 101, must be 1 to 100"},
+      {base + "  max_jacobian_age: 0\n", "closed_loop.max_jacobian_age = 0, must be >= 1"},
+      {base + "  max_newton_iterations: 101\n",
+       "closed_loop.max_newton_iterations = 101, must be 1 to 100"},
       {base + "  rtl: 1e-4\n", "unknown key 'closed_loop.rtl'"},
       {base + "  record_interval: 0.03\n", "must divide run.dt"},
       {testing::ReplaceOnce(base, "task_pose: [0.0, 0.7, 0.9, 0.4, 0.0]", "task_pose: [0, 1]"),
