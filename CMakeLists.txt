@@ -8,6 +8,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+include(GNUInstallDirs)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -96,11 +97,13 @@ find_package(Ceres 2.1 REQUIRED CONFIG PATHS "${MOBMAN_CERES_DIR}" NO_DEFAULT_PA
 add_library(mobman_simbody INTERFACE)
 target_link_libraries(mobman_simbody INTERFACE SimTKsimbody SimTKmath SimTKcommon)
 target_compile_options(mobman_simbody INTERFACE -UNDEBUG)
+set_target_properties(mobman_simbody PROPERTIES EXPORT_NAME simbody)
 
 # urdfdom exports no target, only variables.
 add_library(mobman_urdfdom INTERFACE)
 target_include_directories(mobman_urdfdom SYSTEM INTERFACE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(mobman_urdfdom INTERFACE ${urdfdom_LIBRARIES} tinyxml)
+set_target_properties(mobman_urdfdom PROPERTIES EXPORT_NAME urdfdom)
 
 # Simbody's LAPACK calls go to whichever libblas.so.3 / liblapack.so.3 the
 # system's alternatives name. ATLAS (pulled in by several -dev packages)
@@ -117,13 +120,27 @@ if(EXISTS "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/lapack/liblapack.so.3" AND
   add_link_options("LINKER:--disable-new-dtags")
   list(APPEND CMAKE_BUILD_RPATH ${MOBMAN_REFERENCE_LAPACK_DIRS})
   list(APPEND CMAKE_INSTALL_RPATH ${MOBMAN_REFERENCE_LAPACK_DIRS})
+  # The same for a program that links the installed package (the quirk stays
+  # inside mobman::simbody, which every mobman target carries).
+  string(REPLACE ";" ":" _mobman_lapack_rpath "${MOBMAN_REFERENCE_LAPACK_DIRS}")
+  target_link_options(mobman_simbody INTERFACE
+    "$<INSTALL_INTERFACE:LINKER:--disable-new-dtags>"
+    "$<INSTALL_INTERFACE:LINKER:-rpath,${_mobman_lapack_rpath}>")
 else()
   message(WARNING "Debian's reference BLAS and LAPACK (libblas3, liblapack3) were not found: "
                   "results may then differ in the last bits between runs (see CMakeLists.txt)")
 endif()
 
-# Where the shipped robot files and scripts live, for the default paths.
+# Where the shipped robot files and scripts live, for the default paths: in
+# the build tree studies/ of the source tree; installed, share/mobman/ of the
+# prefix, found relative to libmobman_data.so wherever the prefix is moved
+# (model/src/data_directory.cc).
 set(MOBMAN_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/studies")
+set(MOBMAN_INSTALL_DATADIR "${CMAKE_INSTALL_DATADIR}/mobman")
+set(MOBMAN_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/mobman")
+# The installed program and libraries find libmobman_cvode.so and
+# libmobman_data.so next to themselves.
+list(APPEND CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}" "$ORIGIN")
 
 add_subdirectory(model)
 add_subdirectory(integrators)
@@ -131,6 +148,8 @@ add_subdirectory(control)
 add_subdirectory(planning)
 add_subdirectory(identification)
 add_subdirectory(studies)
+
+include(cmake/install.cmake)
 
 if(MOBMAN_BUILD_TESTS)
   enable_testing()

@@ -9,11 +9,13 @@ add_library(mobman_control
   src/uub_bounds.cc
   src/fuzzy.cc
 )
-target_include_directories(mobman_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(mobman_control PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(mobman_control PROPERTIES EXPORT_NAME control)
 target_compile_features(mobman_control PUBLIC cxx_std_17)
 target_link_libraries(mobman_control
   PUBLIC mobman_model mobman_integrators
-  PRIVATE mobman_warnings)
+  PRIVATE $<BUILD_INTERFACE:mobman_warnings>)
 mobman_precompile(mobman_control <Eigen/Core> <Eigen/LU>)
 
 if(MOBMAN_BUILD_BENCHMARKS)

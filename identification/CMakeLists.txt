@@ -10,12 +10,14 @@ add_library(mobman_identification
   src/excitation.cc
   src/friction_model.cc
 )
-target_include_directories(mobman_identification PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(mobman_identification PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(mobman_identification PROPERTIES EXPORT_NAME identification)
 target_compile_features(mobman_identification PUBLIC cxx_std_17)
 find_package(Threads REQUIRED)
 target_link_libraries(mobman_identification
   PUBLIC mobman_model Eigen3::Eigen
-  PRIVATE Ceres::ceres Threads::Threads mobman_warnings)
+  PRIVATE Ceres::ceres Threads::Threads $<BUILD_INTERFACE:mobman_warnings>)
 mobman_precompile(mobman_identification <Eigen/Core> <Eigen/QR> <Eigen/SVD> <Eigen/Eigenvalues>)
 
 if(MOBMAN_BUILD_BENCHMARKS)

@@ -9,18 +9,22 @@ find_library(SUNDIALS_SUNMATRIXDENSE_A NAMES libsundials_sunmatrixdense.a REQUIR
 find_library(SUNDIALS_SUNLINSOLDENSE_A NAMES libsundials_sunlinsoldense.a REQUIRED)
 
 add_library(mobman_cvode SHARED src/cvode_core.cc)
-target_include_directories(mobman_cvode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(mobman_cvode PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(mobman_cvode PUBLIC cxx_std_17)
 set_target_properties(mobman_cvode PROPERTIES CXX_VISIBILITY_PRESET hidden
-                      VISIBILITY_INLINES_HIDDEN ON POSITION_INDEPENDENT_CODE ON)
-target_link_libraries(mobman_cvode PRIVATE mobman_warnings Eigen3::Eigen
+                      VISIBILITY_INLINES_HIDDEN ON POSITION_INDEPENDENT_CODE ON
+                      EXPORT_NAME cvode)
+target_link_libraries(mobman_cvode PRIVATE $<BUILD_INTERFACE:mobman_warnings> Eigen3::Eigen
   -Wl,--start-group ${SUNDIALS_CVODE_A} ${SUNDIALS_SUNLINSOLDENSE_A}
   ${SUNDIALS_SUNMATRIXDENSE_A} ${SUNDIALS_NVECSERIAL_A} -Wl,--end-group m)
 target_link_options(mobman_cvode PRIVATE -Wl,--exclude-libs,ALL -Wl,-Bsymbolic)
 
 add_library(mobman_integrators src/simbody_cvode.cc src/integrator.cc src/trajectory.cc)
-target_include_directories(mobman_integrators PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mobman_integrators PUBLIC mobman_cvode mobman_model PRIVATE mobman_warnings)
+target_include_directories(mobman_integrators PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(mobman_integrators PROPERTIES EXPORT_NAME integrators)
+target_link_libraries(mobman_integrators PUBLIC mobman_cvode mobman_model PRIVATE $<BUILD_INTERFACE:mobman_warnings>)
 mobman_precompile(mobman_integrators <Simbody.h> <Eigen/Core>)
 
 if(MOBMAN_BUILD_BENCHMARKS)

@@ -1,6 +1,19 @@
 # mobman_model: robot description, Simbody plant with DC-motor electrics,
 # parametric (scalar-templated) rigid-body model, queries.
 
+# libmobman_data.so: where the shipped data is, found relative to this
+# library's own file (a shared library so that it is the installed prefix's
+# file, not the program's, that dladdr names; model/src/data_directory.cc).
+file(RELATIVE_PATH MOBMAN_DATA_FROM_LIBDIR "/${CMAKE_INSTALL_LIBDIR}" "/${MOBMAN_INSTALL_DATADIR}")
+add_library(mobman_data SHARED src/data_directory.cc)
+target_include_directories(mobman_data PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(mobman_data PUBLIC cxx_std_17)
+target_compile_definitions(mobman_data PRIVATE MOBMAN_DATA_DIR="${MOBMAN_DATA_DIR}"
+  MOBMAN_DATA_FROM_LIBDIR="${MOBMAN_DATA_FROM_LIBDIR}")
+target_link_libraries(mobman_data PRIVATE $<BUILD_INTERFACE:mobman_warnings>)
+set_target_properties(mobman_data PROPERTIES EXPORT_NAME data OUTPUT_NAME mobman_data)
+
 add_library(mobman_model
   src/robot_description.cc
   src/plant.cc
@@ -10,12 +23,13 @@ add_library(mobman_model
   src/nominal_model.cc
   src/input_limits.cc
 )
-target_include_directories(mobman_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(mobman_model PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(mobman_model PUBLIC cxx_std_17)
 target_link_libraries(mobman_model
-  PUBLIC mobman_simbody Eigen3::Eigen
-  PRIVATE mobman_urdfdom yaml-cpp mobman_warnings)
-target_compile_definitions(mobman_model PRIVATE MOBMAN_DATA_DIR="${MOBMAN_DATA_DIR}")
+  PUBLIC mobman_simbody Eigen3::Eigen mobman_data
+  PRIVATE mobman_urdfdom yaml-cpp $<BUILD_INTERFACE:mobman_warnings>)
+set_target_properties(mobman_model PROPERTIES EXPORT_NAME model)
 mobman_precompile(mobman_model <Simbody.h> <Eigen/Core> <Eigen/Geometry> <yaml-cpp/yaml.h>)
 
 if(MOBMAN_BUILD_BENCHMARKS)

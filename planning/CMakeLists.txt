@@ -19,12 +19,14 @@ add_library(mobman_planning
   src/cooperative.cc
   src/multibody_stability.cc
 )
-target_include_directories(mobman_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(mobman_planning PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(mobman_planning PROPERTIES EXPORT_NAME planning)
 target_include_directories(mobman_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_compile_features(mobman_planning PUBLIC cxx_std_17)
 target_link_libraries(mobman_planning
   PUBLIC mobman_control Eigen3::Eigen
-  PRIVATE ${MOBMAN_OMPL_LIBRARY} nlohmann_json::nlohmann_json mobman_warnings)
+  PRIVATE ${MOBMAN_OMPL_LIBRARY} nlohmann_json::nlohmann_json $<BUILD_INTERFACE:mobman_warnings>)
 mobman_precompile(mobman_planning <Eigen/Core>)
 
 if(MOBMAN_BUILD_BENCHMARKS)

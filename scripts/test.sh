@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the dependencies, builds everything and runs the whole test suite.
+# Installs the dependencies, builds everything and runs the whole test suite
+# (in the plain build also the installed tree: scripts/test-install.sh).
 # Usage: bash scripts/test.sh [--sanitize]
 #   --sanitize  the sanitizer build instead (build-sanitize/: clang with
 #               AddressSanitizer, UndefinedBehaviorSanitizer and libFuzzer's
@@ -36,3 +37,7 @@ fi
 stage "build" cmake --build "$build" -j"$(nproc)"
 cd "$build"
 stage "tests" ctest --output-on-failure -j"$(nproc)" "${filter[@]}"
+if [ $sanitize -eq 0 ]; then
+  # The installed tree, moved, and examples/cpp built against it.
+  stage "install and example" bash "$here/scripts/test-install.sh" "$build"
+fi

@@ -19,7 +19,12 @@ add_library(mobman_studies
   src/navigate.cc
   src/sweep.cc
   ${CMAKE_CURRENT_BINARY_DIR}/provenance.cc)
-target_include_directories(mobman_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# Installed as include/mobman/studies/, included as <mobman/studies/X.h>
+# (the headers include each other by their names, which resolve next to the
+# including header).
+target_include_directories(mobman_studies PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(mobman_studies PROPERTIES EXPORT_NAME studies)
 # The version and the git commit, regenerated at every build (the file is
 # rewritten only when its text changes): config.json's version and commit.
 add_custom_target(mobman_provenance
@@ -32,8 +37,8 @@ add_custom_target(mobman_provenance
 add_dependencies(mobman_studies mobman_provenance)
 target_link_libraries(mobman_studies
   PUBLIC nlohmann_json::nlohmann_json mobman_model mobman_integrators mobman_control mobman_planning mobman_identification CLI11::CLI11
-  PRIVATE yaml-cpp mobman_warnings)
-target_compile_definitions(mobman_studies PRIVATE MOBMAN_DATA_DIR="${MOBMAN_DATA_DIR}")
+         yaml-cpp
+  PRIVATE $<BUILD_INTERFACE:mobman_warnings>)
 mobman_precompile(mobman_studies <CLI/CLI.hpp> <nlohmann/json.hpp> <yaml-cpp/yaml.h> <Simbody.h>
                   <Eigen/Core>)
 

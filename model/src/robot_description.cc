@@ -789,11 +789,6 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
   return robot;
 }
 
-std::string DataDirectory() {
-  if (const char* env = std::getenv("MOBMAN_DATA_DIR")) return env;
-  return MOBMAN_DATA_DIR;
-}
-
 std::string DefaultUrdfPath() { return DataDirectory() + "/robots/rv_m1_platform.urdf"; }
 std::string DefaultActuationPath() { return DataDirectory() + "/robots/rv_m1_actuation.yaml"; }
 

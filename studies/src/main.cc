@@ -56,8 +56,11 @@ int main(int argc, char** argv) {
       "mobman: high-fidelity simulation studies of mobile manipulators "
       "(Mbede et al., neuro-fuzzy navigation)",
       "mobman"};
+  // The data line says which robots, rules and scenarios the defaults name
+  // (an installed tree's own, wherever it was moved; MOBMAN_DATA_DIR).
   app.set_version_flag("--version", std::string("mobman ") + mobman::MobmanVersion() + "\ncommit " +
-                                        mobman::MobmanCommit());
+                                        mobman::MobmanCommit() + "\ndata " +
+                                        mobman::DataDirectory());
   app.require_subcommand(1);
   mobman::RegisterPlantDemo(app);
   mobman::RegisterModelCommands(app);

@@ -254,8 +254,7 @@ int RunProgram(const std::vector<std::string>& argv, const std::string& log, std
 }
 
 std::string RunPlotScript(const std::string& script, const std::string& run_dir) {
-  const char* env = std::getenv("MOBMAN_DATA_DIR");
-  const std::string path = std::string(env ? env : MOBMAN_DATA_DIR) + "/scripts/" + script;
+  const std::string path = DataDirectory() + "/scripts/" + script;
   std::string error;
   const int rc = RunProgram({"/usr/bin/python3", path, run_dir}, "", &error);
   if (rc == 0) return "written";

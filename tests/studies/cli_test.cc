@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -118,8 +119,29 @@ TEST(Cli, PlantDemoWritesResultsAndRefusesToOverwrite) {
 TEST(Cli, VersionNamesTheVersionAndTheCommit) {
   const Result r = RunMobman("--version");
   ASSERT_EQ(r.status, 0) << r.out;
-  EXPECT_THAT(r.out, ::testing::MatchesRegex("mobman " MOBMAN_PROJECT_VERSION
-                                             "\ncommit ([0-9a-f]{40}(-dirty)?|unknown)\n"));
+  EXPECT_THAT(r.out,
+              ::testing::MatchesRegex("mobman " MOBMAN_PROJECT_VERSION
+                                      "\ncommit ([0-9a-f]{40}(-dirty)?|unknown)\ndata .+\n"));
+  // In the build tree the data is the source tree's (the test's own
+  // environment sets no MOBMAN_DATA_DIR), and it is not an installed tree's.
+  EXPECT_THAT(r.out, HasSubstr("\ndata " + testing::DataDir() + "\n"));
+  EXPECT_EQ(InstalledDataDirectory(), "");
+}
+
+// MOBMAN_DATA_DIR names the data directory; an empty one counts as unset.
+TEST(Cli, DataDirectoryFollowsTheEnvironment) {
+  const char* before = std::getenv("MOBMAN_DATA_DIR");
+  const std::string saved = before ? before : "";
+  setenv("MOBMAN_DATA_DIR", "/some/where", 1);
+  EXPECT_EQ(DataDirectory(), "/some/where");
+  EXPECT_EQ(DefaultUrdfPath(), "/some/where/robots/rv_m1_platform.urdf");
+  setenv("MOBMAN_DATA_DIR", "", 1);
+  EXPECT_EQ(DataDirectory(), testing::DataDir());
+  if (before) {
+    setenv("MOBMAN_DATA_DIR", saved.c_str(), 1);
+  } else {
+    unsetenv("MOBMAN_DATA_DIR");
+  }
 }
 
 // A configuration that carries keys named version or commit (a scenario

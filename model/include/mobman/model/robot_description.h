@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "mobman/model/data_directory.h"
+
 namespace mobman {
 
 /// A caller's or a file's mistake: the message names the file, the element
@@ -174,12 +176,8 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
 /// Checks a description built in code (the same checks as the loader).
 void ValidateRobotDescription(const RobotDescription& robot);
 
-/// mobman's data directory (studies/ of the source tree: robots, rules,
-/// scenarios, scripts); the environment variable MOBMAN_DATA_DIR overrides it.
-std::string DataDirectory();
-
 /// The robot shipped with mobman: RV-M1 arm on a differential-drive platform
-/// (studies/robots/). Paths are resolved against MOBMAN_DATA_DIR.
+/// (robots/ of DataDirectory()).
 std::string DefaultUrdfPath();
 std::string DefaultActuationPath();
 
