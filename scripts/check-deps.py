@@ -58,7 +58,7 @@ TOOLS = [
     "bash", "cmake", "ctest", "make", "c++", "g++", "gcc", "cc", "clang", "clang++",
     "clang-format", "/usr/bin/python3", "awk", "sha256sum", "tar", "xz", "ldd",
     "grep", "sed", "find", "sort", "nproc", "mktemp", "dpkg-query", "apt-get", "git",
-    "timeout", "date", "readelf", "mv",
+    "timeout", "date", "readelf", "mv", "doxygen",
 ]
 
 # Modules the tools above import at run time beyond the plot scripts (the

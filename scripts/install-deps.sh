@@ -21,6 +21,7 @@ set -euo pipefail
 # sanitizers' reports their source lines).
 packages=(
   build-essential cmake pkg-config clang-format xz-utils ca-certificates
+  doxygen
   clang libclang-rt-14-dev llvm
   libsimbody-dev
   libsundials-dev

@@ -53,4 +53,6 @@ awk '$1 == "1.00000" { found = 1; if ($2 < 0.1) exit 1 } END { if (!found) exit 
 # The program carries the reference BLAS and LAPACK (mobman::simbody).
 readelf -d "$work/example/voltage_step" | grep -q "RPATH.*lapack" ||
   fail "voltage_step carries no DT_RPATH to the reference LAPACK"
+# Nor does linking the package bring a GPL library in.
+bash "$here/scripts/check-licences.sh" "$work/example/voltage_step" "$prefix/bin/mobman" >/dev/null
 echo "test-install: the moved installed tree runs plant-demo, and examples/cpp builds and runs against it"

@@ -48,7 +48,7 @@ void RegisterSweep(CLI::App& app);
 /// parse error (one line, exit 2) before anything runs, and an override is
 /// never replaced by a default. FinitePositive: a finite number > 0.
 /// Count(lo, hi): an integer in [lo, hi] (the limits of
-/// docs/reliability.md#input-limits). Seed: an integer >= 0.
+/// `docs/reliability.md#input-limits`). Seed: an integer >= 0.
 CLI::Validator FinitePositive();
 CLI::Validator Count(long lo, long hi);
 CLI::Validator Seed();

@@ -18,6 +18,7 @@
 
 namespace mobman {
 
+/// The configuration of `mobman excite`.
 struct ExciteConfig {
   // excitation:
   int harmonics = 5;
@@ -52,6 +53,7 @@ class YamlConfig;
 void ReadExciteSections(const YamlConfig& file, const YAML::Node& node, const std::string& where,
                         ExciteConfig* c);
 
+/// An excitation experiment: the design and the measured log.
 struct ExcitationRun {
   ExcitationDesign design;
   MotionLog log;                   ///< measured: t, q (quantised), i (noisy), u

@@ -13,6 +13,7 @@
 
 namespace mobman {
 
+/// The options of `mobman identify`.
 struct IdentifyOptions {
   std::string method = "ceres";  ///< ceres, wls or ols: the estimate written as the model
   std::string loss = "huber";    ///< Ceres' robust loss: huber, cauchy or none
@@ -38,6 +39,7 @@ struct IdentifyOptions {
   void Validate() const;  ///< throws InputError naming the option
 };
 
+/// The identification's estimates, their validation and the identified model.
 struct IdentifyResult {
   BaseParameters base;
   Eigen::VectorXd theta, std_dev, residual_rms;  ///< of the chosen method

@@ -11,6 +11,7 @@
 
 namespace mobman {
 
+/// The command line of `mobman navigate`.
 struct NavigateArgs {
   RobotFiles files;
   std::string scenario;  ///< empty: the shipped Section 5 scenario
@@ -28,6 +29,7 @@ struct NavigateArgs {
   bool negative_controls = false;
 };
 
+/// Where `mobman navigate` wrote its run and its summary.
 struct NavigateOutcome {
   std::string dir;
   nlohmann::ordered_json summary;

@@ -40,9 +40,10 @@ struct NavigationSample {
   std::string arm_mode;                            ///< travel, narrow or task
 };
 
+/// The closed-loop navigation run: its outcome, trajectory, events and numbers.
 struct NavigationResult {
   /// arrived, failed (the navigator gave up), integrator_failed, timeout,
-  /// controller_diverged, sensor_failed (docs/reliability.md#fault-injection)
+  /// controller_diverged, sensor_failed (`docs/reliability.md#fault-injection`)
   std::string status;
   std::string message;
   Navigator::State final_state = Navigator::State::kIdle;

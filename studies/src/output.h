@@ -23,7 +23,7 @@ namespace mobman {
 /// Returns the directory used. Throws InputError with the path on failure.
 std::string PrepareRunDirectory(const std::string& dir, bool explicit_path, bool force);
 
-/// A file written to "<path>.partial" and renamed to <path> by commit().
+/// A file written to `<path>.partial` and renamed to `<path>` by commit().
 /// Destroyed without commit(), the partial file is left under its
 /// temporary name, which no reader takes for a result. The temporary is
 /// created with O_CREAT | O_EXCL | O_NOFOLLOW after removing any stale
@@ -84,7 +84,7 @@ class CsvWriter {
 int RunProgram(const std::vector<std::string>& argv, const std::string& log = "",
                std::string* error = nullptr);
 
-/// Runs studies/scripts/<script> with /usr/bin/python3 on the run directory
+/// Runs `studies/scripts/<script>` with /usr/bin/python3 on the run directory
 /// (MOBMAN_DATA_DIR overrides the data directory). Returns "written", or
 /// "failed: <why>" for the summary, and then also warns on stderr.
 std::string RunPlotScript(const std::string& script, const std::string& run_dir);
@@ -120,7 +120,7 @@ class ResourceMeter {
 /// Peak resident memory of this process so far [MiB] (getrusage).
 double PeakRssMib();
 
-/// Writes <dir>/resources.json: the meter's numbers and the study's own
+/// Writes `<dir>/resources.json`: the meter's numbers and the study's own
 /// timings (wall time per run, real-time factors, ...).
 void WriteResources(const std::string& dir, const ResourceMeter& meter,
                     const nlohmann::ordered_json& timings = nlohmann::ordered_json::object());

@@ -38,7 +38,7 @@ struct ClosedLoopScenario {
   /// the run with status integrator_failed (a bound on a run's cost).
   long max_steps = 500000;
   /// Steps one Jacobian of the Newton matrix serves at most, > 0 (CVODE's
-  /// 51; docs/navigation.md#speed measures larger ones).
+  /// 51; `docs/navigation.md#speed` measures larger ones).
   long max_jacobian_age = 51;
   /// Newton iterations per step before CVODE calls it a failure, > 0 (3).
   int max_newton_iterations = 3;
@@ -90,6 +90,7 @@ struct InjectedFaults {
   void validate(const std::string& source) const;
 };
 
+/// A navigation scenario as read from its file: scene, roadmap, query, planners, controllers.
 struct Scenario {
   std::string source;  ///< the file it was read from ("built in" for the default)
   Scene scene;

@@ -13,6 +13,7 @@
 
 namespace mobman {
 
+/// A YAML configuration file with the unknown-key check and messages that name the file and key.
 class YamlConfig {
  public:
   /// Loads path; kind names the file in messages ("uub configuration").

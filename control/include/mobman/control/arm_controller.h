@@ -61,6 +61,7 @@ std::string ArmLawName(ArmLaw law);
 /// "menn", "pd_gravity", "computed_torque"; throws InputError otherwise.
 ArmLaw ParseArmLaw(const std::string& name);
 
+/// The arm controller's gains and settings (eqs. 15, 18, 38-41).
 struct ArmControllerOptions {
   ArmLaw law = ArmLaw::kMenn;
   double kd = 10.0;                 ///< K_D = kd I of eq. (15) [N m s/rad], > 0

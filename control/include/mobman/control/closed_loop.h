@@ -20,6 +20,8 @@
 
 namespace mobman {
 
+/// How ClosedLoop integrates the plant with its controllers (CVODE settings, recording, fault
+/// injection).
 struct ClosedLoopOptions {
   /// Tolerances of the plant's states; min_step 1e-10 s (four orders below
   /// the fastest time constant, the current loops' ~15 us) makes a
@@ -47,7 +49,7 @@ struct ClosedLoopOptions {
   /// the integrator having used the old ones beyond it. The references must
   /// stay continuous there (the solver is not restarted).
   bool stop_at_records = false;
-  /// Fault injection (docs/reliability.md#fault-injection): from this time
+  /// Fault injection (`docs/reliability.md#fault-injection`): from this time
   /// the arm's voltages are applied with the wrong sign, as by motors wired
   /// the wrong way round: positive feedback, the arm's control diverges.
   /// Infinity: never.
@@ -71,6 +73,8 @@ struct ClosedLoopSample {
   const SimTK::State* state = nullptr;  ///< plant state, realized to Velocity
 };
 
+/// How a closed-loop run ended: success or what failed and when, the time reached and CVODE's
+/// counters.
 struct ClosedLoopSummary {
   bool ok = true;
   std::string message;  ///< what failed and when (empty on success)

@@ -40,6 +40,7 @@ namespace mobman {
 
 enum class MembershipShape { kTriangle, kTrapezoid, kRamp };
 
+/// A membership function of a fuzzy term: its shape and up to four breakpoints.
 struct Membership {
   MembershipShape shape = MembershipShape::kTriangle;
   double p[4] = {0, 0, 0, 0};  ///< Triangle a b c; Trapezoid a b c d; Ramp start end
@@ -47,12 +48,15 @@ struct Membership {
   double operator()(double x) const;
 };
 
+/// A linguistic term of a fuzzy variable: a membership function (inputs) or a constant (outputs of
+/// the zero-order Sugeno engine).
 struct FuzzyTerm {
   std::string name;
   Membership mf;       ///< inputs
   double value = 0.0;  ///< outputs: the singleton (Constant)
 };
 
+/// An input or output variable of the fuzzy engine: its range and its terms.
 struct FuzzyVariable {
   std::string name;
   double min = 0.0, max = 0.0;
@@ -61,6 +65,7 @@ struct FuzzyVariable {
   int term(const std::string& name) const;  ///< index or -1
 };
 
+/// One parsed rule "if ... then ..." of an FLL file, with the line it came from.
 struct FuzzyRule {
   std::string text;
   int line = 0;
@@ -77,6 +82,8 @@ struct FuzzyResult {
   std::vector<double> activation;  ///< per rule: weight times the conjunction of its degrees
 };
 
+/// Zero-order Sugeno fuzzy inference over the rules of an FLL file (the planners' rule bases,
+/// Section 3).
 class FuzzyEngine {
  public:
   /// Parses FLL text; `source` names the file in messages. Throws

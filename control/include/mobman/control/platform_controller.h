@@ -46,6 +46,7 @@ NominalPlatformModel MakeNominalPlatformModel(const Plant& plant, const SimTK::S
 NominalPlatformModel MakeNominalPlatformModel(const RobotDescription& robot,
                                               const Eigen::VectorXd& q);
 
+/// The platform controller's gains and settings (eqs. 49, 58).
 struct PlatformControllerOptions {
   double k_v = 1500.0;     ///< K of eq. (49), forward row [N s/m], > 0
   double k_omega = 150.0;  ///< K of eq. (49), yaw row [N m s/rad], > 0
@@ -77,6 +78,7 @@ struct VelocityReference {
   void Evaluate(double t, Eigen::Vector2d* v, Eigen::Vector2d* vdot) const;
 };
 
+/// What the platform controller measures at one instant.
 struct PlatformMeasurement {
   double t = 0.0;
   Eigen::Vector2d v = Eigen::Vector2d::Zero();  ///< [v, omega]
@@ -85,6 +87,7 @@ struct PlatformMeasurement {
   Eigen::Vector2d wheel_speed = Eigen::Vector2d::Zero();    ///< right, left, joint side [rad/s]
 };
 
+/// The platform controller's voltages and the internal signals it reports.
 struct PlatformOutput {
   Eigen::Vector2d voltage = Eigen::Vector2d::Zero();  ///< right, left [V]
   Eigen::Vector2d v_d = Eigen::Vector2d::Zero();

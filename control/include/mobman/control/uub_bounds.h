@@ -31,6 +31,7 @@ struct UubConstants {
   std::vector<std::string> estimated;  ///< names of the constants estimated from the plant
 };
 
+/// The constants and the ultimate bound of the UUB theorem (eqs. 35-37).
 struct UubBounds {
   double c0 = 0.0, c1 = 0.0, c2 = 0.0;  ///< C_0, C_1, C_2 of eq. (35)
   double kd_min = 0.0;                  ///< eq. (37) [N m s/rad]
@@ -80,6 +81,8 @@ struct UubTrialOutcome {
   double bound = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// The UUB theorem applied to measured numbers: each premise checked, then the verdict
+/// (not_applicable when a premise fails).
 struct UubTheoremResult {
   UubVerdict verdict = UubVerdict::kNotApplicable;
   std::vector<UubPremise> premises;

@@ -40,6 +40,7 @@ enum class RobustLoss { kNone, kHuber, kCauchy };
 RobustLoss ParseRobustLoss(const std::string& name, const std::string& what);
 std::string RobustLossName(RobustLoss loss);
 
+/// Settings of the robust Ceres estimate of the base parameters.
 struct CeresOptions {
   RobustLoss loss = RobustLoss::kHuber;
   /// Loss scale in units of each joint's sigma: 1.345 gives the Huber
@@ -54,6 +55,7 @@ struct CeresOptions {
   void Validate() const;  ///< throws InputError naming the bad field
 };
 
+/// A Ceres estimate of the base parameters with its uncertainty and the solver's report.
 struct CeresEstimate {
   std::string method;            ///< "ceres" or "ceres-consistent"
   Eigen::VectorXd theta;         ///< base parameters
@@ -83,6 +85,8 @@ CeresEstimate EstimateCeres(const Regression& data, const BaseParameters& base,
                             const CeresOptions& options, const std::string& log_path,
                             const LinearEstimate* ols = nullptr);
 
+/// Settings of the physically consistent estimate (positive-definite inertias in log-Cholesky
+/// coordinates).
 struct ConsistentOptions {
   /// Weight of the pull towards the prior (the description's parameters) in
   /// log-Cholesky coordinates, relative to one equation's worth of data: it

@@ -18,6 +18,7 @@
 
 namespace mobman {
 
+/// A finite Fourier series per joint: the periodic excitation trajectory of the identification.
 struct FourierTrajectory {
   double base_frequency = 0.1;  ///< f_f [Hz]; the period is 1 / f_f
   Eigen::VectorXd q0;           ///< offsets [rad] (n)
@@ -27,6 +28,7 @@ struct FourierTrajectory {
   void Evaluate(double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* qdd) const;
 };
 
+/// Settings of the excitation design: harmonics, frequency, limits, the optimiser.
 struct ExcitationOptions {
   int harmonics = 5;            ///< per joint, >= 1
   double base_frequency = 0.1;  ///< [Hz], > 0
@@ -40,6 +42,7 @@ struct ExcitationOptions {
   void Validate(int n) const;  ///< throws InputError naming the field
 };
 
+/// An optimised excitation trajectory with the condition number it reached.
 struct ExcitationDesign {
   FourierTrajectory trajectory;
   double condition_number = 0.0;          ///< of the optimised trajectory

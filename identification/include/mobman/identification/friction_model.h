@@ -28,6 +28,7 @@
 
 namespace mobman {
 
+/// The friction terms identified for one joint beyond viscous and Coulomb friction.
 struct JointFriction {
   bool asymmetric = false;  ///< per-direction Coulomb (one constant column, dfc)
   bool offset = false;      ///< constant torque offset (one constant column, tau0)
@@ -36,6 +37,7 @@ struct JointFriction {
   std::string name() const;  ///< "coulomb", "asymmetric", "sigmoid+offset", ...
 };
 
+/// The friction model of the arm's joints: which columns the regressor gets.
 struct FrictionModel {
   std::vector<JointFriction> joints;  ///< one per arm joint, the arm's order
   int numConstantColumns() const;

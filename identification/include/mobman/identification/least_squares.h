@@ -41,6 +41,7 @@ Eigen::VectorXd JointRms(const Eigen::VectorXd& residual, int joints);
 Regression StackRegression(const ArmStructure& arm, const BaseParameters& base,
                            const MotionLog& log, int skip = 0);
 
+/// An ordinary or weighted least-squares estimate of the base parameters with its uncertainty.
 struct LinearEstimate {
   std::string method;             ///< "ols" or "wls"
   Eigen::VectorXd theta;          ///< base parameters

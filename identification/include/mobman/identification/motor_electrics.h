@@ -11,6 +11,7 @@
 
 namespace mobman {
 
+/// One motor's electrical constants of eq. (4) as estimated from a log.
 struct MotorElectricsEstimate {
   std::string joint;
   double resistance = 0.0, inductance = 0.0,

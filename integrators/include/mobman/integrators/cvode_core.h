@@ -98,6 +98,7 @@ struct Status {
   std::vector<int> roots_found;
 };
 
+/// CVODE (BDF, Newton, dense direct solver) on a right-hand side given as a function.
 class MOBMAN_CVODE_API Solver {
  public:
   /// Sets up CVODE at (t0, y0). Throws std::invalid_argument for bad

@@ -20,6 +20,7 @@
 
 namespace mobman {
 
+/// Which integrator and how: method, tolerances, steps, projection.
 struct IntegratorOptions {
   std::string method = "cvode";  ///< one of IntegratorNames()
   double rtol = 1e-6;            ///< relative tolerance (adaptive methods), 0 < rtol < 1
@@ -61,6 +62,7 @@ struct StepResult {
   std::string message;  ///< names the failing function and the time when !ok
 };
 
+/// One interface over the integrators a study can pick by name (MakeIntegrator).
 class Integrator {
  public:
   virtual ~Integrator() = default;

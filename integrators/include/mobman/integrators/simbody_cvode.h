@@ -33,7 +33,7 @@ struct CvodeOptions {
   /// all 1; else one per entry, each > 0), e.g. Plant::toleranceScales.
   std::vector<double> atol_scale;
   /// Faults injected on purpose, to test how a study degrades
-  /// (docs/reliability.md#fault-injection). Times [s]; infinity: never.
+  /// (`docs/reliability.md#fault-injection`). Times [s]; infinity: never.
   struct InjectedFaults {
     /// From this time the plant's right-hand side returns NaN (a model that
     /// breaks): the solver retries smaller steps, then fails.

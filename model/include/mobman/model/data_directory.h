@@ -16,7 +16,7 @@ std::string DataDirectory();
 
 /// share/mobman/ of the installed tree libmobman_data.so belongs to, or ""
 /// when the library is not in an installed tree (a build tree), that is when
-/// <lib>/../share/mobman/robots/ does not exist.
+/// `<lib>/../share/mobman/robots/` does not exist.
 std::string InstalledDataDirectory();
 
 }  // namespace mobman

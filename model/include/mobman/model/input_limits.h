@@ -35,7 +35,7 @@ constexpr long kMaxSweepPoints = 100000;
 /// limit is about 1.5 GiB).
 constexpr long kMaxNavigationRecords = 500000;
 /// Sizes a configuration or an option sets directly
-/// (docs/reliability.md#input-limits): each bounds memory or work that grows
+/// (`docs/reliability.md#input-limits`): each bounds memory or work that grows
 /// with it, far above any real use.
 constexpr long kMaxSonarRays = 1024;     ///< sonar.count
 constexpr long kMaxHiddenUnits = 10000;  ///< hidden units (and inputs) of one MENN

@@ -48,15 +48,15 @@ Eigen::Matrix<T, 3, 6> InertiaTimes(const Vec3<T>& v) {
   return L;
 }
 
-// Forward pass: velocities and accelerations of every link (link frames)
-// and rotor (joint frames).
+/// Forward pass: velocities and accelerations of every link (link frames)
+/// and rotor (joint frames).
 template <typename T>
 struct Kinematics {
-  std::vector<Mat3<T>> R;         // R_parent_link
-  std::vector<Vec3<T>> p;         // joint origin in parent frame
-  std::vector<Mat3<T>> R0;        // R_parent_joint
-  std::vector<Vec3<T>> w, dw, a;  // link angular velocity, acceleration, origin acceleration
-  std::vector<Vec3<T>> wr, dwr;   // rotor angular velocity and acceleration (joint frame)
+  std::vector<Mat3<T>> R;         ///< R_parent_link
+  std::vector<Vec3<T>> p;         ///< joint origin in parent frame
+  std::vector<Mat3<T>> R0;        ///< R_parent_joint
+  std::vector<Vec3<T>> w, dw, a;  ///< link angular velocity, acceleration, origin acceleration
+  std::vector<Vec3<T>> wr, dwr;   ///< rotor angular velocity and acceleration (joint frame)
 };
 
 template <typename T>

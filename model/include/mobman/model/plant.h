@@ -62,6 +62,8 @@ class DisturbanceLaw {
   virtual void Compute(double t, Eigen::VectorXd* tau) const = 0;
 };
 
+/// How the plant is built: fixed or mobile base, friction, joint stops, armature resistance,
+/// payload, gravity.
 struct PlantOptions {
   /// Weld the platform to the ground: only the arm moves (the wheels are
   /// welded too and have no motors).
@@ -117,6 +119,8 @@ struct ReducedPlatformDynamics {
   Eigen::Matrix2d E = Eigen::Matrix2d::Zero();
 };
 
+/// The high-fidelity plant: the Simbody multibody system of the arm on its nonholonomic platform
+/// (eqs. 1-3, 5) with the motors' armature currents (eq. 4) as states, and its queries.
 class Plant {
  public:
   /// Builds the Simbody system. Throws InputError for invalid options or a

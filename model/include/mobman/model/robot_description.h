@@ -58,6 +58,7 @@ struct LinkInertia {
   Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();  ///< kg m^2, about com, link axes
 };
 
+/// A rigid link of the robot with its inertia and geometry.
 struct Link {
   std::string name;
   LinkInertia inertia;
@@ -70,6 +71,7 @@ struct Link {
 
 enum class JointType { kRevolute, kContinuous, kFixed };
 
+/// A joint of the robot between two links, with its axis and limits.
 struct Joint {
   std::string name;
   JointType type = JointType::kFixed;

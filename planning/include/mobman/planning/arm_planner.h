@@ -39,6 +39,7 @@ struct ArmControlPoints {
 ArmControlPoints ComputeArmControlPoints(const ArmStructure& arm, const Eigen::Isometry3d& X_W_base,
                                          const Eigen::VectorXd& q, const Eigen::Vector3d& tool_B);
 
+/// Settings of the arm's reactive fuzzy planner.
 struct ArmPlannerOptions {
   std::string rules;              ///< FLL rule file (default: studies/rules/arm.fll)
   double d_min = 0.15;            ///< the distance the decisions are taken against [m], > 0
@@ -50,6 +51,8 @@ struct ArmPlannerOptions {
   void validate() const;
 };
 
+/// One cycle's output of the arm planner: the artificial force F_art of eq. (15) and what it came
+/// from.
 struct ArmPlan {
   Eigen::VectorXd f_art;                                   ///< F_art of eq. (15), joint space [N m]
   Eigen::Vector3d force_tool_W = Eigen::Vector3d::Zero();  ///< the tool's Cartesian force [N]
@@ -59,6 +62,8 @@ struct ArmPlan {
   std::string nearest;              ///< the nearest obstacle
 };
 
+/// The arm's reactive fuzzy planner: attraction to the goal and repulsion from obstacles near the
+/// tool.
 class ArmReactivePlanner {
  public:
   /// Loads the rule file; it must have the input d_ratio (d_a / d_min) and

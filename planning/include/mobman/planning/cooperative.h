@@ -90,6 +90,7 @@ class StabilityModel {
   Eigen::Vector2d support_center_B_ = Eigen::Vector2d::Zero();
 };
 
+/// Settings of the cooperative planner (the arm's poses, the stability constraint).
 struct CooperativeOptions {
   Eigen::VectorXd travel_pose;       ///< arm configuration while driving [rad] (empty: built in)
   Eigen::VectorXd narrow_pose;       ///< in narrow passages [rad] (empty: built in)
@@ -105,6 +106,7 @@ struct CooperativeOptions {
   void validate(int joints) const;
 };
 
+/// One cycle of the cooperative planner: the platform's command and the arm's goal.
 struct CooperativeStep {
   LocalOutput platform;        ///< the platform's command (after the constraint)
   Eigen::VectorXd arm_target;  ///< the arm's joint goal [rad]

@@ -30,6 +30,7 @@ struct BandObstacles {
   std::vector<Eigen::Vector2d> echoes_W;  ///< sensed points in W [m]
 };
 
+/// Settings of the elastic band: contraction, repulsion, bubble sizes.
 struct ElasticBandOptions {
   /// Fraction of the way to the neighbours' midpoint a bubble moves per
   /// update at F_v = 1 (internal contraction), in (0, 1].
@@ -49,6 +50,7 @@ struct ElasticBandOptions {
   void validate() const;
 };
 
+/// A bubble of the elastic band: a pose and its free Reeds-Shepp radius.
 struct Bubble {
   Pose2 pose;
   double radius = 0.0;     ///< Reeds-Shepp radius [m]
@@ -56,6 +58,7 @@ struct Bubble {
   int direction = 1;       ///< sense of travel through the bubble: +1 forward, -1 reversing
 };
 
+/// The elastic band of bubbles between the robot and its target, deformed by the sensed obstacles.
 class ElasticBand {
  public:
   ElasticBand(ElasticBandOptions options, Polygon footprint_B, double turning_radius);

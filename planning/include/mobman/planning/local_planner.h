@@ -43,6 +43,7 @@ struct LocalInput {
   double distance_to_go = 0.0;           ///< along the rest of the route [m]
 };
 
+/// One planning cycle's command and the planner's normalised signals.
 struct LocalOutput {
   enum class Status { kMoving, kArrived, kBlocked };
   Status status = Status::kMoving;
@@ -53,6 +54,7 @@ struct LocalOutput {
   std::string reason;  ///< why blocked
 };
 
+/// A local planner of the platform: it drives one leg of the route at a time.
 class LocalPlanner {
  public:
   virtual ~LocalPlanner() = default;
@@ -90,6 +92,7 @@ double NormalisedDv(const UltrasonicScan* scan, double range, double approach_di
 bool SafetyGovernorHolds(const Pose2& pose, double v, double omega, double horizon, double margin,
                          const std::function<double(const Pose2&)>& clearance);
 
+/// Settings of the fuzzy elastic-band planner (Section 3.2).
 struct FuzzyBandOptions {
   std::string rules;               ///< FLL rule file (default: studies/rules/platform.fll)
   double approach_distance = 0.3;  ///< d_a: the given minimum approach distance [m], >= 0
@@ -160,6 +163,7 @@ class FuzzyBandPlanner : public LocalPlanner {
   int spot_turns_ = 0;
 };
 
+/// Settings of the dynamic-window baseline planner.
 struct DwaOptions {
   int speed_samples = 11;         ///< v samples in the window, >= 2
   int yaw_rate_samples = 21;      ///< omega samples, >= 2

@@ -17,6 +17,7 @@
 
 namespace mobman {
 
+/// The ZMP of every body's momentum rate, for the cooperative planner's stability constraint.
 class MultibodyStabilityModel {
  public:
   /// `robot` is the description as the controllers know it (for instance

@@ -25,6 +25,7 @@ struct NavigationEvent {
   std::string detail;  ///< one line
 };
 
+/// Settings of the navigator: replanning, waiting, sensing.
 struct NavigatorOptions {
   int max_replans = 10;  ///< give up after this many replannings, >= 0
   /// Wait before retrying a blocked return, and before replanning after a
@@ -60,6 +61,8 @@ struct NavigatorOptions {
   void validate() const;
 };
 
+/// The navigator: follows the roadmap's route leg by leg with a local planner, replans around
+/// sensed obstacles, returns and gives up by its rules.
 class Navigator {
  public:
   /// kAligning: at the goal's position, turning on the spot to its heading.
@@ -145,6 +148,7 @@ struct KinematicRunOptions {
   void validate() const;
 };
 
+/// One sample of a kinematic navigation run (RunKinematic).
 struct KinematicSample {
   double t;
   Pose2 pose;
@@ -152,6 +156,8 @@ struct KinematicSample {
   LocalOutput out;
 };
 
+/// A navigation run on a kinematic platform (RunKinematic): samples, events, routes and its
+/// outcome.
 struct KinematicRun {
   Navigator::State final_state = Navigator::State::kIdle;
   std::vector<KinematicSample> samples;

@@ -28,6 +28,7 @@ struct PathSegment {
   double length = 0.0;  ///< [m]
 };
 
+/// Reeds-Shepp paths (OMPL's state space) of a car with minimum turning radius rho.
 class ReedsShepp {
  public:
   /// turning_radius rho > 0 [m].

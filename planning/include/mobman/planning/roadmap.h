@@ -21,6 +21,7 @@
 
 namespace mobman {
 
+/// Settings of the probabilistic roadmap.
 struct RoadmapOptions {
   int nodes = 1000;             ///< milestones of G, labelled ones included, >= 2
   int neighbours = 10;          ///< k of PRM's k-nearest connection strategy, >= 1
@@ -38,11 +39,13 @@ struct RoadmapOptions {
   void validate() const;
 };
 
+/// A milestone of the roadmap.
 struct RoadmapNode {
   Pose2 pose;
   std::string label;  ///< empty for an unnamed milestone
 };
 
+/// An edge of the roadmap: a collision-free Reeds-Shepp path between two milestones.
 struct RoadmapEdge {
   int a = 0, b = 0;      ///< node indices, a < b
   double length = 0.0;   ///< Reeds-Shepp length [m]
@@ -69,6 +72,7 @@ struct RoadmapQuery {
   bool solved() const { return status == Status::kSolved; }
 };
 
+/// What the learning phase built and how long it took.
 struct LearnSummary {
   int nodes = 0, edges = 0, components = 0;
   double seconds = 0.0;
@@ -76,6 +80,8 @@ struct LearnSummary {
   std::string message;
 };
 
+/// The probabilistic roadmap G in the Reeds-Shepp metric (OMPL's PRM): learnt once in the known
+/// map, queried for routes.
 class Roadmap {
  public:
   /// The learning phase. `footprint_B` is the platform's outline in its frame;

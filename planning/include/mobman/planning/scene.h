@@ -67,6 +67,8 @@ struct Clearance {
   std::string obstacle;                                       ///< its name ("bounds": the wall)
 };
 
+/// The world: its bounds, the static and moving obstacles of the platform and the arm's
+/// obstacles.
 struct Scene {
   /// The world's rectangle (x_min, y_min) - (x_max, y_max) in W [m]; the
   /// platform's footprint must stay inside.
@@ -139,6 +141,7 @@ struct UltrasonicScan {
   int nearest(double max_range) const;
 };
 
+/// The ring of ultrasonic sensors on the platform's outline.
 class UltrasonicRing {
  public:
   /// `footprint_B` places the sensors on its outline when mount_radius = 0.
