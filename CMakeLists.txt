@@ -17,6 +17,7 @@ option(MOBMAN_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(MOBMAN_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(MOBMAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MOBMAN_FUZZ "Build the libFuzzer targets (clang; scripts/fuzz.sh)" OFF)
+option(MOBMAN_BUILD_PYTHON "Build the Python module (pybind11; not in the sanitizer build)" ON)
 option(MOBMAN_PCH "With clang, precompile the heavy third-party headers (Simbody, Eigen, CLI11, JSON, GoogleTest)" ON)
 
 # Three of UndefinedBehaviorSanitizer's checks are left out: object-size,
@@ -54,6 +55,17 @@ if(MOBMAN_FUZZ)
                       -fsanitize-coverage-ignorelist=${PROJECT_SOURCE_DIR}/tests/fuzz/coverage_ignorelist.txt)
   add_link_options(-fsanitize=address,undefined)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+
+# The Python module links the static libraries into a shared object, so
+# they are position-independent; -fno-semantic-interposition keeps the
+# calls within a library as direct (and inlinable) as -fPIE made them.
+if(MOBMAN_SANITIZE OR MOBMAN_FUZZ)
+  set(MOBMAN_BUILD_PYTHON OFF)
+endif()
+if(MOBMAN_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
 endif()
 
 # Warnings for the project's own targets.
@@ -149,6 +161,9 @@ add_subdirectory(planning)
 add_subdirectory(identification)
 add_subdirectory(studies)
 
+if(MOBMAN_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 include(cmake/install.cmake)
 
 if(MOBMAN_BUILD_TESTS)

@@ -36,6 +36,7 @@ packages=(
   libompl-dev
   libblas3 liblapack3
   python3 python3-matplotlib python3-numpy python3-pil
+  python3-dev pybind11-dev python3-pytest
   python3-rosbag python3-sensor-msgs
 )
 

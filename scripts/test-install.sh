@@ -2,9 +2,10 @@
 # Installs a build tree into a temporary prefix, moves the prefix (the tree
 # must be relocatable), then checks the installed tree as a user would:
 # the program runs a study from the installed data and draws its figure
-# with the installed scripts, and examples/cpp, a standalone CMake project,
+# with the installed scripts; examples/cpp, a standalone CMake project,
 # finds the package (find_package(mobman CONFIG REQUIRED)), builds against
-# it and runs. Usage: bash scripts/test-install.sh [BUILD_DIR] (default build/)
+# it and runs; the installed Python module finds its data, agrees with the
+# program and runs examples/python. Usage: bash scripts/test-install.sh [BUILD_DIR] (default build/)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="$(cd "${1:-$here/build}" && pwd)"
@@ -53,6 +54,27 @@ awk '$1 == "1.00000" { found = 1; if ($2 < 0.1) exit 1 } END { if (!found) exit 
 # The program carries the reference BLAS and LAPACK (mobman::simbody).
 readelf -d "$work/example/voltage_step" | grep -q "RPATH.*lapack" ||
   fail "voltage_step carries no DT_RPATH to the reference LAPACK"
+# The Python module, from the moved tree: its own data, the command line's
+# numbers, and examples/python's navigation with its figure.
+pydir="$prefix/lib/python3/dist-packages"
+if ls "$pydir"/mobman*.so >/dev/null 2>&1; then
+  PYTHONPATH="$pydir" /usr/bin/python3 - "$prefix" <<'PY' || fail "the installed Python module"
+import json, subprocess, sys
+import mobman
+prefix = sys.argv[1]
+assert mobman.data_directory() == prefix + "/share/mobman", mobman.data_directory()
+q = [0.5, 1.0, 0.2, 0.1, 0.3, 0.4, 0.6, 0.0]
+cli = subprocess.run([prefix + "/bin/mobman", "model", "inspect", "--json", "--q",
+                      ",".join(map(str, q))], capture_output=True, text=True, check=True)
+assert mobman.model_inspect(q) == json.loads(cli.stdout)
+PY
+  (cd "$work" && PYTHONPATH="$pydir" /usr/bin/python3 "$here/examples/python/navigate_plot.py" \
+    "$work/navigate.png" 3 >"$work/python-example.log" 2>&1) || {
+    cat "$work/python-example.log" >&2
+    fail "examples/python/navigate_plot.py failed against the installed module"
+  }
+  [ -s "$work/navigate.png" ] || fail "examples/python/navigate_plot.py drew no figure"
+fi
 # Nor does linking the package bring a GPL library in.
 bash "$here/scripts/check-licences.sh" "$work/example/voltage_step" "$prefix/bin/mobman" >/dev/null
-echo "test-install: the moved installed tree runs plant-demo, and examples/cpp builds and runs against it"
+echo "test-install: the moved installed tree runs plant-demo and the Python module, and examples/cpp builds and runs against it"

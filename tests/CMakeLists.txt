@@ -83,3 +83,11 @@ add_test(NAME deps_guard COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scripts/check_
 # The log converters (scripts/log_from_csv.py, log_from_rosbag.py).
 add_test(NAME log_converters COMMAND /usr/bin/python3
          ${PROJECT_SOURCE_DIR}/tests/scripts/test_converters.py)
+
+# The Python module against the command line (pytest; tests/python).
+if(MOBMAN_BUILD_PYTHON)
+  add_test(NAME python_bindings COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+           ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(python_bindings PROPERTIES TIMEOUT 300 ENVIRONMENT
+    "PYTHONPATH=$<TARGET_FILE_DIR:mobman_python>;PYTHONDONTWRITEBYTECODE=1;MOBMAN_CLI=$<TARGET_FILE:mobman>;MOBMAN_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()

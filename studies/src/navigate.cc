@@ -51,9 +51,10 @@ class ProgressBar {
 
 }  // namespace
 
-NavigateOutcome RunNavigate(const NavigateArgs& a) {
-  const ResourceMeter meter;
-  Scenario s = LoadScenario(a.scenario.empty() ? DefaultNavigationScenarioPath() : a.scenario);
+PreparedNavigation PrepareNavigation(const NavigateArgs& a) {
+  PreparedNavigation p;
+  Scenario& s = p.scenario;
+  s = LoadScenario(a.scenario.empty() ? DefaultNavigationScenarioPath() : a.scenario);
   if (a.seed >= 0) {
     s.closed_loop.seed = int(a.seed);
     s.sonar.seed = unsigned(a.seed);
@@ -62,12 +63,21 @@ NavigateOutcome RunNavigate(const NavigateArgs& a) {
   if (a.t_max > 0) s.run.t_max = a.t_max;
   if (!a.planner.empty()) s.planner = a.planner;
   s.validate();
-  const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
-  RequirePlatform(robot, "navigate");
-  const Polygon footprint = PlatformFootprint(robot, s.footprint_margin);
-  ResolveTaskGoal(&s, robot, footprint);  // the goal for closed_loop.task_point, if given
-  CheckQuery(s, footprint);
-  CheckNavigationScenario(s, robot);
+  p.robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
+  RequirePlatform(p.robot, "navigate");
+  p.footprint = PlatformFootprint(p.robot, s.footprint_margin);
+  ResolveTaskGoal(&s, p.robot, p.footprint);  // the goal for closed_loop.task_point, if given
+  CheckQuery(s, p.footprint);
+  CheckNavigationScenario(s, p.robot);
+  return p;
+}
+
+NavigateOutcome RunNavigate(const NavigateArgs& a) {
+  const ResourceMeter meter;
+  PreparedNavigation prepared = PrepareNavigation(a);
+  Scenario& s = prepared.scenario;
+  const RobotDescription& robot = prepared.robot;
+  const Polygon& footprint = prepared.footprint;
   // The roadmap before the run directory: a goal it cannot reach is bad
   // input, refused before anything is written.
   const auto tl = std::chrono::steady_clock::now();

@@ -8,22 +8,25 @@
 #include <string>
 
 #include "commands.h"
+#include "mobman/model/robot_description.h"
+#include "mobman/planning/geometry.h"
+#include "scenario.h"
 
 namespace mobman {
 
 /// The command line of `mobman navigate`.
 struct NavigateArgs {
-  RobotFiles files;
-  std::string scenario;  ///< empty: the shipped Section 5 scenario
-  std::string out = "runs/navigate";
-  bool out_given = false;
-  bool force = false;
-  std::string roadmap;  ///< load instead of learning
-  std::string planner;  ///< overrides run.planner
-  long seed = -1;       ///< >= 0: overrides sonar.seed and closed_loop.seed
-  double t_max = -1;    ///< > 0: overrides run.t_max [s]
-  bool no_plots = false;
-  bool quiet = false;
+  RobotFiles files;                   ///< --robot, --actuation
+  std::string scenario;               ///< empty: the shipped Section 5 scenario
+  std::string out = "runs/navigate";  ///< the run directory (--out)
+  bool out_given = false;             ///< --out given: no runs/navigate-N numbering
+  bool force = false;                 ///< write into a non-empty run directory
+  std::string roadmap;                ///< load instead of learning
+  std::string planner;                ///< overrides run.planner
+  long seed = -1;                     ///< >= 0: overrides sonar.seed and closed_loop.seed
+  double t_max = -1;                  ///< > 0: overrides run.t_max [s]
+  bool no_plots = false;              ///< skip the figures
+  bool quiet = false;                 ///< no progress bar
   /// After the run, one run per paper check of a variant designed to break
   /// it (summary.json negative_controls; docs/navigation.md).
   bool negative_controls = false;
@@ -31,10 +34,22 @@ struct NavigateArgs {
 
 /// Where `mobman navigate` wrote its run and its summary.
 struct NavigateOutcome {
-  std::string dir;
-  nlohmann::ordered_json summary;
+  std::string dir;                   ///< the run directory
+  nlohmann::ordered_json summary;    ///< as in summary.json
   nlohmann::ordered_json resources;  ///< as in resources.json
 };
+
+/// What a navigation study runs, resolved from its arguments and checked
+/// before anything runs or is written.
+struct PreparedNavigation {
+  Scenario scenario;       ///< with the arguments' seed, t_max and planner, the task goal resolved
+  RobotDescription robot;  ///< the robot files' description
+  Polygon footprint;       ///< the platform's, grown by the scenario's footprint_margin
+};
+
+/// Loads the scenario and the robot, applies the arguments' overrides and
+/// checks the query and the options against the robot. Throws InputError.
+PreparedNavigation PrepareNavigation(const NavigateArgs& args);
 
 /// Runs one navigation study and writes its run directory. Throws
 /// InputError for bad input before anything runs.

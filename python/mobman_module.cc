@@ -1,0 +1,434 @@
+// The Python module `mobman` (pybind11): the plant built from URDF and
+// actuation files with its state and queries as numpy arrays, the
+// integrators, `mobman model inspect`, identification (a log in, a model
+// out), roadmap queries and the navigation study. docs/python.md.
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "identify.h"
+#include "mobman/integrators/integrator.h"
+#include "mobman/model/plant.h"
+#include "mobman/model/robot_description.h"
+#include "mobman/planning/roadmap.h"
+#include "model_inspect.h"
+#include "navigate.h"
+#include "navigation.h"
+#include "output.h"
+#include "paper_checks.h"
+#include "provenance.h"
+#include "scenario.h"
+
+namespace py = pybind11;
+
+namespace mobman {
+namespace {
+
+// JSON as Python objects, through the json module: the same keys, order and
+// values (nlohmann writes doubles that read back to the same bits).
+py::object ToPython(const nlohmann::ordered_json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
+}
+
+RobotFiles Files(const std::optional<std::string>& robot,
+                 const std::optional<std::string>& actuation) {
+  RobotFiles f;
+  f.urdf = robot.value_or("");
+  f.actuation = actuation.value_or("");
+  return f;
+}
+
+RobotDescription LoadRobot(const std::optional<std::string>& robot,
+                           const std::optional<std::string>& actuation) {
+  const RobotFiles f = Files(robot, actuation);
+  return LoadRobotDescription(f.urdfPath(), f.actuationPath());
+}
+
+// The plant with the description it was built from (the Python object owns both).
+struct PyPlant {
+  std::unique_ptr<Plant> plant;
+  PyPlant(const RobotDescription& robot, bool fixed_base, std::optional<double> payload,
+          bool friction, bool joint_stops) {
+    PlantOptions o;
+    o.fixed_base = fixed_base;
+    o.payload_mass = payload.value_or(-1.0);
+    o.enable_friction = friction;
+    o.enable_joint_stops = joint_stops;
+    plant = std::make_unique<Plant>(robot, o);
+  }
+};
+
+void CheckSize(const char* what, const Eigen::VectorXd& v, int n,
+               const std::vector<std::string>& names) {
+  if (v.size() == n) return;
+  std::string list;
+  for (size_t i = 0; i < names.size(); ++i) list += (i ? ", " : "") + names[i];
+  throw InputError(std::string(what) + ": expected " + std::to_string(n) + " values (" + list +
+                   "), got " + std::to_string(v.size()));
+}
+
+py::dict StatisticsDict(const IntegratorStatistics& s) {
+  py::dict d;
+  d["steps"] = s.steps;
+  d["rhs_evals"] = s.rhs_evals;
+  d["jacobian_evals"] = s.jacobian_evals;
+  d["newton_iterations"] = s.newton_iterations;
+  d["newton_failures"] = s.newton_failures;
+  d["error_test_failures"] = s.error_test_failures;
+  d["projections"] = s.projections;
+  d["last_step"] = s.last_step;
+  d["last_order"] = s.last_order;
+  return d;
+}
+
+py::dict ZmpDict(const ZmpReport& z) {
+  py::dict d;
+  d["zmp"] = Eigen::Vector2d(z.zmp);
+  d["plane_height"] = z.plane_height;
+  d["stability_margin"] = z.stability_margin;
+  return d;
+}
+
+py::dict PoseDict(const Pose2& p) {
+  py::dict d;
+  d["x"] = p.x;
+  d["y"] = p.y;
+  d["theta"] = p.theta;
+  return d;
+}
+
+Pose2 ToPose(const std::vector<double>& v, const char* what) {
+  if (v.size() != 3) {
+    throw InputError(std::string(what) + ": expected 3 values (x, y, theta), got " +
+                     std::to_string(v.size()));
+  }
+  return {v[0], v[1], v[2]};
+}
+
+// A roadmap learnt in a scenario's known map, with the scene it belongs to.
+struct PyRoadmap {
+  Scenario scenario;
+  std::unique_ptr<Roadmap> map;
+  LearnSummary learn;
+};
+
+// The navigation study without files: `mobman navigate`'s summary (with the
+// paper's checks), events and trajectory.
+py::dict RunNavigationPy(const NavigateArgs& args) {
+  PreparedNavigation p = PrepareNavigation(args);
+  std::vector<std::string> columns;
+  std::vector<NavigationSample> samples;
+  NavigationResult r;
+  {
+    py::gil_scoped_release release;
+    Roadmap map =
+        Roadmap::Learn(p.scenario.scene, p.footprint, p.scenario.roadmap, p.scenario.labels);
+    CheckGoalReachable(p.scenario, &map);
+    NavigationCallbacks cb;
+    cb.columns = [&](const std::vector<std::string>& c) { columns = c; };
+    cb.sample = [&](const NavigationSample& s) { samples.push_back(s); };
+    r = RunNavigation(p.scenario, p.robot, &map, cb);
+  }
+  nlohmann::ordered_json summary = NavigationSummaryJson(r);
+  summary["paper_checks"] = PaperChecks(p.scenario, r, samples);
+  py::array_t<double> trajectory(
+      {static_cast<py::ssize_t>(samples.size()), static_cast<py::ssize_t>(columns.size())});
+  auto t = trajectory.mutable_unchecked<2>();
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const std::vector<double> row = TrajectoryRow(samples[i]);
+    for (size_t c = 0; c < row.size() && c < columns.size(); ++c) t(i, c) = row[c];
+  }
+  py::list events;
+  for (const NavigationEvent& e : r.events) {
+    py::dict d;
+    d["t"] = e.t;
+    d["kind"] = e.kind;
+    d["node"] = e.node;
+    d["detail"] = e.detail;
+    events.append(d);
+  }
+  py::dict out;
+  out["summary"] = ToPython(summary);
+  out["columns"] = columns;
+  out["trajectory"] = trajectory;
+  out["events"] = events;
+  out["scenario"] = ToPython(ScenarioJson(p.scenario));
+  return out;
+}
+
+}  // namespace
+}  // namespace mobman
+
+PYBIND11_MODULE(mobman, m) {
+  using namespace mobman;
+  m.doc() =
+      "mobman: high-fidelity simulation studies of a mobile manipulator (Mbede et al.): the "
+      "Simbody plant with its motors' electrics, CVODE, the controllers, identification, the "
+      "roadmap and the navigation study. Units SI.";
+  m.attr("__version__") = MobmanVersion();
+  m.attr("commit") = MobmanCommit();
+  py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
+
+  m.def("data_directory", &DataDirectory,
+        "The directory of the shipped robots, rules, scenarios and configurations.");
+
+  py::class_<RobotDescription>(m, "Robot", "A robot read from its URDF and actuation files.")
+      .def_readonly("name", &RobotDescription::name)
+      .def_readonly("urdf_path", &RobotDescription::urdf_path)
+      .def_readonly("actuation_path", &RobotDescription::actuation_path)
+      .def_readonly("has_platform", &RobotDescription::has_platform);
+  m.def("load_robot", &LoadRobot, py::arg("robot") = py::none(), py::arg("actuation") = py::none(),
+        "Reads a robot: the shipped RV-M1 platform by default; a URDF given without an actuation "
+        "file is a fixed-base arm without motors (as the command line's --robot).");
+
+  py::class_<SimTK::State>(m, "State", "A state of a plant (positions, speeds, currents, time).")
+      .def_property_readonly("time", [](const SimTK::State& s) { return s.getTime(); })
+      .def("copy", [](const SimTK::State& s) { return SimTK::State(s); });
+
+  py::class_<PyPlant>(m, "Plant",
+                      "The high-fidelity plant: the arm on its nonholonomic platform (eqs. 1-5) "
+                      "with the motors' armature currents (eq. 4) as states.")
+      .def(py::init<const RobotDescription&, bool, std::optional<double>, bool, bool>(),
+           py::arg("robot"), py::arg("fixed_base") = false, py::arg("payload") = py::none(),
+           py::arg("friction") = true, py::arg("joint_stops") = true)
+      .def_property_readonly("coordinate_names",
+                             [](const PyPlant& p) { return p.plant->coordinateNames(); })
+      .def_property_readonly("speed_names", [](const PyPlant& p) { return p.plant->speedNames(); })
+      .def_property_readonly("arm_joint_names",
+                             [](const PyPlant& p) { return p.plant->armJointNames(); })
+      .def_property_readonly("motor_names", [](const PyPlant& p) { return p.plant->motorNames(); })
+      .def_property_readonly("fixed_base", [](const PyPlant& p) { return p.plant->fixedBase(); })
+      .def(
+          "default_state", [](const PyPlant& p) { return p.plant->defaultState(); },
+          "q = 0 (arm straight up), speeds and currents 0, time 0.")
+      .def(
+          "set_configuration",
+          [](const PyPlant& p, SimTK::State& s, const Eigen::VectorXd& q) {
+            CheckSize("q", q, p.plant->numCoordinates(), p.plant->coordinateNames());
+            p.plant->setConfiguration(s, q);
+          },
+          py::arg("state"), py::arg("q"))
+      .def(
+          "set_speeds",
+          [](const PyPlant& p, SimTK::State& s, const Eigen::VectorXd& nu) {
+            CheckSize("qdot", nu, p.plant->numSpeeds(), p.plant->speedNames());
+            p.plant->setSpeeds(s, nu);
+          },
+          py::arg("state"), py::arg("qdot"))
+      .def(
+          "set_currents",
+          [](const PyPlant& p, SimTK::State& s, const Eigen::VectorXd& i) {
+            CheckSize("currents", i, p.plant->numMotors(), p.plant->motorNames());
+            p.plant->setCurrents(s, i);
+          },
+          py::arg("state"), py::arg("currents"))
+      .def(
+          "set_voltages",
+          [](const PyPlant& p, SimTK::State& s, const Eigen::VectorXd& u) {
+            CheckSize("voltages", u, p.plant->numMotors(), p.plant->motorNames());
+            p.plant->setHeldVoltages(s, u);
+          },
+          py::arg("state"), py::arg("voltages"), "The held motor voltages [V] (zero-order hold).")
+      .def("configuration",
+           [](const PyPlant& p, const SimTK::State& s) { return p.plant->configuration(s); })
+      .def("speeds", [](const PyPlant& p, const SimTK::State& s) { return p.plant->speeds(s); })
+      .def("currents", [](const PyPlant& p, const SimTK::State& s) { return p.plant->currents(s); })
+      .def("applied_voltages",
+           [](const PyPlant& p, const SimTK::State& s) { return p.plant->appliedVoltages(s); })
+      .def("mass_matrix",
+           [](const PyPlant& p, const SimTK::State& s) { return p.plant->massMatrix(s); })
+      .def("bias_forces",
+           [](const PyPlant& p, const SimTK::State& s) { return p.plant->biasForces(s); })
+      .def("gravity_forces",
+           [](const PyPlant& p, const SimTK::State& s) { return p.plant->gravityForces(s); })
+      .def("forward_dynamics",
+           [](const PyPlant& p, const SimTK::State& s) { return p.plant->forwardDynamics(s); })
+      .def(
+          "zmp",
+          [](const PyPlant& p, const SimTK::State& s, std::optional<Eigen::VectorXd> nudot) {
+            if (!nudot) return ZmpDict(p.plant->zmp(s));
+            CheckSize("nudot", *nudot, p.plant->numSpeeds(), p.plant->speedNames());
+            return ZmpDict(p.plant->zmp(s, *nudot));
+          },
+          py::arg("state"), py::arg("nudot") = py::none(),
+          "The ZMP with the state's accelerations, or with the given nudot (zero: quasi-static).")
+      .def("energy",
+           [](const PyPlant& p, const SimTK::State& s) {
+             const EnergyReport e = p.plant->energy(s);
+             py::dict d;
+             d["kinetic"] = e.kinetic;
+             d["potential"] = e.potential;
+             d["magnetic"] = e.magnetic;
+             d["total"] = e.total();
+             return d;
+           })
+      .def("constraint_error",
+           [](const PyPlant& p, const SimTK::State& s) { return p.plant->constraintError(s); });
+
+  py::class_<Integrator>(m, "Integrator", "An integrator of a plant, picked by name.")
+      .def(py::init([](const PyPlant& plant, const std::string& method, double rtol, double atol_q,
+                       double atol_u, double atol_z, double step, double max_step) {
+             IntegratorOptions o;
+             o.method = method;
+             o.rtol = rtol;
+             o.atol_q = atol_q;
+             o.atol_u = atol_u;
+             o.atol_z = atol_z;
+             o.step = step;
+             o.max_step = max_step;
+             return MakeIntegrator(plant.plant->system(), o);
+           }),
+           py::arg("plant"), py::arg("method") = "cvode", py::arg("rtol") = 1e-6,
+           py::arg("atol_q") = 1e-8, py::arg("atol_u") = 1e-6, py::arg("atol_z") = 1e-6,
+           py::arg("step") = 0.0, py::arg("max_step") = 0.0, py::keep_alive<1, 2>())
+      .def_property_readonly("name", &Integrator::name)
+      .def("initialize", &Integrator::initialize, py::arg("state"))
+      .def(
+          "step_to",
+          [](Integrator& i, double t) {
+            StepResult r;
+            {
+              py::gil_scoped_release release;
+              r = i.stepTo(t);
+            }
+            if (!r.ok) throw std::runtime_error(r.message);
+            return SimTK::State(i.state());
+          },
+          py::arg("t"), "Advances to t [s]; returns a copy of the state there.")
+      .def("state", [](const Integrator& i) { return SimTK::State(i.state()); })
+      .def("statistics", [](const Integrator& i) { return StatisticsDict(i.statistics()); });
+  m.def("integrator_names", &IntegratorNames);
+
+  m.def(
+      "model_inspect",
+      [](const std::vector<double>& q, std::optional<std::vector<double>> qdot, bool fixed_base,
+         std::optional<std::string> robot, std::optional<std::string> actuation,
+         std::optional<double> payload) {
+        InspectRequest r;
+        r.files = Files(robot, actuation);
+        r.fixed_base = fixed_base;
+        r.q = q;
+        if (qdot) r.qdot = *qdot;
+        r.payload = payload.value_or(-1.0);
+        return ToPython(InspectionJson(InspectModel(r)));
+      },
+      py::arg("q"), py::arg("qdot") = py::none(), py::arg("fixed_base") = false,
+      py::arg("robot") = py::none(), py::arg("actuation") = py::none(),
+      py::arg("payload") = py::none(), "The keys and values of `mobman model inspect --json`.");
+
+  m.def(
+      "identify",
+      [](const std::string& log, const std::string& out, std::optional<std::string> validate,
+         std::optional<std::string> robot, std::optional<std::string> actuation,
+         const std::string& method, const std::string& friction, bool consistent) {
+        IdentifyOptions o;
+        o.method = method;
+        o.friction = friction;
+        o.consistent = consistent;
+        o.Validate();
+        const RobotDescription rd = LoadRobot(robot, actuation);
+        std::ostringstream report;
+        IdentifyResult r;
+        {
+          py::gil_scoped_release release;
+          r = IdentifyToFile(rd, log, validate.value_or(""), o, out, report);
+        }
+        py::dict d;
+        d["model"] = out;
+        d["parameters"] = r.base.names;
+        d["theta"] = r.theta;
+        d["std_dev"] = r.std_dev;
+        d["residual_rms"] = r.residual_rms;
+        d["validation_rms"] = r.validation_rms;
+        d["condition_number"] = r.condition_number;
+        d["warnings"] = r.warnings;
+        d["report"] = report.str();
+        return d;
+      },
+      py::arg("log"), py::arg("out"), py::arg("validate") = py::none(),
+      py::arg("robot") = py::none(), py::arg("actuation") = py::none(), py::arg("method") = "ceres",
+      py::arg("friction") = "coulomb", py::arg("consistent") = false,
+      "Identifies the arm from a motion log (docs/log-format.md) and writes the identified model "
+      "file `out`, as `mobman identify` does; returns the estimate.");
+
+  py::class_<PyRoadmap>(m, "Roadmap", "The probabilistic roadmap in the Reeds-Shepp metric.")
+      .def(py::init([](std::optional<std::string> scenario, std::optional<std::string> robot,
+                       std::optional<std::string> actuation) {
+             auto r = std::make_unique<PyRoadmap>();
+             r->scenario = LoadScenario(scenario.value_or(DefaultNavigationScenarioPath()));
+             const RobotDescription rd = LoadRobot(robot, actuation);
+             RequirePlatform(rd, "roadmap");
+             const Polygon footprint = PlatformFootprint(rd, r->scenario.footprint_margin);
+             py::gil_scoped_release release;
+             r->map = std::make_unique<Roadmap>(Roadmap::Learn(
+                 r->scenario.scene, footprint, r->scenario.roadmap, r->scenario.labels, &r->learn));
+             return r;
+           }),
+           py::arg("scenario") = py::none(), py::arg("robot") = py::none(),
+           py::arg("actuation") = py::none(),
+           "Learns the roadmap in a scenario's known map (default: the shipped Section 5 one).")
+      .def_property_readonly("nodes", [](const PyRoadmap& r) { return r.map->nodes().size(); })
+      .def_property_readonly("edges", [](const PyRoadmap& r) { return r.map->edges().size(); })
+      .def_property_readonly("labels",
+                             [](const PyRoadmap& r) {
+                               std::vector<std::string> l;
+                               for (const auto& [name, pose] : r.scenario.labels) l.push_back(name);
+                               return l;
+                             })
+      .def(
+          "label_pose",
+          [](const PyRoadmap& r, const std::string& label) {
+            for (const auto& [name, pose] : r.scenario.labels) {
+              if (name == label) return PoseDict(pose);
+            }
+            throw InputError("label '" + label + "': not a labelled node of scenario '" +
+                             r.scenario.source + "'");
+          },
+          py::arg("label"))
+      .def(
+          "query",
+          [](PyRoadmap& r, const std::vector<double>& start, const std::vector<double>& goal) {
+            const RoadmapQuery q =
+                r.map->query(r.scenario.scene, ToPose(start, "start"), ToPose(goal, "goal"));
+            py::dict d;
+            d["status"] = ToString(q.status);
+            d["message"] = q.message;
+            d["length"] = q.length;
+            d["nodes"] = q.nodes;
+            py::list w;
+            for (const Pose2& p : q.waypoints) w.append(PoseDict(p));
+            d["waypoints"] = w;
+            return d;
+          },
+          py::arg("start"), py::arg("goal"),
+          "The shortest route from start to goal through the roadmap ([x, y, theta] each).");
+
+  m.def(
+      "run_navigation",
+      [](std::optional<std::string> scenario, long seed, double t_max,
+         std::optional<std::string> planner, std::optional<std::string> robot,
+         std::optional<std::string> actuation) {
+        NavigateArgs a;
+        a.files = Files(robot, actuation);
+        a.scenario = scenario.value_or("");
+        a.seed = seed;
+        a.t_max = t_max;
+        a.planner = planner.value_or("");
+        return RunNavigationPy(a);
+      },
+      py::arg("scenario") = py::none(), py::arg("seed") = -1, py::arg("t_max") = -1.0,
+      py::arg("planner") = py::none(), py::arg("robot") = py::none(),
+      py::arg("actuation") = py::none(),
+      "Runs the navigation study as `mobman navigate` does, without writing files: returns "
+      "summary (summary.json's keys, the paper's checks included), columns and trajectory "
+      "(trajectory.csv's), events and the resolved scenario.");
+}

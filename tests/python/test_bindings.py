@@ -1,0 +1,183 @@
+"""The Python module against the command line: the same code behind both, so
+the same inputs give the same numbers (to the bit where the code path is the
+same: model inspection, identification, the navigation run)."""
+import csv
+import json
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+import mobman
+
+CLI = os.environ["MOBMAN_CLI"]  # the build's mobman program (set by ctest)
+
+
+def run_cli(*args, cwd=None):
+    r = subprocess.run([CLI, *args], capture_output=True, text=True, cwd=cwd)
+    return r.returncode, r.stdout, r.stderr
+
+
+def inspect_cli(*args):
+    rc, out, err = run_cli("model", "inspect", "--json", *args)
+    assert rc == 0, err
+    return json.loads(out)
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], np.array([[float(x) for x in r] for r in rows[1:]])
+
+
+# model_inspect returns exactly the keys and values of `mobman model inspect --json`.
+@pytest.mark.parametrize("kwargs,args", [
+    (dict(q=[0, 0, 0, 0, 0.3, 0.4, 0.6, 0]), ["--q", "0,0,0,0,0.3,0.4,0.6,0"]),
+    (dict(q=[1, 2, 0.5, 0.1, 0.3, 0.4, 0.6, 0.2], qdot=[0.2, 0.1, 0.5, -0.3, 0.2, 0.1, 0.4],
+          payload=1.2),
+     ["--q", "1,2,0.5,0.1,0.3,0.4,0.6,0.2", "--qdot", "0.2,0.1,0.5,-0.3,0.2,0.1,0.4",
+      "--payload", "1.2"]),
+    (dict(q=[0.1, 0.2, 0.3, 0.4, 0.5], fixed_base=True),
+     ["--q", "0.1,0.2,0.3,0.4,0.5", "--fixed-base"]),
+])
+def test_model_inspect_is_the_cli(kwargs, args):
+    assert mobman.model_inspect(**kwargs) == inspect_cli(*args)
+
+
+def test_model_inspect_of_another_robot_is_the_cli():
+    data = os.path.join(os.environ["MOBMAN_SOURCE_DIR"], "tests/data")
+    urdf, act = os.path.join(data, "panda_arm.urdf"), os.path.join(data, "panda_actuation.yaml")
+    q = [0.1, -0.2, 0.3, -1.5, 0.2, 1.2, 0.4]
+    assert mobman.model_inspect(q, robot=urdf, actuation=act, fixed_base=True) == inspect_cli(
+        "--robot", urdf, "--actuation", act, "--fixed-base", "--q", ",".join(map(str, q)))
+
+
+# A bad vector is refused with the command line's message (exit 2 there).
+def test_bad_input_has_the_cli_message():
+    with pytest.raises(mobman.InputError) as e:
+        mobman.model_inspect([0, 0, 0])
+    rc, _, err = run_cli("model", "inspect", "--json", "--q", "0,0,0")
+    assert rc == 2
+    assert str(e.value) in err
+    assert "expected 8 values (x, y, theta, waist" in str(e.value)
+    assert issubclass(mobman.InputError, ValueError)
+    with pytest.raises(mobman.InputError, match="no such file|cannot|not found|does not exist"):
+        mobman.load_robot("/nonexistent/robot.urdf")
+
+
+# The plant's queries are the ones model_inspect reports, as numpy arrays.
+def test_plant_queries_are_model_inspect():
+    q = [0.5, -0.2, 0.3, 0.1, 0.3, 0.4, 0.6, 0.2]
+    qdot = [0.2, 0.1, 0.5, -0.3, 0.2, 0.1, 0.4]
+    plant = mobman.Plant(mobman.load_robot())
+    s = plant.default_state()
+    plant.set_configuration(s, q)
+    plant.set_speeds(s, qdot)
+    ref = mobman.model_inspect(q, qdot)
+    assert plant.speed_names == ref["joints"]
+    assert plant.coordinate_names == ref["coordinates"]
+    np.testing.assert_array_equal(plant.mass_matrix(s), np.array(ref["mass_matrix"]))
+    np.testing.assert_array_equal(plant.bias_forces(s), ref["bias"])
+    np.testing.assert_array_equal(plant.gravity_forces(s), ref["gravity"])
+    z = plant.zmp(s, np.zeros(len(qdot)))
+    np.testing.assert_array_equal(z["zmp"], ref["zmp"])
+    assert z["stability_margin"] == ref["stability_margin"]
+    np.testing.assert_array_equal(plant.configuration(s), q)
+    # speeds() reads back what set_speeds wrote; rounding of u = S(q) nu and back
+    np.testing.assert_allclose(plant.speeds(s), qdot, rtol=0, atol=1e-12)
+    with pytest.raises(mobman.InputError, match="expected 7 values"):
+        plant.set_speeds(s, [0.0])
+
+
+# plant-demo's voltage step with the same integrator, tolerance and report
+# times as the program: the same trajectory.
+def test_voltage_step_is_plant_demo(tmp_path):
+    rc, _, err = run_cli("plant-demo", "--fall-duration", "0.01", "--step-duration", "0.05",
+                         "--no-plots", "--out", str(tmp_path / "demo"))
+    assert rc == 0, err
+    columns, rows = read_csv(tmp_path / "demo" / "step.csv")
+    plant = mobman.Plant(mobman.load_robot())
+    s = plant.default_state()
+    plant.set_configuration(s, [0, 0, 0, 0, 0.2, 1.4, 0.8, 0])
+    plant.set_voltages(s, [3, 3, 3, 3, 3, 6, 6])
+    integ = mobman.Integrator(plant, method="cpodes", rtol=1e-6)
+    integ.initialize(s)
+    # The program's report times, k * dt with dt = 0.1 ms (not the CSV's
+    # rounded ones): each stepTo stops CPodes at the same instants.
+    for k in range(1, len(rows)):
+        s = integ.step_to(k * 1e-4)
+    last = dict(zip(columns, rows[-1]))
+    names = (["x", "y", "theta"] + ["q_" + n for n in plant.arm_joint_names] + ["v", "omega"]
+             + ["dq_" + n for n in plant.arm_joint_names] + ["i_" + n for n in plant.motor_names])
+    got = np.concatenate([plant.configuration(s), plant.speeds(s), plant.currents(s)])
+    want = np.array([last[n] for n in names])
+    # The same plant, method (CPodes' BDF), accuracy 1e-6 and report times;
+    # plant-demo drives Simbody's CPodesIntegrator with its defaults, the
+    # module mobman's wrapper (constraint tolerance, projection), so they
+    # agree within what each run's error at 1e-6 allows: measured 4e-6
+    # relative at most; 1e-4 relative plus 1e-6 absolute is far from the
+    # step's own changes (the currents rise to amperes in this time).
+    np.testing.assert_allclose(got, want, rtol=1e-4, atol=1e-6)
+    assert integ.statistics()["steps"] > 0
+    # and CVODE, the project's stiff integrator, agrees within its tolerance
+    cv = mobman.Integrator(plant, method="cvode", rtol=1e-6)
+    s0 = plant.default_state()
+    plant.set_configuration(s0, [0, 0, 0, 0, 0.2, 1.4, 0.8, 0])
+    plant.set_voltages(s0, [3, 3, 3, 3, 3, 6, 6])
+    cv.initialize(s0)
+    s1 = cv.step_to(last["t"])
+    # 1e-4 m/s and 1e-3 A: a few times rtol 1e-6 times the step's scales
+    # (speeds 0.2 m/s, currents up to 2 A) accumulated over 500 steps
+    np.testing.assert_allclose(plant.speeds(s1)[:2], plant.speeds(s)[:2], atol=1e-4)
+    np.testing.assert_allclose(plant.currents(s1), plant.currents(s), atol=1e-3)
+
+
+# identify: a log in, a model out, the same file as `mobman identify` writes.
+def test_identify_writes_the_cli_model(tmp_path):
+    rc, _, err = run_cli("excite", "--duration", "4", "--out", str(tmp_path / "exc"))
+    assert rc == 0, err
+    log = str(tmp_path / "exc" / "log.csv")
+    rc, _, err = run_cli("identify", "--log", log, "--out", str(tmp_path / "cli.yaml"))
+    assert rc == 0, err
+    r = mobman.identify(log, str(tmp_path / "py.yaml"))
+    cli = (tmp_path / "cli.yaml").read_text()
+    py = (tmp_path / "py.yaml").read_text()
+    assert py == cli
+    assert len(r["theta"]) == len(r["parameters"]) > 0
+    assert r["model"] == str(tmp_path / "py.yaml")
+
+
+# Roadmap queries in the shipped scenario's known map.
+def test_roadmap_query():
+    rm = mobman.Roadmap()
+    assert rm.nodes > 100 and rm.edges > rm.nodes
+    start = rm.label_pose(rm.labels[0])
+    goal = rm.label_pose(rm.labels[-1])
+    q = rm.query([start["x"], start["y"], start["theta"]], [goal["x"], goal["y"], goal["theta"]])
+    assert q["status"] == "solved", q["message"]
+    w = q["waypoints"]
+    assert (w[0]["x"], w[0]["y"]) == pytest.approx((start["x"], start["y"]))
+    assert (w[-1]["x"], w[-1]["y"]) == pytest.approx((goal["x"], goal["y"]))
+    # The Reeds-Shepp length is at least the straight-line distance.
+    assert q["length"] >= np.hypot(goal["x"] - start["x"], goal["y"] - start["y"])
+    bad = rm.query([-100, -100, 0], [goal["x"], goal["y"], goal["theta"]])
+    assert bad["status"] == "start invalid"
+    with pytest.raises(mobman.InputError, match="expected 3 values"):
+        rm.query([0, 0], [1, 1, 0])
+
+
+# The navigation study without files is `mobman navigate`'s run, to the bit.
+def test_run_navigation_is_the_cli(tmp_path):
+    r = mobman.run_navigation(t_max=4.0)
+    rc, _, err = run_cli("navigate", "--t-max", "4", "--no-plots", "--quiet",
+                         "--out", str(tmp_path / "nav"))
+    assert rc in (0, 1), err  # 1: the goal is not reached in 4 s
+    columns, rows = read_csv(tmp_path / "nav" / "trajectory.csv")
+    assert r["columns"] == columns
+    np.testing.assert_array_equal(r["trajectory"], rows)
+    summary = json.loads((tmp_path / "nav" / "summary.json").read_text())
+    for key in ("status", "reached_goal", "collisions", "path_length", "replans"):
+        assert r["summary"][key] == summary[key], key
+    assert r["summary"]["paper_checks"].keys() == summary["paper_checks"].keys()
+    assert r["trajectory"][-1, 0] == pytest.approx(4.0)
