@@ -162,6 +162,20 @@ Eigen::VectorXd ClosedLoop::initialState(const SimTK::State& s, std::uint64_t se
   return x;
 }
 
+Eigen::VectorXd ClosedLoop::restingStart(SimTK::State& s, std::uint64_t seed) const {
+  const Eigen::VectorXd x = initialState(s, seed);
+  // The controllers' filters of their desired currents lead their parts of
+  // the state: the arm's I_ad (n), then the platform's wheel currents (2).
+  Eigen::VectorXd current = plant_.currents(s);
+  if (arm_) current.head(arm_->n()) = x.head(arm_->n());
+  if (platform_) {
+    current.segment<2>(plant_.numArmJoints()) = x.segment<2>(n_arm_x_ - arm_slow_);
+  }
+  plant_.setCurrents(s, current);
+  plant_.system().realize(s, SimTK::Stage::Velocity);
+  return initialState(s, seed);
+}
+
 void ClosedLoop::Compute(const Plant&, const SimTK::State& state, Eigen::VectorXd* voltages) const {
   // Called once per realization after Load(): keep dx/dt for Derivatives().
   ArmOutput a;

@@ -192,11 +192,8 @@ ExcitationRun RunExcitation(const ExciteConfig& c, const RobotDescription& robot
   SimTK::State s = plant.defaultState();
   plant.setConfiguration(s, run.design.trajectory.q0);
   plant.system().realize(s, SimTK::Stage::Velocity);
-  Eigen::VectorXd x0 = loop.initialState(s, static_cast<std::uint64_t>(c.seed));
   // Start holding q0: currents at the controller's I_ad(0).
-  plant.setCurrents(s, x0.head(n));
-  plant.system().realize(s, SimTK::Stage::Velocity);
-  x0 = loop.initialState(s, static_cast<std::uint64_t>(c.seed));
+  const Eigen::VectorXd x0 = loop.restingStart(s, static_cast<std::uint64_t>(c.seed));
 
   // Sensors: encoders on the motor shafts (resolution 2 pi / (counts N) at
   // the joint), current sensors with Gaussian noise; seeded.

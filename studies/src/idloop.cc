@@ -130,10 +130,7 @@ Tracking Track(const IdloopConfig& c, const RobotDescription& robot, const Nomin
   SimTK::State s = plant.defaultState();
   plant.setConfiguration(s, q0);
   plant.system().realize(s, SimTK::Stage::Velocity);
-  Eigen::VectorXd x0 = loop.initialState(s, static_cast<std::uint64_t>(c.seed));
-  plant.setCurrents(s, x0.head(n));
-  plant.system().realize(s, SimTK::Stage::Velocity);
-  x0 = loop.initialState(s, static_cast<std::uint64_t>(c.seed));
+  const Eigen::VectorXd x0 = loop.restingStart(s, static_cast<std::uint64_t>(c.seed));
   Tracking r;
   double sum_e2 = 0.0, sum_u2 = 0.0;
   long count = 0;

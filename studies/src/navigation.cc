@@ -483,19 +483,9 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
   lo.arm_voltage_reversed_from = sc.faults.arm_voltage_reversed_at;
   ClosedLoop loop(plant, &arm, &platform, lo);
   if (cb.columns) cb.columns(TrajectoryColumns(plant.armJointNames(), plant.motorNames()));
-  // Start at rest holding the travel pose: the currents at the controller's
-  // first desired currents (the leading n + 2 controller states are the
-  // filters of I_ad and of the wheels' desired currents).
-  const auto seed = static_cast<std::uint64_t>(cl.seed);
-  Eigen::VectorXd x = loop.initialState(s, seed);
-  {
-    Eigen::VectorXd i0 = Eigen::VectorXd::Zero(plant.numMotors());
-    i0.head(n) = x.head(n);
-    i0.segment<2>(n) = x.segment<2>(n);
-    plant.setCurrents(s, i0);
-    plant.system().realize(s, SimTK::Stage::Velocity);
-    x = loop.initialState(s, seed);
-  }
+  // Start at rest holding the travel pose: the currents at the controllers'
+  // first desired currents.
+  Eigen::VectorXd x = loop.restingStart(s, static_cast<std::uint64_t>(cl.seed));
 
   // --- sensing and the planners (Section 3) ---
   UltrasonicRing ring(sc.sonar, footprint);

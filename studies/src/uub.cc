@@ -311,13 +311,9 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
     lo.integrator.max_order = c.whole_robot_max_order;
   }
   ClosedLoop loop(plant, &ctrl, platform.get(), lo);
-  Eigen::VectorXd x0 = loop.initialState(s, static_cast<std::uint64_t>(c.seed));
   // The robot holds its start under control before the trial: the currents
-  // start at their desired values (the first controller states are the
-  // filters of I_ad, then of the wheels' i_d).
-  plant.setCurrents(s, x0.head(plant.numMotors()));
-  plant.system().realize(s, SimTK::Stage::Velocity);
-  x0 = loop.initialState(s, static_cast<std::uint64_t>(c.seed));
+  // start at their desired values.
+  const Eigen::VectorXd x0 = loop.restingStart(s, static_cast<std::uint64_t>(c.seed));
   if (spec.law == ArmLaw::kMenn && spec.kind == RunKind::kPilot && !mobile) {
     const Menn& net = *ctrl.menn();
     res.v0 = net.V(x0.data() + (x0.size() - ctrl.numSlow())).eval();

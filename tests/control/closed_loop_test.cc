@@ -70,10 +70,7 @@ struct ArmRig {
     SimTK::State s = plant.defaultState();
     plant.setConfiguration(s, q0);
     plant.system().realize(s, SimTK::Stage::Velocity);
-    *x0 = loop.initialState(s, 7);
-    plant.setCurrents(s, x0->head(plant.numArmJoints()));
-    plant.system().realize(s, SimTK::Stage::Velocity);
-    *x0 = loop.initialState(s, 7);
+    *x0 = loop.restingStart(s, 7);
     return s;
   }
   RobotDescription truth;
@@ -481,6 +478,38 @@ struct PlannerRig {
                                                     PlatformControllerOptions{}, ref, 5);
   }
 };
+
+// restingStart puts each motor's current at its controller's first desired
+// current (the arm's I_ad, the wheels' i_d, taken from the controller state
+// at the unloaded start) and returns the controller state at the new plant
+// state; a motor without a controller keeps its current.
+TEST(ClosedLoop, RestingStartSetsTheDesiredCurrentsOfEachController) {
+  PlannerRig rig;
+  const int n = rig.plant.numArmJoints();
+  {
+    ClosedLoop loop(rig.plant, rig.arm.get(), rig.platform.get(), LoopOptions());
+    SimTK::State s = rig.s;
+    const Eigen::VectorXd before = loop.initialState(s, 5);
+    const Eigen::VectorXd x = loop.restingStart(s, 5);
+    const Eigen::VectorXd i = rig.plant.currents(s);
+    EXPECT_EQ(i.head(n), before.head(n));
+    EXPECT_EQ(i.segment<2>(n), before.segment<2>(n));
+    // Not vacuous: gravity loads the arm's motors and the reference
+    // accelerates the platform from t = 0, so the currents are far from 0.
+    EXPECT_GT(i.head(n).norm(), 0.1);
+    EXPECT_GT(i.segment<2>(n).norm(), 0.1);
+    EXPECT_EQ(x, loop.initialState(s, 5));
+  }
+  {
+    ClosedLoop loop(rig.plant, rig.arm.get(), nullptr, LoopOptions());
+    SimTK::State s = rig.s;
+    const Eigen::VectorXd before = loop.initialState(s, 5);
+    loop.restingStart(s, 5);
+    const Eigen::VectorXd i = rig.plant.currents(s);
+    EXPECT_EQ(i.head(n), before.head(n));
+    EXPECT_EQ(i.segment<2>(n), Eigen::Vector2d::Zero());  // no platform controller
+  }
+}
 
 TEST(ClosedLoop, StopAtRecordsNeverIntegratesPastTheRecordInstant) {
   for (const bool stop : {true, false}) {

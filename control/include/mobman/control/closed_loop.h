@@ -100,6 +100,13 @@ class ClosedLoop : public VoltageLaw, public StateAugmentation {
   int numSlow() const override { return arm_slow_ + platform_slow_; }
   /// Controller state at the plant state s (realized to Velocity).
   Eigen::VectorXd initialState(const SimTK::State& s, std::uint64_t seed) const;
+  /// The start held under control (every study's start at rest): sets the
+  /// plant's armature currents in s to the controllers' first desired
+  /// currents (I_ad of eq. 18 for the arm's motors, the platform
+  /// controller's i_d for the wheels'; a motor without a controller keeps
+  /// its current), realizes s to Velocity and returns the controller state
+  /// there. s must be realized to Velocity.
+  Eigen::VectorXd restingStart(SimTK::State& s, std::uint64_t seed) const;
 
   /// Simulates from (s0, x0) to duration; record is called at t0 and every
   /// record_interval (return false to stop). Numerical failures are in the
