@@ -1,13 +1,16 @@
 // The Python module `mobman` (pybind11): the plant built from URDF and
 // actuation files with its state and queries as numpy arrays, the
-// integrators, `mobman model inspect`, identification (a log in, a model
-// out), roadmap queries and the navigation study. docs/python.md.
+// integrators, the arm controllers in closed loop, `mobman model inspect`,
+// identification (a log in, a model out), roadmap queries and the
+// navigation study. docs/python.md.
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
+#include <cstdint>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -16,7 +19,10 @@
 #include <vector>
 
 #include "identify.h"
+#include "mobman/control/arm_controller.h"
+#include "mobman/control/closed_loop.h"
 #include "mobman/integrators/integrator.h"
+#include "mobman/model/nominal_model.h"
 #include "mobman/model/plant.h"
 #include "mobman/model/robot_description.h"
 #include "mobman/planning/roadmap.h"
@@ -165,6 +171,61 @@ py::dict RunNavigationPy(const NavigateArgs& args) {
   return out;
 }
 
+// A closed-loop run of the plant under an arm controller, recorded every
+// record_interval: the arrays a user plots.
+py::dict RunClosedLoopPy(Plant& plant, const ArmController& arm, const SimTK::State& start,
+                         double duration, std::uint64_t seed, double rtol, double record_interval) {
+  ClosedLoopOptions lo;
+  lo.integrator.rtol = rtol;
+  lo.record_interval = record_interval;
+  lo.Validate();
+  if (!(duration > 0) || !std::isfinite(duration)) {
+    throw InputError("duration = " + std::to_string(duration) + " s, must be > 0");
+  }
+  ClosedLoop loop(plant, &arm, nullptr, lo);
+  SimTK::State s = start;
+  plant.system().realize(s, SimTK::Stage::Velocity);
+  std::vector<double> t, weight;
+  std::vector<Eigen::VectorXd> q, nu, current, voltage, error;
+  ClosedLoopSummary summary;
+  {
+    py::gil_scoped_release release;
+    const Eigen::VectorXd x0 = loop.restingStart(s, seed);
+    summary = loop.Run(s, x0, duration, [&](const ClosedLoopSample& smp) {
+      t.push_back(smp.t);
+      q.push_back(smp.q);
+      nu.push_back(smp.nu);
+      current.push_back(smp.currents);
+      voltage.push_back(smp.voltages);
+      error.push_back(smp.arm.e);
+      weight.push_back(smp.arm.weight_norm);
+      return true;
+    });
+  }
+  auto rows = [](const std::vector<Eigen::VectorXd>& v) {
+    const Eigen::Index cols = v.empty() ? 0 : v.front().size();
+    Eigen::MatrixXd m(static_cast<Eigen::Index>(v.size()), cols);
+    for (size_t i = 0; i < v.size(); ++i) m.row(static_cast<Eigen::Index>(i)) = v[i].transpose();
+    return m;
+  };
+  py::dict d;
+  d["ok"] = summary.ok;
+  d["message"] = summary.message;
+  d["t_end"] = summary.t_end;
+  d["t"] = Eigen::VectorXd(
+      Eigen::Map<const Eigen::VectorXd>(t.data(), static_cast<Eigen::Index>(t.size())));
+  d["q"] = rows(q);
+  d["qdot"] = rows(nu);
+  d["currents"] = rows(current);
+  d["voltages"] = rows(voltage);
+  d["error"] = rows(error);
+  d["weight_norm"] = Eigen::VectorXd(
+      Eigen::Map<const Eigen::VectorXd>(weight.data(), static_cast<Eigen::Index>(weight.size())));
+  d["steps"] = summary.statistics.steps;
+  d["rhs_evals"] = summary.statistics.rhs_evals;
+  return d;
+}
+
 }  // namespace
 }  // namespace mobman
 
@@ -307,6 +368,67 @@ PYBIND11_MODULE(mobman, m) {
       .def("state", [](const Integrator& i) { return SimTK::State(i.state()); })
       .def("statistics", [](const Integrator& i) { return StatisticsDict(i.statistics()); });
   m.def("integrator_names", &IntegratorNames);
+
+  py::class_<ArmController>(m, "ArmController",
+                            "The robust MENN arm controller of Section 4.1 with its current loop "
+                            "(eqs. 15, 18, 38-41), or one of the baselines.")
+      .def(py::init([](const RobotDescription& robot, const std::string& law,
+                       const Eigen::VectorXd& start, const Eigen::VectorXd& goal, double move_time,
+                       double kd, double lambda, double kz, double z_max, bool nominal_feedforward,
+                       double kp, double rho2, double eps2, int hidden,
+                       std::optional<double> nominal_payload) {
+             ArmControllerOptions o;
+             o.law = ParseArmLaw(law);
+             o.kd = kd;
+             o.lambda = lambda;
+             o.kz = kz;
+             o.z_max = z_max;
+             o.nominal_feedforward = nominal_feedforward;
+             o.current.kp = kp;
+             o.current.rho2 = rho2;
+             o.current.eps2 = eps2;
+             o.menn.hidden = hidden;
+             o.Validate();
+             ArmReference ref;
+             ref.start = start;
+             ref.goal = goal;
+             ref.move_time = move_time;
+             const NominalArmModel nominal =
+                 MakeNominalArmModel(robot, nominal_payload.value_or(-1));
+             return std::make_unique<ArmController>(nominal, o, ref, false);
+           }),
+           py::arg("robot"), py::arg("law") = "menn", py::arg("start"), py::arg("goal"),
+           py::arg("move_time") = 2.0, py::arg("kd") = 10.0, py::arg("lambda_") = 5.0,
+           py::arg("kz") = 0.05, py::arg("z_max") = 20.0, py::arg("nominal_feedforward") = true,
+           py::arg("kp") = 20.0, py::arg("rho2") = 2.0, py::arg("eps2") = 0.05,
+           py::arg("hidden") = 8, py::arg("nominal_payload") = py::none(),
+           "A controller of the fixed-base arm (the nominal model from the robot's files, no "
+           "payload unless nominal_payload): law menn, pd_gravity or computed_torque; the "
+           "reference is a minimum-jerk move from start to goal over move_time [s].")
+      .def_property_readonly("law", [](const ArmController& a) { return ArmLawName(a.law()); })
+      .def_property_readonly("n", &ArmController::n);
+
+  m.def(
+      "run_closed_loop",
+      [](PyPlant& plant, const ArmController& arm, const SimTK::State& state, double duration,
+         std::uint64_t seed, double rtol, double record_interval) {
+        if (!plant.plant->fixedBase()) {
+          throw InputError(
+              "run_closed_loop: the plant must have a fixed base (Plant(robot, "
+              "fixed_base=True)); run_navigation drives the whole robot");
+        }
+        if (arm.n() != plant.plant->numArmJoints()) {
+          throw InputError("run_closed_loop: the controller has " + std::to_string(arm.n()) +
+                           " joints, the plant " + std::to_string(plant.plant->numArmJoints()));
+        }
+        return RunClosedLoopPy(*plant.plant, arm, state, duration, seed, rtol, record_interval);
+      },
+      py::arg("plant"), py::arg("controller"), py::arg("state"), py::arg("duration"),
+      py::arg("seed") = 1, py::arg("rtol") = 1e-4, py::arg("record_interval") = 0.01,
+      "The fixed-base plant under the arm controller from `state` (held at rest under "
+      "control first: the currents at the controller's first desired currents) for duration "
+      "[s], with CVODE on [plant; controller states]: t, q, qdot, currents, voltages, error "
+      "(q_d - q), weight_norm (||Z_hat||_F), ok, message and the solver's counters.");
 
   m.def(
       "model_inspect",

@@ -181,3 +181,55 @@ def test_run_navigation_is_the_cli(tmp_path):
         assert r["summary"][key] == summary[key], key
     assert r["summary"]["paper_checks"].keys() == summary["paper_checks"].keys()
     assert r["trajectory"][-1, 0] == pytest.approx(4.0)
+
+
+# The arm controllers in closed loop on the fixed-base plant, the move of
+# `mobman uub`'s reference from a resting start.
+START = [0.0, 0.3, 0.6, 0.2, 0.0]
+GOAL = [0.8, 0.5, 0.6, -0.5, 0.8]
+
+
+def closed_loop(law, plant_payload=None, duration=6.0, **kwargs):
+    robot = mobman.load_robot()
+    plant = mobman.Plant(robot, fixed_base=True, payload=plant_payload)
+    s = plant.default_state()
+    plant.set_configuration(s, START)
+    arm = mobman.ArmController(robot, law=law, start=START, goal=GOAL, move_time=2.0, **kwargs)
+    out = mobman.run_closed_loop(plant, arm, s, duration)
+    assert out["ok"], out["message"]
+    return out
+
+
+def test_computed_torque_with_the_true_model_tracks_to_the_solver_tolerance():
+    out = closed_loop("computed_torque", duration=4.0)
+    assert out["q"].shape == (401, 5) and out["t"][-1] == pytest.approx(4.0)
+    # nominal model = plant (no payload): the error is the integration's,
+    # rtol 1e-4 on a 1 rad move gives at most ~1e-4 rad
+    assert np.abs(out["error"]).max() < 1e-4
+    np.testing.assert_allclose(out["q"][-1], GOAL, atol=1e-6)
+
+
+def test_the_menn_learns_an_unknown_payload_that_computed_torque_cannot():
+    # 1.2 kg at the hand (Table 1's maximum) that the nominal model lacks.
+    menn = closed_loop("menn", plant_payload=1.2)
+    ct = closed_loop("computed_torque", plant_payload=1.2)
+    t = menn["t"]
+    rms = lambda o: np.sqrt((o["error"][t >= 3.0] ** 2).sum(axis=1).mean())
+    # measured: MENN 7.7e-4 rad, computed torque 0.19 rad (its K_D a must
+    # carry the payload's gravity); the bounds sit a decade from each
+    assert rms(menn) < 0.01
+    assert rms(ct) > 0.05
+    assert menn["weight_norm"][-1] > 0.5  # the weights did move
+    assert np.all(ct["weight_norm"] == 0.0)  # a baseline has no MENN
+
+
+def test_bad_controller_options_name_the_field():
+    robot = mobman.load_robot()
+    with pytest.raises(mobman.InputError, match="arm.kd"):
+        mobman.ArmController(robot, start=START, goal=GOAL, kd=-1.0)
+    with pytest.raises(mobman.InputError, match="menn"):
+        mobman.ArmController(robot, law="fuzzy", start=START, goal=GOAL)
+    plant = mobman.Plant(robot)  # mobile
+    arm = mobman.ArmController(robot, start=START, goal=GOAL)
+    with pytest.raises(mobman.InputError, match="fixed base"):
+        mobman.run_closed_loop(plant, arm, plant.default_state(), 1.0)
