@@ -63,6 +63,8 @@ integrator:                 # CVODE on [plant; controller states]
   atol_controller: 1.0e-4
   whole_robot_max_order: 2  # BDF order of the whole robot's runs (2 is A-stable; its lightly
                             # damped modes held orders 3-5 at microsecond steps)
+  max_jacobian_age: 51      # CVODE: steps a Jacobian is reused at most (msbj), >= 1
+  max_newton_iterations: 3  # CVODE: Newton iterations per step (maxcor), 1..100
 
 bounds:                     # constants of eqs. (35)-(37); a number here replaces the estimate
   pilot_trials: 8           # per plant (fixed base, whole robot); they also set the tight

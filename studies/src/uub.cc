@@ -296,6 +296,8 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
   lo.integrator.atol_q = c.atol_q;
   lo.integrator.atol_u = c.atol_u;
   lo.integrator.atol_z = c.atol_z;
+  lo.integrator.max_jacobian_age = c.max_jacobian_age;
+  lo.integrator.max_newton_iterations = c.max_newton_iterations;
   lo.atol_controller = c.atol_controller;
   lo.sample_rate = c.sample_rate;
   lo.record_interval = c.record_interval;
@@ -903,7 +905,9 @@ void RunUub(const UubArgs& a) {
         {"atol_u", c.atol_u},
         {"atol_z", c.atol_z},
         {"atol_controller", c.atol_controller},
-        {"whole_robot_max_order", c.whole_robot_max_order}}},
+        {"whole_robot_max_order", c.whole_robot_max_order},
+        {"max_jacobian_age", c.max_jacobian_age},
+        {"max_newton_iterations", c.max_newton_iterations}}},
       {"bounds",
        {{"pilot_trials", c.pilot_trials},
         {"margin", c.margin},
@@ -1539,6 +1543,11 @@ void UubConfig::Validate() const {
   if (whole_robot_max_order < 1 || whole_robot_max_order > 5)
     bad("integrator.whole_robot_max_order = " + std::to_string(whole_robot_max_order) +
         ", must be 1..5");
+  if (max_jacobian_age < 1)
+    bad("integrator.max_jacobian_age = " + std::to_string(max_jacobian_age) + ", must be >= 1");
+  if (max_newton_iterations < 1 || max_newton_iterations > 100)
+    bad("integrator.max_newton_iterations = " + std::to_string(max_newton_iterations) +
+        ", must be 1..100");
   if (pilot_trials < 1) bad("bounds.pilot_trials must be >= 1");
   if (!(margin >= 1)) bad("bounds.margin = " + FormatNumber(margin) + ", must be >= 1");
   if (epsilon_n && !(*epsilon_n >= 0)) bad("bounds.epsilon_n must be >= 0");
@@ -1716,10 +1725,12 @@ static UubConfig LoadUubConfigUnguarded(const std::string& path) {
     }
   }
   if (YAML::Node i = root["integrator"]) {
-    file.CheckKeys(
-        i, "integrator",
-        {"rtol", "atol_q", "atol_u", "atol_z", "atol_controller", "whole_robot_max_order"});
+    file.CheckKeys(i, "integrator",
+                   {"rtol", "atol_q", "atol_u", "atol_z", "atol_controller",
+                    "whole_robot_max_order", "max_jacobian_age", "max_newton_iterations"});
     file.Read(i, "whole_robot_max_order", &c.whole_robot_max_order, "integrator");
+    file.Read(i, "max_jacobian_age", &c.max_jacobian_age, "integrator");
+    file.Read(i, "max_newton_iterations", &c.max_newton_iterations, "integrator");
     file.Read(i, "rtol", &c.rtol, "integrator");
     file.Read(i, "atol_q", &c.atol_q, "integrator");
     file.Read(i, "atol_u", &c.atol_u, "integrator");

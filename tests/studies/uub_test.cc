@@ -75,6 +75,8 @@ TEST(UubConfig, ShippedFileEqualsStructDefaults) {
   EXPECT_EQ(f.kd_sweep, d.kd_sweep);
   EXPECT_EQ(f.kd_sweep_trials, d.kd_sweep_trials);
   EXPECT_EQ(f.whole_robot_max_order, d.whole_robot_max_order);
+  EXPECT_EQ(f.max_jacobian_age, d.max_jacobian_age);
+  EXPECT_EQ(f.max_newton_iterations, d.max_newton_iterations);
   EXPECT_EQ(f.nominal_model, d.nominal_model);
   EXPECT_EQ(f.subsystems, d.subsystems);
   EXPECT_EQ(f.platform_times, d.platform_times);
@@ -123,6 +125,10 @@ TEST(UubConfig, BadValuesNameTheField) {
               HasSubstr("platform.k_v = 0, must be > 0"));
   EXPECT_THAT(ConfigError("integrator:\n  whole_robot_max_order: 7\n"),
               HasSubstr("integrator.whole_robot_max_order = 7, must be 1..5"));
+  EXPECT_THAT(ConfigError("integrator:\n  max_jacobian_age: 0\n"),
+              HasSubstr("integrator.max_jacobian_age = 0, must be >= 1"));
+  EXPECT_THAT(ConfigError("integrator:\n  max_newton_iterations: 101\n"),
+              HasSubstr("integrator.max_newton_iterations = 101, must be 1..100"));
 }
 
 // A shortened study: 3 trials of 1.5 s, one baseline, a two-gain sweep.
