@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "excite.h"
 #include "identify.h"
 #include "mobman/control/arm_controller.h"
 #include "mobman/control/closed_loop.h"
@@ -446,6 +447,39 @@ PYBIND11_MODULE(mobman, m) {
       py::arg("q"), py::arg("qdot") = py::none(), py::arg("fixed_base") = false,
       py::arg("robot") = py::none(), py::arg("actuation") = py::none(),
       py::arg("payload") = py::none(), "The keys and values of `mobman model inspect --json`.");
+
+  m.def(
+      "run_excitation",
+      [](std::optional<std::string> config, long seed, double duration,
+         std::optional<std::string> robot, std::optional<std::string> actuation,
+         std::optional<std::string> log_path) {
+        const ExciteConfig c = ResolveExciteConfig(config.value_or(""), seed, duration);
+        const RobotDescription rd = LoadRobot(robot, actuation);
+        ExcitationRun run;
+        {
+          py::gil_scoped_release release;
+          run = RunExcitation(c, rd);
+        }
+        if (log_path) WriteCurrentLog(run.log, *log_path);
+        py::dict d;
+        d["ok"] = run.ok;
+        d["message"] = run.message;
+        d["joints"] = run.log.joints;
+        d["t"] = run.log.t;
+        d["q"] = run.log.q;
+        d["current"] = run.log.current;
+        d["voltage"] = run.log.voltage;
+        d["condition_number"] = run.design.condition_number;
+        d["summary"] = ToPython(run.summary);
+        d["log_path"] = log_path ? py::object(py::str(*log_path)) : py::object(py::none());
+        return d;
+      },
+      py::arg("config") = py::none(), py::arg("seed") = -1, py::arg("duration") = -1.0,
+      py::arg("robot") = py::none(), py::arg("actuation") = py::none(),
+      py::arg("log_path") = py::none(),
+      "The excitation experiment of `mobman excite` (the optimised Fourier trajectory run on "
+      "the plant, measured by quantised encoders and noisy current sensors): the log as numpy "
+      "arrays, written in the log format to log_path if given (identify reads it).");
 
   m.def(
       "identify",

@@ -142,6 +142,17 @@ ArmReference::Trajectory FadedIn(const FourierTrajectory& f, double ramp) {
 
 }  // namespace
 
+ExciteConfig ResolveExciteConfig(const std::string& path, long seed, double duration) {
+  ExciteConfig c = path.empty() ? ExciteConfig{} : LoadExciteConfig(path);
+  if (seed >= 0) {
+    c.seed = seed;
+    c.sensor_seed = seed + 1;
+  }
+  if (duration >= 0) c.duration = duration;
+  c.Validate();
+  return c;
+}
+
 ExcitationRun RunExcitation(const ExciteConfig& c, const RobotDescription& robot) {
   c.Validate();
   ExcitationRun run;
@@ -336,13 +347,7 @@ struct ExciteArgs {
 
 void RunExcite(const ExciteArgs& a) {
   const ResourceMeter meter;
-  ExciteConfig c = a.config.empty() ? ExciteConfig{} : LoadExciteConfig(a.config);
-  if (a.seed >= 0) {
-    c.seed = a.seed;
-    c.sensor_seed = a.seed + 1;
-  }
-  if (a.duration >= 0) c.duration = a.duration;
-  c.Validate();
+  const ExciteConfig c = ResolveExciteConfig(a.config, a.seed, a.duration);
   const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
   const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
   nlohmann::ordered_json config = {

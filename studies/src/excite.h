@@ -47,6 +47,11 @@ struct ExciteConfig {
 /// and values of the wrong type are errors naming the file and the line.
 ExciteConfig LoadExciteConfig(const std::string& path);
 
+/// The configuration `mobman excite` runs: the file's (empty path: the
+/// defaults), then --seed (seed >= 0: the design's seed, the sensors' seed + 1)
+/// and --duration (>= 0) applied, validated. Throws InputError.
+ExciteConfig ResolveExciteConfig(const std::string& path, long seed, double duration);
+
 class YamlConfig;
 /// The same sections read from `node` of an open file (the idloop study
 /// nests them); `where` prefixes the keys in messages.

@@ -52,10 +52,8 @@ struct UubConfig {
   /// BDF order limit of the whole robot's runs (2: A-stable; the whole robot
   /// has lightly damped modes that orders 3-5 resolve with tiny steps).
   int whole_robot_max_order = 2;
-  /// CVODE's Jacobian reuse and Newton iterations per step (as the
-  /// navigation's closed_loop.max_jacobian_age, max_newton_iterations).
-  long max_jacobian_age = 51;
-  int max_newton_iterations = 3;
+  long max_jacobian_age = 51;     ///< CVODE's msbj (as navigate's closed_loop.max_jacobian_age)
+  int max_newton_iterations = 3;  ///< CVODE's maxcor (closed_loop.max_newton_iterations)
   // subsystems: "arm_fixed_base", "arm_on_platform", "platform" (the last two
   // come from the same runs of the whole robot)
   std::vector<std::string> subsystems = {"arm_fixed_base", "arm_on_platform", "platform"};

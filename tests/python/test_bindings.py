@@ -233,3 +233,21 @@ def test_bad_controller_options_name_the_field():
     arm = mobman.ArmController(robot, start=START, goal=GOAL)
     with pytest.raises(mobman.InputError, match="fixed base"):
         mobman.run_closed_loop(plant, arm, plant.default_state(), 1.0)
+
+
+# The excitation experiment: the log `mobman excite` writes, to the bit, and
+# the chain log in, model out in Python.
+def test_run_excitation_is_the_cli_and_feeds_identify(tmp_path):
+    rc, _, err = run_cli("excite", "--duration", "4", "--out", str(tmp_path / "exc"))
+    assert rc == 0, err
+    log = tmp_path / "py_log.csv"
+    r = mobman.run_excitation(duration=4.0, log_path=str(log))
+    assert r["ok"], r["message"]
+    assert log.read_text() == (tmp_path / "exc" / "log.csv").read_text()
+    columns, rows = read_csv(log)
+    np.testing.assert_array_equal(r["t"], rows[:, 0])
+    np.testing.assert_array_equal(r["q"][:, 0], rows[:, columns.index("q_" + r["joints"][0])])
+    fit = mobman.identify(str(log), str(tmp_path / "model.yaml"))
+    assert (tmp_path / "model.yaml").exists() and np.all(np.isfinite(fit["theta"]))
+    with pytest.raises(mobman.InputError, match="duration"):
+        mobman.run_excitation(duration=0.5)  # not longer than the 3 s fade-in

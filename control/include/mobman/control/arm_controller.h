@@ -101,7 +101,7 @@ struct ArmReference {
 
 /// What the arm controller measures.
 struct ArmMeasurement {
-  double t = 0.0;
+  double t = 0.0;                  ///< [s]
   Eigen::VectorXd q, qd, current;  ///< joint angles [rad], speeds [rad/s], armature currents [A]
   /// Platform inputs of x_1 when the base moves: [v, omega, vdot, omegadot]
   /// (eq. 43: qdot_v = S v); empty on a fixed base.
@@ -142,12 +142,13 @@ class ArmController {
   /// Throws InputError for invalid options or a reference of wrong size.
   ArmController(NominalArmModel nominal, const ArmControllerOptions& options,
                 ArmReference reference, bool platform_inputs);
-  const ArmControllerOptions& options() const { return options_; }
-  const NominalArmModel& nominal() const { return nominal_; }
-  const ArmReference& reference() const { return reference_; }
+  const ArmControllerOptions& options() const { return options_; }  ///< as constructed
+  const NominalArmModel& nominal() const { return nominal_; }   ///< M_a0, C_a10, G_0, F_0, motors
+  const ArmReference& reference() const { return reference_; }  ///< the joint reference
+  /// The MENN of eq. (29), or null for the baselines.
   const Menn* menn() const { return law() == ArmLaw::kMenn ? &menn_ : nullptr; }
-  ArmLaw law() const { return options_.law; }
-  int n() const { return nominal_.n(); }
+  ArmLaw law() const { return options_.law; }  ///< the control law
+  int n() const { return nominal_.n(); }       ///< the arm's joints
   /// x_1 has the platform inputs [v, omega, vdot, omegadot].
   bool platformInputs() const { return platform_inputs_; }
   int stateSize() const;
