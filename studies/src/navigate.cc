@@ -134,7 +134,7 @@ NavigateOutcome RunNavigate(const NavigateArgs& a) {
     throw;
   }
   const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
-  bar.update(r.time, r.status);
+  bar.update(r.time, ToString(r.status));
   if (traj) traj->commit();
   WriteEvents(dir + "/events.csv", r.events);
   WriteJson(dir + "/scene.json", SceneJson(s, footprint, map, r.routes, r.time));

@@ -509,7 +509,7 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
   step.arm_target = travel;
   step.arm_mode = "travel";
   Pose2 last_pose = pose;
-  res.status = "timeout";
+  res.status = NavigationResult::Status::kTimeout;
   res.message = "run.t_max = " + FormatNumber(sc.run.t_max) + " s reached before the goal";
   long record = 0;
   bool done = false;
@@ -565,7 +565,7 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
     const Pose2 p{smp.q[0], smp.q[1], WrapAngle(smp.q[2])};
     for (int i = 0; i < smp.q.size(); ++i) {
       if (!std::isfinite(smp.q[i])) {
-        res.status = "integrator_failed";
+        res.status = NavigationResult::Status::kIntegratorFailed;
         res.message = "at t = " + FormatNumber(t) + " s: the plant's state is not finite";
         return false;
       }
@@ -574,7 +574,7 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
     // Divergence of the controllers (closed_loop.divergence_*).
     const std::string diverged = Divergence(cl, smp, n);
     if (!diverged.empty()) {
-      res.status = "controller_diverged";
+      res.status = NavigationResult::Status::kControllerDiverged;
       res.message = "at t = " + FormatNumber(t) + " s: " + diverged;
       loop_events.push_back({t, "controller_diverged", "", diverged});
       done = true;
@@ -602,7 +602,7 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
     }
     if (!done && plan_now && sensor_invalid) {
       if (t - last_valid_scan > cl.sensor_timeout) {
-        res.status = "sensor_failed";
+        res.status = NavigationResult::Status::kSensorFailed;
         res.message = "at t = " + FormatNumber(t) +
                       " s: no valid sonar scan since t = " + FormatNumber(last_valid_scan) +
                       " s (closed_loop.sensor_timeout = " + FormatNumber(cl.sensor_timeout) + " s)";
@@ -660,7 +660,8 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
       ++res.planner_cycles;
       const Navigator::State ns = nav.state();
       if (ns == Navigator::State::kArrived || ns == Navigator::State::kFailed) {
-        res.status = ns == Navigator::State::kArrived ? "arrived" : "failed";
+        res.status = ns == Navigator::State::kArrived ? NavigationResult::Status::kArrived
+                                                      : NavigationResult::Status::kFailed;
         res.message = nav.events().empty() ? "" : nav.events().back().detail;
         if (ns == Navigator::State::kArrived) {
           res.reached_goal = true;
@@ -741,7 +742,7 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
     res.platform_tracking_rms = std::sqrt(sum_platform2 / tracked);
   }
   if (!sum.ok) {
-    res.status = "integrator_failed";
+    res.status = NavigationResult::Status::kIntegratorFailed;
     res.message = "at t = " + FormatNumber(sum.t_end) + " s: " + sum.message;
   }
   res.final_state = nav.state();
@@ -816,10 +817,28 @@ nlohmann::ordered_json SceneJson(const Scenario& s, const Polygon& footprint, co
   return scene;
 }
 
+const char* ToString(NavigationResult::Status status) {
+  switch (status) {
+    case NavigationResult::Status::kTimeout:
+      return "timeout";
+    case NavigationResult::Status::kArrived:
+      return "arrived";
+    case NavigationResult::Status::kFailed:
+      return "failed";
+    case NavigationResult::Status::kIntegratorFailed:
+      return "integrator_failed";
+    case NavigationResult::Status::kControllerDiverged:
+      return "controller_diverged";
+    case NavigationResult::Status::kSensorFailed:
+      return "sensor_failed";
+  }
+  return "unknown";
+}
+
 nlohmann::ordered_json NavigationSummaryJson(const NavigationResult& r) {
   const cvode::Statistics& st = r.statistics;
   return {
-      {"status", r.status},
+      {"status", ToString(r.status)},
       {"message", r.message},
       {"navigator_state", ToString(r.final_state)},
       {"reached_goal", r.reached_goal},

@@ -42,10 +42,17 @@ struct NavigationSample {
 
 /// The closed-loop navigation run: its outcome, trajectory, events and numbers.
 struct NavigationResult {
-  /// arrived, failed (the navigator gave up), integrator_failed, timeout,
-  /// controller_diverged, sensor_failed (`docs/reliability.md#fault-injection`)
-  std::string status;
-  std::string message;
+  /// How the run ended (`docs/reliability.md#fault-injection`).
+  enum class Status {
+    kTimeout,             ///< run.t_max reached first
+    kArrived,             ///< the navigator arrived at the goal
+    kFailed,              ///< the navigator gave up
+    kIntegratorFailed,    ///< CVODE failed
+    kControllerDiverged,  ///< past a closed_loop.divergence_* limit
+    kSensorFailed,        ///< no valid sonar scan for closed_loop.sensor_timeout
+  };
+  Status status = Status::kTimeout;  ///< summary.json's status (ToString)
+  std::string message;               ///< what ended the run and when
   Navigator::State final_state = Navigator::State::kIdle;
   bool reached_goal = false;
   int collisions = 0;  ///< recorded instants in contact with an obstacle
@@ -148,6 +155,10 @@ std::vector<double> TrajectoryRow(const NavigationSample& s);
 
 /// summary.json's keys of the run (without paper_checks and wall times).
 nlohmann::ordered_json NavigationSummaryJson(const NavigationResult& r);
+
+/// summary.json's name of a status: arrived, failed, integrator_failed,
+/// timeout, controller_diverged, sensor_failed.
+const char* ToString(NavigationResult::Status status);
 
 /// events.csv: t,kind,node,detail.
 void WriteEvents(const std::string& path, const std::vector<NavigationEvent>& events);
