@@ -238,7 +238,11 @@ PYBIND11_MODULE(mobman, m) {
       "roadmap and the navigation study. Units SI.";
   m.attr("__version__") = MobmanVersion();
   m.attr("commit") = MobmanCommit();
+  // The program's error taxonomy (its exit statuses 2, 4 and 1): bad input,
+  // a result that could not be written, a numerical failure.
   py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
+  py::register_exception<OutputError>(m, "OutputError", PyExc_OSError);
+  py::register_exception<NumericalError>(m, "NumericalError", PyExc_ArithmeticError);
 
   m.def("data_directory", &DataDirectory,
         "The directory of the shipped robots, rules, scenarios and configurations.");
@@ -362,7 +366,7 @@ PYBIND11_MODULE(mobman, m) {
               py::gil_scoped_release release;
               r = i.stepTo(t);
             }
-            if (!r.ok) throw std::runtime_error(r.message);
+            if (!r.ok) throw NumericalError(r.message);
             return SimTK::State(i.state());
           },
           py::arg("t"), "Advances to t [s]; returns a copy of the state there.")

@@ -251,3 +251,28 @@ def test_run_excitation_is_the_cli_and_feeds_identify(tmp_path):
     assert (tmp_path / "model.yaml").exists() and np.all(np.isfinite(fit["theta"]))
     with pytest.raises(mobman.InputError, match="duration"):
         mobman.run_excitation(duration=0.5)  # not longer than the 3 s fade-in
+
+
+# The program's error taxonomy as Python exceptions: bad input (exit 2), a
+# result that cannot be written (exit 4), a numerical failure (exit 1).
+def test_errors_follow_the_programs_taxonomy(tmp_path):
+    assert issubclass(mobman.InputError, ValueError)
+    assert issubclass(mobman.OutputError, OSError)
+    assert issubclass(mobman.NumericalError, ArithmeticError)
+    r = mobman.run_excitation(duration=4.0, log_path=str(tmp_path / "log.csv"))
+    assert r["ok"]
+    missing = str(tmp_path / "no" / "such" / "dir" / "model.yaml")
+    with pytest.raises(mobman.OutputError):
+        mobman.identify(str(tmp_path / "log.csv"), missing)
+    rc, _, _ = run_cli("identify", "--log", str(tmp_path / "log.csv"), "--out", missing)
+    assert rc == 4
+    # A step the integrator cannot take: an explicit method with far too
+    # large a fixed step on the stiff currents (L/r ~ 0.2 ms) blows up.
+    plant = mobman.Plant(mobman.load_robot())
+    integ = mobman.Integrator(plant, method="euler", step=0.05)
+    s = plant.default_state()
+    plant.set_voltages(s, [24.0] * 7)
+    integ.initialize(s)
+    with pytest.raises(mobman.NumericalError):
+        for k in range(1, 200):
+            integ.step_to(0.05 * k)
