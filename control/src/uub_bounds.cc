@@ -145,4 +145,43 @@ UubTheoremResult EvaluateUubTheorem(std::vector<UubPremise> premises,
   return r;
 }
 
+Eigen::VectorXd CurrentLoopMismatch(const std::vector<Motor>& true_motors,
+                                    const std::vector<Motor>& nominal_motors,
+                                    const Eigen::VectorXd& current,
+                                    const Eigen::VectorXd& current_desired_rate,
+                                    const Eigen::VectorXd& joint_speed) {
+  const int n = static_cast<int>(joint_speed.size());
+  Eigen::VectorXd f2(n);
+  for (int k = 0; k < n; ++k) {
+    const Motor& mt = true_motors[k];
+    const Motor& mn = nominal_motors[k];
+    f2[k] = (mt.resistance - mn.resistance) * current[k] +
+            (mt.inductance - mn.inductance) * current_desired_rate[k] +
+            (mt.gear_ratio * mt.back_emf_constant - mn.gear_ratio * mn.back_emf_constant) *
+                joint_speed[k];
+  }
+  return f2;
+}
+
+Eigen::VectorXd ArmLumpedDisturbance(const Eigen::MatrixXd& M0, const Eigen::VectorXd& adot,
+                                     const Eigen::VectorXd& c0a, double damping,
+                                     const Eigen::VectorXd& a) {
+  return M0 * adot + c0a + damping * a;
+}
+
+Eigen::VectorXd MennTarget(const Eigen::MatrixXd& M0, const Eigen::VectorXd& adot,
+                           const Eigen::VectorXd& c0a, const Eigen::VectorXd& k1,
+                           const Eigen::VectorXd& current, const Eigen::VectorXd& tau_dist,
+                           const Eigen::VectorXd& f1_nominal) {
+  const Eigen::Index n = adot.size();
+  const Eigen::VectorXd f1 = M0 * adot + c0a + k1.cwiseProduct(current.head(n));
+  const Eigen::VectorXd ff = f1_nominal.size() == n ? f1_nominal : Eigen::VectorXd::Zero(n);
+  return f1 + tau_dist.head(n) - ff;
+}
+
+Eigen::Vector2d PlatformLumpedDisturbance(const Eigen::Matrix2d& Mv0, const Eigen::Vector2d& ev_dot,
+                                          const Eigen::Vector2d& K, const Eigen::Vector2d& e_v) {
+  return Mv0 * ev_dot + K.cwiseProduct(e_v);
+}
+
 }  // namespace mobman

@@ -370,15 +370,8 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
       if (mobile) res.ev_ultimate = std::max(res.ev_ultimate, nev);
     }
     // ||f2 - f2_hat|| without the derivative-filter part (docs/uub.md).
-    Eigen::VectorXd f2t(n);
-    for (int k = 0; k < n; ++k) {
-      const Motor& mt = true_motors[k];
-      const Motor& mn = nominal.motors[k];
-      f2t[k] =
-          (mt.resistance - mn.resistance) * smp.currents[k] +
-          (mt.inductance - mn.inductance) * o.i_ad_rate[k] +
-          (mt.gear_ratio * mt.back_emf_constant - mn.gear_ratio * mn.back_emf_constant) * qd[k];
-    }
+    const Eigen::VectorXd f2t =
+        CurrentLoopMismatch(true_motors, nominal.motors, smp.currents, o.i_ad_rate, qd);
     res.rho2_measured = std::max(res.rho2_measured, f2t.norm());
     const bool pilot_fit = spec.kind == RunKind::kPilot && !mobile;
     if (!pilot_fit && smp.t < t_w) {
@@ -394,7 +387,8 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
     const Eigen::VectorXd c0a = nominal.coriolisTimes(q, qd, o.a);
     if (smp.t >= t_w) {
       // [D5] with the design's damping: M_a0 adot = -(k_d(t) I + C_a10) a + w.
-      const Eigen::VectorXd w = M0 * adot + c0a + design_damping(o.weight_norm) * o.a;
+      const Eigen::VectorXd w =
+          ArmLumpedDisturbance(M0, adot, c0a, design_damping(o.weight_norm), o.a);
       const Eigen::LLT<Eigen::MatrixXd> llt(M0);
       const Eigen::VectorXd ev =
           Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M0, Eigen::EigenvaluesOnly).eigenvalues();
@@ -422,7 +416,7 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
         const Eigen::Vector2d ev_dot = vd_dot - udot.head<2>();
         const double robust = pc.kz * (smp.platform.weight_norm + pc.z_max) + 1.0;
         const Eigen::Vector2d K(pc.k_v + robust, pc.k_omega + robust);
-        const Eigen::Vector2d wv = Mv0 * ev_dot + K.cwiseProduct(e_v);
+        const Eigen::Vector2d wv = PlatformLumpedDisturbance(Mv0, ev_dot, K, e_v);
         const Eigen::Vector2d ev2 =
             Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(Mv0).eigenvalues();
         res.platform_tight.Add(smp.t, t_w, c.transient, std::sqrt(e_v.dot(Mv0 * e_v)),
@@ -431,14 +425,11 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
       }
     }
     if (pilot_fit) {
-      // Sample of the function the MENN approximates: g = f1 + tau_dist - f1_0, with
-      // f1 = M_a0 adot + C_a10 a + K_1,0 I (eq. 10 written with the nominal K_1).
+      // Sample of the function the MENN approximates (eq. 10).
       Eigen::VectorXd tau_dist;
       disturbance.Compute(smp.t, &tau_dist);
-      const Eigen::VectorXd f1 = M0 * adot + c0a + k1_nominal.cwiseProduct(smp.currents.head(n));
-      Eigen::VectorXd ff = o.f1_nominal;
-      if (ff.size() != n) ff = Eigen::VectorXd::Zero(n);
-      res.fit_target.push_back(f1 + tau_dist.head(n) - ff);
+      res.fit_target.push_back(
+          MennTarget(M0, adot, c0a, k1_nominal, smp.currents, tau_dist, o.f1_nominal));
       res.fit_sigma.push_back(o.sigma);
       const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M0).eigenvalues();
       lambda_min = std::min(lambda_min, ev.minCoeff());

@@ -347,6 +347,42 @@ TEST(CurrentLoop, VoltageIsEq18WithTheRobustTermOfEq41) {
   EXPECT_NEAR(u[0], 6.1 + 5.0 + 2.0 / 3.0, 1e-12);
 }
 
+// The quantities a closed-loop run measures for the bounds, on numbers
+// worked by hand.
+TEST(UubBounds, MeasuredQuantitiesFollowTheirEquations) {
+  Motor nominal;
+  nominal.resistance = 2.0;
+  nominal.inductance = 1e-3;
+  nominal.back_emf_constant = 0.01;
+  nominal.gear_ratio = 100.0;
+  Motor truth = nominal;
+  truth.resistance = 2.5;          // (2.5 - 2) * 3 A = 1.5 V
+  truth.back_emf_constant = 0.02;  // (100 * 0.02 - 100 * 0.01) * 0.5 rad/s = 0.5 V
+  const Eigen::VectorXd current = Eigen::VectorXd::Constant(1, 3.0);
+  const Eigen::VectorXd rate = Eigen::VectorXd::Constant(1, 40.0);  // L equal: no term
+  const Eigen::VectorXd speed = Eigen::VectorXd::Constant(1, 0.5);
+  EXPECT_NEAR(CurrentLoopMismatch({truth}, {nominal}, current, rate, speed)[0], 2.0, 1e-12);
+  EXPECT_EQ(CurrentLoopMismatch({nominal}, {nominal}, current, rate, speed)[0], 0.0);
+
+  const Eigen::Matrix2d M = (Eigen::Matrix2d() << 2.0, 0.5, 0.5, 1.0).finished();
+  const Eigen::Vector2d adot(1.0, -2.0), c0a(0.3, 0.1), a(0.2, 0.4), k1(10.0, 20.0);
+  const Eigen::Vector2d I(0.1, 0.2), tau(0.05, -0.05), ff(1.0, 2.0);
+  // w = M adot + C a + k_d a = (1.0, -1.5) + (0.3, 0.1) + 4 (0.2, 0.4)
+  const Eigen::VectorXd w = ArmLumpedDisturbance(M, adot, c0a, 4.0, a);
+  EXPECT_NEAR(w[0], 2.1, 1e-12);
+  EXPECT_NEAR(w[1], 0.2, 1e-12);
+  // g = M adot + C a + K_1 I + tau - f1_0 = (1.0, -1.5) + (0.3, 0.1) + (1, 4) + tau - ff
+  const Eigen::VectorXd g = MennTarget(M, adot, c0a, k1, I, tau, ff);
+  EXPECT_NEAR(g[0], 1.35, 1e-12);
+  EXPECT_NEAR(g[1], 0.55, 1e-12);
+  // without the nominal feedforward f1_0 is zero
+  EXPECT_NEAR(MennTarget(M, adot, c0a, k1, I, tau, Eigen::VectorXd())[1], 2.55, 1e-12);
+  const Eigen::Vector2d wv =
+      PlatformLumpedDisturbance(M, adot, Eigen::Vector2d(100.0, 10.0), Eigen::Vector2d(0.01, 0.1));
+  EXPECT_NEAR(wv[0], 2.0, 1e-12);
+  EXPECT_NEAR(wv[1], -0.5, 1e-12);
+}
+
 TEST(UubBounds, FollowTheLemmaAndTheTheorem) {
   UubConstants k;
   k.epsilon_n = 1.0;

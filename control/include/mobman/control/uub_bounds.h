@@ -6,9 +6,12 @@
 #ifndef MOBMAN_CONTROL_UUB_BOUNDS_H_
 #define MOBMAN_CONTROL_UUB_BOUNDS_H_
 
+#include <Eigen/Core>
 #include <limits>
 #include <string>
 #include <vector>
+
+#include "mobman/model/robot_description.h"
 
 namespace mobman {
 
@@ -107,6 +110,39 @@ bool InsideUubBounds(const UubTrialOutcome& t, double bound_a, double weight_bou
 /// where nu_start = nu(t_w). Infinite for rate <= 0; throws InputError for a
 /// negative or non-finite disturbance, nu_start or elapsed.
 double TightUltimateBound(double rate, double disturbance, double nu_start, double elapsed);
+
+// --- What a closed-loop run measures for the bounds (the uub study's) -----
+
+/// f2 - f2_hat of eq. (20) without the derivative filter's part, per motor:
+/// (r - r_0) I + (L - L_0) dI_ad/dt + (N K_e - N_0 K_e0) qdot, from the true
+/// and the nominal motors [V]; its norm is what rho_2 of eq. (41) bounds.
+Eigen::VectorXd CurrentLoopMismatch(const std::vector<Motor>& true_motors,
+                                    const std::vector<Motor>& nominal_motors,
+                                    const Eigen::VectorXd& current,
+                                    const Eigen::VectorXd& current_desired_rate,
+                                    const Eigen::VectorXd& joint_speed);
+
+/// The arm's lumped disturbance w of the error dynamics M_a0 adot = -(k_d I +
+/// C_a10) a + w (docs/control.md [D5]): w = M_a0 adot + C_a10 a + k_d a, with
+/// c0a = C_a10(q, qdot) a and `damping` the design's k_d(t) [N m].
+Eigen::VectorXd ArmLumpedDisturbance(const Eigen::MatrixXd& M0, const Eigen::VectorXd& adot,
+                                     const Eigen::VectorXd& c0a, double damping,
+                                     const Eigen::VectorXd& a);
+
+/// The function the MENN approximates, sampled: g = f1 + tau_dist - f1_0 with
+/// f1 = M_a0 adot + C_a10 a + K_1,0 I (eq. 10 written with the nominal K_1),
+/// the joint disturbance tau_dist and the nominal feedforward f1_0 (empty:
+/// none) [N m].
+Eigen::VectorXd MennTarget(const Eigen::MatrixXd& M0, const Eigen::VectorXd& adot,
+                           const Eigen::VectorXd& c0a, const Eigen::VectorXd& k1,
+                           const Eigen::VectorXd& current, const Eigen::VectorXd& tau_dist,
+                           const Eigen::VectorXd& f1_nominal);
+
+/// The platform's lumped disturbance of eqs. (49), (50), (58) with the
+/// design's damping: M_v0 de_v/dt = -K e_v + w_v, so w_v = M_v0 de_v/dt + K e_v
+/// (K the diagonal gains) [N, N m].
+Eigen::Vector2d PlatformLumpedDisturbance(const Eigen::Matrix2d& Mv0, const Eigen::Vector2d& ev_dot,
+                                          const Eigen::Vector2d& K, const Eigen::Vector2d& e_v);
 
 }  // namespace mobman
 
