@@ -44,41 +44,7 @@ void ExciteConfig::Validate() const {
 
 void ReadExciteSections(const YamlConfig& file, const YAML::Node& node, const std::string& where,
                         ExciteConfig* c) {
-  auto at = [&where](const char* key) {
-    return where.empty() ? std::string(key) : where + "." + key;
-  };
-  file.CheckKeys(node, where, {"excitation", "run", "sensors"});
-  if (YAML::Node e = node["excitation"]) {
-    const std::string w = at("excitation");
-    file.CheckKeys(e, w,
-                   {"harmonics", "base_frequency", "range_margin", "speed_fraction",
-                    "acceleration_limit", "samples", "evaluations", "seed"});
-    file.Read(e, "harmonics", &c->harmonics, w);
-    file.Read(e, "base_frequency", &c->base_frequency, w);
-    file.Read(e, "range_margin", &c->range_margin, w);
-    file.Read(e, "speed_fraction", &c->speed_fraction, w);
-    file.Read(e, "acceleration_limit", &c->acceleration_limit, w);
-    file.Read(e, "samples", &c->samples, w);
-    file.Read(e, "evaluations", &c->evaluations, w);
-    file.Read(e, "seed", &c->seed, w);
-  }
-  if (YAML::Node r = node["run"]) {
-    const std::string w = at("run");
-    file.CheckKeys(r, w, {"duration", "ramp_time", "rate", "payload", "controller", "rtol"});
-    file.Read(r, "duration", &c->duration, w);
-    file.Read(r, "ramp_time", &c->ramp_time, w);
-    file.Read(r, "rate", &c->rate, w);
-    file.Read(r, "payload", &c->payload, w);
-    file.Read(r, "controller", &c->controller, w);
-    file.Read(r, "rtol", &c->rtol, w);
-  }
-  if (YAML::Node s = node["sensors"]) {
-    const std::string w = at("sensors");
-    file.CheckKeys(s, w, {"encoder_counts", "current_noise", "seed"});
-    file.Read(s, "encoder_counts", &c->encoder_counts, w);
-    file.Read(s, "current_noise", &c->current_noise, w);
-    file.Read(s, "seed", &c->sensor_seed, w);
-  }
+  SchemaReader(file, node, where).run([c](SchemaReader& r) { VisitExciteConfig(r, *c); });
 }
 
 static ExciteConfig LoadExciteConfigUnguarded(const std::string& path);
@@ -96,26 +62,9 @@ static ExciteConfig LoadExciteConfigUnguarded(const std::string& path) {
 }
 
 nlohmann::ordered_json ExciteConfigJson(const ExciteConfig& c) {
-  return {{"excitation",
-           {{"harmonics", c.harmonics},
-            {"base_frequency", c.base_frequency},
-            {"range_margin", c.range_margin},
-            {"speed_fraction", c.speed_fraction},
-            {"acceleration_limit", c.acceleration_limit},
-            {"samples", c.samples},
-            {"evaluations", c.evaluations},
-            {"seed", c.seed}}},
-          {"run",
-           {{"duration", c.duration},
-            {"ramp_time", c.ramp_time},
-            {"rate", c.rate},
-            {"payload", c.payload},
-            {"controller", c.controller},
-            {"rtol", c.rtol}}},
-          {"sensors",
-           {{"encoder_counts", c.encoder_counts},
-            {"current_noise", c.current_noise},
-            {"seed", c.sensor_seed}}}};
+  SchemaJson j;
+  VisitExciteConfig(j, c);
+  return j.json();
 }
 
 namespace {

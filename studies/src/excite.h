@@ -21,27 +21,57 @@ namespace mobman {
 /// The configuration of `mobman excite`.
 struct ExciteConfig {
   // excitation:
-  int harmonics = 5;
+  int harmonics = 5;                ///< per joint
   double base_frequency = 0.1;      ///< [Hz]
   double range_margin = 0.15;       ///< kept from each joint limit [rad], >= 0
   double speed_fraction = 0.6;      ///< of the URDF velocity limits, in (0, 1]
   double acceleration_limit = 3.0;  ///< [rad/s^2], > 0
-  int samples = 100;
-  int evaluations = 1500;
-  long seed = 1;
+  int samples = 100;                ///< regressor samples per period for the condition number
+  int evaluations = 1500;           ///< condition-number evaluations of the search
+  long seed = 1;                    ///< the search's random starts and mutations
   // run:
   double duration = 20.0;  ///< [s], > ramp_time
   double ramp_time = 3.0;  ///< fade-in of the oscillation from rest [s], > 0
   double rate = 1000.0;    ///< log rate [Hz], > 0
   double payload = 0.5;    ///< at the hand [kg], >= 0 (the truth; the controller's prior has none)
   std::string controller = "computed_torque";  ///< pd_gravity, computed_torque or menn
-  double rtol = 1e-5;
+  double rtol = 1e-5;                          ///< CVODE's relative tolerance
   // sensors:
   double encoder_counts = 4096;  ///< per motor revolution, >= 1 (0: no quantisation)
   double current_noise = 0.01;   ///< standard deviation [A], >= 0
-  long sensor_seed = 2;
-  void Validate() const;  ///< throws InputError naming the key
+  long sensor_seed = 2;          ///< the sensor noise
+  void Validate() const;         ///< throws InputError naming the key
 };
+
+/// The schema of ExciteConfig (yaml_config.h): sections excitation, run and
+/// sensors, each field under its key, in the file's order; the reader, the
+/// unknown-key check, the JSON echo and the defaults test all use it.
+template <class Visitor, class Config>
+void VisitExciteConfig(Visitor& v, Config& c) {
+  v.section("excitation", [&] {
+    v.field("harmonics", c.harmonics);
+    v.field("base_frequency", c.base_frequency);
+    v.field("range_margin", c.range_margin);
+    v.field("speed_fraction", c.speed_fraction);
+    v.field("acceleration_limit", c.acceleration_limit);
+    v.field("samples", c.samples);
+    v.field("evaluations", c.evaluations);
+    v.field("seed", c.seed);
+  });
+  v.section("run", [&] {
+    v.field("duration", c.duration);
+    v.field("ramp_time", c.ramp_time);
+    v.field("rate", c.rate);
+    v.field("payload", c.payload);
+    v.field("controller", c.controller);
+    v.field("rtol", c.rtol);
+  });
+  v.section("sensors", [&] {
+    v.field("encoder_counts", c.encoder_counts);
+    v.field("current_noise", c.current_noise);
+    v.field("seed", c.sensor_seed);
+  });
+}
 
 /// Reads a configuration (sections excitation, run, sensors); unknown keys
 /// and values of the wrong type are errors naming the file and the line.
