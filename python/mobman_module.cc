@@ -74,15 +74,6 @@ struct PyPlant {
   }
 };
 
-void CheckSize(const char* what, const Eigen::VectorXd& v, int n,
-               const std::vector<std::string>& names) {
-  if (v.size() == n) return;
-  std::string list;
-  for (size_t i = 0; i < names.size(); ++i) list += (i ? ", " : "") + names[i];
-  throw InputError(std::string(what) + ": expected " + std::to_string(n) + " values (" + list +
-                   "), got " + std::to_string(v.size()));
-}
-
 py::dict StatisticsDict(const IntegratorStatistics& s) {
   py::dict d;
   d["steps"] = s.steps;
@@ -279,28 +270,28 @@ PYBIND11_MODULE(mobman, m) {
       .def(
           "set_configuration",
           [](const PyPlant& p, SimTK::State& s, const Eigen::VectorXd& q) {
-            CheckSize("q", q, p.plant->numCoordinates(), p.plant->coordinateNames());
+            CheckValueCount("q", q.size(), p.plant->coordinateNames());
             p.plant->setConfiguration(s, q);
           },
           py::arg("state"), py::arg("q"))
       .def(
           "set_speeds",
           [](const PyPlant& p, SimTK::State& s, const Eigen::VectorXd& nu) {
-            CheckSize("qdot", nu, p.plant->numSpeeds(), p.plant->speedNames());
+            CheckValueCount("qdot", nu.size(), p.plant->speedNames());
             p.plant->setSpeeds(s, nu);
           },
           py::arg("state"), py::arg("qdot"))
       .def(
           "set_currents",
           [](const PyPlant& p, SimTK::State& s, const Eigen::VectorXd& i) {
-            CheckSize("currents", i, p.plant->numMotors(), p.plant->motorNames());
+            CheckValueCount("currents", i.size(), p.plant->motorNames());
             p.plant->setCurrents(s, i);
           },
           py::arg("state"), py::arg("currents"))
       .def(
           "set_voltages",
           [](const PyPlant& p, SimTK::State& s, const Eigen::VectorXd& u) {
-            CheckSize("voltages", u, p.plant->numMotors(), p.plant->motorNames());
+            CheckValueCount("voltages", u.size(), p.plant->motorNames());
             p.plant->setHeldVoltages(s, u);
           },
           py::arg("state"), py::arg("voltages"), "The held motor voltages [V] (zero-order hold).")
@@ -322,7 +313,7 @@ PYBIND11_MODULE(mobman, m) {
           "zmp",
           [](const PyPlant& p, const SimTK::State& s, std::optional<Eigen::VectorXd> nudot) {
             if (!nudot) return ZmpDict(p.plant->zmp(s));
-            CheckSize("nudot", *nudot, p.plant->numSpeeds(), p.plant->speedNames());
+            CheckValueCount("nudot", nudot->size(), p.plant->speedNames());
             return ZmpDict(p.plant->zmp(s, *nudot));
           },
           py::arg("state"), py::arg("nudot") = py::none(),

@@ -38,6 +38,14 @@ void RequirePlatform(const RobotDescription& robot, const std::string& command) 
                    "a platform section");
 }
 
+void CheckValueCount(const std::string& what, size_t got, const std::vector<std::string>& names) {
+  if (got == names.size()) return;
+  std::string list;
+  for (size_t i = 0; i < names.size(); ++i) list += (i ? ", " : "") + names[i];
+  throw InputError(what + ": expected " + std::to_string(names.size()) + " values (" + list +
+                   "), got " + std::to_string(got));
+}
+
 std::vector<double> ParseNumberList(const std::string& option, const std::string& text) {
   std::vector<double> out;
   std::stringstream ss(text);

@@ -25,6 +25,10 @@ struct RobotFiles {
 /// `platform` section): `command` drives the mobile base.
 void RequirePlatform(const RobotDescription& robot, const std::string& command);
 
+/// Throws InputError "<what>: expected N values (name, ...), got M" unless a
+/// vector given for `names` has one value per name (`got` of them).
+void CheckValueCount(const std::string& what, size_t got, const std::vector<std::string>& names);
+
 /// Parses "v1,v2,..." into numbers; throws InputError naming `option`.
 std::vector<double> ParseNumberList(const std::string& option, const std::string& text);
 

@@ -82,22 +82,11 @@ ModelInspection InspectModel(const InspectRequest& a) {
   o.fixed_base = a.fixed_base;
   o.payload_mass = a.payload;
   const Plant plant(robot, o);
-  auto names_of = [](const std::vector<std::string>& n) {
-    std::string s;
-    for (size_t i = 0; i < n.size(); ++i) s += (i ? ", " : "") + n[i];
-    return s;
-  };
-  if (static_cast<int>(a.q.size()) != plant.numCoordinates()) {
-    throw InputError("--q: expected " + std::to_string(plant.numCoordinates()) + " values (" +
-                     names_of(plant.coordinateNames()) + "), got " + std::to_string(a.q.size()));
-  }
+  CheckValueCount("--q", a.q.size(), plant.coordinateNames());
   ModelInspection in;
   in.qdot.assign(plant.numSpeeds(), 0.0);
   if (!a.qdot.empty()) {
-    if (static_cast<int>(a.qdot.size()) != plant.numSpeeds()) {
-      throw InputError("--qdot: expected " + std::to_string(plant.numSpeeds()) + " values (" +
-                       names_of(plant.speedNames()) + "), got " + std::to_string(a.qdot.size()));
-    }
+    CheckValueCount("--qdot", a.qdot.size(), plant.speedNames());
     in.qdot = a.qdot;
   }
   in.q = a.q;
