@@ -10,9 +10,9 @@ excite:                     # the excitation run: the sections of studies/config
 
 identify:                   # as mobman identify's options
   method: ceres
-  consistent: true          # a physical arm for the controller
   loss: huber
   loss_scale: 1.345
+  consistent: true          # a physical arm for the controller
   cutoff: 20.0              # derivative filter [Hz]
 
 tracking:                   # fresh references: minimum-jerk move plus a sinusoid on every joint

@@ -237,30 +237,8 @@ void RunAccuracy(const AccuracyArgs& a) {
   nlohmann::ordered_json config = {{"study", "accuracy"},
                                    {"robot_urdf", robot.urdf_path},
                                    {"actuation", robot.actuation_path},
-                                   {"config_file", a.config.empty() ? "(defaults)" : a.config},
-                                   {"duration", c.duration},
-                                   {"sample_interval", c.sample_interval},
-                                   {"scenario",
-                                    {{"q0", c.q0},
-                                     {"arm_goal", c.arm_goal},
-                                     {"kp", c.kp},
-                                     {"kd", c.kd},
-                                     {"wheel_right_volts", c.wheel_right_volts},
-                                     {"wheel_left_volts", c.wheel_left_volts},
-                                     {"payload", c.payload}}},
-                                   {"reference", {{"rtol", c.reference_rtol}}},
-                                   {"sweep",
-                                    {{"adaptive", c.adaptive},
-                                     {"tolerances", c.tolerances},
-                                     {"fixed", c.fixed},
-                                     {"steps", c.steps},
-                                     {"max_steps", c.max_steps}}},
-                                   {"inductance_sweep",
-                                    {{"values", c.l_values},
-                                     {"duration", c.l_duration},
-                                     {"rtol", c.l_rtol},
-                                     {"integrators", c.l_integrators},
-                                     {"rk4_step", c.l_rk4_step}}}};
+                                   {"config_file", a.config.empty() ? "(defaults)" : a.config}};
+  config.update(AccuracyConfigJson(c));
   WriteJson(dir + "/config.json", WithProvenance(config));
 
   std::vector<Job> jobs;
@@ -555,47 +533,14 @@ AccuracyConfig LoadAccuracyConfig(const std::string& path) {
 static AccuracyConfig LoadAccuracyConfigUnguarded(const std::string& path) {
   const YamlConfig file("accuracy configuration", path);
   AccuracyConfig c;
-  const YAML::Node& root = file.root();
-  file.CheckKeys(root, "",
-                 {"duration", "sample_interval", "seed", "scenario", "reference", "sweep",
-                  "inductance_sweep"});
-  file.Read(root, "duration", &c.duration, "");
-  file.Read(root, "sample_interval", &c.sample_interval, "");
-  file.Read(root, "seed", &c.seed, "");
-  if (YAML::Node s = root["scenario"]) {
-    file.CheckKeys(
-        s, "scenario",
-        {"q0", "arm_goal", "kp", "kd", "wheel_right_volts", "wheel_left_volts", "payload"});
-    file.Read(s, "q0", &c.q0, "scenario");
-    file.Read(s, "arm_goal", &c.arm_goal, "scenario");
-    file.Read(s, "kp", &c.kp, "scenario");
-    file.Read(s, "kd", &c.kd, "scenario");
-    file.Read(s, "wheel_right_volts", &c.wheel_right_volts, "scenario");
-    file.Read(s, "wheel_left_volts", &c.wheel_left_volts, "scenario");
-    file.Read(s, "payload", &c.payload, "scenario");
-  }
-  if (YAML::Node r = root["reference"]) {
-    file.CheckKeys(r, "reference", {"rtol"});
-    file.Read(r, "rtol", &c.reference_rtol, "reference");
-  }
-  if (YAML::Node s = root["sweep"]) {
-    file.CheckKeys(s, "sweep", {"adaptive", "tolerances", "fixed", "steps", "max_steps"});
-    file.Read(s, "adaptive", &c.adaptive, "sweep");
-    file.Read(s, "tolerances", &c.tolerances, "sweep");
-    file.Read(s, "fixed", &c.fixed, "sweep");
-    file.Read(s, "steps", &c.steps, "sweep");
-    file.Read(s, "max_steps", &c.max_steps, "sweep");
-  }
-  if (YAML::Node l = root["inductance_sweep"]) {
-    file.CheckKeys(l, "inductance_sweep",
-                   {"values", "duration", "rtol", "integrators", "rk4_step"});
-    file.Read(l, "values", &c.l_values, "inductance_sweep");
-    file.Read(l, "duration", &c.l_duration, "inductance_sweep");
-    file.Read(l, "rtol", &c.l_rtol, "inductance_sweep");
-    file.Read(l, "integrators", &c.l_integrators, "inductance_sweep");
-    file.Read(l, "rk4_step", &c.l_rk4_step, "inductance_sweep");
-  }
+  SchemaReader(file, file.root(), "").run([&](SchemaReader& r) { VisitAccuracyConfig(r, c); });
   return c;
+}
+
+nlohmann::ordered_json AccuracyConfigJson(const AccuracyConfig& c) {
+  SchemaJson j;
+  VisitAccuracyConfig(j, c);
+  return j.json();
 }
 
 void RegisterAccuracy(CLI::App& app) {

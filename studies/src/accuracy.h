@@ -3,6 +3,7 @@
 #ifndef MOBMAN_STUDIES_ACCURACY_H_
 #define MOBMAN_STUDIES_ACCURACY_H_
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,43 @@ struct AccuracyConfig {
   /// Throws InputError naming the field, its value and the bound.
   void Validate() const;
 };
+
+/// The schema of AccuracyConfig (yaml_config.h), in the order of
+/// studies/configs/accuracy.yaml: the reader, the unknown-key check, the
+/// config.json echo and the defaults test all use it.
+template <class Visitor, class Config>
+void VisitAccuracyConfig(Visitor& v, Config& c) {
+  v.field("duration", c.duration);
+  v.field("sample_interval", c.sample_interval);
+  v.field("seed", c.seed);
+  v.section("scenario", [&] {
+    v.field("q0", c.q0);
+    v.field("arm_goal", c.arm_goal);
+    v.field("kp", c.kp);
+    v.field("kd", c.kd);
+    v.field("wheel_right_volts", c.wheel_right_volts);
+    v.field("wheel_left_volts", c.wheel_left_volts);
+    v.field("payload", c.payload);
+  });
+  v.section("reference", [&] { v.field("rtol", c.reference_rtol); });
+  v.section("sweep", [&] {
+    v.field("adaptive", c.adaptive);
+    v.field("tolerances", c.tolerances);
+    v.field("fixed", c.fixed);
+    v.field("steps", c.steps);
+    v.field("max_steps", c.max_steps);
+  });
+  v.section("inductance_sweep", [&] {
+    v.field("values", c.l_values);
+    v.field("duration", c.l_duration);
+    v.field("rtol", c.l_rtol);
+    v.field("integrators", c.l_integrators);
+    v.field("rk4_step", c.l_rk4_step);
+  });
+}
+
+/// The configuration as config.json echoes it (every key of the schema).
+nlohmann::ordered_json AccuracyConfigJson(const AccuracyConfig& c);
 
 /// Reads a configuration file (keys as in studies/configs/accuracy.yaml;
 /// missing keys keep their defaults). Throws InputError naming the file,

@@ -42,11 +42,6 @@ void ExciteConfig::Validate() const {
   if (!(current_noise >= 0)) bad("sensors.current_noise must be >= 0 [A]");
 }
 
-void ReadExciteSections(const YamlConfig& file, const YAML::Node& node, const std::string& where,
-                        ExciteConfig* c) {
-  SchemaReader(file, node, where).run([c](SchemaReader& r) { VisitExciteConfig(r, *c); });
-}
-
 static ExciteConfig LoadExciteConfigUnguarded(const std::string& path);
 
 ExciteConfig LoadExciteConfig(const std::string& path) {
@@ -57,7 +52,7 @@ ExciteConfig LoadExciteConfig(const std::string& path) {
 static ExciteConfig LoadExciteConfigUnguarded(const std::string& path) {
   const YamlConfig file("excite configuration", path);
   ExciteConfig c;
-  ReadExciteSections(file, file.root(), "", &c);
+  SchemaReader(file, file.root(), "").run([&](SchemaReader& r) { VisitExciteConfig(r, c); });
   return c;
 }
 

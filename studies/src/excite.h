@@ -82,12 +82,6 @@ ExciteConfig LoadExciteConfig(const std::string& path);
 /// and --duration (>= 0) applied, validated. Throws InputError.
 ExciteConfig ResolveExciteConfig(const std::string& path, long seed, double duration);
 
-class YamlConfig;
-/// The same sections read from `node` of an open file (the idloop study
-/// nests them); `where` prefixes the keys in messages.
-void ReadExciteSections(const YamlConfig& file, const YAML::Node& node, const std::string& where,
-                        ExciteConfig* c);
-
 /// An excitation experiment: the design and the measured log.
 struct ExcitationRun {
   ExcitationDesign design;

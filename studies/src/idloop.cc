@@ -4,6 +4,8 @@
 // fed to the arm controller as its nominal model (M_a0, C_a10, G, friction of
 // eq. 10); tracking on fresh references is compared with the prior nominal
 // model and with the true one (docs/identification.md).
+#include "idloop.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <chrono>
@@ -24,41 +26,21 @@
 
 namespace mobman {
 
-namespace {
-
-struct IdloopConfig {
-  ExciteConfig excite;
-  IdentifyOptions identify = [] {
-    IdentifyOptions o;
-    o.consistent = true;
-    return o;
-  }();
-  int trials = 4;
-  long seed = 3;
-  double duration = 8.0;   ///< per tracking run [s]
-  double transient = 1.0;  ///< RMS over t >= transient [s]
-  std::vector<std::string> laws = {"computed_torque", "menn"};
-  double move_time = 3.0;
-  double sine_amplitude = 0.15;  ///< [rad], every joint
-  double sine_frequency = 0.4;   ///< [Hz]
-  double range_margin = 0.3;     ///< references stay this far inside the limits [rad]
-  double rtol = 1e-5;
-  void Validate() const {
-    excite.Validate();
-    identify.Validate();
-    auto bad = [](const std::string& w) { throw InputError("idloop configuration: " + w); };
-    if (trials < 1) bad("tracking.trials = " + std::to_string(trials) + ", need >= 1");
-    if (!(duration > transient && transient >= 0))
-      bad("tracking.duration must exceed tracking.transient >= 0");
-    if (!(move_time > 0)) bad("tracking.move_time must be > 0");
-    if (!(sine_amplitude >= 0) || !(sine_frequency > 0))
-      bad("tracking.sine_amplitude must be >= 0 and sine_frequency > 0");
-    if (!(range_margin >= 0)) bad("tracking.range_margin must be >= 0");
-    if (!(rtol > 0 && rtol < 1)) bad("tracking.rtol must be in (0, 1)");
-    if (laws.empty()) bad("tracking.laws is empty");
-    for (const std::string& l : laws) ParseArmLaw(l);
-  }
-};
+void IdloopConfig::Validate() const {
+  excite.Validate();
+  identify.Validate();
+  auto bad = [](const std::string& w) { throw InputError("idloop configuration: " + w); };
+  if (trials < 1) bad("tracking.trials = " + std::to_string(trials) + ", need >= 1");
+  if (!(duration > transient && transient >= 0))
+    bad("tracking.duration must exceed tracking.transient >= 0");
+  if (!(move_time > 0)) bad("tracking.move_time must be > 0");
+  if (!(sine_amplitude >= 0) || !(sine_frequency > 0))
+    bad("tracking.sine_amplitude must be >= 0 and sine_frequency > 0");
+  if (!(range_margin >= 0)) bad("tracking.range_margin must be >= 0");
+  if (!(rtol > 0 && rtol < 1)) bad("tracking.rtol must be in (0, 1)");
+  if (laws.empty()) bad("tracking.laws is empty");
+  for (const std::string& l : laws) ParseArmLaw(l);
+}
 
 static IdloopConfig LoadIdloopConfigUnguarded(const std::string& path);
 
@@ -70,40 +52,17 @@ IdloopConfig LoadIdloopConfig(const std::string& path) {
 static IdloopConfig LoadIdloopConfigUnguarded(const std::string& path) {
   const YamlConfig file("idloop configuration", path);
   IdloopConfig c;
-  const YAML::Node& root = file.root();
-  file.CheckKeys(root, "", {"excite", "identify", "tracking"});
-  if (YAML::Node e = root["excite"]) ReadExciteSections(file, e, "excite", &c.excite);
-  if (YAML::Node i = root["identify"]) {
-    file.CheckKeys(i, "identify",
-                   {"method", "loss", "loss_scale", "consistent", "prior_weight", "cutoff", "skip",
-                    "friction", "decimate"});
-    file.Read(i, "method", &c.identify.method, "identify");
-    file.Read(i, "loss", &c.identify.loss, "identify");
-    file.Read(i, "loss_scale", &c.identify.loss_scale, "identify");
-    file.Read(i, "consistent", &c.identify.consistent, "identify");
-    file.Read(i, "prior_weight", &c.identify.prior_weight, "identify");
-    file.Read(i, "cutoff", &c.identify.cutoff_hz, "identify");
-    file.Read(i, "skip", &c.identify.skip_s, "identify");
-    file.Read(i, "friction", &c.identify.friction, "identify");
-    file.Read(i, "decimate", &c.identify.decimate, "identify");
-  }
-  if (YAML::Node t = root["tracking"]) {
-    file.CheckKeys(t, "tracking",
-                   {"trials", "seed", "duration", "transient", "laws", "move_time",
-                    "sine_amplitude", "sine_frequency", "range_margin", "rtol"});
-    file.Read(t, "trials", &c.trials, "tracking");
-    file.Read(t, "seed", &c.seed, "tracking");
-    file.Read(t, "duration", &c.duration, "tracking");
-    file.Read(t, "transient", &c.transient, "tracking");
-    file.Read(t, "laws", &c.laws, "tracking");
-    file.Read(t, "move_time", &c.move_time, "tracking");
-    file.Read(t, "sine_amplitude", &c.sine_amplitude, "tracking");
-    file.Read(t, "sine_frequency", &c.sine_frequency, "tracking");
-    file.Read(t, "range_margin", &c.range_margin, "tracking");
-    file.Read(t, "rtol", &c.rtol, "tracking");
-  }
+  SchemaReader(file, file.root(), "").run([&](SchemaReader& r) { VisitIdloopConfig(r, c); });
   return c;
 }
+
+nlohmann::ordered_json IdloopConfigJson(const IdloopConfig& c) {
+  SchemaJson j;
+  VisitIdloopConfig(j, c);
+  return j.json();
+}
+
+namespace {
 
 struct Tracking {
   std::string status = "ok";
@@ -168,31 +127,12 @@ void RunIdloop(const IdloopArgs& a) {
   c.Validate();
   const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
   const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
-  nlohmann::ordered_json config = {{"study", "idloop"},
-                                   {"robot", robot.urdf_path},
-                                   {"actuation", a.files.actuationPath()},
-                                   {"excite", ExciteConfigJson(c.excite)},
-                                   {"identify",
-                                    {{"method", c.identify.method},
-                                     {"loss", c.identify.loss},
-                                     {"loss_scale", c.identify.loss_scale},
-                                     {"consistent", c.identify.consistent},
-                                     {"prior_weight", c.identify.prior_weight},
-                                     {"cutoff", c.identify.cutoff_hz},
-                                     {"skip", c.identify.skip_s},
-                                     {"friction", c.identify.friction},
-                                     {"decimate", c.identify.decimate}}},
-                                   {"tracking",
-                                    {{"trials", c.trials},
-                                     {"seed", c.seed},
-                                     {"duration", c.duration},
-                                     {"transient", c.transient},
-                                     {"laws", c.laws},
-                                     {"move_time", c.move_time},
-                                     {"sine_amplitude", c.sine_amplitude},
-                                     {"sine_frequency", c.sine_frequency},
-                                     {"range_margin", c.range_margin},
-                                     {"rtol", c.rtol}}}};
+  nlohmann::ordered_json config = {
+      {"study", "idloop"},
+      {"robot", robot.urdf_path},
+      {"actuation", a.files.actuationPath()},
+  };
+  config.update(IdloopConfigJson(c));
   WriteJson(dir + "/config.json", WithProvenance(config));
 
   // 1. Excitation on the plant, its log and truth.

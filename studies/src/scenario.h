@@ -117,8 +117,154 @@ struct Scenario {
   void validate() const;
 };
 
-/// Reads a scenario file. Throws InputError naming the file, line and key.
+/// The schema of a scenario file (yaml_config.h): every options section,
+/// each field under its key; `world`, `roadmap.labels` and `query` are the
+/// scenario's data, read and echoed by LoadScenario and ScenarioJson. The
+/// reader, the unknown-key check, the echo and the defaults test all use it.
+template <class Visitor, class S>
+void VisitScenario(Visitor& v, S& s) {
+  v.external("world");
+  v.section("robot", [&] { v.field("footprint_margin", s.footprint_margin); });
+  v.section("roadmap", [&] {
+    v.field("nodes", s.roadmap.nodes);
+    v.field("neighbours", s.roadmap.neighbours);
+    v.field("turning_radius", s.roadmap.turning_radius);
+    v.field("resolution", s.roadmap.resolution);
+    v.field("clearance", s.roadmap.clearance);
+    v.field("seed", s.roadmap.seed);
+    v.field("max_learning_time", s.roadmap.max_learning_time);
+    v.external("labels");
+  });
+  v.external("query");
+  v.section("sonar", [&] {
+    v.field("count", s.sonar.count);
+    v.list("mount_angles", s.sonar.mount_angles, 1, 1024);
+    v.field("mount_radius", s.sonar.mount_radius);
+    v.field("beam_width", s.sonar.beam_width);
+    v.field("rays_per_beam", s.sonar.rays_per_beam);
+    v.field("max_range", s.sonar.max_range);
+    v.field("noise_sd", s.sonar.noise_sd);
+    v.field("rate", s.sonar.rate);
+    v.field("seed", s.sonar.seed);
+  });
+  v.section("platform", [&] {
+    v.field("max_speed", s.platform.max_speed);
+    v.field("min_speed", s.platform.min_speed);
+    v.field("max_reverse_speed", s.platform.max_reverse_speed);
+    v.field("max_yaw_rate", s.platform.max_yaw_rate);
+    v.field("max_accel", s.platform.max_accel);
+    v.field("max_yaw_accel", s.platform.max_yaw_accel);
+    v.field("arrive_tolerance", s.platform.arrive_tolerance);
+  });
+  v.section("band", [&] {
+    v.field("rules", s.band.rules);
+    v.field("approach_distance", s.band.approach_distance);
+    v.field("longest_edge", s.band.longest_edge);
+    v.field("lookahead", s.band.lookahead);
+    v.field("safety_horizon", s.band.safety_horizon);
+    v.field("safety_margin", s.band.safety_margin);
+    v.field("max_off_band", s.band.max_off_band);
+    v.field("stall_time", s.band.stall_time);
+    v.field("turn_on_spot", s.band.turn_on_spot);
+    v.field("spot_turn_tolerance", s.band.spot_turn_tolerance);
+    v.field("contraction_gain", s.band.band.contraction_gain);
+    v.field("repulsion_gain", s.band.band.repulsion_gain);
+    v.field("influence_distance", s.band.band.influence_distance);
+    v.field("max_move", s.band.band.max_move);
+    v.field("min_radius", s.band.band.min_radius);
+    v.field("spacing", s.band.band.spacing);
+    v.field("max_bubbles", s.band.band.max_bubbles);
+    v.field("cusp_tolerance", s.band.band.cusp_tolerance);
+  });
+  v.section("dwa", [&] {
+    v.field("speed_samples", s.dwa.speed_samples);
+    v.field("yaw_rate_samples", s.dwa.yaw_rate_samples);
+    v.field("horizon", s.dwa.horizon);
+    v.field("sim_step", s.dwa.sim_step);
+    v.field("heading_weight", s.dwa.heading_weight);
+    v.field("clearance_weight", s.dwa.clearance_weight);
+    v.field("speed_weight", s.dwa.speed_weight);
+    v.field("progress_weight", s.dwa.progress_weight);
+    v.field("clearance_cap", s.dwa.clearance_cap);
+    v.field("lookahead", s.dwa.lookahead);
+    v.field("stall_time", s.dwa.stall_time);
+  });
+  v.section("navigator", [&] {
+    v.field("max_replans", s.navigator.max_replans);
+    v.field("hold_time", s.navigator.hold_time);
+    v.field("max_return_retries", s.navigator.max_return_retries);
+    v.field("shortcut", s.navigator.shortcut);
+    v.field("free_headings", s.navigator.free_headings);
+    v.field("pass_radius", s.navigator.pass_radius);
+    v.field("label_snap_radius", s.navigator.label_snap_radius);
+    v.field("memory_radius", s.navigator.memory_radius);
+    v.field("heading_tolerance", s.navigator.heading_tolerance);
+  });
+  v.section("run", [&] {
+    v.field("dt", s.run.dt);
+    v.field("t_max", s.run.t_max);
+    v.field("planner", s.planner);
+  });
+  v.section("arm_planner", [&] {
+    v.field("enabled", s.arm_planner_enabled);
+    v.field("rules", s.arm_planner.rules);
+    v.field("d_min", s.arm_planner.d_min);
+    v.field("attraction_gain", s.arm_planner.attraction_gain);
+    v.field("goal_radius", s.arm_planner.goal_radius);
+    v.field("repulsion_gain", s.arm_planner.repulsion_gain);
+    v.field("influence", s.arm_planner.influence);
+    v.field("max_force", s.arm_planner.max_force);
+  });
+  v.section("cooperative", [&] {
+    v.list("travel_pose", s.cooperative.travel_pose, 1, 32);
+    v.list("narrow_pose", s.cooperative.narrow_pose, 1, 32);
+    v.field("waist_correction", s.cooperative.waist_correction);
+    v.field("shoulder_correction", s.cooperative.shoulder_correction);
+    v.field("narrow_dv", s.cooperative.narrow_dv);
+    v.field("min_margin", s.cooperative.min_margin);
+    v.field("stability_model", s.cooperative.stability_model);
+  });
+  v.section("closed_loop", [&] {
+    auto& c = s.closed_loop;
+    v.field("arm_law", c.arm_law);
+    v.field("sample_rate", c.sample_rate);
+    v.field("rtol", c.rtol);
+    v.field("max_order", c.max_order);
+    v.field("velocity_ramp", c.velocity_ramp);
+    v.field("max_steps", c.max_steps);
+    v.field("max_jacobian_age", c.max_jacobian_age);
+    v.field("max_newton_iterations", c.max_newton_iterations);
+    v.field("record_interval", c.record_interval);
+    v.field("arm_max_speed", c.arm_max_speed);
+    v.field("arm_min_move_time", c.arm_min_move_time);
+    v.field("payload", c.payload);
+    v.field("nominal_model", c.nominal_model);
+    v.field("nominal_mass_scale", c.nominal_mass_scale);
+    v.list("task_pose", c.task_pose, 1, 32);
+    v.list("task_point", c.task_point, 3, 3);
+    v.field("seed", c.seed);
+    v.field("divergence_arm_error", c.divergence_arm_error);
+    v.field("divergence_speed_error", c.divergence_speed_error);
+    v.field("divergence_turn_error", c.divergence_turn_error);
+    v.field("sensor_timeout", c.sensor_timeout);
+    v.field("task_tolerance", c.task_tolerance);
+    v.field("task_timeout", c.task_timeout);
+  });
+  // The times are infinite (never) unless given; JSON writes infinity as null.
+  v.section("faults", [&] {
+    v.field("plant_nan_at", s.faults.plant_nan_at);
+    v.field("step_collapse_at", s.faults.step_collapse_at);
+    v.field("arm_voltage_reversed_at", s.faults.arm_voltage_reversed_at);
+    v.field("sonar_garbage_at", s.faults.sonar_garbage_at);
+  });
+}
+
+/// Reads a scenario file and validates it. Throws InputError naming the
+/// file, line and key.
 Scenario LoadScenario(const std::string& path);
+/// Reads a scenario file without Scenario::validate (the file's form is
+/// checked: keys, types, list lengths); for tools that vary one key.
+Scenario ReadScenario(const std::string& path);
 /// The planning scenario shipped with mobman (studies/scenarios/doorway.yaml).
 std::string DefaultScenarioPath();
 /// The Section 5 scenario of `mobman navigate` (studies/scenarios/section5.yaml).

@@ -845,83 +845,12 @@ void RunUub(const UubArgs& a) {
   const ResourceMeter meter;
   const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
 
-  nlohmann::ordered_json config = {
-      {"study", "uub"},
-      {"robot_urdf", robot.urdf_path},
-      {"actuation", robot.actuation_path},
-      {"config_file", a.config.empty() ? "(defaults)" : a.config},
-      {"nominal_model", nominal_source},
-      {"trials", c.trials},
-      {"seed", c.seed},
-      {"duration", c.duration},
-      {"transient", c.transient},
-      {"record_interval", c.record_interval},
-      {"baselines", c.baselines},
-      {"series_trials", c.series_trials},
-      {"plant",
-       {{"payload_min", c.payload_min},
-        {"payload_max", c.payload_max},
-        {"mismatch", c.mismatch},
-        {"disturbance", c.disturbance},
-        {"disturbance_frequency", {c.disturbance_frequency_min, c.disturbance_frequency_max}}}},
-      {"initial_error", {{"scale", c.initial_error_scale}, {"pilot", c.pilot_initial_error}}},
-      {"reference",
-       {{"start", c.reference_start},
-        {"goal", c.reference_goal},
-        {"move_time", c.move_time},
-        {"sine_amplitude", c.sine_amplitude},
-        {"sine_frequency", c.sine_frequency}}},
-      {"controller",
-       {{"kd", c.controller.kd},
-        {"lambda", c.controller.lambda},
-        {"kz", c.controller.kz},
-        {"z_max", c.controller.z_max},
-        {"nominal_feedforward", c.controller.nominal_feedforward},
-        {"sample_rate", c.sample_rate},
-        {"current",
-         {{"kp", c.controller.current.kp},
-          {"rho2", c.controller.current.rho2},
-          {"eps2", c.controller.current.eps2},
-          {"derivative_time_constant", c.controller.current.derivative_time_constant}}},
-        {"menn",
-         {{"hidden", c.controller.menn.hidden},
-          {"context_time_constant", c.controller.menn.context_time_constant},
-          {"gain_w", c.controller.menn.gain_w},
-          {"gain_v", c.controller.menn.gain_v},
-          {"e_modification", c.controller.menn.e_modification},
-          {"initial_v_scale", c.controller.menn.initial_v_scale}}}}},
-      {"integrator",
-       {{"rtol", c.rtol},
-        {"atol_q", c.atol_q},
-        {"atol_u", c.atol_u},
-        {"atol_z", c.atol_z},
-        {"atol_controller", c.atol_controller},
-        {"whole_robot_max_order", c.whole_robot_max_order},
-        {"max_jacobian_age", c.max_jacobian_age},
-        {"max_newton_iterations", c.max_newton_iterations}}},
-      {"bounds",
-       {{"pilot_trials", c.pilot_trials},
-        {"margin", c.margin},
-        {"epsilon_n", c.epsilon_n ? nlohmann::ordered_json(*c.epsilon_n) : "estimated"},
-        {"z_m", c.z_m ? nlohmann::ordered_json(*c.z_m) : "estimated"},
-        {"r_x", c.r_x ? nlohmann::ordered_json(*c.r_x) : "estimated"}}},
-      {"kd_sweep", {{"values", c.kd_sweep}, {"trials", c.kd_sweep_trials}}},
-      {"subsystems", c.subsystems},
-      {"platform",
-       {{"reference",
-         {{"times", c.platform_times},
-          {"v", c.platform_v},
-          {"omega", c.platform_omega},
-          {"ramp_time", c.platform_ramp_time}}},
-        {"disturbance", c.wheel_disturbance},
-        {"acceleration_filter_time_constant", c.acceleration_filter_time_constant},
-        {"controller",
-         {{"k_v", c.platform_controller.k_v},
-          {"k_omega", c.platform_controller.k_omega},
-          {"kz", c.platform_controller.kz},
-          {"z_max", c.platform_controller.z_max}}}}},
-      {"negative_controls",
-       {{"names", c.negative_controls}, {"trials", c.negative_control_trials}}}};
+  nlohmann::ordered_json config = {{"study", "uub"},
+                                   {"robot_urdf", robot.urdf_path},
+                                   {"actuation", robot.actuation_path},
+                                   {"config_file", a.config.empty() ? "(defaults)" : a.config}};
+  config.update(UubConfigJson(c));
+  config["nominal_model"] = nominal_source;
   WriteJson(dir + "/config.json", WithProvenance(config));
   if (!a.quiet) {
     std::cout << "mobman uub: " << c.trials << " trials of " << FormatNumber(c.duration)
@@ -1608,147 +1537,20 @@ UubConfig LoadUubConfig(const std::string& path) {
 static UubConfig LoadUubConfigUnguarded(const std::string& path) {
   const YamlConfig file("uub configuration", path);
   UubConfig c;
-  const YAML::Node& root = file.root();
-  file.CheckKeys(
-      root, "",
-      {"trials", "seed", "duration", "transient", "record_interval", "baselines", "series_trials",
-       "nominal_model", "plant", "initial_error", "reference", "controller", "integrator", "bounds",
-       "kd_sweep", "subsystems", "platform", "negative_controls"});
-  file.Read(root, "subsystems", &c.subsystems, "");
-  file.Read(root, "nominal_model", &c.nominal_model, "");
+  SchemaReader(file, file.root(), "").run([&](SchemaReader& r) { VisitUubConfig(r, c); });
+  // A nominal model file is relative to the configuration's directory.
   if (c.nominal_model != "robot" && c.nominal_model != "identified" && !c.nominal_model.empty() &&
       c.nominal_model[0] != '/') {
     const std::string base = std::filesystem::path(path).parent_path().string();
     c.nominal_model = (base.empty() ? std::string(".") : base) + "/" + c.nominal_model;
   }
-  if (YAML::Node pl = root["platform"]) {
-    file.CheckKeys(pl, "platform",
-                   {"reference", "disturbance", "controller", "acceleration_filter_time_constant"});
-    file.Read(pl, "acceleration_filter_time_constant", &c.acceleration_filter_time_constant,
-              "platform");
-    if (YAML::Node r = pl["reference"]) {
-      file.CheckKeys(r, "platform.reference", {"times", "v", "omega", "ramp_time"});
-      file.Read(r, "times", &c.platform_times, "platform.reference");
-      file.Read(r, "v", &c.platform_v, "platform.reference");
-      file.Read(r, "omega", &c.platform_omega, "platform.reference");
-      file.Read(r, "ramp_time", &c.platform_ramp_time, "platform.reference");
-    }
-    file.Read(pl, "disturbance", &c.wheel_disturbance, "platform");
-    if (YAML::Node k = pl["controller"]) {
-      file.CheckKeys(k, "platform.controller", {"k_v", "k_omega", "kz", "z_max"});
-      file.Read(k, "k_v", &c.platform_controller.k_v, "platform.controller");
-      file.Read(k, "k_omega", &c.platform_controller.k_omega, "platform.controller");
-      file.Read(k, "kz", &c.platform_controller.kz, "platform.controller");
-      file.Read(k, "z_max", &c.platform_controller.z_max, "platform.controller");
-    }
-  }
-  if (YAML::Node nc = root["negative_controls"]) {
-    file.CheckKeys(nc, "negative_controls", {"names", "trials"});
-    file.Read(nc, "names", &c.negative_controls, "negative_controls");
-    file.Read(nc, "trials", &c.negative_control_trials, "negative_controls");
-  }
-  file.Read(root, "trials", &c.trials, "");
-  file.Read(root, "seed", &c.seed, "");
-  file.Read(root, "duration", &c.duration, "");
-  file.Read(root, "transient", &c.transient, "");
-  file.Read(root, "record_interval", &c.record_interval, "");
-  file.Read(root, "baselines", &c.baselines, "");
-  file.Read(root, "series_trials", &c.series_trials, "");
-  if (YAML::Node p = root["plant"]) {
-    file.CheckKeys(
-        p, "plant",
-        {"payload_min", "payload_max", "mismatch", "disturbance", "disturbance_frequency"});
-    file.Read(p, "payload_min", &c.payload_min, "plant");
-    file.Read(p, "payload_max", &c.payload_max, "plant");
-    file.Read(p, "mismatch", &c.mismatch, "plant");
-    file.Read(p, "disturbance", &c.disturbance, "plant");
-    std::vector<double> f = {c.disturbance_frequency_min, c.disturbance_frequency_max};
-    file.Read(p, "disturbance_frequency", &f, "plant");
-    if (f.size() != 2)
-      throw InputError("uub configuration '" + path +
-                       "': plant.disturbance_frequency must be [min, max]");
-    c.disturbance_frequency_min = f[0];
-    c.disturbance_frequency_max = f[1];
-  }
-  if (YAML::Node e = root["initial_error"]) {
-    file.CheckKeys(e, "initial_error", {"scale", "pilot"});
-    file.Read(e, "scale", &c.initial_error_scale, "initial_error");
-    file.Read(e, "pilot", &c.pilot_initial_error, "initial_error");
-  }
-  if (YAML::Node r = root["reference"]) {
-    file.CheckKeys(r, "reference",
-                   {"start", "goal", "move_time", "sine_amplitude", "sine_frequency"});
-    file.Read(r, "start", &c.reference_start, "reference");
-    file.Read(r, "goal", &c.reference_goal, "reference");
-    file.Read(r, "move_time", &c.move_time, "reference");
-    file.Read(r, "sine_amplitude", &c.sine_amplitude, "reference");
-    file.Read(r, "sine_frequency", &c.sine_frequency, "reference");
-  }
-  if (YAML::Node k = root["controller"]) {
-    file.CheckKeys(
-        k, "controller",
-        {"kd", "lambda", "kz", "z_max", "nominal_feedforward", "sample_rate", "current", "menn"});
-    ArmControllerOptions& o = c.controller;
-    file.Read(k, "kd", &o.kd, "controller");
-    file.Read(k, "lambda", &o.lambda, "controller");
-    file.Read(k, "kz", &o.kz, "controller");
-    file.Read(k, "z_max", &o.z_max, "controller");
-    file.Read(k, "nominal_feedforward", &o.nominal_feedforward, "controller");
-    file.Read(k, "sample_rate", &c.sample_rate, "controller");
-    if (YAML::Node i = k["current"]) {
-      file.CheckKeys(i, "controller.current", {"kp", "rho2", "eps2", "derivative_time_constant"});
-      file.Read(i, "kp", &o.current.kp, "controller.current");
-      file.Read(i, "rho2", &o.current.rho2, "controller.current");
-      file.Read(i, "eps2", &o.current.eps2, "controller.current");
-      file.Read(i, "derivative_time_constant", &o.current.derivative_time_constant,
-                "controller.current");
-    }
-    if (YAML::Node m = k["menn"]) {
-      file.CheckKeys(m, "controller.menn",
-                     {"hidden", "context_time_constant", "gain_w", "gain_v", "e_modification",
-                      "initial_v_scale"});
-      file.Read(m, "hidden", &o.menn.hidden, "controller.menn");
-      file.Read(m, "context_time_constant", &o.menn.context_time_constant, "controller.menn");
-      file.Read(m, "gain_w", &o.menn.gain_w, "controller.menn");
-      file.Read(m, "gain_v", &o.menn.gain_v, "controller.menn");
-      file.Read(m, "e_modification", &o.menn.e_modification, "controller.menn");
-      file.Read(m, "initial_v_scale", &o.menn.initial_v_scale, "controller.menn");
-    }
-  }
-  if (YAML::Node i = root["integrator"]) {
-    file.CheckKeys(i, "integrator",
-                   {"rtol", "atol_q", "atol_u", "atol_z", "atol_controller",
-                    "whole_robot_max_order", "max_jacobian_age", "max_newton_iterations"});
-    file.Read(i, "whole_robot_max_order", &c.whole_robot_max_order, "integrator");
-    file.Read(i, "max_jacobian_age", &c.max_jacobian_age, "integrator");
-    file.Read(i, "max_newton_iterations", &c.max_newton_iterations, "integrator");
-    file.Read(i, "rtol", &c.rtol, "integrator");
-    file.Read(i, "atol_q", &c.atol_q, "integrator");
-    file.Read(i, "atol_u", &c.atol_u, "integrator");
-    file.Read(i, "atol_z", &c.atol_z, "integrator");
-    file.Read(i, "atol_controller", &c.atol_controller, "integrator");
-  }
-  if (YAML::Node b = root["bounds"]) {
-    file.CheckKeys(b, "bounds", {"pilot_trials", "margin", "epsilon_n", "z_m", "r_x"});
-    file.Read(b, "pilot_trials", &c.pilot_trials, "bounds");
-    file.Read(b, "margin", &c.margin, "bounds");
-    for (const char* key : {"epsilon_n", "z_m", "r_x"}) {
-      if (!b[key] || b[key].IsNull()) continue;
-      if (b[key].IsScalar() && b[key].as<std::string>() == "estimate") continue;
-      double v = 0.0;
-      file.Read(b, key, &v, "bounds");
-      std::optional<double>& slot = std::string(key) == "epsilon_n" ? c.epsilon_n
-                                    : std::string(key) == "z_m"     ? c.z_m
-                                                                    : c.r_x;
-      slot = v;
-    }
-  }
-  if (YAML::Node s = root["kd_sweep"]) {
-    file.CheckKeys(s, "kd_sweep", {"values", "trials"});
-    file.Read(s, "values", &c.kd_sweep, "kd_sweep");
-    file.Read(s, "trials", &c.kd_sweep_trials, "kd_sweep");
-  }
   return c;
+}
+
+nlohmann::ordered_json UubConfigJson(const UubConfig& c) {
+  SchemaJson j;
+  VisitUubConfig(j, c);
+  return j.json();
 }
 
 void RegisterUub(CLI::App& app) {

@@ -3,6 +3,7 @@
 #ifndef MOBMAN_STUDIES_UUB_H_
 #define MOBMAN_STUDIES_UUB_H_
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -84,6 +85,107 @@ struct UubConfig {
   /// Throws InputError naming the field, its value and the bound.
   void Validate() const;
 };
+
+/// The schema of UubConfig (yaml_config.h), in the order of
+/// studies/configs/uub.yaml: the reader, the unknown-key check, the
+/// config.json echo and the defaults test all use it.
+template <class Visitor, class Config>
+void VisitUubConfig(Visitor& v, Config& c) {
+  v.field("trials", c.trials);
+  v.field("seed", c.seed);
+  v.field("duration", c.duration);
+  v.field("transient", c.transient);
+  v.field("record_interval", c.record_interval);
+  v.field("baselines", c.baselines);
+  v.field("series_trials", c.series_trials);
+  v.field("nominal_model", c.nominal_model);
+  v.section("plant", [&] {
+    v.field("payload_min", c.payload_min);
+    v.field("payload_max", c.payload_max);
+    v.field("mismatch", c.mismatch);
+    v.field("disturbance", c.disturbance);
+    v.range("disturbance_frequency", c.disturbance_frequency_min, c.disturbance_frequency_max);
+  });
+  v.section("initial_error", [&] {
+    v.field("scale", c.initial_error_scale);
+    v.field("pilot", c.pilot_initial_error);
+  });
+  v.section("reference", [&] {
+    v.field("start", c.reference_start);
+    v.field("goal", c.reference_goal);
+    v.field("move_time", c.move_time);
+    v.field("sine_amplitude", c.sine_amplitude);
+    v.field("sine_frequency", c.sine_frequency);
+  });
+  v.section("controller", [&] {
+    auto& o = c.controller;
+    v.field("kd", o.kd);
+    v.field("lambda", o.lambda);
+    v.field("kz", o.kz);
+    v.field("z_max", o.z_max);
+    v.field("nominal_feedforward", o.nominal_feedforward);
+    v.field("sample_rate", c.sample_rate);
+    v.section("current", [&] {
+      v.field("kp", o.current.kp);
+      v.field("rho2", o.current.rho2);
+      v.field("eps2", o.current.eps2);
+      v.field("derivative_time_constant", o.current.derivative_time_constant);
+    });
+    v.section("menn", [&] {
+      v.field("hidden", o.menn.hidden);
+      v.field("context_time_constant", o.menn.context_time_constant);
+      v.field("gain_w", o.menn.gain_w);
+      v.field("gain_v", o.menn.gain_v);
+      v.field("e_modification", o.menn.e_modification);
+      v.field("initial_v_scale", o.menn.initial_v_scale);
+    });
+  });
+  v.section("integrator", [&] {
+    v.field("rtol", c.rtol);
+    v.field("atol_q", c.atol_q);
+    v.field("atol_u", c.atol_u);
+    v.field("atol_z", c.atol_z);
+    v.field("atol_controller", c.atol_controller);
+    v.field("whole_robot_max_order", c.whole_robot_max_order);
+    v.field("max_jacobian_age", c.max_jacobian_age);
+    v.field("max_newton_iterations", c.max_newton_iterations);
+  });
+  v.section("bounds", [&] {
+    v.field("pilot_trials", c.pilot_trials);
+    v.field("margin", c.margin);
+    v.field("epsilon_n", c.epsilon_n);
+    v.field("z_m", c.z_m);
+    v.field("r_x", c.r_x);
+  });
+  v.section("kd_sweep", [&] {
+    v.field("values", c.kd_sweep);
+    v.field("trials", c.kd_sweep_trials);
+  });
+  v.field("subsystems", c.subsystems);
+  v.section("platform", [&] {
+    v.section("reference", [&] {
+      v.field("times", c.platform_times);
+      v.field("v", c.platform_v);
+      v.field("omega", c.platform_omega);
+      v.field("ramp_time", c.platform_ramp_time);
+    });
+    v.field("disturbance", c.wheel_disturbance);
+    v.field("acceleration_filter_time_constant", c.acceleration_filter_time_constant);
+    v.section("controller", [&] {
+      v.field("k_v", c.platform_controller.k_v);
+      v.field("k_omega", c.platform_controller.k_omega);
+      v.field("kz", c.platform_controller.kz);
+      v.field("z_max", c.platform_controller.z_max);
+    });
+  });
+  v.section("negative_controls", [&] {
+    v.field("names", c.negative_controls);
+    v.field("trials", c.negative_control_trials);
+  });
+}
+
+/// The configuration as config.json echoes it (every key of the schema).
+nlohmann::ordered_json UubConfigJson(const UubConfig& c);
 
 /// Reads a configuration file (keys as in studies/configs/uub.yaml; missing
 /// keys keep their defaults). Throws InputError naming the file, the line

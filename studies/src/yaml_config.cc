@@ -39,4 +39,25 @@ void YamlConfig::CheckKeys(const YAML::Node& n, const std::string& where,
   }
 }
 
+std::vector<double> YamlConfig::Numbers(const YAML::Node& n, const std::string& where,
+                                        size_t min_size, size_t max_size) const {
+  std::vector<double> v;
+  if (n.IsSequence()) {
+    try {
+      v = n.as<std::vector<double>>();
+    } catch (const YAML::Exception&) {
+      v.clear();
+    }
+  }
+  if (v.size() < min_size || v.size() > max_size) {
+    throw InputError(prefix() + ", line " + std::to_string(n.Mark().line + 1) + ": " + where +
+                     " must be a list of " +
+                     (min_size == max_size
+                          ? std::to_string(min_size)
+                          : std::to_string(min_size) + " to " + std::to_string(max_size)) +
+                     " numbers");
+  }
+  return v;
+}
+
 }  // namespace mobman

@@ -6,7 +6,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <string>
 #include <utility>
@@ -53,79 +55,150 @@ class YamlConfig {
     }
   }
 
- private:
+  /// The list of min_size to max_size numbers n must be; throws naming
+  /// where (a dotted key) and the line otherwise.
+  std::vector<double> Numbers(const YAML::Node& n, const std::string& where, size_t min_size,
+                              size_t max_size) const;
+  /// "<kind> '<path>'", how messages name the file.
   std::string prefix() const { return kind_ + " '" + path_ + "'"; }
+
+ private:
   std::string kind_, path_;
   YAML::Node root_;
 };
 
-// A configuration schema is one function template that names every section
-// and field of an options struct, in the file's order:
+// A configuration schema is one function template that names every field
+// and section of an options struct, in the file's order:
 //   template <class V, class C> void VisitX(V& v, C& c) {
+//     v.field("trials", c.trials);                 // a key of the file's root
 //     v.section("run", [&] { v.field("duration", c.duration); ... });
 //   }
-// and each use of the schema is a visitor: SchemaReader reads a YAML file
-// into the struct (with the unknown-key check), SchemaJson echoes it
-// (config.json), SchemaKeys lists its keys (tests).
+// Sections nest (a section's body may open sections). Some keys need more
+// than a value: v.range(key, lo, hi) is a key whose value is the list
+// [lo, hi]; v.list(key, values, min, max) a list of min to max numbers
+// (a std::vector<double> or an Eigen::VectorXd); a std::optional<double>
+// field is absent, null or the word "estimate" for "no value" (echoed as
+// "estimated"); v.external(key) is a key the caller reads and echoes itself
+// (data such as a world's obstacles): the schema owns its name, so the
+// unknown-key check knows it, and the echo keeps its place (null until the
+// caller fills it).
+// Each use of the schema is a visitor: SchemaReader reads a YAML file into
+// the struct (with the unknown-key check), SchemaJson echoes it
+// (config.json), SchemaKeys lists its keys (the defaults tests).
 
-/// Reads the sections of `node` into the struct: each section's keys are
-/// checked against the schema first (an unknown key is an InputError naming
-/// where it is), then every field present is read.
+/// Reads `node` into the struct: the keys of every mapping are checked
+/// against the schema first (an unknown key is an InputError naming where it
+/// is), then every field present is read.
 class SchemaReader {
  public:
   /// `where` names `node` in messages ("" for the file's root).
   SchemaReader(const YamlConfig& file, const YAML::Node& node, std::string where)
-      : file_(file), node_(node), where_(std::move(where)) {}
-  /// Runs the schema twice: the section names for the check, then the read.
+      : file_(file), where_(std::move(where)) {
+    current_.reset(node);
+  }
+  /// Reads the mapping the reader was made with: visit(reader) runs the schema.
   template <class Visit>
   void run(Visit&& visit) {
-    std::set<std::string> sections;
-    mode_ = kSections;
-    names_ = &sections;
-    visit(*this);
-    file_.CheckKeys(node_, where_, sections);
-    mode_ = kRead;
-    visit(*this);
+    Scope([&] { visit(*this); });
   }
-  /// A section of the schema.
+  /// A section of the schema: a mapping under `name`.
   template <class Body>
   void section(const char* name, Body&& body) {
-    if (mode_ == kSections) {
+    if (names_) {
       names_->insert(name);
       return;
     }
-    const YAML::Node n = node_[name];
+    const YAML::Node n = current_[name];
     if (!n) return;
-    const std::string where = where_.empty() ? std::string(name) : where_ + "." + name;
-    std::set<std::string> keys;
-    mode_ = kFields;
-    names_ = &keys;
-    body();
-    file_.CheckKeys(n, where, keys);
-    mode_ = kRead;
-    current_ = n;
-    current_where_ = where;
-    body();
+    // reset, not assignment: assigning a yaml-cpp node that refers into a
+    // tree rebinds that part of the tree.
+    YAML::Node parent;
+    parent.reset(current_);
+    const std::string parent_where = where_;
+    current_.reset(n);
+    where_ = where_.empty() ? std::string(name) : where_ + "." + name;
+    Scope(body);
+    current_.reset(parent);
+    where_ = parent_where;
   }
-  /// A field of the current section.
+  /// A field of the current section (or of the root).
   template <class T>
   void field(const char* key, T& out) {
-    if (mode_ == kFields) {
+    if (names_) {
       names_->insert(key);
-    } else if (mode_ == kRead) {
-      file_.Read(current_, key, &out, current_where_);
+    } else {
+      file_.Read(current_, key, &out, where_);
     }
+  }
+  /// A field that may be left to the study ("estimate", null or absent).
+  void field(const char* key, std::optional<double>& out) {
+    if (names_) {
+      names_->insert(key);
+      return;
+    }
+    const YAML::Node n = current_[key];
+    if (!n || n.IsNull()) return;
+    if (n.IsScalar() && n.as<std::string>() == "estimate") {
+      out.reset();
+      return;
+    }
+    double v = 0.0;
+    file_.Read(current_, key, &v, where_);
+    out = v;
+  }
+  /// A key whose value is the list [lo, hi].
+  void range(const char* key, double& lo, double& hi) {
+    if (names_) {
+      names_->insert(key);
+      return;
+    }
+    std::vector<double> v = {lo, hi};
+    file_.Read(current_, key, &v, where_);
+    if (v.size() != 2)
+      throw InputError(file_.prefix() + ", line " + std::to_string(current_[key].Mark().line + 1) +
+                       ": " + (where_.empty() ? std::string(key) : where_ + "." + key) +
+                       " must be [min, max]");
+    lo = v[0];
+    hi = v[1];
+  }
+  /// A key whose value is a list of min_size to max_size numbers.
+  void list(const char* key, std::vector<double>& out, size_t min_size, size_t max_size) {
+    if (names_) {
+      names_->insert(key);
+      return;
+    }
+    const YAML::Node n = current_[key];
+    if (!n) return;
+    const std::vector<double> v = file_.Numbers(
+        n, where_.empty() ? std::string(key) : where_ + "." + key, min_size, max_size);
+    out = v;
+  }
+  /// The same into an Eigen vector.
+  void list(const char* key, Eigen::VectorXd& out, size_t min_size, size_t max_size) {
+    std::vector<double> v(out.data(), out.data() + out.size());
+    list(key, v, min_size, max_size);
+    if (!names_) out = Eigen::Map<const Eigen::VectorXd>(v.data(), Eigen::Index(v.size()));
+  }
+  /// A key the caller reads itself.
+  void external(const char* key) {
+    if (names_) names_->insert(key);
   }
 
  private:
-  enum Mode { kSections, kFields, kRead };
+  // Checks the current mapping's keys, then reads it.
+  template <class Body>
+  void Scope(Body&& body) {
+    std::set<std::string> keys;
+    names_ = &keys;
+    body();
+    names_ = nullptr;
+    file_.CheckKeys(current_, where_, keys);
+    body();
+  }
   const YamlConfig& file_;
-  YAML::Node node_;
-  std::string where_;
-  Mode mode_ = kRead;
-  std::set<std::string>* names_ = nullptr;
   YAML::Node current_;
-  std::string current_where_;
+  std::string where_;
+  std::set<std::string>* names_ = nullptr;  ///< non-null while collecting keys
 };
 
 /// The struct as JSON, one object per section, the keys in the schema's order.
@@ -134,42 +207,69 @@ class SchemaJson {
   /// A section of the schema.
   template <class Body>
   void section(const char* name, Body&& body) {
+    nlohmann::ordered_json parent = std::move(current_);
     current_ = nlohmann::ordered_json::object();
     body();
-    out_[name] = current_;
+    parent[name] = std::move(current_);
+    current_ = std::move(parent);
   }
-  /// A field of the current section.
+  /// A field of the current section (or of the root).
   template <class T>
   void field(const char* key, const T& value) {
     current_[key] = value;
   }
+  /// A field that may be left to the study.
+  void field(const char* key, const std::optional<double>& value) {
+    current_[key] = value ? nlohmann::ordered_json(*value) : nlohmann::ordered_json("estimated");
+  }
+  /// A key whose value is the list [lo, hi].
+  void range(const char* key, double lo, double hi) { current_[key] = {lo, hi}; }
+  /// A list of numbers.
+  void list(const char* key, const std::vector<double>& v, size_t, size_t) { current_[key] = v; }
+  /// A list of numbers held in an Eigen vector.
+  void list(const char* key, const Eigen::VectorXd& v, size_t, size_t) {
+    current_[key] = std::vector<double>(v.data(), v.data() + v.size());
+  }
+  /// A key the caller echoes itself: null keeps its place.
+  void external(const char* key) { current_[key] = nullptr; }
   /// What was visited.
-  const nlohmann::ordered_json& json() const { return out_; }
+  const nlohmann::ordered_json& json() const { return current_; }
 
  private:
-  nlohmann::ordered_json out_ = nlohmann::ordered_json::object();
-  nlohmann::ordered_json current_;
+  nlohmann::ordered_json current_ = nlohmann::ordered_json::object();
 };
 
-/// Every key of the schema as "section.key", in its order.
+/// Every key of the schema as "section.key" ("a.b.key" in nested
+/// sections, "key" at the root), in its order.
 class SchemaKeys {
  public:
   /// A section of the schema.
   template <class Body>
   void section(const char* name, Body&& body) {
-    section_ = name;
+    const std::string parent = prefix_;
+    prefix_ += std::string(name) + ".";
     body();
+    prefix_ = parent;
   }
-  /// A field of the current section.
+  /// A field of the current section (or of the root).
   template <class T>
   void field(const char* key, const T&) {
-    keys_.push_back(section_ + "." + key);
+    keys_.push_back(prefix_ + key);
   }
+  /// A key whose value is the list [lo, hi].
+  void range(const char* key, double, double) { keys_.push_back(prefix_ + key); }
+  /// A list of numbers.
+  template <class T>
+  void list(const char* key, const T&, size_t, size_t) {
+    keys_.push_back(prefix_ + key);
+  }
+  /// A key the caller reads itself.
+  void external(const char* key) { keys_.push_back(prefix_ + key); }
   /// What was visited.
   const std::vector<std::string>& keys() const { return keys_; }
 
  private:
-  std::string section_;
+  std::string prefix_;
   std::vector<std::string> keys_;
 };
 

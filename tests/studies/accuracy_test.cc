@@ -21,31 +21,6 @@ std::string ConfigError(const std::string& yaml) {
   return testing::ConfigErrorOf(LoadAccuracyConfig, yaml);
 }
 
-TEST(AccuracyConfig, ShippedFileEqualsStructDefaults) {
-  const AccuracyConfig file = LoadAccuracyConfig(testing::DataDir() + "/configs/accuracy.yaml");
-  const AccuracyConfig def;
-  EXPECT_EQ(file.duration, def.duration);
-  EXPECT_EQ(file.sample_interval, def.sample_interval);
-  EXPECT_EQ(file.q0, def.q0);
-  EXPECT_EQ(file.arm_goal, def.arm_goal);
-  EXPECT_EQ(file.kp, def.kp);
-  EXPECT_EQ(file.kd, def.kd);
-  EXPECT_EQ(file.wheel_right_volts, def.wheel_right_volts);
-  EXPECT_EQ(file.wheel_left_volts, def.wheel_left_volts);
-  EXPECT_EQ(file.payload, def.payload);
-  EXPECT_EQ(file.reference_rtol, def.reference_rtol);
-  EXPECT_EQ(file.adaptive, def.adaptive);
-  EXPECT_EQ(file.tolerances, def.tolerances);
-  EXPECT_EQ(file.fixed, def.fixed);
-  EXPECT_EQ(file.steps, def.steps);
-  EXPECT_EQ(file.max_steps, def.max_steps);
-  EXPECT_EQ(file.l_values, def.l_values);
-  EXPECT_EQ(file.l_duration, def.l_duration);
-  EXPECT_EQ(file.l_rtol, def.l_rtol);
-  EXPECT_EQ(file.l_integrators, def.l_integrators);
-  EXPECT_EQ(file.l_rk4_step, def.l_rk4_step);
-}
-
 TEST(AccuracyConfig, BadValuesNameTheField) {
   EXPECT_THAT(ConfigError("sweep:\n  tolerances: [1.0e-4, -1]\n"),
               HasSubstr("accuracy.sweep.tolerances = -1, must be > 0 and < 1"));

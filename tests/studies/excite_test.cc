@@ -24,37 +24,6 @@ const char* kShortRun =
     "excitation: {base_frequency: 0.25, evaluations: 100}\n"
     "run: {duration: 8.0, ramp_time: 1.0, rate: 500}\n";
 
-// The shipped configuration file is the built-in defaults, field for field,
-// and names every key of the schema, in its order: both through the one
-// schema (VisitExciteConfig), with no list of fields written here.
-TEST(ExciteConfig, TheShippedFileIsTheDefaultsAndNamesEveryKeyOfTheSchema) {
-  const std::string path = testing::DataDir() + "/configs/excite.yaml";
-  EXPECT_EQ(ExciteConfigJson(LoadExciteConfig(path)), ExciteConfigJson(ExciteConfig{}));
-  SchemaKeys schema;
-  const ExciteConfig defaults;
-  VisitExciteConfig(schema, defaults);
-  std::vector<std::string> in_file;
-  for (const auto& section : YAML::LoadFile(path)) {
-    for (const auto& key : section.second)
-      in_file.push_back(section.first.as<std::string>() + "." + key.first.as<std::string>());
-  }
-  EXPECT_EQ(in_file, schema.keys());
-  EXPECT_EQ(schema.keys().size(), 17u);  // the struct's fields, each once
-  // Not vacuous: one changed field shows in the echo.
-  ExciteConfig changed;
-  changed.sensor_seed += 1;
-  EXPECT_NE(ExciteConfigJson(changed), ExciteConfigJson(defaults));
-  // The reader's unknown-key check comes from the same schema.
-  testing::TempDir dir;
-  testing::WriteText(dir.file("bad.yaml"), "run: {duration: 8.0, ramptime: 1.0}\n");
-  try {
-    LoadExciteConfig(dir.file("bad.yaml"));
-    ADD_FAILURE() << "an unknown key was accepted";
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("ramptime"));
-  }
-}
-
 TEST(ExciteCommand, WritesALogWhoseIdentificationFindsTheTruth) {
   testing::TempDir dir;
   testing::WriteText(dir.file("excite.yaml"), kShortRun);

@@ -120,20 +120,5 @@ TEST(PlanCommand, BadScenariosAreOneLine) {
       HasSubstr("run.planner = 'astar', expected fuzzy-band or dwa"));
 }
 
-TEST(Scenario, FileDefaultsMatchTheStructs) {
-  // Keys left out of a scenario take the structs' defaults.
-  testing::TempDir dir;
-  testing::WriteText(dir.file("min.yaml"),
-                     "world:\n  bounds: [0, 0, 4, 4]\nquery:\n  start: [1, 1, 0]\n"
-                     "  goal: [3, 3, 0]\n");
-  const Scenario s = LoadScenario(dir.file("min.yaml"));
-  EXPECT_EQ(s.roadmap.nodes, RoadmapOptions{}.nodes);
-  EXPECT_EQ(s.roadmap.clearance, RoadmapOptions{}.clearance);
-  EXPECT_EQ(s.sonar.count, UltrasonicOptions{}.count);
-  EXPECT_EQ(s.band.approach_distance, FuzzyBandOptions{}.approach_distance);
-  EXPECT_EQ(s.navigator.pass_radius, NavigatorOptions{}.pass_radius);
-  EXPECT_EQ(s.planner, "fuzzy-band");
-}
-
 }  // namespace
 }  // namespace mobman
