@@ -34,6 +34,7 @@
 #include "paper_checks.h"
 #include "provenance.h"
 #include "scenario.h"
+#include "uub.h"
 
 namespace py = pybind11;
 
@@ -44,6 +45,28 @@ namespace {
 // values (nlohmann writes doubles that read back to the same bits).
 py::object ToPython(const nlohmann::ordered_json& j) {
   return py::module_::import("json").attr("loads")(j.dump());
+}
+
+// A table as a dict: "columns" (the names in order) and each column, the
+// text ones as lists of str, the numeric ones as numpy arrays (NaN where
+// the CSV has nan).
+py::dict TableDict(const CsvTable& t) {
+  py::dict d;
+  d["columns"] = t.columns;
+  const size_t n_text = t.rows() ? t.text[0].size() : 0;
+  for (size_t k = 0; k < t.columns.size(); ++k) {
+    if (k < n_text) {
+      std::vector<std::string> cells;
+      for (const auto& row : t.text) cells.push_back(row[k]);
+      d[py::str(t.columns[k])] = cells;
+    } else {
+      py::array_t<double> cells(static_cast<py::ssize_t>(t.rows()));
+      auto w = cells.mutable_unchecked<1>();
+      for (size_t i = 0; i < t.rows(); ++i) w(i) = t.values[i][k - n_text];
+      d[py::str(t.columns[k])] = cells;
+    }
+  }
+  return d;
 }
 
 RobotFiles Files(const std::optional<std::string>& robot,
@@ -562,6 +585,41 @@ PYBIND11_MODULE(mobman, m) {
           },
           py::arg("start"), py::arg("goal"),
           "The shortest route from start to goal through the roadmap ([x, y, theta] each).");
+
+  m.def(
+      "run_uub",
+      [](std::optional<std::string> config, int trials, int jobs, std::optional<std::string> robot,
+         std::optional<std::string> actuation) {
+        UubConfig c = config ? LoadUubConfig(*config) : UubConfig{};
+        if (trials >= 0) c.trials = trials;
+        c.Validate();
+        const RobotDescription rd = LoadRobot(robot, actuation);
+        const NominalArmModel nominal = LoadUubNominalModel(c, rd);
+        UubRunOptions o;
+        o.jobs = jobs;
+        UubResult r;
+        {
+          py::gil_scoped_release release;
+          r = RunUub(c, rd, nominal, o);
+        }
+        py::dict d;
+        d["verdict"] = ToString(r.theorem.verdict);
+        d["failed"] = r.failed();
+        d["summary"] = ToPython(r.summary);
+        d["bounds"] = ToPython(r.bounds_json);
+        d["trials"] = TableDict(r.trials);
+        d["negative_controls"] = TableDict(r.negative_controls_table);
+        d["series"] = TableDict(r.series);
+        d["kd_sweep"] = TableDict(r.kd_sweep);
+        d["config"] = ToPython(UubConfigJson(c));
+        return d;
+      },
+      py::arg("config") = py::none(), py::arg("trials") = -1, py::arg("jobs") = 1,
+      py::arg("robot") = py::none(), py::arg("actuation") = py::none(),
+      "The UUB study of `mobman uub` without files: verdict (the theorem's, from its premises), "
+      "failed (the program's exit status 1), summary (summary.json's keys but plots), bounds "
+      "(bounds.json), the tables trials, negative_controls, series and kd_sweep (each column "
+      "a list of str or a numpy array) and the resolved config.");
 
   m.def(
       "run_navigation",

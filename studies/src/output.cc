@@ -225,6 +225,21 @@ void CsvWriter::rowText(const std::vector<std::string>& text, const std::vector<
   file_.check();
 }
 
+void CsvTable::rowText(const std::vector<std::string>& t, const std::vector<double>& v) {
+  if (t.size() + v.size() != columns.size()) {
+    throw std::logic_error("CsvTable::rowText: " + std::to_string(t.size() + v.size()) +
+                           " values for " + std::to_string(columns.size()) + " columns");
+  }
+  text.push_back(t);
+  values.push_back(v);
+}
+
+void WriteCsv(const std::string& path, const CsvTable& table) {
+  CsvWriter csv(path, table.columns);
+  for (size_t i = 0; i < table.rows(); ++i) csv.rowText(table.text[i], table.values[i]);
+  csv.commit();
+}
+
 int RunProgram(const std::vector<std::string>& argv, const std::string& log, std::string* error) {
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));

@@ -64,17 +64,37 @@ std::string CsvQuoted(const std::string& text);
 /// double round-trips. Column names and text cells are written by CsvField.
 class CsvWriter {
  public:
+  /// Opens path's temporary file and writes the header.
   CsvWriter(const std::string& path, const std::vector<std::string>& columns);
+  /// A row of numbers (17 significant digits); throws std::logic_error if
+  /// it has the wrong width.
   void row(const std::vector<double>& values);
   /// A row whose first columns are text (quoted where CsvField must).
   void rowText(const std::vector<std::string>& text, const std::vector<double>& values);
-  void commit() { file_.commit(); }
-  size_t columns() const { return n_; }
+  void commit() { file_.commit(); }      ///< renames the file into place
+  size_t columns() const { return n_; }  ///< the header's width
 
  private:
   AtomicFile file_;
   size_t n_;
 };
+
+/// A CSV table in memory (what a study's Run function returns): the
+/// columns, and rows whose first cells may be text. WriteCsv writes it as
+/// CsvWriter does.
+struct CsvTable {
+  std::vector<std::string> columns;            ///< the header
+  std::vector<std::vector<std::string>> text;  ///< per row, its leading text cells
+  std::vector<std::vector<double>> values;     ///< per row, its numbers
+  /// A row of numbers; throws std::logic_error if it has the wrong width.
+  void row(const std::vector<double>& v) { rowText({}, v); }
+  /// A row whose first cells are text.
+  void rowText(const std::vector<std::string>& t, const std::vector<double>& v);
+  size_t rows() const { return values.size(); }  ///< the number of rows
+};
+
+/// Writes the table to path (atomically, as CsvWriter).
+void WriteCsv(const std::string& path, const CsvTable& table);
 
 /// Runs the program argv[0] with the arguments argv[1..] (posix_spawn, no
 /// shell: no argument is ever interpreted) and waits for it. Its output goes

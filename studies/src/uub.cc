@@ -187,7 +187,10 @@ struct TightMeasure {
 };
 
 struct RunResult {
-  std::string status = "ok";  // "ok" or "failed: ..."
+  bool ok = true;       // the run reached its end
+  std::string failure;  // why not (the integrator's or the recorder's message)
+  // At the file boundary: "ok" or "failed: <why>".
+  std::string status() const { return ok ? "ok" : "failed: " + failure; }
   double payload = 0.0, mismatch = 0.0, disturbance = 0.0;
   double initial_error = 0.0;
   double ultimate_error = kNaN, entered_at = kNaN;
@@ -346,7 +349,8 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
     const double nev = mobile ? smp.platform.e_v.norm() : 0.0;
     for (double v : {na, ne, o.weight_norm, nev}) {
       if (!std::isfinite(v)) {
-        res.status = "failed: measured signal not finite at t = " + FormatNumber(smp.t) + " s";
+        res.ok = false;
+        res.failure = "measured signal not finite at t = " + FormatNumber(smp.t) + " s";
         return false;
       }
     }
@@ -439,7 +443,10 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
     return true;
   });
   res.platform_rate = platform_rate;
-  if (!summary.ok) res.status = "failed: " + summary.message;
+  if (!summary.ok) {
+    res.ok = false;
+    res.failure = summary.message;
+  }
   if (lambda_max > 0) res.inertia_condition = std::sqrt(lambda_max / lambda_min);
   if (count > 0) {
     res.rms_error = std::sqrt(sum_e2 / count);
@@ -448,7 +455,7 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
   }
   // Entered the bound after the last sample outside it; never if the last
   // sample is outside or the run stopped early.
-  const bool complete = res.status == "ok";
+  const bool complete = res.ok;
   if (complete) {
     if (last_violation < 0) {
       res.entered_at = 0.0;
@@ -472,7 +479,7 @@ RunResult RunOne(const RunSpec& spec, const UubConfig& c, const RobotDescription
 // Runs the specs on `jobs` threads; results in spec order.
 std::vector<RunResult> RunAll(const std::vector<RunSpec>& specs, const UubConfig& c,
                               const RobotDescription& robot, const NominalArmModel& nominal,
-                              int jobs, bool quiet, const std::string& phase) {
+                              const UubRunOptions& o, const std::string& phase) {
   std::vector<RunResult> results(specs.size());
   std::atomic<size_t> next{0};
   std::mutex io;
@@ -484,24 +491,25 @@ std::vector<RunResult> RunAll(const std::vector<RunSpec>& specs, const UubConfig
       try {
         results[i] = RunOne(sp, c, robot, nominal, series);
       } catch (const std::exception& e) {
-        results[i].status = std::string("failed: ") + e.what();
+        results[i].ok = false;
+        results[i].failure = e.what();
       }
-      if (!quiet) {
-        std::lock_guard<std::mutex> lock(io);
+      if (o.progress) {
         const RunResult& r = results[i];
-        std::cout << "  [" << phase << " " << i + 1 << "/" << specs.size() << "] "
-                  << KindName(sp.kind) << " " << sp.index << " " << ArmLawName(sp.law) << " K_D "
-                  << FormatNumber(sp.kd)
-                  << (sp.plantform == Plantform::kMobile ? " (whole robot)" : "")
-                  << (sp.negative_control.empty() ? "" : " " + sp.negative_control)
-                  << ": ultimate |a| " << FormatNumber(r.ultimate_error) << ", rms |e| "
-                  << FormatNumber(r.rms_error) << ", " << FormatNumber(r.wall_s) << " s"
-                  << (r.status == "ok" ? "" : "  " + r.status) << std::endl;
+        std::ostringstream line;
+        line << "  [" << phase << " " << i + 1 << "/" << specs.size() << "] " << KindName(sp.kind)
+             << " " << sp.index << " " << ArmLawName(sp.law) << " K_D " << FormatNumber(sp.kd)
+             << (sp.plantform == Plantform::kMobile ? " (whole robot)" : "")
+             << (sp.negative_control.empty() ? "" : " " + sp.negative_control) << ": ultimate |a| "
+             << FormatNumber(r.ultimate_error) << ", rms |e| " << FormatNumber(r.rms_error) << ", "
+             << FormatNumber(r.wall_s) << " s" << (r.ok ? "" : "  " + r.status());
+        std::lock_guard<std::mutex> lock(io);
+        o.progress(line.str());
       }
     }
   };
   std::vector<std::thread> threads;
-  for (int k = 0; k < std::max(1, jobs); ++k) threads.emplace_back(worker);
+  for (int k = 0; k < std::max(1, o.jobs); ++k) threads.emplace_back(worker);
   for (std::thread& t : threads) t.join();
   return results;
 }
@@ -554,8 +562,8 @@ Estimate EstimateConstants(const UubConfig& c, const std::vector<RunResult>& pil
   double a_max = 0.0, kappa = 1.0;
   Eigen::MatrixXd v0;
   for (const RunResult& p : pilots) {
-    if (p.status != "ok") {
-      est.pilot_failures.push_back(p.status);
+    if (!p.ok) {
+      est.pilot_failures.push_back(p.status());
       continue;
     }
     a_max = std::max(a_max, p.a_max);
@@ -724,7 +732,7 @@ TightSubsystem EvaluateTight(const std::string& name, const std::vector<RunResul
   };
   double w_pilots = 0.0;
   for (const RunResult& p : pilots) {
-    if (p.status != "ok") continue;
+    if (!p.ok) continue;
     ++t.pilots_completed;
     w_pilots = std::max(w_pilots, measure(p).w_sup);
   }
@@ -734,7 +742,7 @@ TightSubsystem EvaluateTight(const std::string& name, const std::vector<RunResul
   std::vector<UubTrialOutcome> outcomes;
   for (const RunResult& r : trials) {
     const TightMeasure& m = measure(r);
-    const bool ok = r.status == "ok" && std::isfinite(m.nu_tw);
+    const bool ok = r.ok && std::isfinite(m.nu_tw);
     double rate = kNaN, bound = kNaN, error = kNaN;
     if (ok) {
       // A skew residual s ||a||^2 takes s from the damping ([D13]).
@@ -808,28 +816,28 @@ struct UubArgs {
   int trials = -1;
 };
 
-void RunUub(const UubArgs& a) {
-  const auto start = std::chrono::steady_clock::now();
-  UubConfig c = a.config.empty() ? UubConfig{} : LoadUubConfig(a.config);
-  if (a.trials >= 0) c.trials = a.trials;
+}  // namespace
+
+std::string UubNominalSource(const UubConfig& c) {
+  if (c.nominal_model == "robot") return "robot";
+  return c.nominal_model == "identified" ? DataDirectory() + "/models/rv-m1-identified.yaml"
+                                         : c.nominal_model;
+}
+
+NominalArmModel LoadUubNominalModel(const UubConfig& c, const RobotDescription& robot) {
+  const std::string source = UubNominalSource(c);
+  return source == "robot" ? MakeNominalArmModel(robot, 0.0) : LoadNominalArmModel(source, robot);
+}
+
+void CheckUubConfig(const UubConfig& c, const RobotDescription& robot,
+                    const NominalArmModel& nominal) {
   c.Validate();
-  if (a.jobs < 1) throw InputError("--jobs = " + std::to_string(a.jobs) + ", expected >= 1");
-  const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
   // A fixed-base arm has the arm subsystem only.
   for (const std::string& sub : c.subsystems) {
     if (!robot.has_platform && sub != "arm_fixed_base") {
       RequirePlatform(robot, "uub (subsystem " + sub + ")");
     }
   }
-  std::string nominal_source = "robot";
-  if (c.nominal_model != "robot") {
-    nominal_source = c.nominal_model == "identified"
-                         ? DataDirectory() + "/models/rv-m1-identified.yaml"
-                         : c.nominal_model;
-  }
-  const NominalArmModel nominal = nominal_source == "robot"
-                                      ? MakeNominalArmModel(robot, 0.0)
-                                      : LoadNominalArmModel(nominal_source, robot);
   const int n = nominal.n();
   auto sized = [&](const std::vector<double>& v, const char* name, bool optional) {
     if ((optional && v.empty()) || static_cast<int>(v.size()) == n) return;
@@ -840,26 +848,22 @@ void RunUub(const UubArgs& a) {
   sized(c.reference_start, "start", false);
   sized(c.reference_goal, "goal", false);
   sized(c.sine_amplitude, "sine_amplitude", true);
+}
+
+bool UubResult::failed() const {
+  return theorem.verdict == UubVerdict::kViolated || theorem.verdict == UubVerdict::kInconclusive ||
+         tight_violated;
+}
+
+UubResult RunUub(const UubConfig& c, const RobotDescription& robot, const NominalArmModel& nominal,
+                 const UubRunOptions& o) {
+  CheckUubConfig(c, robot, nominal);
+  if (o.jobs < 1) throw InputError("uub: jobs = " + std::to_string(o.jobs) + ", expected >= 1");
+  const auto start = std::chrono::steady_clock::now();
+  const int n = nominal.n();
   std::vector<ArmLaw> baselines;
   for (const std::string& b : c.baselines) baselines.push_back(ParseArmLaw(b));
-  const ResourceMeter meter;
-  const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
-
-  nlohmann::ordered_json config = {{"study", "uub"},
-                                   {"robot_urdf", robot.urdf_path},
-                                   {"actuation", robot.actuation_path},
-                                   {"config_file", a.config.empty() ? "(defaults)" : a.config}};
-  config.update(UubConfigJson(c));
-  config["nominal_model"] = nominal_source;
-  WriteJson(dir + "/config.json", WithProvenance(config));
-  if (!a.quiet) {
-    std::cout << "mobman uub: " << c.trials << " trials of " << FormatNumber(c.duration)
-              << " s (MENN"
-              << (baselines.empty() ? ""
-                                    : " and " + std::to_string(baselines.size()) + " baselines")
-              << "), " << c.pilot_trials << " pilot trials, K_D sweep of " << c.kd_sweep.size()
-              << " gains, on " << a.jobs << " thread(s) -> " << dir << std::endl;
-  }
+  UubResult out;
 
   // Phase 1: pilot trials, for the constants of the bound.
   std::vector<RunSpec> pilots;
@@ -872,8 +876,7 @@ void RunUub(const UubArgs& a) {
     pilots.push_back(s);
   }
   auto t_phase = std::chrono::steady_clock::now();
-  const std::vector<RunResult> pilot_results =
-      RunAll(pilots, c, robot, nominal, a.jobs, a.quiet, "pilot");
+  const std::vector<RunResult> pilot_results = RunAll(pilots, c, robot, nominal, o, "pilot");
   const double pilot_wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_phase).count();
   const Estimate est = EstimateConstants(c, pilot_results, nominal);
@@ -922,18 +925,15 @@ void RunUub(const UubArgs& a) {
     }
   }
   t_phase = std::chrono::steady_clock::now();
-  const std::vector<RunResult> trial_results =
-      RunAll(trials, c, robot, nominal, a.jobs, a.quiet, "trials");
+  const std::vector<RunResult> trial_results = RunAll(trials, c, robot, nominal, o, "trials");
   const double trial_wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_phase).count();
   t_phase = std::chrono::steady_clock::now();
-  const std::vector<RunResult> base_results =
-      RunAll(base_runs, c, robot, nominal, a.jobs, a.quiet, "baselines");
+  const std::vector<RunResult> base_results = RunAll(base_runs, c, robot, nominal, o, "baselines");
   const double base_wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_phase).count();
   t_phase = std::chrono::steady_clock::now();
-  const std::vector<RunResult> sweep_results =
-      RunAll(sweep_runs, c, robot, nominal, a.jobs, a.quiet, "kd_sweep");
+  const std::vector<RunResult> sweep_results = RunAll(sweep_runs, c, robot, nominal, o, "kd_sweep");
   const double sweep_wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_phase).count();
 
@@ -962,9 +962,9 @@ void RunUub(const UubArgs& a) {
   }
   t_phase = std::chrono::steady_clock::now();
   const std::vector<RunResult> mobile_pilot_results =
-      RunAll(mobile_pilots, c, robot, nominal, a.jobs, a.quiet, "whole-robot pilots");
+      RunAll(mobile_pilots, c, robot, nominal, o, "whole-robot pilots");
   const std::vector<RunResult> mobile_results =
-      RunAll(mobile_trials, c, robot, nominal, a.jobs, a.quiet, "whole-robot trials");
+      RunAll(mobile_trials, c, robot, nominal, o, "whole-robot trials");
   const double mobile_wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_phase).count();
 
@@ -982,7 +982,7 @@ void RunUub(const UubArgs& a) {
   }
   t_phase = std::chrono::steady_clock::now();
   const std::vector<RunResult> negative_results =
-      RunAll(negative_runs, c, robot, nominal, a.jobs, a.quiet, "negative controls");
+      RunAll(negative_runs, c, robot, nominal, o, "negative controls");
   const double negative_wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_phase).count();
 
@@ -1019,9 +1019,9 @@ void RunUub(const UubArgs& a) {
   int rho2_exceeded = 0, x1_outside = 0;
   std::vector<UubTrialOutcome> outcomes;
   for (const RunResult& r : trial_results) {
-    outcomes.push_back({r.status == "ok", r.ultimate_error, r.weight_norm_ultimate});
+    outcomes.push_back({r.ok, r.ultimate_error, r.weight_norm_ultimate});
     initial_max = std::max(initial_max, r.initial_error);
-    if (r.status != "ok") continue;
+    if (!r.ok) continue;
     rho2_max = std::max(rho2_max, r.rho2_measured);
     x1_max = std::max(x1_max, r.x1_norm_max);
     rho2_exceeded += r.rho2_measured > c.controller.current.rho2;
@@ -1041,19 +1041,18 @@ void RunUub(const UubArgs& a) {
       outcomes, bounds.bound_a, weight_bound);
   const bool applicable = theorem_result.verdict != UubVerdict::kNotApplicable;
   const auto inside = [&](const RunResult& r, double bound_a) {
-    return InsideUubBounds({r.status == "ok", r.ultimate_error, r.weight_norm_ultimate}, bound_a,
-                           weight_bound);
+    return InsideUubBounds({r.ok, r.ultimate_error, r.weight_norm_ultimate}, bound_a, weight_bound);
   };
 
   // --- outputs ---
-  CsvWriter csv(
-      dir + "/trials.csv",
-      {"trial",          "subsystem",    "controller",    "status",          "payload",
-       "mismatch",       "disturbance",  "initial_error", "in_ball",         "bound",
-       "ultimate_error", "entered_at",   "settled_at",    "weight_norm_max", "weight_bound",
-       "rms_error",      "peak_error",   "effort_rms",    "eta_ultimate",    "rho2_measured",
-       "x1_norm_max",    "inside_bound", "pass",          "tight_error",     "tight_bound",
-       "tight_pass",     "w_sup",        "w_bound",       "steps",           "rhs_evals"});
+  CsvTable& csv = out.trials;
+  csv.columns = {
+      "trial",          "subsystem",    "controller",    "status",          "payload",
+      "mismatch",       "disturbance",  "initial_error", "in_ball",         "bound",
+      "ultimate_error", "entered_at",   "settled_at",    "weight_norm_max", "weight_bound",
+      "rms_error",      "peak_error",   "effort_rms",    "eta_ultimate",    "rho2_measured",
+      "x1_norm_max",    "inside_bound", "pass",          "tight_error",     "tight_bound",
+      "tight_pass",     "w_sup",        "w_bound",       "steps",           "rhs_evals"};
   nlohmann::ordered_json per_trial = nlohmann::ordered_json::array();
   int n_pass = 0, n_fail = 0, n_numerical = 0;
   std::vector<std::string> trial_warnings;
@@ -1063,12 +1062,11 @@ void RunUub(const UubArgs& a) {
                        bool theorem, const TightSubsystem* tight, size_t k) {
     const bool in_ball = r.initial_error < ball;
     const bool platform_row = subsystem == "platform";
-    const std::string status = r.status == "ok" ? "ok" : "failed";
+    const std::string status = r.ok ? "ok" : "failed";
     const TightMeasure& m = platform_row ? r.platform_tight : r.arm_tight;
-    const double tight_pass =
-        tight && tight->result.verdict != UubVerdict::kNotApplicable && r.status == "ok"
-            ? (tight->error[k] <= tight->bound[k] ? 1.0 : 0.0)
-            : kNaN;
+    const double tight_pass = tight && tight->result.verdict != UubVerdict::kNotApplicable && r.ok
+                                  ? (tight->error[k] <= tight->bound[k] ? 1.0 : 0.0)
+                                  : kNaN;
     csv.rowText({std::to_string(s.index), subsystem,
                  platform_row ? std::string("platform_menn") : ArmLawName(s.law), status},
                 {r.payload, r.mismatch, r.disturbance, platform_row ? kNaN : r.initial_error,
@@ -1091,14 +1089,14 @@ void RunUub(const UubArgs& a) {
     write_row(trials[i], r, "arm_fixed_base", true, &arm_fixed, i);
     const bool ok = inside(r, bounds.bound_a);
     if (applicable) (ok ? n_pass : n_fail)++;
-    if (r.status != "ok") ++n_numerical;
-    if (r.status == "ok" && !(r.initial_error < ball)) {
+    if (!r.ok) ++n_numerical;
+    if (r.ok && !(r.initial_error < ball)) {
       trial_warnings.push_back("trial " + std::to_string(i) + ": initial error " +
                                FormatNumber(r.initial_error) + " outside the admissible ball " +
                                FormatNumber(ball) + " (eq. 36): the theorem does not apply");
     }
     per_trial.push_back({{"trial", i},
-                         {"status", r.status},
+                         {"status", r.status()},
                          {"bound", Finite(bounds.bound_a)},
                          {"ultimate_error", Finite(r.ultimate_error)},
                          {"entered_at", Finite(r.entered_at)},
@@ -1116,16 +1114,15 @@ void RunUub(const UubArgs& a) {
     if (t.name == "arm_fixed_base") continue;
     for (size_t i = 0; i < mobile_trials.size(); ++i) {
       write_row(mobile_trials[i], mobile_results[i], t.name, false, &t, i);
-      if (mobile_results[i].status != "ok") ++n_numerical;
+      if (!mobile_results[i].ok) ++n_numerical;
     }
   }
-  csv.commit();
 
   // The negative controls, one row per run.
-  CsvWriter negative_csv(
-      dir + "/negative_controls.csv",
-      {"negative_control", "trial", "status", "payload", "kd", "tight_error", "tight_bound",
-       "tight_pass", "w_sup", "w_bound", "ultimate_error", "rms_error"});
+  CsvTable& negative_csv = out.negative_controls_table;
+  negative_csv.columns = {"negative_control", "trial",       "status",     "payload", "kd",
+                          "tight_error",      "tight_bound", "tight_pass", "w_sup",   "w_bound",
+                          "ultimate_error",   "rms_error"};
   nlohmann::ordered_json negative_json = nlohmann::ordered_json::array();
   int negatives_detected = 0;
   for (size_t k = 0; k < negatives.size(); ++k) {
@@ -1135,9 +1132,9 @@ void RunUub(const UubArgs& a) {
       const RunSpec& sp = negative_runs[k * per + i];
       const RunResult& r = negative_results[k * per + i];
       negative_csv.rowText(
-          {t.name, std::to_string(sp.index), r.status == "ok" ? "ok" : "failed"},
+          {t.name, std::to_string(sp.index), r.ok ? "ok" : "failed"},
           {r.payload, sp.kd, t.error[i], t.bound[i],
-           r.status == "ok" ? (t.error[i] <= t.bound[i] ? 1.0 : 0.0) : kNaN,
+           r.ok ? (t.error[i] <= t.bound[i] ? 1.0 : 0.0) : kNaN,
            IsPlatformControl(t.name) ? r.platform_tight.w_sup : r.arm_tight.w_sup,
            t.disturbance_bound, IsPlatformControl(t.name) ? r.ev_ultimate : r.ultimate_error,
            IsPlatformControl(t.name) ? r.ev_rms : r.rms_error});
@@ -1163,19 +1160,18 @@ void RunUub(const UubArgs& a) {
                          "): the verification cannot tell this broken loop from the design");
     }
   }
-  negative_csv.commit();
 
   // Series of ||a(t)|| for the plots.
-  CsvWriter series(dir + "/series.csv", {"trial", "t", "norm_a", "weight_norm", "norm_e"});
+  CsvTable& series = out.series;
+  series.columns = {"trial", "t", "norm_a", "weight_norm", "norm_e"};
   for (size_t i = 0; i < trials.size(); ++i)
     for (const auto& row : trial_results[i].series)
       series.row({static_cast<double>(i), row[0], row[1], row[2], row[3]});
-  series.commit();
 
   // K_D sweep.
-  CsvWriter sweep(dir + "/kd_sweep.csv",
-                  {"kd", "bound", "ultimate_error_max", "ultimate_error_mean", "rms_error_mean",
-                   "runs", "failed"});
+  CsvTable& sweep = out.kd_sweep;
+  sweep.columns = {"kd",   "bound", "ultimate_error_max", "ultimate_error_mean", "rms_error_mean",
+                   "runs", "failed"};
   nlohmann::ordered_json sweep_json = nlohmann::ordered_json::array();
   const int per_kd = std::min(c.kd_sweep_trials, c.trials);
   for (size_t g = 0; g < c.kd_sweep.size(); ++g) {
@@ -1183,7 +1179,7 @@ void RunUub(const UubArgs& a) {
     int ok = 0, failed = 0;
     for (int i = 0; i < per_kd; ++i) {
       const RunResult& r = sweep_results[g * per_kd + i];
-      if (r.status != "ok") {
+      if (!r.ok) {
         ++failed;
         continue;
       }
@@ -1201,14 +1197,13 @@ void RunUub(const UubArgs& a) {
                           {"ultimate_error_mean", Finite(mean)},
                           {"failed", failed}});
   }
-  sweep.commit();
 
   // Controllers side by side, on the same trials.
   auto stats = [&](const std::vector<const RunResult*>& rs) {
     double rms = 0, peak = 0, effort = 0, worst_rms = 0;
     int ok = 0;
     for (const RunResult* r : rs) {
-      if (r->status != "ok") continue;
+      if (!r->ok) continue;
       rms += r->rms_error;
       peak += r->peak_error;
       effort += r->effort_rms;
@@ -1243,7 +1238,7 @@ void RunUub(const UubArgs& a) {
     for (size_t i = 0; i < trials.size(); ++i) {
       const RunResult& m = trial_results[i];
       const RunResult& r = base_results[i * baselines.size() + b];
-      if (m.status != "ok" || r.status != "ok" || m.payload < 1.0) continue;
+      if (!m.ok || !r.ok || m.payload < 1.0) continue;
       menn += m.rms_error;
       base += r.rms_error;
       ++count;
@@ -1308,19 +1303,12 @@ void RunUub(const UubArgs& a) {
                        std::to_string(t.beyond_disturbance_bound) + " of " +
                        std::to_string(t.result.trials) + " trials");
   }
-  for (const std::string& w : warnings) std::cerr << "mobman uub: warning: " << w << "\n";
-  if (!trial_warnings.empty()) {
-    std::cerr << "mobman uub: warning: " << trial_warnings.size()
-              << " trial(s) start outside the admissible ball (see summary.json)\n";
-  }
-  nlohmann::ordered_json bounds_file = BoundsJson(K, bounds);
+  nlohmann::ordered_json& bounds_file = out.bounds_json;
+  bounds_file = BoundsJson(K, bounds);
   bounds_file["weight_norm_bound"] = Finite(weight_bound);
-  WriteJson(dir + "/bounds.json", bounds_file);
-  std::string plots = "skipped (--no-plots)";
-  if (!a.no_plots) plots = RunPlotScript("plot_uub.py", dir);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  nlohmann::ordered_json summary;
+  nlohmann::ordered_json& summary = out.summary;
   summary["study"] = "uub";
   summary["complete"] = true;
   summary["trials"] = c.trials;
@@ -1338,7 +1326,7 @@ void RunUub(const UubArgs& a) {
   summary["numerical_failures"] = n_numerical;
   double worst = 0.0;
   for (const RunResult& r : trial_results)
-    if (r.status == "ok") worst = std::max(worst, r.ultimate_error);
+    if (r.ok) worst = std::max(worst, r.ultimate_error);
   // How far inside the bound the worst trial stayed (1: on it).
   summary["worst_ultimate_error_over_bound"] = Finite(worst / bounds.bound_a);
   summary["bounds"] = bounds_file;
@@ -1357,48 +1345,110 @@ void RunUub(const UubArgs& a) {
   summary["controllers"] = controllers;
   summary["menn_vs_baselines_heavy_payload"] = comparison;
   summary["kd_sweep"] = sweep_json;
-  summary["plots"] = plots;
-  WriteJson(dir + "/summary.json", summary);
   nlohmann::ordered_json trial_walls = nlohmann::ordered_json::array();
   for (const RunResult& r : trial_results) trial_walls.push_back(r.wall_s);
-  WriteResources(dir, meter,
-                 {{"jobs", a.jobs},  // how it ran, not what it computed
-                  {"phases_wall_s",
-                   {{"total", wall},
-                    {"pilots", pilot_wall},
-                    {"trials", trial_wall},
-                    {"baselines", base_wall},
-                    {"kd_sweep", sweep_wall},
-                    {"whole_robot", mobile_wall},
-                    {"negative_controls", negative_wall}}},
-                  {"trial_wall_s", trial_walls}});
-  if (theorem_result.verdict == UubVerdict::kViolated ||
-      theorem_result.verdict == UubVerdict::kInconclusive || tight_violated) {
-    CommandStatus() = 1;
-  }
+  out.timing = {{"phases_wall_s",
+                 {{"total", wall},
+                  {"pilots", pilot_wall},
+                  {"trials", trial_wall},
+                  {"baselines", base_wall},
+                  {"kd_sweep", sweep_wall},
+                  {"whole_robot", mobile_wall},
+                  {"negative_controls", negative_wall}}},
+                {"trial_wall_s", trial_walls}};
+  out.theorem = theorem_result;
+  out.bounds = bounds;
+  out.admissible_ball = ball;
+  out.weight_bound = weight_bound;
+  out.tight_violated = tight_violated;
+  out.warnings = warnings;
+  out.trial_warnings = trial_warnings;
+  for (const TightSubsystem& t : subsystems)
+    out.subsystems.push_back({t.name, t.result, t.tightness_median});
+  out.negative_controls_detected = negatives_detected;
+  out.negative_controls_run = int(negatives.size());
+  out.trials_wall_s = trial_wall;
+  out.wall_s = wall;
+  return out;
+}
+
+void WriteUub(const UubResult& r, const std::string& dir, bool plots) {
+  WriteCsv(dir + "/trials.csv", r.trials);
+  WriteCsv(dir + "/negative_controls.csv", r.negative_controls_table);
+  WriteCsv(dir + "/series.csv", r.series);
+  WriteCsv(dir + "/kd_sweep.csv", r.kd_sweep);
+  WriteJson(dir + "/bounds.json", r.bounds_json);
+  nlohmann::ordered_json summary = r.summary;
+  summary["plots"] = plots ? RunPlotScript("plot_uub.py", dir) : "skipped (--no-plots)";
+  WriteJson(dir + "/summary.json", summary);
+}
+
+namespace {
+
+// The command: the files in, RunUub, the files out, the report.
+void RunUubCommand(const UubArgs& a) {
+  UubConfig c = a.config.empty() ? UubConfig{} : LoadUubConfig(a.config);
+  if (a.trials >= 0) c.trials = a.trials;
+  c.Validate();
+  if (a.jobs < 1) throw InputError("--jobs = " + std::to_string(a.jobs) + ", expected >= 1");
+  const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
+  const NominalArmModel nominal = LoadUubNominalModel(c, robot);
+  CheckUubConfig(c, robot, nominal);
+  const ResourceMeter meter;
+  const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
+
+  nlohmann::ordered_json config = {{"study", "uub"},
+                                   {"robot_urdf", robot.urdf_path},
+                                   {"actuation", robot.actuation_path},
+                                   {"config_file", a.config.empty() ? "(defaults)" : a.config}};
+  config.update(UubConfigJson(c));
+  config["nominal_model"] = UubNominalSource(c);
+  WriteJson(dir + "/config.json", WithProvenance(config));
   if (!a.quiet) {
-    std::cout << "mobman uub: theorem " << ToString(theorem_result.verdict);
-    if (!applicable) {
+    std::cout << "mobman uub: " << c.trials << " trials of " << FormatNumber(c.duration)
+              << " s (MENN"
+              << (c.baselines.empty() ? ""
+                                      : " and " + std::to_string(c.baselines.size()) + " baselines")
+              << "), " << c.pilot_trials << " pilot trials, K_D sweep of " << c.kd_sweep.size()
+              << " gains, on " << a.jobs << " thread(s) -> " << dir << std::endl;
+  }
+  UubRunOptions options;
+  options.jobs = a.jobs;
+  if (!a.quiet) options.progress = [](const std::string& line) { std::cout << line << std::endl; };
+  const UubResult r = RunUub(c, robot, nominal, options);
+  for (const std::string& w : r.warnings) std::cerr << "mobman uub: warning: " << w << "\n";
+  if (!r.trial_warnings.empty()) {
+    std::cerr << "mobman uub: warning: " << r.trial_warnings.size()
+              << " trial(s) start outside the admissible ball (see summary.json)\n";
+  }
+  WriteUub(r, dir, !a.no_plots);
+  nlohmann::ordered_json timings = {{"jobs", a.jobs}};  // how it ran, not what it computed
+  timings.update(r.timing);
+  WriteResources(dir, meter, timings);
+  if (r.failed()) CommandStatus() = 1;
+  if (!a.quiet) {
+    const UubTheoremResult& theorem = r.theorem;
+    std::cout << "mobman uub: theorem " << ToString(theorem.verdict);
+    if (theorem.verdict == UubVerdict::kNotApplicable) {
       std::cout << " (failed premises: ";
-      for (size_t i = 0; i < theorem_result.failed_premises.size(); ++i)
-        std::cout << (i ? "; " : "") << theorem_result.failed_premises[i];
+      for (size_t i = 0; i < theorem.failed_premises.size(); ++i)
+        std::cout << (i ? "; " : "") << theorem.failed_premises[i];
       std::cout << ")";
     }
-    std::cout << "; " << theorem_result.inside << "/" << c.trials
-              << " trials entered and stayed in "
-              << "the bound ||a|| <= " << FormatNumber(bounds.bound_a)
-              << " (K_D,min = " << FormatNumber(bounds.kd_min) << ", admissible ||a(0)|| < "
-              << FormatNumber(ball) << "); trials " << FormatNumber(trial_wall) << " s wall, total "
-              << FormatNumber(wall) << " s, peak memory " << FormatNumber(PeakRssMib(), 3) << " MiB"
-              << std::endl;
-    for (const TightSubsystem& t : subsystems) {
+    std::cout << "; " << theorem.inside << "/" << c.trials << " trials entered and stayed in "
+              << "the bound ||a|| <= " << FormatNumber(r.bounds.bound_a)
+              << " (K_D,min = " << FormatNumber(r.bounds.kd_min) << ", admissible ||a(0)|| < "
+              << FormatNumber(r.admissible_ball) << "); trials " << FormatNumber(r.trials_wall_s)
+              << " s wall, total " << FormatNumber(r.wall_s) << " s, peak memory "
+              << FormatNumber(PeakRssMib(), 3) << " MiB" << std::endl;
+    for (const UubResult::Subsystem& t : r.subsystems) {
       std::cout << "mobman uub: " << t.name << ": tight bound " << ToString(t.result.verdict)
                 << ", " << t.result.inside << "/" << t.result.trials
                 << " trials inside, median error / bound " << FormatNumber(t.tightness_median, 3)
                 << std::endl;
     }
-    std::cout << "mobman uub: negative controls found violated: " << negatives_detected << "/"
-              << negatives.size() << std::endl;
+    std::cout << "mobman uub: negative controls found violated: " << r.negative_controls_detected
+              << "/" << r.negative_controls_run << std::endl;
     std::cout << dir << std::endl;
   }
 }
@@ -1576,7 +1626,7 @@ void RegisterUub(CLI::App& app) {
   cmd->callback([a, cmd] {
     UubArgs args = *a;
     args.out_given = cmd->count("--out") > 0;
-    RunUub(args);
+    RunUubCommand(args);
   });
 }
 

@@ -3,6 +3,7 @@
 #ifndef MOBMAN_STUDIES_UUB_H_
 #define MOBMAN_STUDIES_UUB_H_
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -10,6 +11,10 @@
 
 #include "mobman/control/arm_controller.h"
 #include "mobman/control/platform_controller.h"
+#include "mobman/control/uub_bounds.h"
+#include "mobman/model/nominal_model.h"
+#include "mobman/model/robot_description.h"
+#include "output.h"
 
 namespace mobman {
 
@@ -191,6 +196,72 @@ nlohmann::ordered_json UubConfigJson(const UubConfig& c);
 /// keys keep their defaults). Throws InputError naming the file, the line
 /// and the key, including for an unknown key.
 UubConfig LoadUubConfig(const std::string& path);
+
+/// The nominal model the configuration names: "robot", or the file of
+/// "identified" (the shipped model) or of a path.
+std::string UubNominalSource(const UubConfig& c);
+/// Builds (robot) or reads (a file) the arm controller's nominal model.
+/// Throws InputError naming the file.
+NominalArmModel LoadUubNominalModel(const UubConfig& c, const RobotDescription& robot);
+/// Validates the configuration and checks it against the robot: the
+/// subsystems it has, the reference's sizes. Throws InputError.
+void CheckUubConfig(const UubConfig& c, const RobotDescription& robot,
+                    const NominalArmModel& nominal);
+
+/// How RunUub runs.
+struct UubRunOptions {
+  int jobs = 1;  ///< runs in parallel (threads), >= 1; results do not depend on it
+  /// Called after each run, one call at a time, with a line describing it
+  /// (empty: nothing reported).
+  std::function<void(const std::string& line)> progress;
+};
+
+/// What the study found: the verdicts, the tables and summary.json's content.
+struct UubResult {
+  /// One subsystem's tight bound (docs/control.md, Section 4b).
+  struct Subsystem {
+    std::string name;         ///< arm_fixed_base, arm_on_platform or platform
+    UubTheoremResult result;  ///< its premises and verdict
+    double tightness_median;  ///< median over the trials of error / bound
+  };
+  UubTheoremResult theorem;      ///< the paper's theorem on the fixed-base arm, from its premises
+  UubBounds bounds;              ///< eqs. (35)-(37) with the estimated constants
+  double admissible_ball = 0.0;  ///< the initial errors' ball of eq. (36) [rad/s]
+  double weight_bound = 0.0;     ///< ||Z_hat|| <= Z_M + ||Z_tilde||
+  std::vector<Subsystem> subsystems;        ///< in the order of summary.json
+  bool tight_violated = false;              ///< a tight bound violated or inconclusive
+  int negative_controls_detected = 0;       ///< broken loops found violated
+  int negative_controls_run = 0;            ///< of this many
+  std::vector<std::string> warnings;        ///< summary.json's warnings
+  std::vector<std::string> trial_warnings;  ///< per trial: outside the admissible ball
+  CsvTable trials;                          ///< trials.csv
+  CsvTable negative_controls_table;         ///< negative_controls.csv
+  CsvTable series;                          ///< series.csv: ||a(t)|| of the first trials
+  CsvTable kd_sweep;                        ///< kd_sweep.csv
+  nlohmann::ordered_json bounds_json;       ///< bounds.json
+  nlohmann::ordered_json summary;           ///< summary.json without "plots"
+  /// What the machine measured (resources.json): the phases' and the
+  /// trials' wall times; the only part that differs from run to run.
+  nlohmann::ordered_json timing;
+  double trials_wall_s = 0.0;  ///< the MENN trials' wall time [s]
+  double wall_s = 0.0;         ///< the whole study's wall time [s]
+  /// The command's exit status 1: the theorem or a tight bound violated or
+  /// inconclusive.
+  bool failed() const;
+};
+
+/// The study (docs/uub.md): pilots, the bounds' constants, the MENN trials,
+/// the baselines, the K_D sweep, the whole robot, the negative controls,
+/// and every verdict from its premises. Opens no file and prints nothing
+/// (but through options.progress). Throws InputError if the configuration
+/// does not fit the robot; a run that fails numerically is a status in the
+/// result.
+UubResult RunUub(const UubConfig& c, const RobotDescription& robot, const NominalArmModel& nominal,
+                 const UubRunOptions& options = {});
+
+/// Writes trials.csv, negative_controls.csv, series.csv, kd_sweep.csv,
+/// bounds.json and summary.json into dir (and the figures if plots).
+void WriteUub(const UubResult& result, const std::string& dir, bool plots);
 
 }  // namespace mobman
 

@@ -276,3 +276,65 @@ def test_errors_follow_the_programs_taxonomy(tmp_path):
     with pytest.raises(mobman.NumericalError):
         for k in range(1, 200):
             integ.step_to(0.05 * k)
+
+
+SHORT_UUB = """trials: 2
+duration: 1.5
+transient: 1.0
+series_trials: 1
+baselines: [pd_gravity]
+reference:
+  move_time: 1.0
+bounds:
+  pilot_trials: 1
+kd_sweep:
+  values: [5.0, 20.0]
+  trials: 1
+subsystems: [arm_fixed_base]
+negative_controls:
+  names: [kd_hundredth]
+  trials: 1
+"""
+
+
+def csv_table(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], rows[1:]
+
+
+# run_uub is `mobman uub` without files: the same summary (but the figures'
+# status), bounds and tables, to the last digit the CSV holds (17
+# significant digits: a double's exact round trip).
+def test_run_uub_is_the_cli(tmp_path):
+    config = tmp_path / "uub.yaml"
+    config.write_text(SHORT_UUB)
+    rc, _, err = run_cli("uub", "--quiet", "--no-plots", "--config", str(config),
+                         "--out", str(tmp_path / "run"))
+    assert rc in (0, 1), err
+    r = mobman.run_uub(str(config))
+    assert r["failed"] == (rc == 1)
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary.pop("plots") == "skipped (--no-plots)"
+    assert r["summary"] == summary
+    assert r["verdict"] == summary["theorem"]["verdict"] == "not_applicable"
+    assert r["bounds"] == json.loads((tmp_path / "run" / "bounds.json").read_text())
+    for name in ("trials", "negative_controls", "series", "kd_sweep"):
+        columns, rows = csv_table(tmp_path / "run" / (name + ".csv"))
+        table = r[name]
+        assert table["columns"] == columns, name
+        assert len(rows) > 0, name
+        for k, column in enumerate(columns):
+            cells = [row[k] for row in rows]
+            if isinstance(table[column], list):
+                assert table[column] == cells, (name, column)
+            else:
+                np.testing.assert_array_equal(table[column], np.array(cells, dtype=float),
+                                              err_msg=name + "." + column)
+    # The negative control (K_D / 100) is found violated, in Python as in the program.
+    assert r["summary"]["negative_controls_detected"] == 1
+    assert r["negative_controls"]["negative_control"] == ["kd_hundredth"]
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("plant:\n  mismatch: 1.5\n")
+    with pytest.raises(mobman.InputError, match="plant.mismatch"):
+        mobman.run_uub(str(bad))
