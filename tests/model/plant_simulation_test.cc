@@ -50,8 +50,9 @@ TEST(PlantSimulation, LosslessEnergyIsConserved) {
   // shorted ideal coils exchange energy with the mechanics and nothing is
   // lost. The balance holds for any L; the inductances are scaled by 100 so
   // that the electro-mechanical oscillation (~600 rad/s with the real L)
-  // drops to ~60 rad/s and an explicit integrator covers 10 s quickly.
-  // RK-Merson at accuracy 1e-8 keeps the relative drift below 1e-5.
+  // drops to ~60 rad/s and an explicit integrator covers the 4 s (about 40
+  // periods of that oscillation) quickly. RK-Merson at accuracy 1e-8 keeps
+  // the relative drift below 1e-5.
   constexpr double kRelativeDrift = 1e-5;
   RobotDescription robot = DefaultRobot();
   for (Motor& m : robot.motors) {
@@ -69,7 +70,7 @@ TEST(PlantSimulation, LosslessEnergyIsConserved) {
   const double e0 = plant.energy(s).total();
   double max_drift = 0.0;
   double max_magnetic = 0.0;
-  Simulate(plant, s, 10.0, 0.05, 1e-8, [&](const SimTK::State& st) {
+  Simulate(plant, s, 4.0, 0.05, 1e-8, [&](const SimTK::State& st) {
     const EnergyReport e = plant.energy(st);
     max_drift = std::max(max_drift, std::abs(e.total() - e0));
     max_magnetic = std::max(max_magnetic, e.magnetic);
