@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "accuracy.h"
 #include "excite.h"
 #include "identify.h"
 #include "mobman/control/arm_controller.h"
@@ -585,6 +586,36 @@ PYBIND11_MODULE(mobman, m) {
           },
           py::arg("start"), py::arg("goal"),
           "The shortest route from start to goal through the roadmap ([x, y, theta] each).");
+
+  m.def(
+      "run_accuracy",
+      [](std::optional<std::string> config, int jobs, std::optional<std::string> robot,
+         std::optional<std::string> actuation) {
+        const AccuracyConfig c = config ? LoadAccuracyConfig(*config) : AccuracyConfig{};
+        const RobotDescription rd = LoadRobot(robot, actuation);
+        AccuracyRunOptions o;
+        o.jobs = jobs;
+        AccuracyResult r;
+        {
+          py::gil_scoped_release release;
+          r = RunAccuracy(c, rd, o);
+        }
+        py::dict d;
+        d["complete"] = r.complete;
+        d["failure"] = r.failure;
+        d["summary"] = ToPython(r.summary);
+        d["work_precision"] = TableDict(r.work_precision);
+        d["inductance_sweep"] = TableDict(r.inductance_sweep);
+        d["timing"] = ToPython(r.timing);
+        d["config"] = ToPython(AccuracyConfigJson(c));
+        return d;
+      },
+      py::arg("config") = py::none(), py::arg("jobs") = 1, py::arg("robot") = py::none(),
+      py::arg("actuation") = py::none(),
+      "The accuracy study of `mobman accuracy` without files: complete (the reference reached "
+      "the end), summary (summary.json's keys but plots), the tables work_precision and "
+      "inductance_sweep, timing (what the machine measured: resources.json's study part) and "
+      "the resolved config.");
 
   m.def(
       "run_uub",

@@ -105,7 +105,7 @@ IntegratorOptions OptionsFor(const Job& j, long max_steps) {
 }
 
 void RunJobs(std::vector<Job>& jobs, const RobotDescription& robot, const AccuracyConfig& c,
-             int n_jobs, bool quiet) {
+             const AccuracyRunOptions& o) {
   std::atomic<size_t> next{0};
   std::mutex io;
   auto worker = [&] {
@@ -114,19 +114,20 @@ void RunJobs(std::vector<Job>& jobs, const RobotDescription& robot, const Accura
       Scenario sc(robot, c, j.inductance);
       j.result = SampleTrajectory(sc.plant, sc.initial, OptionsFor(j, c.max_steps), j.duration,
                                   std::min(c.sample_interval, j.duration));
-      if (!quiet) {
+      if (o.progress) {
+        std::ostringstream line;
+        line << "  [" << i + 1 << "/" << jobs.size() << "] " << j.kind << " " << j.method
+             << (j.step > 0 ? " step " + FormatNumber(j.step) : " tol " + FormatNumber(j.tolerance))
+             << (j.inductance > 0 ? " L " + FormatNumber(j.inductance) : "") << ": "
+             << j.result.statistics.rhs_evals << " rhs, " << j.result.wall_s << " s"
+             << (j.result.complete ? "" : "  FAILED: " + j.result.failure);
         std::lock_guard<std::mutex> lock(io);
-        std::cout << "  [" << i + 1 << "/" << jobs.size() << "] " << j.kind << " " << j.method
-                  << (j.step > 0 ? " step " + FormatNumber(j.step)
-                                 : " tol " + FormatNumber(j.tolerance))
-                  << (j.inductance > 0 ? " L " + FormatNumber(j.inductance) : "") << ": "
-                  << j.result.statistics.rhs_evals << " rhs, " << j.result.wall_s << " s"
-                  << (j.result.complete ? "" : "  FAILED: " + j.result.failure) << std::endl;
+        o.progress(line.str());
       }
     }
   };
   std::vector<std::thread> threads;
-  for (int k = 0; k < std::max(1, n_jobs); ++k) threads.emplace_back(worker);
+  for (int k = 0; k < std::max(1, o.jobs); ++k) threads.emplace_back(worker);
   for (std::thread& t : threads) t.join();
 }
 
@@ -210,11 +211,35 @@ struct AccuracyArgs {
   int jobs = 1;
 };
 
-void RunAccuracy(const AccuracyArgs& a) {
-  const AccuracyConfig c = a.config.empty() ? AccuracyConfig{} : LoadAccuracyConfig(a.config);
+}  // namespace
+
+namespace {
+
+std::vector<Job> MakeJobs(const AccuracyConfig& c) {
+  std::vector<Job> jobs;
+  jobs.push_back({"reference", "cvode", c.reference_rtol, 0, 0, c.duration, {}});
+  jobs.push_back({"check", "cpodes", c.reference_rtol, 0, 0, c.duration, {}});
+  for (const std::string& m : c.adaptive)
+    for (double tol : c.tolerances) jobs.push_back({"sweep", m, tol, 0, 0, c.duration, {}});
+  for (const std::string& m : c.fixed)
+    for (double h : c.steps) jobs.push_back({"sweep", m, 0, h, 0, c.duration, {}});
+  for (double L : c.l_values) {
+    jobs.push_back({"l-reference", "cvode", c.reference_rtol, 0, L, c.l_duration, {}});
+    for (const std::string& m : c.l_integrators) {
+      Job j{"l-sweep", m, c.l_rtol, 0, L, c.l_duration, {}};
+      if (m == "euler" || m == "rk4") j.step = c.l_rk4_step;
+      jobs.push_back(j);
+    }
+  }
+  return jobs;
+}
+
+}  // namespace
+
+size_t AccuracyRunCount(const AccuracyConfig& c) { return MakeJobs(c).size(); }
+
+void CheckAccuracyConfig(const AccuracyConfig& c, const RobotDescription& robot) {
   c.Validate();
-  if (a.jobs < 1) throw InputError("--jobs = " + std::to_string(a.jobs) + ", expected >= 1");
-  const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
   {
     Scenario probe(robot, c, 0.0);  // sizes of the scenario against the robot
     if (static_cast<int>(c.q0.size()) != probe.plant.numCoordinates() ||
@@ -231,76 +256,57 @@ void RunAccuracy(const AccuracyArgs& a) {
                        " s, longer than the run (" + FormatNumber(c.duration) + " s)");
     }
   }
-  const ResourceMeter meter;
-  const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
+}
 
-  nlohmann::ordered_json config = {{"study", "accuracy"},
-                                   {"robot_urdf", robot.urdf_path},
-                                   {"actuation", robot.actuation_path},
-                                   {"config_file", a.config.empty() ? "(defaults)" : a.config}};
-  config.update(AccuracyConfigJson(c));
-  WriteJson(dir + "/config.json", WithProvenance(config));
-
-  std::vector<Job> jobs;
-  jobs.push_back({"reference", "cvode", c.reference_rtol, 0, 0, c.duration, {}});
-  jobs.push_back({"check", "cpodes", c.reference_rtol, 0, 0, c.duration, {}});
-  for (const std::string& m : c.adaptive)
-    for (double tol : c.tolerances) jobs.push_back({"sweep", m, tol, 0, 0, c.duration, {}});
-  for (const std::string& m : c.fixed)
-    for (double h : c.steps) jobs.push_back({"sweep", m, 0, h, 0, c.duration, {}});
-  for (double L : c.l_values) {
-    jobs.push_back({"l-reference", "cvode", c.reference_rtol, 0, L, c.l_duration, {}});
-    for (const std::string& m : c.l_integrators) {
-      Job j{"l-sweep", m, c.l_rtol, 0, L, c.l_duration, {}};
-      if (m == "euler" || m == "rk4") j.step = c.l_rk4_step;
-      jobs.push_back(j);
-    }
-  }
-  std::cout << "mobman accuracy: " << jobs.size() << " runs on " << a.jobs << " thread(s), "
-            << c.duration << " s scenario (robot " << robot.name << ")\n";
+AccuracyResult RunAccuracy(const AccuracyConfig& c, const RobotDescription& robot,
+                           const AccuracyRunOptions& o) {
+  CheckAccuracyConfig(c, robot);
+  if (o.jobs < 1)
+    throw InputError("accuracy: jobs = " + std::to_string(o.jobs) + ", expected >= 1");
+  AccuracyResult out;
+  std::vector<Job> jobs = MakeJobs(c);
   const auto t0 = std::chrono::steady_clock::now();
-  RunJobs(jobs, robot, c, a.jobs, a.quiet);
+  RunJobs(jobs, robot, c, o);
   const double total_wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   // Wall times are what the machine measured: timing.csv and resources.json,
   // never the result files (docs/reliability.md).
   {
-    CsvWriter tm(dir + "/timing.csv",
-                 {"kind", "integrator", "tolerance", "step", "inductance", "wall_s"});
+    CsvTable& tm = out.timing_table;
+    tm.columns = {"kind", "integrator", "tolerance", "step", "inductance", "wall_s"};
     for (const Job& j : jobs) {
       tm.rowText({j.kind, j.method, j.step > 0 ? "" : FormatNumber(j.tolerance),
                   j.step > 0 ? FormatNumber(j.step) : "",
                   j.kind.rfind("l-", 0) == 0 ? FormatNumber(j.inductance) : ""},
                  {j.result.wall_s});
     }
-    tm.commit();
   }
   // --jobs is how the study ran, not what it computed: here, not in config.json.
-  nlohmann::ordered_json timings = {
-      {"jobs", a.jobs}, {"runs_wall_s", total_wall}, {"reference_wall_s", jobs[0].result.wall_s}};
+  nlohmann::ordered_json& timings = out.timing;
+  timings = {
+      {"jobs", o.jobs}, {"runs_wall_s", total_wall}, {"reference_wall_s", jobs[0].result.wall_s}};
 
   const Job& ref = jobs[0];
   const Job& check = jobs[1];
   if (!ref.result.complete) {
     // A numerical outcome, not bad input: the summary says what happened.
-    WriteJson(dir + "/summary.json",
-              {{"study", "accuracy"},
-               {"complete", false},
-               {"failure", "the reference solution (CVODE at rtol " +
-                               FormatNumber(c.reference_rtol) + ") failed: " + ref.result.failure},
-               {"reference_reached_s", ref.result.end_time}});
-    WriteResources(dir, meter, timings);
-    std::cerr << "mobman: the reference solution failed at t = " << ref.result.end_time << ": "
-              << ref.result.failure << "\n";
-    CommandStatus() = 1;
-    return;
+    out.complete = false;
+    out.failure = "the reference solution failed at t = " + FormatNumber(ref.result.end_time) +
+                  ": " + ref.result.failure;
+    out.summary = {
+        {"study", "accuracy"},
+        {"complete", false},
+        {"failure", "the reference solution (CVODE at rtol " + FormatNumber(c.reference_rtol) +
+                        ") failed: " + ref.result.failure},
+        {"reference_reached_s", ref.result.end_time}};
+    return out;
   }
   const TrajectoryError agreement = CompareTrajectories(check.result, ref.result);
 
   // work_precision.csv
-  CsvWriter wp(dir + "/work_precision.csv",
-               {"integrator", "tolerance", "step", "error", "error_q", "error_u", "error_current",
-                "constraint_error", "rhs_evals", "steps"});
+  CsvTable& wp = out.work_precision;
+  wp.columns = {"integrator",    "tolerance",        "step",      "error", "error_q", "error_u",
+                "error_current", "constraint_error", "rhs_evals", "steps"};
   nlohmann::ordered_json failures = nlohmann::ordered_json::array();
   std::map<std::string, std::vector<const Job*>> by_method;
   std::map<std::string, std::vector<TrajectoryError>> errs_by_method;
@@ -324,7 +330,6 @@ void RunAccuracy(const AccuracyArgs& a) {
     by_method[j.method].push_back(&j);
     errs_by_method[j.method].push_back(e);
   }
-  wp.commit();
 
   // Per integrator: observed vs requested accuracy, observed order.
   nlohmann::ordered_json per = nlohmann::ordered_json::object();
@@ -360,7 +365,7 @@ void RunAccuracy(const AccuracyArgs& a) {
     timings["at_error"] = 1e-6;
     timings["wall_ratio_rk_merson_over_cvode"] = rk.second / cv.second;
     timings["goal_wall_ratio_at_least"] = 10.0;
-    timings["note"] = a.jobs > 1 ? "wall times measured with runs sharing the cores (--jobs > 1)"
+    timings["note"] = o.jobs > 1 ? "wall times measured with runs sharing the cores (--jobs > 1)"
                                  : "wall times measured one run at a time";
   }
   for (const Job* j : by_method["cvode"]) {
@@ -371,8 +376,8 @@ void RunAccuracy(const AccuracyArgs& a) {
   }
 
   // Inductance sweep.
-  CsvWriter ls(dir + "/inductance_sweep.csv",
-               {"inductance", "integrator", "tolerance", "step", "error", "rhs_evals", "steps"});
+  CsvTable& ls = out.inductance_sweep;
+  ls.columns = {"inductance", "integrator", "tolerance", "step", "error", "rhs_evals", "steps"};
   nlohmann::ordered_json lsum = nlohmann::ordered_json::array();
   for (double L : c.l_values) {
     const Job* lref = nullptr;
@@ -394,17 +399,16 @@ void RunAccuracy(const AccuracyArgs& a) {
                       {"failure", j.result.failure}});
     }
   }
-  ls.commit();
 
   // Stiffness of the linearised plant at the start and at the end.
   Scenario sc(robot, c, 0.0);
   nlohmann::ordered_json stiffness = nlohmann::ordered_json::array();
   stiffness.push_back(Stiffness(sc.plant, sc.initial));
   {
-    IntegratorOptions o;
-    o.rtol = 1e-8;
-    o.atol_q = o.atol_u = o.atol_z = 1e-8;
-    auto integ = MakeIntegrator(sc.plant.system(), o);
+    IntegratorOptions io;
+    io.rtol = 1e-8;
+    io.atol_q = io.atol_u = io.atol_z = 1e-8;
+    auto integ = MakeIntegrator(sc.plant.system(), io);
     integ->initialize(sc.initial);
     if (integ->stepTo(c.duration).ok) stiffness.push_back(Stiffness(sc.plant, integ->state()));
   }
@@ -422,7 +426,7 @@ void RunAccuracy(const AccuracyArgs& a) {
     }
   }
 
-  nlohmann::ordered_json summary = {
+  out.summary = {
       {"study", "accuracy"},
       {"complete", true},
       {"runs", jobs.size()},
@@ -446,28 +450,74 @@ void RunAccuracy(const AccuracyArgs& a) {
       {"inductance_sweep", lsum},
       {"failures", failures}};
 
-  std::string plot_status = "skipped (--no-plots)";
-  if (!a.no_plots) {
-    plot_status = RunPlotScript("plot_accuracy.py", dir);
-  }
-  summary["plots"] = plot_status;
-  WriteJson(dir + "/summary.json", summary);
-  WriteResources(dir, meter, timings);
+  out.runs = int(jobs.size());
+  out.failed_runs = int(failures.size());
+  out.agreement_relative = agreement.relative;
+  return out;
+}
 
+std::string WriteAccuracy(const AccuracyResult& r, const std::string& dir, bool plots) {
+  WriteCsv(dir + "/timing.csv", r.timing_table);
+  if (!r.complete) {
+    WriteJson(dir + "/summary.json", r.summary);
+    return "skipped (incomplete)";
+  }
+  WriteCsv(dir + "/work_precision.csv", r.work_precision);
+  WriteCsv(dir + "/inductance_sweep.csv", r.inductance_sweep);
+  nlohmann::ordered_json summary = r.summary;
+  const std::string status =
+      plots ? RunPlotScript("plot_accuracy.py", dir) : "skipped (--no-plots)";
+  summary["plots"] = status;
+  WriteJson(dir + "/summary.json", summary);
+  return status;
+}
+
+namespace {
+
+// The command: the files in, RunAccuracy, the files out, the report.
+void RunAccuracyCommand(const AccuracyArgs& a) {
+  const AccuracyConfig c = a.config.empty() ? AccuracyConfig{} : LoadAccuracyConfig(a.config);
+  c.Validate();
+  if (a.jobs < 1) throw InputError("--jobs = " + std::to_string(a.jobs) + ", expected >= 1");
+  const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
+  CheckAccuracyConfig(c, robot);
+  const ResourceMeter meter;
+  const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
+
+  nlohmann::ordered_json config = {{"study", "accuracy"},
+                                   {"robot_urdf", robot.urdf_path},
+                                   {"actuation", robot.actuation_path},
+                                   {"config_file", a.config.empty() ? "(defaults)" : a.config}};
+  config.update(AccuracyConfigJson(c));
+  WriteJson(dir + "/config.json", WithProvenance(config));
+  std::cout << "mobman accuracy: " << AccuracyRunCount(c) << " runs on " << a.jobs << " thread(s), "
+            << c.duration << " s scenario (robot " << robot.name << ")\n";
+  AccuracyRunOptions options;
+  options.jobs = a.jobs;
+  if (!a.quiet) options.progress = [](const std::string& line) { std::cout << line << std::endl; };
+  const AccuracyResult r = RunAccuracy(c, robot, options);
+  const std::string plots = WriteAccuracy(r, dir, !a.no_plots);
+  WriteResources(dir, meter, r.timing);
+  if (!r.complete) {
+    std::cerr << "mobman: " << r.failure << "\n";
+    CommandStatus() = 1;
+    return;
+  }
   std::cout << "reference: CVODE rtol " << c.reference_rtol << ", agreement with CPodes "
-            << agreement.relative << " (relative)\n";
+            << r.agreement_relative << " (relative)\n";
+  const nlohmann::ordered_json& targets = r.summary["targets"];
   if (targets.contains("rhs_ratio_rk_merson_over_cvode")) {
     std::cout << "at error 1e-6: RK-Merson / CVODE = " << targets["rhs_ratio_rk_merson_over_cvode"]
-              << " in RHS evaluations, " << timings["wall_ratio_rk_merson_over_cvode"]
+              << " in RHS evaluations, " << r.timing["wall_ratio_rk_merson_over_cvode"]
               << " in wall time\n";
   }
-  if (!failures.empty()) std::cout << failures.size() << " run(s) failed; see summary.json\n";
+  if (r.failed_runs > 0) std::cout << r.failed_runs << " run(s) failed; see summary.json\n";
   std::cout
       << "results in " << std::filesystem::absolute(dir).string()
       << "/: work_precision.csv, inductance_sweep.csv, timing.csv, config.json, summary.json, "
          "resources.json (peak memory "
       << FormatNumber(PeakRssMib(), 3) << " MiB)"
-      << (plot_status == "written" ? ", work_precision.png, inductance_sweep.png" : "") << "\n";
+      << (plots == "written" ? ", work_precision.png, inductance_sweep.png" : "") << "\n";
 }
 
 }  // namespace
@@ -563,7 +613,7 @@ void RegisterAccuracy(CLI::App& app) {
   cmd->callback([a, cmd] {
     AccuracyArgs args = *a;
     args.out_given = cmd->count("--out") > 0;
-    RunAccuracy(args);
+    RunAccuracyCommand(args);
   });
 }
 

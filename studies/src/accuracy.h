@@ -3,9 +3,13 @@
 #ifndef MOBMAN_STUDIES_ACCURACY_H_
 #define MOBMAN_STUDIES_ACCURACY_H_
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "mobman/model/robot_description.h"
+#include "output.h"
 
 namespace mobman {
 
@@ -82,6 +86,46 @@ nlohmann::ordered_json AccuracyConfigJson(const AccuracyConfig& c);
 /// missing keys keep their defaults). Throws InputError naming the file,
 /// the key and the problem, including for an unknown key.
 AccuracyConfig LoadAccuracyConfig(const std::string& path);
+
+/// The number of integrator runs the configuration asks for.
+size_t AccuracyRunCount(const AccuracyConfig& c);
+/// Validates the configuration and checks it against the robot (the
+/// scenario's sizes, the steps against the duration). Throws InputError.
+void CheckAccuracyConfig(const AccuracyConfig& c, const RobotDescription& robot);
+
+/// How RunAccuracy runs.
+struct AccuracyRunOptions {
+  int jobs = 1;  ///< runs in parallel (threads), >= 1; results do not depend on it
+  /// Called after each run, one call at a time, with a line describing it.
+  std::function<void(const std::string& line)> progress;
+};
+
+/// What the study found (docs/accuracy.md).
+struct AccuracyResult {
+  bool complete = true;             ///< the reference solution reached the end
+  std::string failure;              ///< why not (then only the summary and the timing exist)
+  int runs = 0;                     ///< integrator runs
+  int failed_runs = 0;              ///< of them, runs that did not reach the end
+  double agreement_relative = 0.0;  ///< the reference against CPodes at the same accuracy
+  CsvTable work_precision;          ///< work_precision.csv
+  CsvTable inductance_sweep;        ///< inductance_sweep.csv
+  CsvTable timing_table;            ///< timing.csv: each run's wall time
+  nlohmann::ordered_json summary;   ///< summary.json without "plots"
+  /// What the machine measured (resources.json's study part).
+  nlohmann::ordered_json timing;
+};
+
+/// Every integrator against the reference, the work-precision sweep, the
+/// stiffness and the inductance sweep; opens no file and prints nothing
+/// (but through options.progress). Throws InputError if the configuration
+/// does not fit the robot; a failed run is reported in the result.
+AccuracyResult RunAccuracy(const AccuracyConfig& c, const RobotDescription& robot,
+                           const AccuracyRunOptions& options = {});
+
+/// Writes timing.csv, work_precision.csv, inductance_sweep.csv and
+/// summary.json into dir, and the figures if plots; returns the figures'
+/// status ("written", "skipped ...", "failed: ...").
+std::string WriteAccuracy(const AccuracyResult& result, const std::string& dir, bool plots);
 
 }  // namespace mobman
 

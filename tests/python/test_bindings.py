@@ -320,17 +320,7 @@ def test_run_uub_is_the_cli(tmp_path):
     assert r["verdict"] == summary["theorem"]["verdict"] == "not_applicable"
     assert r["bounds"] == json.loads((tmp_path / "run" / "bounds.json").read_text())
     for name in ("trials", "negative_controls", "series", "kd_sweep"):
-        columns, rows = csv_table(tmp_path / "run" / (name + ".csv"))
-        table = r[name]
-        assert table["columns"] == columns, name
-        assert len(rows) > 0, name
-        for k, column in enumerate(columns):
-            cells = [row[k] for row in rows]
-            if isinstance(table[column], list):
-                assert table[column] == cells, (name, column)
-            else:
-                np.testing.assert_array_equal(table[column], np.array(cells, dtype=float),
-                                              err_msg=name + "." + column)
+        assert_table_is_csv(r[name], tmp_path / "run" / (name + ".csv"))
     # The negative control (K_D / 100) is found violated, in Python as in the program.
     assert r["summary"]["negative_controls_detected"] == 1
     assert r["negative_controls"]["negative_control"] == ["kd_hundredth"]
@@ -338,3 +328,55 @@ def test_run_uub_is_the_cli(tmp_path):
     bad.write_text("plant:\n  mismatch: 1.5\n")
     with pytest.raises(mobman.InputError, match="plant.mismatch"):
         mobman.run_uub(str(bad))
+
+
+SHORT_ACCURACY = """duration: 0.1
+sample_interval: 0.05
+reference:
+  rtol: 1.0e-8
+sweep:
+  adaptive: [cvode, rk-merson]
+  tolerances: [1.0e-4, 1.0e-6]
+  fixed: [rk4]
+  steps: [2.0e-4]
+inductance_sweep:
+  values: [2.0e-2]
+  duration: 0.01
+  integrators: [cvode]
+"""
+
+
+def assert_table_is_csv(table, path):
+    columns, rows = csv_table(path)
+    assert table["columns"] == columns, path
+    assert len(rows) > 0, path
+    for k, column in enumerate(columns):
+        cells = [row[k] for row in rows]
+        if isinstance(table[column], list):
+            assert table[column] == cells, (path, column)
+        else:
+            np.testing.assert_array_equal(table[column], np.array(cells, dtype=float),
+                                          err_msg=str(path) + " " + column)
+
+
+# run_accuracy is `mobman accuracy` without files: the same summary (but the
+# figures' status) and tables, with the study's verdict on RK-Merson / CVODE.
+def test_run_accuracy_is_the_cli(tmp_path):
+    config = tmp_path / "accuracy.yaml"
+    config.write_text(SHORT_ACCURACY)
+    rc, _, err = run_cli("accuracy", "--quiet", "--no-plots", "--config", str(config),
+                         "--out", str(tmp_path / "run"))
+    assert rc == 0, err
+    r = mobman.run_accuracy(str(config))
+    assert r["complete"]
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary.pop("plots") == "skipped (--no-plots)"
+    assert r["summary"] == summary
+    for name in ("work_precision", "inductance_sweep"):
+        assert_table_is_csv(r[name], tmp_path / "run" / (name + ".csv"))
+    # The reference (CVODE at 1e-8) agrees with CPodes to about its tolerance.
+    assert r["summary"]["reference"]["agreement_relative"] < 1e-6
+    with pytest.raises(mobman.InputError, match="sweep.steps"):
+        bad = tmp_path / "bad.yaml"
+        bad.write_text("duration: 0.1\nsweep:\n  steps: [0.5]\n")
+        mobman.run_accuracy(str(bad))
