@@ -65,7 +65,10 @@ nlohmann::ordered_json IdloopConfigJson(const IdloopConfig& c) {
 namespace {
 
 struct Tracking {
-  std::string status = "ok";
+  bool ok = true;       // the run reached its end
+  std::string failure;  // why not
+  // At the file boundary: "ok" or "failed: <why>".
+  std::string status() const { return ok ? "ok" : "failed: " + failure; }
   double rms = 0.0, max = 0.0, voltage_rms = 0.0;
 };
 
@@ -103,7 +106,10 @@ Tracking Track(const IdloopConfig& c, const RobotDescription& robot, const Nomin
     ++count;
     return true;
   });
-  if (!summary.ok) r.status = "failed: " + summary.message;
+  if (!summary.ok) {
+    r.ok = false;
+    r.failure = summary.message;
+  }
   if (count > 0) {
     r.rms = std::sqrt(sum_e2 / count);
     r.voltage_rms = std::sqrt(sum_u2 / count);
@@ -185,13 +191,12 @@ void RunIdloop(const IdloopArgs& a) {
     for (const std::string& law : c.laws) {
       for (const auto& [name, model] : models) {
         const Tracking t = Track(c, robot, model, ParseArmLaw(law), ref);
-        if (t.status != "ok") ++failures;
-        csv.rowText({std::to_string(trial), law, name, t.status}, {t.rms, t.max, t.voltage_rms});
-        if (t.status == "ok") rms[law][name].push_back(t.rms);
+        if (!t.ok) ++failures;
+        csv.rowText({std::to_string(trial), law, name, t.status()}, {t.rms, t.max, t.voltage_rms});
+        if (t.ok) rms[law][name].push_back(t.rms);
         if (!a.quiet) {
           std::cout << "  trial " << trial << " " << law << " " << name << ": error RMS "
-                    << FormatNumber(t.rms) << " rad" << (t.status == "ok" ? "" : " " + t.status)
-                    << "\n"
+                    << FormatNumber(t.rms) << " rad" << (t.ok ? "" : " " + t.status()) << "\n"
                     << std::flush;
         }
       }

@@ -380,3 +380,39 @@ def test_run_accuracy_is_the_cli(tmp_path):
         bad = tmp_path / "bad.yaml"
         bad.write_text("duration: 0.1\nsweep:\n  steps: [0.5]\n")
         mobman.run_accuracy(str(bad))
+
+
+def run_platform(scale, feedforward):
+    robot = mobman.load_robot()
+    plant = mobman.Plant(robot)
+    s = plant.default_state()
+    q = np.zeros(len(plant.coordinate_names))
+    q[-5:] = [0.0, 0.2, 1.2, 0.0, 0.0]  # the travel pose
+    plant.set_configuration(s, q)
+    arm = mobman.ArmController(robot, "menn", start=q[-5:], goal=q[-5:], on_platform=True)
+    platform = mobman.PlatformController(robot, times=[0, 2], v=[0.3, 0.4], omega=[0, 0.3], q=q,
+                                         k_v=1500 * scale, k_omega=150 * scale,
+                                         nominal_feedforward=feedforward)
+    r = mobman.run_closed_loop(plant, arm, s, 4.0, platform=platform)
+    assert r["ok"], r["message"]
+    late = r["t"] >= 3.0  # after the reference's last ramp (2-3 s)
+    return np.linalg.norm(r["v_d"] - r["v"], axis=1)[late].max(), np.abs(r["error"]).max()
+
+
+# The platform controller on its own (Section 4.2) drives the whole robot
+# with the arm held by its MENN: the speed error after the last ramp stays
+# below 5 mm/s (measured 1.5e-3), the arm within 0.02 rad (5.7e-3). The
+# negative control, the gains of eq. (49) a hundred times smaller and no
+# nominal feedforward, fails that check (8.1e-2, sixteen times the bound).
+def test_the_platform_controller_tracks_its_reference_and_its_negative_control_does_not():
+    speed_error, arm_error = run_platform(1.0, True)
+    assert speed_error < 5e-3
+    assert arm_error < 0.02
+    broken, _ = run_platform(0.01, False)
+    assert broken > 5e-3 * 5
+    with pytest.raises(mobman.InputError, match="mobile plant"):
+        robot = mobman.load_robot()
+        plant = mobman.Plant(robot, fixed_base=True)
+        arm = mobman.ArmController(robot, "menn", start=np.zeros(5), goal=np.zeros(5))
+        pc = mobman.PlatformController(robot, times=[0], v=[0.1], omega=[0.0])
+        mobman.run_closed_loop(plant, arm, plant.default_state(), 1.0, platform=pc)
