@@ -495,8 +495,8 @@ PYBIND11_MODULE(mobman, m) {
          const PlatformController* platform) {
         if (!platform && !plant.plant->fixedBase()) {
           throw InputError(
-              "run_closed_loop: a mobile plant needs a PlatformController (platform=...); or "
-              "build the plant with fixed_base=True");
+              "run_closed_loop: the mobile plant needs a PlatformController (platform=...); "
+              "without one the plant must have a fixed base (Plant(robot, fixed_base=True))");
         }
         if (platform && plant.plant->fixedBase()) {
           throw InputError("run_closed_loop: a PlatformController needs the mobile plant");
