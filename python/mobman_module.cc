@@ -21,6 +21,7 @@
 #include "accuracy.h"
 #include "excite.h"
 #include "identify.h"
+#include "idloop.h"
 #include "mobman/control/arm_controller.h"
 #include "mobman/control/closed_loop.h"
 #include "mobman/control/platform_controller.h"
@@ -684,6 +685,34 @@ PYBIND11_MODULE(mobman, m) {
       "the end), summary (summary.json's keys but plots), the tables work_precision and "
       "inductance_sweep, timing (what the machine measured: resources.json's study part) and "
       "the resolved config.");
+
+  m.def(
+      "run_idloop",
+      [](std::optional<std::string> config, std::optional<std::string> robot,
+         std::optional<std::string> actuation) {
+        const IdloopConfig c = config ? LoadIdloopConfig(*config) : IdloopConfig{};
+        const RobotDescription rd = LoadRobot(robot, actuation);
+        IdloopResult r;
+        {
+          py::gil_scoped_release release;
+          r = RunIdloop(c, rd);
+        }
+        py::dict d;
+        d["summary"] = ToPython(r.summary);
+        d["trials"] = TableDict(r.trials);
+        d["identified_model"] = r.identified_model;
+        d["truth_model"] = r.truth_model;
+        d["identify_report"] = r.identify_report;
+        d["log"] = r.log;
+        d["config"] = ToPython(IdloopConfigJson(c));
+        return d;
+      },
+      py::arg("config") = py::none(), py::arg("robot") = py::none(),
+      py::arg("actuation") = py::none(),
+      "The identification loop of `mobman idloop` without files: summary (summary.json), the "
+      "tracking table trials, the texts of the identified and the true model files, of the "
+      "identification's report and of the excitation log (as excitation_log.csv and "
+      "identified_model.yaml name them), and the resolved config.");
 
   m.def(
       "run_uub",

@@ -239,6 +239,14 @@ MotionLog ReadMotionLog(const std::string& path, const std::vector<std::string>&
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(where + ": cannot be opened");
+  return ReadMotionLog(in, path, joints, options, min_rows);
+}
+
+MotionLog ReadMotionLog(std::istream& in, const std::string& path,
+                        const std::vector<std::string>& joints, const LogOptions& options,
+                        int min_rows) {
+  options.Validate();
+  const std::string where = "log '" + path + "'";
   LimitedLines lines(in, where);
   std::string line;
   if (!lines.next(&line)) throw InputError(where + ": is empty, expected a header row");

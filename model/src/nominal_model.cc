@@ -55,8 +55,12 @@ NominalArmModel MakeNominalArmModel(const RobotDescription& robot, double payloa
 }
 
 NominalArmModel LoadNominalArmModel(const std::string& path, const RobotDescription& robot) {
+  return ParseNominalArmModel(ReadInputFile(path, "identified model"), path, robot);
+}
+
+NominalArmModel ParseNominalArmModel(const std::string& text, const std::string& path,
+                                     const RobotDescription& robot) {
   const std::string where = "identified model '" + path + "'";
-  const std::string text = ReadInputFile(path, "identified model");
   const YAML::Node root = LoadYaml(text, where);
   NominalArmModel m = MakeNominalArmModel(robot, 0.0);
   try {

@@ -239,13 +239,13 @@ ExcitationRun RunExcitation(const ExciteConfig& c, const RobotDescription& robot
   return run;
 }
 
-void WriteCurrentLog(const MotionLog& log, const std::string& path) {
-  std::vector<std::string> columns = {"t"};
+CsvTable CurrentLogTable(const MotionLog& log) {
+  CsvTable table;
+  table.columns = {"t"};
   for (const char* p : {"q_", "i_", "u_"})
-    for (const std::string& j : log.joints) columns.push_back(p + j);
-  CsvWriter csv(path, columns);
+    for (const std::string& j : log.joints) table.columns.push_back(p + j);
   const int n = static_cast<int>(log.joints.size());
-  std::vector<double> row(columns.size());
+  std::vector<double> row(table.columns.size());
   for (int k = 0; k < log.rows(); ++k) {
     row[0] = log.t[k];
     for (int j = 0; j < n; ++j) {
@@ -253,13 +253,16 @@ void WriteCurrentLog(const MotionLog& log, const std::string& path) {
       row[1 + n + j] = log.current(k, j);
       row[1 + 2 * n + j] = log.voltage(k, j);
     }
-    csv.row(row);
+    table.row(row);
   }
-  csv.commit();
+  return table;
 }
 
-void WriteTruthModel(const ExcitationRun& run, const RobotDescription& robot,
-                     const std::string& path) {
+void WriteCurrentLog(const MotionLog& log, const std::string& path) {
+  WriteCsv(path, CurrentLogTable(log));
+}
+
+std::string TruthModelText(const ExcitationRun& run, const RobotDescription& robot) {
   const ArmStructure arm = BuildArmStructure(robot);
   YAML::Emitter y;
   y.SetDoublePrecision(17);
@@ -271,9 +274,14 @@ void WriteTruthModel(const ExcitationRun& run, const RobotDescription& robot,
   y << YAML::Key << "standard_parameters" << YAML::Value << YAML::Flow << Vec(run.true_pi);
   y << YAML::Key << "torque_noise_floor" << YAML::Value << YAML::Flow << Vec(run.noise_floor);
   y << YAML::EndMap;
+  return std::string("# mobman: the true arm of an excitation run (docs/identification.md)\n") +
+         y.c_str() + "\n";
+}
+
+void WriteTruthModel(const ExcitationRun& run, const RobotDescription& robot,
+                     const std::string& path) {
   AtomicFile file(path);
-  file.stream() << "# mobman: the true arm of an excitation run (docs/identification.md)\n"
-                << y.c_str() << "\n";
+  file.stream() << TruthModelText(run, robot);
   file.commit();
 }
 

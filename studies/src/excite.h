@@ -15,6 +15,7 @@
 #include "mobman/identification/excitation.h"
 #include "mobman/identification/motion_log.h"
 #include "mobman/model/robot_description.h"
+#include "output.h"
 
 namespace mobman {
 
@@ -98,10 +99,14 @@ struct ExcitationRun {
 /// `message` (the log holds what was measured up to then).
 ExcitationRun RunExcitation(const ExciteConfig& c, const RobotDescription& robot);
 
+/// The log as the table of docs/log-format.md (t, q_, i_, u_ columns).
+CsvTable CurrentLogTable(const MotionLog& log);
 /// Writes the log in the format of docs/log-format.md (atomically).
 void WriteCurrentLog(const MotionLog& log, const std::string& path);
 
-/// Writes the truth as an identified-model file (LoadNominalArmModel reads it).
+/// The truth as an identified-model file's text (LoadNominalArmModel reads it).
+std::string TruthModelText(const ExcitationRun& run, const RobotDescription& robot);
+/// Writes TruthModelText to path (atomically).
 void WriteTruthModel(const ExcitationRun& run, const RobotDescription& robot,
                      const std::string& path);
 

@@ -145,8 +145,29 @@ double DetectPeriod(const MotionLog& log) {
 }  // namespace
 
 IdentifyResult IdentifyToFile(const RobotDescription& robot, const std::string& log_path,
-                              const std::string& validate_path, const IdentifyOptions& a,
+                              const std::string& validate_path, const IdentifyOptions& options,
                               const std::string& out, std::ostream& report) {
+  const std::vector<std::string> joints = BuildArmStructure(robot).joint_names;
+  const LogReader read_log = [&](const LogOptions& lo, int min_rows) {
+    return ReadMotionLog(log_path, joints, lo, min_rows);
+  };
+  const LogReader read_validation = [&](const LogOptions& lo, int min_rows) {
+    return ReadMotionLog(validate_path, joints, lo, min_rows);
+  };
+  std::string model;
+  IdentifyResult result = IdentifyLog(robot, log_path, read_log, validate_path, read_validation,
+                                      options, &model, report);
+  AtomicFile file(out);
+  file.stream() << model;
+  file.commit();
+  report << "\n" << out << std::endl;
+  return result;
+}
+
+IdentifyResult IdentifyLog(const RobotDescription& robot, const std::string& log_path,
+                           const LogReader& read_log, const std::string& validate_path,
+                           const LogReader& read_validation, const IdentifyOptions& a,
+                           std::string* model_text, std::ostream& report) {
   a.Validate();
   CeresOptions co;
   co.loss = ParseRobustLoss(a.loss, "--loss");
@@ -168,7 +189,7 @@ IdentifyResult IdentifyToFile(const RobotDescription& robot, const std::string& 
   const BaseParameters base =
       WithFriction(ComputeBaseParameters(arm, arm.q_lower, arm.q_upper), arm, friction);
   const int min_rows = (base.rank + n - 1) / n + 1;
-  MotionLog log = ReadMotionLog(log_path, arm.joint_names, lo, min_rows);
+  MotionLog log = read_log(lo, min_rows);
   result.seconds_read = since(t_start);
   // A joint that does not move leaves its friction (and what it carries)
   // unidentifiable: say which, before any estimate.
@@ -313,7 +334,7 @@ IdentifyResult IdentifyToFile(const RobotDescription& robot, const std::string& 
     if (a.hasWindow()) {
       vd = StackRegression(arm, base, SelectRows(log, held_rows), 0);
     } else {
-      MotionLog v = ReadMotionLog(validate_path, arm.joint_names, lo, 2);
+      MotionLog v = read_validation(lo, 2);
       if (v.effort == EffortKind::kCurrent) TorquesFromCurrents(&v, robot, torque_constant);
       vd = StackRegression(arm, base, v, SkipRows(v, a.skip_s));
     }
@@ -528,9 +549,8 @@ IdentifyResult IdentifyToFile(const RobotDescription& robot, const std::string& 
   motors("motors", true);
   motors("motors_not_used", false);
   y << YAML::EndMap;
-  AtomicFile file(out);
-  file.stream() << "# mobman identified arm model (docs/identification.md)\n" << y.c_str() << "\n";
-  file.commit();
+  *model_text =
+      std::string("# mobman identified arm model (docs/identification.md)\n") + y.c_str() + "\n";
 
   report << "mobman identify: " << log_path << ": " << log.rows() << " samples, " << skip
          << " left out at each end; " << base.rank << " base parameters of " << arm.numParameters()
@@ -602,7 +622,6 @@ IdentifyResult IdentifyToFile(const RobotDescription& robot, const std::string& 
          << FormatNumber(result.seconds_regression, 3) << " s, estimation "
          << FormatNumber(result.seconds_estimation, 3) << " s); " << train.rows()
          << " samples used (every " << result.decimation << ")";
-  report << "\n" << out << std::endl;
   result.base = base;
   result.theta = chosen.theta;
   result.std_dev = chosen.std_dev;

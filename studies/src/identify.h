@@ -4,11 +4,13 @@
 #define MOBMAN_STUDIES_IDENTIFY_H_
 
 #include <Eigen/Core>
+#include <functional>
 #include <ostream>
 #include <string>
 #include <vector>
 
 #include "mobman/identification/base_parameters.h"
+#include "mobman/identification/motion_log.h"
 #include "mobman/model/robot_description.h"
 
 namespace mobman {
@@ -58,6 +60,19 @@ struct IdentifyResult {
   std::vector<std::string> warnings;
   double seconds_read = 0, seconds_regression = 0, seconds_estimation = 0, seconds_total = 0;
 };
+
+/// Reads a motion log with the identification's options and least rows.
+using LogReader = std::function<MotionLog(const LogOptions& options, int min_rows)>;
+
+/// Identifies the arm of `robot` from the log read_log gives (log_path
+/// names it in messages and in the model) and predicts the validation
+/// log's torques if validate_path is not empty (read_validation reads it);
+/// the identified model file's text to *model_text, the report (without
+/// the model's path) to `report`. Opens no file itself.
+IdentifyResult IdentifyLog(const RobotDescription& robot, const std::string& log_path,
+                           const LogReader& read_log, const std::string& validate_path,
+                           const LogReader& read_validation, const IdentifyOptions& options,
+                           std::string* model_text, std::ostream& report);
 
 /// Identifies the arm of `robot` from the log (and predicts the validation
 /// log's torques if given), writes the identified model file `out`

@@ -126,37 +126,32 @@ struct IdloopArgs {
   bool quiet = false;
 };
 
-void RunIdloop(const IdloopArgs& a) {
-  const ResourceMeter meter;
-  IdloopConfig c;
-  if (!a.config.empty()) c = LoadIdloopConfig(a.config);
-  c.Validate();
-  const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
-  const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
-  nlohmann::ordered_json config = {
-      {"study", "idloop"},
-      {"robot", robot.urdf_path},
-      {"actuation", a.files.actuationPath()},
-  };
-  config.update(IdloopConfigJson(c));
-  WriteJson(dir + "/config.json", WithProvenance(config));
+}  // namespace
 
+IdloopResult RunIdloop(const IdloopConfig& c, const RobotDescription& robot,
+                       const IdloopRunOptions& o) {
+  c.Validate();
+  IdloopResult out;
   // 1. Excitation on the plant, its log and truth.
-  if (!a.quiet) std::cout << "mobman idloop: excitation run\n" << std::flush;
-  const ExcitationRun run = RunExcitation(c.excite, robot);
+  if (o.progress) o.progress("mobman idloop: excitation run");
+  out.excitation = RunExcitation(c.excite, robot);
+  const ExcitationRun& run = out.excitation;
   if (!run.ok) throw InputError("idloop: the excitation run failed: " + run.message);
-  WriteCurrentLog(run.log, dir + "/excitation_log.csv");
-  WriteTruthModel(run, robot, dir + "/truth.yaml");
-  // 2. Identification from the written log, as a user would run it.
+  out.log = CsvText(CurrentLogTable(run.log));
+  out.truth_model = TruthModelText(run, robot);
+  // 2. Identification from the log's text, exactly as a user would run it
+  // on the file.
+  const std::vector<std::string> joints = BuildArmStructure(robot).joint_names;
+  const LogReader read_log = [&](const LogOptions& lo, int min_rows) {
+    std::istringstream in(out.log);
+    return ReadMotionLog(in, o.log_name, joints, lo, min_rows);
+  };
   std::ostringstream report;
-  const IdentifyResult id = IdentifyToFile(robot, dir + "/excitation_log.csv", "", c.identify,
-                                           dir + "/identified_model.yaml", report);
-  {
-    AtomicFile f(dir + "/identify.txt");
-    f.stream() << report.str();
-    f.commit();
-  }
-  if (!a.quiet) std::cout << report.str();
+  const IdentifyResult id = IdentifyLog(robot, o.log_name, read_log, "", nullptr, c.identify,
+                                        &out.identified_model, report);
+  report << "\n" << o.model_name << std::endl;
+  out.identify_report = report.str();
+  if (o.progress) o.progress(out.identify_report);
   const Eigen::VectorXd theta_true = id.base.FromStandard(run.true_pi);
   int within3 = 0;
   for (int k = 0; k < id.base.rank; ++k)
@@ -165,12 +160,12 @@ void RunIdloop(const IdloopArgs& a) {
   // 3. Tracking with the prior, identified and true nominal models.
   const std::vector<std::pair<std::string, NominalArmModel>> models = {
       {"prior", MakeNominalArmModel(robot, 0.0)},
-      {"identified", LoadNominalArmModel(dir + "/identified_model.yaml", robot)},
+      {"identified", ParseNominalArmModel(out.identified_model, o.model_name, robot)},
       {"truth", MakeNominalArmModel(robot, c.excite.payload)}};
   const ArmStructure arm = BuildArmStructure(robot);
   const int n = arm.n();
-  CsvWriter csv(dir + "/trials.csv",
-                {"trial", "law", "model", "status", "error_rms", "error_max", "voltage_rms"});
+  CsvTable& csv = out.trials;
+  csv.columns = {"trial", "law", "model", "status", "error_rms", "error_max", "voltage_rms"};
   std::map<std::string, std::map<std::string, std::vector<double>>> rms;  // law -> model -> runs
   int failures = 0;
   for (int trial = 0; trial < c.trials; ++trial) {
@@ -194,15 +189,13 @@ void RunIdloop(const IdloopArgs& a) {
         if (!t.ok) ++failures;
         csv.rowText({std::to_string(trial), law, name, t.status()}, {t.rms, t.max, t.voltage_rms});
         if (t.ok) rms[law][name].push_back(t.rms);
-        if (!a.quiet) {
-          std::cout << "  trial " << trial << " " << law << " " << name << ": error RMS "
-                    << FormatNumber(t.rms) << " rad" << (t.ok ? "" : " " + t.status()) << "\n"
-                    << std::flush;
+        if (o.progress) {
+          o.progress("  trial " + std::to_string(trial) + " " + law + " " + name + ": error RMS " +
+                     FormatNumber(t.rms) + " rad" + (t.ok ? "" : " " + t.status()));
         }
       }
     }
   }
-  csv.commit();
 
   auto mean = [](const std::vector<double>& v) {
     double s = 0.0;
@@ -223,7 +216,7 @@ void RunIdloop(const IdloopArgs& a) {
     j["identified_over_truth"] = ident / truth;
     tracking[law] = j;
   }
-  nlohmann::ordered_json summary = {
+  out.summary = {
       {"status", failures == 0 ? "ok" : "some runs failed"},
       {"failed_runs", failures},
       {"excitation",
@@ -240,10 +233,55 @@ void RunIdloop(const IdloopArgs& a) {
         {"true_base_parameters_within_3_std_dev_fraction",
          static_cast<double>(within3) / id.base.rank}}},
       {"tracking", tracking}};
-  WriteJson(dir + "/summary.json", summary);
-  WriteResources(dir, meter, {{"excitation_wall_s", run.simulation_wall_s}});
+  out.timing = {{"excitation_wall_s", run.simulation_wall_s}};
+  return out;
+}
+
+void WriteIdloop(const IdloopResult& r, const std::string& dir) {
+  const std::vector<std::pair<std::string, const std::string*>> texts = {
+      {"excitation_log.csv", &r.log},
+      {"truth.yaml", &r.truth_model},
+      {"identified_model.yaml", &r.identified_model},
+      {"identify.txt", &r.identify_report}};
+  for (const auto& [name, text] : texts) {
+    AtomicFile f(dir + "/" + name);
+    f.stream() << *text;
+    f.commit();
+  }
+  WriteCsv(dir + "/trials.csv", r.trials);
+  WriteJson(dir + "/summary.json", r.summary);
+}
+
+namespace {
+
+// The command: the files in, RunIdloop, the files out, the report.
+void RunIdloopCommand(const IdloopArgs& a) {
+  const ResourceMeter meter;
+  IdloopConfig c;
+  if (!a.config.empty()) c = LoadIdloopConfig(a.config);
+  c.Validate();
+  const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
+  const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
+  nlohmann::ordered_json config = {
+      {"study", "idloop"},
+      {"robot", robot.urdf_path},
+      {"actuation", a.files.actuationPath()},
+  };
+  config.update(IdloopConfigJson(c));
+  WriteJson(dir + "/config.json", WithProvenance(config));
+  IdloopRunOptions options;
+  options.log_name = dir + "/excitation_log.csv";
+  options.model_name = dir + "/identified_model.yaml";
+  if (!a.quiet) {
+    options.progress = [](const std::string& text) {
+      std::cout << text << (text.empty() || text.back() != '\n' ? "\n" : "") << std::flush;
+    };
+  }
+  const IdloopResult r = RunIdloop(c, robot, options);
+  WriteIdloop(r, dir);
+  WriteResources(dir, meter, r.timing);
   std::cout << "mobman idloop: mean tracking error RMS [rad] (prior / identified / truth):";
-  for (const auto& [law, j] : tracking.items()) {
+  for (const auto& [law, j] : r.summary["tracking"].items()) {
     std::cout << "\n  " << law << ": " << FormatNumber(j["prior_error_rms"].get<double>()) << " / "
               << FormatNumber(j["identified_error_rms"].get<double>()) << " / "
               << FormatNumber(j["truth_error_rms"].get<double>());
@@ -272,7 +310,7 @@ void RegisterIdloop(CLI::App& app) {
   cmd->callback([a, cmd] {
     IdloopArgs args = *a;
     args.out_given = cmd->count("--out") > 0;
-    RunIdloop(args);
+    RunIdloopCommand(args);
   });
 }
 

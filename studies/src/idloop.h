@@ -3,12 +3,14 @@
 #ifndef MOBMAN_STUDIES_IDLOOP_H_
 #define MOBMAN_STUDIES_IDLOOP_H_
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "excite.h"
 #include "identify.h"
+#include "output.h"
 
 namespace mobman {
 
@@ -72,6 +74,39 @@ IdloopConfig LoadIdloopConfig(const std::string& path);
 
 /// The configuration as config.json echoes it (every key of the schema).
 nlohmann::ordered_json IdloopConfigJson(const IdloopConfig& c);
+
+/// How RunIdloop runs.
+struct IdloopRunOptions {
+  /// The names the log and the identified model go by in the report and in
+  /// the model file (the command gives the run directory's files).
+  std::string log_name = "excitation_log.csv";
+  std::string model_name = "identified_model.yaml";  ///< as log_name
+  /// Called with each stage's and each tracking run's text.
+  std::function<void(const std::string& text)> progress;
+};
+
+/// What the pipeline made and found.
+struct IdloopResult {
+  ExcitationRun excitation;        ///< the excitation run on the plant
+  std::string log;                 ///< its log, the text of excitation_log.csv
+  std::string truth_model;         ///< truth.yaml's text
+  std::string identified_model;    ///< identified_model.yaml's text (identified from `log`)
+  std::string identify_report;     ///< identify.txt's text (mobman identify's report)
+  CsvTable trials;                 ///< trials.csv: each tracking run
+  nlohmann::ordered_json summary;  ///< summary.json
+  nlohmann::ordered_json timing;   ///< resources.json's study part
+};
+
+/// The pipeline (docs/identification.md): excitation on the plant,
+/// identification from the log exactly as `mobman identify` reads its
+/// file, then tracking with the prior, identified and true nominal models.
+/// Opens no file and prints nothing (but through options.progress).
+IdloopResult RunIdloop(const IdloopConfig& c, const RobotDescription& robot,
+                       const IdloopRunOptions& options = {});
+
+/// Writes excitation_log.csv, truth.yaml, identified_model.yaml,
+/// identify.txt, trials.csv and summary.json into dir.
+void WriteIdloop(const IdloopResult& result, const std::string& dir);
 
 }  // namespace mobman
 

@@ -16,6 +16,7 @@
 #include <iomanip>
 #include <iostream>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include "mobman/model/robot_description.h"
@@ -194,12 +195,29 @@ std::string CsvQuoted(const std::string& text) {
   return out + "\"";
 }
 
-CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& columns)
-    : file_(path), n_(columns.size()) {
-  std::ostream& o = file_.stream();
+namespace {
+
+// The one CSV format of every table: the header, then rows whose leading
+// text cells are quoted where CsvField must and whose numbers have 17
+// significant digits (a double's exact round trip).
+void CsvHeader(std::ostream& o, const std::vector<std::string>& columns) {
   for (size_t i = 0; i < columns.size(); ++i) o << (i ? "," : "") << CsvField(columns[i]);
   o << "\n";
   o << std::setprecision(std::numeric_limits<double>::max_digits10);
+}
+
+void CsvRow(std::ostream& o, const std::vector<std::string>& text,
+            const std::vector<double>& values) {
+  for (size_t i = 0; i < text.size(); ++i) o << (i ? "," : "") << CsvField(text[i]);
+  for (size_t i = 0; i < values.size(); ++i) o << (text.empty() && i == 0 ? "" : ",") << values[i];
+  o << "\n";
+}
+
+}  // namespace
+
+CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& columns)
+    : file_(path), n_(columns.size()) {
+  CsvHeader(file_.stream(), columns);
 }
 
 void CsvWriter::row(const std::vector<double>& values) {
@@ -207,9 +225,7 @@ void CsvWriter::row(const std::vector<double>& values) {
     throw std::logic_error("CsvWriter::row: " + std::to_string(values.size()) + " values for " +
                            std::to_string(n_) + " columns");
   }
-  std::ostream& o = file_.stream();
-  for (size_t i = 0; i < values.size(); ++i) o << (i ? "," : "") << values[i];
-  o << "\n";
+  CsvRow(file_.stream(), {}, values);
   file_.check();
 }
 
@@ -218,10 +234,7 @@ void CsvWriter::rowText(const std::vector<std::string>& text, const std::vector<
     throw std::logic_error("CsvWriter::rowText: " + std::to_string(text.size() + values.size()) +
                            " values for " + std::to_string(n_) + " columns");
   }
-  std::ostream& o = file_.stream();
-  for (size_t i = 0; i < text.size(); ++i) o << (i ? "," : "") << CsvField(text[i]);
-  for (size_t i = 0; i < values.size(); ++i) o << (text.empty() && i == 0 ? "" : ",") << values[i];
-  o << "\n";
+  CsvRow(file_.stream(), text, values);
   file_.check();
 }
 
@@ -232,6 +245,13 @@ void CsvTable::rowText(const std::vector<std::string>& t, const std::vector<doub
   }
   text.push_back(t);
   values.push_back(v);
+}
+
+std::string CsvText(const CsvTable& table) {
+  std::ostringstream o;
+  CsvHeader(o, table.columns);
+  for (size_t i = 0; i < table.rows(); ++i) CsvRow(o, table.text[i], table.values[i]);
+  return o.str();
 }
 
 void WriteCsv(const std::string& path, const CsvTable& table) {

@@ -93,6 +93,9 @@ struct CsvTable {
   size_t rows() const { return values.size(); }  ///< the number of rows
 };
 
+/// The table as the CSV text WriteCsv writes.
+std::string CsvText(const CsvTable& table);
+
 /// Writes the table to path (atomically, as CsvWriter).
 void WriteCsv(const std::string& path, const CsvTable& table);
 

@@ -416,3 +416,30 @@ def test_the_platform_controller_tracks_its_reference_and_its_negative_control_d
         arm = mobman.ArmController(robot, "menn", start=np.zeros(5), goal=np.zeros(5))
         pc = mobman.PlatformController(robot, times=[0], v=[0.1], omega=[0.0])
         mobman.run_closed_loop(plant, arm, plant.default_state(), 1.0, platform=pc)
+
+
+SHORT_IDLOOP = """excite:
+  excitation: {base_frequency: 0.25, evaluations: 100}
+  run: {duration: 8.0, ramp_time: 1.0, rate: 500}
+tracking: {trials: 1, duration: 3.0, laws: [computed_torque]}
+"""
+
+
+# run_idloop is `mobman idloop` without files: the same log, truth, summary
+# and trials, and the same identified model but for the name of its log.
+def test_run_idloop_is_the_cli(tmp_path):
+    config = tmp_path / "idloop.yaml"
+    config.write_text(SHORT_IDLOOP)
+    run = tmp_path / "run"
+    rc, _, err = run_cli("idloop", "--quiet", "--config", str(config), "--out", str(run))
+    assert rc == 0, err
+    r = mobman.run_idloop(str(config))
+    assert r["summary"] == json.loads((run / "summary.json").read_text())
+    assert r["log"] == (run / "excitation_log.csv").read_text()
+    assert r["truth_model"] == (run / "truth.yaml").read_text()
+    assert r["identified_model"] == (run / "identified_model.yaml").read_text().replace(
+        str(run) + "/", "")
+    assert_table_is_csv(r["trials"], run / "trials.csv")
+    # The identified model tracks like the truth (the CLI's test asks the same).
+    j = r["summary"]["tracking"]["computed_torque"]
+    assert j["identified_error_rms"] < 0.1 * j["prior_error_rms"]

@@ -4,6 +4,7 @@
 #define MOBMAN_IDENTIFICATION_MOTION_LOG_H_
 
 #include <Eigen/Core>
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,11 @@ struct MotionLog {
 /// strictly increasing, fewer than min_rows rows.
 MotionLog ReadMotionLog(const std::string& path, const std::vector<std::string>& joints,
                         const LogOptions& options = {}, int min_rows = 2);
+/// The same from a stream of the file's text; `path` names it in messages
+/// (and in MotionLog::path).
+MotionLog ReadMotionLog(std::istream& in, const std::string& path,
+                        const std::vector<std::string>& joints, const LogOptions& options = {},
+                        int min_rows = 2);
 
 /// Zero-phase low-pass filter and derivative of x(t) sampled at strictly
 /// increasing, possibly irregular times: resampled to the median step,

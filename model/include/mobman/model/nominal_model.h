@@ -50,6 +50,9 @@ NominalArmModel MakeNominalArmModel(const RobotDescription& robot, double payloa
 /// InputError naming the file and the key for a malformed file or one whose
 /// joints are not the robot's.
 NominalArmModel LoadNominalArmModel(const std::string& path, const RobotDescription& robot);
+/// The same from the file's text; `path` names it in messages.
+NominalArmModel ParseNominalArmModel(const std::string& text, const std::string& path,
+                                     const RobotDescription& robot);
 
 }  // namespace mobman
 
