@@ -48,8 +48,11 @@ add_executable(navigate_slow_test studies/navigate_slow_test.cc)
 target_link_libraries(navigate_slow_test PRIVATE mobman_model mobman_test_support
                       GTest::gtest GTest::gmock GTest::gtest_main mobman_warnings)
 add_dependencies(navigate_slow_test mobman)
+# COST: the longest tests start first even in a fresh build tree, which has
+# no timings of earlier runs (else one of them may start last and leave a
+# core idle for its whole length: 135 s instead of about 110 s for the suite).
 gtest_discover_tests(navigate_slow_test DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 1200 LABELS slow)
+                     PROPERTIES TIMEOUT 1200 LABELS slow COST 30)
 
 add_test(NAME format_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
 add_test(NAME licence_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-licences.sh
@@ -79,6 +82,7 @@ target_link_libraries(planning_test PRIVATE mobman_planning GTest::gmock)
 # scripts/install-deps.sh, and the guard names one left out of its list.
 add_test(NAME deps_guard COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scripts/check_deps_test.sh
          ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(deps_guard PROPERTIES COST 10)
 
 # The log converters (scripts/log_from_csv.py, log_from_rosbag.py).
 add_test(NAME log_converters COMMAND /usr/bin/python3
@@ -88,6 +92,6 @@ add_test(NAME log_converters COMMAND /usr/bin/python3
 if(MOBMAN_BUILD_PYTHON)
   add_test(NAME python_bindings COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
            ${PROJECT_SOURCE_DIR}/tests/python)
-  set_tests_properties(python_bindings PROPERTIES TIMEOUT 300 ENVIRONMENT
+  set_tests_properties(python_bindings PROPERTIES TIMEOUT 300 COST 20 ENVIRONMENT
     "PYTHONPATH=$<TARGET_FILE_DIR:mobman_python>;PYTHONDONTWRITEBYTECODE=1;MOBMAN_CLI=$<TARGET_FILE:mobman>;MOBMAN_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
