@@ -35,7 +35,17 @@ void CheckUniqueKeys(const YAML::Node& n, const std::string& where, int depth, l
   if (n.IsMap()) {
     std::set<std::string> seen;
     for (const auto& kv : n) {
-      if (kv.first.IsScalar() && !seen.insert(kv.first.Scalar()).second) {
+      // Every key of every file is a name: a list, a mapping or nothing
+      // as a key ("? [a]", "? {a: 1}", "? ") would reach the readers as a
+      // conversion error of yaml-cpp instead of this message.
+      if (!kv.first.IsScalar()) {
+        throw InputError(where + ", line " + std::to_string(kv.first.Mark().line + 1) +
+                         ": a key must be a name, not " +
+                         (kv.first.IsSequence() ? "a list"
+                          : kv.first.IsMap()    ? "a mapping"
+                                                : "empty or null"));
+      }
+      if (!seen.insert(kv.first.Scalar()).second) {
         throw InputError(where + ", line " + std::to_string(kv.first.Mark().line + 1) + ": key '" +
                          kv.first.Scalar() + "' is given twice in one mapping");
       }

@@ -330,6 +330,36 @@ TEST(Config, ADuplicateKeyIsAnError) {
   ExpectOneLineError(InspectWith("--actuation", act), "key 'payload' is given twice");
 }
 
+// A key that is a list, a mapping or null (YAML allows them with "? "):
+// the fuzzer's finding in an actuation file (tests/fuzz/regressions/
+// actuation/), where the reader's as<std::string>() threw yaml-cpp's
+// conversion error, reported as an internal error.
+TEST(Config, AKeyThatIsNotANameIsAnError) {
+  testing::TempDir dir;
+  const std::string act = dir.file("act.yaml");
+  const std::string shipped = testing::ReadText(testing::RobotActuation());
+  const struct {
+    const char* yaml;
+    const char* what;
+  } cases[] = {{"? [a]\n: 1\n", "not a list"},
+               {"? {a: 1}\n: 1\n", "not a mapping"},
+               {"~: 1\n", "not empty or null"}};
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.yaml);
+    testing::WriteText(act, shipped + "\n" + c.yaml);
+    ExpectOneLineError(InspectWith("--actuation", act),
+                       "a key must be a name, " + std::string(c.what));
+  }
+  // In a nested mapping, and in a study's configuration (every reader of
+  // YAML goes through one loader).
+  testing::WriteText(act, "motors:\n  ? [j1]\n  : {}\n");
+  ExpectOneLineError(InspectWith("--actuation", act), "line 2: a key must be a name, not a list");
+  const std::string config = dir.file("uub.yaml");
+  testing::WriteText(config, "trials: 3\n? [seed]\n: 1\n");
+  ExpectOneLineError(RunMobmanArgv({"uub", "--config", config, "--out", dir.file("o")}),
+                     "line 2: a key must be a name, not a list");
+}
+
 TEST(Config, AnEmptyConfigurationFileIsRefused) {
   testing::TempDir dir;
   const std::string config = dir.file("empty.yaml");
