@@ -26,6 +26,7 @@
 #include "mobman/control/closed_loop.h"
 #include "mobman/control/platform_controller.h"
 #include "mobman/integrators/integrator.h"
+#include "mobman/model/input_limits.h"
 #include "mobman/model/nominal_model.h"
 #include "mobman/model/parametric_model.h"
 #include "mobman/model/plant.h"
@@ -150,30 +151,28 @@ struct PyRoadmap {
 // paper's checks), events and trajectory.
 py::dict RunNavigationPy(const NavigateArgs& args) {
   PreparedNavigation p = PrepareNavigation(args);
-  std::vector<std::string> columns;
-  std::vector<NavigationSample> samples;
-  NavigationResult r;
+  NavigateResult r;
   {
     py::gil_scoped_release release;
-    Roadmap map =
-        Roadmap::Learn(p.scenario.scene, p.footprint, p.scenario.roadmap, p.scenario.labels);
+    LearnSummary learn;
+    Roadmap map = Roadmap::Learn(p.scenario.scene, p.footprint, p.scenario.roadmap,
+                                 p.scenario.labels, &learn);
     CheckGoalReachable(p.scenario, &map);
-    NavigationCallbacks cb;
-    cb.columns = [&](const std::vector<std::string>& c) { columns = c; };
-    cb.sample = [&](const NavigationSample& s) { samples.push_back(s); };
-    r = RunNavigation(p.scenario, p.robot, &map, cb);
+    NavigateRunOptions o;
+    o.negative_controls = args.negative_controls;
+    o.jobs = std::max(1, args.jobs);
+    o.learn = learn;
+    r = RunNavigate(p, &map, o);
   }
-  nlohmann::ordered_json summary = NavigationSummaryJson(r);
-  summary["paper_checks"] = PaperChecks(p.scenario, r, samples);
   py::array_t<double> trajectory(
-      {static_cast<py::ssize_t>(samples.size()), static_cast<py::ssize_t>(columns.size())});
+      {static_cast<py::ssize_t>(r.samples.size()), static_cast<py::ssize_t>(r.columns.size())});
   auto t = trajectory.mutable_unchecked<2>();
-  for (size_t i = 0; i < samples.size(); ++i) {
-    const std::vector<double> row = TrajectoryRow(samples[i]);
-    for (size_t c = 0; c < row.size() && c < columns.size(); ++c) t(i, c) = row[c];
+  for (size_t i = 0; i < r.samples.size(); ++i) {
+    const std::vector<double> row = TrajectoryRow(r.samples[i]);
+    for (size_t c = 0; c < row.size() && c < r.columns.size(); ++c) t(i, c) = row[c];
   }
   py::list events;
-  for (const NavigationEvent& e : r.events) {
+  for (const NavigationEvent& e : r.run.events) {
     py::dict d;
     d["t"] = e.t;
     d["kind"] = e.kind;
@@ -182,10 +181,11 @@ py::dict RunNavigationPy(const NavigateArgs& args) {
     events.append(d);
   }
   py::dict out;
-  out["summary"] = ToPython(summary);
-  out["columns"] = columns;
+  out["summary"] = ToPython(r.summary);
+  out["columns"] = r.columns;
   out["trajectory"] = trajectory;
   out["events"] = events;
+  out["warnings"] = r.warnings;
   out["scenario"] = ToPython(ScenarioJson(p.scenario));
   return out;
 }
@@ -473,6 +473,7 @@ PYBIND11_MODULE(mobman, m) {
              ref.times = times;
              for (size_t i = 0; i < times.size(); ++i) ref.values.emplace_back(v[i], omega[i]);
              ref.ramp_time = ramp_time;
+             ref.Validate("PlatformController: ");
              const ArmStructure arm = BuildArmStructure(robot);
              Plant probe(robot, PlantOptions{});
              const Eigen::VectorXd q0 =
@@ -753,19 +754,26 @@ PYBIND11_MODULE(mobman, m) {
       "run_navigation",
       [](std::optional<std::string> scenario, long seed, double t_max,
          std::optional<std::string> planner, std::optional<std::string> robot,
-         std::optional<std::string> actuation) {
+         std::optional<std::string> actuation, bool negative_controls, int jobs) {
         NavigateArgs a;
         a.files = Files(robot, actuation);
         a.scenario = scenario.value_or("");
         a.seed = seed;
         a.t_max = t_max;
         a.planner = planner.value_or("");
+        a.negative_controls = negative_controls;
+        if (jobs < 1 || jobs > limits::kMaxJobs) {
+          throw InputError("jobs = " + std::to_string(jobs) + ", expected 1 to " +
+                           std::to_string(limits::kMaxJobs));
+        }
+        a.jobs = jobs;
         return RunNavigationPy(a);
       },
       py::arg("scenario") = py::none(), py::arg("seed") = -1, py::arg("t_max") = -1.0,
       py::arg("planner") = py::none(), py::arg("robot") = py::none(),
-      py::arg("actuation") = py::none(),
+      py::arg("actuation") = py::none(), py::arg("negative_controls") = false, py::arg("jobs") = 1,
       "Runs the navigation study as `mobman navigate` does, without writing files: returns "
-      "summary (summary.json's keys, the paper's checks included), columns and trajectory "
-      "(trajectory.csv's), events and the resolved scenario.");
+      "summary (summary.json's keys but plots: the paper's checks, with negative_controls=True "
+      "their negative controls, run on `jobs` threads), columns and trajectory "
+      "(trajectory.csv's), events, warnings and the resolved scenario.");
 }

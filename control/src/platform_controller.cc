@@ -83,6 +83,24 @@ void VelocityReference::Evaluate(double t, Eigen::Vector2d* v, Eigen::Vector2d* 
   }
 }
 
+void VelocityReference::Validate(const std::string& prefix) const {
+  if (trajectory) return;
+  auto bad = [&](const std::string& m) { throw InputError(prefix + m); };
+  if (times.empty() || times.size() != values.size())
+    bad("times and the speeds must be non-empty lists of equal length");
+  if (times.size() > 1000) bad("more than 1000 segments");
+  if (times.front() != 0.0) bad("times must start at 0");
+  for (size_t i = 0; i < times.size(); ++i) {
+    if (!values[i].allFinite() || std::abs(values[i][0]) > 5.0 || std::abs(values[i][1]) > 10.0)
+      bad("segment " + std::to_string(i) +
+          " has a non-finite or implausible speed (|v| <= 5 m/s, |omega| <= 10 rad/s)");
+    if (!std::isfinite(times[i]) || (i > 0 && !(times[i] > times[i - 1])))
+      bad("times must increase");
+  }
+  if (!(ramp_time > 0) || !std::isfinite(ramp_time))
+    bad("ramp_time = " + FormatNumber(ramp_time) + ", must be > 0");
+}
+
 PlatformController::PlatformController(NominalPlatformModel nominal,
                                        const PlatformControllerOptions& options,
                                        VelocityReference reference, int n_arm)

@@ -103,7 +103,10 @@ FuzzyBandPlanner::FuzzyBandPlanner(FuzzyBandOptions options, PlatformLimits limi
                                    Polygon footprint_B)
     : LocalPlanner(limits),
       options_((options.validate(), std::move(options))),
-      engine_(FuzzyEngine::Load(options_.rules.empty() ? DefaultPlatformRules() : options_.rules)),
+      engine_(
+          options_.rules_text.empty()
+              ? FuzzyEngine::Load(options_.rules.empty() ? DefaultPlatformRules() : options_.rules)
+              : FuzzyEngine::Parse(options_.rules_text, options_.rules)),
       band_(options_.band, std::move(footprint_B), limits_.turning_radius) {
   const std::string file = options_.rules.empty() ? DefaultPlatformRules() : options_.rules;
   in_dv_ = engine_.input("d_v");

@@ -4,15 +4,19 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <mutex>
 #include <optional>
+#include <thread>
 
 #include "commands.h"
+#include "mobman/model/input_limits.h"
 #include "navigation.h"
 #include "output.h"
 #include "paper_checks.h"
@@ -72,20 +76,159 @@ PreparedNavigation PrepareNavigation(const NavigateArgs& a) {
   return p;
 }
 
-NavigateOutcome RunNavigate(const NavigateArgs& a) {
+namespace {
+
+// One paper check on the variant designed to break it, on its own copy of
+// the roadmap as the study was given it.
+NavigateNegativeControl RunNegativeControl(PaperCheckVariant v, const RobotDescription& robot,
+                                           Roadmap map) {
+  if (!v.rules_text.empty()) {
+    // The variant's rules from memory; the name is the file WriteNavigate
+    // gives them in the run directory.
+    v.scenario.band.rules = "negative_controls/" + v.variant + ".fll";
+    v.scenario.band.rules_text = v.rules_text;
+  }
+  NavigateNegativeControl out;
+  std::vector<NavigationSample> vs;
+  NavigationCallbacks vcb;
+  vcb.sample = [&](const NavigationSample& smp) { vs.push_back(smp); };
+  out.run = RunNavigation(v.scenario, robot, &map, vcb);
+  const nlohmann::ordered_json check = PaperChecks(v.scenario, out.run, vs)[v.check];
+  out.entry = {{"variant", v.variant}, {"description", v.description}};
+  out.entry["pass"] = check["pass"];
+  out.entry["status"] = out.run.status;
+  out.entry["time_simulated"] = out.run.time;
+  for (const auto& [key, value] : check.items()) {
+    if (key != "pass" && key != "paper") out.entry[key] = value;
+  }
+  out.detected = check["pass"] == false;
+  out.variant = std::move(v);
+  return out;
+}
+
+// The negative controls on `jobs` threads, in the variants' order; the
+// first exception (in that order) is rethrown.
+std::vector<NavigateNegativeControl> RunNegativeControls(const Scenario& s,
+                                                         const RobotDescription& robot,
+                                                         const Roadmap& pristine,
+                                                         const NavigateRunOptions& o) {
+  std::vector<PaperCheckVariant> variants = PaperCheckVariants(s);
+  std::vector<NavigateNegativeControl> out(variants.size());
+  std::vector<std::exception_ptr> errors(variants.size());
+  std::atomic<size_t> next{0};
+  std::mutex log;
+  auto worker = [&] {
+    for (size_t i; (i = next++) < variants.size();) {
+      if (o.log) {
+        std::lock_guard<std::mutex> lock(log);
+        o.log("negative control for " + variants[i].check + ": " + variants[i].variant);
+      }
+      try {
+        out[i] = RunNegativeControl(variants[i], robot, pristine);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  };
+  const size_t threads = std::min(variants.size(), size_t(std::max(1, o.jobs)));
+  std::vector<std::thread> pool;
+  for (size_t k = 1; k < threads; ++k) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+  return out;
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+NavigateResult RunNavigate(const PreparedNavigation& prepared, Roadmap* map,
+                           const NavigateRunOptions& o) {
+  const Scenario& s = prepared.scenario;
+  NavigateResult out;
+  // The negative controls run on the roadmap as given (the main run's
+  // replanning blocks edges of *map).
+  std::optional<Roadmap> pristine;
+  if (o.negative_controls) pristine.emplace(*map);
+
+  NavigationCallbacks cb;
+  cb.columns = [&](const std::vector<std::string>& c) {
+    out.columns = c;
+    if (o.columns) o.columns(c);
+  };
+  cb.sample = [&](const NavigationSample& smp) {
+    if (o.sample) o.sample(smp);
+    out.samples.push_back(smp);
+  };
+  if (o.progress) cb.progress = o.progress;
+  const auto ts = std::chrono::steady_clock::now();
+  out.run = RunNavigation(s, prepared.robot, map, cb);
+  out.closed_loop_wall_s = SecondsSince(ts);
+
+  out.summary = NavigationSummaryJson(out.run);
+  out.summary["paper_checks"] = PaperChecks(s, out.run, out.samples);
+  if (o.negative_controls) {
+    const auto tn = std::chrono::steady_clock::now();
+    out.negative_controls = RunNegativeControls(s, prepared.robot, *pristine, o);
+    out.negative_controls_wall_s = SecondsSince(tn);
+    nlohmann::ordered_json controls = nlohmann::ordered_json::object();
+    int detected = 0;
+    for (const NavigateNegativeControl& c : out.negative_controls) {
+      detected += c.detected;
+      if (!c.detected) {
+        out.warnings.push_back("the paper check " + c.variant.check +
+                               " passed on its negative control " + c.variant.variant +
+                               ": it cannot tell that variant from the experiment");
+      }
+      controls[c.variant.check] = c.entry;
+    }
+    out.summary["negative_controls"] = controls;
+    out.summary["negative_controls_detected"] = detected;
+  }
+  out.summary["roadmap"] = {
+      {"source", o.roadmap_source}, {"nodes", map->nodes().size()}, {"edges", map->edges().size()}};
+  if (o.learn) {
+    out.summary["roadmap"]["complete"] = o.learn->complete;  // false: stopped by max_learning_time
+    out.summary["roadmap"]["message"] = o.learn->message;
+  }
+  return out;
+}
+
+void WriteNavigate(const NavigateResult& r, const PreparedNavigation& prepared, const Roadmap& map,
+                   const std::string& dir, const std::string& plots) {
+  WriteEvents(dir + "/events.csv", r.run.events);
+  WriteJson(dir + "/scene.json",
+            SceneJson(prepared.scenario, prepared.footprint, map, r.run.routes, r.run.time));
+  if (!r.negative_controls.empty()) std::filesystem::create_directories(dir + "/negative_controls");
+  for (const NavigateNegativeControl& c : r.negative_controls) {
+    if (c.variant.rules_text.empty()) continue;
+    AtomicFile f(dir + "/negative_controls/" + c.variant.variant + ".fll");
+    f.stream() << c.variant.rules_text;
+    f.commit();
+  }
+  nlohmann::ordered_json summary = r.summary;
+  summary["plots"] = plots;
+  WriteJson(dir + "/summary.json", summary);
+}
+
+NavigateOutcome RunNavigateCommand(const NavigateArgs& a) {
   const ResourceMeter meter;
   PreparedNavigation prepared = PrepareNavigation(a);
-  Scenario& s = prepared.scenario;
+  const Scenario& s = prepared.scenario;
   const RobotDescription& robot = prepared.robot;
-  const Polygon& footprint = prepared.footprint;
   // The roadmap before the run directory: a goal it cannot reach is bad
   // input, refused before anything is written.
   const auto tl = std::chrono::steady_clock::now();
   LearnSummary learn;
-  Roadmap map = a.roadmap.empty() ? Roadmap::Learn(s.scene, footprint, s.roadmap, s.labels, &learn)
-                                  : Roadmap::Load(a.roadmap, s.scene);
-  const double learn_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - tl).count();
+  Roadmap map = a.roadmap.empty()
+                    ? Roadmap::Learn(s.scene, prepared.footprint, s.roadmap, s.labels, &learn)
+                    : Roadmap::Load(a.roadmap, s.scene);
+  const double learn_s = SecondsSince(tl);
   CheckGoalReachable(s, &map);
   const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
   nlohmann::ordered_json config = {{"study", "navigate"},
@@ -106,102 +249,56 @@ NavigateOutcome RunNavigate(const NavigateArgs& a) {
 
   ProgressBar bar(!a.quiet && isatty(STDERR_FILENO), s.run.t_max);
   std::optional<CsvWriter> traj;
-  std::vector<NavigationSample> samples;
-  NavigationCallbacks cb;
-  cb.columns = [&](const std::vector<std::string>& c) { traj.emplace(dir + "/trajectory.csv", c); };
-  cb.sample = [&](const NavigationSample& smp) {
+  double last_t = 0.0;
+  std::string arm_mode;
+  NavigateRunOptions o;
+  o.negative_controls = a.negative_controls;
+  o.jobs = a.jobs > 0 ? a.jobs : int(std::max(1u, std::thread::hardware_concurrency()));
+  o.roadmap_source = a.roadmap.empty() ? "learned" : a.roadmap;
+  if (a.roadmap.empty()) o.learn = learn;
+  o.columns = [&](const std::vector<std::string>& c) { traj.emplace(dir + "/trajectory.csv", c); };
+  o.sample = [&](const NavigationSample& smp) {
     traj->row(TrajectoryRow(smp));
-    samples.push_back(smp);
+    last_t = smp.t;
+    arm_mode = smp.arm_mode;
   };
-  cb.progress = [&](double t) { bar.update(t, samples.empty() ? "" : samples.back().arm_mode); };
-  const auto ts = std::chrono::steady_clock::now();
-  NavigationResult r;
+  o.progress = [&](double t) { bar.update(t, arm_mode); };
+  if (!a.quiet) o.log = [](const std::string& line) { std::cout << line << std::endl; };
+  NavigateResult r;
   try {
-    r = RunNavigation(s, robot, &map, cb);
+    r = RunNavigate(prepared, &map, o);
   } catch (const OutputError& e) {
     // The disk refused a write (trajectory.csv stays under its .partial
     // name): the summary says so if it can still be written; exit status 4.
     nlohmann::ordered_json failed = {
         {"status", "output_failed"},
-        {"message", std::string("at t = ") +
-                        FormatNumber(samples.empty() ? 0.0 : samples.back().t) + " s: " + e.what()},
+        {"message", std::string("at t = ") + FormatNumber(last_t) + " s: " + e.what()},
         {"reached_goal", false},
-        {"time_simulated", samples.empty() ? 0.0 : samples.back().t}};
+        {"time_simulated", last_t}};
     try {
       WriteJson(dir + "/summary.json", failed);
     } catch (const OutputError&) {
     }
     throw;
   }
-  const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
-  bar.update(r.time, ToString(r.status));
+  bar.update(r.run.time, ToString(r.run.status));
   if (traj) traj->commit();
-  WriteEvents(dir + "/events.csv", r.events);
-  WriteJson(dir + "/scene.json", SceneJson(s, footprint, map, r.routes, r.time));
-
-  nlohmann::ordered_json summary = NavigationSummaryJson(r);
-  summary["paper_checks"] = PaperChecks(s, r, samples);
-  if (a.negative_controls) {
-    // Each paper check on the variant designed to break it: the same
-    // roadmap (reloaded: a run invalidates blocked edges), the same length.
-    nlohmann::ordered_json controls = nlohmann::ordered_json::object();
-    int detected = 0;
-    std::filesystem::create_directories(dir + "/negative_controls");
-    for (PaperCheckVariant& v : PaperCheckVariants(s)) {
-      if (!v.rules_text.empty()) {
-        const std::string rules = dir + "/negative_controls/" + v.variant + ".fll";
-        AtomicFile f(rules);
-        f.stream() << v.rules_text;
-        f.commit();
-        v.scenario.band.rules = rules;
-      }
-      if (!a.quiet)
-        std::cout << "negative control for " << v.check << ": " << v.variant << std::endl;
-      Roadmap variant_map = Roadmap::Load(dir + "/roadmap.json", v.scenario.scene);
-      std::vector<NavigationSample> vs;
-      NavigationCallbacks vcb;
-      vcb.sample = [&](const NavigationSample& smp) { vs.push_back(smp); };
-      const NavigationResult vr = RunNavigation(v.scenario, robot, &variant_map, vcb);
-      nlohmann::ordered_json entry = {{"variant", v.variant}, {"description", v.description}};
-      const nlohmann::ordered_json check = PaperChecks(v.scenario, vr, vs)[v.check];
-      entry["pass"] = check["pass"];
-      entry["status"] = vr.status;
-      entry["time_simulated"] = vr.time;
-      for (const auto& [key, value] : check.items()) {
-        if (key != "pass" && key != "paper") entry[key] = value;
-      }
-      const bool broke = check["pass"] == false;
-      detected += broke;
-      if (!broke) {
-        std::cerr << "mobman: warning: the paper check " << v.check << " passed on its negative "
-                  << "control " << v.variant
-                  << ": it cannot tell that variant from the experiment\n";
-      }
-      controls[v.check] = entry;
-    }
-    summary["negative_controls"] = controls;
-    summary["negative_controls_detected"] = detected;
-  }
-  summary["roadmap"] = {{"source", a.roadmap.empty() ? "learned" : a.roadmap},
-                        {"nodes", map.nodes().size()},
-                        {"edges", map.edges().size()}};
-  if (a.roadmap.empty()) {
-    summary["roadmap"]["complete"] = learn.complete;  // false: stopped by max_learning_time
-    summary["roadmap"]["message"] = learn.message;
-  }
+  for (const std::string& w : r.warnings) std::cerr << "mobman: warning: " << w << "\n";
   // The figures read the summary (the paper checks' windows); it is written
   // again with the plots' outcome.
+  WriteNavigate(r, prepared, map, dir, a.no_plots ? "skipped (--no-plots)" : "pending");
+  nlohmann::ordered_json summary = r.summary;
   summary["plots"] = a.no_plots ? "skipped (--no-plots)" : "pending";
-  WriteJson(dir + "/summary.json", summary);
   if (!a.no_plots) {
     summary["plots"] = RunPlotScript("plot_navigate.py", dir);
     WriteJson(dir + "/summary.json", summary);
   }
   NavigateOutcome out;
-  const nlohmann::ordered_json timings = {{"learning_s", learn_s},
-                                          {"closed_loop_wall_s", sim_s},
-                                          {"realtime_factor", sim_s > 0 ? r.time / sim_s : NAN},
-                                          {"planner_wall_s", r.planner_wall_s}};
+  const nlohmann::ordered_json timings = {
+      {"learning_s", learn_s},
+      {"closed_loop_wall_s", r.closed_loop_wall_s},
+      {"realtime_factor", r.closed_loop_wall_s > 0 ? r.run.time / r.closed_loop_wall_s : NAN},
+      {"planner_wall_s", r.run.planner_wall_s}};
   WriteResources(dir, meter, timings);
   out.resources = meter.json();
   out.resources.update(timings);
@@ -234,12 +331,15 @@ void RegisterNavigate(CLI::App& app) {
   cmd->add_flag("--negative-controls", a->negative_controls,
                 "after the run, run for every paper check a variant designed to break it "
                 "(summary.json negative_controls)");
+  cmd->add_option("--jobs", a->jobs,
+                  "negative controls in parallel (threads); default: one per core")
+      ->check(Count(1, limits::kMaxJobs));
   cmd->add_flag("--quiet", a->quiet, "no progress bar");
   cmd->add_flag("--force", a->force, "write into an existing non-empty --out directory");
   cmd->callback([a, cmd] {
     NavigateArgs args = *a;
     args.out_given = cmd->count("--out") > 0;
-    const NavigateOutcome o = RunNavigate(args);
+    const NavigateOutcome o = RunNavigateCommand(args);
     const auto& sm = o.summary;
     std::cout << "navigate: " << sm["status"].get<std::string>();
     if (sm["reached_goal"].get<bool>()) {

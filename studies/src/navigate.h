@@ -4,12 +4,18 @@
 #ifndef MOBMAN_STUDIES_NAVIGATE_H_
 #define MOBMAN_STUDIES_NAVIGATE_H_
 
+#include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "commands.h"
 #include "mobman/model/robot_description.h"
 #include "mobman/planning/geometry.h"
+#include "mobman/planning/roadmap.h"
+#include "navigation.h"
+#include "paper_checks.h"
 #include "scenario.h"
 
 namespace mobman {
@@ -27,6 +33,7 @@ struct NavigateArgs {
   double t_max = -1;                  ///< > 0: overrides run.t_max [s]
   bool no_plots = false;              ///< skip the figures
   bool quiet = false;                 ///< no progress bar
+  int jobs = 0;                       ///< negative controls in parallel; 0: one per core
   /// After the run, one run per paper check of a variant designed to break
   /// it (summary.json negative_controls; docs/navigation.md).
   bool negative_controls = false;
@@ -51,9 +58,70 @@ struct PreparedNavigation {
 /// checks the query and the options against the robot. Throws InputError.
 PreparedNavigation PrepareNavigation(const NavigateArgs& args);
 
-/// Runs one navigation study and writes its run directory. Throws
-/// InputError for bad input before anything runs.
-NavigateOutcome RunNavigate(const NavigateArgs& args);
+/// One paper check's negative control (`navigate --negative-controls`): its
+/// variant, the variant's run and the check on it.
+struct NavigateNegativeControl {
+  PaperCheckVariant variant;  ///< the scenario (and rules, if any) that must break the check
+  NavigationResult run;       ///< the variant's navigation
+  /// summary.json's negative_controls[check]: variant, description, pass,
+  /// status, time_simulated and the check's measured numbers.
+  nlohmann::ordered_json entry;
+  bool detected = false;  ///< the check failed on the variant, as it must
+};
+
+/// How RunNavigate runs, and what it reports while it runs.
+struct NavigateRunOptions {
+  /// After the run, one run per paper check of its variant (PaperCheckVariants).
+  bool negative_controls = false;
+  int jobs = 1;  ///< the negative controls' runs in parallel (threads), >= 1
+  /// Where the roadmap came from ("learned" or its file): summary.json's
+  /// roadmap.source.
+  std::string roadmap_source = "learned";
+  /// The learning's summary if learned: roadmap.complete and message.
+  std::optional<LearnSummary> learn;
+  /// The main run's trajectory columns when known (the program opens
+  /// trajectory.csv with them); also kept in the result.
+  std::function<void(const std::vector<std::string>&)> columns;
+  /// Each sample of the main run as it is produced (the program streams
+  /// it to trajectory.csv); also kept in the result.
+  std::function<void(const NavigationSample&)> sample;
+  std::function<void(double t)> progress;       ///< the main run's simulated time
+  std::function<void(const std::string&)> log;  ///< one line per negative control started
+};
+
+/// What one navigation study produced, without files.
+struct NavigateResult {
+  NavigationResult run;                   ///< the main run: status, events, routes, counts
+  std::vector<std::string> columns;       ///< trajectory.csv's header
+  std::vector<NavigationSample> samples;  ///< trajectory.csv's rows (TrajectoryRow)
+  /// summary.json but its plots entry: the run's summary, paper_checks,
+  /// negative_controls and negative_controls_detected (if run), roadmap.
+  nlohmann::ordered_json summary;
+  std::vector<NavigateNegativeControl> negative_controls;  ///< in paper_checks' order
+  std::vector<std::string> warnings;      ///< a negative control that its check passed
+  double closed_loop_wall_s = 0.0;        ///< the main run's wall time [s]
+  double negative_controls_wall_s = 0.0;  ///< the negative controls' wall time [s]
+};
+
+/// Runs the navigation study on a prepared scenario and robot and the
+/// roadmap `map` (which the run's replanning changes: blocked edges): the
+/// main run, the paper's checks on it and, if asked, the negative controls
+/// (each on a copy of `map` as it was given). No file is read or written
+/// but by the options' callbacks. Throws what RunNavigation throws.
+NavigateResult RunNavigate(const PreparedNavigation& prepared, Roadmap* map,
+                           const NavigateRunOptions& options = {});
+
+/// Writes what the run produced but the trajectory (streamed by the caller)
+/// and the figures into `dir`: events.csv, scene.json (with the routes and
+/// `map`), negative_controls/VARIANT.fll for a variant with its own rules,
+/// and summary.json (last; its plots entry `plots`). Throws OutputError.
+void WriteNavigate(const NavigateResult& result, const PreparedNavigation& prepared,
+                   const Roadmap& map, const std::string& dir, const std::string& plots);
+
+/// `mobman navigate`: prepares, learns or loads the roadmap, runs the study
+/// and writes its run directory. Throws InputError for bad input before
+/// anything runs.
+NavigateOutcome RunNavigateCommand(const NavigateArgs& args);
 
 }  // namespace mobman
 

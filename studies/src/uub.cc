@@ -1544,17 +1544,7 @@ void UubConfig::Validate() const {
   if (platform_times.empty() || platform_times.size() != platform_v.size() ||
       platform_times.size() != platform_omega.size())
     bad("platform.reference: times, v and omega must be non-empty lists of equal length");
-  if (platform_times.size() > 1000) bad("platform.reference: more than 1000 segments");
-  if (platform_times.front() != 0.0) bad("platform.reference.times must start at 0");
-  for (size_t i = 0; i < platform_times.size(); ++i) {
-    if (!std::isfinite(platform_v[i]) || !std::isfinite(platform_omega[i]) ||
-        std::abs(platform_v[i]) > 5.0 || std::abs(platform_omega[i]) > 10.0)
-      bad("platform.reference: segment " + std::to_string(i) +
-          " has a non-finite or implausible speed (|v| <= 5 m/s, |omega| <= 10 rad/s)");
-    if (i > 0 && !(platform_times[i] > platform_times[i - 1]))
-      bad("platform.reference.times must increase");
-  }
-  positive(platform_ramp_time, "platform.reference.ramp_time");
+  MakePlatformReference(*this).Validate("Invalid option: uub.platform.reference.");
   positive(acceleration_filter_time_constant, "platform.acceleration_filter_time_constant");
   if (!(wheel_disturbance >= 0) || !std::isfinite(wheel_disturbance))
     bad("platform.disturbance = " + FormatNumber(wheel_disturbance) + ", must be >= 0");

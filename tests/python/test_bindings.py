@@ -177,9 +177,12 @@ def test_run_navigation_is_the_cli(tmp_path):
     assert r["columns"] == columns
     np.testing.assert_array_equal(r["trajectory"], rows)
     summary = json.loads((tmp_path / "nav" / "summary.json").read_text())
-    for key in ("status", "reached_goal", "collisions", "path_length", "replans"):
-        assert r["summary"][key] == summary[key], key
-    assert r["summary"]["paper_checks"].keys() == summary["paper_checks"].keys()
+    # One RunNavigate under both: the summary is summary.json's but the
+    # figures' status, every number to the last digit (the JSON is written
+    # with round-trip precision).
+    assert summary.pop("plots") == "skipped (--no-plots)"
+    assert r["summary"] == summary
+    assert "negative_controls" not in r["summary"] and r["warnings"] == []
     assert r["trajectory"][-1, 0] == pytest.approx(4.0)
 
 
@@ -416,6 +419,21 @@ def test_the_platform_controller_tracks_its_reference_and_its_negative_control_d
         arm = mobman.ArmController(robot, "menn", start=np.zeros(5), goal=np.zeros(5))
         pc = mobman.PlatformController(robot, times=[0], v=[0.1], omega=[0.0])
         mobman.run_closed_loop(plant, arm, plant.default_state(), 1.0, platform=pc)
+
+
+# A velocity reference the controller cannot follow is refused with the
+# argument named, as uub's configuration is (one VelocityReference::Validate).
+@pytest.mark.parametrize("times,v,omega,ramp_time,match", [
+    ([0.5, 1.0], [0.1, 0.2], [0.0, 0.0], 1.0, "times must start at 0"),
+    ([0.0, 2.0, 1.0], [0.1, 0.2, 0.1], [0.0] * 3, 1.0, "times must increase"),
+    ([0.0], [float("nan")], [0.0], 1.0, "segment 0 has a non-finite"),
+    ([0.0], [0.1], [50.0], 1.0, "segment 0 has a non-finite or implausible speed"),
+    ([0.0], [0.1], [0.0], 0.0, "ramp_time = 0, must be > 0"),
+])
+def test_a_bad_velocity_reference_is_refused(times, v, omega, ramp_time, match):
+    robot = mobman.load_robot()
+    with pytest.raises(mobman.InputError, match="PlatformController: " + match):
+        mobman.PlatformController(robot, times=times, v=v, omega=omega, ramp_time=ramp_time)
 
 
 SHORT_IDLOOP = """excite:

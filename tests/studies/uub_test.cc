@@ -50,6 +50,12 @@ TEST(UubConfig, BadValuesNameTheField) {
               HasSubstr("'platform_gains_hundredth' breaks the platform controller"));
   EXPECT_THAT(ConfigError("platform:\n  reference:\n    v: [0.3]\n"),
               HasSubstr("platform.reference: times, v and omega must be non-empty lists of equal"));
+  // The segments themselves (VelocityReference::Validate, as the Python
+  // module's PlatformController checks them).
+  EXPECT_THAT(ConfigError("platform:\n  reference:\n    times: [1, 2, 3]\n"),
+              HasSubstr("uub.platform.reference.times must start at 0"));
+  EXPECT_THAT(ConfigError("platform:\n  reference:\n    ramp_time: -1\n"),
+              HasSubstr("uub.platform.reference.ramp_time = -1, must be > 0"));
   EXPECT_THAT(ConfigError("platform:\n  controller:\n    k_v: 0\n"),
               HasSubstr("platform.k_v = 0, must be > 0"));
   EXPECT_THAT(ConfigError("integrator:\n  whole_robot_max_order: 7\n"),

@@ -70,12 +70,22 @@ struct PlatformControllerOptions {
 /// to reach it); or, if `trajectory` is set, that function alone (a
 /// planner's commands, say).
 struct VelocityReference {
+  /// A reference of the caller's own: [v, omega] and its derivative at t.
   using Trajectory = std::function<void(double t, Eigen::Vector2d* v, Eigen::Vector2d* vdot)>;
   std::vector<double> times;            ///< segment starts [s], increasing, times[0] = 0
   std::vector<Eigen::Vector2d> values;  ///< [m/s, rad/s]
   double ramp_time = 1.0;               ///< [s], > 0
   Trajectory trajectory;                ///< replaces the segments when set
+  /// v_d = [v, omega] at t and its derivative: the segments' values joined
+  /// by minimum-jerk ramps of ramp_time, or the trajectory if set.
   void Evaluate(double t, Eigen::Vector2d* v, Eigen::Vector2d* vdot) const;
+  /// Throws InputError, its message starting with `prefix` (which names
+  /// the caller's keys, e.g. "Invalid option: uub.platform.reference."),
+  /// unless the segments are usable: 1 to 1000 of them, as many values as
+  /// times, times starting at 0 and increasing, finite speeds within
+  /// |v| <= 5 m/s and |omega| <= 10 rad/s, ramp_time > 0. A reference
+  /// given as a trajectory has no segments to check.
+  void Validate(const std::string& prefix) const;
 };
 
 /// What the platform controller measures at one instant.

@@ -94,7 +94,11 @@ bool SafetyGovernorHolds(const Pose2& pose, double v, double omega, double horiz
 
 /// Settings of the fuzzy elastic-band planner (Section 3.2).
 struct FuzzyBandOptions {
-  std::string rules;               ///< FLL rule file (default: studies/rules/platform.fll)
+  std::string rules;  ///< FLL rule file (default: studies/rules/platform.fll)
+  /// Non-empty: the rule base's FLL text itself, used instead of reading
+  /// `rules`, which then only names it in messages (a study's variant of the
+  /// rules, built in memory). Not a scenario key.
+  std::string rules_text;
   double approach_distance = 0.3;  ///< d_a: the given minimum approach distance [m], >= 0
   double longest_edge = 3.0;       ///< chi: e_v is normalised by it [m], > 0
   double lookahead = 0.4;          ///< pure-pursuit distance along the band [m], > 0
