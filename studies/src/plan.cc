@@ -2,6 +2,8 @@
 // query and writes the node path, the smoothed Reeds-Shepp path and a plot;
 // with --simulate it also drives the route on a kinematic platform with the
 // scenario's local planner (fuzzy elastic band or dynamic window).
+#include "plan.h"
+
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -32,9 +34,95 @@ struct PlanArgs {
   long seed = -1;
 };
 
+double MsSince(std::chrono::steady_clock::time_point t0) {
+  return 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 }  // namespace
 
-void RunPlan(const PlanArgs& a) {
+PlanResult RunPlan(const Scenario& s, Roadmap* map, LocalPlanner* planner, const PlanOptions& o) {
+  PlanResult r;
+  const auto tq = std::chrono::steady_clock::now();
+  const std::vector<int> via = ViaNodes(s, *map);
+  r.query = QueryVia(map, s.scene, s.start, via, s.goal);
+  const RoadmapQuery& q = r.query;
+  const double query_ms = MsSince(tq);
+  r.path = map->smooth(s.scene, q.waypoints, 0.05);
+  const double smooth_length = r.path.empty() ? 0.0 : r.path.back().s;
+  r.summary = {{"status", ToString(q.status)},
+               {"message", q.message},
+               {"nodes_in_path", q.solved() ? q.nodes.size() - 2 : 0},
+               {"path_length", q.length},
+               {"smoothed_length", smooth_length},
+               {"astar_expansions", q.expanded}};
+  r.timings = {{"query_ms", query_ms}};
+  r.summary["roadmap"] = {
+      {"source", o.roadmap_source}, {"nodes", map->nodes().size()}, {"edges", map->edges().size()}};
+  if (o.learn) {
+    r.summary["roadmap"]["components"] = o.learn->components;
+    r.summary["roadmap"]["complete"] = o.learn->complete;
+    r.summary["roadmap"]["message"] = o.learn->message;
+  }
+  r.routes = {q};
+  for (const auto& m : s.scene.moving) r.t_end = std::max(r.t_end, m.times.back());
+  if (o.simulate && q.solved()) {
+    const auto ts = std::chrono::steady_clock::now();
+    r.run = RunKinematic(map, s.scene, planner, s.navigator, s.run, s.start, s.goal, via);
+    const double sim_s = MsSince(ts) / 1e3;
+    const KinematicRun& run = *r.run;
+    r.routes = run.routes;
+    r.t_end = run.time;
+    int replans = 0;
+    for (const auto& e : run.events) replans += e.kind == "replanned";
+    r.summary["simulation"] = {
+        {"planner", planner->name()},         {"state", ToString(run.final_state)},
+        {"reached_goal", run.reached_goal},   {"collisions", run.collisions},
+        {"min_clearance", run.min_clearance}, {"time_to_goal", run.reached_goal ? run.time : NAN},
+        {"path_length", run.path_length},     {"replans", replans}};
+    r.timings["simulation_wall_s"] = sim_s;
+    r.timings["simulation_realtime_factor"] = sim_s > 0 ? run.time / sim_s : NAN;
+  }
+  return r;
+}
+
+void WritePlan(const PlanResult& r, const Scenario& s, const Polygon& footprint, const Roadmap& map,
+               const std::string& dir) {
+  const RoadmapQuery& q = r.query;
+  {
+    CsvWriter nodes(dir + "/nodes.csv", {"node", "label", "x", "y", "theta"});
+    for (size_t k = 0; k < q.nodes.size(); ++k) {
+      const int n = q.nodes[k];
+      const std::string label = n == RoadmapQuery::kStart  ? "start"
+                                : n == RoadmapQuery::kGoal ? "goal"
+                                                           : map.nodes()[n].label;
+      nodes.rowText({std::to_string(n), label.empty() ? "-" : label},
+                    {q.waypoints[k].x, q.waypoints[k].y, q.waypoints[k].theta});
+    }
+    nodes.commit();
+  }
+  {
+    CsvWriter path(dir + "/path.csv", {"s", "x", "y", "theta", "direction"});
+    for (const auto& p : r.path) {
+      path.row({p.s, p.pose.x, p.pose.y, p.pose.theta, double(p.direction)});
+    }
+    path.commit();
+  }
+  if (r.run) {
+    CsvWriter traj(dir + "/trajectory.csv", {"t", "x", "y", "theta", "v", "omega", "clearance",
+                                             "d_v", "e_v", "q_s", "F_v", "X_G"});
+    for (const auto& k : r.run->samples) {
+      traj.row({k.t, k.pose.x, k.pose.y, k.pose.theta, k.v, k.omega, k.clearance, k.out.d_v,
+                k.out.e_v, k.out.q_s, k.out.f_v, k.out.x_g});
+    }
+    traj.commit();
+    WriteEvents(dir + "/events.csv", r.run->events);
+  }
+  WriteJson(dir + "/scene.json", SceneJson(s, footprint, map, r.routes, r.t_end));
+}
+
+namespace {
+
+void RunPlanCommand(const PlanArgs& a) {
   const ResourceMeter meter;
   Scenario s = LoadScenario(a.scenario.empty() ? DefaultScenarioPath() : a.scenario);
   if (a.nodes >= 0) s.roadmap.nodes = a.nodes;
@@ -66,89 +154,26 @@ void RunPlan(const PlanArgs& a) {
   const auto tl = std::chrono::steady_clock::now();
   Roadmap map = a.roadmap.empty() ? Roadmap::Learn(s.scene, footprint, s.roadmap, s.labels, &learn)
                                   : Roadmap::Load(a.roadmap, s.scene);
-  const double learn_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - tl).count();
+  const double learn_s = MsSince(tl) / 1e3;
   map.save(dir + "/roadmap.json");
-  const auto tq = std::chrono::steady_clock::now();
-  const std::vector<int> via = ViaNodes(s, map);
-  const RoadmapQuery q = QueryVia(&map, s.scene, s.start, via, s.goal);
-  const double query_ms =
-      1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - tq).count();
-  {
-    CsvWriter nodes(dir + "/nodes.csv", {"node", "label", "x", "y", "theta"});
-    for (size_t k = 0; k < q.nodes.size(); ++k) {
-      const int n = q.nodes[k];
-      const std::string label = n == RoadmapQuery::kStart  ? "start"
-                                : n == RoadmapQuery::kGoal ? "goal"
-                                                           : map.nodes()[n].label;
-      nodes.rowText({std::to_string(n), label.empty() ? "-" : label},
-                    {q.waypoints[k].x, q.waypoints[k].y, q.waypoints[k].theta});
-    }
-    nodes.commit();
+  if (a.roadmap.empty() && !learn.complete) {
+    std::cerr << "mobman: warning: " << learn.message
+              << ": the roadmap, and so the results, depend on this machine's speed "
+                 "(roadmap.max_learning_time; docs/reliability.md#reproducibility)\n";
   }
-  double smooth_length = 0.0;
-  {
-    CsvWriter path(dir + "/path.csv", {"s", "x", "y", "theta", "direction"});
-    for (const auto& p : map.smooth(s.scene, q.waypoints, 0.05)) {
-      path.row({p.s, p.pose.x, p.pose.y, p.pose.theta, double(p.direction)});
-      smooth_length = p.s;
-    }
-    path.commit();
-  }
-  nlohmann::ordered_json summary = {{"status", ToString(q.status)},
-                                    {"message", q.message},
-                                    {"nodes_in_path", q.solved() ? q.nodes.size() - 2 : 0},
-                                    {"path_length", q.length},
-                                    {"smoothed_length", smooth_length},
-                                    {"astar_expansions", q.expanded}};
-  nlohmann::ordered_json timings = {{"learning_s", learn_s}, {"query_ms", query_ms}};
-  summary["roadmap"] = {{"source", a.roadmap.empty() ? "learned" : a.roadmap},
-                        {"nodes", map.nodes().size()},
-                        {"edges", map.edges().size()}};
-  if (a.roadmap.empty()) {
-    summary["roadmap"]["components"] = learn.components;
-    summary["roadmap"]["complete"] = learn.complete;
-    summary["roadmap"]["message"] = learn.message;
-    if (!learn.complete) {
-      std::cerr << "mobman: warning: " << learn.message
-                << ": the roadmap, and so the results, depend on this machine's speed "
-                   "(roadmap.max_learning_time; docs/reliability.md#reproducibility)\n";
-    }
-  }
-  std::vector<RoadmapQuery> routes{q};
-  double t_end = 0.0;
-  for (const auto& m : s.scene.moving) t_end = std::max(t_end, m.times.back());
-  if (a.simulate && q.solved()) {
-    const auto ts = std::chrono::steady_clock::now();
-    const KinematicRun run =
-        RunKinematic(&map, s.scene, planner.get(), s.navigator, s.run, s.start, s.goal, via);
-    const double sim_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
-    CsvWriter traj(dir + "/trajectory.csv", {"t", "x", "y", "theta", "v", "omega", "clearance",
-                                             "d_v", "e_v", "q_s", "F_v", "X_G"});
-    for (const auto& k : run.samples) {
-      traj.row({k.t, k.pose.x, k.pose.y, k.pose.theta, k.v, k.omega, k.clearance, k.out.d_v,
-                k.out.e_v, k.out.q_s, k.out.f_v, k.out.x_g});
-    }
-    traj.commit();
-    WriteEvents(dir + "/events.csv", run.events);
-    routes = run.routes;
-    t_end = run.time;
-    int replans = 0;
-    for (const auto& e : run.events) replans += e.kind == "replanned";
-    summary["simulation"] = {
-        {"planner", planner->name()},         {"state", ToString(run.final_state)},
-        {"reached_goal", run.reached_goal},   {"collisions", run.collisions},
-        {"min_clearance", run.min_clearance}, {"time_to_goal", run.reached_goal ? run.time : NAN},
-        {"path_length", run.path_length},     {"replans", replans}};
-    timings["simulation_wall_s"] = sim_s;
-    timings["simulation_realtime_factor"] = sim_s > 0 ? run.time / sim_s : NAN;
-  }
-  WriteJson(dir + "/scene.json", SceneJson(s, footprint, map, routes, t_end));
+  PlanOptions o;
+  o.simulate = a.simulate;
+  o.roadmap_source = a.roadmap.empty() ? "learned" : a.roadmap;
+  if (a.roadmap.empty()) o.learn = learn;
+  const PlanResult r = RunPlan(s, &map, planner.get(), o);
+  WritePlan(r, s, footprint, map, dir);
+  nlohmann::ordered_json summary = r.summary;
+  nlohmann::ordered_json timings = {{"learning_s", learn_s}};
+  timings.update(r.timings);
   summary["plots"] = a.no_plots ? "skipped (--no-plots)" : RunPlotScript("plot_plan.py", dir);
   WriteJson(dir + "/summary.json", summary);
   WriteResources(dir, meter, timings);
-  std::cout << "plan: " << ToString(q.status) << ": " << q.message << "\n";
+  std::cout << "plan: " << ToString(r.query.status) << ": " << r.query.message << "\n";
   if (summary.contains("simulation")) {
     std::cout << "simulation (" << summary["simulation"]["planner"].get<std::string>()
               << "): " << summary["simulation"]["state"].get<std::string>() << "\n";
@@ -157,10 +182,11 @@ void RunPlan(const PlanArgs& a) {
             << std::endl;
   // An unreachable goal is a result (written out), not an input error:
   // status 1, as for a study whose checks fail.
-  const bool sim_failed =
-      summary.contains("simulation") && !summary["simulation"]["reached_goal"].get<bool>();
-  if (!q.solved() || sim_failed) CommandStatus() = 1;
+  const bool sim_failed = r.run && !r.run->reached_goal;
+  if (!r.query.solved() || sim_failed) CommandStatus() = 1;
 }
+
+}  // namespace
 
 void RegisterPlan(CLI::App& app) {
   auto a = std::make_shared<PlanArgs>();
@@ -186,7 +212,7 @@ void RegisterPlan(CLI::App& app) {
   cmd->callback([a, cmd] {
     PlanArgs args = *a;
     args.out_given = cmd->count("--out") > 0;
-    RunPlan(args);
+    RunPlanCommand(args);
   });
 }
 

@@ -177,6 +177,14 @@ TEST(Cli, BadOptionValue) {
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.out, HasSubstr("--accuracy"));
   EXPECT_FALSE(std::filesystem::exists("/tmp/never"));
+  // A duration that never ends (the sample count was lround(inf)) or a
+  // voltage that is no number: refused before anything is written.
+  for (const char* bad : {"--fall-duration inf", "--step-duration 1e9", "--step-arm-volts nan"}) {
+    const Result b = RunMobman(std::string("plant-demo --no-plots --out /tmp/never ") + bad);
+    EXPECT_EQ(b.status, 2) << bad;
+    EXPECT_THAT(b.out, HasSubstr(std::string(bad).substr(0, std::string(bad).find(' '))));
+    EXPECT_FALSE(std::filesystem::exists("/tmp/never"));
+  }
 }
 
 TEST(Cli, UnknownCommand) {
