@@ -1,5 +1,5 @@
 // The paper's observations (Section 5) checked on the full default scenario
-// of `mobman navigate`, with its figures. Slow (about 20 s in a Release
+// of `mobman navigate`, with its figures. Slow (about 27 s in a Release
 // build, minutes under the sanitizers): labelled `slow`, run by CI.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -113,31 +113,31 @@ TEST(NavigateSlow, TheDefaultScenarioShowsWhatSection5Reports) {
     EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
     EXPECT_FALSE(std::filesystem::exists(out + "/" + f + ".partial.png")) << f;
   }
-}
 
-TEST(NavigateSlow, TheResultsDoNotDependOnTheProcessMemoryLayout) {
-  // The same scenario twice, once with one more key at its default value: a
-  // different heap layout only. With ATLAS as the system's BLAS this diverged
-  // after about 35-100 s; the reference BLAS and LAPACK the programs load
-  // (CMakeLists.txt) compute the same bits wherever the data lies.
-  testing::TempDir dir;
+  // The results do not depend on the process's memory layout: the same
+  // scenario with one more key at its default value (a different heap
+  // layout only), run to 100 s, is this run's trajectory to the byte up to
+  // there. With ATLAS as the system's BLAS this diverged after about
+  // 35-100 s; the reference BLAS and LAPACK the programs load
+  // (CMakeLists.txt) compute the same bits wherever the data lies. (Once a
+  // test of its own with two 100 s runs; this run is the first of them.)
   const std::string base = testing::ReadText(DataDir() + "/scenarios/section5.yaml");
-  testing::WriteText(dir.file("a.yaml"), base);
   testing::WriteText(
       dir.file("b.yaml"),
       testing::ReplaceOnce(base, "closed_loop:\n", "closed_loop:\n  velocity_ramp: 0.4\n"));
-  for (const char* f : {"a", "b"}) {
-    const testing::CommandResult r = testing::RunMobman(
-        std::string("navigate --t-max 100 --no-plots --quiet --scenario ") +
-        dir.file(std::string(f) + ".yaml") + " --out " + dir.file(std::string("run_") + f));
-    ASSERT_EQ(r.status, 1) << r.out;  // not at the goal by 100 s
-  }
-  EXPECT_EQ(testing::ReadText(dir.file("run_a") + "/trajectory.csv"),
-            testing::ReadText(dir.file("run_b") + "/trajectory.csv"));
-  const auto config = nlohmann::json::parse(testing::ReadText(dir.file("run_a") + "/config.json"));
-  EXPECT_THAT(config["libraries"]["blas"].get<std::string>(),
+  const testing::CommandResult rb =
+      testing::RunMobman("navigate --t-max 100 --no-plots --quiet --scenario " +
+                         dir.file("b.yaml") + " --out " + dir.file("run_b"));
+  ASSERT_EQ(rb.status, 1) << rb.out;  // not at the goal by 100 s
+  const std::string traj_a = testing::ReadText(out + "/trajectory.csv");
+  const std::string traj_b = testing::ReadText(dir.file("run_b") + "/trajectory.csv");
+  EXPECT_GT(traj_b.size(), traj_a.size() * 8 / 10);  // 100 s of the 111 s run
+  EXPECT_EQ(traj_a.substr(0, traj_b.size()), traj_b);
+  const auto config_b =
+      nlohmann::json::parse(testing::ReadText(dir.file("run_b") + "/config.json"));
+  EXPECT_THAT(config_b["libraries"]["blas"].get<std::string>(),
               ::testing::HasSubstr("/blas/libblas.so.3"));
-  EXPECT_THAT(config["libraries"]["lapack"].get<std::string>(),
+  EXPECT_THAT(config_b["libraries"]["lapack"].get<std::string>(),
               ::testing::HasSubstr("/lapack/liblapack.so.3"));
 }
 
