@@ -37,6 +37,8 @@
 #include "navigation.h"
 #include "output.h"
 #include "paper_checks.h"
+#include "plan.h"
+#include "plant_demo.h"
 #include "provenance.h"
 #include "scenario.h"
 #include "uub.h"
@@ -749,6 +751,91 @@ PYBIND11_MODULE(mobman, m) {
       "failed (the program's exit status 1), summary (summary.json's keys but plots), bounds "
       "(bounds.json), the tables trials, negative_controls, series and kd_sweep (each column "
       "a list of str or a numpy array) and the resolved config.");
+
+  m.def(
+      "run_plan",
+      [](std::optional<std::string> scenario, int nodes, long seed,
+         std::optional<std::string> planner, bool simulate, std::optional<std::string> robot,
+         std::optional<std::string> actuation) {
+        PlanArgs a;
+        a.files = Files(robot, actuation);
+        a.scenario = scenario.value_or("");
+        a.nodes = nodes;
+        a.seed = seed;
+        a.planner = planner.value_or("");
+        a.simulate = simulate;
+        PreparedPlan p = PreparePlan(a);
+        PlanResult r;
+        PlanTables t;
+        {
+          py::gil_scoped_release release;
+          LearnSummary learn;
+          Roadmap map = Roadmap::Learn(p.scenario.scene, p.footprint, p.scenario.roadmap,
+                                       p.scenario.labels, &learn);
+          PlanOptions o;
+          o.simulate = simulate;
+          o.learn = learn;
+          r = RunPlan(p.scenario, &map, p.planner.get(), o);
+          t = MakePlanTables(r, map);
+        }
+        py::dict d;
+        d["summary"] = ToPython(r.summary);
+        d["nodes"] = TableDict(t.nodes);
+        d["path"] = TableDict(t.path);
+        if (r.run) {
+          d["trajectory"] = TableDict(t.trajectory);
+          py::list events;
+          for (const NavigationEvent& e : r.run->events) {
+            py::dict ev;
+            ev["t"] = e.t;
+            ev["kind"] = e.kind;
+            ev["node"] = e.node;
+            ev["detail"] = e.detail;
+            events.append(ev);
+          }
+          d["events"] = events;
+        }
+        d["scenario"] = ToPython(ScenarioJson(p.scenario));
+        return d;
+      },
+      py::arg("scenario") = py::none(), py::arg("nodes") = -1, py::arg("seed") = -1,
+      py::arg("planner") = py::none(), py::arg("simulate") = false, py::arg("robot") = py::none(),
+      py::arg("actuation") = py::none(),
+      "The roadmap query of `mobman plan` without files (the roadmap learned): summary "
+      "(summary.json's keys but plots), the tables nodes and path and, with simulate=True and a "
+      "route, trajectory and events of the kinematic run; the resolved scenario.");
+
+  m.def(
+      "run_plant_demo",
+      [](double accuracy, double fall_duration, double step_duration, double step_arm_volts,
+         double step_wheel_volts, std::optional<std::string> robot,
+         std::optional<std::string> actuation) {
+        PlantDemoConfig c;
+        c.accuracy = accuracy;
+        c.fall_duration = fall_duration;
+        c.step_duration = step_duration;
+        c.step_arm_volts = step_arm_volts;
+        c.step_wheel_volts = step_wheel_volts;
+        c.Validate();
+        const RobotDescription rd = LoadRobot(robot, actuation);
+        PlantDemoResult r;
+        {
+          py::gil_scoped_release release;
+          const Plant plant(rd);
+          r = RunPlantDemo(c, plant);
+        }
+        py::dict d;
+        d["summary"] = ToPython(r.summary);
+        d["fall"] = TableDict(r.fall.samples);
+        d["step"] = TableDict(r.step.samples);
+        d["config"] = ToPython(PlantDemoConfigJson(c));
+        return d;
+      },
+      py::arg("accuracy") = 1e-6, py::arg("fall_duration") = 2.0, py::arg("step_duration") = 1.0,
+      py::arg("step_arm_volts") = 3.0, py::arg("step_wheel_volts") = 6.0,
+      py::arg("robot") = py::none(), py::arg("actuation") = py::none(),
+      "The plant demonstration of `mobman plant-demo` without files: summary (summary.json's "
+      "keys but plot), the tables fall and step (fall.csv's, step.csv's) and the settings.");
 
   m.def(
       "run_navigation",

@@ -20,20 +20,6 @@ namespace mobman {
 
 namespace {
 
-struct PlanArgs {
-  RobotFiles files;
-  std::string scenario;
-  std::string out = "runs/plan";
-  bool out_given = false;
-  bool force = false;
-  std::string roadmap;  // load instead of learning
-  bool no_plots = false;
-  bool simulate = false;
-  std::string planner;  // overrides run.planner
-  int nodes = -1;
-  long seed = -1;
-};
-
 double MsSince(std::chrono::steady_clock::time_point t0) {
   return 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -85,62 +71,74 @@ PlanResult RunPlan(const Scenario& s, Roadmap* map, LocalPlanner* planner, const
   return r;
 }
 
+PlanTables MakePlanTables(const PlanResult& r, const Roadmap& map) {
+  PlanTables t;
+  const RoadmapQuery& q = r.query;
+  t.nodes.columns = {"node", "label", "x", "y", "theta"};
+  for (size_t k = 0; k < q.nodes.size(); ++k) {
+    const int n = q.nodes[k];
+    const std::string label = n == RoadmapQuery::kStart  ? "start"
+                              : n == RoadmapQuery::kGoal ? "goal"
+                                                         : map.nodes()[n].label;
+    t.nodes.rowText({std::to_string(n), label.empty() ? "-" : label},
+                    {q.waypoints[k].x, q.waypoints[k].y, q.waypoints[k].theta});
+  }
+  t.path.columns = {"s", "x", "y", "theta", "direction"};
+  for (const auto& p : r.path)
+    t.path.row({p.s, p.pose.x, p.pose.y, p.pose.theta, double(p.direction)});
+  if (r.run) {
+    t.trajectory.columns = {"t",         "x",   "y",   "theta", "v",   "omega",
+                            "clearance", "d_v", "e_v", "q_s",   "F_v", "X_G"};
+    for (const auto& k : r.run->samples) {
+      t.trajectory.row({k.t, k.pose.x, k.pose.y, k.pose.theta, k.v, k.omega, k.clearance, k.out.d_v,
+                        k.out.e_v, k.out.q_s, k.out.f_v, k.out.x_g});
+    }
+  }
+  return t;
+}
+
 void WritePlan(const PlanResult& r, const Scenario& s, const Polygon& footprint, const Roadmap& map,
                const std::string& dir) {
-  const RoadmapQuery& q = r.query;
-  {
-    CsvWriter nodes(dir + "/nodes.csv", {"node", "label", "x", "y", "theta"});
-    for (size_t k = 0; k < q.nodes.size(); ++k) {
-      const int n = q.nodes[k];
-      const std::string label = n == RoadmapQuery::kStart  ? "start"
-                                : n == RoadmapQuery::kGoal ? "goal"
-                                                           : map.nodes()[n].label;
-      nodes.rowText({std::to_string(n), label.empty() ? "-" : label},
-                    {q.waypoints[k].x, q.waypoints[k].y, q.waypoints[k].theta});
-    }
-    nodes.commit();
-  }
-  {
-    CsvWriter path(dir + "/path.csv", {"s", "x", "y", "theta", "direction"});
-    for (const auto& p : r.path) {
-      path.row({p.s, p.pose.x, p.pose.y, p.pose.theta, double(p.direction)});
-    }
-    path.commit();
-  }
+  const PlanTables t = MakePlanTables(r, map);
+  WriteCsv(dir + "/nodes.csv", t.nodes);
+  WriteCsv(dir + "/path.csv", t.path);
   if (r.run) {
-    CsvWriter traj(dir + "/trajectory.csv", {"t", "x", "y", "theta", "v", "omega", "clearance",
-                                             "d_v", "e_v", "q_s", "F_v", "X_G"});
-    for (const auto& k : r.run->samples) {
-      traj.row({k.t, k.pose.x, k.pose.y, k.pose.theta, k.v, k.omega, k.clearance, k.out.d_v,
-                k.out.e_v, k.out.q_s, k.out.f_v, k.out.x_g});
-    }
-    traj.commit();
+    WriteCsv(dir + "/trajectory.csv", t.trajectory);
     WriteEvents(dir + "/events.csv", r.run->events);
   }
   WriteJson(dir + "/scene.json", SceneJson(s, footprint, map, r.routes, r.t_end));
+}
+
+PreparedPlan PreparePlan(const PlanArgs& a) {
+  PreparedPlan p;
+  Scenario& s = p.scenario;
+  s = LoadScenario(a.scenario.empty() ? DefaultScenarioPath() : a.scenario);
+  if (a.nodes >= 0) s.roadmap.nodes = a.nodes;
+  if (a.seed >= 0) s.roadmap.seed = unsigned(a.seed);
+  if (!a.planner.empty()) s.planner = a.planner;
+  s.validate();
+  p.robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
+  RequirePlatform(p.robot, "plan");
+  p.footprint = PlatformFootprint(p.robot, s.footprint_margin);
+  CheckQuery(s, p.footprint);  // before anything runs
+  // The local planner (and its rule file) is built before anything runs, so
+  // a bad rule file stops the command even without --simulate.
+  if (s.planner == "dwa") {
+    p.planner = std::make_unique<DwaPlanner>(s.dwa, s.platform, p.footprint);
+  } else {
+    p.planner = std::make_unique<FuzzyBandPlanner>(s.band, s.platform, p.footprint);
+  }
+  return p;
 }
 
 namespace {
 
 void RunPlanCommand(const PlanArgs& a) {
   const ResourceMeter meter;
-  Scenario s = LoadScenario(a.scenario.empty() ? DefaultScenarioPath() : a.scenario);
-  if (a.nodes >= 0) s.roadmap.nodes = a.nodes;
-  if (a.seed >= 0) s.roadmap.seed = unsigned(a.seed);
-  if (!a.planner.empty()) s.planner = a.planner;
-  s.validate();
-  const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
-  RequirePlatform(robot, "plan");
-  const Polygon footprint = PlatformFootprint(robot, s.footprint_margin);
-  CheckQuery(s, footprint);  // before anything runs
-  // The local planner (and its rule file) is built before anything runs, so
-  // a bad rule file stops the command even without --simulate.
-  std::unique_ptr<LocalPlanner> planner;
-  if (s.planner == "dwa") {
-    planner = std::make_unique<DwaPlanner>(s.dwa, s.platform, footprint);
-  } else {
-    planner = std::make_unique<FuzzyBandPlanner>(s.band, s.platform, footprint);
-  }
+  PreparedPlan p = PreparePlan(a);
+  const Scenario& s = p.scenario;
+  const RobotDescription& robot = p.robot;
+  const Polygon& footprint = p.footprint;
   const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
   nlohmann::ordered_json config = {{"study", "plan"},
                                    {"robot", robot.urdf_path},
@@ -165,7 +163,7 @@ void RunPlanCommand(const PlanArgs& a) {
   o.simulate = a.simulate;
   o.roadmap_source = a.roadmap.empty() ? "learned" : a.roadmap;
   if (a.roadmap.empty()) o.learn = learn;
-  const PlanResult r = RunPlan(s, &map, planner.get(), o);
+  const PlanResult r = RunPlan(s, &map, p.planner.get(), o);
   WritePlan(r, s, footprint, map, dir);
   nlohmann::ordered_json summary = r.summary;
   nlohmann::ordered_json timings = {{"learning_s", learn_s}};

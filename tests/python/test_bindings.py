@@ -421,6 +421,41 @@ def test_the_platform_controller_tracks_its_reference_and_its_negative_control_d
         mobman.run_closed_loop(plant, arm, plant.default_state(), 1.0, platform=pc)
 
 
+# run_plan is `mobman plan` without files: the same summary (but the
+# figure's status) and tables, the kinematic run's included.
+def test_run_plan_is_the_cli(tmp_path):
+    r = mobman.run_plan(simulate=True)  # the fuzzy band: 1 s (the DWA 4 s)
+    rc, _, err = run_cli("plan", "--simulate", "--no-plots", "--out", str(tmp_path / "plan"))
+    assert rc == 0, err
+    summary = json.loads((tmp_path / "plan" / "summary.json").read_text())
+    assert summary.pop("plots") == "skipped (--no-plots)"
+    assert r["summary"] == summary
+    assert r["summary"]["simulation"]["reached_goal"]
+    for name in ("nodes", "path", "trajectory"):
+        assert_table_is_csv(r[name], tmp_path / "plan" / (name + ".csv"))
+    columns, rows = csv_table(tmp_path / "plan" / "events.csv")
+    kind = columns.index("kind")
+    assert [e["kind"] for e in r["events"]] == [row[kind] for row in rows]
+    assert "trajectory" not in mobman.run_plan(nodes=200)  # no run without simulate
+    with pytest.raises(mobman.InputError, match="planner"):
+        mobman.run_plan(planner="teleport")
+
+
+# run_plant_demo is `mobman plant-demo` without files.
+def test_run_plant_demo_is_the_cli(tmp_path):
+    r = mobman.run_plant_demo(fall_duration=0.05, step_duration=0.02)
+    rc, _, err = run_cli("plant-demo", "--fall-duration", "0.05", "--step-duration", "0.02",
+                         "--no-plots", "--out", str(tmp_path / "demo"))
+    assert rc == 0, err
+    summary = json.loads((tmp_path / "demo" / "summary.json").read_text())
+    assert summary.pop("plot") == "skipped (--no-plots)"
+    assert r["summary"] == summary
+    assert_table_is_csv(r["fall"], tmp_path / "demo" / "fall.csv")
+    assert_table_is_csv(r["step"], tmp_path / "demo" / "step.csv")
+    with pytest.raises(mobman.InputError, match="--fall-duration = inf"):
+        mobman.run_plant_demo(fall_duration=float("inf"))
+
+
 # A velocity reference the controller cannot follow is refused with the
 # argument named, as uub's configuration is (one VelocityReference::Validate).
 @pytest.mark.parametrize("times,v,omega,ramp_time,match", [
