@@ -149,6 +149,20 @@ struct PyRoadmap {
   LearnSummary learn;
 };
 
+// events.csv's rows as dicts: t, kind, node, detail.
+py::list EventList(const std::vector<NavigationEvent>& events) {
+  py::list out;
+  for (const NavigationEvent& e : events) {
+    py::dict d;
+    d["t"] = e.t;
+    d["kind"] = e.kind;
+    d["node"] = e.node;
+    d["detail"] = e.detail;
+    out.append(d);
+  }
+  return out;
+}
+
 // The navigation study without files: `mobman navigate`'s summary (with the
 // paper's checks), events and trajectory.
 py::dict RunNavigationPy(const NavigateArgs& args) {
@@ -173,20 +187,11 @@ py::dict RunNavigationPy(const NavigateArgs& args) {
     const std::vector<double> row = TrajectoryRow(r.samples[i]);
     for (size_t c = 0; c < row.size() && c < r.columns.size(); ++c) t(i, c) = row[c];
   }
-  py::list events;
-  for (const NavigationEvent& e : r.run.events) {
-    py::dict d;
-    d["t"] = e.t;
-    d["kind"] = e.kind;
-    d["node"] = e.node;
-    d["detail"] = e.detail;
-    events.append(d);
-  }
   py::dict out;
   out["summary"] = ToPython(r.summary);
   out["columns"] = r.columns;
   out["trajectory"] = trajectory;
-  out["events"] = events;
+  out["events"] = EventList(r.run.events);
   out["warnings"] = r.warnings;
   out["scenario"] = ToPython(ScenarioJson(p.scenario));
   return out;
@@ -784,16 +789,7 @@ PYBIND11_MODULE(mobman, m) {
         d["path"] = TableDict(t.path);
         if (r.run) {
           d["trajectory"] = TableDict(t.trajectory);
-          py::list events;
-          for (const NavigationEvent& e : r.run->events) {
-            py::dict ev;
-            ev["t"] = e.t;
-            ev["kind"] = e.kind;
-            ev["node"] = e.node;
-            ev["detail"] = e.detail;
-            events.append(ev);
-          }
-          d["events"] = events;
+          d["events"] = EventList(r.run->events);
         }
         d["scenario"] = ToPython(ScenarioJson(p.scenario));
         return d;

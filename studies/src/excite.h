@@ -6,8 +6,6 @@
 #ifndef MOBMAN_STUDIES_EXCITE_H_
 #define MOBMAN_STUDIES_EXCITE_H_
 
-#include <yaml-cpp/yaml.h>
-
 #include <nlohmann/json.hpp>
 #include <string>
 

@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "support/test_scene.h"
 #include "support/test_support.h"
 
@@ -158,10 +160,129 @@ TEST(Navigator, ABandCutByAMovingObstacleSendsTheRobotBackAndReroutes) {
   EXPECT_EQ(run.events[cut + 2].kind, "node_reached");
   EXPECT_EQ(run.events[cut + 2].node, run.events[cut + 1].node);
   EXPECT_EQ(run.events[cut + 3].kind, "replanned");
+  // The other corridor stays open past the remembered echo: nothing is
+  // forgotten (the negative control of the test below).
+  EXPECT_THAT(kinds, ::testing::Not(::testing::Contains("forgot")));
   // The route that reached the goal takes the other corridor.
   ASSERT_GE(run.routes.size(), 2u);
   EXPECT_NE(RouteBelowIsland(run.routes.back()), below);
   EXPECT_EQ(run.events.back().kind, "goal_reached");
+}
+
+// At the goal the platform turns on the spot to the goal's heading (the
+// last leg heads straight for the goal's position, free_headings): it ends
+// within heading_tolerance of it. The negative control, a tolerance of pi
+// (no turn), ends facing the way it came, about pi/2 off kGoal's heading.
+TEST(Navigator, AtTheGoalThePlatformTurnsToTheGoalsHeading) {
+  const Scene scene = IslandScene();
+  auto heading_error = [&](double tolerance) {
+    Roadmap map = IslandRoadmap();
+    NavigatorOptions no;
+    no.heading_tolerance = tolerance;
+    auto planner = Fuzzy();
+    const KinematicRun run =
+        RunKinematic(&map, scene, planner.get(), no, RunOptions(), kStart, kGoal);
+    EXPECT_TRUE(run.reached_goal) << Describe(run.events);
+    EXPECT_EQ(run.events.back().kind, "goal_reached");
+    EXPECT_THAT(run.events.back().detail, ::testing::Not(HasSubstr("blocked")));
+    return std::abs(WrapAngle(run.samples.back().pose.theta - kGoal.theta));
+  };
+  // The last sample is one step of at most max_yaw_rate * dt past the check.
+  const double slack = PlatformLimits{}.max_yaw_rate * RunOptions().dt;
+  EXPECT_LE(heading_error(NavigatorOptions{}.heading_tolerance),
+            NavigatorOptions{}.heading_tolerance + slack);
+  EXPECT_GT(heading_error(M_PI), 0.5);
+}
+
+// A trolley stands in the doorway, the only way to the goal, when the robot
+// comes, and leaves later. The band is cut there; the echo remembered in the
+// doorway closes every route, so after its return the robot forgets what it
+// sensed ("forgot"), replans the same way and, the trolley gone, arrives
+// (it forgets and looks again every hold_time until then). Its negative
+// control is the barrier in one corridor (the test above): the echo leaves
+// the other corridor open, and nothing is forgotten.
+TEST(Navigator, WhenWhatItSensedClosesEveryWayTheRobotForgetsItAndLooksAgain) {
+  Scene scene = IslandScene();
+  MovingObstacle trolley;
+  trolley.name = "trolley";
+  trolley.radius = 0.3;
+  trolley.times = {0.0, 14.0, 20.0};
+  trolley.poses = {{5.5, 3.0, 0}, {5.5, 3.0, 0}, {5.5, 9.5, 0}};
+  scene.moving.push_back(trolley);
+  Roadmap map = IslandRoadmap();
+  auto planner = Fuzzy();
+  const KinematicRun r =
+      RunKinematic(&map, scene, planner.get(), NavigatorOptions{}, RunOptions(), kStart, kGoal);
+  std::vector<std::string> kinds;
+  for (const auto& e : r.events) kinds.push_back(e.kind);
+  ASSERT_TRUE(r.reached_goal) << ToString(r.final_state) << "\n" << Describe(r.events);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_THAT(kinds, ::testing::Contains("forgot")) << Describe(r.events);
+  size_t forgot = 0;
+  while (kinds[forgot] != "forgot") ++forgot;
+  ASSERT_GT(forgot, 2u);
+  EXPECT_EQ(kinds[forgot - 1], "node_reached");  // back at the leg's first node
+  ASSERT_LT(forgot + 1, kinds.size());
+  EXPECT_EQ(kinds[forgot + 1], "replanned");
+  // The trolley leaves at 14 s: the robot drives on only after that.
+  EXPECT_GT(r.events.back().t, 14.0);
+}
+
+// The way back blocked too: a trolley stops in the doorway ahead (the band
+// is cut) and a second one behind the robot, on the leg's first node. The
+// robot holds, tries the return again every hold_time, and after
+// max_return_retries gives up ("no_path": the way back stayed blocked),
+// without touching either. Its negative control, the second trolley away,
+// gets back to the node (node_reached "returned").
+TEST(Navigator, ABlockedWayBackIsTriedAgainAndThenGivenUp) {
+  auto run = [](bool behind) {
+    Scene scene = IslandScene();
+    MovingObstacle ahead;
+    ahead.name = "ahead";
+    ahead.radius = 0.3;
+    ahead.times = {0.0, 3.0, 5.0};
+    ahead.poses = {{5.5, 9.5, 0}, {5.5, 9.5, 0}, {5.5, 3.0, 0}};
+    scene.moving.push_back(ahead);
+    if (behind) {
+      MovingObstacle back = ahead;
+      back.name = "behind";
+      back.times = {0.0, 3.5, 5.5};
+      back.poses = {{2.7, 9.5, 0}, {2.7, 9.5, 0}, {2.7, 3.0, 0}};
+      scene.moving.push_back(back);
+    }
+    Roadmap map = IslandRoadmap();
+    auto planner = Fuzzy();
+    KinematicRunOptions ro = RunOptions();
+    ro.t_max =
+        30.0;  // the robot gives up at 17.4 s; without the second trolley it is back at 10.7 s
+    return RunKinematic(&map, scene, planner.get(), NavigatorOptions{}, ro, kStart, kGoal);
+  };
+  auto kinds = [](const KinematicRun& r) {
+    std::vector<std::string> k;
+    for (const auto& e : r.events) k.push_back(e.kind);
+    return k;
+  };
+  const KinematicRun blocked = run(true);
+  EXPECT_EQ(blocked.final_state, Navigator::State::kFailed) << Describe(blocked.events);
+  EXPECT_EQ(blocked.collisions, 0);
+  const std::vector<std::string> k = kinds(blocked);
+  auto at = std::find(k.begin(), k.end(), "return_blocked");
+  ASSERT_NE(at, k.end()) << Describe(blocked.events);
+  EXPECT_EQ(*(at - 1), "return_to_node");
+  EXPECT_EQ(k.back(), "no_path");
+  EXPECT_THAT(blocked.events.back().detail, HasSubstr("the way back stayed blocked"));
+  // max_return_retries (5) held returns after the first, hold_time (2 s)
+  // apart: it gives up 12 s after the way back was found blocked.
+  const NavigatorOptions no;
+  EXPECT_NEAR(blocked.events.back().t - blocked.events[at - k.begin()].t,
+              (no.max_return_retries + 1) * no.hold_time, RunOptions().dt);
+  EXPECT_THAT(k, ::testing::Not(::testing::Contains("replanned")));
+  const KinematicRun free = run(false);
+  const std::vector<std::string> kf = kinds(free);
+  EXPECT_THAT(kf, ::testing::Not(::testing::Contains("return_blocked"))) << Describe(free.events);
+  ASSERT_GE(free.events.size(), 5u);
+  EXPECT_EQ(free.events[4].kind, "node_reached");
+  EXPECT_EQ(free.events[4].detail, "returned");
 }
 
 TEST(Navigator, AnUnreachableGoalIsAStatus) {

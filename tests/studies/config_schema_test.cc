@@ -11,6 +11,7 @@
 #include <functional>
 #include <map>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -229,10 +230,27 @@ TEST(ConfigSchema, TheScenarioDocumentationNamesEveryKey) {
   SchemaKeys keys;
   const Scenario s;
   VisitScenario(keys, s);
-  for (const std::string& k : keys.keys()) {
-    const std::string leaf = k.substr(k.rfind('.') + 1);
-    EXPECT_NE(docs.find(leaf), std::string::npos) << k;
-  }
+  // Each key by its full name in backticks (planning.md's table of the
+  // planning sections: `band.lookahead`), or, where navigation.md's tables
+  // name a section's keys in a row together (`closed_loop.task_tolerance`,
+  // `task_timeout`), by its name in backticks in a row that begins with
+  // another key of its section. A bare word, as the check once was, is
+  // found for common names (seed, rate) whether documented or not.
+  auto documented = [&](const std::string& k) {
+    if (docs.find("`" + k + "`") != std::string::npos) return true;
+    const size_t dot = k.rfind('.');
+    if (dot == std::string::npos) return false;
+    const std::string section = k.substr(0, dot), leaf = k.substr(dot + 1);
+    std::istringstream lines(docs);
+    for (std::string line; std::getline(lines, line);) {
+      if (line.rfind("| `" + section + ".", 0) == 0 &&
+          line.find(", `" + leaf + "`") != std::string::npos) {
+        return true;
+      }
+    }
+    return false;
+  };
+  for (const std::string& k : keys.keys()) EXPECT_TRUE(documented(k)) << k;
 }
 
 }  // namespace
