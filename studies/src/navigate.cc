@@ -96,7 +96,7 @@ NavigateNegativeControl RunNegativeControl(PaperCheckVariant v, const RobotDescr
   const nlohmann::ordered_json check = PaperChecks(v.scenario, out.run, vs)[v.check];
   out.entry = {{"variant", v.variant}, {"description", v.description}};
   out.entry["pass"] = check["pass"];
-  out.entry["status"] = out.run.status;
+  out.entry["status"] = ToString(out.run.status);
   out.entry["time_simulated"] = out.run.time;
   for (const auto& [key, value] : check.items()) {
     if (key != "pass" && key != "paper") out.entry[key] = value;

@@ -83,7 +83,11 @@ TEST(NavigateSlow, TheDefaultScenarioShowsWhatSection5Reports) {
   for (const auto& [name, control] : controls.items()) {
     EXPECT_EQ(control["pass"], false) << name << ": " << control.dump();
     EXPECT_TRUE(checks.contains(name)) << name;
+    // The variant's run's status by name, as the summary's own (it was
+    // the enum's number).
+    EXPECT_TRUE(control["status"].is_string()) << name << ": " << control.dump();
   }
+  EXPECT_EQ(controls["steady_speed_after_doorway"]["status"], "sensor_failed");
   EXPECT_EQ(s["negative_controls_detected"], 5);
   // And for the reason it was designed to. At a constant speed the doorway
   // is driven as fast as its approach (measured: 0.150 and 0.149 m/s).

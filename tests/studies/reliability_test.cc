@@ -365,12 +365,13 @@ TEST_F(NavigateFaults, ADiskThatRefusesWritesEndsTheRunWithStatus4) {
   ExpectAllComplete(out);
 }
 
-// Another study on a full disk: plant-demo's fall.csv (a row every 1 ms)
-// passes 16 KiB at once; the study stops there with status 4.
+// Another study on a full disk: plant-demo's fall.csv (a row every 1 ms,
+// about 600 bytes each: 0.2 s of it is 120 KB) passes 16 KiB; the study
+// stops there with status 4.
 TEST(FullDisk, PlantDemoStopsWithStatus4NamingTheFile) {
   testing::TempDir dir;
-  const testing::CommandResult r =
-      RunWithFileSizeLimit("plant-demo --no-plots --out " + dir.file("o"), 16);
+  const testing::CommandResult r = RunWithFileSizeLimit(
+      "plant-demo --no-plots --fall-duration 0.2 --step-duration 0.05 --out " + dir.file("o"), 16);
   EXPECT_EQ(r.status, 4) << r.out;
   EXPECT_THAT(r.out, HasSubstr("results not written: output file"));
   EXPECT_THAT(r.out, HasSubstr("fall.csv"));
