@@ -27,6 +27,15 @@ struct DemoArgs {
   PlantDemoConfig config;
 };
 
+// The two runs' start configurations (x, y, theta, waist, shoulder, elbow,
+// wrist pitch, wrist roll): the run and config.json's echo read these.
+const std::vector<double> kFallStart = {0.0, 0.0, 0.0, 0.0, 0.3, 0.4, 0.6, 0.0};
+const std::vector<double> kStepStart = {0.0, 0.0, 0.0, 0.0, 0.2, 1.4, 0.8, 0.0};
+
+Eigen::VectorXd Start(const std::vector<double>& q) {
+  return Eigen::Map<const Eigen::VectorXd>(q.data(), Eigen::Index(q.size()));
+}
+
 std::vector<std::string> Columns(const Plant& p) {
   std::vector<std::string> c = {"t", "x", "y", "theta", "v", "omega"};
   for (const auto& n : p.armJointNames()) c.push_back("q_" + n);
@@ -164,15 +173,12 @@ void PlantDemoConfig::Validate() const {
 nlohmann::ordered_json PlantDemoConfigJson(const PlantDemoConfig& c) {
   return {{"integrator", "Simbody CPodes (BDF)"},
           {"accuracy", c.accuracy},
-          {"fall",
-           {{"duration_s", c.fall_duration},
-            {"voltages_V", 0.0},
-            {"q0", {0.0, 0.0, 0.0, 0.0, 0.3, 0.4, 0.6, 0.0}}}},
+          {"fall", {{"duration_s", c.fall_duration}, {"voltages_V", 0.0}, {"q0", kFallStart}}},
           {"step",
            {{"duration_s", c.step_duration},
             {"arm_volts", c.step_arm_volts},
             {"wheel_volts", c.step_wheel_volts},
-            {"q0", {0.0, 0.0, 0.0, 0.0, 0.2, 1.4, 0.8, 0.0}}}}};
+            {"q0", kStepStart}}}};
 }
 
 PlantDemoResult RunPlantDemo(const PlantDemoConfig& c, const Plant& plant,
@@ -181,9 +187,7 @@ PlantDemoResult RunPlantDemo(const PlantDemoConfig& c, const Plant& plant,
   PlantDemoResult r;
   // (1) Fall: motors shorted (0 V); the back-EMF current opposes the motion.
   SimTK::State fall = plant.defaultState();
-  Eigen::VectorXd q0(8);
-  q0 << 0.0, 0.0, 0.0, 0.0, 0.3, 0.4, 0.6, 0.0;
-  plant.setConfiguration(fall, q0);
+  plant.setConfiguration(fall, Start(kFallStart));
   if (o.progress) {
     o.progress("fall under gravity against back-EMF, " + FormatNumber(c.fall_duration) + " s");
   }
@@ -191,9 +195,7 @@ PlantDemoResult RunPlantDemo(const PlantDemoConfig& c, const Plant& plant,
 
   // (2) Voltage step on every motor at t = 0.
   SimTK::State step = plant.defaultState();
-  Eigen::VectorXd q1(8);
-  q1 << 0.0, 0.0, 0.0, 0.0, 0.2, 1.4, 0.8, 0.0;
-  plant.setConfiguration(step, q1);
+  plant.setConfiguration(step, Start(kStepStart));
   Eigen::VectorXd volts = Eigen::VectorXd::Constant(plant.numMotors(), c.step_arm_volts);
   volts.tail(2).setConstant(c.step_wheel_volts);
   plant.setHeldVoltages(step, volts);
