@@ -266,7 +266,12 @@ ClosedLoopSummary ClosedLoop::Run(const SimTK::State& s0, const Eigen::VectorXd&
     smp.state = &s;
     return record(smp);
   };
-  CvodeSimbodyIntegrator integ(plant_.system(), options_.integrator);
+  // The controllers read the arm's joints, the platform's speeds and the
+  // currents, never the platform's position (Measure): the plant's
+  // ignorable positions stay ignorable under the closed loop.
+  CvodeOptions integrator_options = options_.integrator;
+  integrator_options.ignorable_q = plant_.ignorablePositions(s0);
+  CvodeSimbodyIntegrator integ(plant_.system(), integrator_options);
   if (options_.sample_rate <= 0.0) {
     plant_.setVoltageLaw(this);
     Load(t0, x.data());

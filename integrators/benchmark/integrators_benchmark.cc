@@ -5,11 +5,16 @@
 // counter overhead_fraction = 1 - rhs_evals * t_rhs / t_run, the share of
 // the run spent outside Simbody's realization (CVODE's linear algebra,
 // projection bookkeeping, copies).
+// BM_Jacobian/0, /1: one Newton matrix of the full robot's Y = [q, u, z]
+// (41 columns) by differences of the whole right-hand side, and structured
+// (docs/integrators.md#newton-matrix); counter rhs_equivalents = its time
+// over one right-hand side's.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 
 #include "mobman/integrators/integrator.h"
+#include "mobman/integrators/simbody_cvode.h"
 #include "mobman/model/plant.h"
 
 namespace mobman {
@@ -75,6 +80,31 @@ void BM_CvodeRun(benchmark::State& st) {
   st.counters["overhead_fraction"] = 1.0 - double(rhs) * t_rhs / seconds;
 }
 BENCHMARK(BM_CvodeRun)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+void BM_Jacobian(benchmark::State& st) {
+  Plant plant(Robot());
+  const SimTK::State s0 = StepState(plant);
+  const double t_rhs = RhsSeconds(plant, s0);
+  CvodeOptions o;
+  o.rtol = 1e-6;
+  o.jacobian =
+      st.range(0) ? CvodeOptions::Jacobian::kStructured : CvodeOptions::Jacobian::kDifferences;
+  if (st.range(0)) o.ignorable_q = plant.ignorablePositions(s0);
+  CvodeSimbodyIntegrator cv(plant.system(), o);
+  cv.initialize(s0);
+  const SimTK::Vector& Y = cv.state().getY();
+  const std::vector<double> y(&Y[0], &Y[0] + Y.size());
+  double seconds = 0.0;
+  for (auto _ : st) {
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(cv.jacobianAt(cv.state().getTime(), y));
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  // jacobianAt evaluates f once besides the Jacobian.
+  st.counters["rhs_equivalents"] = seconds / st.iterations() / t_rhs - 1.0;
+  st.SetLabel(st.range(0) ? "structured" : "differences");
+}
+BENCHMARK(BM_Jacobian)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace mobman

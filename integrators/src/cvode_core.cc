@@ -373,6 +373,12 @@ Status Solver::reinit(double t, const std::vector<double>& y) {
 }
 
 double Solver::t() const { return impl_->t; }
+
+double Solver::currentStep() const {
+  realtype h = 0;
+  if (CVodeGetCurrentStep(impl_->mem, &h) < 0) return 0.0;
+  return h;
+}
 const std::vector<double>& Solver::y() const { return impl_->y_out; }
 
 Statistics Solver::statistics() const {

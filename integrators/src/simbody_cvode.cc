@@ -1,5 +1,7 @@
 #include "mobman/integrators/simbody_cvode.h"
 
+#include <Eigen/Core>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -18,6 +20,12 @@ CvodeSimbodyIntegrator::CvodeSimbodyIntegrator(const SimTK::System& system,
     bad("tolerance.atol_u = " + std::to_string(options.atol_u) + ", must be > 0");
   if (!(options.atol_z > 0))
     bad("tolerance.atol_z = " + std::to_string(options.atol_z) + ", must be > 0");
+}
+
+CvodeSimbodyIntegrator::CvodeSimbodyIntegrator(const SimTK::MultibodySystem& system,
+                                               const CvodeOptions& options)
+    : CvodeSimbodyIntegrator(static_cast<const SimTK::System&>(system), options) {
+  multibody_ = &system;
 }
 
 CvodeSimbodyIntegrator::~CvodeSimbodyIntegrator() = default;
@@ -126,14 +134,13 @@ void CvodeSimbodyIntegrator::setAugmentation(StateAugmentation* augmentation,
 int CvodeSimbodyIntegrator::Jacobian(double t, const double* y, const double* fy, double* J) {
   try {
     const int nY = state_.getNY();
+    const int nq = state_.getNQ();
     const int n = nY + static_cast<int>(x_.size());
     jac_y_.assign(y, y + n);
     jac_f_.resize(n);
-    // Forward differences with the increment sqrt(eps) times the larger of
-    // |y_j| and the scale atol_j / rtol at which the tolerances meet.
-    const double srur = std::sqrt(std::numeric_limits<double>::epsilon());
+    SetIncrements(y, fy, n);
     auto column = [&](int j) -> int {
-      const double inc = srur * std::max(std::abs(y[j]), atol_[j] / options_.rtol);
+      const double inc = jac_inc_[j];
       jac_y_[j] = y[j] + inc;
       const int flag = Rhs(t, jac_y_.data(), jac_f_.data());
       ++jacobian_rhs_evals_;
@@ -142,8 +149,19 @@ int CvodeSimbodyIntegrator::Jacobian(double t, const double* y, const double* fy
       for (int i = 0; i < n; ++i) J[i + static_cast<long>(n) * j] = (jac_f_[i] - fy[i]) / inc;
       return 0;
     };
-    for (int j = 0; j < nY; ++j) {
-      if (const int flag = column(j)) return flag;
+    if (mbs_) {
+      for (int j = 0; j < nq; ++j) {
+        if (ignorable_[j]) {
+          std::fill(J + static_cast<long>(n) * j, J + static_cast<long>(n) * (j + 1), 0.0);
+        } else if (const int flag = column(j)) {
+          return flag;
+        }
+      }
+      if (const int flag = SpeedAndAuxColumns(t, y, J)) return flag;
+    } else {
+      for (int j = 0; j < nY; ++j) {
+        if (const int flag = column(j)) return flag;
+      }
     }
     if (n == nY) return 0;
     Load(t, y);
@@ -156,6 +174,134 @@ int CvodeSimbodyIntegrator::Jacobian(double t, const double* y, const double* fy
   } catch (const std::exception&) {
     return -1;
   }
+}
+
+void CvodeSimbodyIntegrator::SetIncrements(const double* y, const double* fy, int n) {
+  // Forward differences with the increment sqrt(eps) times the larger of
+  // |y_j| and the scale atol_j / rtol at which the tolerances meet, and at
+  // least CVODE's own floor (cvLsDenseDQJac): 1000 |h| eps n |f|_wrms /
+  // w_j with the error weights w_j = 1 / (rtol |y_j| + atol_j). The floor
+  // is far below the first term unless f is huge or noisy; then it keeps
+  // the quotients from amplifying f's noise into a Jacobian so large that
+  // every Newton correction, and so every error estimate, is negligible
+  // and steps on garbage pass (the injected noise fault found it).
+  const double eps = std::numeric_limits<double>::epsilon();
+  const double srur = std::sqrt(eps);
+  double wrms = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double w = fy[i] / (options_.rtol * std::abs(y[i]) + atol_[i]);
+    wrms += w * w;
+  }
+  wrms = std::sqrt(wrms / n);
+  const double h = solver_ ? std::abs(solver_->currentStep()) : 0.0;
+  const double floor = 1000.0 * h * eps * n * wrms;
+  jac_inc_.resize(n);
+  for (int j = 0; j < n; ++j) {
+    jac_inc_[j] = std::max(srur * std::max(std::abs(y[j]), atol_[j] / options_.rtol),
+                           floor * (options_.rtol * std::abs(y[j]) + atol_[j]));
+  }
+}
+
+int CvodeSimbodyIntegrator::SpeedAndAuxColumns(double t, const double* y, double* J) {
+  // With q fixed, udot = udot0 - M^-1 G^T lambda, G udot = -bias (the
+  // constraints' acceleration equations, SimbodyMatterSubsystem::
+  // calcBiasForAccelerationConstraints), udot0 the accelerations of the
+  // applied forces without the constraints: lambda = S^-1 (G udot0 + bias)
+  // with S = G M^-1 G^T. G, M^-1 G^T and S depend on q alone, so they are
+  // formed here once for all u and z columns, where Simbody's realization
+  // forms S anew for every one; a column then needs the forces (Stage::
+  // Dynamics: the motors' voltage laws, eq. 4's dI/dt) and O(n) tree
+  // sweeps. Exact, not an approximation: the columns are those of the
+  // whole right-hand side's differences up to rounding (tested).
+  const SimTK::SimbodyMatterSubsystem& matter = mbs_->getMatterSubsystem();
+  const int nq = work_.getNQ(), nu = work_.getNU(), nz = work_.getNZ();
+  const int nY = nq + nu + nz;
+  const int n = nY + static_cast<int>(x_.size());
+  Load(t, y);
+  system_.realize(work_, SimTK::Stage::Velocity);
+  SimTK::Matrix G;
+  matter.calcG(work_, G);
+  const int m = G.nrow();
+  Eigen::MatrixXd Ge(m, nu), MinvGt(nu, m);
+  SimTK::Vector row(nu), out(nu);
+  for (int i = 0; i < m; ++i) {
+    for (int k = 0; k < nu; ++k) row[k] = Ge(i, k) = G(i, k);
+    matter.multiplyByMInv(work_, row, out);
+    for (int k = 0; k < nu; ++k) MinvGt(k, i) = out[k];
+  }
+  const Eigen::MatrixXd S = Ge * MinvGt;
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(S);
+  if (m > 0) {
+    // Redundant or singular constraints: Simbody's own solution is a least
+    // squares one; recoverable, CVODE retries with a smaller step.
+    const double d = lu.matrixLU().diagonal().cwiseAbs().minCoeff();
+    const double scale = lu.matrixLU().diagonal().cwiseAbs().maxCoeff();
+    if (!(d > 1e-12 * scale)) return 1;
+  }
+  // The base evaluation on the same path: differences of one method.
+  jac_f_.resize(n);
+  std::vector<double> f0(n);
+  SimTK::Vector udot0, bias;
+  SimTK::Vector_<SimTK::SpatialVec> A_GB;
+  Eigen::VectorXd r(m);
+  auto evaluate = [&](double* f) -> int {
+    system_.realize(work_, SimTK::Stage::Dynamics);
+    ++jacobian_dynamics_evals_;
+    const SimTK::Vector& qd = work_.getQDot();
+    for (int i = 0; i < nq; ++i) f[i] = qd[i];
+    matter.calcAccelerationIgnoringConstraints(
+        work_, mbs_->getMobilityForces(work_, SimTK::Stage::Dynamics),
+        mbs_->getRigidBodyForces(work_, SimTK::Stage::Dynamics), udot0, A_GB);
+    matter.calcBiasForAccelerationConstraints(work_, bias);
+    Eigen::Map<Eigen::VectorXd> udot(f + nq, nu);
+    for (int k = 0; k < nu; ++k) udot[k] = udot0[k];
+    if (m > 0) {
+      for (int i = 0; i < m; ++i) r[i] = bias[i];
+      r.noalias() += Ge * udot;
+      udot.noalias() -= MinvGt * lu.solve(r);
+    }
+    const SimTK::Vector& zd = work_.getZDot();
+    for (int i = 0; i < nz; ++i) f[nq + nu + i] = zd[i];
+    if (augmentation_) augmentation_->Derivatives(work_, f + nY);
+    InjectFaults(t, n, f);
+    for (int i = 0; i < n; ++i) {
+      if (!std::isfinite(f[i])) return 1;
+    }
+    return 0;
+  };
+  if (const int flag = evaluate(f0.data())) return flag;
+  for (int j = nq; j < nY; ++j) {
+    const double inc = jac_inc_[j];
+    if (j < nq + nu) {
+      work_.updU()[j - nq] = y[j] + inc;
+    } else {
+      work_.updZ()[j - nq - nu] = y[j] + inc;
+    }
+    const int flag = evaluate(jac_f_.data());
+    if (j < nq + nu) {
+      work_.updU()[j - nq] = y[j];
+    } else {
+      work_.updZ()[j - nq - nu] = y[j];
+    }
+    if (flag != 0) return flag;
+    double* col = J + static_cast<long>(n) * j;
+    for (int i = 0; i < n; ++i) col[i] = (jac_f_[i] - f0[i]) / inc;
+  }
+  return 0;
+}
+
+std::vector<double> CvodeSimbodyIntegrator::jacobianAt(double t, const std::vector<double>& y) {
+  const int n = state_.getNY() + static_cast<int>(x_.size());
+  if (!solver_ || static_cast<int>(y.size()) != n) {
+    throw std::invalid_argument("jacobianAt: needs initialize() and a state of " +
+                                std::to_string(n) + " entries");
+  }
+  std::vector<double> fy(n), J(static_cast<size_t>(n) * n);
+  if (Rhs(t, y.data(), fy.data()) != 0 || Jacobian(t, y.data(), fy.data(), J.data()) != 0) {
+    throw std::runtime_error("jacobianAt: an evaluation of the right-hand side failed at t = " +
+                             std::to_string(t));
+  }
+  return J;
 }
 
 void CvodeSimbodyIntegrator::initialize(const SimTK::State& state) {
@@ -199,7 +345,16 @@ void CvodeSimbodyIntegrator::initialize(const SimTK::State& state) {
   }
   for (int i = 0; i < nx; ++i) s.atol.push_back(augmentation_->absoluteTolerance(i));
   atol_ = s.atol;
-  if (augmentation_) {
+  ignorable_.assign(nq, 0);
+  for (int i : options_.ignorable_q) {
+    if (i < 0 || i >= nq || ignorable_[i]) {
+      throw std::invalid_argument("Invalid option: ignorable_q has " + std::to_string(i) +
+                                  ", must be distinct indices in [0, " + std::to_string(nq) + ")");
+    }
+    ignorable_[i] = 1;
+  }
+  mbs_ = options_.jacobian == CvodeOptions::Jacobian::kStructured ? multibody_ : nullptr;
+  if (augmentation_ || mbs_) {
     p.jacobian = [this](double t, const double* y, const double* fy, double* J) {
       return Jacobian(t, y, fy, J);
     };
@@ -244,6 +399,7 @@ cvode::Status CvodeSimbodyIntegrator::reinitialize(const SimTK::State& state) {
 cvode::Statistics CvodeSimbodyIntegrator::statistics() const {
   cvode::Statistics s = solver_->statistics();
   s.rhs_evals_jacobian += jacobian_rhs_evals_;
+  s.jacobian_dynamics_evals = jacobian_dynamics_evals_;
   return s;
 }
 

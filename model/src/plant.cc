@@ -190,6 +190,7 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
 
   std::map<std::string, BuiltMotor> motor_by_joint;
   std::vector<BuiltJoint> friction_joints;
+  std::vector<GearConstraintImpl::Gear> gears;
   for (size_t pi = 1; pi < plans.size(); ++pi) {
     const BodyPlan& p = plans[pi];
     const Joint& j = robot_.joints[p.joint];
@@ -217,9 +218,7 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
       bm.rotor = rotors[pi];
       // Gear: rotor speed = N * joint speed (nonholonomic; the rotor angle
       // never enters the dynamics of an axisymmetric rotor).
-      SimTK::Constraint::Custom(
-          new GearConstraintImpl(im.matter, im.matter.getMobilizedBody(rotors[pi]),
-                                 im.matter.getMobilizedBody(mobods[pi]), m.gear_ratio));
+      gears.push_back({rotors[pi], mobods[pi], m.gear_ratio});
     }
     motor_by_joint[j.name] = bm;
     BuiltJoint bj;
@@ -231,6 +230,7 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
     bj.upper = j.upper;
     friction_joints.push_back(bj);
   }
+  if (!gears.empty()) SimTK::Constraint::Custom(new GearConstraintImpl(im.matter, gears));
 
   // Motors: arm joints in URDF order, then right and left wheel.
   std::vector<BuiltMotor> built;
@@ -480,6 +480,21 @@ std::vector<int> Plant::currentIndices(const SimTK::State& s) const {
   std::vector<int> idx(numMotors());
   for (int k = 0; k < numMotors(); ++k) idx[k] = start + k;
   return idx;
+}
+
+std::vector<int> Plant::ignorablePositions(const SimTK::State& s) const {
+  std::vector<int> q;
+  if (!fixedBase()) {
+    // The planar mobilizer's q = (angle, x, y), translations in Ground.
+    const int q0 = matter().getMobilizedBody(impl_->platform).getFirstQIndex(s);
+    q.push_back(q0 + 1);
+    q.push_back(q0 + 2);
+  }
+  for (const BuiltMotor& m : impl_->electrics->motors()) {
+    if (m.rotor.isValid()) q.push_back(matter().getMobilizedBody(m.rotor).getFirstQIndex(s));
+  }
+  std::sort(q.begin(), q.end());
+  return q;
 }
 
 Eigen::VectorXd Plant::saturateVoltages(const Eigen::VectorXd& u) const {

@@ -156,35 +156,44 @@ SimTK::Real JointFrictionImpl::calcPotentialEnergy(const SimTK::State& s) const 
 }
 
 GearConstraintImpl::GearConstraintImpl(SimTK::SimbodyMatterSubsystem& matter,
-                                       const SimTK::MobilizedBody& rotor,
-                                       const SimTK::MobilizedBody& joint, double ratio)
-    : Implementation(matter, 0, 1, 0), ratio_(ratio) {
-  rotor_ = addConstrainedMobilizer(rotor);
-  joint_ = addConstrainedMobilizer(joint);
+                                       const std::vector<Gear>& gears)
+    : Implementation(matter, 0, static_cast<int>(gears.size()), 0) {
+  for (const Gear& g : gears) {
+    rotor_.push_back(addConstrainedMobilizer(matter.getMobilizedBody(g.rotor)));
+    joint_.push_back(addConstrainedMobilizer(matter.getMobilizedBody(g.joint)));
+    ratio_.push_back(g.ratio);
+  }
 }
 
 void GearConstraintImpl::calcVelocityErrors(
     const SimTK::State& s, const SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>&,
     const SimTK::Array_<SimTK::Real, SimTK::ConstrainedUIndex>& u,
     SimTK::Array_<SimTK::Real>& verr) const {
-  verr[0] = getOneU(s, u, rotor_, SimTK::MobilizerUIndex(0)) -
-            ratio_ * getOneU(s, u, joint_, SimTK::MobilizerUIndex(0));
+  for (size_t k = 0; k < ratio_.size(); ++k) {
+    verr[k] = getOneU(s, u, rotor_[k], SimTK::MobilizerUIndex(0)) -
+              ratio_[k] * getOneU(s, u, joint_[k], SimTK::MobilizerUIndex(0));
+  }
 }
 
 void GearConstraintImpl::calcVelocityDotErrors(
     const SimTK::State& s, const SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>&,
     const SimTK::Array_<SimTK::Real, SimTK::ConstrainedUIndex>& udot,
     SimTK::Array_<SimTK::Real>& vaerr) const {
-  vaerr[0] = getOneUDot(s, udot, rotor_, SimTK::MobilizerUIndex(0)) -
-             ratio_ * getOneUDot(s, udot, joint_, SimTK::MobilizerUIndex(0));
+  for (size_t k = 0; k < ratio_.size(); ++k) {
+    vaerr[k] = getOneUDot(s, udot, rotor_[k], SimTK::MobilizerUIndex(0)) -
+               ratio_[k] * getOneUDot(s, udot, joint_[k], SimTK::MobilizerUIndex(0));
+  }
 }
 
 void GearConstraintImpl::addInVelocityConstraintForces(
     const SimTK::State& s, const SimTK::Array_<SimTK::Real>& lambda,
     SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>&,
     SimTK::Array_<SimTK::Real, SimTK::ConstrainedUIndex>& mobility_forces) const {
-  addInOneMobilityForce(s, rotor_, SimTK::MobilizerUIndex(0), lambda[0], mobility_forces);
-  addInOneMobilityForce(s, joint_, SimTK::MobilizerUIndex(0), -ratio_ * lambda[0], mobility_forces);
+  for (size_t k = 0; k < ratio_.size(); ++k) {
+    addInOneMobilityForce(s, rotor_[k], SimTK::MobilizerUIndex(0), lambda[k], mobility_forces);
+    addInOneMobilityForce(s, joint_[k], SimTK::MobilizerUIndex(0), -ratio_[k] * lambda[k],
+                          mobility_forces);
+  }
 }
 
 }  // namespace mobman

@@ -86,15 +86,21 @@ class JointFrictionImpl : public SimTK::Force::Custom::Implementation {
   double c_stop_;
 };
 
-/// Gear between a rotor and its joint, both mobilized on the same parent:
-/// u_rotor - N u_joint = 0 (one nonholonomic equation). Simbody's generic
-/// SpeedCoupler evaluates a Function with heap-allocated arguments and
-/// quadrupled the cost of a right-hand side; this is the same equation
-/// written directly.
+/// Gears between rotors and their joints, each pair mobilized on the same
+/// parent: u_rotor_k - N_k u_joint_k = 0 (one nonholonomic equation per
+/// pair). Simbody's generic SpeedCoupler evaluates a Function with
+/// heap-allocated arguments and quadrupled the cost of a right-hand side;
+/// these are the same equations written directly, all gears in one
+/// constraint: Simbody's per-constraint bookkeeping (instance-cache lookups
+/// in every G and G^T product while it forms G M^-1 G^T) is paid once
+/// instead of once per gear.
 class GearConstraintImpl : public SimTK::Constraint::Custom::Implementation {
  public:
-  GearConstraintImpl(SimTK::SimbodyMatterSubsystem& matter, const SimTK::MobilizedBody& rotor,
-                     const SimTK::MobilizedBody& joint, double ratio);
+  struct Gear {
+    SimTK::MobilizedBodyIndex rotor, joint;
+    double ratio;
+  };
+  GearConstraintImpl(SimTK::SimbodyMatterSubsystem& matter, const std::vector<Gear>& gears);
   Implementation* clone() const override { return new GearConstraintImpl(*this); }
   void calcVelocityErrors(const SimTK::State& s,
                           const SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>& V_AB,
@@ -111,9 +117,8 @@ class GearConstraintImpl : public SimTK::Constraint::Custom::Implementation {
       SimTK::Array_<SimTK::Real, SimTK::ConstrainedUIndex>& mobility_forces) const override;
 
  private:
-  SimTK::ConstrainedMobilizerIndex rotor_;
-  SimTK::ConstrainedMobilizerIndex joint_;
-  double ratio_;
+  std::vector<SimTK::ConstrainedMobilizerIndex> rotor_, joint_;
+  std::vector<double> ratio_;
 };
 
 struct Plant::Impl {

@@ -477,6 +477,8 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
   lo.integrator.max_steps = cl.max_steps;
   lo.integrator.max_jacobian_age = cl.max_jacobian_age;
   lo.integrator.max_newton_iterations = cl.max_newton_iterations;
+  lo.integrator.jacobian = cl.jacobian == "differences" ? CvodeOptions::Jacobian::kDifferences
+                                                        : CvodeOptions::Jacobian::kStructured;
   // Injected faults (docs/reliability.md#fault-injection).
   lo.integrator.faults.nan_from = sc.faults.plant_nan_at;
   lo.integrator.faults.noise_from = sc.faults.step_collapse_at;
@@ -856,6 +858,7 @@ nlohmann::ordered_json NavigationSummaryJson(const NavigationResult& r) {
        {{"steps", st.steps},
         {"rhs_evals", st.rhs_evals},
         {"rhs_evals_jacobian", st.rhs_evals_jacobian},
+        {"jacobian_dynamics_evals", st.jacobian_dynamics_evals},
         {"jacobian_evals", st.jacobian_evals},
         {"newton_iterations", st.newton_iterations},
         {"newton_failures", st.newton_failures},

@@ -104,6 +104,10 @@ void ClosedLoopScenario::validate(const std::string& source) const {
   if (max_jacobian_age < 1) fail("max_jacobian_age", double(max_jacobian_age), ">= 1");
   if (max_newton_iterations < 1 || max_newton_iterations > 100)
     fail("max_newton_iterations", max_newton_iterations, "1 to 100");
+  if (jacobian != "structured" && jacobian != "differences") {
+    throw InputError("scenario '" + source + "': closed_loop.jacobian = '" + jacobian +
+                     "'; expected structured or differences");
+  }
   if (!(velocity_ramp > 0) || !std::isfinite(velocity_ramp)) {
     fail("velocity_ramp", velocity_ramp, "> 0 [s]");
   }

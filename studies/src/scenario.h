@@ -42,6 +42,11 @@ struct ClosedLoopScenario {
   long max_jacobian_age = 51;
   /// Newton iterations per step before CVODE calls it a failure, > 0 (3).
   int max_newton_iterations = 3;
+  /// The Newton matrix (CvodeOptions::Jacobian): "structured" (the u and z
+  /// columns at Stage::Dynamics with G M^-1 G^T factored once, the
+  /// ignorable positions' columns zero) or "differences" (every column by
+  /// differences of the whole right-hand side, as before 2026-12-21).
+  std::string jacobian = "structured";
   double record_interval = 0.05;   ///< trajectory.csv rows [s], a divisor of run.dt
   double arm_max_speed = 0.6;      ///< peak joint speed of the arm's reference moves [rad/s], > 0
   double arm_min_move_time = 0.6;  ///< shortest arm reference move [s], > 0
@@ -234,6 +239,7 @@ void VisitScenario(Visitor& v, S& s) {
     v.field("max_steps", c.max_steps);
     v.field("max_jacobian_age", c.max_jacobian_age);
     v.field("max_newton_iterations", c.max_newton_iterations);
+    v.field("jacobian", c.jacobian);
     v.field("record_interval", c.record_interval);
     v.field("arm_max_speed", c.arm_max_speed);
     v.field("arm_min_move_time", c.arm_min_move_time);

@@ -577,6 +577,64 @@ TEST(ClosedLoop, StopAtRecordsNeverIntegratesPastTheRecordInstant) {
   }
 }
 
+// Under the controllers (the arm's computed torque with its current
+// loops, the platform's velocity loop), the structured Newton matrix is
+// the difference-quotient one to rounding: the voltage laws read the
+// speeds and currents, so the u and z columns at Stage::Dynamics carry
+// their feedback; the controllers never read the platform's x, y, which
+// ClosedLoop therefore declares ignorable with the rotors' angles.
+TEST(ClosedLoop, StructuredJacobianMatchesDifferenceQuotientsUnderControl) {
+  PlannerRig rig;
+  ClosedLoopOptions o = LoopOptions();
+  ClosedLoop loop(rig.plant, rig.arm.get(), rig.platform.get(), o);
+  SimTK::State s = rig.s;
+  std::vector<double> x;
+  const ClosedLoopSummary sum =
+      loop.Run(s, loop.restingStart(s, 1), 0.3, [&](const ClosedLoopSample& smp) {
+        s = *smp.state;
+        x.assign(smp.x, smp.x + loop.size());
+        return true;
+      });
+  ASSERT_TRUE(sum.ok) << sum.message;
+  rig.plant.setVoltageLaw(&loop);
+  std::vector<double> y(&s.getY()[0], &s.getY()[0] + s.getNY());
+  const int nY = static_cast<int>(y.size());
+  y.insert(y.end(), x.begin(), x.end());
+  std::vector<double> atol(s.getNQ(), o.integrator.atol_q);
+  atol.insert(atol.end(), s.getNU(), o.integrator.atol_u);
+  atol.insert(atol.end(), s.getNZ(), o.integrator.atol_z);
+  for (int i = 0; i < loop.size(); ++i) atol.push_back(loop.absoluteTolerance(i));
+  auto jacobian = [&](CvodeOptions::Jacobian method, std::vector<double>* f) {
+    CvodeOptions co = o.integrator;
+    co.jacobian = method;
+    if (method == CvodeOptions::Jacobian::kStructured) {
+      co.ignorable_q = rig.plant.ignorablePositions(s);
+    }
+    CvodeSimbodyIntegrator cv(rig.plant.system(), co);
+    loop.Load(s.getTime(), x.data());
+    cv.setAugmentation(&loop, x);
+    cv.initialize(s);
+    SimTK::State e = s;
+    loop.Load(e.getTime(), x.data());
+    rig.plant.system().realize(e, SimTK::Stage::Acceleration);
+    f->assign(&e.getYDot()[0], &e.getYDot()[0] + nY);
+    f->resize(y.size());
+    loop.Derivatives(e, f->data() + nY);
+    return cv.jacobianAt(s.getTime(), y);
+  };
+  std::vector<double> f;
+  const std::vector<double> full = jacobian(CvodeOptions::Jacobian::kDifferences, &f);
+  const std::vector<double> fast = jacobian(CvodeOptions::Jacobian::kStructured, &f);
+  rig.plant.setVoltageLaw(nullptr);
+  EXPECT_TRUE(testing::JacobiansAgreeToRounding(full, fast, y, f, atol, o.integrator.rtol));
+  // Not vacuous: the current loops' feedback (eq. 41's robust term among
+  // it) makes a current's own entry far more negative than -r/L alone.
+  const int n = static_cast<int>(y.size());
+  const int z0 = s.getNQ() + s.getNU();
+  const Motor& m = rig.plant.motors()[0];
+  EXPECT_LT(fast[z0 + static_cast<long>(n) * z0], -2.0 * m.resistance / m.inductance);
+}
+
 TEST(ClosedLoop, ANonFiniteSignalStopsTheRunWithAStatus) {
   // A sensor or model fault: from t = 0.2 s the disturbance is NaN. The run
   // must stop with a status saying what and when, not throw or hang.

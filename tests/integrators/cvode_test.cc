@@ -359,3 +359,94 @@ TEST(Cvode, SampledDataWithStopTimesMatchesReference) {
 
 }  // namespace
 }  // namespace mobman
+
+namespace mobman {
+namespace {
+
+// The whole robot driving and turning on held voltages with the arm free,
+// 0.3 s after a start from rest: every speed, current and constraint force
+// is non-zero where the Jacobian is compared.
+struct DrivingRobot {
+  Plant plant{testing::DefaultRobot()};
+  SimTK::State s;
+  CvodeOptions options;
+  DrivingRobot() {
+    options.rtol = 1e-6;
+    s = plant.defaultState();
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(plant.numCoordinates());
+    q.tail(5) << 0.2, 0.4, 0.8, 0.3, 0.1;
+    plant.setConfiguration(s, q);
+    Eigen::VectorXd u(7);
+    u << 3.0, -4.0, 5.0, -2.0, 1.0, 8.0, 5.0;
+    plant.setHeldVoltages(s, u);
+    CvodeSimbodyIntegrator cv(plant.system(), options);
+    cv.initialize(s);
+    const cvode::Status st = cv.stepTo(0.3);
+    if (!st.ok) throw std::runtime_error(st.message);
+    s = cv.state();
+    plant.system().realize(s, SimTK::Stage::Acceleration);
+  }
+  std::vector<double> y() const { return {&s.getY()[0], &s.getY()[0] + s.getNY()}; }
+  std::vector<double> f() const { return {&s.getYDot()[0], &s.getYDot()[0] + s.getNY()}; }
+  std::vector<double> atol() const {
+    std::vector<double> a(s.getNQ(), options.atol_q);
+    a.insert(a.end(), s.getNU(), options.atol_u);
+    a.insert(a.end(), s.getNZ(), options.atol_z);
+    return a;
+  }
+  std::vector<double> Jacobian(CvodeOptions::Jacobian method, std::vector<int> ignorable) const {
+    CvodeOptions co = options;
+    co.jacobian = method;
+    co.ignorable_q = std::move(ignorable);
+    CvodeSimbodyIntegrator cv(plant.system(), co);
+    cv.initialize(s);  // already on the constraints: the projection keeps y
+    return cv.jacobianAt(s.getTime(), y());
+  }
+};
+
+// The structured Newton matrix (docs/integrators.md#newton-matrix) is the
+// difference-quotient one: the u and z columns by differences of the
+// forces and unconstrained accelerations with G M^-1 G^T factored once, the
+// plant's ignorable positions as zero columns. Both take differences of
+// the same functions with the same increments, so they differ by rounding
+// (testing::JacobiansAgreeToRounding). The rotors' accelerations (N = 50
+// times the joints') make |f| ~1e4: differences are no better than ~1e-5
+// of a u column, by either method.
+TEST(Cvode, StructuredJacobianMatchesDifferenceQuotients) {
+  const DrivingRobot robot;
+  const std::vector<int> ignorable = robot.plant.ignorablePositions(robot.s);
+  ASSERT_EQ(ignorable.size(), 2u + 7u);  // x, y and the seven rotors' angles
+  const std::vector<double> full = robot.Jacobian(CvodeOptions::Jacobian::kDifferences, {});
+  const std::vector<double> fast = robot.Jacobian(CvodeOptions::Jacobian::kStructured, ignorable);
+  EXPECT_TRUE(testing::JacobiansAgreeToRounding(full, fast, robot.y(), robot.f(), robot.atol(),
+                                                robot.options.rtol));
+  // Not vacuous: a current's own entry is eq. (4)'s -r/L.
+  const int n = robot.s.getNY(), z0 = robot.s.getNQ() + robot.s.getNU();
+  EXPECT_LT(fast[z0 + static_cast<long>(n) * z0], -10.0);
+  // Negative control: a position that matters (the heading, which turns
+  // the platform's speeds in Ground) declared ignorable.
+  std::vector<int> wrong = ignorable;
+  wrong.insert(wrong.begin(), ignorable[0] - 1);  // the planar angle precedes x, y
+  const std::vector<double> bad = robot.Jacobian(CvodeOptions::Jacobian::kStructured, wrong);
+  EXPECT_FALSE(testing::JacobiansAgreeToRounding(full, bad, robot.y(), robot.f(), robot.atol(),
+                                                 robot.options.rtol));
+}
+
+TEST(Cvode, IgnorablePositionsOutOfRangeNameTheOption) {
+  const DrivingRobot robot;
+  for (const std::vector<int>& bad :
+       {std::vector<int>{-1}, std::vector<int>{robot.s.getNQ()}, std::vector<int>{1, 1}}) {
+    CvodeOptions co;
+    co.ignorable_q = bad;
+    CvodeSimbodyIntegrator cv(robot.plant.system(), co);
+    try {
+      cv.initialize(robot.s);
+      ADD_FAILURE() << "accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(e.what(), HasSubstr("ignorable_q"));
+    }
+  }
+}
+
+}  // namespace
+}  // namespace mobman

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <sstream>
 #include <string>
@@ -46,6 +47,32 @@ inline ::testing::AssertionResult CompareMatrices(const Eigen::MatrixXd& a,
                << "entry (" << i << ", " << j << "): " << a(i, j) << " vs " << b(i, j)
                << ", difference " << d << " > tolerance " << tolerance;
       }
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+/// Whether two difference-quotient Jacobians of f at y (column-major,
+/// n = y.size()) agree to rounding. The solver's increment of column j is
+/// inc_j = sqrt(eps) max(|y_j|, atol_j / rtol); each evaluation of f is
+/// exact to about eps |f|, so a quotient to eps |f| / inc_j; two quotients
+/// of two evaluations each and a constrained solve (G M^-1 G^T conditioned
+/// ~1e2 on the robot) make 1000 eps |f| / inc_j the bound of a column.
+inline ::testing::AssertionResult JacobiansAgreeToRounding(
+    const std::vector<double>& a, const std::vector<double>& b, const std::vector<double>& y,
+    const std::vector<double>& f, const std::vector<double>& atol, double rtol) {
+  const int n = static_cast<int>(y.size());
+  const double eps = std::numeric_limits<double>::epsilon();
+  const double fnorm = Eigen::Map<const Eigen::VectorXd>(f.data(), n).norm();
+  for (int j = 0; j < n; ++j) {
+    const double inc = std::sqrt(eps) * std::max(std::abs(y[j]), atol[j] / rtol);
+    const double bound = 1000.0 * eps * fnorm / inc;
+    const Eigen::Map<const Eigen::VectorXd> ca(a.data() + static_cast<long>(n) * j, n);
+    const Eigen::Map<const Eigen::VectorXd> cb(b.data() + static_cast<long>(n) * j, n);
+    const double d = (ca - cb).norm();
+    if (!(d <= bound)) {
+      return ::testing::AssertionFailure() << "column " << j << " (norm " << ca.norm()
+                                           << "): difference " << d << " > bound " << bound;
     }
   }
   return ::testing::AssertionSuccess();

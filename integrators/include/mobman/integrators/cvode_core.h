@@ -76,6 +76,10 @@ struct Statistics {
   long steps = 0;
   long rhs_evals = 0;           ///< excluding those for the Jacobian
   long rhs_evals_jacobian = 0;  ///< difference-quotient Jacobian evaluations of f
+  /// Jacobian columns by differences of the forces and unconstrained
+  /// accelerations only (CvodeOptions::Jacobian::kStructured), not in
+  /// rhs_evals_jacobian: each costs about a third of an evaluation of f.
+  long jacobian_dynamics_evals = 0;
   long jacobian_evals = 0;
   long newton_iterations = 0;
   long newton_failures = 0;  ///< nonlinear convergence failures
@@ -117,6 +121,8 @@ class MOBMAN_CVODE_API Solver {
   double t() const;
   const std::vector<double>& y() const;
   Statistics statistics() const;
+  /// The step size CVODE attempts next (0 before the first step).
+  double currentStep() const;
 
  private:
   struct Impl;

@@ -29,6 +29,24 @@ struct CvodeOptions {
   double min_step = 0.0;          ///< [s], 0: none (cvode::Settings::min_step)
   long max_jacobian_age = 51;     ///< cvode::Settings::max_jacobian_age, > 0
   int max_newton_iterations = 3;  ///< cvode::Settings::max_newton_iterations, > 0
+  /// How the Newton matrix's columns of Y = [q, u, z] are formed
+  /// (docs/integrators.md, section "Newton matrix").
+  enum class Jacobian {
+    /// q columns by differences of the whole right-hand side (none for the
+    /// ignorable_q, which are zero); u and z columns by differences of the
+    /// forces and the unconstrained accelerations, realized to
+    /// Stage::Dynamics only, with the constraint operator G M^-1 G^T
+    /// factored once per Jacobian (it depends on q alone). Needs a
+    /// SimTK::MultibodySystem, else it is kDifferences.
+    kStructured,
+    /// Every column by differences of the whole right-hand side.
+    kDifferences,
+  };
+  Jacobian jacobian = Jacobian::kStructured;  ///< the Newton matrix's columns of Y
+  /// Indices into q of positions the right-hand side does not depend on
+  /// (e.g. Plant::ignorablePositions): their Jacobian columns are zero and
+  /// not evaluated (kStructured). Each in [0, nq), no repeats.
+  std::vector<int> ignorable_q;
   /// Factors of the absolute tolerances per entry of Y = [q, u, z] (empty:
   /// all 1; else one per entry, each > 0), e.g. Plant::toleranceScales.
   std::vector<double> atol_scale;
@@ -63,8 +81,8 @@ class StateAugmentation {
   /// Called with the solver's x before every realization of the system at
   /// (t, Y): what the system's elements (a VoltageLaw) read must be x.
   virtual void Load(double t, const double* x) = 0;
-  /// Writes xdot (size()) from the state realized to Stage::Acceleration
-  /// (after Load).
+  /// Writes xdot (size()) from the state realized to Stage::Dynamics or
+  /// beyond (after Load); it must not need the accelerations.
   virtual void Derivatives(const SimTK::State& s, double* xdot) = 0;
   /// Optional: the Jacobian columns d[Ydot; xdot]/dx at the state realized
   /// to Stage::Acceleration (after Load of x), column-major with leading
@@ -84,6 +102,9 @@ class CvodeSimbodyIntegrator {
  public:
   /// Throws std::invalid_argument naming the option for invalid options.
   CvodeSimbodyIntegrator(const SimTK::System& system, const CvodeOptions& options);
+  /// As above; a multibody system's Newton matrix can be structured
+  /// (CvodeOptions::Jacobian::kStructured), a general System's cannot.
+  CvodeSimbodyIntegrator(const SimTK::MultibodySystem& system, const CvodeOptions& options);
   ~CvodeSimbodyIntegrator();
   /// Event functions g_i(state), i < count, evaluated on states realized
   /// to Stage::Velocity; stepTo() stops where one changes sign (CVODE
@@ -108,6 +129,10 @@ class CvodeSimbodyIntegrator {
   const std::vector<double>& augmentedState() const { return x_; }
   /// Counters; rhs_evals_jacobian includes those of the Jacobian formed here.
   cvode::Statistics statistics() const;
+  /// The Jacobian d[Ydot; xdot]/d[Y; x] at (t, y) as the solver forms it
+  /// (column-major, n x n with n = y.size()), for tests and diagnostics;
+  /// after initialize(). Throws std::runtime_error if an evaluation fails.
+  std::vector<double> jacobianAt(double t, const std::vector<double>& y);
 
  private:
   void Load(double t, const double* y);  // callbacks' (t, y) into work_
@@ -115,6 +140,10 @@ class CvodeSimbodyIntegrator {
   int Project(double t, const double* y, double* corr, double eps, double* err);
   int Events(double t, const double* y, double* g);
   int Jacobian(double t, const double* y, const double* fy, double* J);
+  // The difference quotients' increments at (y, f(y)) into jac_inc_.
+  void SetIncrements(const double* y, const double* fy, int n);
+  // kStructured's u and z columns, at the q of (t, y).
+  int SpeedAndAuxColumns(double t, const double* y, double* J);
   void InjectFaults(double t, int n, double* ydot);  // options_.faults
   const SimTK::System& system_;
   CvodeOptions options_;
@@ -126,8 +155,12 @@ class CvodeSimbodyIntegrator {
   EventFunction events_;
   StateAugmentation* augmentation_ = nullptr;
   std::vector<double> x_;  // augmented state at state_'s time
-  std::vector<double> atol_, jac_y_, jac_f_;
+  std::vector<double> atol_, jac_y_, jac_f_, jac_inc_;
   long jacobian_rhs_evals_ = 0;
+  long jacobian_dynamics_evals_ = 0;                   // kStructured's u and z columns
+  std::vector<char> ignorable_;                        // per q
+  const SimTK::MultibodySystem* multibody_ = nullptr;  // the system, if it is one
+  const SimTK::MultibodySystem* mbs_ = nullptr;        // kStructured, else null
 };
 
 }  // namespace mobman

@@ -232,6 +232,14 @@ class Plant {
   /// otherwise. Absolute tolerances scaled by it ask the same accuracy of
   /// the platform's motion from every entry (CvodeOptions::atol_scale).
   std::vector<double> toleranceScales(const SimTK::State& s) const;
+  /// Positions of the state's q the plant's dynamics do not depend on
+  /// (CvodeOptions::ignorable_q), ascending: every rotor's angle (the rotor
+  /// bodies are built axisymmetric, with their centre of mass on the axis)
+  /// and, on a mobile base, the platform's x and y (a level floor, uniform
+  /// gravity, rolling constraints and forces that do not change when the
+  /// robot is carried across the floor). A voltage law that reads the
+  /// platform's position makes x and y matter again: its owner decides.
+  std::vector<int> ignorablePositions(const SimTK::State& s) const;
   /// S(q): full generalized speeds u = S nu (rows: Simbody u, cols: nu).
   Eigen::MatrixXd speedMap(const SimTK::State& s) const;
 
