@@ -230,7 +230,11 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
     bj.upper = j.upper;
     friction_joints.push_back(bj);
   }
-  if (!gears.empty()) SimTK::Constraint::Custom(new GearConstraintImpl(im.matter, gears));
+  SimTK::ConstraintIndex gear_constraint;
+  if (!gears.empty()) {
+    gear_constraint =
+        SimTK::Constraint::Custom(new GearConstraintImpl(im.matter, gears)).getConstraintIndex();
+  }
 
   // Motors: arm joints in URDF order, then right and left wheel.
   std::vector<BuiltMotor> built;
@@ -294,6 +298,9 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
   im.system.realizeTopology();
   im.default_state = im.system.getDefaultState();
   im.system.realize(im.default_state, SimTK::Stage::Instance);
+  if (gear_constraint.isValid()) {
+    GearConstraintImpl::CheckLayout(im.matter.getConstraint(gear_constraint), im.default_state);
+  }
 }
 
 Plant::~Plant() = default;

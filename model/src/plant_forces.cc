@@ -2,6 +2,8 @@
 // with joint stops.
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "plant_internal.h"
 
@@ -159,40 +161,55 @@ GearConstraintImpl::GearConstraintImpl(SimTK::SimbodyMatterSubsystem& matter,
                                        const std::vector<Gear>& gears)
     : Implementation(matter, 0, static_cast<int>(gears.size()), 0) {
   for (const Gear& g : gears) {
-    rotor_.push_back(addConstrainedMobilizer(matter.getMobilizedBody(g.rotor)));
-    joint_.push_back(addConstrainedMobilizer(matter.getMobilizedBody(g.joint)));
+    addConstrainedMobilizer(matter.getMobilizedBody(g.rotor));
+    addConstrainedMobilizer(matter.getMobilizedBody(g.joint));
     ratio_.push_back(g.ratio);
   }
 }
 
+void GearConstraintImpl::CheckLayout(const SimTK::Constraint& c, const SimTK::State& s) {
+  // Gear k's rotor and joint are the constrained mobilizers 2k and 2k + 1,
+  // each a pin with one u, so their constrained u's are 2k and 2k + 1: the
+  // error and force methods below index them so, without Simbody's lookup
+  // of the index at every call (its instance cache through a dynamic_cast,
+  // about 5 % of a navigation run).
+  for (int i = 0; i < c.getNumConstrainedMobilizers(); ++i) {
+    const SimTK::ConstrainedMobilizerIndex m(i);
+    if (c.getNumConstrainedU(s, m) != 1 ||
+        c.getConstrainedUIndex(s, m, SimTK::MobilizerUIndex(0)) != i) {
+      throw std::logic_error("gear constraint: constrained mobilizer " + std::to_string(i) +
+                             " is not one u at constrained index " + std::to_string(i));
+    }
+  }
+}
+
 void GearConstraintImpl::calcVelocityErrors(
-    const SimTK::State& s, const SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>&,
+    const SimTK::State&, const SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>&,
     const SimTK::Array_<SimTK::Real, SimTK::ConstrainedUIndex>& u,
     SimTK::Array_<SimTK::Real>& verr) const {
   for (size_t k = 0; k < ratio_.size(); ++k) {
-    verr[k] = getOneU(s, u, rotor_[k], SimTK::MobilizerUIndex(0)) -
-              ratio_[k] * getOneU(s, u, joint_[k], SimTK::MobilizerUIndex(0));
+    verr[k] =
+        u[SimTK::ConstrainedUIndex(2 * k)] - ratio_[k] * u[SimTK::ConstrainedUIndex(2 * k + 1)];
   }
 }
 
 void GearConstraintImpl::calcVelocityDotErrors(
-    const SimTK::State& s, const SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>&,
+    const SimTK::State&, const SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>&,
     const SimTK::Array_<SimTK::Real, SimTK::ConstrainedUIndex>& udot,
     SimTK::Array_<SimTK::Real>& vaerr) const {
   for (size_t k = 0; k < ratio_.size(); ++k) {
-    vaerr[k] = getOneUDot(s, udot, rotor_[k], SimTK::MobilizerUIndex(0)) -
-               ratio_[k] * getOneUDot(s, udot, joint_[k], SimTK::MobilizerUIndex(0));
+    vaerr[k] = udot[SimTK::ConstrainedUIndex(2 * k)] -
+               ratio_[k] * udot[SimTK::ConstrainedUIndex(2 * k + 1)];
   }
 }
 
 void GearConstraintImpl::addInVelocityConstraintForces(
-    const SimTK::State& s, const SimTK::Array_<SimTK::Real>& lambda,
+    const SimTK::State&, const SimTK::Array_<SimTK::Real>& lambda,
     SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>&,
     SimTK::Array_<SimTK::Real, SimTK::ConstrainedUIndex>& mobility_forces) const {
   for (size_t k = 0; k < ratio_.size(); ++k) {
-    addInOneMobilityForce(s, rotor_[k], SimTK::MobilizerUIndex(0), lambda[k], mobility_forces);
-    addInOneMobilityForce(s, joint_[k], SimTK::MobilizerUIndex(0), -ratio_[k] * lambda[k],
-                          mobility_forces);
+    mobility_forces[SimTK::ConstrainedUIndex(2 * k)] += lambda[k];
+    mobility_forces[SimTK::ConstrainedUIndex(2 * k + 1)] -= ratio_[k] * lambda[k];
   }
 }
 

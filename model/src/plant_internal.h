@@ -102,6 +102,10 @@ class GearConstraintImpl : public SimTK::Constraint::Custom::Implementation {
   };
   GearConstraintImpl(SimTK::SimbodyMatterSubsystem& matter, const std::vector<Gear>& gears);
   Implementation* clone() const override { return new GearConstraintImpl(*this); }
+  /// Throws std::logic_error unless constrained mobilizer i of c (this
+  /// constraint's handle) has one u at constrained index i (state realized
+  /// to Instance): the layout the methods below rely on.
+  static void CheckLayout(const SimTK::Constraint& c, const SimTK::State& s);
   void calcVelocityErrors(const SimTK::State& s,
                           const SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>& V_AB,
                           const SimTK::Array_<SimTK::Real, SimTK::ConstrainedUIndex>& u,
@@ -117,8 +121,7 @@ class GearConstraintImpl : public SimTK::Constraint::Custom::Implementation {
       SimTK::Array_<SimTK::Real, SimTK::ConstrainedUIndex>& mobility_forces) const override;
 
  private:
-  std::vector<SimTK::ConstrainedMobilizerIndex> rotor_, joint_;
-  std::vector<double> ratio_;
+  std::vector<double> ratio_;  // gear k: rotor and joint at constrained u 2k, 2k + 1
 };
 
 struct Plant::Impl {
