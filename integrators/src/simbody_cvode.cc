@@ -157,7 +157,14 @@ int CvodeSimbodyIntegrator::Jacobian(double t, const double* y, const double* fy
           return flag;
         }
       }
-      if (const int flag = SpeedAndAuxColumns(t, y, J)) return flag;
+      const int flag = SpeedAndAuxColumns(t, y, J);
+      if (flag == kSingularConstraints) {
+        for (int j = nq; j < nY; ++j) {
+          if (const int f = column(j)) return f;
+        }
+      } else if (flag != 0) {
+        return flag;
+      }
     } else {
       for (int j = 0; j < nY; ++j) {
         if (const int flag = column(j)) return flag;
@@ -233,10 +240,11 @@ int CvodeSimbodyIntegrator::SpeedAndAuxColumns(double t, const double* y, double
   const Eigen::PartialPivLU<Eigen::MatrixXd> lu(S);
   if (m > 0) {
     // Redundant or singular constraints: Simbody's own solution is a least
-    // squares one; recoverable, CVODE retries with a smaller step.
+    // squares one, which this solve is not; the caller then takes these
+    // columns by differences of the whole right-hand side.
     const double d = lu.matrixLU().diagonal().cwiseAbs().minCoeff();
     const double scale = lu.matrixLU().diagonal().cwiseAbs().maxCoeff();
-    if (!(d > 1e-12 * scale)) return 1;
+    if (!(d > 1e-12 * scale)) return kSingularConstraints;
   }
   // The base evaluation on the same path: differences of one method.
   jac_f_.resize(n);

@@ -432,6 +432,45 @@ TEST(Cvode, StructuredJacobianMatchesDifferenceQuotients) {
                                                  robot.options.rtol));
 }
 
+// Redundant constraints (the same speed prescribed twice) make G M^-1 G^T
+// singular, where Simbody solves in the least-squares sense and the
+// structured columns cannot: they are then taken by differences of the
+// whole right-hand side, the same numbers as kDifferences' to the bit (a
+// failed Jacobian instead would throw from jacobianAt).
+TEST(Cvode, StructuredJacobianFallsBackOnRedundantConstraints) {
+  SimTK::MultibodySystem system;
+  SimTK::SimbodyMatterSubsystem matter(system);
+  SimTK::GeneralForceSubsystem forces(system);
+  SimTK::Force::Gravity gravity(forces, matter, -SimTK::YAxis, 9.81);
+  SimTK::MobilizedBody::Pin link(
+      matter.updGround(), SimTK::Transform(),
+      SimTK::Body::Rigid(SimTK::MassProperties(1.0, SimTK::Vec3(0, -0.5, 0), SimTK::Inertia(0.5))),
+      SimTK::Transform());
+  SimTK::MobilizedBody::Pin second(
+      link, SimTK::Transform(SimTK::Vec3(0, -1, 0)),
+      SimTK::Body::Rigid(SimTK::MassProperties(1.0, SimTK::Vec3(0, -0.5, 0), SimTK::Inertia(0.5))),
+      SimTK::Transform());
+  SimTK::Constraint::ConstantSpeed(link, 0.5);
+  SimTK::Constraint::ConstantSpeed(link, 0.5);
+  system.realizeTopology();
+  SimTK::State s = system.getDefaultState();
+  second.setOneQ(s, 0, 0.4);
+  link.setOneU(s, 0, 0.5);
+  auto jacobian = [&](CvodeOptions::Jacobian method) {
+    CvodeOptions co;
+    co.jacobian = method;
+    CvodeSimbodyIntegrator cv(system, co);
+    cv.initialize(s);
+    const SimTK::Vector& Y = cv.state().getY();
+    return cv.jacobianAt(0.0, std::vector<double>(&Y[0], &Y[0] + Y.size()));
+  };
+  const std::vector<double> full = jacobian(CvodeOptions::Jacobian::kDifferences);
+  const std::vector<double> fast = jacobian(CvodeOptions::Jacobian::kStructured);
+  EXPECT_EQ(full, fast);
+  // Not vacuous: the free link's acceleration depends on its angle.
+  EXPECT_NE(full[3 + 4 * 1], 0.0);
+}
+
 TEST(Cvode, IgnorablePositionsOutOfRangeNameTheOption) {
   const DrivingRobot robot;
   for (const std::vector<int>& bad :

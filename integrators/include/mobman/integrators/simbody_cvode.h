@@ -142,7 +142,9 @@ class CvodeSimbodyIntegrator {
   int Jacobian(double t, const double* y, const double* fy, double* J);
   // The difference quotients' increments at (y, f(y)) into jac_inc_.
   void SetIncrements(const double* y, const double* fy, int n);
-  // kStructured's u and z columns, at the q of (t, y).
+  // kStructured's u and z columns, at the q of (t, y); kSingularConstraints
+  // when G M^-1 G^T is singular there (the caller takes differences).
+  static constexpr int kSingularConstraints = 2;
   int SpeedAndAuxColumns(double t, const double* y, double* J);
   void InjectFaults(double t, int n, double* ydot);  // options_.faults
   const SimTK::System& system_;
