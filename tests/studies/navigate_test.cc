@@ -225,6 +225,8 @@ TEST(NavigateCommand, BadInputIsOneMessageBeforeAnythingRuns) {
       {base + "  max_jacobian_age: 0\n", "closed_loop.max_jacobian_age = 0, must be >= 1"},
       {base + "  max_newton_iterations: 101\n",
        "closed_loop.max_newton_iterations = 101, must be 1 to 100"},
+      {base + "  jacobian: analytic\n",
+       "closed_loop.jacobian = 'analytic'; expected structured or differences"},
       {base + "  rtl: 1e-4\n", "unknown key 'closed_loop.rtl'"},
       {base + "  record_interval: 0.03\n", "must divide run.dt"},
       {testing::ReplaceOnce(base, "task_pose: [0.0, 0.7, 0.9, 0.4, 0.0]", "task_pose: [0, 1]"),
