@@ -291,7 +291,10 @@ PYBIND11_MODULE(mobman, m) {
       .def_readonly("name", &RobotDescription::name)
       .def_readonly("urdf_path", &RobotDescription::urdf_path)
       .def_readonly("actuation_path", &RobotDescription::actuation_path)
-      .def_readonly("has_platform", &RobotDescription::has_platform);
+      .def_readonly("has_platform", &RobotDescription::has_platform)
+      .def_property_readonly(
+          "rotor_model", [](const RobotDescription& r) { return RotorModelName(r.rotor_model); },
+          "the actuation file's rotor_model: 'bodies' or 'armature' (docs/model.md#rotor-models)");
   m.def("load_robot", &LoadRobot, py::arg("robot") = py::none(), py::arg("actuation") = py::none(),
         "Reads a robot: the shipped RV-M1 platform by default; a URDF given without an actuation "
         "file is a fixed-base arm without motors (as the command line's --robot).");

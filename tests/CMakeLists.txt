@@ -31,7 +31,8 @@ mobman_test(model_test
   model/support_polygon_test.cc
   model/parametric_model_test.cc
   model/plant_test.cc
-  model/plant_simulation_test.cc)
+  model/plant_simulation_test.cc
+  model/rotor_model_test.cc)
 
 mobman_test(studies_test studies/cli_test.cc studies/accuracy_test.cc studies/uub_test.cc
   studies/identify_test.cc studies/identify_real_arm_test.cc

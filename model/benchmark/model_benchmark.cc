@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include <random>
+#include <string>
 
 #include "mobman/model/parametric_model.h"
 #include "mobman/model/plant.h"
@@ -14,6 +15,13 @@ const RobotDescription& Robot() {
   static const RobotDescription r =
       LoadRobotDescription(MOBMAN_DATA_DIR "/robots/rv_m1_platform.urdf",
                            MOBMAN_DATA_DIR "/robots/rv_m1_actuation.yaml");
+  return r;
+}
+
+// The robot with the given rotor model (0: bodies, 1: armature).
+RobotDescription RobotWith(int64_t rotor_model) {
+  RobotDescription r = Robot();
+  r.rotor_model = rotor_model != 0 ? RotorModel::kArmature : RotorModel::kBodies;
   return r;
 }
 
@@ -33,7 +41,7 @@ SimTK::State MovingState(const Plant& plant) {
 void BM_PlantRhs(benchmark::State& st) {
   PlantOptions o;
   o.fixed_base = st.range(0) != 0;
-  Plant plant(Robot(), o);
+  Plant plant(RobotWith(st.range(1)), o);
   SimTK::State s = MovingState(plant);
   double t = 0.0;
   for (auto _ : st) {
@@ -41,16 +49,22 @@ void BM_PlantRhs(benchmark::State& st) {
     plant.system().realize(s, SimTK::Stage::Acceleration);
     benchmark::DoNotOptimize(s.getYDot()[0]);
   }
-  st.SetLabel(o.fixed_base ? "fixed base (5 joints + 5 rotors)"
-                           : "full robot (17 mobilities, 10 constraints)");
+  if (st.range(1) == 0) {
+    st.SetLabel(o.fixed_base ? "fixed base (5 joints + 5 rotors)"
+                             : "full robot (17 mobilities, 10 constraints)");
+  } else {
+    st.SetLabel(o.fixed_base ? "fixed base, armature (5 joints)"
+                             : "full robot, armature (10 mobilities, 3 constraints)");
+  }
 }
-BENCHMARK(BM_PlantRhs)->Arg(0)->Arg(1);
+// {fixed base, rotor model (0 bodies, 1 armature)}
+BENCHMARK(BM_PlantRhs)->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1});
 
 // The same right-hand side after a change of one kind of state only, as a
 // Jacobian column by differences makes it: q (every stage from Position
 // again), u (from Velocity), z, the currents (from Dynamics).
 void BM_PlantRhsAfter(benchmark::State& st) {
-  Plant plant(Robot());
+  Plant plant(RobotWith(st.range(1)));
   SimTK::State s = MovingState(plant);
   plant.system().realize(s, SimTK::Stage::Acceleration);
   double d = 1e-9;
@@ -62,9 +76,13 @@ void BM_PlantRhsAfter(benchmark::State& st) {
     plant.system().realize(s, SimTK::Stage::Acceleration);
     benchmark::DoNotOptimize(s.getYDot()[0]);
   }
-  st.SetLabel(st.range(0) == 0 ? "q changed" : st.range(0) == 1 ? "u changed" : "z changed");
+  st.SetLabel(std::string(st.range(0) == 0   ? "q changed"
+                          : st.range(0) == 1 ? "u changed"
+                                             : "z changed") +
+              (st.range(1) != 0 ? ", armature" : ""));
 }
-BENCHMARK(BM_PlantRhsAfter)->Arg(0)->Arg(1)->Arg(2);
+// {what changed (0 q, 1 u, 2 z), rotor model (0 bodies, 1 armature)}
+BENCHMARK(BM_PlantRhsAfter)->ArgsProduct({{0, 1, 2}, {0, 1}});
 
 void BM_ParametricMassMatrix(benchmark::State& st) {
   const ArmStructure arm = BuildArmStructure(Robot());

@@ -150,6 +150,20 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
                      robot_.arm_base_link + "' must be fixed to the platform link '" +
                      pg.root_link + "'");
   }
+  const bool armature = robot_.rotor_model == RotorModel::kArmature;
+  if (armature) {
+    // The rotor bodies' small mass (kRotorMass, on the joint axis at the
+    // joint frame's origin) stays where the bodies model has it, on the
+    // joint's parent, so that both models have one mass distribution and the
+    // parametric model's point masses hold for both.
+    for (size_t pi = 1; pi < plans.size(); ++pi) {
+      const Motor* m = robot_.findMotor(robot_.joints[plans[pi].joint].name);
+      if (m != nullptr && m->rotor_inertia > 0.0) {
+        plans[plans[pi].parent].acc.add(kRotorMass, plans[pi].X_parent_joint.translation(),
+                                        Eigen::Matrix3d::Zero());
+      }
+    }
+  }
   for (const BodyPlan& p : plans) {
     // A base welded to the ground may be massless (a fixed-base arm's
     // world link): it carries no dynamics.
@@ -191,6 +205,7 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
   std::map<std::string, BuiltMotor> motor_by_joint;
   std::vector<BuiltJoint> friction_joints;
   std::vector<GearConstraintImpl::Gear> gears;
+  std::vector<ArmatureImpl::Term> armature_terms;
   for (size_t pi = 1; pi < plans.size(); ++pi) {
     const BodyPlan& p = plans[pi];
     const Joint& j = robot_.joints[p.joint];
@@ -206,7 +221,9 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
     bm.params = m;
     if (!options_.enable_armature_resistance) bm.params.resistance = 0.0;
     bm.joint = mobods[pi];
-    if (m.rotor_inertia > 0.0) {
+    if (m.rotor_inertia > 0.0 && armature) {
+      armature_terms.push_back({mobods[pi], m.gear_ratio * m.gear_ratio * m.rotor_inertia});
+    } else if (m.rotor_inertia > 0.0) {
       const double J = m.rotor_inertia;
       SimTK::MobilizedBody::Pin rotor(
           parent, X_PF,
@@ -258,18 +275,13 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
     im.gear_left = l.params.gear_ratio;
     built.push_back(r);
     built.push_back(l);
-    // Eq. (2): rolling without slipping, A(q) qdot = 0. Each wheel's contact
+    // Eq. (2): rolling without slipping, A(q) qdot = 0: each wheel's contact
     // point (on the floor below its centre) has no forward velocity relative
     // to the ground, and the axle midpoint P0 has no lateral velocity.
-    SimTK::MobilizedBody& plat = im.matter.updMobilizedBody(im.platform);
-    SimTK::MobilizedBody& wr = im.matter.updMobilizedBody(im.wheel_right);
-    SimTK::MobilizedBody& wl = im.matter.updMobilizedBody(im.wheel_left);
-    const double half = 0.5 * pg.track;
-    SimTK::Constraint::NoSlip1D(plat, SimTK::Vec3(0, -half, 0), SimTK::UnitVec3(1, 0, 0), ground,
-                                wr);
-    SimTK::Constraint::NoSlip1D(plat, SimTK::Vec3(0, half, 0), SimTK::UnitVec3(1, 0, 0), ground,
-                                wl);
-    SimTK::Constraint::NoSlip1D(plat, SimTK::Vec3(0, 0, 0), SimTK::UnitVec3(0, 1, 0), ground, plat);
+    auto* rolling = new RollingConstraintImpl(im.matter, im.platform, im.wheel_right, im.wheel_left,
+                                              pg.wheel_radius, pg.track);
+    im.rolling = rolling;
+    im.rolling_constraint = SimTK::Constraint::Custom(rolling).getConstraintIndex();
   }
   for (const BuiltMotor& bm : built) {
     motor_names_.push_back(bm.params.joint);
@@ -294,12 +306,21 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
                                          robot_.joint_stop_stiffness, robot_.joint_stop_damping);
   im.friction = friction;
   im.friction_force = SimTK::Force::Custom(im.forces, friction);
+  if (!armature_terms.empty()) {
+    auto* arm = new ArmatureImpl(im.matter, im.forces, im.gravity, im.external, electrics, friction,
+                                 armature_terms);
+    im.armature = arm;
+    im.armature_force = SimTK::Force::Custom(im.forces, arm);
+  }
 
   im.system.realizeTopology();
   im.default_state = im.system.getDefaultState();
   im.system.realize(im.default_state, SimTK::Stage::Instance);
   if (gear_constraint.isValid()) {
     GearConstraintImpl::CheckLayout(im.matter.getConstraint(gear_constraint), im.default_state);
+  }
+  if (im.rolling != nullptr) {
+    im.rolling->Bind(im.matter.getConstraint(im.rolling_constraint), im.default_state);
   }
 }
 
@@ -599,6 +620,12 @@ Eigen::VectorXd Plant::inverseDynamics(const SimTK::State& s, const Eigen::Vecto
                                                 udot, residual);
   Eigen::VectorXd r(residual.size());
   for (int i = 0; i < residual.size(); ++i) r[i] = residual[i];
+  if (const ArmatureImpl* a = impl_->armature) {
+    for (const ArmatureImpl::Term& t : a->terms()) {
+      const int u = matter().getMobilizedBody(t.joint).getFirstUIndex(s);
+      r[u] += t.inertia * udot[u];
+    }
+  }
   return S.transpose() * r;
 }
 
@@ -619,6 +646,12 @@ Eigen::MatrixXd Plant::massMatrix(const SimTK::State& s) const {
   Eigen::MatrixXd Me(M.nrow(), M.ncol());
   for (int i = 0; i < M.nrow(); ++i)
     for (int j = 0; j < M.ncol(); ++j) Me(i, j) = M(i, j);
+  if (const ArmatureImpl* a = impl_->armature) {
+    for (const ArmatureImpl::Term& t : a->terms()) {
+      const int u = matter().getMobilizedBody(t.joint).getFirstUIndex(s);
+      Me(u, u) += t.inertia;
+    }
+  }
   const Eigen::MatrixXd S = speedMap(s);
   Eigen::MatrixXd Mr = S.transpose() * Me * S;
   return 0.5 * (Mr + Mr.transpose());
@@ -700,6 +733,12 @@ EnergyReport Plant::energy(const SimTK::State& s) const {
   system().realize(s, SimTK::Stage::Dynamics);
   EnergyReport e;
   e.kinetic = system().calcKineticEnergy(s);
+  if (const ArmatureImpl* a = impl_->armature) {
+    for (const ArmatureImpl::Term& t : a->terms()) {
+      const double u = matter().getMobilizedBody(t.joint).getOneU(s, 0);
+      e.kinetic += 0.5 * t.inertia * u * u;
+    }
+  }
   e.potential = system().calcPotentialEnergy(s);
   const SimTK::Vector& I = impl_->electrics->currents(s);
   for (int k = 0; k < numMotors(); ++k) e.magnetic += 0.5 * motors_[k].inductance * I[k] * I[k];

@@ -1,5 +1,7 @@
 // Force elements of the plant: motor electrics (eqs. 3-4) and joint friction
 // with joint stops.
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -66,19 +68,9 @@ void MotorElectricsImpl::calcForce(const SimTK::State& s,
   } else {
     u_applied = held(s);
   }
-  Eigen::VectorXd disturbance;
-  if (const DisturbanceLaw* d = plant_.disturbanceLaw()) {
-    disturbance = Eigen::VectorXd::Zero(n);
-    d->Compute(s.getTime(), &disturbance);
-    for (int k = 0; k < n; ++k) {
-      plant_.matter()
-          .getMobilizedBody(motors_[k].joint)
-          .applyOneMobilityForce(s, 0, disturbance[k], mobility_forces);
-    }
-  }
+  addJointTorques(s, mobility_forces);
   const SimTK::Vector& I = currents(s);
   SimTK::Vector& zdot = s.updZDot(sub);
-  const SimTK::SimbodyMatterSubsystem& matter = plant_.matter();
   for (int k = 0; k < n; ++k) {
     const Motor& p = motors_[k].params;
     // Amplifier saturation |u| <= u_max; a NaN command stays NaN so that the
@@ -89,6 +81,25 @@ void MotorElectricsImpl::calcForce(const SimTK::State& s,
     u_applied[k] = u;
     // Eq. (4): L dI/dt = u - r I - K_e omega_m, with omega_m = N qdot.
     zdot[k] = (u - p.resistance * I[k] - p.back_emf_constant * motorSpeed(s, k)) / p.inductance;
+  }
+  s.markCacheValueRealized(sub, applied_);
+}
+
+void MotorElectricsImpl::addJointTorques(const SimTK::State& s,
+                                         SimTK::Vector& mobility_forces) const {
+  const int n = static_cast<int>(motors_.size());
+  const SimTK::SimbodyMatterSubsystem& matter = plant_.matter();
+  if (const DisturbanceLaw* d = plant_.disturbanceLaw()) {
+    Eigen::VectorXd disturbance = Eigen::VectorXd::Zero(n);
+    d->Compute(s.getTime(), &disturbance);
+    for (int k = 0; k < n; ++k) {
+      matter.getMobilizedBody(motors_[k].joint)
+          .applyOneMobilityForce(s, 0, disturbance[k], mobility_forces);
+    }
+  }
+  const SimTK::Vector& I = currents(s);
+  for (int k = 0; k < n; ++k) {
+    const Motor& p = motors_[k].params;
     // Eq. (3): the motor torque K_T I acts on the rotor; through the gear it
     // is N K_T I at the joint. Without a rotor body it is applied directly.
     const double motor_torque = p.torque_constant * I[k];
@@ -100,7 +111,6 @@ void MotorElectricsImpl::calcForce(const SimTK::State& s,
           .applyOneMobilityForce(s, 0, p.gear_ratio * motor_torque, mobility_forces);
     }
   }
-  s.markCacheValueRealized(sub, applied_);
 }
 
 JointFrictionImpl::JointFrictionImpl(const SimTK::SimbodyMatterSubsystem& matter,
@@ -210,6 +220,221 @@ void GearConstraintImpl::addInVelocityConstraintForces(
   for (size_t k = 0; k < ratio_.size(); ++k) {
     mobility_forces[SimTK::ConstrainedUIndex(2 * k)] += lambda[k];
     mobility_forces[SimTK::ConstrainedUIndex(2 * k + 1)] -= ratio_[k] * lambda[k];
+  }
+}
+
+RollingConstraintImpl::RollingConstraintImpl(SimTK::SimbodyMatterSubsystem& matter,
+                                             SimTK::MobilizedBodyIndex platform,
+                                             SimTK::MobilizedBodyIndex right,
+                                             SimTK::MobilizedBodyIndex left, double wheel_radius,
+                                             double track)
+    : Implementation(matter, 0, 3, 0), r_(wheel_radius), half_(0.5 * track) {
+  addConstrainedMobilizer(matter.getMobilizedBody(platform));
+  addConstrainedMobilizer(matter.getMobilizedBody(right));
+  addConstrainedMobilizer(matter.getMobilizedBody(left));
+}
+
+void RollingConstraintImpl::Bind(const SimTK::Constraint& c, const SimTK::State& s) const {
+  using CMI = SimTK::ConstrainedMobilizerIndex;
+  using MUI = SimTK::MobilizerUIndex;
+  const bool layout =
+      c.getNumConstrainedMobilizers() == 3 && c.getNumConstrainedU(s, CMI(0)) == 3 &&
+      c.getNumConstrainedU(s, CMI(1)) == 1 && c.getNumConstrainedU(s, CMI(2)) == 1 &&
+      c.getConstrainedUIndex(s, CMI(0), MUI(0)) == 0 &&
+      c.getConstrainedUIndex(s, CMI(1), MUI(0)) == 3 &&
+      c.getConstrainedUIndex(s, CMI(2), MUI(0)) == 4;
+  if (!layout) {
+    throw std::logic_error(
+        "rolling constraint: expected the platform's three u's at constrained indices 0-2 and "
+        "the wheels' at 3 and 4");
+  }
+  const SimTK::MobilizedBody& p = c.getMobilizedBodyFromConstrainedMobilizer(CMI(0));
+  q_theta_ = p.getFirstQIndex(s);  // Planar: q = (theta, x, y), u = (omega, xdot, ydot)
+  u_omega_ = p.getFirstUIndex(s);
+  u_x_ = u_omega_ + 1;
+  u_y_ = u_omega_ + 2;
+}
+
+void RollingConstraintImpl::heading(const SimTK::State& s, double* c, double* sn) const {
+  if (q_theta_ < 0) throw std::logic_error("rolling constraint used before Bind()");
+  // Simbody calls the methods below some twenty times per right-hand side at
+  // one q: cos and sin of the last angle are kept (per thread, as plants may
+  // run side by side), the same numbers as computing them again.
+  thread_local const RollingConstraintImpl* owner = nullptr;
+  thread_local double last = 0.0, last_c = 1.0, last_s = 0.0;
+  const double th = s.getQ()[q_theta_];
+  if (owner != this || th != last) {
+    owner = this;
+    last = th;
+    last_c = std::cos(th);
+    last_s = std::sin(th);
+  }
+  *c = last_c;
+  *sn = last_s;
+}
+
+void RollingConstraintImpl::calcVelocityErrors(
+    const SimTK::State& s, const SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>&,
+    const SimTK::Array_<SimTK::Real, SimTK::ConstrainedUIndex>& u,
+    SimTK::Array_<SimTK::Real>& verr) const {
+  using CUI = SimTK::ConstrainedUIndex;
+  double c, sn;
+  heading(s, &c, &sn);
+  const double forward = c * u[CUI(1)] + sn * u[CUI(2)];
+  verr[0] = forward + half_ * u[CUI(0)] - r_ * u[CUI(3)];
+  verr[1] = forward - half_ * u[CUI(0)] - r_ * u[CUI(4)];
+  verr[2] = -sn * u[CUI(1)] + c * u[CUI(2)];
+}
+
+void RollingConstraintImpl::calcVelocityDotErrors(
+    const SimTK::State& s, const SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>&,
+    const SimTK::Array_<SimTK::Real, SimTK::ConstrainedUIndex>& udot,
+    SimTK::Array_<SimTK::Real>& vaerr) const {
+  using CUI = SimTK::ConstrainedUIndex;
+  double c, sn;
+  heading(s, &c, &sn);
+  const SimTK::Vector& u = s.getU();
+  const double w = u[u_omega_], xd = u[u_x_], yd = u[u_y_];
+  // d/dt of the rows above: thetadot = omega turns (c, s).
+  const double lateral = -sn * xd + c * yd;
+  const double forward_dot = c * udot[CUI(1)] + sn * udot[CUI(2)] + w * lateral;
+  vaerr[0] = forward_dot + half_ * udot[CUI(0)] - r_ * udot[CUI(3)];
+  vaerr[1] = forward_dot - half_ * udot[CUI(0)] - r_ * udot[CUI(4)];
+  vaerr[2] = -sn * udot[CUI(1)] + c * udot[CUI(2)] - w * (c * xd + sn * yd);
+}
+
+void RollingConstraintImpl::addInVelocityConstraintForces(
+    const SimTK::State& s, const SimTK::Array_<SimTK::Real>& lambda,
+    SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>&,
+    SimTK::Array_<SimTK::Real, SimTK::ConstrainedUIndex>& mobility_forces) const {
+  using CUI = SimTK::ConstrainedUIndex;
+  // The transpose of the rows: f = V^T lambda.
+  double c, sn;
+  heading(s, &c, &sn);
+  const double l0 = lambda[0], l1 = lambda[1], l2 = lambda[2];
+  mobility_forces[CUI(0)] += half_ * (l0 - l1);
+  mobility_forces[CUI(1)] += c * (l0 + l1) - sn * l2;
+  mobility_forces[CUI(2)] += sn * (l0 + l1) + c * l2;
+  mobility_forces[CUI(3)] -= r_ * l0;
+  mobility_forces[CUI(4)] -= r_ * l1;
+}
+
+struct ArmatureImpl::PositionCache {
+  Eigen::LLT<Eigen::MatrixXd> mass;        // M + A
+  Eigen::MatrixXd G;                       // constraint rows, then one row per locked u
+  Eigen::MatrixXd MinvGt;                  // (M + A)^-1 G^T
+  Eigen::PartialPivLU<Eigen::MatrixXd> S;  // G (M + A)^-1 G^T
+  int constraint_rows = 0;                 // rows of Simbody's G (the rest are locks)
+};
+
+ArmatureImpl::ArmatureImpl(const SimTK::SimbodyMatterSubsystem& matter,
+                           const SimTK::GeneralForceSubsystem& forces,
+                           const SimTK::Force::Gravity& gravity,
+                           const SimTK::Force::DiscreteForces& external,
+                           const MotorElectricsImpl* electrics, const JointFrictionImpl* friction,
+                           std::vector<Term> terms)
+    : matter_(matter),
+      forces_(forces),
+      gravity_(gravity),
+      external_(external),
+      electrics_(electrics),
+      friction_(friction),
+      terms_(std::move(terms)) {}
+
+void ArmatureImpl::realizeTopology(SimTK::State& s) const {
+  cache_ = s.allocateLazyCacheEntry(forces_.getMySubsystemIndex(), SimTK::Stage::Position,
+                                    new SimTK::Value<PositionCache>());
+}
+
+const ArmatureImpl::PositionCache& ArmatureImpl::positionCache(const SimTK::State& s) const {
+  const SimTK::SubsystemIndex sub = forces_.getMySubsystemIndex();
+  if (s.isCacheValueRealized(sub, cache_)) {
+    return SimTK::Value<PositionCache>::downcast(s.getCacheEntry(sub, cache_)).get();
+  }
+  PositionCache& c = SimTK::Value<PositionCache>::updDowncast(s.updCacheEntry(sub, cache_)).upd();
+  const int nu = s.getNU();
+  SimTK::Matrix M;
+  matter_.calcM(s, M);
+  Eigen::MatrixXd Me(nu, nu);
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nu; ++j) Me(i, j) = M(i, j);
+  for (const Term& t : terms_) {
+    const int u = matter_.getMobilizedBody(t.joint).getFirstUIndex(s);
+    Me(u, u) += t.inertia;
+  }
+  c.mass.compute(Me);
+  // G^T by the constraints' force methods: one sweep per constraint row,
+  // where calcG() takes one per mobility.
+  SimTK::Matrix Gt;
+  matter_.calcGTranspose(s, Gt);
+  std::vector<int> locked;
+  for (SimTK::MobilizedBodyIndex b(1); b < matter_.getNumBodies(); ++b) {
+    const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(b);
+    if (!mb.isLocked(s)) continue;
+    if (mb.getLockLevel(s) == SimTK::Motion::Acceleration) {
+      throw std::logic_error(
+          "armature: a mobilizer locked at Motion::Acceleration is not supported (lock it at "
+          "Position or Velocity)");
+    }
+    for (int k = 0; k < mb.getNumU(s); ++k) locked.push_back(mb.getFirstUIndex(s) + k);
+  }
+  c.constraint_rows = Gt.ncol();
+  const int m = c.constraint_rows + static_cast<int>(locked.size());
+  c.G = Eigen::MatrixXd::Zero(m, nu);
+  for (int i = 0; i < c.constraint_rows; ++i)
+    for (int j = 0; j < nu; ++j) c.G(i, j) = Gt(j, i);
+  for (size_t k = 0; k < locked.size(); ++k) {
+    c.G(c.constraint_rows + static_cast<int>(k), locked[k]) = 1.0;
+  }
+  c.MinvGt = c.mass.solve(c.G.transpose());
+  if (m > 0) c.S.compute(c.G * c.MinvGt);
+  s.markCacheValueRealized(sub, cache_);
+  return c;
+}
+
+SimTK::Vector ArmatureImpl::accelerations(const SimTK::State& s) const {
+  const PositionCache& c = positionCache(s);
+  const int nu = s.getNU();
+  // The applied forces of every other element of the plant.
+  SimTK::Vector f(nu, 0.0);
+  SimTK::Vector_<SimTK::SpatialVec> F = gravity_.getBodyForces(s);
+  const SimTK::Vector_<SimTK::SpatialVec>& Fe = external_.getAllBodyForces(s);
+  if (Fe.size() == F.size()) F += Fe;
+  const SimTK::Vector& fe = external_.getAllMobilityForces(s);
+  if (fe.size() == nu) f += fe;
+  electrics_->addJointTorques(s, f);
+  SimTK::Vector_<SimTK::Vec3> particles;
+  SimTK::Vector_<SimTK::SpatialVec> unused_body;
+  friction_->calcForce(s, unused_body, particles, f);
+  // residual = M 0 + c - f: the generalized forces left to accelerate.
+  SimTK::Vector residual;
+  matter_.calcResidualForceIgnoringConstraints(s, f, F, SimTK::Vector(nu, 0.0), residual);
+  Eigen::VectorXd rhs(nu);
+  for (int i = 0; i < nu; ++i) rhs[i] = -residual[i];
+  Eigen::VectorXd udot = c.mass.solve(rhs);
+  const int m = static_cast<int>(c.G.rows());
+  if (m > 0) {
+    // G udot + bias = 0 (SimbodyMatterSubsystem::calcBiasForAccelerationConstraints);
+    // a locked u's row has no bias: udot = 0.
+    SimTK::Vector bias;
+    matter_.calcBiasForAccelerationConstraints(s, bias);
+    Eigen::VectorXd r = c.G * udot;
+    for (int i = 0; i < c.constraint_rows; ++i) r[i] += bias[i];
+    udot.noalias() -= c.MinvGt * c.S.solve(r);
+  }
+  SimTK::Vector out(nu);
+  for (int i = 0; i < nu; ++i) out[i] = udot[i];
+  return out;
+}
+
+void ArmatureImpl::calcForce(const SimTK::State& s,
+                             SimTK::Vector_<SimTK::SpatialVec>& /*body_forces*/,
+                             SimTK::Vector_<SimTK::Vec3>& /*particle_forces*/,
+                             SimTK::Vector& mobility_forces) const {
+  const SimTK::Vector udot = accelerations(s);
+  for (const Term& t : terms_) {
+    const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(t.joint);
+    mb.applyOneMobilityForce(s, 0, -t.inertia * udot[mb.getFirstUIndex(s)], mobility_forces);
   }
 }
 

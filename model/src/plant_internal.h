@@ -46,6 +46,9 @@ class MotorElectricsImpl : public SimTK::Force::Custom::Implementation {
   SimTK::Vector& updHeld(SimTK::State& s) const;
   /// Applied (saturated) voltages; valid after Stage::Dynamics.
   const SimTK::Vector& applied(const SimTK::State& s) const;
+  /// Adds eq. (3)'s motor torques (N K_T I at the joint, or K_T I on the
+  /// rotor body) and the disturbance law's torques to mobility_forces.
+  void addJointTorques(const SimTK::State& s, SimTK::Vector& mobility_forces) const;
   /// Motor (rotor) speed omega_m of motor k [rad/s].
   double motorSpeed(const SimTK::State& s, int k) const;
   const std::vector<BuiltMotor>& motors() const { return motors_; }
@@ -124,6 +127,97 @@ class GearConstraintImpl : public SimTK::Constraint::Custom::Implementation {
   std::vector<double> ratio_;  // gear k: rotor and joint at constrained u 2k, 2k + 1
 };
 
+/// Eq. (2), rolling without slipping, as three velocity constraints on the
+/// platform's planar mobilizer u_p = (omega, xdot, ydot) (Ground frame) and
+/// the wheels' speeds, with c = cos(theta), s = sin(theta), r the wheel
+/// radius and b/2 half the track:
+///   right wheel:  c xdot + s ydot + (b/2) omega - r u_right = 0
+///   left wheel:   c xdot + s ydot - (b/2) omega - r u_left  = 0
+///   axle, lateral: -s xdot + c ydot = 0.
+/// The same rows as three Constraint::NoSlip1D at the wheels' floor
+/// contacts and the axle midpoint (checked against them), written on the
+/// mobilities: no constrained bodies, no station kinematics, no per-call
+/// index lookups (Simbody's instance cache through a dynamic_cast, a third
+/// of a right-hand side's time with NoSlip1D).
+class RollingConstraintImpl : public SimTK::Constraint::Custom::Implementation {
+ public:
+  RollingConstraintImpl(SimTK::SimbodyMatterSubsystem& matter, SimTK::MobilizedBodyIndex platform,
+                        SimTK::MobilizedBodyIndex right, SimTK::MobilizedBodyIndex left,
+                        double wheel_radius, double track);
+  Implementation* clone() const override { return new RollingConstraintImpl(*this); }
+  /// Records where the platform's angle and yaw rate are in the state and
+  /// checks the constrained u's layout (the platform's three at 0-2, the
+  /// right wheel's at 3, the left's at 4); state realized to Instance.
+  /// Throws std::logic_error if the layout is another.
+  void Bind(const SimTK::Constraint& c, const SimTK::State& s) const;
+  void calcVelocityErrors(const SimTK::State& s,
+                          const SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>& V_AB,
+                          const SimTK::Array_<SimTK::Real, SimTK::ConstrainedUIndex>& u,
+                          SimTK::Array_<SimTK::Real>& verr) const override;
+  void calcVelocityDotErrors(
+      const SimTK::State& s,
+      const SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>& A_AB,
+      const SimTK::Array_<SimTK::Real, SimTK::ConstrainedUIndex>& udot,
+      SimTK::Array_<SimTK::Real>& vaerr) const override;
+  void addInVelocityConstraintForces(
+      const SimTK::State& s, const SimTK::Array_<SimTK::Real>& lambda,
+      SimTK::Array_<SimTK::SpatialVec, SimTK::ConstrainedBodyIndex>& body_forces,
+      SimTK::Array_<SimTK::Real, SimTK::ConstrainedUIndex>& mobility_forces) const override;
+
+ private:
+  /// cos and sin of the platform's angle theta in the state.
+  void heading(const SimTK::State& s, double* c, double* sn) const;
+  double r_, half_;
+  mutable int q_theta_ = -1, u_omega_ = -1, u_x_ = -1, u_y_ = -1;  // set by Bind
+};
+
+/// The rotors as armature (RotorModel::kArmature): the reflected inertia
+/// A_k = N_k^2 J_m,k on joint k's diagonal of the mass matrix, without rotor
+/// bodies. Simbody has no armature term, so this element solves the
+/// constrained dynamics with M + A itself,
+///   (M + A) udot + G^T lambda = f - c,   G udot + bias = 0,
+/// from the applied forces of every other element (gravity, the external
+/// forces, eq. 3's motor torques and disturbances, friction and stops), and
+/// applies -A udot at the joints. Simbody's own solve with M then returns
+/// the same udot (the KKT system has one solution), so every integrator, and
+/// the structured Newton matrix, sees the armature dynamics. M + A and the
+/// constraint matrices depend on q alone and are formed once per position.
+/// A locked mobilizer (Plant::lockArm) is one more row udot = 0.
+class ArmatureImpl : public SimTK::Force::Custom::Implementation {
+ public:
+  struct Term {
+    SimTK::MobilizedBodyIndex joint;
+    double inertia;  ///< N^2 J_m [kg m^2]
+  };
+  ArmatureImpl(const SimTK::SimbodyMatterSubsystem& matter,
+               const SimTK::GeneralForceSubsystem& forces, const SimTK::Force::Gravity& gravity,
+               const SimTK::Force::DiscreteForces& external, const MotorElectricsImpl* electrics,
+               const JointFrictionImpl* friction, std::vector<Term> terms);
+  void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces,
+                 SimTK::Vector_<SimTK::Vec3>& particle_forces,
+                 SimTK::Vector& mobility_forces) const override;
+  SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0.0; }
+  void realizeTopology(SimTK::State& s) const override;
+  bool dependsOnlyOnPositions() const override { return false; }
+  const std::vector<Term>& terms() const { return terms_; }
+  /// The accelerations udot of the armature dynamics at the state (Stage::
+  /// Velocity realized).
+  SimTK::Vector accelerations(const SimTK::State& s) const;
+
+ private:
+  struct PositionCache;
+  const PositionCache& positionCache(const SimTK::State& s) const;
+
+  const SimTK::SimbodyMatterSubsystem& matter_;
+  const SimTK::GeneralForceSubsystem& forces_;
+  SimTK::Force::Gravity gravity_;
+  SimTK::Force::DiscreteForces external_;
+  const MotorElectricsImpl* electrics_;
+  const JointFrictionImpl* friction_;
+  std::vector<Term> terms_;
+  mutable SimTK::CacheEntryIndex cache_;
+};
+
 struct Plant::Impl {
   SimTK::MultibodySystem system;
   SimTK::SimbodyMatterSubsystem matter{system};
@@ -134,6 +228,10 @@ struct Plant::Impl {
   SimTK::Force::Custom friction_force;
   const MotorElectricsImpl* electrics = nullptr;
   const JointFrictionImpl* friction = nullptr;
+  SimTK::Force::Custom armature_force;             // RotorModel::kArmature only
+  const ArmatureImpl* armature = nullptr;          // nullptr: rotor bodies (or no rotor inertia)
+  const RollingConstraintImpl* rolling = nullptr;  // mobile base only
+  SimTK::ConstraintIndex rolling_constraint;
 
   SimTK::MobilizedBodyIndex platform;  // Planar (mobile) or Weld (fixed)
   SimTK::MobilizedBodyIndex wheel_left, wheel_right;

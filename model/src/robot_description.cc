@@ -686,12 +686,25 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
   }
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
-    static const char* kKeys[] = {"platform", "arm",      "payload",
-                                  "motors",   "friction", "joint_stops"};
+    static const char* kKeys[] = {"platform", "arm",         "payload",    "motors",
+                                  "friction", "joint_stops", "rotor_model"};
     if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {
       throw InputError(y.Where(key) +
                        ": unknown key (expected platform, arm, payload, motors, friction, "
-                       "joint_stops)");
+                       "joint_stops, rotor_model)");
+    }
+  }
+  if (root["rotor_model"]) {
+    const YAML::Node rn = root["rotor_model"];
+    const std::string rm = rn.IsScalar() ? rn.as<std::string>() : std::string("(not a string)");
+    if (rm == "bodies") {
+      robot.rotor_model = RotorModel::kBodies;
+    } else if (rm == "armature") {
+      robot.rotor_model = RotorModel::kArmature;
+    } else {
+      throw InputError(y.Where("rotor_model") + " = '" + rm +
+                       "': expected bodies (rotor bodies geared to their joints) or armature "
+                       "(N^2 J_m on the joint's diagonal of the mass matrix)");
     }
   }
   double d = 0.0;
@@ -787,6 +800,10 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
     }
   }
   return robot;
+}
+
+const char* RotorModelName(RotorModel m) {
+  return m == RotorModel::kArmature ? "armature" : "bodies";
 }
 
 std::string DefaultUrdfPath() { return DataDirectory() + "/robots/rv_m1_platform.urdf"; }

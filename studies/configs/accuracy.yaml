@@ -30,3 +30,8 @@ inductance_sweep:         # every motor's L set to each value, shorter runs
   rtol: 1.0e-6
   integrators: [cvode, rk-merson, rk4]
   rk4_step: 1.0e-4        # [s]
+
+rotor_models:             # docs/model.md#rotor-models; each against the robot's own rotor_model
+  compare: [armature]     # bodies or armature: its error against the reference, and its cost
+  integrators: [cvode]    # adaptive; each at rtol on both models
+  rtol: 1.0e-6

@@ -54,8 +54,9 @@ class PdVoltageLaw : public VoltageLaw {
 
 // One plant per run (plants are not shared between threads).
 struct Scenario {
-  Scenario(const RobotDescription& robot, const AccuracyConfig& c, double inductance)
-      : description(WithInductance(robot, inductance)),
+  Scenario(const RobotDescription& robot, const AccuracyConfig& c, double inductance,
+           const std::string& rotor_model = "")
+      : description(WithRotorModel(WithInductance(robot, inductance), rotor_model)),
         plant(description,
               [&] {
                 PlantOptions o;
@@ -72,6 +73,12 @@ struct Scenario {
       for (Motor& m : r.motors) m.inductance = L;
     return r;
   }
+  // "" keeps the robot's own.
+  static RobotDescription WithRotorModel(RobotDescription r, const std::string& m) {
+    if (m == "bodies") r.rotor_model = RotorModel::kBodies;
+    if (m == "armature") r.rotor_model = RotorModel::kArmature;
+    return r;
+  }
   RobotDescription description;
   Plant plant;
   PdVoltageLaw law;
@@ -79,13 +86,15 @@ struct Scenario {
 };
 
 struct Job {
-  std::string kind;  // "reference", "check", "sweep", "l-reference", "l-sweep"
+  // "reference", "check", "sweep", "l-reference", "l-sweep", "rotor-reference", "rotor-sweep"
+  std::string kind;
   std::string method;
   double tolerance = 0.0;   // adaptive methods
   double step = 0.0;        // fixed-step methods
   double inductance = 0.0;  // 0: the robot's own
   double duration = 0.0;
   Trajectory result;
+  std::string rotor_model;  // "": the robot's own
 };
 
 IntegratorOptions OptionsFor(const Job& j, long max_steps) {
@@ -111,14 +120,15 @@ void RunJobs(std::vector<Job>& jobs, const RobotDescription& robot, const Accura
   auto worker = [&] {
     for (size_t i; (i = next++) < jobs.size();) {
       Job& j = jobs[i];
-      Scenario sc(robot, c, j.inductance);
+      Scenario sc(robot, c, j.inductance, j.rotor_model);
       j.result = SampleTrajectory(sc.plant, sc.initial, OptionsFor(j, c.max_steps), j.duration,
                                   std::min(c.sample_interval, j.duration));
       if (o.progress) {
         std::ostringstream line;
         line << "  [" << i + 1 << "/" << jobs.size() << "] " << j.kind << " " << j.method
              << (j.step > 0 ? " step " + FormatNumber(j.step) : " tol " + FormatNumber(j.tolerance))
-             << (j.inductance > 0 ? " L " + FormatNumber(j.inductance) : "") << ": "
+             << (j.inductance > 0 ? " L " + FormatNumber(j.inductance) : "")
+             << (j.rotor_model.empty() ? "" : " rotors " + j.rotor_model) << ": "
              << j.result.statistics.rhs_evals << " rhs, " << j.result.wall_s << " s"
              << (j.result.complete ? "" : "  FAILED: " + j.result.failure);
         std::lock_guard<std::mutex> lock(io);
@@ -217,19 +227,32 @@ namespace {
 
 std::vector<Job> MakeJobs(const AccuracyConfig& c) {
   std::vector<Job> jobs;
-  jobs.push_back({"reference", "cvode", c.reference_rtol, 0, 0, c.duration, {}});
-  jobs.push_back({"check", "cpodes", c.reference_rtol, 0, 0, c.duration, {}});
+  jobs.push_back({"reference", "cvode", c.reference_rtol, 0, 0, c.duration, {}, ""});
+  jobs.push_back({"check", "cpodes", c.reference_rtol, 0, 0, c.duration, {}, ""});
   for (const std::string& m : c.adaptive)
-    for (double tol : c.tolerances) jobs.push_back({"sweep", m, tol, 0, 0, c.duration, {}});
+    for (double tol : c.tolerances) jobs.push_back({"sweep", m, tol, 0, 0, c.duration, {}, ""});
   for (const std::string& m : c.fixed)
-    for (double h : c.steps) jobs.push_back({"sweep", m, 0, h, 0, c.duration, {}});
+    for (double h : c.steps) jobs.push_back({"sweep", m, 0, h, 0, c.duration, {}, ""});
   for (double L : c.l_values) {
-    jobs.push_back({"l-reference", "cvode", c.reference_rtol, 0, L, c.l_duration, {}});
+    jobs.push_back({"l-reference", "cvode", c.reference_rtol, 0, L, c.l_duration, {}, ""});
     for (const std::string& m : c.l_integrators) {
-      Job j{"l-sweep", m, c.l_rtol, 0, L, c.l_duration, {}};
+      Job j{"l-sweep", m, c.l_rtol, 0, L, c.l_duration, {}, ""};
       if (m == "euler" || m == "rk4") j.step = c.l_rk4_step;
       jobs.push_back(j);
     }
+  }
+  // The rotor models: each against the reference at the reference's
+  // tolerance (the model's error), and at rotor_rtol with each integrator
+  // (the cost), the robot's own model too unless the sweep has that run.
+  for (const std::string& m : c.rotor_integrators) {
+    const bool swept = std::count(c.adaptive.begin(), c.adaptive.end(), m) > 0 &&
+                       std::count(c.tolerances.begin(), c.tolerances.end(), c.rotor_rtol) > 0;
+    if (!swept) jobs.push_back({"rotor-sweep", m, c.rotor_rtol, 0, 0, c.duration, {}, ""});
+  }
+  for (const std::string& r : c.rotor_models) {
+    jobs.push_back({"rotor-reference", "cvode", c.reference_rtol, 0, 0, c.duration, {}, r});
+    for (const std::string& m : c.rotor_integrators)
+      jobs.push_back({"rotor-sweep", m, c.rotor_rtol, 0, 0, c.duration, {}, r});
   }
   return jobs;
 }
@@ -273,11 +296,12 @@ AccuracyResult RunAccuracy(const AccuracyConfig& c, const RobotDescription& robo
   // never the result files (docs/reliability.md).
   {
     CsvTable& tm = out.timing_table;
-    tm.columns = {"kind", "integrator", "tolerance", "step", "inductance", "wall_s"};
+    tm.columns = {"kind", "integrator", "tolerance", "step", "inductance", "rotor_model", "wall_s"};
     for (const Job& j : jobs) {
       tm.rowText({j.kind, j.method, j.step > 0 ? "" : FormatNumber(j.tolerance),
                   j.step > 0 ? FormatNumber(j.step) : "",
-                  j.kind.rfind("l-", 0) == 0 ? FormatNumber(j.inductance) : ""},
+                  j.kind.rfind("l-", 0) == 0 ? FormatNumber(j.inductance) : "",
+                  j.rotor_model.empty() ? RotorModelName(robot.rotor_model) : j.rotor_model},
                  {j.result.wall_s});
     }
   }
@@ -400,6 +424,84 @@ AccuracyResult RunAccuracy(const AccuracyConfig& c, const RobotDescription& robo
     }
   }
 
+  // Rotor models: the error of each model's own accurate solution against
+  // the reference (the model's error, the integration's being ~rtol 1e-10)
+  // and the cost at rotor_rtol next to the robot's own model's.
+  CsvTable& rm = out.rotor_models;
+  rm.columns = {"rotor_model", "integrator",    "tolerance", "error", "error_q",
+                "error_u",     "error_current", "rhs_evals", "steps"};
+  nlohmann::ordered_json rsum = nlohmann::ordered_json::array();
+  nlohmann::ordered_json rtiming = nlohmann::ordered_json::object();
+  const std::string own = RotorModelName(robot.rotor_model);
+  auto own_run = [&](const std::string& method) -> const Job* {
+    for (const Job& j : jobs) {
+      if ((j.kind == "sweep" || (j.kind == "rotor-sweep" && j.rotor_model.empty())) &&
+          j.method == method && j.step == 0 && j.tolerance == c.rotor_rtol) {
+        return &j;
+      }
+    }
+    return nullptr;
+  };
+  auto row = [&](const std::string& model, const Job& j) {
+    const TrajectoryError e = CompareTrajectories(j.result, ref.result);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const bool ok = j.result.complete;
+    rm.rowText({model, j.method, FormatNumber(j.tolerance)},
+               {ok ? e.relative : nan, ok ? e.q : nan, ok ? e.nu : nan, ok ? e.current : nan,
+                double(j.result.statistics.rhs_evals), double(j.result.statistics.steps)});
+    nlohmann::ordered_json r = {{"integrator", j.method},
+                                {"rtol", j.tolerance},
+                                {"complete", ok},
+                                {"error_relative", ok ? Json(e.relative) : Json(NAN)},
+                                {"error_q", ok ? Json(e.q) : Json(NAN)},
+                                {"rhs_evals", j.result.statistics.rhs_evals},
+                                {"steps", j.result.statistics.steps}};
+    if (!ok) {
+      r["failure"] = j.result.failure;
+      failures.push_back({{"integrator", j.method},
+                          {"tolerance", j.tolerance},
+                          {"rotor_model", model},
+                          {"what", j.result.failure},
+                          {"reached_s", j.result.end_time}});
+    }
+    return r;
+  };
+  for (const std::string& m : c.rotor_integrators) {
+    if (const Job* j = own_run(m)) row(own, *j);
+  }
+  for (const std::string& model : c.rotor_models) {
+    nlohmann::ordered_json entry = {{"rotor_model", model}};
+    nlohmann::ordered_json at = nlohmann::ordered_json::object();
+    nlohmann::ordered_json wall = nlohmann::ordered_json::object();
+    for (const Job& j : jobs) {
+      if (j.rotor_model != model) continue;
+      if (j.kind == "rotor-reference") {
+        const TrajectoryError e = CompareTrajectories(j.result, ref.result);
+        entry["model_error"] = {{"complete", j.result.complete},
+                                {"relative", j.result.complete ? Json(e.relative) : Json(NAN)},
+                                {"q", e.q},
+                                {"u", e.nu},
+                                {"current", e.current},
+                                {"rhs_evals", j.result.statistics.rhs_evals}};
+        if (!j.result.complete) entry["model_error"]["failure"] = j.result.failure;
+        row(model, j);
+      } else if (j.kind == "rotor-sweep") {
+        nlohmann::ordered_json r = row(model, j);
+        if (const Job* base = own_run(j.method)) {
+          r[own + "_rhs_evals"] = base->result.statistics.rhs_evals;
+          if (base->result.complete && j.result.complete && j.result.wall_s > 0) {
+            wall[j.method] = base->result.wall_s / j.result.wall_s;
+          }
+        }
+        at[j.method] = r;
+      }
+    }
+    entry["at_rtol"] = at;
+    rsum.push_back(entry);
+    rtiming[model] = {{"wall_ratio_" + own + "_over_" + model, wall}};
+  }
+  timings["rotor_models"] = rtiming;
+
   // Stiffness of the linearised plant at the start and at the end.
   Scenario sc(robot, c, 0.0);
   nlohmann::ordered_json stiffness = nlohmann::ordered_json::array();
@@ -448,6 +550,7 @@ AccuracyResult RunAccuracy(const AccuracyConfig& c, const RobotDescription& robo
         {"electrical_time_constants_s", electrical},
         {"mechanical_time_constants_s", mechanical}}},
       {"inductance_sweep", lsum},
+      {"rotor_models", {{"robot", own}, {"rtol", c.rotor_rtol}, {"compared", rsum}}},
       {"failures", failures}};
 
   out.runs = int(jobs.size());
@@ -464,6 +567,7 @@ std::string WriteAccuracy(const AccuracyResult& r, const std::string& dir, bool 
   }
   WriteCsv(dir + "/work_precision.csv", r.work_precision);
   WriteCsv(dir + "/inductance_sweep.csv", r.inductance_sweep);
+  WriteCsv(dir + "/rotor_models.csv", r.rotor_models);
   nlohmann::ordered_json summary = r.summary;
   const std::string status =
       plots ? RunPlotScript("plot_accuracy.py", dir) : "skipped (--no-plots)";
@@ -515,7 +619,7 @@ void RunAccuracyCommand(const AccuracyArgs& a) {
   std::cout
       << "results in " << std::filesystem::absolute(dir).string()
       << "/: work_precision.csv, inductance_sweep.csv, timing.csv, config.json, summary.json, "
-         "resources.json (peak memory "
+         "rotor_models.csv, resources.json (peak memory "
       << FormatNumber(PeakRssMib(), 3) << " MiB)"
       << (plots == "written" ? ", work_precision.png, inductance_sweep.png" : "") << "\n";
 }
@@ -571,6 +675,16 @@ void AccuracyConfig::Validate() const {
   positive(l_rk4_step, "inductance_sweep.rk4_step");
   if (l_rk4_step > l_duration)
     bad("inductance_sweep.rk4_step is longer than inductance_sweep.duration");
+  for (const auto& m : rotor_models) {
+    if (m != "bodies" && m != "armature")
+      bad("rotor_models.compare: unknown rotor model '" + m + "'; expected bodies or armature");
+  }
+  for (const auto& m : rotor_integrators) {
+    known(m, "rotor_models.integrators");
+    if (m == "euler" || m == "rk4")
+      bad("rotor_models.integrators: '" + m + "' is fixed-step; the comparison is at a tolerance");
+  }
+  tol(rotor_rtol, "rotor_models.rtol");
 }
 
 static AccuracyConfig LoadAccuracyConfigUnguarded(const std::string& path);

@@ -40,6 +40,10 @@ struct AccuracyConfig {
   double l_rtol = 1e-6;
   std::vector<std::string> l_integrators = {"cvode", "rk-merson", "rk4"};
   double l_rk4_step = 1e-4;
+  // rotor models (docs/model.md#rotor-models) against the robot's own
+  std::vector<std::string> rotor_models = {"armature"};    ///< bodies or armature
+  std::vector<std::string> rotor_integrators = {"cvode"};  ///< adaptive, each on both models
+  double rotor_rtol = 1e-6;  ///< the cost comparison's tolerance, 0 < rtol < 1
 
   /// Throws InputError naming the field, its value and the bound.
   void Validate() const;
@@ -77,6 +81,11 @@ void VisitAccuracyConfig(Visitor& v, Config& c) {
     v.field("integrators", c.l_integrators);
     v.field("rk4_step", c.l_rk4_step);
   });
+  v.section("rotor_models", [&] {
+    v.field("compare", c.rotor_models);
+    v.field("integrators", c.rotor_integrators);
+    v.field("rtol", c.rotor_rtol);
+  });
 }
 
 /// The configuration as config.json echoes it (every key of the schema).
@@ -109,6 +118,7 @@ struct AccuracyResult {
   double agreement_relative = 0.0;  ///< the reference against CPodes at the same accuracy
   CsvTable work_precision;          ///< work_precision.csv
   CsvTable inductance_sweep;        ///< inductance_sweep.csv
+  CsvTable rotor_models;            ///< rotor_models.csv
   CsvTable timing_table;            ///< timing.csv: each run's wall time
   nlohmann::ordered_json summary;   ///< summary.json without "plots"
   /// What the machine measured (resources.json's study part).
@@ -122,8 +132,8 @@ struct AccuracyResult {
 AccuracyResult RunAccuracy(const AccuracyConfig& c, const RobotDescription& robot,
                            const AccuracyRunOptions& options = {});
 
-/// Writes timing.csv, work_precision.csv, inductance_sweep.csv and
-/// summary.json into dir, and the figures if plots; returns the figures'
+/// Writes timing.csv, work_precision.csv, inductance_sweep.csv,
+/// rotor_models.csv and summary.json into dir, and the figures if plots; returns the figures'
 /// status ("written", "skipped ...", "failed: ...").
 std::string WriteAccuracy(const AccuracyResult& result, const std::string& dir, bool plots);
 

@@ -367,10 +367,11 @@ namespace {
 // 0.3 s after a start from rest: every speed, current and constraint force
 // is non-zero where the Jacobian is compared.
 struct DrivingRobot {
-  Plant plant{testing::DefaultRobot()};
+  Plant plant;
   SimTK::State s;
   CvodeOptions options;
-  DrivingRobot() {
+  explicit DrivingRobot(const RobotDescription& description = testing::DefaultRobot())
+      : plant(description) {
     options.rtol = 1e-6;
     s = plant.defaultState();
     Eigen::VectorXd q = Eigen::VectorXd::Zero(plant.numCoordinates());
@@ -427,6 +428,24 @@ TEST(Cvode, StructuredJacobianMatchesDifferenceQuotients) {
   // the platform's speeds in Ground) declared ignorable.
   std::vector<int> wrong = ignorable;
   wrong.insert(wrong.begin(), ignorable[0] - 1);  // the planar angle precedes x, y
+  const std::vector<double> bad = robot.Jacobian(CvodeOptions::Jacobian::kStructured, wrong);
+  EXPECT_FALSE(testing::JacobiansAgreeToRounding(full, bad, robot.y(), robot.f(), robot.atol(),
+                                                 robot.options.rtol));
+}
+
+// The armature plant (RotorModel::kArmature) forms its own constrained
+// dynamics with M + A inside a force element, a function of the state that
+// the structured columns must see like any other force: the same verdict.
+TEST(Cvode, StructuredJacobianMatchesDifferenceQuotientsWithArmature) {
+  const DrivingRobot robot(testing::ArmatureRobot());
+  const std::vector<int> ignorable = robot.plant.ignorablePositions(robot.s);
+  ASSERT_EQ(ignorable.size(), 2u);  // x, y: no rotor bodies
+  const std::vector<double> full = robot.Jacobian(CvodeOptions::Jacobian::kDifferences, {});
+  const std::vector<double> fast = robot.Jacobian(CvodeOptions::Jacobian::kStructured, ignorable);
+  EXPECT_TRUE(testing::JacobiansAgreeToRounding(full, fast, robot.y(), robot.f(), robot.atol(),
+                                                robot.options.rtol));
+  std::vector<int> wrong = ignorable;
+  wrong.insert(wrong.begin(), ignorable[0] - 1);  // the heading
   const std::vector<double> bad = robot.Jacobian(CvodeOptions::Jacobian::kStructured, wrong);
   EXPECT_FALSE(testing::JacobiansAgreeToRounding(full, bad, robot.y(), robot.f(), robot.atol(),
                                                  robot.options.rtol));

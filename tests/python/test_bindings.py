@@ -90,6 +90,30 @@ def test_plant_queries_are_model_inspect():
         plant.set_speeds(s, [0.0])
 
 
+# The actuation file's rotor model reaches the plant from Python: with the
+# armature the mass matrix carries N^2 J_m on the joints' diagonal (the
+# shoulder's N = 160, J_m = 2e-5: 0.512 kg m^2), and the default is bodies.
+def test_rotor_model_is_the_actuation_files(tmp_path):
+    robot = mobman.load_robot()
+    assert robot.rotor_model == "bodies"
+    text = open(robot.actuation_path).read().replace("rotor_model: bodies", "rotor_model: armature")
+    act = tmp_path / "armature.yaml"
+    act.write_text(text)
+    armature = mobman.load_robot(robot.urdf_path, str(act))
+    assert armature.rotor_model == "armature"
+    q = [0.0, 0.0, 0.0, 0.1, 0.3, 0.4, 0.6, 0.2]
+    m = []
+    for r in (robot, armature):
+        plant = mobman.Plant(r)
+        s = plant.default_state()
+        plant.set_configuration(s, q)
+        m.append(plant.mass_matrix(s))
+    # Both carry the reflected inertia; they differ by the rotors' own
+    # inertia about the other axes (J_m-sized, far below 1e-3 kg m^2).
+    assert abs(m[1][3, 3] - m[0][3, 3]) < 1e-3
+    assert m[1][3, 3] > 0.512
+
+
 # plant-demo's voltage step with the same integrator, tolerance and report
 # times as the program: the same trajectory.
 def test_voltage_step_is_plant_demo(tmp_path):

@@ -37,6 +37,13 @@ TEST(AccuracyConfig, BadValuesNameTheField) {
   EXPECT_THAT(ConfigError("sweep:\n  max_steps: many\n"),
               HasSubstr("sweep.max_steps has the wrong type"));
   EXPECT_THAT(ConfigError("duration: [1\n"), HasSubstr("not valid YAML"));
+  EXPECT_THAT(ConfigError("rotor_models:\n  compare: [massless]\n"),
+              AllOf(HasSubstr("rotor_models.compare: unknown rotor model 'massless'"),
+                    HasSubstr("bodies or armature")));
+  EXPECT_THAT(ConfigError("rotor_models:\n  integrators: [rk4]\n"),
+              HasSubstr("rotor_models.integrators: 'rk4' is fixed-step"));
+  EXPECT_THAT(ConfigError("rotor_models:\n  rtol: 2\n"),
+              HasSubstr("accuracy.rotor_models.rtol = 2, must be > 0 and < 1"));
 }
 
 // A 0.3 s version of the default study: every integrator, two settings each,
@@ -60,8 +67,8 @@ inductance_sweep:
   const testing::CommandResult r = testing::RunMobman(
       "accuracy --quiet --no-plots --jobs 2 --config " + dir.file("c.yaml") + " --out " + out);
   ASSERT_EQ(r.status, 0) << r.out;
-  for (const char* f :
-       {"work_precision.csv", "inductance_sweep.csv", "config.json", "summary.json"})
+  for (const char* f : {"work_precision.csv", "inductance_sweep.csv", "rotor_models.csv",
+                        "config.json", "summary.json"})
     EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
   const std::string csv = testing::ReadText(out + "/work_precision.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
@@ -88,6 +95,21 @@ inductance_sweep:
   const double fastest = s["stiffness"]["linearised"][0]["fastest_decay_rate_per_s"].get<double>();
   EXPECT_GT(fastest, 1e3);  // electrical: r / L ~ 4000-6700 1/s
   EXPECT_GT(s["stiffness"]["linearised"][0]["stiffness_ratio"].get<double>(), 100.0);
+  // The armature rotor model against the rotor-body reference: its own
+  // error, not the integration's (the reference tolerance 1e-9 is far
+  // below it), and below 1e-2 on 0.3 s (1e-3 measured on 1 s of the
+  // default scenario, docs/model.md#rotor-models).
+  const std::string rcsv = testing::ReadText(out + "/rotor_models.csv");
+  EXPECT_EQ(rcsv.substr(0, rcsv.find('\n')),
+            "rotor_model,integrator,tolerance,error,error_q,error_u,error_current,rhs_evals,steps");
+  ASSERT_EQ(s["rotor_models"]["robot"], "bodies");
+  const auto& armature = s["rotor_models"]["compared"][0];
+  ASSERT_EQ(armature["rotor_model"], "armature");
+  const double model_error = armature["model_error"]["relative"].get<double>();
+  EXPECT_GT(model_error, 1e-7);
+  EXPECT_LT(model_error, 1e-2);
+  EXPECT_TRUE(armature["at_rtol"]["cvode"]["complete"].get<bool>());
+  EXPECT_GT(armature["at_rtol"]["cvode"]["bodies_rhs_evals"].get<double>(), 0.0);
 }
 
 TEST(AccuracyStudy, FailedReferenceIsReportedNotHidden) {

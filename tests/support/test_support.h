@@ -31,6 +31,16 @@ inline const RobotDescription& DefaultRobot() {
   return robot;
 }
 
+/// The default robot with its rotors as armature (RotorModel::kArmature).
+inline const RobotDescription& ArmatureRobot() {
+  static const RobotDescription robot = [] {
+    RobotDescription r = DefaultRobot();
+    r.rotor_model = RotorModel::kArmature;
+    return r;
+  }();
+  return robot;
+}
+
 /// Compares two matrices entry by entry with an absolute tolerance; on
 /// failure reports the index, both values and the difference.
 inline ::testing::AssertionResult CompareMatrices(const Eigen::MatrixXd& a,

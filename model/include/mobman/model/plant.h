@@ -3,12 +3,14 @@
 //
 // Paper: Mbede et al. (see robot_description.h). The plant realises
 //  - eq. (1)-(2): arm and platform dynamics, coupled, with the nonholonomic
-//    rolling constraint A(q) qdot = 0 enforced by Simbody constraints
-//    (Constraint::NoSlip1D at each wheel's contact and at the axle);
+//    rolling constraint A(q) qdot = 0 enforced by a Simbody constraint (no
+//    slip at each wheel's contact, none sideways at the axle);
 //  - eq. (3): joint torque N K_T I, applied to an explicit rotor body that
-//    is geared to its joint (Constraint::SpeedCoupler, rotor speed = N qdot),
+//    is geared to its joint (a velocity constraint, rotor speed = N qdot),
 //    so the rotor's reflected inertia N^2 J_m and its gyroscopic coupling
-//    are in the mechanics;
+//    are in the mechanics; or, with the actuation file's `rotor_model:
+//    armature`, N^2 J_m on the joint's diagonal of the mass matrix only
+//    (RotorModel, docs/model.md#rotor-models);
 //  - eq. (4): L dI/dt = u - r I - K_e omega_m with omega_m = N qdot, the
 //    seven currents being z-states of a force element, voltages saturated at
 //    the amplifier limit.

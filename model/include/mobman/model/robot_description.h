@@ -111,6 +111,21 @@ struct PlatformGeometry {
   std::vector<Eigen::Vector2d> caster_points;
 };
 
+/// How the plant carries the motors' rotors (actuation file key `rotor_model`).
+enum class RotorModel {
+  /// A rotor body per motor on the joint's parent, geared to the joint by a
+  /// constraint: reflected inertia N^2 J_m and the rotor's gyroscopic and
+  /// angular-momentum couplings (the default).
+  kBodies,
+  /// No rotor bodies: N^2 J_m added to the joint's diagonal of the mass
+  /// matrix only (MuJoCo's `armature`); the rotor's own angular momentum
+  /// J_m N qdot and its coupling with the parent's rotation are neglected.
+  kArmature,
+};
+
+/// "bodies" or "armature".
+const char* RotorModelName(RotorModel m);
+
 /// Optional point mass at the hand (Table 1: at most 1.2 kg including hand).
 struct Payload {
   std::string link;                                    ///< link that carries it
@@ -149,6 +164,8 @@ struct RobotDescription {
   /// Joint-stop model: stiffness [N m/rad] and Hunt-Crossley damping [s/rad].
   double joint_stop_stiffness = 2000.0;
   double joint_stop_damping = 1.0;
+  /// How the plant builds the rotors (docs/model.md, "Rotor models").
+  RotorModel rotor_model = RotorModel::kBodies;
 
   const Link& link(const std::string& name) const;
   const Joint& joint(const std::string& name) const;

@@ -1,0 +1,178 @@
+// The two rotor models of the plant (RotorModel, docs/model.md#rotor-models):
+// the armature plant's dynamics are eq. (1) with N^2 J_m added to the
+// joints' diagonal, and it follows the rotor-body plant closely on a short
+// run.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "mobman/model/plant.h"
+#include "support/test_support.h"
+
+namespace mobman {
+namespace {
+
+using testing::ArmatureRobot;
+using testing::DefaultRobot;
+
+// A moving, powered state: arm posed, platform driving and turning, every
+// motor carrying current, every amplifier commanding a voltage.
+SimTK::State PoweredState(const Plant& plant) {
+  SimTK::State s = plant.defaultState();
+  Eigen::VectorXd q(8);
+  q << 0.3, -0.2, 0.4, 0.3, 0.6, 0.9, -0.4, 0.2;
+  plant.setConfiguration(s, q);
+  Eigen::VectorXd nu(7);
+  nu << 0.3, 0.2, 0.5, -0.3, 0.4, 0.2, 1.0;
+  plant.setSpeeds(s, nu);
+  Eigen::VectorXd I(7);
+  I << 1.0, -2.0, 1.5, 0.5, -0.3, 2.0, 1.2;
+  plant.setCurrents(s, I);
+  Eigen::VectorXd u(7);
+  u << 3.0, -4.0, 5.0, -2.0, 1.0, 8.0, 5.0;
+  plant.setHeldVoltages(s, u);
+  return s;
+}
+
+// |M nudot + h - tau| relative to |h| + |tau|: eq. (1)'s residual.
+double Eq1Residual(const Eigen::MatrixXd& M, const Eigen::VectorXd& h, const Eigen::VectorXd& tau,
+                   const Eigen::VectorXd& nudot) {
+  return (M * nudot + h - tau).norm() / (h.norm() + tau.norm());
+}
+
+// Simbody's solve with the armature element's force -A udot returns the
+// accelerations of (M + A) nudot + h = tau: M from massMatrix() (which adds
+// A), h and tau from the independent inverse-dynamics and actuator queries.
+// Dense solves of a 17 x 17 system with cond(M + A) ~ 1e4 leave ~1e-12;
+// 1e-9 is rounding with a margin, far below the armature's own effect.
+TEST(RotorModel, ArmatureDynamicsAreEq1WithReflectedInertia) {
+  constexpr double kRounding = 1e-9;
+  const Plant plant(ArmatureRobot());
+  const SimTK::State s = PoweredState(plant);
+  const Eigen::MatrixXd M = plant.massMatrix(s);
+  const Eigen::VectorXd h = plant.biasForces(s);
+  const Eigen::VectorXd tau = plant.actuatorForces(s);
+  const Eigen::VectorXd nudot = plant.forwardDynamics(s);
+  EXPECT_LT(Eq1Residual(M, h, tau, nudot), kRounding);
+  // M includes the armature: the shoulder's diagonal exceeds the rotor-free
+  // plant's by N^2 J_m.
+  // (J_m scaled by 1e-12, not zeroed: a rotor keeps its small point mass on
+  // its parent only while it has an inertia.)
+  RobotDescription bare = ArmatureRobot();
+  for (Motor& m : bare.motors) m.rotor_inertia *= 1e-12;
+  const Plant without(bare);
+  const SimTK::State s0 = PoweredState(without);
+  const Motor& shoulder = plant.motors()[1];
+  EXPECT_NEAR(M(3, 3) - without.massMatrix(s0)(3, 3),
+              shoulder.gear_ratio * shoulder.gear_ratio * shoulder.rotor_inertia,
+              1e-11);  // the 5e-13 left of the scaled armature plus rounding of a ~1 kg m^2 entry
+  // Negative control: the rotor-free plant's accelerations violate the
+  // armature plant's equation by far more than rounding.
+  EXPECT_GT(Eq1Residual(M, h, tau, without.forwardDynamics(s0)), 1e3 * kRounding);
+}
+
+// A locked arm (Plant::lockArm) is a row udot = 0 of the armature
+// element's own solve: the platform's rows of eq. (1) hold with the arm's
+// accelerations zero (the arm's rows then carry the lock's reaction).
+TEST(RotorModel, ArmatureKeepsLockedJointsStill) {
+  constexpr double kRounding = 1e-9;  // as above
+  const Plant plant(ArmatureRobot());
+  SimTK::State s = PoweredState(plant);
+  plant.lockArm(s, true);
+  Eigen::VectorXd nu = plant.speeds(s);
+  nu.tail(5).setZero();
+  plant.setSpeeds(s, nu);
+  const Eigen::VectorXd nudot = plant.forwardDynamics(s);
+  EXPECT_EQ(nudot.tail(5).cwiseAbs().maxCoeff(), 0.0);
+  const Eigen::MatrixXd M = plant.massMatrix(s);
+  const Eigen::VectorXd h = plant.biasForces(s);
+  const Eigen::VectorXd tau = plant.actuatorForces(s);
+  const Eigen::Vector2d r = (M * nudot + h - tau).head<2>();
+  EXPECT_LT(r.norm() / (h.head<2>().norm() + tau.head<2>().norm()), kRounding);
+  // Not vacuous: the wheels accelerate.
+  EXPECT_GT(nudot.head<2>().cwiseAbs().maxCoeff(), 1e-2);
+}
+
+// Kinetic energy adds A u^2 / 2 per joint, and with ideal coils and no
+// friction the armature plant conserves energy like the rotor-body plant
+// (PlantSimulation.LosslessEnergyIsConserved): a wrong sign or a missing
+// lock row in the element's solve would show as drift.
+TEST(RotorModel, ArmatureConservesEnergyWithIdealCoils) {
+  constexpr double kRelativeDrift = 1e-5;  // as the rotor-body test
+  RobotDescription robot = ArmatureRobot();
+  for (Motor& m : robot.motors) m.inductance *= 100.0;  // see the rotor-body test
+  PlantOptions o;
+  o.enable_friction = false;
+  o.enable_joint_stops = false;
+  o.enable_armature_resistance = false;
+  const Plant plant(robot, o);
+  SimTK::State s = PoweredState(plant);
+  plant.setHeldVoltages(s, Eigen::VectorXd::Zero(7));
+  const double e0 = plant.energy(s).total();
+  SimTK::RungeKuttaMersonIntegrator integ(plant.system());
+  integ.setAccuracy(1e-8);
+  integ.setInternalStepLimit(1000000);
+  integ.initialize(s);
+  double drift = 0.0;
+  for (int k = 1; k <= 40; ++k) {
+    while (integ.getTime() < 0.05 * k) integ.stepTo(0.05 * k);
+    drift = std::max(drift, std::abs(plant.energy(integ.getState()).total() - e0));
+  }
+  EXPECT_LT(drift, kRelativeDrift * std::abs(e0));
+  // The energy's armature term is there: without it the total would be off
+  // by the rotors' share at the start.
+  const Eigen::VectorXd nu = plant.speeds(s);
+  EXPECT_NEAR(plant.energy(s).kinetic, 0.5 * nu.dot(plant.massMatrix(s) * nu),
+              1e-9 * plant.energy(s).kinetic);  // two evaluations of one quadratic form
+}
+
+// Integrates 1 s from the powered state with CPodes (BDF) at accuracy 1e-9
+// and returns the configuration q every 0.05 s.
+std::vector<Eigen::VectorXd> ShortRun(const RobotDescription& robot) {
+  const Plant plant(robot);
+  SimTK::CPodesIntegrator integ(plant.system(), SimTK::CPodes::BDF);
+  integ.setAccuracy(1e-9);
+  integ.setInternalStepLimit(1000000);
+  integ.initialize(PoweredState(plant));
+  std::vector<Eigen::VectorXd> q{plant.configuration(integ.getState())};
+  for (int k = 1; k <= 20; ++k) {
+    while (integ.getTime() < 0.05 * k) integ.stepTo(0.05 * k);
+    q.push_back(plant.configuration(integ.getState()));
+  }
+  return q;
+}
+
+double LargestDifference(const std::vector<Eigen::VectorXd>& a,
+                         const std::vector<Eigen::VectorXd>& b) {
+  double d = 0.0;
+  for (size_t k = 0; k < a.size(); ++k) d = std::max(d, (a[k] - b[k]).cwiseAbs().maxCoeff());
+  return d;
+}
+
+// The armature model neglects the rotor's own angular momentum J_m N qdot
+// (N times smaller than the reflected N^2 J_m qdot) and the rotor's
+// coupling with its carrier's rotation. Over 1 s of powered motion (the arm
+// turns up to ~1 rad) it follows the rotor-body plant to 1.8e-4 rad
+// (measured); leaving the rotors out altogether moves the plant by 1.7e-2
+// rad. The bound 1e-3 rad (0.1 % of the motion) is ~5 times the measured
+// difference, and the rotor-free plant, the negative control, fails it by
+// a factor 17.
+TEST(RotorModel, ArmatureFollowsRotorBodiesOnAShortRun) {
+  constexpr double kTolerance = 1e-3;  // rad or m, see above
+  const std::vector<Eigen::VectorXd> bodies = ShortRun(DefaultRobot());
+  const std::vector<Eigen::VectorXd> armature = ShortRun(ArmatureRobot());
+  double motion = 0.0;
+  for (const Eigen::VectorXd& q : bodies) {
+    motion = std::max(motion, (q - bodies[0]).cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(motion, 0.5);  // not vacuous: the robot moved
+  EXPECT_LT(LargestDifference(bodies, armature), kTolerance);
+  RobotDescription bare = ArmatureRobot();
+  for (Motor& m : bare.motors) m.rotor_inertia = 0.0;
+  EXPECT_GT(LargestDifference(bodies, ShortRun(bare)), kTolerance);
+}
+
+}  // namespace
+}  // namespace mobman
