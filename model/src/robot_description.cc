@@ -697,11 +697,7 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
   if (root["rotor_model"]) {
     const YAML::Node rn = root["rotor_model"];
     const std::string rm = rn.IsScalar() ? rn.as<std::string>() : std::string("(not a string)");
-    if (rm == "bodies") {
-      robot.rotor_model = RotorModel::kBodies;
-    } else if (rm == "armature") {
-      robot.rotor_model = RotorModel::kArmature;
-    } else {
+    if (!ParseRotorModel(rm, &robot.rotor_model)) {
       throw InputError(y.Where("rotor_model") + " = '" + rm +
                        "': expected bodies (rotor bodies geared to their joints) or armature "
                        "(N^2 J_m on the joint's diagonal of the mass matrix)");
@@ -804,6 +800,16 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
 
 const char* RotorModelName(RotorModel m) {
   return m == RotorModel::kArmature ? "armature" : "bodies";
+}
+
+bool ParseRotorModel(const std::string& name, RotorModel* model) {
+  for (RotorModel m : {RotorModel::kBodies, RotorModel::kArmature}) {
+    if (name == RotorModelName(m)) {
+      *model = m;
+      return true;
+    }
+  }
+  return false;
 }
 
 std::string DefaultUrdfPath() { return DataDirectory() + "/robots/rv_m1_platform.urdf"; }

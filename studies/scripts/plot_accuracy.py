@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Figures of `mobman accuracy`: reads work_precision.csv, timing.csv and
-inductance_sweep.csv from the run directory given as the only argument and
+"""Figures of `mobman accuracy`: reads work_precision.csv, timing.csv,
+rotor_models.csv and inductance_sweep.csv from the run directory given as the only argument and
 writes work_precision.png and inductance_sweep.png there."""
 import math
 import os
@@ -32,6 +32,23 @@ def main():
             continue
         ax[0].loglog([p[1] for p in pts], [p[0] for p in pts], "o-", label=m)
         ax[1].loglog([max(p[2], 1e-6) for p in pts], [p[0] for p in pts], "o-", label=m)
+    # The other rotor models (rotor_models.csv): their error against the
+    # reference is the model's, a floor no tolerance goes below.
+    timing = rows(os.path.join(run, "timing.csv"))
+    own = {r["rotor_model"] for r in timing if r["kind"] == "sweep"}
+    rm_path = os.path.join(run, "rotor_models.csv")
+    if os.path.exists(rm_path):
+        labelled = set()
+        for r in rows(rm_path):
+            e = num(r["error"])
+            model = r["rotor_model"]
+            if model in own or not (math.isfinite(e) and e > 0):
+                continue
+            label = None if model in labelled else f"rotor model {model} (its error: the model's)"
+            labelled.add(model)
+            ax[0].loglog([num(r["rhs_evals"])], [e], "kx", markersize=9, label=label)
+            ax[0].annotate(f"{r['integrator']} {r['tolerance']}", (num(r["rhs_evals"]), e),
+                           fontsize=7, xytext=(0, -12), textcoords="offset points", ha="center")
     ax[0].set(xlabel="right-hand side evaluations", ylabel="global error (relative to reference)",
               title="Work-precision: error vs RHS evaluations")
     ax[1].set(xlabel="wall time [s]", ylabel="global error (relative)",

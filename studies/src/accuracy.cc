@@ -75,8 +75,9 @@ struct Scenario {
   }
   // "" keeps the robot's own.
   static RobotDescription WithRotorModel(RobotDescription r, const std::string& m) {
-    if (m == "bodies") r.rotor_model = RotorModel::kBodies;
-    if (m == "armature") r.rotor_model = RotorModel::kArmature;
+    if (!m.empty() && !ParseRotorModel(m, &r.rotor_model)) {
+      throw InputError("accuracy: unknown rotor model '" + m + "'");  // Validate() names it first
+    }
     return r;
   }
   RobotDescription description;
@@ -470,7 +471,9 @@ AccuracyResult RunAccuracy(const AccuracyConfig& c, const RobotDescription& robo
     if (const Job* j = own_run(m)) row(own, *j);
   }
   for (const std::string& model : c.rotor_models) {
-    nlohmann::ordered_json entry = {{"rotor_model", model}};
+    // The robot's own model compared with itself: its "model error" is the
+    // integration's, and the entry says so.
+    nlohmann::ordered_json entry = {{"rotor_model", model}, {"same_as_robot", model == own}};
     nlohmann::ordered_json at = nlohmann::ordered_json::object();
     nlohmann::ordered_json wall = nlohmann::ordered_json::object();
     for (const Job& j : jobs) {
@@ -676,7 +679,8 @@ void AccuracyConfig::Validate() const {
   if (l_rk4_step > l_duration)
     bad("inductance_sweep.rk4_step is longer than inductance_sweep.duration");
   for (const auto& m : rotor_models) {
-    if (m != "bodies" && m != "armature")
+    RotorModel parsed;
+    if (!ParseRotorModel(m, &parsed))
       bad("rotor_models.compare: unknown rotor model '" + m + "'; expected bodies or armature");
   }
   for (const auto& m : rotor_integrators) {

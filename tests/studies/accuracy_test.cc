@@ -105,6 +105,7 @@ inductance_sweep:
   ASSERT_EQ(s["rotor_models"]["robot"], "bodies");
   const auto& armature = s["rotor_models"]["compared"][0];
   ASSERT_EQ(armature["rotor_model"], "armature");
+  EXPECT_FALSE(armature["same_as_robot"].get<bool>());
   const double model_error = armature["model_error"]["relative"].get<double>();
   EXPECT_GT(model_error, 1e-7);
   EXPECT_LT(model_error, 1e-2);

@@ -125,6 +125,8 @@ enum class RotorModel {
 
 /// "bodies" or "armature".
 const char* RotorModelName(RotorModel m);
+/// The rotor model of a name RotorModelName gives; false for any other name.
+bool ParseRotorModel(const std::string& name, RotorModel* model);
 
 /// Optional point mass at the hand (Table 1: at most 1.2 kg including hand).
 struct Payload {
