@@ -498,6 +498,7 @@ NavigationResult RunNavigation(const Scenario& sc, const RobotDescription& robot
 
   NavigationResult res;
   res.nominal_model = nominal_source;
+  res.rotor_model = RotorModelName(robot.rotor_model);
   double sum_arm2 = 0.0, sum_platform2 = 0.0;
   double driving_time = 0.0, driving_length = 0.0;
   long tracked = 0;
@@ -868,6 +869,7 @@ nlohmann::ordered_json NavigationSummaryJson(const NavigationResult& r) {
         {"last_order", st.last_order}}},
       {"planner_cycles", r.planner_cycles},
       {"nominal_model", r.nominal_model},
+      {"rotor_model", r.rotor_model},
       {"arm_tracking_rms", r.arm_tracking_rms},
       {"platform_tracking_rms", r.platform_tracking_rms},
       {"arm",

@@ -71,6 +71,7 @@ struct NavigationResult {
   long planner_cycles = 0;
   double planner_wall_s = 0.0;  ///< wall time in sensing and planning [s]
   std::string nominal_model;    ///< the arm's nominal model used (file or "robot")
+  std::string rotor_model;      ///< the plant's (RotorModelName of the actuation file's)
   /// Tracking RMS over the recorded instants: ||q_d - q|| of the arm [rad],
   /// ||v_d - v|| of the platform ([v, omega], eq. 46).
   double arm_tracking_rms = 0.0, platform_tracking_rms = 0.0;
