@@ -678,10 +678,14 @@ void AccuracyConfig::Validate() const {
   positive(l_rk4_step, "inductance_sweep.rk4_step");
   if (l_rk4_step > l_duration)
     bad("inductance_sweep.rk4_step is longer than inductance_sweep.duration");
-  for (const auto& m : rotor_models) {
+  for (size_t i = 0; i < rotor_models.size(); ++i) {
+    const std::string& m = rotor_models[i];
     RotorModel parsed;
     if (!ParseRotorModel(m, &parsed))
       bad("rotor_models.compare: unknown rotor model '" + m + "'; expected bodies or armature");
+    // Each model once: its runs are found by name.
+    if (std::find(rotor_models.begin(), rotor_models.begin() + i, m) != rotor_models.begin() + i)
+      bad("rotor_models.compare lists '" + m + "' twice");
   }
   for (const auto& m : rotor_integrators) {
     known(m, "rotor_models.integrators");

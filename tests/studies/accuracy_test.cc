@@ -40,6 +40,8 @@ TEST(AccuracyConfig, BadValuesNameTheField) {
   EXPECT_THAT(ConfigError("rotor_models:\n  compare: [massless]\n"),
               AllOf(HasSubstr("rotor_models.compare: unknown rotor model 'massless'"),
                     HasSubstr("bodies or armature")));
+  EXPECT_THAT(ConfigError("rotor_models:\n  compare: [armature, armature]\n"),
+              HasSubstr("rotor_models.compare lists 'armature' twice"));
   EXPECT_THAT(ConfigError("rotor_models:\n  integrators: [rk4]\n"),
               HasSubstr("rotor_models.integrators: 'rk4' is fixed-step"));
   EXPECT_THAT(ConfigError("rotor_models:\n  rtol: 2\n"),
