@@ -18,10 +18,12 @@ const RobotDescription& Robot() {
   return r;
 }
 
-// The robot with the given rotor model (0: bodies, 1: armature).
+// The robot with the given rotor model (0: bodies, 1: armature, 2: gyrostat).
 RobotDescription RobotWith(int64_t rotor_model) {
   RobotDescription r = Robot();
-  r.rotor_model = rotor_model != 0 ? RotorModel::kArmature : RotorModel::kBodies;
+  r.rotor_model = rotor_model == 1   ? RotorModel::kArmature
+                  : rotor_model == 2 ? RotorModel::kGyrostat
+                                     : RotorModel::kBodies;
   return r;
 }
 
@@ -53,12 +55,13 @@ void BM_PlantRhs(benchmark::State& st) {
     st.SetLabel(o.fixed_base ? "fixed base (5 joints + 5 rotors)"
                              : "full robot (17 mobilities, 10 constraints)");
   } else {
-    st.SetLabel(o.fixed_base ? "fixed base, armature (5 joints)"
-                             : "full robot, armature (10 mobilities, 3 constraints)");
+    st.SetLabel(std::string(o.fixed_base ? "fixed base, " : "full robot, ") +
+                RotorModelName(plant.robot().rotor_model) +
+                (o.fixed_base ? " (5 joints)" : " (10 mobilities, 3 constraints)"));
   }
 }
-// {fixed base, rotor model (0 bodies, 1 armature)}
-BENCHMARK(BM_PlantRhs)->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1});
+// {fixed base, rotor model (0 bodies, 1 armature, 2 gyrostat)}
+BENCHMARK(BM_PlantRhs)->ArgsProduct({{0, 1}, {0, 1, 2}});
 
 // The same right-hand side after a change of one kind of state only, as a
 // Jacobian column by differences makes it: q (every stage from Position
@@ -79,10 +82,12 @@ void BM_PlantRhsAfter(benchmark::State& st) {
   st.SetLabel(std::string(st.range(0) == 0   ? "q changed"
                           : st.range(0) == 1 ? "u changed"
                                              : "z changed") +
-              (st.range(1) != 0 ? ", armature" : ""));
+              (st.range(1) != 0
+                   ? std::string(", ") + RotorModelName(RobotWith(st.range(1)).rotor_model)
+                   : std::string()));
 }
-// {what changed (0 q, 1 u, 2 z), rotor model (0 bodies, 1 armature)}
-BENCHMARK(BM_PlantRhsAfter)->ArgsProduct({{0, 1, 2}, {0, 1}});
+// {what changed (0 q, 1 u, 2 z), rotor model (0 bodies, 1 armature, 2 gyrostat)}
+BENCHMARK(BM_PlantRhsAfter)->ArgsProduct({{0, 1, 2}, {0, 1, 2}});
 
 void BM_ParametricMassMatrix(benchmark::State& st) {
   const ArmStructure arm = BuildArmStructure(Robot());

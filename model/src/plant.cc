@@ -150,17 +150,27 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
                      robot_.arm_base_link + "' must be fixed to the platform link '" +
                      pg.root_link + "'");
   }
-  const bool armature = robot_.rotor_model == RotorModel::kArmature;
+  const bool gyrostat = robot_.rotor_model == RotorModel::kGyrostat;
+  const bool armature = robot_.rotor_model == RotorModel::kArmature || gyrostat;
   if (armature) {
     // The rotor bodies' small mass (kRotorMass, on the joint axis at the
     // joint frame's origin) stays where the bodies model has it, on the
-    // joint's parent, so that both models have one mass distribution and the
-    // parametric model's point masses hold for both.
+    // joint's parent, so that every rotor model has one mass distribution and
+    // the parametric model's point masses hold for all. The gyrostat also
+    // lumps the rotor's inertia, diag(J/2, J/2, J) about the axis a, into the
+    // carrier: axisymmetric, it does not change as the rotor spins, so the
+    // rotor locked to its carrier is exact and only the spin relative to the
+    // carrier is left (ArmatureImpl).
     for (size_t pi = 1; pi < plans.size(); ++pi) {
       const Motor* m = robot_.findMotor(robot_.joints[plans[pi].joint].name);
       if (m != nullptr && m->rotor_inertia > 0.0) {
-        plans[plans[pi].parent].acc.add(kRotorMass, plans[pi].X_parent_joint.translation(),
-                                        Eigen::Matrix3d::Zero());
+        Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
+        if (gyrostat) {
+          const Eigen::Vector3d a =
+              plans[pi].X_parent_joint.linear() * robot_.joints[plans[pi].joint].axis.normalized();
+          I = 0.5 * m->rotor_inertia * (Eigen::Matrix3d::Identity() + a * a.transpose());
+        }
+        plans[plans[pi].parent].acc.add(kRotorMass, plans[pi].X_parent_joint.translation(), I);
       }
     }
   }
@@ -222,7 +232,15 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
     if (!options_.enable_armature_resistance) bm.params.resistance = 0.0;
     bm.joint = mobods[pi];
     if (m.rotor_inertia > 0.0 && armature) {
-      armature_terms.push_back({mobods[pi], m.gear_ratio * m.gear_ratio * m.rotor_inertia});
+      ArmatureImpl::Term t;
+      t.joint = mobods[pi];
+      t.inertia = m.gear_ratio * m.gear_ratio * m.rotor_inertia;
+      if (gyrostat) {
+        t.carrier = mobods[p.parent];
+        t.axis = ToVec3(p.X_parent_joint.linear() * j.axis.normalized());
+        t.spin = m.gear_ratio * m.rotor_inertia;
+      }
+      armature_terms.push_back(t);
     } else if (m.rotor_inertia > 0.0) {
       const double J = m.rotor_inertia;
       SimTK::MobilizedBody::Pin rotor(
@@ -620,12 +638,7 @@ Eigen::VectorXd Plant::inverseDynamics(const SimTK::State& s, const Eigen::Vecto
                                                 udot, residual);
   Eigen::VectorXd r(residual.size());
   for (int i = 0; i < residual.size(); ++i) r[i] = residual[i];
-  if (const ArmatureImpl* a = impl_->armature) {
-    for (const ArmatureImpl::Term& t : a->terms()) {
-      const int u = matter().getMobilizedBody(t.joint).getFirstUIndex(s);
-      r[u] += t.inertia * udot[u];
-    }
-  }
+  if (const ArmatureImpl* a = impl_->armature) a->addInverseDynamics(s, udot, &r);
   return S.transpose() * r;
 }
 
@@ -646,12 +659,7 @@ Eigen::MatrixXd Plant::massMatrix(const SimTK::State& s) const {
   Eigen::MatrixXd Me(M.nrow(), M.ncol());
   for (int i = 0; i < M.nrow(); ++i)
     for (int j = 0; j < M.ncol(); ++j) Me(i, j) = M(i, j);
-  if (const ArmatureImpl* a = impl_->armature) {
-    for (const ArmatureImpl::Term& t : a->terms()) {
-      const int u = matter().getMobilizedBody(t.joint).getFirstUIndex(s);
-      Me(u, u) += t.inertia;
-    }
-  }
+  if (const ArmatureImpl* a = impl_->armature) a->addMassMatrix(s, &Me);
   const Eigen::MatrixXd S = speedMap(s);
   Eigen::MatrixXd Mr = S.transpose() * Me * S;
   return 0.5 * (Mr + Mr.transpose());
@@ -733,12 +741,7 @@ EnergyReport Plant::energy(const SimTK::State& s) const {
   system().realize(s, SimTK::Stage::Dynamics);
   EnergyReport e;
   e.kinetic = system().calcKineticEnergy(s);
-  if (const ArmatureImpl* a = impl_->armature) {
-    for (const ArmatureImpl::Term& t : a->terms()) {
-      const double u = matter().getMobilizedBody(t.joint).getOneU(s, 0);
-      e.kinetic += 0.5 * t.inertia * u * u;
-    }
-  }
+  if (const ArmatureImpl* a = impl_->armature) e.kinetic += a->kineticEnergy(s);
   e.potential = system().calcPotentialEnergy(s);
   const SimTK::Vector& I = impl_->electrics->currents(s);
   for (int k = 0; k < numMotors(); ++k) e.magnetic += 0.5 * motors_[k].inductance * I[k] * I[k];
@@ -815,6 +818,10 @@ ZmpReport Plant::zmpFromUDot(const SimTK::State& s, const SimTK::Vector& udot) c
     const Eigen::Vector3d a = ToEigen(A[b][1]) + alpha.cross(r) + w.cross(w.cross(r));
     add(m, ToEigen(mb.getBodyOriginLocation(s)) + r, a, R * Ic_B * R.transpose(), w, alpha);
   }
+  // The gyrostat's rotors spin inside their carriers: the rate of their
+  // spin momenta is part of the moment the robot needs (the rotor bodies
+  // carry it in Simbody's bodies above).
+  if (const ArmatureImpl* ar = impl_->armature) M += ToEigen(ar->spinMomentumRate(s, udot));
   ZmpReport out;
   std::vector<Eigen::Vector2d> local;
   SimTK::Transform X_GP;  // support frame in the world

@@ -320,11 +320,14 @@ void RollingConstraintImpl::addInVelocityConstraintForces(
 }
 
 struct ArmatureImpl::PositionCache {
-  Eigen::LLT<Eigen::MatrixXd> mass;        // M + A
+  Eigen::LLT<Eigen::MatrixXd> mass;        // M + M_r
   Eigen::MatrixXd G;                       // constraint rows, then one row per locked u
-  Eigen::MatrixXd MinvGt;                  // (M + A)^-1 G^T
-  Eigen::PartialPivLU<Eigen::MatrixXd> S;  // G (M + A)^-1 G^T
+  Eigen::MatrixXd MinvGt;                  // (M + M_r)^-1 G^T
+  Eigen::PartialPivLU<Eigen::MatrixXd> S;  // G (M + M_r)^-1 G^T
   int constraint_rows = 0;                 // rows of Simbody's G (the rest are locks)
+  std::vector<int> u;                      // each term's joint mobility
+  std::vector<Eigen::VectorXd> c;          // gyrostat: each term's J_P^T a (else empty)
+  std::vector<SimTK::Vec3> a_G;            // gyrostat: each term's axis in the ground frame
 };
 
 ArmatureImpl::ArmatureImpl(const SimTK::SimbodyMatterSubsystem& matter,
@@ -339,7 +342,9 @@ ArmatureImpl::ArmatureImpl(const SimTK::SimbodyMatterSubsystem& matter,
       external_(external),
       electrics_(electrics),
       friction_(friction),
-      terms_(std::move(terms)) {}
+      terms_(std::move(terms)) {
+  for (const Term& t : terms_) gyrostat_ = gyrostat_ || t.spin > 0.0;
+}
 
 void ArmatureImpl::realizeTopology(SimTK::State& s) const {
   cache_ = s.allocateLazyCacheEntry(forces_.getMySubsystemIndex(), SimTK::Stage::Position,
@@ -353,14 +358,39 @@ const ArmatureImpl::PositionCache& ArmatureImpl::positionCache(const SimTK::Stat
   }
   PositionCache& c = SimTK::Value<PositionCache>::updDowncast(s.updCacheEntry(sub, cache_)).upd();
   const int nu = s.getNU();
+  c.u.clear();
+  c.c.clear();
+  c.a_G.clear();
+  for (const Term& t : terms_) {
+    c.u.push_back(matter_.getMobilizedBody(t.joint).getFirstUIndex(s));
+    if (t.spin > 0.0) {
+      // c = J_P^T a: the carrier's angular-velocity Jacobian transposed,
+      // applied to a pure moment along a.
+      const SimTK::Vec3 a = matter_.getMobilizedBody(t.carrier).getBodyRotation(s) * t.axis;
+      SimTK::Vector ct;
+      matter_.multiplyByFrameJacobianTranspose(s, t.carrier, SimTK::Vec3(0),
+                                               SimTK::SpatialVec(a, SimTK::Vec3(0)), ct);
+      Eigen::VectorXd ce(nu);
+      for (int i = 0; i < nu; ++i) ce[i] = ct[i];
+      c.c.push_back(ce);
+      c.a_G.push_back(a);
+    } else {
+      c.c.emplace_back();
+      c.a_G.emplace_back(0.0);
+    }
+  }
   SimTK::Matrix M;
   matter_.calcM(s, M);
   Eigen::MatrixXd Me(nu, nu);
   for (int i = 0; i < nu; ++i)
     for (int j = 0; j < nu; ++j) Me(i, j) = M(i, j);
-  for (const Term& t : terms_) {
-    const int u = matter_.getMobilizedBody(t.joint).getFirstUIndex(s);
-    Me(u, u) += t.inertia;
+  for (size_t k = 0; k < terms_.size(); ++k) {
+    const int u = c.u[k];
+    Me(u, u) += terms_[k].inertia;
+    if (terms_[k].spin > 0.0) {
+      Me.row(u) += terms_[k].spin * c.c[k].transpose();
+      Me.col(u) += terms_[k].spin * c.c[k];
+    }
   }
   c.mass.compute(Me);
   // G^T by the constraints' force methods: one sweep per constraint row,
@@ -392,6 +422,46 @@ const ArmatureImpl::PositionCache& ArmatureImpl::positionCache(const SimTK::Stat
   return c;
 }
 
+void ArmatureImpl::addVelocityForces(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>* F,
+                                     SimTK::Vector* f) const {
+  if (!gyrostat_) return;
+  const PositionCache& c = positionCache(s);
+  const SimTK::Vector& u = s.getU();
+  for (size_t k = 0; k < terms_.size(); ++k) {
+    const Term& t = terms_[k];
+    if (t.spin <= 0.0) continue;
+    const SimTK::Vec3& a = c.a_G[k];
+    const SimTK::Vec3 h = t.spin * u[c.u[k]] * a;  // the spin's angular momentum
+    const SimTK::Vec3 w = matter_.getMobilizedBody(t.carrier).getBodyAngularVelocity(s);
+    // d/dt h = N J_m qddot a + w_P x h: the second part is a moment on the
+    // carrier; the first is in M_r.
+    (*F)[t.carrier][0] -= w % h;
+    // The rotor's spin equation: J_m (N qddot + a . dw_P/dt) with
+    // a . dw_P/dt = a . (J_P udot + alpha_P) (a is fixed in P, so a-dot . w_P
+    // = 0); the alpha_P part, times N on the joint side of the gear:
+    const SimTK::Vec3 alpha = matter_.getTotalCoriolisAcceleration(s, t.carrier)[0];
+    (*f)[c.u[k]] -= t.spin * ~a * alpha;
+  }
+}
+
+void ArmatureImpl::addInertiaForces(const SimTK::State& /*s*/, const PositionCache& c,
+                                    const SimTK::Vector& udot, SimTK::Vector* f) const {
+  for (size_t k = 0; k < terms_.size(); ++k) {
+    const Term& t = terms_[k];
+    const int u = c.u[k];
+    (*f)[u] -= t.inertia * udot[u];
+    if (t.spin > 0.0) {
+      const Eigen::VectorXd& ck = c.c[k];
+      double cu = 0.0;
+      for (int i = 0; i < udot.size(); ++i) {
+        cu += ck[i] * udot[i];
+        (*f)[i] -= t.spin * ck[i] * udot[u];
+      }
+      (*f)[u] -= t.spin * cu;
+    }
+  }
+}
+
 SimTK::Vector ArmatureImpl::accelerations(const SimTK::State& s) const {
   const PositionCache& c = positionCache(s);
   const int nu = s.getNU();
@@ -406,6 +476,7 @@ SimTK::Vector ArmatureImpl::accelerations(const SimTK::State& s) const {
   SimTK::Vector_<SimTK::Vec3> particles;
   SimTK::Vector_<SimTK::SpatialVec> unused_body;
   friction_->calcForce(s, unused_body, particles, f);
+  addVelocityForces(s, &F, &f);
   // residual = M 0 + c - f: the generalized forces left to accelerate.
   SimTK::Vector residual;
   matter_.calcResidualForceIgnoringConstraints(s, f, F, SimTK::Vector(nu, 0.0), residual);
@@ -427,15 +498,67 @@ SimTK::Vector ArmatureImpl::accelerations(const SimTK::State& s) const {
   return out;
 }
 
-void ArmatureImpl::calcForce(const SimTK::State& s,
-                             SimTK::Vector_<SimTK::SpatialVec>& /*body_forces*/,
+void ArmatureImpl::calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces,
                              SimTK::Vector_<SimTK::Vec3>& /*particle_forces*/,
                              SimTK::Vector& mobility_forces) const {
   const SimTK::Vector udot = accelerations(s);
-  for (const Term& t : terms_) {
-    const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(t.joint);
-    mb.applyOneMobilityForce(s, 0, -t.inertia * udot[mb.getFirstUIndex(s)], mobility_forces);
+  // mobility_forces is indexed by u (MobilizedBody::applyOneMobilityForce
+  // adds at the mobilizer's first u; each term's joint has one).
+  addInertiaForces(s, positionCache(s), udot, &mobility_forces);
+  addVelocityForces(s, &body_forces, &mobility_forces);
+}
+
+void ArmatureImpl::addMassMatrix(const SimTK::State& s, Eigen::MatrixXd* M) const {
+  const PositionCache& c = positionCache(s);
+  for (size_t k = 0; k < terms_.size(); ++k) {
+    const int u = c.u[k];
+    (*M)(u, u) += terms_[k].inertia;
+    if (terms_[k].spin > 0.0) {
+      M->row(u) += terms_[k].spin * c.c[k].transpose();
+      M->col(u) += terms_[k].spin * c.c[k];
+    }
   }
+}
+
+void ArmatureImpl::addInverseDynamics(const SimTK::State& s, const SimTK::Vector& udot,
+                                      Eigen::VectorXd* residual) const {
+  const int nu = s.getNU();
+  SimTK::Vector f(nu, 0.0);
+  addInertiaForces(s, positionCache(s), udot, &f);  // -M_r udot
+  SimTK::Vector_<SimTK::SpatialVec> F(matter_.getNumBodies(), SimTK::SpatialVec(SimTK::Vec3(0)));
+  SimTK::Vector fv(nu, 0.0);
+  addVelocityForces(s, &F, &fv);  // f_r
+  SimTK::Vector JtF;
+  matter_.multiplyBySystemJacobianTranspose(s, F, JtF);
+  for (int i = 0; i < nu; ++i) (*residual)[i] -= f[i] + fv[i] + JtF[i];
+}
+
+SimTK::Vec3 ArmatureImpl::spinMomentumRate(const SimTK::State& s, const SimTK::Vector& udot) const {
+  const SimTK::Vector& u = s.getU();
+  SimTK::Vec3 rate(0.0);
+  for (const Term& t : terms_) {
+    if (t.spin <= 0.0) continue;
+    const int ui = matter_.getMobilizedBody(t.joint).getFirstUIndex(s);
+    const SimTK::MobilizedBody& p = matter_.getMobilizedBody(t.carrier);
+    const SimTK::Vec3 a = p.getBodyRotation(s) * t.axis;
+    rate += t.spin * (udot[ui] * a + u[ui] * (p.getBodyAngularVelocity(s) % a));
+  }
+  return rate;
+}
+
+double ArmatureImpl::kineticEnergy(const SimTK::State& s) const {
+  const SimTK::Vector& u = s.getU();
+  double T = 0.0;
+  for (const Term& t : terms_) {
+    const double ui = u[matter_.getMobilizedBody(t.joint).getFirstUIndex(s)];
+    T += 0.5 * t.inertia * ui * ui;
+    if (t.spin > 0.0) {
+      const SimTK::MobilizedBody& p = matter_.getMobilizedBody(t.carrier);
+      const SimTK::Vec3 a = p.getBodyRotation(s) * t.axis;
+      T += t.spin * ui * (~a * p.getBodyAngularVelocity(s));
+    }
+  }
+  return T;
 }
 
 }  // namespace mobman

@@ -171,23 +171,40 @@ class RollingConstraintImpl : public SimTK::Constraint::Custom::Implementation {
   mutable int q_theta_ = -1, u_omega_ = -1, u_x_ = -1, u_y_ = -1;  // set by Bind
 };
 
-/// The rotors as armature (RotorModel::kArmature): the reflected inertia
-/// A_k = N_k^2 J_m,k on joint k's diagonal of the mass matrix, without rotor
-/// bodies. Simbody has no armature term, so this element solves the
-/// constrained dynamics with M + A itself,
-///   (M + A) udot + G^T lambda = f - c,   G udot + bias = 0,
+/// The rotors without rotor bodies (RotorModel::kArmature and kGyrostat).
+/// Armature: the reflected inertia A_k = N_k^2 J_m,k on joint k's diagonal
+/// of the mass matrix. Gyrostat: the rotor locked to its carrier P (the
+/// joint's parent) is in P's mass properties, and its spin N_k qdot_k about
+/// the axis a (fixed in P) relative to P adds the kinetic energy
+///   T_k = N_k J_m,k qdot_k (a . w_P) + N_k^2 J_m,k qdot_k^2 / 2,
+/// which is the rotor body's kinetic energy less the locked part: the same
+/// dynamics as the geared rotor body (RotorModel::kBodies). With the spin
+/// momentum h_k = N_k J_m,k qdot_k a and the carrier's angular-velocity
+/// Jacobian J_P (w_P = J_P u, a_P = J_P udot + alpha_P):
+///   mass matrix  M + sum_k [A_k e_k e_k^T + N_k J_m,k (e_k c_k^T + c_k e_k^T)],
+///                c_k = J_P^T a;
+///   forces       -w_P x h_k on P (gyroscopic) and -N_k J_m,k a . alpha_P
+///                on joint k.
+/// Simbody has neither term, so this element solves the constrained
+/// dynamics with the full mass matrix itself,
+///   (M + M_r) udot + G^T lambda = f + f_r - c,   G udot + bias = 0,
 /// from the applied forces of every other element (gravity, the external
 /// forces, eq. 3's motor torques and disturbances, friction and stops), and
-/// applies -A udot at the joints. Simbody's own solve with M then returns
-/// the same udot (the KKT system has one solution), so every integrator, and
-/// the structured Newton matrix, sees the armature dynamics. M + A and the
+/// applies f_r - M_r udot. Simbody's own solve with M then returns the same
+/// udot (the KKT system has one solution), so every integrator, and the
+/// structured Newton matrix, sees the rotor dynamics. M + M_r and the
 /// constraint matrices depend on q alone and are formed once per position.
 /// A locked mobilizer (Plant::lockArm) is one more row udot = 0.
 class ArmatureImpl : public SimTK::Force::Custom::Implementation {
  public:
   struct Term {
     SimTK::MobilizedBodyIndex joint;
-    double inertia;  ///< N^2 J_m [kg m^2]
+    double inertia = 0.0;  ///< N^2 J_m [kg m^2]
+    /// Gyrostat only (spin > 0): the carrier, the joint axis a in its frame
+    /// and N J_m [kg m^2].
+    SimTK::MobilizedBodyIndex carrier;
+    SimTK::Vec3 axis{0.0, 0.0, 1.0};
+    double spin = 0.0;
   };
   ArmatureImpl(const SimTK::SimbodyMatterSubsystem& matter,
                const SimTK::GeneralForceSubsystem& forces, const SimTK::Force::Gravity& gravity,
@@ -200,13 +217,31 @@ class ArmatureImpl : public SimTK::Force::Custom::Implementation {
   void realizeTopology(SimTK::State& s) const override;
   bool dependsOnlyOnPositions() const override { return false; }
   const std::vector<Term>& terms() const { return terms_; }
-  /// The accelerations udot of the armature dynamics at the state (Stage::
+  /// The accelerations udot of the rotor dynamics at the state (Stage::
   /// Velocity realized).
   SimTK::Vector accelerations(const SimTK::State& s) const;
+  /// Adds M_r to Simbody's mass matrix M (nu x nu; Stage::Position).
+  void addMassMatrix(const SimTK::State& s, Eigen::MatrixXd* M) const;
+  /// Adds M_r udot - f_r to an inverse-dynamics residual (nu; Stage::Velocity).
+  void addInverseDynamics(const SimTK::State& s, const SimTK::Vector& udot,
+                          Eigen::VectorXd* residual) const;
+  /// The rotors' kinetic energy beyond Simbody's bodies' (Stage::Velocity).
+  double kineticEnergy(const SimTK::State& s) const;
+  /// d/dt of the gyrostat's spin momenta, sum_k N_k J_m,k (qddot_k a +
+  /// qdot_k w_P x a), in the ground frame (Stage::Velocity; zero for the
+  /// armature): the moment they take from the rest of the robot.
+  SimTK::Vec3 spinMomentumRate(const SimTK::State& s, const SimTK::Vector& udot) const;
 
  private:
   struct PositionCache;
   const PositionCache& positionCache(const SimTK::State& s) const;
+  /// Adds f_r, the gyrostat's velocity-dependent forces, to body forces F
+  /// and mobility forces f.
+  void addVelocityForces(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>* F,
+                         SimTK::Vector* f) const;
+  /// Adds -M_r udot to f.
+  void addInertiaForces(const SimTK::State& s, const PositionCache& c, const SimTK::Vector& udot,
+                        SimTK::Vector* f) const;
 
   const SimTK::SimbodyMatterSubsystem& matter_;
   const SimTK::GeneralForceSubsystem& forces_;
@@ -215,6 +250,7 @@ class ArmatureImpl : public SimTK::Force::Custom::Implementation {
   const MotorElectricsImpl* electrics_;
   const JointFrictionImpl* friction_;
   std::vector<Term> terms_;
+  bool gyrostat_ = false;
   mutable SimTK::CacheEntryIndex cache_;
 };
 
@@ -228,7 +264,7 @@ struct Plant::Impl {
   SimTK::Force::Custom friction_force;
   const MotorElectricsImpl* electrics = nullptr;
   const JointFrictionImpl* friction = nullptr;
-  SimTK::Force::Custom armature_force;             // RotorModel::kArmature only
+  SimTK::Force::Custom armature_force;             // kArmature and kGyrostat only
   const ArmatureImpl* armature = nullptr;          // nullptr: rotor bodies (or no rotor inertia)
   const RollingConstraintImpl* rolling = nullptr;  // mobile base only
   SimTK::ConstraintIndex rolling_constraint;

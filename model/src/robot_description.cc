@@ -699,8 +699,10 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
     const std::string rm = rn.IsScalar() ? rn.as<std::string>() : std::string("(not a string)");
     if (!ParseRotorModel(rm, &robot.rotor_model)) {
       throw InputError(y.Where("rotor_model") + " = '" + rm +
-                       "': expected bodies (rotor bodies geared to their joints) or armature "
-                       "(N^2 J_m on the joint's diagonal of the mass matrix)");
+                       "': expected bodies (rotor bodies geared to their joints), armature "
+                       "(N^2 J_m on the joint's diagonal of the mass matrix) or gyrostat (the "
+                       "rotors' inertia in their carriers and their spin as internal angular "
+                       "momentum)");
     }
   }
   double d = 0.0;
@@ -799,11 +801,19 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
 }
 
 const char* RotorModelName(RotorModel m) {
-  return m == RotorModel::kArmature ? "armature" : "bodies";
+  switch (m) {
+    case RotorModel::kArmature:
+      return "armature";
+    case RotorModel::kGyrostat:
+      return "gyrostat";
+    case RotorModel::kBodies:
+      break;
+  }
+  return "bodies";
 }
 
 bool ParseRotorModel(const std::string& name, RotorModel* model) {
-  for (RotorModel m : {RotorModel::kBodies, RotorModel::kArmature}) {
+  for (RotorModel m : {RotorModel::kBodies, RotorModel::kArmature, RotorModel::kGyrostat}) {
     if (name == RotorModelName(m)) {
       *model = m;
       return true;

@@ -682,7 +682,8 @@ void AccuracyConfig::Validate() const {
     const std::string& m = rotor_models[i];
     RotorModel parsed;
     if (!ParseRotorModel(m, &parsed))
-      bad("rotor_models.compare: unknown rotor model '" + m + "'; expected bodies or armature");
+      bad("rotor_models.compare: unknown rotor model '" + m +
+          "'; expected bodies, armature or gyrostat");
     // Each model once: its runs are found by name.
     if (std::find(rotor_models.begin(), rotor_models.begin() + i, m) != rotor_models.begin() + i)
       bad("rotor_models.compare lists '" + m + "' twice");

@@ -433,11 +433,16 @@ TEST(Cvode, StructuredJacobianMatchesDifferenceQuotients) {
                                                  robot.options.rtol));
 }
 
-// The armature plant (RotorModel::kArmature) forms its own constrained
-// dynamics with M + A inside a force element, a function of the state that
-// the structured columns must see like any other force: the same verdict.
-TEST(Cvode, StructuredJacobianMatchesDifferenceQuotientsWithArmature) {
-  const DrivingRobot robot(testing::ArmatureRobot());
+// The armature and gyrostat plants (RotorModel::kArmature, kGyrostat) form
+// their own constrained dynamics with the full mass matrix inside a force
+// element, a function of the state that the structured columns must see
+// like any other force: the same verdict.
+class CvodeRotorModel : public ::testing::TestWithParam<RotorModel> {};
+
+TEST_P(CvodeRotorModel, StructuredJacobianMatchesDifferenceQuotientsWithoutRotorBodies) {
+  RobotDescription description = testing::DefaultRobot();
+  description.rotor_model = GetParam();
+  const DrivingRobot robot(description);
   const std::vector<int> ignorable = robot.plant.ignorablePositions(robot.s);
   ASSERT_EQ(ignorable.size(), 2u);  // x, y: no rotor bodies
   const std::vector<double> full = robot.Jacobian(CvodeOptions::Jacobian::kDifferences, {});
@@ -450,6 +455,11 @@ TEST(Cvode, StructuredJacobianMatchesDifferenceQuotientsWithArmature) {
   EXPECT_FALSE(testing::JacobiansAgreeToRounding(full, bad, robot.y(), robot.f(), robot.atol(),
                                                  robot.options.rtol));
 }
+INSTANTIATE_TEST_SUITE_P(Cvode, CvodeRotorModel,
+                         ::testing::Values(RotorModel::kArmature, RotorModel::kGyrostat),
+                         [](const ::testing::TestParamInfo<RotorModel>& i) {
+                           return std::string(RotorModelName(i.param));
+                         });
 
 // Redundant constraints (the same speed prescribed twice) make G M^-1 G^T
 // singular, where Simbody solves in the least-squares sense and the

@@ -170,15 +170,20 @@ TEST_F(BadInput, NotANumber) {
               AllOf(HasSubstr("motors.shoulder.gear_ratio"), HasSubstr("'fast' is not a number")));
 }
 
-TEST_F(BadInput, RotorModelIsBodiesOrArmature) {
+TEST_F(BadInput, RotorModelIsBodiesArmatureOrGyrostat) {
   act_ = ReplaceOnce(act_, "rotor_model: bodies", "rotor_model: armature");
   EXPECT_EQ(Load(), "no error");
   EXPECT_EQ(LoadRobotDescription(dir_.file("r.urdf"), dir_.file("a.yaml")).rotor_model,
             RotorModel::kArmature);
+  act_ = ReplaceOnce(act_, "rotor_model: armature", "rotor_model: gyrostat");
+  EXPECT_EQ(Load(), "no error");
+  EXPECT_EQ(LoadRobotDescription(dir_.file("r.urdf"), dir_.file("a.yaml")).rotor_model,
+            RotorModel::kGyrostat);
   EXPECT_EQ(testing::DefaultRobot().rotor_model, RotorModel::kBodies);  // the default
-  act_ = ReplaceOnce(act_, "rotor_model: armature", "rotor_model: massless");
-  EXPECT_THAT(Load(), AllOf(HasSubstr("a.yaml"), HasSubstr("rotor_model = 'massless'"),
-                            HasSubstr("expected bodies"), HasSubstr("or armature")));
+  act_ = ReplaceOnce(act_, "rotor_model: gyrostat", "rotor_model: massless");
+  EXPECT_THAT(Load(),
+              AllOf(HasSubstr("a.yaml"), HasSubstr("rotor_model = 'massless'"),
+                    HasSubstr("expected bodies"), HasSubstr("armature"), HasSubstr("or gyrostat")));
   act_ = ReplaceOnce(act_, "rotor_model: massless", "rotor_model: [bodies]");
   EXPECT_THAT(Load(), AllOf(HasSubstr("rotor_model"), HasSubstr("expected bodies")));
 }

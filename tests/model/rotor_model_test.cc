@@ -1,7 +1,8 @@
-// The two rotor models of the plant (RotorModel, docs/model.md#rotor-models):
+// The three rotor models of the plant (RotorModel, docs/model.md#rotor-models):
 // the armature plant's dynamics are eq. (1) with N^2 J_m added to the
 // joints' diagonal, and it follows the rotor-body plant closely on a short
-// run.
+// run; the gyrostat plant has the rotor-body plant's dynamics without its
+// rotor bodies.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,6 +17,7 @@ namespace {
 
 using testing::ArmatureRobot;
 using testing::DefaultRobot;
+using testing::GyrostatRobot;
 
 // A moving, powered state: arm posed, platform driving and turning, every
 // motor carrying current, every amplifier commanding a voltage.
@@ -175,6 +177,110 @@ TEST(RotorModel, ArmatureFollowsRotorBodiesOnAShortRun) {
   RobotDescription bare = ArmatureRobot();
   for (Motor& m : bare.motors) m.rotor_inertia = 0.0;
   EXPECT_GT(LargestDifference(bodies, ShortRun(bare)), kTolerance);
+}
+
+// The gyrostat is the rotor-body plant written without the rotor bodies
+// (their inertia lumped into the carriers, their spin as internal angular
+// momentum): at a moving, powered state its accelerations, mass matrix and
+// inverse dynamics are the rotor-body plant's. The two are different
+// Simbody systems (10 against 17 mobilities, 3 against 10 constraint rows,
+// dense against recursive solves), so they agree to rounding only.
+// Measured: accelerations 1.3e-14 relative, mass matrix 1.8e-17, bias
+// forces 1.7e-16. The bound 1e-10 leaves ~1e4 for other states; the
+// armature model, the negative control, differs by 4.3e-3 (accelerations),
+// 2.1e-5 (mass matrix) and 1.6e-5 (bias forces), which must exceed 1e4
+// times the bound.
+TEST(RotorModel, GyrostatHasTheRotorBodiesDynamics) {
+  constexpr double kRounding = 1e-10;
+  const Plant bodies(DefaultRobot());
+  const Plant gyro(GyrostatRobot());
+  const Plant arm(ArmatureRobot());
+  const SimTK::State sb = PoweredState(bodies);
+  const SimTK::State sg = PoweredState(gyro);
+  const SimTK::State sa = PoweredState(arm);
+  const Eigen::VectorXd nb = bodies.forwardDynamics(sb);
+  const auto rel = [&](const Eigen::VectorXd& x) { return (x - nb).norm() / nb.norm(); };
+  EXPECT_LT(rel(gyro.forwardDynamics(sg)), kRounding);
+  EXPECT_GT(rel(arm.forwardDynamics(sa)), 1e4 * kRounding);  // armature neglects the coupling
+  const Eigen::MatrixXd Mb = bodies.massMatrix(sb);
+  EXPECT_LT((gyro.massMatrix(sg) - Mb).norm() / Mb.norm(), kRounding);
+  EXPECT_GT((arm.massMatrix(sa) - Mb).norm() / Mb.norm(), 1e4 * kRounding);
+  const Eigen::VectorXd hb = bodies.biasForces(sb);
+  EXPECT_LT((gyro.biasForces(sg) - hb).norm() / hb.norm(), kRounding);
+  EXPECT_GT((arm.biasForces(sa) - hb).norm() / hb.norm(), 1e4 * kRounding);
+  const Eigen::VectorXd tb = bodies.actuatorForces(sb);
+  EXPECT_LT((gyro.actuatorForces(sg) - tb).norm() / tb.norm(), kRounding);
+  EXPECT_NEAR(gyro.energy(sg).kinetic, bodies.energy(sb).kinetic,
+              kRounding * bodies.energy(sb).kinetic);
+  // The ZMP counts the rate of the rotors' spin momenta (Plant::zmp): 1e-10
+  // m is rounding of a position of ~0.1 m; the armature's ZMP, without the
+  // spin momenta and with other accelerations, is the negative control.
+  const Eigen::Vector2d zb = bodies.zmp(sb).zmp;
+  EXPECT_LT((gyro.zmp(sg).zmp - zb).norm(), 1e-10);
+  EXPECT_GT((arm.zmp(sa).zmp - zb).norm(), 1e-6);
+}
+
+// With the arm locked (Plant::lockArm) the gyrostat's rotors stop with
+// their joints, as the geared rotor bodies do: the platform accelerates as
+// in the rotor-body plant (measured: 3.5e-15 relative).
+TEST(RotorModel, GyrostatLockedArmMatchesRotorBodies) {
+  constexpr double kRounding = 1e-10;  // as above
+  const Plant bodies(DefaultRobot());
+  const Plant gyro(GyrostatRobot());
+  auto locked = [](const Plant& p) {
+    SimTK::State s = PoweredState(p);
+    p.lockArm(s, true);
+    Eigen::VectorXd nu = p.speeds(s);
+    nu.tail(5).setZero();
+    p.setSpeeds(s, nu);
+    return p.forwardDynamics(s);
+  };
+  const Eigen::VectorXd nb = locked(bodies);
+  const Eigen::VectorXd ng = locked(gyro);
+  EXPECT_EQ(ng.tail(5).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_LT((ng - nb).norm() / nb.norm(), kRounding);
+  EXPECT_GT(nb.head<2>().cwiseAbs().maxCoeff(), 1e-2);  // not vacuous: the wheels accelerate
+}
+
+// Lossless, the gyrostat plant conserves its energy (Simbody's kinetic
+// energy of the bodies with the locked rotors, plus the spin's
+// N J_m qdot (a . w_P) + N^2 J_m qdot^2 / 2): a wrong sign in the
+// gyroscopic moment or the coupling would show as drift (measured: 1.3e-9
+// of the energy).
+TEST(RotorModel, GyrostatConservesEnergyWithIdealCoils) {
+  constexpr double kRelativeDrift = 1e-5;  // as the rotor-body test
+  RobotDescription robot = GyrostatRobot();
+  for (Motor& m : robot.motors) m.inductance *= 100.0;  // see the rotor-body test
+  PlantOptions o;
+  o.enable_friction = false;
+  o.enable_joint_stops = false;
+  o.enable_armature_resistance = false;
+  const Plant plant(robot, o);
+  SimTK::State s = PoweredState(plant);
+  plant.setHeldVoltages(s, Eigen::VectorXd::Zero(7));
+  const double e0 = plant.energy(s).total();
+  SimTK::RungeKuttaMersonIntegrator integ(plant.system());
+  integ.setAccuracy(1e-8);
+  integ.setInternalStepLimit(1000000);
+  integ.initialize(s);
+  double drift = 0.0;
+  for (int k = 1; k <= 40; ++k) {
+    while (integ.getTime() < 0.05 * k) integ.stepTo(0.05 * k);
+    drift = std::max(drift, std::abs(plant.energy(integ.getState()).total() - e0));
+  }
+  EXPECT_LT(drift, kRelativeDrift * std::abs(e0));
+}
+
+// Over the 1 s powered run of ArmatureFollowsRotorBodiesOnAShortRun the
+// gyrostat follows the rotor-body plant to the integrators' accuracy: both
+// at CPodes' 1e-9 (each on its own states, so each with its own error), they
+// differ by 1.8e-10 rad (measured). The bound 1e-8 rad leaves a factor 50;
+// the armature model (1.8e-4 rad) fails it.
+TEST(RotorModel, GyrostatFollowsRotorBodiesOnAShortRun) {
+  constexpr double kTolerance = 1e-8;  // rad or m, see above
+  const std::vector<Eigen::VectorXd> bodies = ShortRun(DefaultRobot());
+  EXPECT_LT(LargestDifference(bodies, ShortRun(GyrostatRobot())), kTolerance);
+  EXPECT_GT(LargestDifference(bodies, ShortRun(ArmatureRobot())), kTolerance);
 }
 
 }  // namespace

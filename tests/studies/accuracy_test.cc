@@ -39,7 +39,7 @@ TEST(AccuracyConfig, BadValuesNameTheField) {
   EXPECT_THAT(ConfigError("duration: [1\n"), HasSubstr("not valid YAML"));
   EXPECT_THAT(ConfigError("rotor_models:\n  compare: [massless]\n"),
               AllOf(HasSubstr("rotor_models.compare: unknown rotor model 'massless'"),
-                    HasSubstr("bodies or armature")));
+                    HasSubstr("bodies, armature or gyrostat")));
   EXPECT_THAT(ConfigError("rotor_models:\n  compare: [armature, armature]\n"),
               HasSubstr("rotor_models.compare lists 'armature' twice"));
   EXPECT_THAT(ConfigError("rotor_models:\n  integrators: [rk4]\n"),

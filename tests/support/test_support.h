@@ -41,6 +41,16 @@ inline const RobotDescription& ArmatureRobot() {
   return robot;
 }
 
+/// The default robot with its rotors as gyrostats (RotorModel::kGyrostat).
+inline const RobotDescription& GyrostatRobot() {
+  static const RobotDescription robot = [] {
+    RobotDescription r = DefaultRobot();
+    r.rotor_model = RotorModel::kGyrostat;
+    return r;
+  }();
+  return robot;
+}
+
 /// Compares two matrices entry by entry with an absolute tolerance; on
 /// failure reports the index, both values and the difference.
 inline ::testing::AssertionResult CompareMatrices(const Eigen::MatrixXd& a,

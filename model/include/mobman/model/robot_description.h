@@ -121,9 +121,17 @@ enum class RotorModel {
   /// matrix only (MuJoCo's `armature`); the rotor's own angular momentum
   /// J_m N qdot and its coupling with the parent's rotation are neglected.
   kArmature,
+  /// No rotor bodies, the same dynamics as kBodies: each rotor's mass and
+  /// inertia are lumped into its carrier (the joint's parent, which holds
+  /// the stator), and its spin relative to the carrier, N qdot, is kept as
+  /// an internal angular momentum J_m N qdot along the joint axis (a
+  /// gyrostat): N^2 J_m on the joint's diagonal, the coupling N J_m with the
+  /// carrier's rotation and the gyroscopic torque on the carrier. One
+  /// mobility and one constraint row fewer per motor than kBodies.
+  kGyrostat,
 };
 
-/// "bodies" or "armature".
+/// "bodies", "armature" or "gyrostat".
 const char* RotorModelName(RotorModel m);
 /// The rotor model of a name RotorModelName gives; false for any other name.
 bool ParseRotorModel(const std::string& name, RotorModel* model);
