@@ -32,6 +32,6 @@ inductance_sweep:         # every motor's L set to each value, shorter runs
   rk4_step: 1.0e-4        # [s]
 
 rotor_models:             # docs/model.md#rotor-models; each against the robot's own rotor_model
-  compare: [armature]     # bodies or armature: its error against the reference, and its cost
+  compare: [bodies, armature]  # bodies, armature or gyrostat: its error against the reference, and its cost
   integrators: [cvode]    # adaptive; each at rtol on both models
   rtol: 1.0e-6

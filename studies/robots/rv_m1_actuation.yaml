@@ -41,11 +41,13 @@ joint_stops:
   stiffness: 2000.0         # one-sided spring beyond a joint's range [N m/rad]
   damping: 1.0              # Hunt-Crossley damping [s/rad]
 
-# How the plant builds the rotors (docs/model.md#rotor-models): bodies, a
-# rotor body geared to each joint (reflected inertia N^2 J_m and the rotors'
-# own angular momentum), or armature, N^2 J_m on the joint's diagonal of the
-# mass matrix only (MuJoCo's armature: 14 fewer states).
-rotor_model: bodies
+# How the plant builds the rotors (docs/model.md#rotor-models): gyrostat, the
+# rotor-body dynamics without rotor bodies (each rotor's inertia in its
+# carrier, its spin as internal angular momentum: 14 fewer states); bodies, a
+# rotor body geared to each joint (the same dynamics, the reference); or
+# armature, N^2 J_m on the joint's diagonal of the mass matrix only (MuJoCo's
+# armature, which neglects the rotors' own angular momentum).
+rotor_model: gyrostat
 
 motors:
   waist:

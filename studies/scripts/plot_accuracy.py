@@ -32,21 +32,24 @@ def main():
             continue
         ax[0].loglog([p[1] for p in pts], [p[0] for p in pts], "o-", label=m)
         ax[1].loglog([max(p[2], 1e-6) for p in pts], [p[0] for p in pts], "o-", label=m)
-    # The other rotor models (rotor_models.csv): their error against the
-    # reference is the model's, a floor no tolerance goes below.
+    # The other rotor models (rotor_models.csv): their difference from the
+    # reference is the model's (with the rotor bodies against the gyrostat,
+    # the same dynamics, the integrations'), a floor no tolerance goes below.
     timing = rows(os.path.join(run, "timing.csv"))
     own = {r["rotor_model"] for r in timing if r["kind"] == "sweep"}
     rm_path = os.path.join(run, "rotor_models.csv")
     if os.path.exists(rm_path):
         labelled = set()
+        markers = {}  # one marker per compared model: x, +, triangle
         for r in rows(rm_path):
             e = num(r["error"])
             model = r["rotor_model"]
             if model in own or not (math.isfinite(e) and e > 0):
                 continue
-            label = None if model in labelled else f"rotor model {model} (its error: the model's)"
+            marker = markers.setdefault(model, ["kx", "k+", "k^"][len(markers) % 3])
+            label = None if model in labelled else f"rotor model {model} (its difference from the reference)"
             labelled.add(model)
-            ax[0].loglog([num(r["rhs_evals"])], [e], "kx", markersize=9, label=label)
+            ax[0].loglog([num(r["rhs_evals"])], [e], marker, markersize=9, label=label)
             ax[0].annotate(f"{r['integrator']} {r['tolerance']}", (num(r["rhs_evals"]), e),
                            fontsize=7, xytext=(0, -12), textcoords="offset points", ha="center")
     ax[0].set(xlabel="right-hand side evaluations", ylabel="global error (relative to reference)",

@@ -491,7 +491,9 @@ AccuracyResult RunAccuracy(const AccuracyConfig& c, const RobotDescription& robo
       } else if (j.kind == "rotor-sweep") {
         nlohmann::ordered_json r = row(model, j);
         if (const Job* base = own_run(j.method)) {
-          r[own + "_rhs_evals"] = base->result.statistics.rhs_evals;
+          // The robot's own model at the same rtol (summary.json's
+          // rotor_models.robot names it).
+          r["robot_rhs_evals"] = base->result.statistics.rhs_evals;
           if (base->result.complete && j.result.complete && j.result.wall_s > 0) {
             wall[j.method] = base->result.wall_s / j.result.wall_s;
           }

@@ -41,7 +41,7 @@ struct AccuracyConfig {
   std::vector<std::string> l_integrators = {"cvode", "rk-merson", "rk4"};
   double l_rk4_step = 1e-4;
   // rotor models (docs/model.md#rotor-models) against the robot's own
-  std::vector<std::string> rotor_models = {"armature"};    ///< bodies or armature
+  std::vector<std::string> rotor_models = {"bodies", "armature"};  ///< bodies, armature, gyrostat
   std::vector<std::string> rotor_integrators = {"cvode"};  ///< adaptive, each on both models
   double rotor_rtol = 1e-6;  ///< the cost comparison's tolerance, 0 < rtol < 1
 

@@ -414,7 +414,7 @@ struct DrivingRobot {
 // times the joints') make |f| ~1e4: differences are no better than ~1e-5
 // of a u column, by either method.
 TEST(Cvode, StructuredJacobianMatchesDifferenceQuotients) {
-  const DrivingRobot robot;
+  const DrivingRobot robot(testing::BodiesRobot());
   const std::vector<int> ignorable = robot.plant.ignorablePositions(robot.s);
   ASSERT_EQ(ignorable.size(), 2u + 7u);  // x, y and the seven rotors' angles
   const std::vector<double> full = robot.Jacobian(CvodeOptions::Jacobian::kDifferences, {});

@@ -174,8 +174,9 @@ namespace {
 TEST(Plant, ToleranceScalesFollowTheSpeedMap) {
   // A wheel turns 1/r times, its rotor N/r times, an arm rotor N times
   // faster than the independent speed it follows (v; the yaw rate's factors
-  // b/(2r) and N b/(2r) are smaller here); everything else keeps 1.
-  const RobotDescription& robot = testing::DefaultRobot();
+  // b/(2r) and N b/(2r) are smaller here); everything else keeps 1. The
+  // rotor bodies (RotorModel::kBodies) have the rotors' angles and speeds.
+  const RobotDescription& robot = testing::BodiesRobot();
   Plant plant(robot);
   SimTK::State s = plant.defaultState();
   const std::vector<double> scale = plant.toleranceScales(s);

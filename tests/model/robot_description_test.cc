@@ -171,6 +171,10 @@ TEST_F(BadInput, NotANumber) {
 }
 
 TEST_F(BadInput, RotorModelIsBodiesArmatureOrGyrostat) {
+  act_ = ReplaceOnce(act_, "rotor_model: gyrostat", "rotor_model: bodies");
+  EXPECT_EQ(Load(), "no error");
+  EXPECT_EQ(LoadRobotDescription(dir_.file("r.urdf"), dir_.file("a.yaml")).rotor_model,
+            RotorModel::kBodies);
   act_ = ReplaceOnce(act_, "rotor_model: bodies", "rotor_model: armature");
   EXPECT_EQ(Load(), "no error");
   EXPECT_EQ(LoadRobotDescription(dir_.file("r.urdf"), dir_.file("a.yaml")).rotor_model,
@@ -179,7 +183,8 @@ TEST_F(BadInput, RotorModelIsBodiesArmatureOrGyrostat) {
   EXPECT_EQ(Load(), "no error");
   EXPECT_EQ(LoadRobotDescription(dir_.file("r.urdf"), dir_.file("a.yaml")).rotor_model,
             RotorModel::kGyrostat);
-  EXPECT_EQ(testing::DefaultRobot().rotor_model, RotorModel::kBodies);  // the default
+  EXPECT_EQ(testing::DefaultRobot().rotor_model, RotorModel::kGyrostat);  // the shipped file's
+  EXPECT_EQ(RobotDescription().rotor_model, RotorModel::kGyrostat);       // without the key
   act_ = ReplaceOnce(act_, "rotor_model: gyrostat", "rotor_model: massless");
   EXPECT_THAT(Load(),
               AllOf(HasSubstr("a.yaml"), HasSubstr("rotor_model = 'massless'"),

@@ -16,7 +16,7 @@ namespace mobman {
 namespace {
 
 using testing::ArmatureRobot;
-using testing::DefaultRobot;
+using testing::BodiesRobot;
 using testing::GyrostatRobot;
 
 // A moving, powered state: arm posed, platform driving and turning, every
@@ -166,7 +166,7 @@ double LargestDifference(const std::vector<Eigen::VectorXd>& a,
 // a factor 17.
 TEST(RotorModel, ArmatureFollowsRotorBodiesOnAShortRun) {
   constexpr double kTolerance = 1e-3;  // rad or m, see above
-  const std::vector<Eigen::VectorXd> bodies = ShortRun(DefaultRobot());
+  const std::vector<Eigen::VectorXd> bodies = ShortRun(BodiesRobot());
   const std::vector<Eigen::VectorXd> armature = ShortRun(ArmatureRobot());
   double motion = 0.0;
   for (const Eigen::VectorXd& q : bodies) {
@@ -192,7 +192,7 @@ TEST(RotorModel, ArmatureFollowsRotorBodiesOnAShortRun) {
 // times the bound.
 TEST(RotorModel, GyrostatHasTheRotorBodiesDynamics) {
   constexpr double kRounding = 1e-10;
-  const Plant bodies(DefaultRobot());
+  const Plant bodies(BodiesRobot());
   const Plant gyro(GyrostatRobot());
   const Plant arm(ArmatureRobot());
   const SimTK::State sb = PoweredState(bodies);
@@ -225,7 +225,7 @@ TEST(RotorModel, GyrostatHasTheRotorBodiesDynamics) {
 // in the rotor-body plant (measured: 3.5e-15 relative).
 TEST(RotorModel, GyrostatLockedArmMatchesRotorBodies) {
   constexpr double kRounding = 1e-10;  // as above
-  const Plant bodies(DefaultRobot());
+  const Plant bodies(BodiesRobot());
   const Plant gyro(GyrostatRobot());
   auto locked = [](const Plant& p) {
     SimTK::State s = PoweredState(p);
@@ -278,7 +278,7 @@ TEST(RotorModel, GyrostatConservesEnergyWithIdealCoils) {
 // the armature model (1.8e-4 rad) fails it.
 TEST(RotorModel, GyrostatFollowsRotorBodiesOnAShortRun) {
   constexpr double kTolerance = 1e-8;  // rad or m, see above
-  const std::vector<Eigen::VectorXd> bodies = ShortRun(DefaultRobot());
+  const std::vector<Eigen::VectorXd> bodies = ShortRun(BodiesRobot());
   EXPECT_LT(LargestDifference(bodies, ShortRun(GyrostatRobot())), kTolerance);
   EXPECT_GT(LargestDifference(bodies, ShortRun(ArmatureRobot())), kTolerance);
 }

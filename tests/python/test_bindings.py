@@ -92,11 +92,11 @@ def test_plant_queries_are_model_inspect():
 
 # The actuation file's rotor model reaches the plant from Python: with the
 # armature the mass matrix carries N^2 J_m on the joints' diagonal (the
-# shoulder's N = 160, J_m = 2e-5: 0.512 kg m^2), and the default is bodies.
+# shoulder's N = 160, J_m = 2e-5: 0.512 kg m^2), and the default is the gyrostat.
 def test_rotor_model_is_the_actuation_files(tmp_path):
     robot = mobman.load_robot()
-    assert robot.rotor_model == "bodies"
-    text = open(robot.actuation_path).read().replace("rotor_model: bodies", "rotor_model: armature")
+    assert robot.rotor_model == "gyrostat"
+    text = open(robot.actuation_path).read().replace("rotor_model: gyrostat", "rotor_model: armature")
     act = tmp_path / "armature.yaml"
     act.write_text(text)
     armature = mobman.load_robot(robot.urdf_path, str(act))

@@ -97,22 +97,27 @@ inductance_sweep:
   const double fastest = s["stiffness"]["linearised"][0]["fastest_decay_rate_per_s"].get<double>();
   EXPECT_GT(fastest, 1e3);  // electrical: r / L ~ 4000-6700 1/s
   EXPECT_GT(s["stiffness"]["linearised"][0]["stiffness_ratio"].get<double>(), 100.0);
-  // The armature rotor model against the rotor-body reference: its own
-  // error, not the integration's (the reference tolerance 1e-9 is far
-  // below it), and below 1e-2 on 0.3 s (1e-3 measured on 1 s of the
-  // default scenario, docs/model.md#rotor-models).
+  // The rotor models against the gyrostat reference (the shipped robot's).
+  // The rotor bodies have the gyrostat's dynamics: their difference is the
+  // two integrations' at the reference tolerance 1e-9, far below the
+  // armature's, which is its own error, not the integration's, and below
+  // 1e-2 on 0.3 s (1e-3 measured on 1 s of the default scenario,
+  // docs/model.md#rotor-models).
   const std::string rcsv = testing::ReadText(out + "/rotor_models.csv");
   EXPECT_EQ(rcsv.substr(0, rcsv.find('\n')),
             "rotor_model,integrator,tolerance,error,error_q,error_u,error_current,rhs_evals,steps");
-  ASSERT_EQ(s["rotor_models"]["robot"], "bodies");
-  const auto& armature = s["rotor_models"]["compared"][0];
+  ASSERT_EQ(s["rotor_models"]["robot"], "gyrostat");
+  const auto& bodies = s["rotor_models"]["compared"][0];
+  ASSERT_EQ(bodies["rotor_model"], "bodies");
+  EXPECT_LT(bodies["model_error"]["relative"].get<double>(), 1e-6);
+  const auto& armature = s["rotor_models"]["compared"][1];
   ASSERT_EQ(armature["rotor_model"], "armature");
   EXPECT_FALSE(armature["same_as_robot"].get<bool>());
   const double model_error = armature["model_error"]["relative"].get<double>();
   EXPECT_GT(model_error, 1e-7);
   EXPECT_LT(model_error, 1e-2);
   EXPECT_TRUE(armature["at_rtol"]["cvode"]["complete"].get<bool>());
-  EXPECT_GT(armature["at_rtol"]["cvode"]["bodies_rhs_evals"].get<double>(), 0.0);
+  EXPECT_GT(armature["at_rtol"]["cvode"]["robot_rhs_evals"].get<double>(), 0.0);
 }
 
 TEST(AccuracyStudy, FailedReferenceIsReportedNotHidden) {

@@ -99,7 +99,7 @@ TEST(NavigateCommand, ShortenedDefaultScenarioMatchesTheCommittedAnswer) {
   EXPECT_THAT(summary["nominal_model"].get<std::string>(),
               ::testing::EndsWith("/models/rv-m1-identified.yaml"));
   EXPECT_EQ(Json(out + "/config.json")["scenario"]["closed_loop"]["nominal_model"], "identified");
-  EXPECT_EQ(summary["rotor_model"], "bodies");  // the shipped actuation file's
+  EXPECT_EQ(summary["rotor_model"], "gyrostat");  // the shipped actuation file's
   const nlohmann::json want = Json(AnswerPath());
   for (const char* k : {"status", "navigator_state", "reached_goal", "collisions", "replans"}) {
     EXPECT_EQ(got[k], want[k]) << k;

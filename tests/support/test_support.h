@@ -31,6 +31,17 @@ inline const RobotDescription& DefaultRobot() {
   return robot;
 }
 
+/// The default robot with rotor bodies geared to its joints
+/// (RotorModel::kBodies; the shipped actuation file has the gyrostat).
+inline const RobotDescription& BodiesRobot() {
+  static const RobotDescription robot = [] {
+    RobotDescription r = DefaultRobot();
+    r.rotor_model = RotorModel::kBodies;
+    return r;
+  }();
+  return robot;
+}
+
 /// The default robot with its rotors as armature (RotorModel::kArmature).
 inline const RobotDescription& ArmatureRobot() {
   static const RobotDescription robot = [] {
@@ -41,15 +52,9 @@ inline const RobotDescription& ArmatureRobot() {
   return robot;
 }
 
-/// The default robot with its rotors as gyrostats (RotorModel::kGyrostat).
-inline const RobotDescription& GyrostatRobot() {
-  static const RobotDescription robot = [] {
-    RobotDescription r = DefaultRobot();
-    r.rotor_model = RotorModel::kGyrostat;
-    return r;
-  }();
-  return robot;
-}
+/// The default robot with its rotors as gyrostats (RotorModel::kGyrostat,
+/// the shipped actuation file's).
+inline const RobotDescription& GyrostatRobot() { return DefaultRobot(); }
 
 /// Compares two matrices entry by entry with an absolute tolerance; on
 /// failure reports the index, both values and the difference.

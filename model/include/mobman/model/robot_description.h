@@ -115,7 +115,7 @@ struct PlatformGeometry {
 enum class RotorModel {
   /// A rotor body per motor on the joint's parent, geared to the joint by a
   /// constraint: reflected inertia N^2 J_m and the rotor's gyroscopic and
-  /// angular-momentum couplings (the default).
+  /// angular-momentum couplings.
   kBodies,
   /// No rotor bodies: N^2 J_m added to the joint's diagonal of the mass
   /// matrix only (MuJoCo's `armature`); the rotor's own angular momentum
@@ -127,7 +127,8 @@ enum class RotorModel {
   /// an internal angular momentum J_m N qdot along the joint axis (a
   /// gyrostat): N^2 J_m on the joint's diagonal, the coupling N J_m with the
   /// carrier's rotation and the gyroscopic torque on the carrier. One
-  /// mobility and one constraint row fewer per motor than kBodies.
+  /// mobility and one constraint row fewer per motor than kBodies. The
+  /// default.
   kGyrostat,
 };
 
@@ -175,7 +176,7 @@ struct RobotDescription {
   double joint_stop_stiffness = 2000.0;
   double joint_stop_damping = 1.0;
   /// How the plant builds the rotors (docs/model.md, "Rotor models").
-  RotorModel rotor_model = RotorModel::kBodies;
+  RotorModel rotor_model = RotorModel::kGyrostat;
 
   const Link& link(const std::string& name) const;
   const Joint& joint(const std::string& name) const;
