@@ -100,13 +100,11 @@ TEST(RotorModel, ArmatureKeepsLockedJointsStill) {
   EXPECT_GT(nudot.head<2>().cwiseAbs().maxCoeff(), 1e-2);
 }
 
-// Kinetic energy adds A u^2 / 2 per joint, and with ideal coils and no
-// friction the armature plant conserves energy like the rotor-body plant
-// (PlantSimulation.LosslessEnergyIsConserved): a wrong sign or a missing
-// lock row in the element's solve would show as drift.
-TEST(RotorModel, ArmatureConservesEnergyWithIdealCoils) {
-  constexpr double kRelativeDrift = 1e-5;  // as the rotor-body test
-  RobotDescription robot = ArmatureRobot();
+// Integrates 2 s of the lossless plant (ideal coils, no friction, no
+// stops, no voltage) from the powered state with RK-Merson at 1e-8 and
+// returns the largest energy drift relative to the energy at the start;
+// *kinetic_gap, if given, gets |T - nu^T M nu / 2| / T at the start.
+double LosslessEnergyDrift(RobotDescription robot, double* kinetic_gap = nullptr) {
   for (Motor& m : robot.motors) m.inductance *= 100.0;  // see the rotor-body test
   PlantOptions o;
   o.enable_friction = false;
@@ -116,6 +114,13 @@ TEST(RotorModel, ArmatureConservesEnergyWithIdealCoils) {
   SimTK::State s = PoweredState(plant);
   plant.setHeldVoltages(s, Eigen::VectorXd::Zero(7));
   const double e0 = plant.energy(s).total();
+  if (kinetic_gap != nullptr) {
+    // Two evaluations of one quadratic form: the energy's rotor terms
+    // against nu^T M nu / 2 with the mass matrix's.
+    const Eigen::VectorXd nu = plant.speeds(s);
+    *kinetic_gap = std::abs(plant.energy(s).kinetic - 0.5 * nu.dot(plant.massMatrix(s) * nu)) /
+                   plant.energy(s).kinetic;
+  }
   SimTK::RungeKuttaMersonIntegrator integ(plant.system());
   integ.setAccuracy(1e-8);
   integ.setInternalStepLimit(1000000);
@@ -125,12 +130,20 @@ TEST(RotorModel, ArmatureConservesEnergyWithIdealCoils) {
     while (integ.getTime() < 0.05 * k) integ.stepTo(0.05 * k);
     drift = std::max(drift, std::abs(plant.energy(integ.getState()).total() - e0));
   }
-  EXPECT_LT(drift, kRelativeDrift * std::abs(e0));
+  return drift / std::abs(e0);
+}
+
+// Kinetic energy adds A u^2 / 2 per joint, and with ideal coils and no
+// friction the armature plant conserves energy like the rotor-body plant
+// (PlantSimulation.LosslessEnergyIsConserved): a wrong sign or a missing
+// lock row in the element's solve would show as drift.
+TEST(RotorModel, ArmatureConservesEnergyWithIdealCoils) {
+  constexpr double kRelativeDrift = 1e-5;  // as the rotor-body test
+  double kinetic_gap = 0.0;
+  EXPECT_LT(LosslessEnergyDrift(ArmatureRobot(), &kinetic_gap), kRelativeDrift);
   // The energy's armature term is there: without it the total would be off
   // by the rotors' share at the start.
-  const Eigen::VectorXd nu = plant.speeds(s);
-  EXPECT_NEAR(plant.energy(s).kinetic, 0.5 * nu.dot(plant.massMatrix(s) * nu),
-              1e-9 * plant.energy(s).kinetic);  // two evaluations of one quadratic form
+  EXPECT_LT(kinetic_gap, 1e-9);  // rounding of one quadratic form
 }
 
 // Integrates 1 s from the powered state with CPodes (BDF) at accuracy 1e-9
@@ -249,26 +262,9 @@ TEST(RotorModel, GyrostatLockedArmMatchesRotorBodies) {
 // of the energy).
 TEST(RotorModel, GyrostatConservesEnergyWithIdealCoils) {
   constexpr double kRelativeDrift = 1e-5;  // as the rotor-body test
-  RobotDescription robot = GyrostatRobot();
-  for (Motor& m : robot.motors) m.inductance *= 100.0;  // see the rotor-body test
-  PlantOptions o;
-  o.enable_friction = false;
-  o.enable_joint_stops = false;
-  o.enable_armature_resistance = false;
-  const Plant plant(robot, o);
-  SimTK::State s = PoweredState(plant);
-  plant.setHeldVoltages(s, Eigen::VectorXd::Zero(7));
-  const double e0 = plant.energy(s).total();
-  SimTK::RungeKuttaMersonIntegrator integ(plant.system());
-  integ.setAccuracy(1e-8);
-  integ.setInternalStepLimit(1000000);
-  integ.initialize(s);
-  double drift = 0.0;
-  for (int k = 1; k <= 40; ++k) {
-    while (integ.getTime() < 0.05 * k) integ.stepTo(0.05 * k);
-    drift = std::max(drift, std::abs(plant.energy(integ.getState()).total() - e0));
-  }
-  EXPECT_LT(drift, kRelativeDrift * std::abs(e0));
+  double kinetic_gap = 0.0;
+  EXPECT_LT(LosslessEnergyDrift(GyrostatRobot(), &kinetic_gap), kRelativeDrift);
+  EXPECT_LT(kinetic_gap, 1e-9);  // the spin terms in the energy and in M alike
 }
 
 // Over the 1 s powered run of ArmatureFollowsRotorBodiesOnAShortRun the
