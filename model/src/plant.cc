@@ -151,8 +151,8 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
                      pg.root_link + "'");
   }
   const bool gyrostat = robot_.rotor_model == RotorModel::kGyrostat;
-  const bool armature = robot_.rotor_model == RotorModel::kArmature || gyrostat;
-  if (armature) {
+  const bool no_rotor_bodies = robot_.rotor_model == RotorModel::kArmature || gyrostat;
+  if (no_rotor_bodies) {
     // The rotor bodies' small mass (kRotorMass, on the joint axis at the
     // joint frame's origin) stays where the bodies model has it, on the
     // joint's parent, so that every rotor model has one mass distribution and
@@ -231,7 +231,7 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
     bm.params = m;
     if (!options_.enable_armature_resistance) bm.params.resistance = 0.0;
     bm.joint = mobods[pi];
-    if (m.rotor_inertia > 0.0 && armature) {
+    if (m.rotor_inertia > 0.0 && no_rotor_bodies) {
       ArmatureImpl::Term t;
       t.joint = mobods[pi];
       t.inertia = m.gear_ratio * m.gear_ratio * m.rotor_inertia;

@@ -5,12 +5,13 @@
 //  - eq. (1)-(2): arm and platform dynamics, coupled, with the nonholonomic
 //    rolling constraint A(q) qdot = 0 enforced by a Simbody constraint (no
 //    slip at each wheel's contact, none sideways at the axle);
-//  - eq. (3): joint torque N K_T I, applied to an explicit rotor body that
-//    is geared to its joint (a velocity constraint, rotor speed = N qdot),
-//    so the rotor's reflected inertia N^2 J_m and its gyroscopic coupling
-//    are in the mechanics; or, with the actuation file's `rotor_model:
-//    armature`, N^2 J_m on the joint's diagonal of the mass matrix only
-//    (RotorModel, docs/model.md#rotor-models);
+//  - eq. (3): joint torque N K_T I with the rotor's reflected inertia
+//    N^2 J_m and its gyroscopic coupling in the mechanics, by the actuation
+//    file's `rotor_model` (RotorModel, docs/model.md#rotor-models): gyrostat
+//    (the default: each rotor in its carrier's mass properties, its spin as
+//    internal angular momentum), bodies (an explicit rotor body geared to
+//    its joint, rotor speed = N qdot: the same dynamics), or armature
+//    (N^2 J_m on the joint's diagonal of the mass matrix only);
 //  - eq. (4): L dI/dt = u - r I - K_e omega_m with omega_m = N qdot, the
 //    seven currents being z-states of a force element, voltages saturated at
 //    the amplifier limit.
