@@ -416,8 +416,15 @@ const ArmatureImpl::PositionCache& ArmatureImpl::positionCache(const SimTK::Stat
   for (size_t k = 0; k < locked.size(); ++k) {
     c.G(c.constraint_rows + static_cast<int>(k), locked[k]) = 1.0;
   }
-  c.MinvGt = c.mass.solve(c.G.transpose());
-  if (m > 0) c.S.compute(c.G * c.MinvGt);
+  // Without constraint rows (a fixed-base arm, nothing locked) there is
+  // nothing to solve for: Eigen's triangular solve of zero columns binds a
+  // null pointer.
+  if (m > 0) {
+    c.MinvGt = c.mass.solve(c.G.transpose());
+    c.S.compute(c.G * c.MinvGt);
+  } else {
+    c.MinvGt.resize(nu, 0);
+  }
   s.markCacheValueRealized(sub, cache_);
   return c;
 }
