@@ -384,14 +384,7 @@ const ArmatureImpl::PositionCache& ArmatureImpl::positionCache(const SimTK::Stat
   Eigen::MatrixXd Me(nu, nu);
   for (int i = 0; i < nu; ++i)
     for (int j = 0; j < nu; ++j) Me(i, j) = M(i, j);
-  for (size_t k = 0; k < terms_.size(); ++k) {
-    const int u = c.u[k];
-    Me(u, u) += terms_[k].inertia;
-    if (terms_[k].spin > 0.0) {
-      Me.row(u) += terms_[k].spin * c.c[k].transpose();
-      Me.col(u) += terms_[k].spin * c.c[k];
-    }
-  }
+  addRotorMass(c, &Me);
   c.mass.compute(Me);
   // G^T by the constraints' force methods: one sweep per constraint row,
   // where calcG() takes one per mobility.
@@ -451,8 +444,8 @@ void ArmatureImpl::addVelocityForces(const SimTK::State& s, SimTK::Vector_<SimTK
   }
 }
 
-void ArmatureImpl::addInertiaForces(const SimTK::State& /*s*/, const PositionCache& c,
-                                    const SimTK::Vector& udot, SimTK::Vector* f) const {
+void ArmatureImpl::addInertiaForces(const PositionCache& c, const SimTK::Vector& udot,
+                                    SimTK::Vector* f) const {
   for (size_t k = 0; k < terms_.size(); ++k) {
     const Term& t = terms_[k];
     const int u = c.u[k];
@@ -511,12 +504,15 @@ void ArmatureImpl::calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::Spatia
   const SimTK::Vector udot = accelerations(s);
   // mobility_forces is indexed by u (MobilizedBody::applyOneMobilityForce
   // adds at the mobilizer's first u; each term's joint has one).
-  addInertiaForces(s, positionCache(s), udot, &mobility_forces);
+  addInertiaForces(positionCache(s), udot, &mobility_forces);
   addVelocityForces(s, &body_forces, &mobility_forces);
 }
 
 void ArmatureImpl::addMassMatrix(const SimTK::State& s, Eigen::MatrixXd* M) const {
-  const PositionCache& c = positionCache(s);
+  addRotorMass(positionCache(s), M);
+}
+
+void ArmatureImpl::addRotorMass(const PositionCache& c, Eigen::MatrixXd* M) const {
   for (size_t k = 0; k < terms_.size(); ++k) {
     const int u = c.u[k];
     (*M)(u, u) += terms_[k].inertia;
@@ -531,7 +527,7 @@ void ArmatureImpl::addInverseDynamics(const SimTK::State& s, const SimTK::Vector
                                       Eigen::VectorXd* residual) const {
   const int nu = s.getNU();
   SimTK::Vector f(nu, 0.0);
-  addInertiaForces(s, positionCache(s), udot, &f);  // -M_r udot
+  addInertiaForces(positionCache(s), udot, &f);  // -M_r udot
   SimTK::Vector_<SimTK::SpatialVec> F(matter_.getNumBodies(), SimTK::SpatialVec(SimTK::Vec3(0)));
   SimTK::Vector fv(nu, 0.0);
   addVelocityForces(s, &F, &fv);  // f_r
@@ -541,28 +537,32 @@ void ArmatureImpl::addInverseDynamics(const SimTK::State& s, const SimTK::Vector
 }
 
 SimTK::Vec3 ArmatureImpl::spinMomentumRate(const SimTK::State& s, const SimTK::Vector& udot) const {
+  if (!gyrostat_) return SimTK::Vec3(0.0);
+  const PositionCache& c = positionCache(s);
   const SimTK::Vector& u = s.getU();
   SimTK::Vec3 rate(0.0);
-  for (const Term& t : terms_) {
+  for (size_t k = 0; k < terms_.size(); ++k) {
+    const Term& t = terms_[k];
     if (t.spin <= 0.0) continue;
-    const int ui = matter_.getMobilizedBody(t.joint).getFirstUIndex(s);
-    const SimTK::MobilizedBody& p = matter_.getMobilizedBody(t.carrier);
-    const SimTK::Vec3 a = p.getBodyRotation(s) * t.axis;
-    rate += t.spin * (udot[ui] * a + u[ui] * (p.getBodyAngularVelocity(s) % a));
+    const int ui = c.u[k];
+    const SimTK::Vec3& a = c.a_G[k];
+    const SimTK::Vec3 w = matter_.getMobilizedBody(t.carrier).getBodyAngularVelocity(s);
+    rate += t.spin * (udot[ui] * a + u[ui] * (w % a));
   }
   return rate;
 }
 
 double ArmatureImpl::kineticEnergy(const SimTK::State& s) const {
+  const PositionCache& c = positionCache(s);
   const SimTK::Vector& u = s.getU();
   double T = 0.0;
-  for (const Term& t : terms_) {
-    const double ui = u[matter_.getMobilizedBody(t.joint).getFirstUIndex(s)];
+  for (size_t k = 0; k < terms_.size(); ++k) {
+    const Term& t = terms_[k];
+    const double ui = u[c.u[k]];
     T += 0.5 * t.inertia * ui * ui;
     if (t.spin > 0.0) {
-      const SimTK::MobilizedBody& p = matter_.getMobilizedBody(t.carrier);
-      const SimTK::Vec3 a = p.getBodyRotation(s) * t.axis;
-      T += t.spin * ui * (~a * p.getBodyAngularVelocity(s));
+      T +=
+          t.spin * ui * (~c.a_G[k] * matter_.getMobilizedBody(t.carrier).getBodyAngularVelocity(s));
     }
   }
   return T;

@@ -240,8 +240,9 @@ class ArmatureImpl : public SimTK::Force::Custom::Implementation {
   void addVelocityForces(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>* F,
                          SimTK::Vector* f) const;
   /// Adds -M_r udot to f.
-  void addInertiaForces(const SimTK::State& s, const PositionCache& c, const SimTK::Vector& udot,
-                        SimTK::Vector* f) const;
+  void addInertiaForces(const PositionCache& c, const SimTK::Vector& udot, SimTK::Vector* f) const;
+  /// Adds M_r to M (nu x nu).
+  void addRotorMass(const PositionCache& c, Eigen::MatrixXd* M) const;
 
   const SimTK::SimbodyMatterSubsystem& matter_;
   const SimTK::GeneralForceSubsystem& forces_;

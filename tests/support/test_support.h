@@ -31,30 +31,24 @@ inline const RobotDescription& DefaultRobot() {
   return robot;
 }
 
-/// The default robot with rotor bodies geared to its joints
-/// (RotorModel::kBodies; the shipped actuation file has the gyrostat).
-inline const RobotDescription& BodiesRobot() {
-  static const RobotDescription robot = [] {
+/// The default robot with the rotor model m (the shipped actuation file
+/// has RotorModel::kGyrostat).
+inline const RobotDescription& DefaultRobotWith(RotorModel m) {
+  auto with = [](RotorModel model) {
     RobotDescription r = DefaultRobot();
-    r.rotor_model = RotorModel::kBodies;
+    r.rotor_model = model;
     return r;
-  }();
-  return robot;
+  };
+  static const RobotDescription robots[] = {with(RotorModel::kBodies), with(RotorModel::kArmature),
+                                            with(RotorModel::kGyrostat)};
+  return robots[m == RotorModel::kBodies ? 0 : m == RotorModel::kArmature ? 1 : 2];
 }
-
-/// The default robot with its rotors as armature (RotorModel::kArmature).
-inline const RobotDescription& ArmatureRobot() {
-  static const RobotDescription robot = [] {
-    RobotDescription r = DefaultRobot();
-    r.rotor_model = RotorModel::kArmature;
-    return r;
-  }();
-  return robot;
-}
-
-/// The default robot with its rotors as gyrostats (RotorModel::kGyrostat,
-/// the shipped actuation file's).
-inline const RobotDescription& GyrostatRobot() { return DefaultRobot(); }
+/// Rotor bodies geared to the joints (RotorModel::kBodies).
+inline const RobotDescription& BodiesRobot() { return DefaultRobotWith(RotorModel::kBodies); }
+/// The rotors as armature (RotorModel::kArmature).
+inline const RobotDescription& ArmatureRobot() { return DefaultRobotWith(RotorModel::kArmature); }
+/// The rotors as gyrostats (RotorModel::kGyrostat, the shipped file's).
+inline const RobotDescription& GyrostatRobot() { return DefaultRobotWith(RotorModel::kGyrostat); }
 
 /// Compares two matrices entry by entry with an absolute tolerance; on
 /// failure reports the index, both values and the difference.
