@@ -86,7 +86,10 @@ Eigen::Vector2d ElasticBand::repulsion(const Pose2& pose, const BandObstacles& o
   Eigen::Vector2d rp, op;
   if (obstacles.scene) {
     const Scene& sc = *obstacles.scene;
+    const auto fb = BoundingBox(fp);
     for (const auto& o : sc.obstacles) {
+      // Beyond the influence distance an obstacle does not push (push()).
+      if (BoxDistance(fb, BoundingBox(o)) > rho0 + kBoxSlack) continue;
       const double d = o.isDisc() ? PolygonDiscDistance(fp, o.center, o.radius, &rp, &op)
                                   : PolygonDistance(fp, o.polygon, &rp, &op);
       push(d, rp, op);

@@ -65,6 +65,13 @@ std::pair<Eigen::Vector2d, Eigen::Vector2d> BoundingBox(const Polygon& polygon) 
   return {lo, hi};
 }
 
+double BoxDistance(const std::pair<Eigen::Vector2d, Eigen::Vector2d>& a,
+                   const std::pair<Eigen::Vector2d, Eigen::Vector2d>& b) {
+  const double dx = std::max({0.0, a.first.x() - b.second.x(), b.first.x() - a.second.x()});
+  const double dy = std::max({0.0, a.first.y() - b.second.y(), b.first.y() - a.second.y()});
+  return std::hypot(dx, dy);
+}
+
 double SignedArea(const Polygon& polygon) {
   double a = 0.0;
   for (size_t i = 0, n = polygon.size(); i < n; ++i) a += Cross(polygon[i], polygon[(i + 1) % n]);

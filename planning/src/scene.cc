@@ -12,25 +12,18 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Axis-aligned bounding box: the distance between two boxes is a lower
-// bound of the distance between what they hold, so an obstacle whose box is
-// farther than the nearest one found so far is skipped (exactly: the bound
-// needs a margin only for rounding, 1e-12 m, far below any distance here).
-using Box = std::pair<Eigen::Vector2d, Eigen::Vector2d>;  // lowest, highest corner
+}  // namespace
 
-Box ObstacleBox(const StaticObstacle& o) {
+std::pair<Eigen::Vector2d, Eigen::Vector2d> BoundingBox(const StaticObstacle& o) {
   if (!o.isDisc()) return BoundingBox(o.polygon);
   const Eigen::Vector2d r = Eigen::Vector2d::Constant(o.radius);
   return {o.center - r, o.center + r};
 }
 
-double BoxDistance(const Box& a, const Box& b) {
-  const double dx = std::max({0.0, a.first.x() - b.second.x(), b.first.x() - a.second.x()});
-  const double dy = std::max({0.0, a.first.y() - b.second.y(), b.first.y() - a.second.y()});
-  return std::hypot(dx, dy);
-}
+namespace {
 
-constexpr double kBoxSlack = 1e-12;
+// An obstacle whose bounding box is farther than the nearest one found so
+// far is skipped (BoxDistance, kBoxSlack).
 
 // Interior distance of the footprint to the bounds' walls (0 if it pokes out).
 Clearance BoundsClearance(const Scene& scene, const Polygon& footprint) {
@@ -161,9 +154,9 @@ bool Scene::staticCollision(const Polygon& footprint) const {
       return true;
     }
   }
-  const Box fb = BoundingBox(footprint);
+  const auto fb = BoundingBox(footprint);
   for (const auto& o : obstacles) {
-    if (BoxDistance(fb, ObstacleBox(o)) > kBoxSlack) continue;  // disjoint boxes
+    if (BoxDistance(fb, BoundingBox(o)) > kBoxSlack) continue;  // disjoint boxes
     if (o.isDisc() ? PolygonDiscDistance(footprint, o.center, o.radius) == 0.0
                    : PolygonsIntersect(footprint, o.polygon)) {
       return true;
@@ -183,9 +176,9 @@ bool Scene::collision(const Polygon& footprint, double t) const {
 Clearance Scene::staticClearance(const Polygon& footprint) const {
   Clearance best = BoundsClearance(*this, footprint);
   Eigen::Vector2d rp, op;
-  const Box fb = BoundingBox(footprint);
+  const auto fb = BoundingBox(footprint);
   for (const auto& o : obstacles) {
-    if (BoxDistance(fb, ObstacleBox(o)) > best.distance + kBoxSlack) continue;
+    if (BoxDistance(fb, BoundingBox(o)) > best.distance + kBoxSlack) continue;
     const double d = o.isDisc() ? PolygonDiscDistance(footprint, o.center, o.radius, &rp, &op)
                                 : PolygonDistance(footprint, o.polygon, &rp, &op);
     Consider(&best, d, rp, op, o.name);

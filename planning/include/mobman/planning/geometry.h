@@ -31,6 +31,14 @@ Polygon Transform(const Polygon& polygon_B, const Pose2& X_WB);
 /// Axis-aligned bounding box of a polygon: (min, max).
 std::pair<Eigen::Vector2d, Eigen::Vector2d> BoundingBox(const Polygon& polygon);
 
+/// Distance between two axis-aligned boxes (min, max) (0 if they overlap):
+/// a lower bound of the distance between whatever they hold, so that a
+/// distance query may skip what lies in a box farther than it needs (by
+/// more than kBoxSlack, the margin for rounding: the result is the same).
+double BoxDistance(const std::pair<Eigen::Vector2d, Eigen::Vector2d>& a,
+                   const std::pair<Eigen::Vector2d, Eigen::Vector2d>& b);
+constexpr double kBoxSlack = 1e-12;  ///< [m], far below any distance compared
+
 /// Signed area: positive for counter-clockwise vertices.
 double SignedArea(const Polygon& polygon);
 

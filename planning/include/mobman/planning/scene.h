@@ -29,6 +29,9 @@ struct StaticObstacle {
   bool isDisc() const { return polygon.empty(); }
 };
 
+/// Axis-aligned bounding box (min, max) of an obstacle, polygon or disc.
+std::pair<Eigen::Vector2d, Eigen::Vector2d> BoundingBox(const StaticObstacle& o);
+
 /// A moving obstacle: a footprint (polygon in its own frame, or a disc of
 /// `radius` when the polygon is empty) carried along a trajectory.
 struct MovingObstacle {
