@@ -40,6 +40,17 @@ Eigen::VectorXd NominalArmModel::friction(const Eigen::VectorXd& qd) const {
   return InverseDynamics<double>(arm, parameters, zero, qd, zero, friction_only);
 }
 
+Eigen::VectorXd NominalArmModel::feedforward(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                             const Eigen::VectorXd& v,
+                                             const Eigen::VectorXd& a) const {
+  DynamicsTerms inertia_gravity;
+  inertia_gravity.velocity = false;
+  inertia_gravity.friction = false;
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n());
+  return InverseDynamics<double>(arm, parameters, q, zero, a, inertia_gravity) +
+         coriolisTimes(q, qd, v) + friction(qd);
+}
+
 Eigen::VectorXd NominalArmModel::torquePerAmpere() const {
   Eigen::VectorXd k(n());
   for (int i = 0; i < n(); ++i) k[i] = motors[i].gear_ratio * motors[i].torque_constant;

@@ -5,6 +5,7 @@
 #include <Eigen/Cholesky>
 #include <random>
 
+#include "mobman/model/nominal_model.h"
 #include "mobman/model/plant.h"
 #include "support/test_support.h"
 
@@ -147,6 +148,35 @@ TEST(ParametricModel, MassMatrixSymmetricPositiveDefinite) {
     Eigen::LLT<Eigen::MatrixXd> llt(M);
     EXPECT_EQ(llt.info(), Eigen::Success) << "trial " << trial;
   }
+}
+
+// The controllers' feedforward in four passes is the sum of its four terms
+// taken apart (M_a0 by n passes, then C_a10 v, G, F), and C_a10(q, qdot)
+// qdot is the velocity term of the bias forces. Entries are O(1-10) N m
+// from O(100) flops: 1e-10 absolute, as kModelAgreement.
+TEST(NominalArmModel, FeedforwardIsTheSumOfItsTerms) {
+  const NominalArmModel model = MakeNominalArmModel(DefaultRobot(), 0.5);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> speed(-1.5, 1.5);
+  double largest = 0.0;
+  for (int trial = 0; trial < kConfigurations; ++trial) {
+    const Eigen::VectorXd q = testing::RandomArmConfiguration(DefaultRobot(), rng);
+    Eigen::VectorXd qd(model.n()), v(model.n()), a(model.n());
+    for (int i = 0; i < model.n(); ++i) {
+      qd[i] = speed(rng);
+      v[i] = speed(rng);
+      a[i] = 3.0 * speed(rng);
+    }
+    const Eigen::VectorXd apart = model.massMatrix(q) * a + model.coriolisTimes(q, qd, v) +
+                                  model.gravity(q) + model.friction(qd);
+    const Eigen::VectorXd together = model.feedforward(q, qd, v, a);
+    EXPECT_TRUE(CompareMatrices(together, apart, kModelAgreement)) << "trial " << trial;
+    largest = std::max(largest, apart.lpNorm<Eigen::Infinity>());
+    const Eigen::VectorXd h = BiasForces<double>(model.arm, model.parameters, q, qd) -
+                              GravityForces<double>(model.arm, model.parameters, q);
+    EXPECT_TRUE(CompareMatrices(model.coriolisTimes(q, qd, qd), h, kModelAgreement));
+  }
+  EXPECT_GT(largest, 1.0);  // not vacuous: torques of newton metres
 }
 
 }  // namespace

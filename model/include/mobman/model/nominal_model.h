@@ -35,6 +35,12 @@ struct NominalArmModel {
   Eigen::VectorXd gravity(const Eigen::VectorXd& q) const;
   /// Joint friction at qdot (viscous + smooth Coulomb) [N m].
   Eigen::VectorXd friction(const Eigen::VectorXd& qd) const;
+  /// M_a0(q) a + C_a10(q, qdot) v + G(q) + F(qdot) [N m], the nominal
+  /// feedforward of the controllers (with a = qddot_r, v = qdot_r), in four
+  /// recursive Newton-Euler passes instead of the n + 4 of the four terms
+  /// apart: M_a0 a + G in one (at zero speed), C_a10 v as coriolisTimes.
+  Eigen::VectorXd feedforward(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                              const Eigen::VectorXd& v, const Eigen::VectorXd& a) const;
   /// K_1 = N K_T per joint (eq. 15): joint torque per ampere [N m/A].
   Eigen::VectorXd torquePerAmpere() const;
 };
