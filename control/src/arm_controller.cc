@@ -158,8 +158,7 @@ Eigen::VectorXd ArmController::DesiredTorqueNominal(const ArmMeasurement& m,
   const double lam = options_.lambda;
   const Eigen::VectorXd qr_dot = qd_d + lam * e;
   const Eigen::VectorXd qr_ddot = qdd_d + lam * ed;
-  return nominal_.massMatrix(m.q) * qr_ddot + nominal_.coriolisTimes(m.q, m.qd, qr_dot) +
-         nominal_.gravity(m.q) + nominal_.friction(m.qd);
+  return nominal_.feedforward(m.q, m.qd, qr_dot, qr_ddot);
 }
 
 Eigen::VectorXd ArmController::initialState(const ArmMeasurement& m, std::uint64_t seed) const {
@@ -198,6 +197,23 @@ void ArmController::Prepare(const ArmMeasurement& m, ArmPrepared* p) const {
       break;
   }
   if (m.artificial_force.size() == n()) p->tau_known += m.artificial_force;  // F_art, eq. (15)
+}
+
+void ArmController::CommandJacobian(const ArmPrepared& p, const double* x,
+                                    Eigen::MatrixXd* D) const {
+  if (law() != ArmLaw::kMenn) {
+    D->resize(n(), 0);
+    return;
+  }
+  const double* xm = x + n();  // MENN part
+  MennEvaluation ev;
+  menn_.Evaluate(xm, p.menn_input, &ev);
+  menn_.OutputJacobian(xm, ev, D);
+  // Eq. (38): +-k_Z (||Z_hat|| + Z_M) a, as in Compute.
+  Eigen::VectorXd g;
+  menn_.WeightNormGradient(xm, &g);
+  const double kz = options_.robust_sign_as_printed ? -options_.kz : options_.kz;
+  D->noalias() += (kz * p.a) * g.transpose();
 }
 
 void ArmController::Compute(const ArmMeasurement& m, const double* x, ArmOutput* out,

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <sstream>
 
@@ -128,7 +129,8 @@ void ClosedLoop::Evaluate(const Prepared& p, const double* x, Eigen::VectorXd* v
   if (platform_) {
     std::copy(x + af, x + af + pf, xp_.begin());
     std::copy(x + slow0 + arm_slow_, x + slow0 + arm_slow_ + platform_slow_, xp_.begin() + pf);
-    platform_->Compute(p.m.platform, xp_.data(), platform_out, xdot ? xp_dot_.data() : nullptr);
+    platform_->Compute(p.m.platform, xp_.data(), platform_out, xdot ? xp_dot_.data() : nullptr,
+                       p.platform_offset.isZero(0.0) ? nullptr : &p.platform_offset);
     voltages->segment<2>(n_arm_) = platform_out->voltage;
     if (xdot) {
       std::copy(xp_dot_.begin(), xp_dot_.begin() + pf, xdot + af);
@@ -205,35 +207,87 @@ bool ClosedLoop::JacobianColumns(const SimTK::State& s, const double* x, int ld,
   // x enters the plant only through the voltages, and a voltage only through
   // dI/dt = (u_sat - r I - N K_e qdot) / L (eq. 4): the plant rows of these
   // columns are zero except the currents', (u_sat(x + dx) - u_sat(x)) / (L dx).
+  // The stiff columns (filters) by differences of the controllers; the
+  // MENN columns by the chain rule (below); of those, the rows of the MENN
+  // states are not formed (zero): the partitioned Newton matrix takes them
+  // as the identity's (cvode::Settings::num_slow).
   const int m = size();
   const int nY = ld - m;
   std::fill(columns, columns + static_cast<long>(ld) * m, 0.0);
   std::vector<double> xp(x, x + m), f0(m), f1(m);
   Eigen::VectorXd u0, u1;
-  ArmOutput a;
-  PlatformOutput p;
+  ArmOutput a0, a;
+  PlatformOutput p0, p;
   const Prepared base = Prepare(s, x);
-  Evaluate(base, x, &u0, f0.data(), &a, &p);
+  Evaluate(base, x, &u0, f0.data(), &a0, &p0);
   const Eigen::VectorXd s0 = plant_.saturateVoltages(u0);
   const double srur = std::sqrt(std::numeric_limits<double>::epsilon());
   const double scale = options_.atol_controller / options_.integrator.rtol;
-  const int filter0 = (n_arm_x_ - arm_slow_) + (n_platform_x_ - platform_slow_);
-  for (int j = 0; j < m; ++j) {
+  const int af = n_arm_x_ - arm_slow_, pf = n_platform_x_ - platform_slow_;
+  const int filter0 = af + pf;
+  const int slow0 = filter0 + n_filter_;  // the stiff rows are [0, slow0) of x
+  // d(stiff rows)/d(what was perturbed by inc), after an evaluation into u1, f1.
+  auto quotient = [&](double inc, int rows, double* col) {
+    const Eigen::VectorXd s1 = plant_.saturateVoltages(u1);
+    for (int k = 0; k < plant_.numMotors(); ++k) {
+      col[current_index_[k]] = (s1[k] - s0[k]) / (inductance_[k] * inc);
+    }
+    for (int i = 0; i < rows; ++i) col[nY + i] = (f1[i] - f0[i]) / inc;
+  };
+  for (int j = 0; j < slow0; ++j) {
     const double inc = srur * std::max(std::abs(x[j]), scale);
     xp[j] = x[j] + inc;
     // Only the acceleration filters change what is measured.
-    if (j >= filter0 && j < filter0 + n_filter_) {
+    if (j >= filter0) {
       Evaluate(Prepare(s, xp.data()), xp.data(), &u1, f1.data(), &a, &p);
     } else {
       Evaluate(base, xp.data(), &u1, f1.data(), &a, &p);
     }
     xp[j] = x[j];
-    double* col = columns + static_cast<long>(ld) * j;
-    const Eigen::VectorXd s1 = plant_.saturateVoltages(u1);
-    for (int k = 0; k < plant_.numMotors(); ++k) {
-      col[current_index_[k]] = (s1[k] - s0[k]) / (inductance_[k] * inc);
+    quotient(inc, m, columns + static_cast<long>(ld) * j);
+  }
+  // A MENN state enters the stiff rows only through its controller's
+  // command (the arm's tau_d, eq. 29; the platform's tau_v_bar, eq. 49):
+  // their columns are (d rows/d command) (d command/d state), the first
+  // factor by differences in the command (a few evaluations instead of one
+  // per MENN state), the second from the network (CommandJacobian).
+  // Of the factor's rows only the currents' and the stiff ones are not zero.
+  const int nm = plant_.numMotors();
+  std::vector<double> g(ld);
+  auto chain = [&](const Eigen::MatrixXd& D, const Eigen::VectorXd& command, int col0,
+                   const std::function<void(Prepared*, int, double)>& offset) {
+    const int nc = static_cast<int>(command.size());
+    Eigen::MatrixXd G(nm + slow0, nc);  // rows: the currents, then x's stiff rows
+    for (int k = 0; k < nc; ++k) {
+      const double inc = srur * std::max(std::abs(command[k]), 1.0);  // [N m] or [N]
+      Prepared pk = base;
+      offset(&pk, k, inc);
+      Evaluate(pk, x, &u1, f1.data(), &a, &p);
+      quotient(inc, slow0, g.data());
+      for (int i = 0; i < nm; ++i) G(i, k) = g[current_index_[i]];
+      for (int i = 0; i < slow0; ++i) G(nm + i, k) = g[nY + i];
     }
-    for (int i = 0; i < m; ++i) col[nY + i] = (f1[i] - f0[i]) / inc;
+    const Eigen::MatrixXd P = G * D;
+    for (int j = 0; j < D.cols(); ++j) {
+      double* col = columns + static_cast<long>(ld) * (col0 + j);
+      for (int i = 0; i < nm; ++i) col[current_index_[i]] = P(i, j);
+      for (int i = 0; i < slow0; ++i) col[nY + i] = P(nm + i, j);
+    }
+  };
+  if (arm_ && arm_slow_ > 0) {
+    std::copy(x, x + af, xa_.begin());
+    std::copy(x + slow0, x + slow0 + arm_slow_, xa_.begin() + af);
+    Eigen::MatrixXd D;
+    arm_->CommandJacobian(base.arm, xa_.data(), &D);
+    chain(D, a0.tau_d, slow0, [](Prepared* pk, int k, double inc) { pk->arm.tau_known[k] += inc; });
+  }
+  if (platform_ && platform_slow_ > 0) {
+    std::copy(x + af, x + af + pf, xp_.begin());
+    std::copy(x + slow0 + arm_slow_, x + slow0 + arm_slow_ + platform_slow_, xp_.begin() + pf);
+    Eigen::MatrixXd D;
+    platform_->CommandJacobian(base.m.platform, xp_.data(), &D);
+    chain(D, p0.tau_v_bar, slow0 + arm_slow_,
+          [](Prepared* pk, int k, double inc) { pk->platform_offset[k] += inc; });
   }
   return true;
 }
@@ -271,6 +325,13 @@ ClosedLoopSummary ClosedLoop::Run(const SimTK::State& s0, const Eigen::VectorXd&
   // ignorable positions stay ignorable under the closed loop.
   CvodeOptions integrator_options = options_.integrator;
   integrator_options.ignorable_q = plant_.ignorablePositions(s0);
+  // The armature and gyrostat rotor models give the accelerations at
+  // Stage::Dynamics: a right-hand side then skips Simbody's own solve.
+  if (plant_.hasDynamicsAccelerations()) {
+    integrator_options.dynamics_accelerations = [this](const SimTK::State& s) {
+      return plant_.dynamicsAccelerations(s);
+    };
+  }
   CvodeSimbodyIntegrator integ(plant_.system(), integrator_options);
   if (options_.sample_rate <= 0.0) {
     plant_.setVoltageLaw(this);

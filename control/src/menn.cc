@@ -109,6 +109,31 @@ void Menn::Derivatives(const double* state, const MennEvaluation& e, const Eigen
   cd = (e.sigma.tail(nh) - context(state)) / options_.context_time_constant;
 }
 
+void Menn::OutputJacobian(const double* state, const MennEvaluation& e, Eigen::MatrixXd* J) const {
+  const int nh = options_.hidden, no = options_.outputs, nx = numX1();
+  const auto Wh = W(state);
+  const auto Vh = V(state);
+  J->setZero(no, stateSize());
+  // y_o = sum_i W_io sigma_i (eqs. 22, 25).
+  for (int o = 0; o < no; ++o) J->block(o, o * (1 + nh), 1, 1 + nh) = e.sigma.transpose();
+  // sigma_(1+h) = s(z_h), z_h = V_:h^T x_1 (eq. 21): dy/dz_h = W_(1+h),: sigma'_h.
+  const Eigen::MatrixXd dy_dz =
+      (Wh.bottomRows(nh).array().colwise() * e.sigma_dot.array()).matrix().transpose();  // no x nh
+  for (int h = 0; h < nh; ++h) {
+    J->block(0, sizeW() + h * nx, no, nx) = dy_dz.col(h) * e.x1.transpose();
+  }
+  // x_1 = [1; c; s .* u]: dz/dc = V_(1..nh),:^T.
+  J->rightCols(nh) = dy_dz * Vh.middleRows(1, nh).transpose();
+}
+
+void Menn::WeightNormGradient(const double* state, Eigen::VectorXd* g) const {
+  g->setZero(stateSize());
+  const double norm = WeightNorm(state);
+  if (!(norm > 0.0)) return;
+  const int nz = sizeW() + sizeV();
+  g->head(nz) = Eigen::Map<const Eigen::VectorXd>(state, nz) / norm;
+}
+
 double Menn::NormW(const double* state) const { return W(state).norm(); }
 double Menn::NormV(const double* state) const { return V(state).norm(); }
 double Menn::WeightNorm(const double* state) const {

@@ -134,14 +134,34 @@ Eigen::VectorXd PlatformController::initialState(const PlatformMeasurement& m,
   return x;
 }
 
-void PlatformController::Compute(const PlatformMeasurement& m, const double* x, PlatformOutput* out,
-                                 double* xdot) const {
-  Eigen::Vector2d vd_dot;
-  reference_.Evaluate(m.t, &out->v_d, &vd_dot);
-  out->e_v = out->v_d - m.v;  // eq. (46)
+Eigen::VectorXd PlatformController::MennInput(const PlatformMeasurement& m, Eigen::Vector2d* v_d,
+                                              Eigen::Vector2d* vd_dot) const {
+  reference_.Evaluate(m.t, v_d, vd_dot);
   Eigen::VectorXd u(menn_.numInputs());
-  u << m.v, out->v_d, vd_dot, m.qd_arm, m.qdd_arm;
+  u << m.v, *v_d, *vd_dot, m.qd_arm, m.qdd_arm;
+  return u;
+}
+
+void PlatformController::CommandJacobian(const PlatformMeasurement& m, const double* x,
+                                         Eigen::MatrixXd* D) const {
+  Eigen::Vector2d v_d, vd_dot;
+  const Eigen::VectorXd u = MennInput(m, &v_d, &vd_dot);
   const double* xm = x + 2;  // MENN part
+  MennEvaluation ev;
+  menn_.Evaluate(xm, u, &ev);
+  menn_.OutputJacobian(xm, ev, D);
+  // -gamma of eq. (58): k_Z (||Z_hat|| + Z_M) e_v + e_v, as in Compute.
+  Eigen::VectorXd g;
+  menn_.WeightNormGradient(xm, &g);
+  D->noalias() += (options_.kz * (v_d - m.v)) * g.transpose();
+}
+
+void PlatformController::Compute(const PlatformMeasurement& m, const double* x, PlatformOutput* out,
+                                 double* xdot, const Eigen::Vector2d* command_offset) const {
+  Eigen::Vector2d vd_dot;
+  const Eigen::VectorXd u = MennInput(m, &out->v_d, &vd_dot);
+  out->e_v = out->v_d - m.v;  // eq. (46)
+  const double* xm = x + 2;   // MENN part
   MennEvaluation ev;
   menn_.Evaluate(xm, u, &ev);
   out->weight_norm = menn_.WeightNorm(xm);
@@ -152,7 +172,8 @@ void PlatformController::Compute(const PlatformMeasurement& m, const double* x, 
   Eigen::Vector2d f_hat = ev.y;
   if (options_.nominal_feedforward) f_hat += nominal_.Mv_bar * vd_dot + nominal_.friction(m.v);
   out->tau_v_bar = f_hat + K.cwiseProduct(out->e_v) - gamma;  // eqs. (49), (52)
-  const Eigen::Vector2d tau_w = E_inv_ * out->tau_v_bar;      // eq. (44)
+  if (command_offset) out->tau_v_bar += *command_offset;
+  const Eigen::Vector2d tau_w = E_inv_ * out->tau_v_bar;  // eq. (44)
   for (int k = 0; k < 2; ++k) {
     const Motor& mo = nominal_.wheel_motors[k];
     out->i_d[k] = tau_w[k] / (mo.gear_ratio * mo.torque_constant);

@@ -111,6 +111,50 @@ SUNMatrix NewFastRowsMatrix(SUNContext ctx, int n, int nf) {
   return A;
 }
 
+// Two of the serial N_Vector's operations, faster (set on the solver's
+// template vector, whose clones CVODE's own vectors are). CVODE takes a
+// weighted RMS norm of its n-vectors several times per step (the Newton
+// convergence test, the error test, the projection's correction): the
+// serial loop is one chain of dependent additions; four partial sums in a
+// fixed order (the same bits wherever the data lies) run about four times
+// faster and round differently only in the last bits. The linear sum
+// z = a x + b y gives the serial one's bits (element by element, no
+// contraction; its a = +-b cases as it does them, a (x +- y)), in loops
+// the compiler vectorises.
+realtype WrmsNorm(N_Vector x, N_Vector w) {
+  const sunindextype n = NV_LENGTH_S(x);
+  const realtype* xd = NV_DATA_S(x);
+  const realtype* wd = NV_DATA_S(w);
+  realtype s[4] = {0.0, 0.0, 0.0, 0.0};
+  sunindextype i = 0;
+  for (; i + 4 <= n; i += 4) {
+    for (int k = 0; k < 4; ++k) {
+      const realtype p = xd[i + k] * wd[i + k];
+      s[k] += p * p;
+    }
+  }
+  for (; i < n; ++i) {
+    const realtype p = xd[i] * wd[i];
+    s[0] += p * p;
+  }
+  return std::sqrt(((s[0] + s[1]) + (s[2] + s[3])) / static_cast<realtype>(n));
+}
+
+void LinearSum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
+  const sunindextype n = NV_LENGTH_S(x);
+  const realtype* xd = NV_DATA_S(x);
+  const realtype* yd = NV_DATA_S(y);
+  realtype* zd = NV_DATA_S(z);
+  const bool unit = a == 1.0 || b == 1.0 || a == -1.0 || b == -1.0;
+  if (!unit && a == b) {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = a * (xd[i] + yd[i]);
+  } else if (!unit && a == -b) {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = a * (xd[i] - yd[i]);
+  } else {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
+  }
+}
+
 struct PartitionedContent {
   int n = 0, nf = 0;
   Eigen::MatrixXd A_fs;
@@ -267,6 +311,8 @@ Solver::Solver(Problem problem, const Settings& settings, double t0, const std::
   m.y = N_VNew_Serial(n, m.ctx);
   m.atol = N_VNew_Serial(n, m.ctx);
   if (!m.y || !m.atol) throw std::runtime_error("N_VNew_Serial failed");
+  m.y->ops->nvwrmsnorm = WrmsNorm;
+  m.y->ops->nvlinearsum = LinearSum;
   for (int i = 0; i < n; ++i) {
     N_VGetArrayPointer(m.y)[i] = y0[i];
     N_VGetArrayPointer(m.atol)[i] = settings.atol[i];

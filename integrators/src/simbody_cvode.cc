@@ -40,10 +40,24 @@ void CvodeSimbodyIntegrator::Load(double t, const double* y) {
 int CvodeSimbodyIntegrator::Rhs(double t, const double* y, double* ydot) {
   try {
     Load(t, y);
-    system_.realize(work_, SimTK::Stage::Acceleration);
-    const SimTK::Vector& Yd = work_.getYDot();
-    const int nY = Yd.size();
-    for (int i = 0; i < nY; ++i) ydot[i] = Yd[i];
+    const SimTK::Vector* udot = nullptr;
+    if (options_.dynamics_accelerations) {
+      system_.realize(work_, SimTK::Stage::Dynamics);
+      udot = options_.dynamics_accelerations(work_);
+    }
+    const int nY = work_.getNY();
+    if (udot) {
+      const int nq = work_.getNQ(), nu = work_.getNU();
+      const SimTK::Vector& qd = work_.getQDot();
+      const SimTK::Vector& zd = work_.getZDot();
+      for (int i = 0; i < nq; ++i) ydot[i] = qd[i];
+      for (int i = 0; i < nu; ++i) ydot[nq + i] = (*udot)[i];
+      for (int i = 0; i < nY - nq - nu; ++i) ydot[nq + nu + i] = zd[i];
+    } else {
+      system_.realize(work_, SimTK::Stage::Acceleration);
+      const SimTK::Vector& Yd = work_.getYDot();
+      for (int i = 0; i < nY; ++i) ydot[i] = Yd[i];
+    }
     if (augmentation_) augmentation_->Derivatives(work_, ydot + nY);
     const int n = nY + static_cast<int>(x_.size());
     InjectFaults(t, n, ydot);

@@ -63,6 +63,25 @@ void BM_PlantRhs(benchmark::State& st) {
 // {fixed base, rotor model (0 bodies, 1 armature, 2 gyrostat)}
 BENCHMARK(BM_PlantRhs)->ArgsProduct({{0, 1}, {0, 1, 2}});
 
+// The right-hand side as CVODE's driver takes it under the controllers with
+// the armature and gyrostat rotor models (CvodeOptions::
+// dynamics_accelerations): realized to Stage::Dynamics only, udot from
+// Plant::dynamicsAccelerations, qdot and the current derivatives as above.
+void BM_PlantRhsAtDynamics(benchmark::State& st) {
+  Plant plant(RobotWith(st.range(0)));
+  SimTK::State s = MovingState(plant);
+  double t = 0.0;
+  for (auto _ : st) {
+    s.setTime(t += 1e-6);
+    plant.system().realize(s, SimTK::Stage::Dynamics);
+    benchmark::DoNotOptimize((*plant.dynamicsAccelerations(s))[0]);
+    benchmark::DoNotOptimize(s.getZDot()[0]);
+  }
+  st.SetLabel(std::string("full robot, ") + RotorModelName(plant.robot().rotor_model));
+}
+// {rotor model (1 armature, 2 gyrostat)}
+BENCHMARK(BM_PlantRhsAtDynamics)->Arg(1)->Arg(2);
+
 // The same right-hand side after a change of one kind of state only, as a
 // Jacobian column by differences makes it: q (every stage from Position
 // again), u (from Velocity), z, the currents (from Dynamics).

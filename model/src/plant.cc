@@ -528,6 +528,12 @@ std::vector<int> Plant::currentIndices(const SimTK::State& s) const {
   return idx;
 }
 
+const SimTK::Vector* Plant::dynamicsAccelerations(const SimTK::State& s) const {
+  return impl_->armature ? impl_->armature->dynamicsAccelerations(s) : nullptr;
+}
+
+bool Plant::hasDynamicsAccelerations() const { return impl_->armature != nullptr; }
+
 std::vector<int> Plant::ignorablePositions(const SimTK::State& s) const {
   std::vector<int> q;
   if (!fixedBase()) {
@@ -733,6 +739,8 @@ Eigen::VectorXd Plant::actuatorForces(const SimTK::State& s) const {
 }
 
 Eigen::VectorXd Plant::forwardDynamics(const SimTK::State& s) const {
+  system().realize(s, SimTK::Stage::Dynamics);
+  if (const SimTK::Vector* udot = dynamicsAccelerations(s)) return nuDotFromUDot(s, *udot);
   system().realize(s, SimTK::Stage::Acceleration);
   return nuDotFromUDot(s, s.getUDot());
 }
@@ -775,6 +783,11 @@ Eigen::Vector2d Plant::comPointVelocity(const SimTK::State& s) const {
 }
 
 ZmpReport Plant::zmp(const SimTK::State& s) const {
+  // The armature's and the gyrostat's element has the accelerations at
+  // Stage::Dynamics already (dynamicsAccelerations): no second solve (as
+  // forwardDynamics).
+  system().realize(s, SimTK::Stage::Dynamics);
+  if (const SimTK::Vector* udot = dynamicsAccelerations(s)) return zmpFromUDot(s, *udot);
   system().realize(s, SimTK::Stage::Acceleration);
   return zmpFromUDot(s, s.getUDot());
 }

@@ -326,6 +326,7 @@ struct ArmatureImpl::PositionCache {
   Eigen::PartialPivLU<Eigen::MatrixXd> S;  // G (M + M_r)^-1 G^T
   int constraint_rows = 0;                 // rows of Simbody's G (the rest are locks)
   std::vector<int> u;                      // each term's joint mobility
+  std::vector<int> locked;                 // the locked mobilizers' u
   std::vector<Eigen::VectorXd> c;          // gyrostat: each term's J_P^T a (else empty)
   std::vector<SimTK::Vec3> a_G;            // gyrostat: each term's axis in the ground frame
 };
@@ -349,6 +350,16 @@ ArmatureImpl::ArmatureImpl(const SimTK::SimbodyMatterSubsystem& matter,
 void ArmatureImpl::realizeTopology(SimTK::State& s) const {
   cache_ = s.allocateLazyCacheEntry(forces_.getMySubsystemIndex(), SimTK::Stage::Position,
                                     new SimTK::Value<PositionCache>());
+  udot_cache_ = s.allocateLazyCacheEntry(forces_.getMySubsystemIndex(), SimTK::Stage::Dynamics,
+                                         new SimTK::Value<SimTK::Vector>());
+}
+
+const SimTK::Vector* ArmatureImpl::dynamicsAccelerations(const SimTK::State& s) const {
+  const SimTK::SubsystemIndex sub = forces_.getMySubsystemIndex();
+  if (s.getSystemStage() < SimTK::Stage::Dynamics || !s.isCacheValueRealized(sub, udot_cache_)) {
+    return nullptr;
+  }
+  return &SimTK::Value<SimTK::Vector>::downcast(s.getCacheEntry(sub, udot_cache_)).get();
 }
 
 const ArmatureImpl::PositionCache& ArmatureImpl::positionCache(const SimTK::State& s) const {
@@ -390,7 +401,8 @@ const ArmatureImpl::PositionCache& ArmatureImpl::positionCache(const SimTK::Stat
   // where calcG() takes one per mobility.
   SimTK::Matrix Gt;
   matter_.calcGTranspose(s, Gt);
-  std::vector<int> locked;
+  std::vector<int>& locked = c.locked;
+  locked.clear();
   for (SimTK::MobilizedBodyIndex b(1); b < matter_.getNumBodies(); ++b) {
     const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(b);
     if (!mb.isLocked(s)) continue;
@@ -493,6 +505,9 @@ SimTK::Vector ArmatureImpl::accelerations(const SimTK::State& s) const {
     for (int i = 0; i < c.constraint_rows; ++i) r[i] += bias[i];
     udot.noalias() -= c.MinvGt * c.S.solve(r);
   }
+  // A locked u's acceleration is zero, not the solve's rounding of it (as
+  // Simbody's own solve, which prescribes it).
+  for (int i : c.locked) udot[i] = 0.0;
   SimTK::Vector out(nu);
   for (int i = 0; i < nu; ++i) out[i] = udot[i];
   return out;
@@ -501,7 +516,11 @@ SimTK::Vector ArmatureImpl::accelerations(const SimTK::State& s) const {
 void ArmatureImpl::calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces,
                              SimTK::Vector_<SimTK::Vec3>& /*particle_forces*/,
                              SimTK::Vector& mobility_forces) const {
-  const SimTK::Vector udot = accelerations(s);
+  const SimTK::SubsystemIndex sub = forces_.getMySubsystemIndex();
+  SimTK::Vector& udot =
+      SimTK::Value<SimTK::Vector>::updDowncast(s.updCacheEntry(sub, udot_cache_)).upd();
+  udot = accelerations(s);
+  s.markCacheValueRealized(sub, udot_cache_);
   // mobility_forces is indexed by u (MobilizedBody::applyOneMobilityForce
   // adds at the mobilizer's first u; each term's joint has one).
   addInertiaForces(positionCache(s), udot, &mobility_forces);

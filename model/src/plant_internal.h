@@ -220,6 +220,10 @@ class ArmatureImpl : public SimTK::Force::Custom::Implementation {
   /// The accelerations udot of the rotor dynamics at the state (Stage::
   /// Velocity realized).
   SimTK::Vector accelerations(const SimTK::State& s) const;
+  /// The accelerations calcForce solved for at the state's last Stage::
+  /// Dynamics realization (the same as Simbody's at Stage::Acceleration, up
+  /// to rounding), or null if the state is not realized that far since.
+  const SimTK::Vector* dynamicsAccelerations(const SimTK::State& s) const;
   /// Adds M_r to Simbody's mass matrix M (nu x nu; Stage::Position).
   void addMassMatrix(const SimTK::State& s, Eigen::MatrixXd* M) const;
   /// Adds M_r udot - f_r to an inverse-dynamics residual (nu; Stage::Velocity).
@@ -253,6 +257,7 @@ class ArmatureImpl : public SimTK::Force::Custom::Implementation {
   std::vector<Term> terms_;
   bool gyrostat_ = false;
   mutable SimTK::CacheEntryIndex cache_;
+  mutable SimTK::CacheEntryIndex udot_cache_;  // calcForce's udot (Stage::Dynamics)
 };
 
 struct Plant::Impl {

@@ -38,10 +38,12 @@ struct ClosedLoopScenario {
   /// the run with status integrator_failed (a bound on a run's cost).
   long max_steps = 500000;
   /// Steps one Jacobian of the Newton matrix serves at most, > 0 (CVODE's
-  /// 51; `docs/navigation.md#speed` measures larger ones).
-  long max_jacobian_age = 51;
-  /// Newton iterations per step before CVODE calls it a failure, > 0 (3).
-  int max_newton_iterations = 3;
+  /// is 51; with 5 Newton iterations 200 ran seeds 1-6 of the default
+  /// scenario 8 % faster, all arriving: `docs/navigation.md#speed`).
+  long max_jacobian_age = 200;
+  /// Newton iterations per step before CVODE calls it a failure, > 0
+  /// (CVODE's is 3).
+  int max_newton_iterations = 5;
   /// The Newton matrix (CvodeOptions::Jacobian): "structured" (the u and z
   /// columns at Stage::Dynamics with G M^-1 G^T factored once, the
   /// ignorable positions' columns zero) or "differences" (every column by

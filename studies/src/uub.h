@@ -58,7 +58,7 @@ struct UubConfig {
   /// BDF order limit of the whole robot's runs (2: A-stable; the whole robot
   /// has lightly damped modes that orders 3-5 resolve with tiny steps).
   int whole_robot_max_order = 2;
-  long max_jacobian_age = 51;     ///< CVODE's msbj (as navigate's closed_loop.max_jacobian_age)
+  long max_jacobian_age = 51;     ///< CVODE's msbj (navigate's closed_loop.max_jacobian_age)
   int max_newton_iterations = 3;  ///< CVODE's maxcor (closed_loop.max_newton_iterations)
   // subsystems: "arm_fixed_base", "arm_on_platform", "platform" (the last two
   // come from the same runs of the whole robot)

@@ -491,12 +491,12 @@ struct PlannerRig {
   std::unique_ptr<ArmController> arm;
   std::unique_ptr<PlatformController> platform;
   SimTK::State s;
-  explicit PlannerRig() {
+  explicit PlannerRig(ArmLaw law = ArmLaw::kComputedTorque) {
     const Eigen::VectorXd posture = (Eigen::VectorXd(5) << 0.0, 0.3, 1.2, 0.5, 0.0).finished();
     ArmReference hold;
     hold.start = hold.goal = posture;
     ArmControllerOptions ao;
-    ao.law = ArmLaw::kComputedTorque;
+    ao.law = law;
     arm = std::make_unique<ArmController>(MakeNominalArmModel(DefaultRobot(), 0.0), ao, hold, true);
     s = plant.defaultState();
     Eigen::VectorXd q0 = Eigen::VectorXd::Zero(plant.numCoordinates());
@@ -577,6 +577,31 @@ TEST(ClosedLoop, StopAtRecordsNeverIntegratesPastTheRecordInstant) {
   }
 }
 
+// The rig under the loop for 0.3 s from its resting start: the plant's
+// state, the controllers' x and y = [Y; x] there (filters and weights
+// moving).
+struct ControlledState {
+  bool ok = false;
+  std::string message;
+  SimTK::State s;
+  std::vector<double> x, y;
+};
+ControlledState RunUnderControl(PlannerRig& rig, ClosedLoop& loop) {
+  ControlledState c;
+  SimTK::State s = rig.s;
+  const ClosedLoopSummary sum =
+      loop.Run(s, loop.restingStart(s, 1), 0.3, [&](const ClosedLoopSample& smp) {
+        c.s = *smp.state;
+        c.x.assign(smp.x, smp.x + loop.size());
+        return true;
+      });
+  c.ok = sum.ok;
+  c.message = sum.message;
+  c.y.assign(&c.s.getY()[0], &c.s.getY()[0] + c.s.getNY());
+  c.y.insert(c.y.end(), c.x.begin(), c.x.end());
+  return c;
+}
+
 // Under the controllers (the arm's computed torque with its current
 // loops, the platform's velocity loop), the structured Newton matrix is
 // the difference-quotient one to rounding: the voltage laws read the
@@ -587,19 +612,13 @@ TEST(ClosedLoop, StructuredJacobianMatchesDifferenceQuotientsUnderControl) {
   PlannerRig rig;
   ClosedLoopOptions o = LoopOptions();
   ClosedLoop loop(rig.plant, rig.arm.get(), rig.platform.get(), o);
-  SimTK::State s = rig.s;
-  std::vector<double> x;
-  const ClosedLoopSummary sum =
-      loop.Run(s, loop.restingStart(s, 1), 0.3, [&](const ClosedLoopSample& smp) {
-        s = *smp.state;
-        x.assign(smp.x, smp.x + loop.size());
-        return true;
-      });
-  ASSERT_TRUE(sum.ok) << sum.message;
+  const ControlledState c = RunUnderControl(rig, loop);
+  ASSERT_TRUE(c.ok) << c.message;
+  const SimTK::State& s = c.s;
+  const std::vector<double>& x = c.x;
+  const std::vector<double>& y = c.y;
+  const int nY = s.getNY();
   rig.plant.setVoltageLaw(&loop);
-  std::vector<double> y(&s.getY()[0], &s.getY()[0] + s.getNY());
-  const int nY = static_cast<int>(y.size());
-  y.insert(y.end(), x.begin(), x.end());
   std::vector<double> atol(s.getNQ(), o.integrator.atol_q);
   atol.insert(atol.end(), s.getNU(), o.integrator.atol_u);
   atol.insert(atol.end(), s.getNZ(), o.integrator.atol_z);
@@ -633,6 +652,76 @@ TEST(ClosedLoop, StructuredJacobianMatchesDifferenceQuotientsUnderControl) {
   const int z0 = s.getNQ() + s.getNU();
   const Motor& m = rig.plant.motors()[0];
   EXPECT_LT(fast[z0 + static_cast<long>(n) * z0], -2.0 * m.resistance / m.inductance);
+}
+
+// The loop without its own Jacobian columns: the integrator then takes
+// every column of x by differences of the whole right-hand side.
+class WithoutColumns : public StateAugmentation {
+ public:
+  explicit WithoutColumns(ClosedLoop& loop) : loop_(loop) {}
+  int size() const override { return loop_.size(); }
+  int numSlow() const override { return loop_.numSlow(); }
+  double absoluteTolerance(int i) const override { return loop_.absoluteTolerance(i); }
+  void Load(double t, const double* x) override { loop_.Load(t, x); }
+  void Derivatives(const SimTK::State& s, double* xdot) override { loop_.Derivatives(s, xdot); }
+
+ private:
+  ClosedLoop& loop_;
+};
+
+// The MENN states' columns come by the chain rule through the controllers'
+// commands (ClosedLoop::JacobianColumns, ArmController::CommandJacobian,
+// PlatformController::CommandJacobian, Menn::OutputJacobian): in the rows
+// the Newton matrix uses (the plant's and the controllers' stiff states)
+// they are the whole right-hand side's difference quotients, under both
+// MENN controllers (arm and platform) with adapted weights; the MENN
+// states' own rows are not formed.
+TEST(ClosedLoop, MennColumnsByTheChainRuleMatchDifferenceQuotients) {
+  PlannerRig rig(ArmLaw::kMenn);
+  const ClosedLoopOptions o = LoopOptions();
+  ClosedLoop loop(rig.plant, rig.arm.get(), rig.platform.get(), o);
+  const ControlledState c = RunUnderControl(rig, loop);
+  ASSERT_TRUE(c.ok) << c.message;
+  const SimTK::State& s = c.s;
+  const std::vector<double>& x = c.x;
+  const std::vector<double>& y = c.y;
+  const int nY = s.getNY();
+  rig.plant.setVoltageLaw(&loop);
+  const int n = static_cast<int>(y.size());
+  auto jacobian = [&](StateAugmentation* aug) {
+    CvodeSimbodyIntegrator cv(rig.plant.system(), o.integrator);
+    loop.Load(s.getTime(), x.data());
+    cv.setAugmentation(aug, x);
+    cv.initialize(s);
+    return cv.jacobianAt(s.getTime(), y);
+  };
+  WithoutColumns whole(loop);
+  const std::vector<double> chain = jacobian(&loop);
+  const std::vector<double> full = jacobian(&whole);
+  rig.plant.setVoltageLaw(nullptr);
+  const int stiff = nY + loop.size() - loop.numSlow();  // the rows the Newton matrix uses
+  double largest = 0.0;
+  for (int j = stiff; j < n; ++j) {
+    const Eigen::Map<const Eigen::VectorXd> a(chain.data() + static_cast<long>(n) * j, n);
+    const Eigen::Map<const Eigen::VectorXd> b(full.data() + static_cast<long>(n) * j, n);
+    EXPECT_EQ(a.tail(n - stiff).cwiseAbs().maxCoeff(), 0.0) << "column " << j;
+    // Both are forward differences, the chain rule's in the commands, the
+    // whole right-hand side's in the states, with increments of sqrt(eps)
+    // of their variables. On the large columns they agree to the
+    // curvature over the increments (eq. 41's robust gain; measured up to
+    // 3.2e-6 relative); on the small ones to the whole right-hand side's
+    // rounding: a current's derivative is a difference of terms of about
+    // 1e4 A/s, eps 1e4 / 1.5e-7 per entry, measured up to 2.7e-3 per
+    // column (the chain rule's columns are the same with 100 times larger
+    // increments of the states, the whole right-hand side's are not).
+    const double norm = b.head(stiff).norm();
+    const double d = (a.head(stiff) - b.head(stiff)).norm();
+    EXPECT_LE(d, 1e-5 * norm + 1e-2) << "column " << j << " of norm " << norm;
+    largest = std::max(largest, norm);
+  }
+  // Not vacuous: a MENN weight moves the currents' derivatives (eq. 4)
+  // through the voltages by far more than the bounds.
+  EXPECT_GT(largest, 1e4);
 }
 
 TEST(ClosedLoop, ANonFiniteSignalStopsTheRunWithAStatus) {

@@ -236,6 +236,51 @@ TEST(RotorModel, GyrostatHasTheRotorBodiesDynamics) {
 // With the arm locked (Plant::lockArm) the gyrostat's rotors stop with
 // their joints, as the geared rotor bodies do: the platform accelerates as
 // in the rotor-body plant (measured: 3.5e-15 relative).
+// With the armature and gyrostat models the plant gives its accelerations
+// at Stage::Dynamics (Plant::dynamicsAccelerations, what a right-hand side
+// then takes instead of Simbody's Stage::Acceleration): they are Simbody's
+// to rounding (one dense solve of the 10 mobilities with 3 constraint rows
+// against Simbody's own with the element's forces; measured 7.7e-15 and
+// 1.4e-14 of the largest entry, 1e-12 allows for the reduced mass matrix's
+// condition number of 5.5e3 times eps), a change of the
+// state withdraws them until the next realization, and the rotor bodies
+// have none.
+TEST(RotorModel, DynamicsAccelerationsAreSimbodys) {
+  for (const RobotDescription& robot : {ArmatureRobot(), GyrostatRobot()}) {
+    const Plant plant(robot);
+    ASSERT_TRUE(plant.hasDynamicsAccelerations());
+    SimTK::State s = PoweredState(plant);
+    plant.system().realize(s, SimTK::Stage::Velocity);
+    EXPECT_EQ(plant.dynamicsAccelerations(s), nullptr);  // not realized to Dynamics yet
+    plant.system().realize(s, SimTK::Stage::Dynamics);
+    const SimTK::Vector* fast = plant.dynamicsAccelerations(s);
+    ASSERT_NE(fast, nullptr);
+    const SimTK::Vector udot_fast = *fast;
+    plant.system().realize(s, SimTK::Stage::Acceleration);
+    const SimTK::Vector& udot = s.getUDot();
+    ASSERT_EQ(udot_fast.size(), udot.size());
+    double scale = 0.0, diff = 0.0;
+    for (int i = 0; i < udot.size(); ++i) {
+      scale = std::max(scale, std::abs(udot[i]));
+      diff = std::max(diff, std::abs(udot_fast[i] - udot[i]));
+    }
+    EXPECT_LE(diff, 1e-12 * scale);
+    EXPECT_GT(scale, 1.0);  // not vacuous: the powered robot accelerates
+    // A new current, speed or position: nothing until realized again.
+    s.updZ()[0] += 0.1;
+    EXPECT_EQ(plant.dynamicsAccelerations(s), nullptr);
+    plant.system().realize(s, SimTK::Stage::Dynamics);
+    ASSERT_NE(plant.dynamicsAccelerations(s), nullptr);
+    s.updU()[0] += 0.1;
+    EXPECT_EQ(plant.dynamicsAccelerations(s), nullptr);
+  }
+  const Plant bodies(BodiesRobot());
+  EXPECT_FALSE(bodies.hasDynamicsAccelerations());
+  SimTK::State s = PoweredState(bodies);
+  bodies.system().realize(s, SimTK::Stage::Acceleration);
+  EXPECT_EQ(bodies.dynamicsAccelerations(s), nullptr);
+}
+
 TEST(RotorModel, GyrostatLockedArmMatchesRotorBodies) {
   constexpr double kRounding = 1e-10;  // as above
   const Plant bodies(BodiesRobot());

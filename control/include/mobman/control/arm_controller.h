@@ -163,6 +163,13 @@ class ArmController {
   void Prepare(const ArmMeasurement& m, ArmPrepared* p) const;
   void Compute(const ArmMeasurement& m, const ArmPrepared& p, const double* x, ArmOutput* out,
                double* xdot) const;
+  /// d tau_d/d(the MENN part of x) (n x numSlow()) at (p, x): the state
+  /// enters tau_d of eq. (29) only through the network's output (eqs. 22,
+  /// 25) and the norm ||Z_hat|| of eq. (38)'s robust term, so that a
+  /// Jacobian of what tau_d drives (the current loops, the I_ad filter)
+  /// follows by the chain rule (ClosedLoop::JacobianColumns). Empty for the
+  /// baselines.
+  void CommandJacobian(const ArmPrepared& p, const double* x, Eigen::MatrixXd* D) const;
   /// The inner current loop alone (eqs. 18, 41): voltages for desired
   /// currents and their rate, at the measured currents and joint speeds.
   Eigen::VectorXd CurrentLoop(const Eigen::VectorXd& i_ad, const Eigen::VectorXd& i_ad_rate,

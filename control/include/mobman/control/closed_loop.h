@@ -135,6 +135,8 @@ class ClosedLoop : public VoltageLaw, public StateAugmentation {
   struct Prepared {
     Measured m;
     ArmPrepared arm;
+    // Added to the platform's tau_v_bar (the Jacobian's chain rule).
+    Eigen::Vector2d platform_offset = Eigen::Vector2d::Zero();
   };
   Prepared Prepare(const SimTK::State& s, const double* x) const;
   // Voltages (commanded, before saturation) and, if xdot, dx/dt.

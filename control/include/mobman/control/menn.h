@@ -79,6 +79,14 @@ class Menn {
   /// (size outputs) and the context dynamics.
   void Derivatives(const double* state, const MennEvaluation& e, const Eigen::VectorXd& a,
                    double* state_dot) const;
+  /// dy/dstate (outputs x stateSize()) at the evaluation e of the state:
+  /// eqs. (21), (22), (25) differentiated, dy/dW_io = sigma_i e_o,
+  /// dy/dV_kh = W_(1+h),: sigma'_h x_1,k, dy/dc_i = sum_h W_(1+h),: sigma'_h
+  /// V_(1+i),h (the context units enter x_1).
+  void OutputJacobian(const double* state, const MennEvaluation& e, Eigen::MatrixXd* J) const;
+  /// d||Z||_F/dstate (stateSize()): [W; V] / ||Z||_F, zero in the context
+  /// units; zero at Z = 0, where the norm has no gradient.
+  void WeightNormGradient(const double* state, Eigen::VectorXd* g) const;
   /// ||Z||_F with Z = diag{W, V} (eq. 24): sqrt(||W||_F^2 + ||V||_F^2).
   double WeightNorm(const double* state) const;
   double NormW(const double* state) const;

@@ -118,8 +118,15 @@ class PlatformController {
   int stateSize() const { return menn_.stateSize() + 2; }
   int numSlow() const { return menn_.stateSize(); }
   Eigen::VectorXd initialState(const PlatformMeasurement& m, std::uint64_t seed) const;
-  void Compute(const PlatformMeasurement& m, const double* x, PlatformOutput* out,
-               double* xdot) const;
+  /// Evaluates the law at (m, x); writes dx/dt when xdot is not null. With
+  /// command_offset, tau_v_bar of eq. (49) is offset by it (for the
+  /// Jacobian's chain rule: CommandJacobian).
+  void Compute(const PlatformMeasurement& m, const double* x, PlatformOutput* out, double* xdot,
+               const Eigen::Vector2d* command_offset = nullptr) const;
+  /// d tau_v_bar/d(the MENN part of x) (2 x numSlow()) at (m, x): the state
+  /// enters eq. (49) only through the network's output and the norm
+  /// ||Z_hat|| of eq. (58)'s gamma (ClosedLoop::JacobianColumns).
+  void CommandJacobian(const PlatformMeasurement& m, const double* x, Eigen::MatrixXd* D) const;
   /// The wheels' current loops alone (eqs. 18, 41).
   Eigen::VectorXd CurrentLoop(const Eigen::VectorXd& i_d, const Eigen::VectorXd& i_d_rate,
                               const Eigen::VectorXd& current,
@@ -129,6 +136,9 @@ class PlatformController {
   }
 
  private:
+  // The reference at m.t and the MENN's measured inputs u (x_1 = [1; c; s .* u]).
+  Eigen::VectorXd MennInput(const PlatformMeasurement& m, Eigen::Vector2d* v_d,
+                            Eigen::Vector2d* vd_dot) const;
   NominalPlatformModel nominal_;
   PlatformControllerOptions options_;
   VelocityReference reference_;

@@ -47,6 +47,12 @@ struct CvodeOptions {
   /// (e.g. Plant::ignorablePositions): their Jacobian columns are zero and
   /// not evaluated (kStructured). Each in [0, nq), no repeats.
   std::vector<int> ignorable_q;
+  /// Optional: the system's udot at Stage::Dynamics (e.g.
+  /// Plant::dynamicsAccelerations), or null where it cannot give them. With
+  /// it a right-hand side realizes the state to Stage::Dynamics only (qdot
+  /// is known at Velocity, zdot at Dynamics) and takes udot from here; where
+  /// it returns null, to Stage::Acceleration as without it.
+  std::function<const SimTK::Vector*(const SimTK::State&)> dynamics_accelerations;
   /// Factors of the absolute tolerances per entry of Y = [q, u, z] (empty:
   /// all 1; else one per entry, each > 0), e.g. Plant::toleranceScales.
   std::vector<double> atol_scale;

@@ -210,7 +210,8 @@ class Plant {
   /// coordinates, at the state's currents and speeds.
   Eigen::VectorXd actuatorForces(const SimTK::State& s) const;
   /// Forward dynamics of the whole plant (motors, friction, stops, gravity,
-  /// external forces of the state): nudot.
+  /// external forces of the state): nudot (from dynamicsAccelerations where
+  /// the rotor model has them).
   Eigen::VectorXd forwardDynamics(const SimTK::State& s) const;
   /// Inverse dynamics: tau_nu = M nudot + h, the total generalized force
   /// that produces nudot at (q, nu).
@@ -243,6 +244,16 @@ class Plant {
   /// robot is carried across the floor). A voltage law that reads the
   /// platform's position makes x and y matter again: its owner decides.
   std::vector<int> ignorablePositions(const SimTK::State& s) const;
+  /// The system's accelerations udot (Simbody's u) at Stage::Dynamics, for
+  /// an integrator that then needs no Stage::Acceleration
+  /// (CvodeOptions::dynamics_accelerations): with the armature and gyrostat
+  /// rotor models their element solves the constrained dynamics for udot
+  /// while the forces are computed, and Simbody's Stage::Acceleration
+  /// solves them again. Null with the rotor bodies (or without rotor
+  /// inertia), or when s is not realized to Dynamics since its last change.
+  const SimTK::Vector* dynamicsAccelerations(const SimTK::State& s) const;
+  /// Whether dynamicsAccelerations can give them (the rotor model's).
+  bool hasDynamicsAccelerations() const;
   /// S(q): full generalized speeds u = S nu (rows: Simbody u, cols: nu).
   Eigen::MatrixXd speedMap(const SimTK::State& s) const;
 
