@@ -455,6 +455,44 @@ TEST_P(CvodeRotorModel, StructuredJacobianMatchesDifferenceQuotientsWithoutRotor
   EXPECT_FALSE(testing::JacobiansAgreeToRounding(full, bad, robot.y(), robot.f(), robot.atol(),
                                                  robot.options.rtol));
 }
+// CVODE on the right-hand side at Stage::Dynamics (CvodeOptions::
+// dynamics_accelerations, Plant::dynamicsAccelerations) follows CVODE on
+// Simbody's Stage::Acceleration: 0.3 s of the driving, powered robot at
+// rtol 1e-9. The two right-hand sides differ by rounding (1.4e-14 of the
+// accelerations, RotorModel.DynamicsAccelerationsAreSimbodys), and the runs
+// by that rounding carried along: measured 8.2e-13 rad (armature) and
+// 2.8e-14 rad (gyrostat); 1e-9 rad leaves room for other compilers. A wrong
+// mapping of [qdot, udot, zdot] would move the robot elsewhere by far more
+// (its configuration moves by 0.65 here).
+TEST_P(CvodeRotorModel, RightHandSideAtStageDynamicsFollowsStageAcceleration) {
+  RobotDescription description = testing::DefaultRobot();
+  description.rotor_model = GetParam();
+  const DrivingRobot robot(description);
+  long calls = 0;
+  auto run = [&](bool at_dynamics) {
+    CvodeOptions o;
+    o.rtol = 1e-9;
+    o.atol_q = 1e-11;
+    o.atol_u = 1e-9;
+    o.atol_z = 1e-9;
+    if (at_dynamics) {
+      o.dynamics_accelerations = [&](const SimTK::State& s) {
+        ++calls;
+        return robot.plant.dynamicsAccelerations(s);
+      };
+    }
+    CvodeSimbodyIntegrator cv(robot.plant.system(), o);
+    cv.initialize(robot.s);
+    const cvode::Status st = cv.stepTo(robot.s.getTime() + 0.3);
+    EXPECT_TRUE(st.ok) << st.message;
+    return robot.plant.configuration(cv.state());
+  };
+  const Eigen::VectorXd full = run(false);
+  const Eigen::VectorXd fast = run(true);
+  EXPECT_GT(calls, 100);  // the option was used
+  EXPECT_TRUE(testing::CompareMatrices(fast, full, 1e-9));
+  EXPECT_GT((full - robot.plant.configuration(robot.s)).norm(), 1e-2);  // the robot moved
+}
 INSTANTIATE_TEST_SUITE_P(Cvode, CvodeRotorModel,
                          ::testing::Values(RotorModel::kArmature, RotorModel::kGyrostat),
                          [](const ::testing::TestParamInfo<RotorModel>& i) {
