@@ -12,6 +12,8 @@ add_library(mobman_cvode SHARED src/cvode_core.cc)
 target_include_directories(mobman_cvode PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(mobman_cvode PUBLIC cxx_std_17)
+# The error taxonomy's header (header only, model/include/mobman/model/errors.h).
+target_include_directories(mobman_cvode PRIVATE ${PROJECT_SOURCE_DIR}/model/include)
 set_target_properties(mobman_cvode PROPERTIES CXX_VISIBILITY_PRESET hidden
                       VISIBILITY_INLINES_HIDDEN ON POSITION_INDEPENDENT_CODE ON
                       EXPORT_NAME cvode)

@@ -5,8 +5,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "mobman/model/errors.h"
+#include "mobman/model/format.h"
 #include "mobman/model/input_limits.h"
-#include "mobman/model/robot_description.h"
 
 namespace mobman {
 

@@ -7,8 +7,9 @@
 #include <map>
 #include <sstream>
 
+#include "mobman/model/errors.h"
+#include "mobman/model/format.h"
 #include "mobman/model/input_limits.h"
-#include "mobman/model/robot_description.h"
 
 namespace mobman {
 

@@ -4,7 +4,8 @@
 #include <Eigen/SVD>
 #include <cmath>
 
-#include "mobman/model/robot_description.h"
+#include "mobman/model/errors.h"
+#include "mobman/model/format.h"
 
 namespace mobman {
 

@@ -16,10 +16,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mobman/model/errors.h"
+
 namespace mobman::cvode {
 
 void Settings::Validate(int n) const {
-  auto fail = [](const std::string& m) { throw std::invalid_argument("Invalid option: " + m); };
+  auto fail = [](const std::string& m) { throw InputError("Invalid option: " + m); };
   auto num = [](double v) {
     std::ostringstream os;
     os << v;
@@ -286,7 +288,7 @@ struct Solver::Impl {
       std::string s = std::string(function) + " failed: " + (name ? name : "?") +
                       (last_error.empty() ? "" : " (" + last_error + ")");
       std::free(name);
-      throw std::runtime_error(s);
+      throw NumericalError(s);
     }
   }
 };
@@ -296,12 +298,12 @@ Solver::Solver(Problem problem, const Settings& settings, double t0, const std::
   Impl& m = *impl_;
   settings.Validate(problem.n);
   if (static_cast<int>(y0.size()) != problem.n) {
-    throw std::invalid_argument("initial state has " + std::to_string(y0.size()) +
-                                " entries, expected " + std::to_string(problem.n));
+    throw InputError("initial state has " + std::to_string(y0.size()) + " entries, expected " +
+                     std::to_string(problem.n));
   }
-  if (!problem.rhs) throw std::invalid_argument("Problem::rhs is not set");
+  if (!problem.rhs) throw InputError("Problem::rhs is not set");
   if (settings.projection && !problem.project) {
-    throw std::invalid_argument("Invalid option: projection = true needs Problem::project");
+    throw InputError("Invalid option: projection = true needs Problem::project");
   }
   m.problem = std::move(problem);
   m.settings = settings;
@@ -324,7 +326,7 @@ Solver::Solver(Problem problem, const Settings& settings, double t0, const std::
   m.Check(CVodeSetUserData(m.mem, &m), "CVodeSetUserData");
   m.Check(CVodeSVtolerances(m.mem, settings.rtol, m.atol), "CVodeSVtolerances");
   if (settings.num_slow > 0 && !m.problem.jacobian) {
-    throw std::invalid_argument("Invalid option: num_slow > 0 needs Problem::jacobian");
+    throw InputError("Invalid option: num_slow > 0 needs Problem::jacobian");
   }
   m.A = settings.num_slow > 0 ? NewFastRowsMatrix(m.ctx, n, n - settings.num_slow)
                               : SUNDenseMatrix(n, n, m.ctx);
@@ -348,7 +350,7 @@ Solver::Solver(Problem problem, const Settings& settings, double t0, const std::
   if (settings.projection) m.Check(CVodeSetProjFn(m.mem, &Impl::Proj), "CVodeSetProjFn");
   if (m.problem.num_roots > 0) {
     if (!m.problem.roots) {
-      throw std::invalid_argument("Problem::num_roots > 0 needs Problem::roots");
+      throw InputError("Problem::num_roots > 0 needs Problem::roots");
     }
     m.Check(CVodeRootInit(m.mem, m.problem.num_roots, &Impl::Roots), "CVodeRootInit");
   }

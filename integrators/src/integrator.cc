@@ -5,7 +5,8 @@
 #include <stdexcept>
 
 #include "mobman/integrators/simbody_cvode.h"
-#include "mobman/model/robot_description.h"
+#include "mobman/model/errors.h"
+#include "mobman/model/format.h"
 
 namespace mobman {
 namespace {
@@ -27,7 +28,7 @@ std::string OneLine(const std::string& text, size_t max_chars = 400) {
   return out;
 }
 
-[[noreturn]] void Bad(const std::string& m) { throw std::invalid_argument("Invalid option: " + m); }
+[[noreturn]] void Bad(const std::string& m) { throw InputError("Invalid option: " + m); }
 
 // --- CVODE ----------------------------------------------------------------
 class CvodeAdapter : public Integrator {

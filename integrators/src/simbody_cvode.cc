@@ -8,12 +8,14 @@
 #include <limits>
 #include <stdexcept>
 
+#include "mobman/model/errors.h"
+
 namespace mobman {
 
 CvodeSimbodyIntegrator::CvodeSimbodyIntegrator(const SimTK::System& system,
                                                const CvodeOptions& options)
     : system_(system), options_(options) {
-  auto bad = [](const std::string& m) { throw std::invalid_argument("Invalid option: " + m); };
+  auto bad = [](const std::string& m) { throw InputError("Invalid option: " + m); };
   if (!(options.atol_q > 0))
     bad("tolerance.atol_q = " + std::to_string(options.atol_q) + ", must be > 0");
   if (!(options.atol_u > 0))
@@ -118,7 +120,7 @@ int CvodeSimbodyIntegrator::Project(double t, const double* y, double* corr, dou
 
 void CvodeSimbodyIntegrator::setEventFunctions(int count, EventFunction g) {
   if (count < 0 || (count > 0 && !g)) {
-    throw std::invalid_argument("setEventFunctions: count must be >= 0 with a function");
+    throw InputError("setEventFunctions: count must be >= 0 with a function");
   }
   num_events_ = count;
   events_ = std::move(g);
@@ -138,8 +140,8 @@ int CvodeSimbodyIntegrator::Events(double t, const double* y, double* g) {
 void CvodeSimbodyIntegrator::setAugmentation(StateAugmentation* augmentation,
                                              const std::vector<double>& x0) {
   if (augmentation && static_cast<int>(x0.size()) != augmentation->size()) {
-    throw std::invalid_argument("setAugmentation: x0 has " + std::to_string(x0.size()) +
-                                " entries, expected " + std::to_string(augmentation->size()));
+    throw InputError("setAugmentation: x0 has " + std::to_string(x0.size()) +
+                     " entries, expected " + std::to_string(augmentation->size()));
   }
   augmentation_ = augmentation;
   x_ = augmentation ? x0 : std::vector<double>();
@@ -315,13 +317,13 @@ int CvodeSimbodyIntegrator::SpeedAndAuxColumns(double t, const double* y, double
 std::vector<double> CvodeSimbodyIntegrator::jacobianAt(double t, const std::vector<double>& y) {
   const int n = state_.getNY() + static_cast<int>(x_.size());
   if (!solver_ || static_cast<int>(y.size()) != n) {
-    throw std::invalid_argument("jacobianAt: needs initialize() and a state of " +
-                                std::to_string(n) + " entries");
+    throw InputError("jacobianAt: needs initialize() and a state of " + std::to_string(n) +
+                     " entries");
   }
   std::vector<double> fy(n), J(static_cast<size_t>(n) * n);
   if (Rhs(t, y.data(), fy.data()) != 0 || Jacobian(t, y.data(), fy.data(), J.data()) != 0) {
-    throw std::runtime_error("jacobianAt: an evaluation of the right-hand side failed at t = " +
-                             std::to_string(t));
+    throw NumericalError("jacobianAt: an evaluation of the right-hand side failed at t = " +
+                         std::to_string(t));
   }
   return J;
 }
@@ -352,15 +354,14 @@ void CvodeSimbodyIntegrator::initialize(const SimTK::State& state) {
   s.atol.insert(s.atol.end(), nz, options_.atol_z);
   if (!options_.atol_scale.empty()) {
     if (options_.atol_scale.size() != size_t(nq + nu + nz)) {
-      throw std::invalid_argument(
-          "Invalid option: tolerance.atol_scale has " + std::to_string(options_.atol_scale.size()) +
-          " entries, the system's state has " + std::to_string(nq + nu + nz));
+      throw InputError("Invalid option: tolerance.atol_scale has " +
+                       std::to_string(options_.atol_scale.size()) +
+                       " entries, the system's state has " + std::to_string(nq + nu + nz));
     }
     for (int i = 0; i < nq + nu + nz; ++i) {
       if (!(options_.atol_scale[i] > 0) || !std::isfinite(options_.atol_scale[i])) {
-        throw std::invalid_argument("Invalid option: tolerance.atol_scale[" + std::to_string(i) +
-                                    "] = " + std::to_string(options_.atol_scale[i]) +
-                                    ", must be > 0");
+        throw InputError("Invalid option: tolerance.atol_scale[" + std::to_string(i) +
+                         "] = " + std::to_string(options_.atol_scale[i]) + ", must be > 0");
       }
       s.atol[i] *= options_.atol_scale[i];
     }
@@ -370,8 +371,8 @@ void CvodeSimbodyIntegrator::initialize(const SimTK::State& state) {
   ignorable_.assign(nq, 0);
   for (int i : options_.ignorable_q) {
     if (i < 0 || i >= nq || ignorable_[i]) {
-      throw std::invalid_argument("Invalid option: ignorable_q has " + std::to_string(i) +
-                                  ", must be distinct indices in [0, " + std::to_string(nq) + ")");
+      throw InputError("Invalid option: ignorable_q has " + std::to_string(i) +
+                       ", must be distinct indices in [0, " + std::to_string(nq) + ")");
     }
     ignorable_[i] = 1;
   }

@@ -6,7 +6,8 @@
 #include <fstream>
 #include <set>
 
-#include "mobman/model/robot_description.h"
+#include "mobman/model/errors.h"
+#include "mobman/model/format.h"
 
 namespace mobman {
 

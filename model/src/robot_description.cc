@@ -19,13 +19,6 @@
 
 namespace mobman {
 
-std::string FormatNumber(double v, int precision) {
-  std::ostringstream os;
-  os.precision(precision);
-  os << v;
-  return os.str();
-}
-
 namespace {
 
 std::string Fmt(double v) {

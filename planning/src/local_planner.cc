@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "mobman/model/robot_description.h"
+#include "mobman/model/data_directory.h"
+#include "mobman/model/errors.h"
+#include "mobman/model/format.h"
 
 namespace mobman {
 

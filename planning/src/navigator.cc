@@ -3,8 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mobman/model/errors.h"
+#include "mobman/model/format.h"
 #include "mobman/model/input_limits.h"
-#include "mobman/model/robot_description.h"
 
 namespace mobman {
 

@@ -5,7 +5,8 @@
 
 #include <cmath>
 
-#include "mobman/model/robot_description.h"
+#include "mobman/model/errors.h"
+#include "mobman/model/format.h"
 
 namespace mobman {
 

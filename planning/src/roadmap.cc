@@ -20,8 +20,9 @@
 #include <set>
 #include <sstream>
 
+#include "mobman/model/errors.h"
+#include "mobman/model/format.h"
 #include "mobman/model/input_limits.h"
-#include "mobman/model/robot_description.h"
 
 namespace mobman {
 

@@ -7,7 +7,8 @@
 
 #include "commands.h"
 #include "mobman/control/fuzzy.h"
-#include "mobman/model/robot_description.h"
+#include "mobman/model/errors.h"
+#include "mobman/model/format.h"
 
 namespace mobman {
 

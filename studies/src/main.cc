@@ -9,7 +9,9 @@
 #include <string>
 
 #include "commands.h"
-#include "mobman/model/robot_description.h"
+#include "mobman/model/data_directory.h"
+#include "mobman/model/errors.h"
+#include "mobman/model/format.h"
 #include "output.h"
 #include "provenance.h"
 

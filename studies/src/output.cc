@@ -19,7 +19,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "mobman/model/robot_description.h"
+#include "mobman/model/data_directory.h"
+#include "mobman/model/errors.h"
+#include "mobman/model/format.h"
 #include "provenance.h"
 
 extern char** environ;

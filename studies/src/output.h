@@ -13,7 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "mobman/model/robot_description.h"
+#include "mobman/model/errors.h"
+#include "mobman/model/format.h"
 
 namespace mobman {
 

@@ -26,8 +26,10 @@
 
 #include "accuracy.h"
 #include "commands.h"
+#include "mobman/model/data_directory.h"
+#include "mobman/model/errors.h"
+#include "mobman/model/format.h"
 #include "mobman/model/input_limits.h"
-#include "mobman/model/robot_description.h"
 #include "output.h"
 #include "scenario.h"
 #include "uub.h"

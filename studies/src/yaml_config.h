@@ -14,7 +14,8 @@
 #include <utility>
 #include <vector>
 
-#include "mobman/model/robot_description.h"
+#include "mobman/model/errors.h"
+#include "mobman/model/format.h"
 
 namespace mobman {
 

@@ -82,23 +82,23 @@ TEST(Cvode, BadSettingsNameTheField) {
   try {
     cvode::Solver solver(Dahlquist(-1.0), s, 0.0, {1.0});
     FAIL();
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("tolerance.rtol = -1, must be > 0"));
   }
   s.rtol = 1e-6;
   s.atol = {0.0};
-  EXPECT_THROW(cvode::Solver(Dahlquist(-1.0), s, 0.0, {1.0}), std::invalid_argument);
+  EXPECT_THROW(cvode::Solver(Dahlquist(-1.0), s, 0.0, {1.0}), InputError);
   s.atol = {1e-8};
   s.max_jacobian_age = 0;
   try {
     cvode::Solver solver(Dahlquist(-1.0), s, 0.0, {1.0});
     FAIL();
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("max_jacobian_age = 0, must be > 0"));
   }
   s.max_jacobian_age = 51;
   s.max_newton_iterations = 0;
-  EXPECT_THROW(cvode::Solver(Dahlquist(-1.0), s, 0.0, {1.0}), std::invalid_argument);
+  EXPECT_THROW(cvode::Solver(Dahlquist(-1.0), s, 0.0, {1.0}), InputError);
 }
 
 TEST(Cvode, StepLimitIsAStatusNamingTheFunction) {
@@ -247,12 +247,12 @@ TEST(Cvode, ToleranceScalesAskTheSameAccuracyOfTheJointsForFewerSteps) {
       {
         try {
           cv.initialize(s0);
-        } catch (const std::invalid_argument& e) {
+        } catch (const InputError& e) {
           EXPECT_THAT(e.what(), ::testing::HasSubstr("atol_scale has 2 entries"));
           throw;
         }
       },
-      std::invalid_argument);
+      InputError);
 }
 
 // CVODE and Simbody's CPodes (which carries its own old SUNDIALS) in one
@@ -548,7 +548,7 @@ TEST(Cvode, IgnorablePositionsOutOfRangeNameTheOption) {
     try {
       cv.initialize(robot.s);
       ADD_FAILURE() << "accepted";
-    } catch (const std::invalid_argument& e) {
+    } catch (const InputError& e) {
       EXPECT_THAT(e.what(), HasSubstr("ignorable_q"));
     }
   }

@@ -146,7 +146,7 @@ TEST_P(EveryIntegrator, BadSetupThrowsWithMessage) {
     try {
       MakeIntegrator(sys.system(), o);
       FAIL();
-    } catch (const std::invalid_argument& e) {
+    } catch (const InputError& e) {
       EXPECT_THAT(e.what(), HasSubstr("integrator.step = -0.001, must be > 0 s"));
     }
     o.step = 2.0;
@@ -154,7 +154,7 @@ TEST_P(EveryIntegrator, BadSetupThrowsWithMessage) {
         [&] {
           try {
             o.Validate(1.0);
-          } catch (const std::invalid_argument& e) {
+          } catch (const InputError& e) {
             return std::string(e.what());
           }
           return std::string();
@@ -165,7 +165,7 @@ TEST_P(EveryIntegrator, BadSetupThrowsWithMessage) {
     try {
       MakeIntegrator(sys.system(), o);
       FAIL();
-    } catch (const std::invalid_argument& e) {
+    } catch (const InputError& e) {
       EXPECT_THAT(e.what(), HasSubstr("integrator.rtol = nan"));
     }
   }
@@ -181,7 +181,9 @@ TEST_P(EveryIntegrator, StepLimitIsAFailureNamingTheTime) {
   const StepResult r = integ->stepTo(0.1);
   // The fixed-step methods too: 0.1 s needs more than 20 of their steps
   // (Tight gives them a step far below 5 ms).
-  if (o.fixedStep()) ASSERT_LT(o.step * 20, 0.1);
+  if (o.fixedStep()) {
+    ASSERT_LT(o.step * 20, 0.1);
+  }
   EXPECT_FALSE(r.ok);
   EXPECT_LT(r.time, 0.1);
   EXPECT_THAT(r.message, ::testing::AnyOf(HasSubstr("step limit"), HasSubstr("CV_TOO_MUCH_WORK")));
@@ -219,7 +221,7 @@ TEST(Integrators, UnknownNameListsTheKnownOnes) {
   try {
     MakeIntegrator(sys.system(), o);
     FAIL();
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("'verlet' is unknown; expected one of cvode, rk-merson"));
   }
 }

@@ -67,7 +67,8 @@ struct Settings {
   /// unchanged (Newton converges to it); only the iteration's rate depends on
   /// gamma ||df_slow/dy|| being small. 0 <= num_slow < n.
   int num_slow = 0;
-  /// Throws std::invalid_argument naming the field, value and bound.
+  /// Throws mobman::InputError (mobman/model/errors.h) naming the field, value
+  /// and bound.
   void Validate(int n) const;
 };
 
@@ -105,8 +106,8 @@ struct Status {
 /// CVODE (BDF, Newton, dense direct solver) on a right-hand side given as a function.
 class MOBMAN_CVODE_API Solver {
  public:
-  /// Sets up CVODE at (t0, y0). Throws std::invalid_argument for bad
-  /// settings, std::runtime_error naming the SUNDIALS function if set-up fails.
+  /// Sets up CVODE at (t0, y0). Throws mobman::InputError for bad
+  /// settings, NumericalError naming the SUNDIALS function if set-up fails.
   Solver(Problem problem, const Settings& settings, double t0, const std::vector<double>& y0);
   ~Solver();
   Solver(const Solver&) = delete;

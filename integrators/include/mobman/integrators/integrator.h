@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "mobman/model/errors.h"
+
 namespace mobman {
 
 /// Which integrator and how: method, tolerances, steps, projection.
@@ -31,7 +33,7 @@ struct IntegratorOptions {
   bool projection = true;        ///< keep the state on the constraint manifold
   long max_steps = 1000000;      ///< internal steps per stepTo(), > 0
   double max_step = 0.0;         ///< adaptive methods: largest step [s], 0: none
-  /// Throws std::invalid_argument naming the field, its value and the bound
+  /// Throws InputError naming the field, its value and the bound
   /// ("Invalid option: integrator.rtol = -1, must be > 0"). `duration` is the
   /// length of the run, which a fixed step must not exceed.
   void Validate(double duration = std::numeric_limits<double>::infinity()) const;
@@ -80,7 +82,7 @@ class Integrator {
 };
 
 /// Creates the integrator named by options.method for the system (which
-/// must outlive it). Throws std::invalid_argument for invalid options or an
+/// must outlive it). Throws InputError for invalid options or an
 /// unknown name (listing the known ones).
 std::unique_ptr<Integrator> MakeIntegrator(const SimTK::System& system,
                                            const IntegratorOptions& options);

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "mobman/integrators/cvode_core.h"
+#include "mobman/model/errors.h"
 
 namespace mobman {
 
@@ -106,7 +107,7 @@ class StateAugmentation {
 /// CVODE (BDF, Newton, dense) integrating a Simbody system. Not copyable.
 class CvodeSimbodyIntegrator {
  public:
-  /// Throws std::invalid_argument naming the option for invalid options.
+  /// Throws InputError naming the option for invalid options.
   CvodeSimbodyIntegrator(const SimTK::System& system, const CvodeOptions& options);
   /// As above; a multibody system's Newton matrix can be structured
   /// (CvodeOptions::Jacobian::kStructured), a general System's cannot.
@@ -137,7 +138,7 @@ class CvodeSimbodyIntegrator {
   cvode::Statistics statistics() const;
   /// The Jacobian d[Ydot; xdot]/d[Y; x] at (t, y) as the solver forms it
   /// (column-major, n x n with n = y.size()), for tests and diagnostics;
-  /// after initialize(). Throws std::runtime_error if an evaluation fails.
+  /// after initialize(). Throws NumericalError if an evaluation fails.
   std::vector<double> jacobianAt(double t, const std::vector<double>& y);
 
  private:

@@ -15,41 +15,14 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "mobman/model/data_directory.h"
+#include "mobman/model/errors.h"
+#include "mobman/model/format.h"
 
 namespace mobman {
-
-/// A caller's or a file's mistake: the message names the file, the element
-/// or field, the offending value and what was expected. Thrown in every
-/// build type; the command line turns it into one line and a non-zero exit.
-class InputError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-/// A result file could not be written (disk full, quota, file size limit,
-/// permissions): not the input's fault. The command line reports it with
-/// exit status 4 (docs/reliability.md).
-class OutputError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-/// A computation that could not go on (an integrator that cannot meet its
-/// tolerance, a factorization of a singular matrix) on input that passed
-/// every check: a result, reported with exit status 1, not a bug.
-class NumericalError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-/// A number as the messages print it: `precision` significant digits,
-/// the shortest form (ostream's default formatting).
-std::string FormatNumber(double v, int precision = 6);
 
 /// Mass properties of one rigid link, in its own frame.
 struct LinkInertia {

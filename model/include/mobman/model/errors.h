@@ -1,0 +1,47 @@
+// The error taxonomy of mobman (docs/reliability.md): what every library
+// throws, and how the command line reports it.
+//   InputError      a caller's or a file's mistake      exit status 2
+//   NumericalError  a computation that could not go on  exit status 1
+//   OutputError     a result file not written           exit status 4
+// Anything else that escapes is a bug (exit status 3). An expected
+// numerical outcome (a step failure, no path, no convergence) is a status in
+// a result, not an exception (STYLE.md, "Errors: three kinds"); a
+// NumericalError is for the places whose caller has no status to read.
+//
+// Header only, with no dependency, so that every library (the CVODE wrapper
+// built with hidden visibility among them) throws the same types: the
+// classes are exported so that a catch in another shared object matches.
+#ifndef MOBMAN_MODEL_ERRORS_H_
+#define MOBMAN_MODEL_ERRORS_H_
+
+#include <stdexcept>
+
+namespace mobman {
+
+/// A caller's or a file's mistake: the message names the file, the element
+/// or field, the offending value and what was expected. Thrown in every
+/// build type; the command line turns it into one line and exit status 2.
+class __attribute__((visibility("default"))) InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A result file could not be written (disk full, quota, file size limit,
+/// permissions): not the input's fault. The command line reports it with
+/// exit status 4 (docs/reliability.md).
+class __attribute__((visibility("default"))) OutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A computation that could not go on (an integrator that cannot meet its
+/// tolerance, a factorization of a singular matrix) on input that passed
+/// every check: a result, reported with exit status 1, not a bug.
+class __attribute__((visibility("default"))) NumericalError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace mobman
+
+#endif  // MOBMAN_MODEL_ERRORS_H_
