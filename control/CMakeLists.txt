@@ -7,6 +7,8 @@ add_library(mobman_control
   src/platform_controller.cc
   src/closed_loop.cc
   src/uub_bounds.cc
+  src/uub_monitor.cc
+  src/uub_verification.cc
   src/fuzzy.cc
 )
 target_include_directories(mobman_control PUBLIC

@@ -42,6 +42,7 @@
 #include "provenance.h"
 #include "scenario.h"
 #include "uub.h"
+#include "uub_report.h"
 
 namespace py = pybind11;
 
@@ -741,15 +742,16 @@ PYBIND11_MODULE(mobman, m) {
           py::gil_scoped_release release;
           r = RunUub(c, rd, nominal, o);
         }
+        const UubReport report = MakeUubReport(r);
         py::dict d;
         d["verdict"] = ToString(r.theorem.verdict);
         d["failed"] = r.failed();
-        d["summary"] = ToPython(r.summary);
-        d["bounds"] = ToPython(r.bounds_json);
-        d["trials"] = TableDict(r.trials);
-        d["negative_controls"] = TableDict(r.negative_controls_table);
-        d["series"] = TableDict(r.series);
-        d["kd_sweep"] = TableDict(r.kd_sweep);
+        d["summary"] = ToPython(report.summary);
+        d["bounds"] = ToPython(report.bounds);
+        d["trials"] = TableDict(report.trials);
+        d["negative_controls"] = TableDict(report.negative_controls);
+        d["series"] = TableDict(report.series);
+        d["kd_sweep"] = TableDict(report.kd_sweep);
         d["config"] = ToPython(UubConfigJson(c));
         return d;
       },

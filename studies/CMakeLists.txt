@@ -8,6 +8,11 @@ add_library(mobman_studies
   src/accuracy.cc
   src/yaml_config.cc
   src/uub.cc
+  src/uub_command.cc
+  src/uub_config.cc
+  src/uub_report.cc
+  src/uub_run.cc
+  src/parallel.cc
   src/identify.cc
   src/excite.cc
   src/idloop.cc

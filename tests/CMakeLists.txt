@@ -38,7 +38,8 @@ mobman_test(studies_test studies/cli_test.cc studies/accuracy_test.cc studies/uu
   studies/identify_test.cc studies/identify_real_arm_test.cc
   studies/excite_test.cc studies/idloop_test.cc studies/fuzzy_command_test.cc
   studies/plan_test.cc studies/navigate_test.cc studies/sweep_test.cc
-  studies/reliability_test.cc studies/robustness_test.cc studies/config_schema_test.cc)
+  studies/reliability_test.cc studies/robustness_test.cc studies/config_schema_test.cc
+  studies/parallel_test.cc)
 target_link_libraries(studies_test PRIVATE mobman_studies GTest::gmock)
 target_compile_definitions(studies_test PRIVATE MOBMAN_PROJECT_VERSION="${PROJECT_VERSION}")
 add_dependencies(studies_test mobman)
@@ -65,7 +66,8 @@ add_subdirectory(fuzz)
 mobman_test(integrators_test integrators/cvode_test.cc integrators/integrator_test.cc)
 target_link_libraries(integrators_test PRIVATE mobman_integrators)
 
-mobman_test(control_test control/menn_test.cc control/closed_loop_test.cc control/fuzzy_test.cc)
+mobman_test(control_test control/menn_test.cc control/closed_loop_test.cc control/fuzzy_test.cc
+  control/uub_verification_test.cc)
 target_link_libraries(control_test PRIVATE mobman_control)
 
 mobman_test(identification_test identification/motion_log_test.cc

@@ -3,7 +3,9 @@
 #ifndef MOBMAN_STUDIES_UUB_H_
 #define MOBMAN_STUDIES_UUB_H_
 
+#include <Eigen/Core>
 #include <functional>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -12,9 +14,10 @@
 #include "mobman/control/arm_controller.h"
 #include "mobman/control/platform_controller.h"
 #include "mobman/control/uub_bounds.h"
+#include "mobman/control/uub_monitor.h"
+#include "mobman/control/uub_verification.h"
 #include "mobman/model/nominal_model.h"
 #include "mobman/model/robot_description.h"
-#include "output.h"
 
 namespace mobman {
 
@@ -74,9 +77,8 @@ struct UubConfig {
   /// first-order filters of the speeds with this time constant [s], > 0.
   double acceleration_filter_time_constant = 0.005;
   // negative controls: deliberately broken loops the verification must find violated
-  std::vector<std::string> negative_controls = {"adaptation_off", "robust_sign_as_printed",
-                                                "kd_hundredth", "disturbance_beyond_bound",
-                                                "platform_gains_hundredth"};
+  /// Default: every one the study knows (UubNegativeControlNames).
+  std::vector<std::string> negative_controls;
   int negative_control_trials = 3;  ///< the first trials' plants, per control
   // bound constants: absent (nullopt) = estimated from pilot trials
   int pilot_trials = 8;
@@ -197,6 +199,11 @@ nlohmann::ordered_json UubConfigJson(const UubConfig& c);
 /// and the key, including for an unknown key.
 UubConfig LoadUubConfig(const std::string& path);
 
+/// The arm's joint reference of the configuration (reference.*).
+ArmReference UubArmReference(const UubConfig& c);
+/// The platform's velocity reference of the configuration (platform.reference.*).
+VelocityReference UubPlatformReference(const UubConfig& c);
+
 /// The nominal model the configuration names: "robot", or the file of
 /// "identified" (the shipped model) or of a path.
 std::string UubNominalSource(const UubConfig& c);
@@ -208,6 +215,16 @@ NominalArmModel LoadUubNominalModel(const UubConfig& c, const RobotDescription& 
 void CheckUubConfig(const UubConfig& c, const RobotDescription& robot,
                     const NominalArmModel& nominal);
 
+/// The negative controls the study knows, in the order of the shipped
+/// configuration: deliberately broken loops the verification must find
+/// violated (UubNegativeControlDescription says how each breaks the loop).
+const std::vector<std::string>& UubNegativeControlNames();
+/// What the negative control `name` breaks (summary.json's description).
+std::string UubNegativeControlDescription(const std::string& name);
+/// True for the control of the platform controller's bound (judged on the
+/// whole robot's runs); the others break the fixed-base arm.
+bool IsPlatformNegativeControl(const std::string& name);
+
 /// How RunUub runs.
 struct UubRunOptions {
   int jobs = 1;  ///< runs in parallel (threads), >= 1; results do not depend on it
@@ -216,35 +233,99 @@ struct UubRunOptions {
   std::function<void(const std::string& line)> progress;
 };
 
-/// What the study found: the verdicts, the tables and summary.json's content.
+/// What a run of the study is for.
+enum class UubRunKind { kPilot, kTrial, kSweep, kNegative };
+/// pilot, trial, kd_sweep or negative_control.
+const char* ToString(UubRunKind kind);
+
+/// Which plant a run simulates: the arm on a fixed base, or the whole robot
+/// (arm and platform controllers together; its runs give the
+/// arm_on_platform and the platform subsystems).
+enum class UubPlant { kFixedBase, kMobile };
+
+/// One closed-loop run of the study, as designed (or deliberately broken).
+struct UubRunSpec {
+  UubRunKind kind = UubRunKind::kTrial;
+  UubPlant plant = UubPlant::kFixedBase;
+  int index = 0;  ///< trial (or pilot) number: its plant's random draw
+  ArmLaw law = ArmLaw::kMenn;
+  double kd = 0.0;             ///< K_D [N m s/rad]
+  double initial_error = 0.0;  ///< ||a(0)|| [rad/s]
+  /// The ultimate bound on ||a|| the run's entered_at refers to (inf: none).
+  double bound = std::numeric_limits<double>::infinity();
+  // Deliberate breakage (negative controls); the defaults are the design.
+  bool adaptation = true;
+  bool robust_sign_as_printed = false;
+  double disturbance_scale = 1.0;
+  double platform_gain_scale = 1.0;  ///< multiplies the platform controller's k_v, k_omega
+  std::optional<double> payload;     ///< replaces the drawn payload [kg]
+  std::string negative_control;      ///< its name, empty for the design
+};
+
+/// One run's outcome: its plant's draw, what the monitor measured, and the
+/// integrator's work.
+struct UubRun {
+  UubRunSpec spec;
+  UubRunMeasures measures;
+  double payload = 0.0;              ///< [kg]
+  double mismatch = 0.0;             ///< the largest relative parameter mismatch of the draw
+  double disturbance = 0.0;          ///< ||amplitudes|| of the joints' disturbance [N m]
+  Eigen::MatrixXd initial_v;         ///< V_0 of the network (fixed-base MENN pilots)
+  double wall_s = 0.0, t_end = 0.0;  ///< wall time [s], time reached [s]
+  long steps = 0, rhs_evals = 0;
+  bool ok() const { return measures.ok; }
+  /// At the file boundary: "ok" or "failed: <why>".
+  std::string status() const;
+};
+
+/// The phases' wall times [s]: what the machine measured, the only part of
+/// a result that differs from run to run.
+struct UubPhaseTimes {
+  double total = 0.0, pilots = 0.0, trials = 0.0, baselines = 0.0, kd_sweep = 0.0,
+         whole_robot = 0.0, negative_controls = 0.0;
+};
+
+/// The premises the trials measure against the values the design assumes.
+struct UubAssumptionChecks {
+  double rho2_max = 0.0;  ///< the largest measured ||f2 - f2_hat|| [V]
+  double x1_max = 0.0;    ///< the largest ||x_1||
+  int rho2_exceeded = 0;  ///< trials beyond rho_2
+  int x1_outside = 0;     ///< trials outside the approximation ball r_x
+};
+
+/// What the study found, as values (uub_report.h turns it into its files).
 struct UubResult {
-  /// One subsystem's tight bound (docs/control.md, Section 4b).
-  struct Subsystem {
-    std::string name;         ///< arm_fixed_base, arm_on_platform or platform
-    UubTheoremResult result;  ///< its premises and verdict
-    double tightness_median;  ///< median over the trials of error / bound
-  };
-  UubTheoremResult theorem;      ///< the paper's theorem on the fixed-base arm, from its premises
-  UubBounds bounds;              ///< eqs. (35)-(37) with the estimated constants
-  double admissible_ball = 0.0;  ///< the initial errors' ball of eq. (36) [rad/s]
-  double weight_bound = 0.0;     ///< ||Z_hat|| <= Z_M + ||Z_tilde||
-  std::vector<Subsystem> subsystems;        ///< in the order of summary.json
-  bool tight_violated = false;              ///< a tight bound violated or inconclusive
-  int negative_controls_detected = 0;       ///< broken loops found violated
-  int negative_controls_run = 0;            ///< of this many
+  UubConfig config;               ///< as run
+  std::vector<ArmLaw> baselines;  ///< the baselines' laws, in the configuration's order
+  /// The runs of each phase, in their specs' order: the fixed-base pilots and
+  /// MENN trials, the baselines (per trial, each baseline in turn), the K_D
+  /// sweep (per gain, its trials), the whole robot's pilots and trials, the
+  /// negative controls (per control, its trials).
+  std::vector<UubRun> pilots, trials, baseline_runs, kd_sweep_runs, mobile_pilots, mobile_trials,
+      negative_runs;
+  UubConstantsEstimate estimate;           ///< the bounds' constants, from the pilots
+  UubBounds bounds;                        ///< eqs. (35)-(37) with them
+  std::vector<UubBounds> kd_sweep_bounds;  ///< per K_D of the sweep
+  double admissible_ball = 0.0;            ///< the initial errors' ball of eq. (36) [rad/s]
+  double weight_bound = 0.0;               ///< ||Z_hat|| <= Z_M + ||Z_tilde||
+  UubTheoremResult theorem;                ///< the paper's theorem on the fixed-base arm
+  UubAssumptionChecks assumptions;
+  /// Each subsystem's tight bound, arm_fixed_base first, then the
+  /// configuration's mobile subsystems.
+  std::vector<TightBoundEvaluation> subsystems;
+  /// Each negative control judged against the design's bound, in the
+  /// configuration's order.
+  std::vector<TightBoundEvaluation> negative_controls;
   std::vector<std::string> warnings;        ///< summary.json's warnings
   std::vector<std::string> trial_warnings;  ///< per trial: outside the admissible ball
-  CsvTable trials;                          ///< trials.csv
-  CsvTable negative_controls_table;         ///< negative_controls.csv
-  CsvTable series;                          ///< series.csv: ||a(t)|| of the first trials
-  CsvTable kd_sweep;                        ///< kd_sweep.csv
-  nlohmann::ordered_json bounds_json;       ///< bounds.json
-  nlohmann::ordered_json summary;           ///< summary.json without "plots"
-  /// What the machine measured (resources.json): the phases' and the
-  /// trials' wall times; the only part that differs from run to run.
-  nlohmann::ordered_json timing;
-  double trials_wall_s = 0.0;  ///< the MENN trials' wall time [s]
-  double wall_s = 0.0;         ///< the whole study's wall time [s]
+  UubPhaseTimes wall_s;                     ///< what the machine measured
+
+  /// Runs per negative control: min(negative_controls.trials, trials).
+  int negativeControlTrials() const;
+  /// Negative controls found violated.
+  int negativeControlsDetected() const;
+  /// A subsystem's tight bound violated or inconclusive.
+  bool tightViolated() const;
   /// The command's exit status 1: the theorem or a tight bound violated or
   /// inconclusive.
   bool failed() const;

@@ -1,0 +1,201 @@
+#include "mobman/control/uub_monitor.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "mobman/control/uub_bounds.h"
+#include "mobman/model/format.h"
+
+namespace mobman {
+
+void UubTightMeasure::Add(double t, double t_w, double transient, double nu, double w_m,
+                          double lmin, double lmax) {
+  if (t < t_w) return;
+  w_sup = std::max(w_sup, w_m);
+  lambda_max_sup = std::max(lambda_max_sup, lmax);
+  lambda_min_inf = std::min(lambda_min_inf, lmin);
+  if (std::isnan(nu_tw)) nu_tw = nu;
+  if (t >= transient) nu_ultimate = std::max(nu_ultimate, nu);
+}
+
+UubMonitor::UubMonitor(const Plant& plant, const NominalArmModel& nominal,
+                       const ArmReference& reference, const VelocityReference* platform_reference,
+                       std::vector<Motor> true_motors, const DisturbanceLaw* disturbance,
+                       const UubMonitorOptions& options)
+    : plant_(plant),
+      nominal_(nominal),
+      reference_(reference),
+      platform_reference_(platform_reference),
+      true_motors_(std::move(true_motors)),
+      disturbance_(disturbance),
+      o_(options),
+      k1_nominal_(nominal.torquePerAmpere()) {
+  if (o_.mobile && !platform_reference_)
+    throw InputError("UubMonitor: a mobile run needs the platform's reference");
+  if (o_.pilot_fit && !disturbance_)
+    throw InputError("UubMonitor: the pilot fit needs the plant's disturbance law");
+  m_.ultimate_error = 0.0;
+  m_.peak_error = 0.0;
+  if (o_.mobile) m_.ev_ultimate = 0.0;
+}
+
+double UubMonitor::DesignDamping(double weight_norm) const {
+  return o_.kd + (o_.menn ? o_.kz * (weight_norm + o_.z_max) : 0.0);
+}
+
+bool UubMonitor::Record(const ClosedLoopSample& smp) {
+  const int n = nominal_.n();
+  const ArmOutput& o = smp.arm;
+  const double na = o.a.norm(), ne = o.e.norm();
+  const double nev = o_.mobile ? smp.platform.e_v.norm() : 0.0;
+  for (double v : {na, ne, o.weight_norm, nev}) {
+    if (!std::isfinite(v)) {
+      m_.ok = false;
+      m_.failure = "measured signal not finite at t = " + FormatNumber(smp.t) + " s";
+      return false;
+    }
+  }
+  const Eigen::VectorXd q = smp.q.tail(n), qd = smp.nu.tail(n);
+  if (std::isnan(m_.initial_error)) m_.initial_error = na;
+  norm_a_.emplace_back(smp.t, na);
+  sum_e2_ += ne * ne;
+  sum_ev2_ += nev * nev;
+  sum_u2_ += smp.voltages.head(n).squaredNorm();
+  ++count_;
+  last_t_ = smp.t;
+  m_.a_max = std::max(m_.a_max, na);
+  m_.weight_norm_max = std::max(m_.weight_norm_max, o.weight_norm);
+  m_.x1_norm_max = std::max(m_.x1_norm_max, o.x1_norm);
+  if (na > o_.bound) last_violation_ = smp.t;
+  if (smp.t >= o_.transient) {
+    m_.ultimate_error = std::max(m_.ultimate_error, na);
+    m_.peak_error = std::max(m_.peak_error, ne);
+    m_.weight_norm_ultimate = std::max(m_.weight_norm_ultimate, o.weight_norm);
+    m_.eta_ultimate = std::max(m_.eta_ultimate, o.eta.norm());
+    if (o_.mobile) m_.ev_ultimate = std::max(m_.ev_ultimate, nev);
+  }
+  // ||f2 - f2_hat|| without the derivative-filter part (docs/uub.md).
+  const Eigen::VectorXd f2t =
+      CurrentLoopMismatch(true_motors_, nominal_.motors, smp.currents, o.i_ad_rate, qd);
+  m_.rho2_measured = std::max(m_.rho2_measured, f2t.norm());
+  if (o_.pilot_fit || smp.t >= 0.5 * o_.transient) RecordTight(smp, q, qd);
+  if (o_.keep_series) m_.series.push_back({smp.t, na, o.weight_norm, ne});
+  return true;
+}
+
+void UubMonitor::RecordTight(const ClosedLoopSample& smp, const Eigen::VectorXd& q,
+                             const Eigen::VectorXd& qd) {
+  const int n = nominal_.n();
+  const ArmOutput& o = smp.arm;
+  const double t_w = 0.5 * o_.transient;
+  const Eigen::VectorXd udot = plant_.forwardDynamics(*smp.state);
+  const Eigen::VectorXd qdd = udot.tail(n);
+  Eigen::VectorXd q_d, qd_d, qdd_d;
+  reference_.Evaluate(smp.t, &q_d, &qd_d, &qdd_d);
+  const Eigen::VectorXd adot = (qdd_d - qdd) + o_.lambda * (qd_d - qd);
+  const Eigen::MatrixXd M0 = nominal_.massMatrix(q);
+  const Eigen::VectorXd c0a = nominal_.coriolisTimes(q, qd, o.a);
+  if (smp.t >= t_w) {
+    // [D5] with the design's damping: M_a0 adot = -(k_d(t) I + C_a10) a + w.
+    const Eigen::VectorXd w =
+        ArmLumpedDisturbance(M0, adot, c0a, DesignDamping(o.weight_norm), o.a);
+    const Eigen::LLT<Eigen::MatrixXd> llt(M0);
+    const Eigen::VectorXd ev =
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M0, Eigen::EigenvaluesOnly).eigenvalues();
+    m_.arm_tight.Add(smp.t, t_w, o_.transient, std::sqrt(o.a.dot(M0 * o.a)),
+                     std::sqrt(std::max(0.0, w.dot(llt.solve(w)))), ev.minCoeff(), ev.maxCoeff());
+    // The skew-symmetry of dM_a0/dt - 2 C_a10 the bound rests on, along the
+    // plant's velocity: |a^T (dM/dt / 2 - C) a| / ||a||^2, which eats that
+    // much of the damping in [D13] (docs/control.md, Section 4b).
+    const double a2 = o.a.squaredNorm();
+    if (a2 > 1e-18) {
+      const double h = 1e-6;
+      const Eigen::MatrixXd Mdot =
+          (nominal_.massMatrix(q + h * qd) - nominal_.massMatrix(q - h * qd)) / (2 * h);
+      const double skew = std::abs(0.5 * o.a.dot(Mdot * o.a) - o.a.dot(c0a));
+      m_.arm_tight.skew_residual = std::max(m_.arm_tight.skew_residual, skew / a2);
+    }
+    if (o_.mobile) {
+      // Eqs. (49), (50), (58) with the design's damping: Mv0 de_v/dt =
+      // -K(t) e_v + w_v, K(t) = diag(k_v, k_omega) + (K_z (||Z_hat|| + z_max) + 1) I.
+      const PlatformControllerOptions& pc = o_.platform;
+      const Eigen::Matrix2d& Mv0 = o_.platform_mass;
+      const Eigen::Vector2d e_v = smp.platform.e_v;
+      Eigen::Vector2d v_d, vd_dot;
+      platform_reference_->Evaluate(smp.t, &v_d, &vd_dot);
+      const Eigen::Vector2d ev_dot = vd_dot - udot.head<2>();
+      const double robust = pc.kz * (smp.platform.weight_norm + pc.z_max) + 1.0;
+      const Eigen::Vector2d K(pc.k_v + robust, pc.k_omega + robust);
+      const Eigen::Vector2d wv = PlatformLumpedDisturbance(Mv0, ev_dot, K, e_v);
+      const Eigen::Vector2d ev2 = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(Mv0).eigenvalues();
+      m_.platform_tight.Add(smp.t, t_w, o_.transient, std::sqrt(e_v.dot(Mv0 * e_v)),
+                            std::sqrt(std::max(0.0, wv.dot(Mv0.ldlt().solve(wv)))), ev2.minCoeff(),
+                            ev2.maxCoeff());
+    }
+  }
+  if (o_.pilot_fit) {
+    // Sample of the function the MENN approximates (eq. 10).
+    Eigen::VectorXd tau_dist;
+    disturbance_->Compute(smp.t, &tau_dist);
+    m_.fit_target.push_back(
+        MennTarget(M0, adot, c0a, k1_nominal_, smp.currents, tau_dist, o.f1_nominal));
+    m_.fit_sigma.push_back(o.sigma);
+    const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M0).eigenvalues();
+    lambda_min_ = std::min(lambda_min_, ev.minCoeff());
+    lambda_max_ = std::max(lambda_max_, ev.maxCoeff());
+  }
+}
+
+UubRunMeasures UubMonitor::Finish(bool integration_ok, const std::string& message) const {
+  UubRunMeasures r = m_;
+  if (!integration_ok) {
+    r.ok = false;
+    r.failure = message;
+  }
+  if (lambda_max_ > 0) r.inertia_condition = std::sqrt(lambda_max_ / lambda_min_);
+  if (count_ > 0) {
+    r.rms_error = std::sqrt(sum_e2_ / count_);
+    r.effort_rms = std::sqrt(sum_u2_ / count_);
+    if (o_.mobile) r.ev_rms = std::sqrt(sum_ev2_ / count_);
+  }
+  if (o_.mobile) r.platform_rate = PlatformDampingRate(o_.platform, o_.platform_mass);
+  // Entered the bound after the last sample outside it; never if the last
+  // sample is outside or the run stopped early.
+  if (r.ok) {
+    if (last_violation_ < 0) {
+      r.entered_at = 0.0;
+    } else if (last_violation_ < last_t_) {
+      r.entered_at = last_violation_ + o_.record_interval;
+    }
+    r.settled_at = 0.0;
+    for (const auto& [t, v] : norm_a_)
+      if (v > 2.0 * r.ultimate_error) r.settled_at = t + o_.record_interval;
+  } else {
+    r.ultimate_error = std::numeric_limits<double>::quiet_NaN();
+    r.ev_ultimate = std::numeric_limits<double>::quiet_NaN();
+  }
+  return r;
+}
+
+double PlatformDampingRate(const PlatformControllerOptions& o, const Eigen::Matrix2d& Mv0) {
+  const double robust = o.kz * o.z_max + 1.0;
+  Eigen::Matrix2d K = Eigen::Vector2d(o.k_v + robust, o.k_omega + robust).asDiagonal();
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix2d> g(K, Mv0, Eigen::EigenvaluesOnly);
+  return g.eigenvalues().minCoeff();
+}
+
+double ArmReferenceBound(const ArmReference& reference, double duration, int hidden) {
+  double q_m = 0.0;
+  const int samples = 2000;
+  for (int k = 0; k <= samples; ++k) {
+    Eigen::VectorXd q, qd, qdd;
+    reference.Evaluate(duration * k / samples, &q, &qd, &qdd);
+    q_m = std::max(q_m, std::sqrt(1.0 + hidden + 2 * q.squaredNorm() + 2 * qd.squaredNorm() +
+                                  qdd.squaredNorm()));
+  }
+  return q_m;
+}
+
+}  // namespace mobman
