@@ -6,6 +6,7 @@ add_library(mobman_control
   src/arm_controller.cc
   src/platform_controller.cc
   src/closed_loop.cc
+  src/reference_shaper.cc
   src/uub_bounds.cc
   src/uub_monitor.cc
   src/uub_verification.cc

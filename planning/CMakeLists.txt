@@ -15,6 +15,7 @@ add_library(mobman_planning
   src/elastic_band.cc
   src/local_planner.cc
   src/navigator.cc
+  src/navigation_supervisor.cc
   src/arm_planner.cc
   src/cooperative.cc
   src/multibody_stability.cc

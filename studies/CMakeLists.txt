@@ -20,6 +20,7 @@ add_library(mobman_studies
   src/scenario.cc
   src/plan.cc
   src/navigation.cc
+  src/navigation_run.cc
   src/paper_checks.cc
   src/navigate.cc
   src/sweep.cc

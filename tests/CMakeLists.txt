@@ -67,7 +67,7 @@ mobman_test(integrators_test integrators/cvode_test.cc integrators/integrator_te
 target_link_libraries(integrators_test PRIVATE mobman_integrators)
 
 mobman_test(control_test control/menn_test.cc control/closed_loop_test.cc control/fuzzy_test.cc
-  control/uub_verification_test.cc)
+  control/uub_verification_test.cc control/reference_shaper_test.cc)
 target_link_libraries(control_test PRIVATE mobman_control)
 
 mobman_test(identification_test identification/motion_log_test.cc
@@ -78,7 +78,7 @@ target_link_libraries(identification_test PRIVATE mobman_identification Ceres::c
 mobman_test(planning_test planning/geometry_test.cc planning/scene_test.cc
   planning/roadmap_test.cc planning/elastic_band_test.cc planning/navigator_test.cc
   planning/platform_rules_test.cc planning/arm_planner_test.cc planning/cooperative_test.cc
-  planning/local_planner_test.cc)
+  planning/local_planner_test.cc planning/navigation_supervisor_test.cc)
 target_link_libraries(planning_test PRIVATE mobman_planning GTest::gmock)
 
 # The dependency guard: every package the build used comes from

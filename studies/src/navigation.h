@@ -124,6 +124,11 @@ bool ResolveTaskGoal(Scenario* sc, const RobotDescription& robot, const Polygon&
 /// goal walled in, or beyond a passage the roadmap does not cross).
 void CheckGoalReachable(const Scenario& sc, Roadmap* map);
 
+/// The payload's point in the arm's last link frame (the tool point of the
+/// arm's control points, as the arm planner takes it); zero when the payload
+/// hangs on another link [m].
+Eigen::Vector3d ArmToolPoint(const RobotDescription& robot, const ArmStructure& arm);
+
 /// The controllers' nominal robot: `robot` with every link's mass and
 /// inertia times closed_loop.nominal_mass_scale (the stated mismatch).
 RobotDescription NominalRobot(const ClosedLoopScenario& cl, const RobotDescription& robot);

@@ -14,6 +14,7 @@
 #include "mobman/model/robot_description.h"
 #include "mobman/planning/geometry.h"
 #include "mobman/planning/local_planner.h"
+#include "mobman/planning/navigation_supervisor.h"
 #include "mobman/planning/navigator.h"
 #include "mobman/planning/roadmap.h"
 #include "output.h"

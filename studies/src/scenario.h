@@ -16,6 +16,7 @@
 #include "mobman/planning/arm_planner.h"
 #include "mobman/planning/cooperative.h"
 #include "mobman/planning/local_planner.h"
+#include "mobman/planning/navigation_supervisor.h"
 #include "mobman/planning/navigator.h"
 #include "mobman/planning/roadmap.h"
 

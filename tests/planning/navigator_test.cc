@@ -5,6 +5,7 @@
 
 #include <algorithm>
 
+#include "mobman/planning/navigation_supervisor.h"
 #include "support/test_scene.h"
 #include "support/test_support.h"
 

@@ -3,8 +3,8 @@
 // bubbles separate), the robot returns to the previous roadmap node, the
 // blocked edge is invalidated and the roadmap is queried again from there
 // (Section 5: "the robot moves back to the node E ... and chooses an optimal
-// path to reach its goal"). Plus a kinematic platform to run it without the
-// dynamics, for tests and planning studies.
+// path to reach its goal"). The kinematic platform that runs it without the
+// dynamics is in navigation_supervisor.h.
 #ifndef MOBMAN_PLANNING_NAVIGATOR_H_
 #define MOBMAN_PLANNING_NAVIGATOR_H_
 
@@ -138,43 +138,6 @@ const char* ToString(Navigator::State state);
 /// is not a node.
 RoadmapQuery QueryVia(Roadmap* roadmap, const Scene& scene, const Pose2& start,
                       const std::vector<int>& via, const Pose2& goal);
-
-/// A kinematic differential-drive platform: the commanded (v, omega) is
-/// followed exactly (the planners limit accelerations themselves).
-struct KinematicRunOptions {
-  double dt = 0.05;      ///< planning and integration step [s], > 0
-  double t_max = 300.0;  ///< stop here [s], > 0
-  UltrasonicOptions sonar;
-  void validate() const;
-};
-
-/// One sample of a kinematic navigation run (RunKinematic).
-struct KinematicSample {
-  double t;
-  Pose2 pose;
-  double v, omega, clearance;
-  LocalOutput out;
-};
-
-/// A navigation run on a kinematic platform (RunKinematic): samples, events, routes and its
-/// outcome.
-struct KinematicRun {
-  Navigator::State final_state = Navigator::State::kIdle;
-  std::vector<KinematicSample> samples;
-  std::vector<NavigationEvent> events;
-  std::vector<RoadmapQuery> routes;
-  int collisions = 0;          ///< samples in contact with any obstacle
-  double min_clearance = 0.0;  ///< true clearance, moving obstacles included [m]
-  double path_length = 0.0;    ///< [m]
-  double time = 0.0;           ///< when it stopped [s]
-  bool reached_goal = false;
-};
-
-/// Runs the navigator on a kinematic platform from start to goal (the
-/// first route through the roadmap nodes `via`, if given).
-KinematicRun RunKinematic(Roadmap* roadmap, const Scene& scene, LocalPlanner* planner,
-                          const NavigatorOptions& nav, const KinematicRunOptions& options,
-                          const Pose2& start, const Pose2& goal, const std::vector<int>& via = {});
 
 }  // namespace mobman
 
