@@ -34,6 +34,7 @@
 #include "mobman/planning/roadmap.h"
 #include "model_inspect.h"
 #include "navigate.h"
+#include "navigate_report.h"
 #include "navigation.h"
 #include "output.h"
 #include "paper_checks.h"
@@ -189,7 +190,7 @@ py::dict RunNavigationPy(const NavigateArgs& args) {
     for (size_t c = 0; c < row.size() && c < r.columns.size(); ++c) t(i, c) = row[c];
   }
   py::dict out;
-  out["summary"] = ToPython(r.summary);
+  out["summary"] = ToPython(NavigateSummaryJson(r));
   out["columns"] = r.columns;
   out["trajectory"] = trajectory;
   out["events"] = EventList(r.run.events);

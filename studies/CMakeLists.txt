@@ -23,6 +23,7 @@ add_library(mobman_studies
   src/navigation_run.cc
   src/paper_checks.cc
   src/navigate.cc
+  src/navigate_report.cc
   src/sweep.cc
   ${CMAKE_CURRENT_BINARY_DIR}/provenance.cc)
 # Installed as include/mobman/studies/, included as <mobman/studies/X.h>

@@ -17,9 +17,11 @@
 
 #include "commands.h"
 #include "mobman/model/input_limits.h"
+#include "navigate_report.h"
 #include "navigation.h"
 #include "output.h"
 #include "paper_checks.h"
+#include "parallel.h"
 
 namespace mobman {
 
@@ -93,15 +95,8 @@ NavigateNegativeControl RunNegativeControl(PaperCheckVariant v, const RobotDescr
   NavigationCallbacks vcb;
   vcb.sample = [&](const NavigationSample& smp) { vs.push_back(smp); };
   out.run = RunNavigation(v.scenario, robot, &map, vcb);
-  const nlohmann::ordered_json check = PaperChecks(v.scenario, out.run, vs)[v.check];
-  out.entry = {{"variant", v.variant}, {"description", v.description}};
-  out.entry["pass"] = check["pass"];
-  out.entry["status"] = ToString(out.run.status);
-  out.entry["time_simulated"] = out.run.time;
-  for (const auto& [key, value] : check.items()) {
-    if (key != "pass" && key != "paper") out.entry[key] = value;
-  }
-  out.detected = check["pass"] == false;
+  out.checks = EvaluatePaperChecks(v.scenario, out.run, vs);
+  out.detected = !out.checks.pass(v.check);
   out.variant = std::move(v);
   return out;
 }
@@ -114,30 +109,14 @@ std::vector<NavigateNegativeControl> RunNegativeControls(const Scenario& s,
                                                          const NavigateRunOptions& o) {
   std::vector<PaperCheckVariant> variants = PaperCheckVariants(s);
   std::vector<NavigateNegativeControl> out(variants.size());
-  std::vector<std::exception_ptr> errors(variants.size());
-  std::atomic<size_t> next{0};
   std::mutex log;
-  auto worker = [&] {
-    for (size_t i; (i = next++) < variants.size();) {
-      if (o.log) {
-        std::lock_guard<std::mutex> lock(log);
-        o.log("negative control for " + variants[i].check + ": " + variants[i].variant);
-      }
-      try {
-        out[i] = RunNegativeControl(variants[i], robot, pristine);
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
+  ParallelFor(variants.size(), std::max(1, o.jobs), [&](size_t i) {
+    if (o.log) {
+      std::lock_guard<std::mutex> lock(log);
+      o.log("negative control for " + variants[i].check + ": " + variants[i].variant);
     }
-  };
-  const size_t threads = std::min(variants.size(), size_t(std::max(1, o.jobs)));
-  std::vector<std::thread> pool;
-  for (size_t k = 1; k < threads; ++k) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
-  for (const std::exception_ptr& e : errors) {
-    if (e) std::rethrow_exception(e);
-  }
+    out[i] = RunNegativeControl(variants[i], robot, pristine);
+  });
   return out;
 }
 
@@ -170,50 +149,24 @@ NavigateResult RunNavigate(const PreparedNavigation& prepared, Roadmap* map,
   out.run = RunNavigation(s, prepared.robot, map, cb);
   out.closed_loop_wall_s = SecondsSince(ts);
 
-  out.summary = NavigationSummaryJson(out.run);
-  out.summary["paper_checks"] = PaperChecks(s, out.run, out.samples);
+  out.checks = EvaluatePaperChecks(s, out.run, out.samples);
+  out.negative_controls_run = o.negative_controls;
   if (o.negative_controls) {
     const auto tn = std::chrono::steady_clock::now();
     out.negative_controls = RunNegativeControls(s, prepared.robot, *pristine, o);
     out.negative_controls_wall_s = SecondsSince(tn);
-    nlohmann::ordered_json controls = nlohmann::ordered_json::object();
-    int detected = 0;
     for (const NavigateNegativeControl& c : out.negative_controls) {
-      detected += c.detected;
-      if (!c.detected) {
-        out.warnings.push_back("the paper check " + c.variant.check +
-                               " passed on its negative control " + c.variant.variant +
-                               ": it cannot tell that variant from the experiment");
-      }
-      controls[c.variant.check] = c.entry;
+      if (c.detected) continue;
+      out.warnings.push_back("the paper check " + c.variant.check +
+                             " passed on its negative control " + c.variant.variant +
+                             ": it cannot tell that variant from the experiment");
     }
-    out.summary["negative_controls"] = controls;
-    out.summary["negative_controls_detected"] = detected;
   }
-  out.summary["roadmap"] = {
-      {"source", o.roadmap_source}, {"nodes", map->nodes().size()}, {"edges", map->edges().size()}};
-  if (o.learn) {
-    out.summary["roadmap"]["complete"] = o.learn->complete;  // false: stopped by max_learning_time
-    out.summary["roadmap"]["message"] = o.learn->message;
-  }
+  out.roadmap_source = o.roadmap_source;
+  out.learn = o.learn;
+  out.roadmap_nodes = map->nodes().size();
+  out.roadmap_edges = map->edges().size();
   return out;
-}
-
-void WriteNavigate(const NavigateResult& r, const PreparedNavigation& prepared, const Roadmap& map,
-                   const std::string& dir, const std::string& plots) {
-  WriteEvents(dir + "/events.csv", r.run.events);
-  WriteJson(dir + "/scene.json",
-            SceneJson(prepared.scenario, prepared.footprint, map, r.run.routes, r.run.time));
-  if (!r.negative_controls.empty()) std::filesystem::create_directories(dir + "/negative_controls");
-  for (const NavigateNegativeControl& c : r.negative_controls) {
-    if (c.variant.rules_text.empty()) continue;
-    AtomicFile f(dir + "/negative_controls/" + c.variant.variant + ".fll");
-    f.stream() << c.variant.rules_text;
-    f.commit();
-  }
-  nlohmann::ordered_json summary = r.summary;
-  summary["plots"] = plots;
-  WriteJson(dir + "/summary.json", summary);
 }
 
 NavigateOutcome RunNavigateCommand(const NavigateArgs& a) {
@@ -287,7 +240,7 @@ NavigateOutcome RunNavigateCommand(const NavigateArgs& a) {
   // The figures read the summary (the paper checks' windows); it is written
   // again with the plots' outcome.
   WriteNavigate(r, prepared, map, dir, a.no_plots ? "skipped (--no-plots)" : "pending");
-  nlohmann::ordered_json summary = r.summary;
+  nlohmann::ordered_json summary = NavigateSummaryJson(r);
   summary["plots"] = a.no_plots ? "skipped (--no-plots)" : "pending";
   if (!a.no_plots) {
     summary["plots"] = RunPlotScript("plot_navigate.py", dir);

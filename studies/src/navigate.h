@@ -59,14 +59,12 @@ struct PreparedNavigation {
 PreparedNavigation PrepareNavigation(const NavigateArgs& args);
 
 /// One paper check's negative control (`navigate --negative-controls`): its
-/// variant, the variant's run and the check on it.
+/// variant, the variant's run and the checks on it.
 struct NavigateNegativeControl {
   PaperCheckVariant variant;  ///< the scenario (and rules, if any) that must break the check
   NavigationResult run;       ///< the variant's navigation
-  /// summary.json's negative_controls[check]: variant, description, pass,
-  /// status, time_simulated and the check's measured numbers.
-  nlohmann::ordered_json entry;
-  bool detected = false;  ///< the check failed on the variant, as it must
+  PaperChecksResult checks;   ///< the paper's checks on the variant's run
+  bool detected = false;      ///< its check failed on the variant, as it must
 };
 
 /// How RunNavigate runs, and what it reports while it runs.
@@ -89,15 +87,20 @@ struct NavigateRunOptions {
   std::function<void(const std::string&)> log;  ///< one line per negative control started
 };
 
-/// What one navigation study produced, without files.
+/// What one navigation study produced, without files (navigate_report.h
+/// makes its summary).
 struct NavigateResult {
   NavigationResult run;                   ///< the main run: status, events, routes, counts
   std::vector<std::string> columns;       ///< trajectory.csv's header
   std::vector<NavigationSample> samples;  ///< trajectory.csv's rows (TrajectoryRow)
-  /// summary.json but its plots entry: the run's summary, paper_checks,
-  /// negative_controls and negative_controls_detected (if run), roadmap.
-  nlohmann::ordered_json summary;
+  PaperChecksResult checks;               ///< the paper's checks on the main run
+  bool negative_controls_run = false;     ///< the negative controls were asked for
   std::vector<NavigateNegativeControl> negative_controls;  ///< in paper_checks' order
+  /// The roadmap: where it came from ("learned" or its file), the learning's
+  /// summary if learned, its size after the run.
+  std::string roadmap_source = "learned";
+  std::optional<LearnSummary> learn;
+  size_t roadmap_nodes = 0, roadmap_edges = 0;
   std::vector<std::string> warnings;      ///< a negative control that its check passed
   double closed_loop_wall_s = 0.0;        ///< the main run's wall time [s]
   double negative_controls_wall_s = 0.0;  ///< the negative controls' wall time [s]
@@ -110,13 +113,6 @@ struct NavigateResult {
 /// but by the options' callbacks. Throws what RunNavigation throws.
 NavigateResult RunNavigate(const PreparedNavigation& prepared, Roadmap* map,
                            const NavigateRunOptions& options = {});
-
-/// Writes what the run produced but the trajectory (streamed by the caller)
-/// and the figures into `dir`: events.csv, scene.json (with the routes and
-/// `map`), negative_controls/VARIANT.fll for a variant with its own rules,
-/// and summary.json (last; its plots entry `plots`). Throws OutputError.
-void WriteNavigate(const NavigateResult& result, const PreparedNavigation& prepared,
-                   const Roadmap& map, const std::string& dir, const std::string& plots);
 
 /// `mobman navigate`: prepares, learns or loads the roadmap, runs the study
 /// and writes its run directory. Throws InputError for bad input before

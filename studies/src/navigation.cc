@@ -227,62 +227,6 @@ NominalArmModel NavigationNominalArm(const ClosedLoopScenario& cl, const RobotDe
   return LoadNominalArmModel(*source, robot);
 }
 
-void WriteEvents(const std::string& path, const std::vector<NavigationEvent>& events) {
-  AtomicFile f(path);
-  f.stream() << "t,kind,node,detail\n";
-  f.stream().precision(17);
-  // RFC 4180: a node's label may hold commas or quotes; the detail is
-  // always quoted (its quotes doubled).
-  for (const auto& e : events) {
-    f.stream() << e.t << ',' << CsvField(e.kind) << ',' << CsvField(e.node) << ','
-               << CsvQuoted(e.detail) << '\n';
-  }
-  f.commit();
-}
-
-nlohmann::ordered_json SceneJson(const Scenario& s, const Polygon& footprint, const Roadmap& map,
-                                 const std::vector<RoadmapQuery>& routes, double t_end) {
-  using J = nlohmann::ordered_json;
-  J scene = ScenarioJson(s)["world"];
-  for (size_t i = 0; i < s.scene.moving.size(); ++i) {
-    J poses = J::array();
-    const int samples = int(std::floor(t_end / 0.5)) + 1;
-    for (int k = 0; k < samples; ++k) {
-      const Pose2 p = s.scene.moving[i].poseAt(0.5 * k);
-      poses.push_back({0.5 * k, p.x, p.y, p.theta});
-    }
-    scene["moving"][i]["poses"] = poses;
-  }
-  J fp = J::array();
-  for (const auto& v : footprint) fp.push_back({v.x(), v.y()});
-  scene["robot_footprint"] = fp;
-  std::set<int> used;
-  std::set<std::pair<int, int>> edges;
-  for (const auto& q : routes) {
-    for (size_t k = 0; k < q.nodes.size(); ++k) {
-      if (q.nodes[k] >= 0) used.insert(q.nodes[k]);
-      if (k + 1 < q.nodes.size() && q.nodes[k] >= 0 && q.nodes[k + 1] >= 0) {
-        edges.insert(std::minmax(q.nodes[k], q.nodes[k + 1]));
-      }
-    }
-  }
-  J nodes = J::array();
-  for (size_t i = 0; i < map.nodes().size(); ++i) {
-    const RoadmapNode& n = map.nodes()[i];
-    if (n.label.empty() && !used.count(int(i))) continue;
-    nodes.push_back(
-        {{"index", i}, {"label", n.label}, {"pose", {n.pose.x, n.pose.y, n.pose.theta}}});
-  }
-  scene["roadmap_nodes"] = nodes;
-  J used_edges = J::array();
-  for (const auto& [a, b] : edges) {
-    const int e = map.edge(a, b);
-    used_edges.push_back({{"a", a}, {"b", b}, {"blocked", e >= 0 && map.edges()[e].blocked}});
-  }
-  scene["edges_used"] = used_edges;
-  return scene;
-}
-
 const char* ToString(NavigationResult::Status status) {
   switch (status) {
     case NavigationResult::Status::kTimeout:
@@ -299,60 +243,6 @@ const char* ToString(NavigationResult::Status status) {
       return "sensor_failed";
   }
   return "unknown";
-}
-
-nlohmann::ordered_json NavigationSummaryJson(const NavigationResult& r) {
-  const cvode::Statistics& st = r.statistics;
-  return {
-      {"status", ToString(r.status)},
-      {"message", r.message},
-      {"navigator_state", ToString(r.final_state)},
-      {"reached_goal", r.reached_goal},
-      {"collisions", r.collisions},
-      {"min_clearance", r.min_clearance},
-      {"min_stability_margin", r.min_stability_margin},
-      {"time_to_goal", r.time_to_goal},
-      {"time_simulated", r.time},
-      {"path_length", r.path_length},
-      {"route_length", r.route_length},
-      {"mean_driving_speed", r.mean_driving_speed},
-      {"reverse_distance", r.reverse_distance},
-      {"replans", r.replans},
-      {"integrator",
-       {{"steps", st.steps},
-        {"rhs_evals", st.rhs_evals},
-        {"rhs_evals_jacobian", st.rhs_evals_jacobian},
-        {"jacobian_dynamics_evals", st.jacobian_dynamics_evals},
-        {"jacobian_evals", st.jacobian_evals},
-        {"newton_iterations", st.newton_iterations},
-        {"newton_failures", st.newton_failures},
-        {"error_test_failures", st.error_test_failures},
-        {"projections", st.projections},
-        {"last_step", st.last_step},
-        {"last_order", st.last_order}}},
-      {"planner_cycles", r.planner_cycles},
-      {"nominal_model", r.nominal_model},
-      {"rotor_model", r.rotor_model},
-      {"arm_tracking_rms", r.arm_tracking_rms},
-      {"platform_tracking_rms", r.platform_tracking_rms},
-      {"arm",
-       {{"min_clearance", r.arm_min_clearance}, {"artificial_force_max", r.artificial_force_max}}},
-      {"stability_model", r.stability.model},
-      {"stability_models_vs_plant",
-       {{"samples", r.stability.samples},
-        {"lumped",
-         {{"max_abs_error", r.stability.lumped_max_abs}, {"rms_error", r.stability.lumped_rms}}},
-        {"multibody",
-         {{"max_abs_error", r.stability.multibody_max_abs},
-          {"rms_error", r.stability.multibody_rms}}}}},
-      {"goal_task",
-       r.goal_task.asked
-           ? nlohmann::ordered_json{{"done", r.goal_task.done},
-                                    {"time", r.goal_task.time},
-                                    {"final_error", r.goal_task.final_error},
-                                    {"min_stability_margin", r.goal_task.min_stability_margin},
-                                    {"tool_point_error", r.goal_task.tool_point_error}}
-           : nlohmann::ordered_json(nullptr)}};
 }
 
 }  // namespace mobman

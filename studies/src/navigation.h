@@ -159,22 +159,9 @@ std::vector<std::string> TrajectoryColumns(const std::vector<std::string>& joint
 /// A sample as a row in TrajectoryColumns order.
 std::vector<double> TrajectoryRow(const NavigationSample& s);
 
-/// summary.json's keys of the run (without paper_checks and wall times).
-nlohmann::ordered_json NavigationSummaryJson(const NavigationResult& r);
-
 /// summary.json's name of a status: arrived, failed, integrator_failed,
 /// timeout, controller_diverged, sensor_failed.
 const char* ToString(NavigationResult::Status status);
-
-/// events.csv: t,kind,node,detail.
-void WriteEvents(const std::string& path, const std::vector<NavigationEvent>& events);
-
-/// scene.json: the resolved world of the run (the scenario's obstacles, the
-/// moving obstacles' poses every 0.5 s up to t_end, the platform's
-/// footprint, the labelled roadmap nodes and every node and edge the routes
-/// used, with their blocked flags).
-nlohmann::ordered_json SceneJson(const Scenario& s, const Polygon& footprint, const Roadmap& map,
-                                 const std::vector<RoadmapQuery>& routes, double t_end);
 
 }  // namespace mobman
 

@@ -74,152 +74,160 @@ double FirstEvent(const NavigationResult& r, const std::string& kind, double aft
   return kNaN;
 }
 
-}  // namespace
-
-nlohmann::ordered_json PaperChecks(const Scenario& sc, const NavigationResult& r,
-                                   const std::vector<NavigationSample>& samples) {
-  using J = nlohmann::ordered_json;
-  J checks = J::object();
-  // The doorway: the longest stretch the cooperative planner drove in its
-  // narrow-passage mode (d_v below cooperative.narrow_dv) before the band
-  // was first cut (the return and the other route come after).
-  const double cut = FirstEvent(r, "band_separated");
+// The doorway: the longest stretch the cooperative planner drove in its
+// narrow-passage mode (d_v below cooperative.narrow_dv) before the band
+// was first cut (the return and the other route come after).
+Window DoorwayWindow(const std::vector<NavigationSample>& samples, double cut) {
   Window door;
-  {
-    double from = kNaN;
-    for (size_t k = 0; k <= samples.size(); ++k) {
-      const bool narrow =
-          k < samples.size() && samples[k].arm_mode == "narrow" && !(samples[k].t > cut);
-      if (narrow && std::isnan(from)) from = samples[k].t;
-      if (!narrow && std::isfinite(from)) {
-        const double to = samples[k - 1].t;
-        if (!door.valid() || to - from > door.t1 - door.t0) door = {from, to};
-        from = kNaN;
-      }
+  double from = kNaN;
+  for (size_t k = 0; k <= samples.size(); ++k) {
+    const bool narrow =
+        k < samples.size() && samples[k].arm_mode == "narrow" && !(samples[k].t > cut);
+    if (narrow && std::isnan(from)) from = samples[k].t;
+    if (!narrow && std::isfinite(from)) {
+      const double to = samples[k - 1].t;
+      if (!door.valid() || to - from > door.t1 - door.t0) door = {from, to};
+      from = kNaN;
     }
   }
+  return door;
+}
+
+// Fig. 14: slower in the doorway than on the approach, steady after it.
+void CheckSpeeds(const NavigationResult& r, const std::vector<NavigationSample>& samples,
+                 double cut, PaperChecksResult* out) {
+  const Window door = DoorwayWindow(samples, cut);
   const Window before{door.t0 - kApproach, door.t0};
   const Window steady{door.t1 + kSettle, std::isfinite(cut) ? cut : r.time};
   const std::vector<double> vd = Speeds(samples, door), vb = Speeds(samples, before),
                             vs = Speeds(samples, steady);
-  const double door_mean = Mean(vd), before_mean = Mean(vb), steady_mean = Mean(vs),
-               steady_sd = Sd(vs);
-  {
-    J c = {{"doorway_from", door.t0},
-           {"doorway_to", door.t1},
-           {"doorway_mean_speed", door_mean},
-           {"approach_mean_speed", before_mean},
-           {"after_mean_speed", steady_mean},
-           {"paper", "slows down in the doorway, t = 36-42 s (Fig. 14)"}};
-    c["pass"] = door.valid() && vb.size() > 1 && door_mean < kSlowerFraction * before_mean;
-    c["criterion"] = "doorway mean speed < 0.8 x the mean speed over the 10 s before it";
-    if (!door.valid()) {
-      c["note"] = "no narrow passage was driven";
-    } else if (door.t0 > 42.0 || door.t1 < 36.0 || door.t0 < 30.0 || door.t1 > 48.0) {
-      c["note"] = "differs from the paper: the narrow passage is driven at t = " +
-                  FormatNumber(door.t0, 4) + "-" + FormatNumber(door.t1, 4) +
-                  " s, the paper's doorway at 36-42 s";
-    }
-    checks["slows_in_doorway"] = c;
+  DoorwayCheck& d = out->slows_in_doorway;
+  d.from = door.t0;
+  d.to = door.t1;
+  d.mean_speed = Mean(vd);
+  d.approach_mean_speed = Mean(vb);
+  d.after_mean_speed = Mean(vs);
+  d.pass = door.valid() && vb.size() > 1 && d.mean_speed < kSlowerFraction * d.approach_mean_speed;
+  if (!door.valid()) {
+    d.note = "no narrow passage was driven";
+  } else if (door.t0 > 42.0 || door.t1 < 36.0 || door.t0 < 30.0 || door.t1 > 48.0) {
+    d.note =
+        "differs from the paper: the narrow passage is driven at t = " + FormatNumber(door.t0, 4) +
+        "-" + FormatNumber(door.t1, 4) + " s, the paper's doorway at 36-42 s";
   }
-  {
-    const double cv = steady_sd / steady_mean;
-    J c = {{"from", steady.t0},
-           {"to", steady.t1},
-           {"mean_speed", steady_mean},
-           {"sd_speed", steady_sd},
-           {"cv", cv},
-           {"paper", "constant speed, t = 42-58 s (Fig. 14)"}};
-    c["pass"] = steady.valid() && steady.t1 - steady.t0 >= 3.0 && cv < kSteadyCv;
-    c["criterion"] =
-        "over at least 3 s from 2 s after the doorway to the band's cut, sd / mean < 0.15";
-    if (steady.valid() && (std::abs(steady.t0 - 42.0) > 4.0 || std::abs(steady.t1 - 58.0) > 4.0)) {
-      c["note"] = "differs from the paper: steady from t = " + FormatNumber(steady.t0, 4) + " to " +
-                  FormatNumber(steady.t1, 4) + " s, the paper's 42-58 s";
-    }
-    checks["steady_speed_after_doorway"] = c;
+  SteadySpeedCheck& c = out->steady_speed_after_doorway;
+  c.from = steady.t0;
+  c.to = steady.t1;
+  c.mean_speed = d.after_mean_speed;
+  c.sd_speed = Sd(vs);
+  c.cv = c.sd_speed / c.mean_speed;
+  c.pass = steady.valid() && steady.t1 - steady.t0 >= 3.0 && c.cv < kSteadyCv;
+  if (steady.valid() && (std::abs(steady.t0 - 42.0) > 4.0 || std::abs(steady.t1 - 58.0) > 4.0)) {
+    c.note = "differs from the paper: steady from t = " + FormatNumber(steady.t0, 4) + " to " +
+             FormatNumber(steady.t1, 4) + " s, the paper's 42-58 s";
   }
-  {
-    // Fig. 15: while the platform drives (in the travel or the narrow
-    // configuration, mode switches included: they are reconfigurations
-    // while driving), the elbow and the wrist keep their angles and the
-    // waist and the shoulder move. After the start's settling only.
-    double max_other = 0.0, max_ws = 0.0;
-    int other_joint = -1;
-    long n_driving = 0;
-    const Eigen::VectorXd& travel = r.travel_pose;
-    const double settle = sc.closed_loop.arm_min_move_time + 1.0;
-    Eigen::VectorXd ws_min, ws_max;
-    for (const auto& s : samples) {
-      if (s.arm_mode == "task" || std::abs(s.v) < kDrivingSpeed || s.t < settle) continue;
-      ++n_driving;
-      if (ws_min.size() == 0) ws_min = ws_max = s.q_arm;
-      ws_min = ws_min.cwiseMin(s.q_arm);
-      ws_max = ws_max.cwiseMax(s.q_arm);
-      for (int j = 2; j < s.q_arm.size(); ++j) {
-        const double d = std::abs(s.q_arm[j] - travel[j]);
-        if (d > max_other) {
-          max_other = d;
-          other_joint = j;
-        }
+}
+
+// Fig. 15: while the platform drives (in the travel or the narrow
+// configuration, mode switches included: they are reconfigurations while
+// driving), the elbow and the wrist keep their angles and the waist and the
+// shoulder move. After the start's settling only.
+ArmJointsCheck CheckArmJoints(const Scenario& sc, const NavigationResult& r,
+                              const std::vector<NavigationSample>& samples) {
+  ArmJointsCheck c;
+  const Eigen::VectorXd& travel = r.travel_pose;
+  const double settle = sc.closed_loop.arm_min_move_time + 1.0;
+  Eigen::VectorXd ws_min, ws_max;
+  for (const auto& s : samples) {
+    if (s.arm_mode == "task" || std::abs(s.v) < kDrivingSpeed || s.t < settle) continue;
+    ++c.driving_samples;
+    if (ws_min.size() == 0) ws_min = ws_max = s.q_arm;
+    ws_min = ws_min.cwiseMin(s.q_arm);
+    ws_max = ws_max.cwiseMax(s.q_arm);
+    for (int j = 2; j < s.q_arm.size(); ++j) {
+      const double d = std::abs(s.q_arm[j] - travel[j]);
+      if (d > c.other_joints_max_motion) {
+        c.other_joints_max_motion = d;
+        c.worst_other_joint = j;
       }
     }
-    if (n_driving > 0) max_ws = (ws_max - ws_min).head(2).maxCoeff();
-    J c = {{"driving_samples", n_driving},
-           {"waist_shoulder_range", max_ws},
-           {"other_joints_max_motion", max_other},
-           {"paper", "only the waist and the shoulder move while the platform drives (Fig. 15)"}};
-    c["worst_other_joint"] = other_joint;
-    c["pass"] = n_driving > 0 && max_other < kStillJoint && max_ws >= kMovingJoint;
-    c["criterion"] =
-        "while driving: elbow and wrist within 0.02 rad of the travel pose, and the waist or the "
-        "shoulder moving through at least 0.05 rad";
-    checks["only_waist_and_shoulder_move"] = c;
   }
-  {
-    std::string node;
-    double t_return = kNaN, t_replan = kNaN;
-    if (std::isfinite(cut)) {
-      for (const auto& e : r.events) {
-        if (e.t < cut) continue;
-        if (e.kind == "return_to_node" && node.empty()) {
-          node = e.node;
-          t_return = e.t;
-        }
-        if (e.kind == "replanned" && std::isnan(t_replan)) t_replan = e.t;
+  if (c.driving_samples > 0) c.waist_shoulder_range = (ws_max - ws_min).head(2).maxCoeff();
+  c.pass = c.driving_samples > 0 && c.other_joints_max_motion < kStillJoint &&
+           c.waist_shoulder_range >= kMovingJoint;
+  return c;
+}
+
+// Section 5: the band cut, the return to node E and the replanning.
+ReturnCheck CheckReturn(const NavigationResult& r, double cut) {
+  ReturnCheck c;
+  c.band_cut_at = cut;
+  c.replans = r.replans;
+  if (std::isfinite(cut)) {
+    for (const auto& e : r.events) {
+      if (e.t < cut) continue;
+      if (e.kind == "return_to_node" && c.returned_to.empty()) {
+        c.returned_to = e.node;
+        c.return_at = e.t;
       }
+      if (e.kind == "replanned" && std::isnan(c.replanned_at)) c.replanned_at = e.t;
     }
-    J c = {{"band_cut_at", cut},
-           {"returned_to", node},
-           {"return_at", t_return},
-           {"replanned_at", t_replan},
-           {"replans", r.replans},
-           {"paper", "meets the moving obstacle, returns to node E, replans"}};
-    c["pass"] = std::isfinite(cut) && node == "E" && std::isfinite(t_replan);
-    if (std::isfinite(cut) && node != "E" && !node.empty()) {
-      c["note"] = "returned to node " + node + ", not E";
-    }
-    checks["returns_to_node_e_and_replans"] = c;
   }
-  {
-    // Stable throughout, read as: the ZMP margin never fell below half of
-    // its value at rest in the start configuration (the first sample).
-    const double rest = samples.empty() ? kNaN : samples.front().zmp_margin;
-    const double ratio = r.min_stability_margin / rest;
-    J c = {{"reached_goal", r.reached_goal},
-           {"time_to_goal", r.time_to_goal},
-           {"collisions", r.collisions},
-           {"min_clearance", r.min_clearance},
-           {"min_stability_margin", r.min_stability_margin},
-           {"rest_stability_margin", rest},
-           {"stability_margin_over_rest", ratio},
-           {"paper", "reaches the goal without collision, stable throughout (Figs. 16-19)"}};
-    c["pass"] = r.reached_goal && r.collisions == 0 && rest > 0 && ratio >= kStableFraction;
-    c["criterion"] =
-        "reached, no collision, ZMP margin at least 0.5 x its value at rest throughout";
-    checks["goal_without_collision_stable"] = c;
-  }
-  return checks;
+  c.pass = std::isfinite(cut) && c.returned_to == "E" && std::isfinite(c.replanned_at);
+  if (std::isfinite(cut) && c.returned_to != "E" && !c.returned_to.empty())
+    c.note = "returned to node " + c.returned_to + ", not E";
+  return c;
+}
+
+// Stable throughout, read as: the ZMP margin never fell below half of its
+// value at rest in the start configuration (the first sample).
+GoalCheck CheckGoal(const NavigationResult& r, const std::vector<NavigationSample>& samples) {
+  GoalCheck c;
+  c.reached_goal = r.reached_goal;
+  c.time_to_goal = r.time_to_goal;
+  c.collisions = r.collisions;
+  c.min_clearance = r.min_clearance;
+  c.min_stability_margin = r.min_stability_margin;
+  c.rest_stability_margin = samples.empty() ? kNaN : samples.front().zmp_margin;
+  c.stability_margin_over_rest = r.min_stability_margin / c.rest_stability_margin;
+  c.pass = r.reached_goal && r.collisions == 0 && c.rest_stability_margin > 0 &&
+           c.stability_margin_over_rest >= kStableFraction;
+  return c;
+}
+
+}  // namespace
+
+PaperChecksResult EvaluatePaperChecks(const Scenario& sc, const NavigationResult& r,
+                                      const std::vector<NavigationSample>& samples) {
+  PaperChecksResult out;
+  const double cut = FirstEvent(r, "band_separated");
+  CheckSpeeds(r, samples, cut, &out);
+  out.only_waist_and_shoulder_move = CheckArmJoints(sc, r, samples);
+  out.returns_to_node_e_and_replans = CheckReturn(r, cut);
+  out.goal_without_collision_stable = CheckGoal(r, samples);
+  return out;
+}
+
+const std::vector<std::string>& PaperChecksResult::Names() {
+  static const std::vector<std::string> names = {
+      "slows_in_doorway", "steady_speed_after_doorway", "only_waist_and_shoulder_move",
+      "returns_to_node_e_and_replans", "goal_without_collision_stable"};
+  return names;
+}
+
+bool PaperChecksResult::pass(const std::string& name) const {
+  if (name == "slows_in_doorway") return slows_in_doorway.pass;
+  if (name == "steady_speed_after_doorway") return steady_speed_after_doorway.pass;
+  if (name == "only_waist_and_shoulder_move") return only_waist_and_shoulder_move.pass;
+  if (name == "returns_to_node_e_and_replans") return returns_to_node_e_and_replans.pass;
+  if (name == "goal_without_collision_stable") return goal_without_collision_stable.pass;
+  throw InputError("paper check '" + name + "': not one of the paper's checks");
+}
+
+int PaperChecksResult::passed() const {
+  int n = 0;
+  for (const std::string& name : Names()) n += pass(name);
+  return n;
 }
 
 std::string ConstantSpeedRules(const std::string& fll) {

@@ -4,7 +4,8 @@
 #ifndef MOBMAN_STUDIES_PAPER_CHECKS_H_
 #define MOBMAN_STUDIES_PAPER_CHECKS_H_
 
-#include <nlohmann/json.hpp>
+#include <cmath>
+#include <string>
 #include <vector>
 
 #include "navigation.h"
@@ -12,10 +13,72 @@
 
 namespace mobman {
 
-/// slows_in_doorway, steady_speed_after_doorway, only_waist_and_shoulder_move,
-/// returns_to_node_e_and_replans, goal_without_collision_stable.
-nlohmann::ordered_json PaperChecks(const Scenario& s, const NavigationResult& r,
-                                   const std::vector<NavigationSample>& samples);
+/// Fig. 14: the platform slows down in the doorway (the longest stretch
+/// driven in the narrow-passage mode before the band was first cut).
+struct DoorwayCheck {
+  double from = NAN, to = NAN;       ///< the narrow passage [s]
+  double mean_speed = NAN;           ///< in it [m/s]
+  double approach_mean_speed = NAN;  ///< over the 10 s before it [m/s]
+  double after_mean_speed = NAN;     ///< over the steady stretch after it [m/s]
+  bool pass = false;                 ///< mean_speed < 0.8 approach_mean_speed
+  std::string note;                  ///< where it differs from the paper (empty: nowhere)
+};
+
+/// Fig. 14: constant speed after the doorway.
+struct SteadySpeedCheck {
+  double from = NAN, to = NAN;  ///< from 2 s after the doorway to the band's cut [s]
+  double mean_speed = NAN, sd_speed = NAN, cv = NAN;  ///< of |v| over it
+  bool pass = false;                                  ///< at least 3 s long and cv < 0.15
+  std::string note;
+};
+
+/// Fig. 15: only the waist and the shoulder move while the platform drives.
+struct ArmJointsCheck {
+  long driving_samples = 0;              ///< recorded instants driving (|v| >= 0.02 m/s)
+  double waist_shoulder_range = 0.0;     ///< the larger range of the two [rad]
+  double other_joints_max_motion = 0.0;  ///< the other joints' largest |q - travel pose| [rad]
+  int worst_other_joint = -1;            ///< its index (-1: none)
+  bool pass = false;  ///< others within 0.02 rad, waist or shoulder through 0.05 rad
+};
+
+/// Section 5: meets the moving obstacle, returns to node E, replans.
+struct ReturnCheck {
+  double band_cut_at = NAN;                    ///< the first band_separated event [s]
+  std::string returned_to;                     ///< the node of the first return after it
+  double return_at = NAN, replanned_at = NAN;  ///< [s]
+  int replans = 0;
+  bool pass = false;  ///< a cut, a return to E, a replanning
+  std::string note;
+};
+
+/// Figs. 16-19: reaches the goal without collision, stable throughout.
+struct GoalCheck {
+  bool reached_goal = false;
+  double time_to_goal = NAN;  ///< [s]
+  int collisions = 0;
+  double min_clearance = NAN, min_stability_margin = NAN;  ///< [m]
+  double rest_stability_margin = NAN;       ///< the ZMP margin of the first sample [m]
+  double stability_margin_over_rest = NAN;  ///< min / rest
+  bool pass = false;                        ///< reached, no collision, ratio >= 0.5
+};
+
+/// The observations of Section 5, each with its measured numbers and verdict.
+struct PaperChecksResult {
+  DoorwayCheck slows_in_doorway;
+  SteadySpeedCheck steady_speed_after_doorway;
+  ArmJointsCheck only_waist_and_shoulder_move;
+  ReturnCheck returns_to_node_e_and_replans;
+  GoalCheck goal_without_collision_stable;
+  /// The checks' names in summary.json's order.
+  static const std::vector<std::string>& Names();
+  /// The verdict of the check `name` (one of Names(); throws InputError otherwise).
+  bool pass(const std::string& name) const;
+  int passed() const;  ///< how many pass
+};
+
+/// The paper's observations checked on a run and its recorded samples.
+PaperChecksResult EvaluatePaperChecks(const Scenario& s, const NavigationResult& r,
+                                      const std::vector<NavigationSample>& samples);
 
 /// A variant of a scenario designed to break one paper check (its negative
 /// control, `navigate --negative-controls`).

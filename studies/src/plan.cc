@@ -12,6 +12,7 @@
 #include "commands.h"
 #include "mobman/model/input_limits.h"
 #include "mobman/planning/navigator.h"
+#include "navigate_report.h"
 #include "navigation.h"
 #include "output.h"
 #include "scenario.h"

@@ -10,6 +10,7 @@
 
 #include "mobman/planning/arm_planner.h"
 #include "mobman/planning/cooperative.h"
+#include "navigate_report.h"
 #include "navigation.h"
 #include "scenario.h"
 #include "support/test_support.h"
