@@ -14,6 +14,8 @@ add_library(mobman_studies
   src/uub_run.cc
   src/parallel.cc
   src/identify.cc
+  src/identify_command.cc
+  src/identify_report.cc
   src/excite.cc
   src/idloop.cc
   src/fuzzy_command.cc

@@ -32,7 +32,7 @@ mobman_test(model_test
   model/parametric_model_test.cc
   model/plant_test.cc
   model/plant_simulation_test.cc
-  model/rotor_model_test.cc)
+  model/rotor_model_test.cc model/model_file_test.cc)
 
 mobman_test(studies_test studies/cli_test.cc studies/accuracy_test.cc studies/uub_test.cc
   studies/identify_test.cc studies/identify_real_arm_test.cc
@@ -72,7 +72,8 @@ target_link_libraries(control_test PRIVATE mobman_control)
 
 mobman_test(identification_test identification/motion_log_test.cc
   identification/least_squares_test.cc identification/motor_electrics_test.cc
-  identification/ceres_estimate_test.cc identification/excitation_test.cc)
+  identification/ceres_estimate_test.cc identification/excitation_test.cc
+  identification/log_conditioning_test.cc)
 target_link_libraries(identification_test PRIVATE mobman_identification Ceres::ceres)
 
 mobman_test(planning_test planning/geometry_test.cc planning/scene_test.cc

@@ -40,6 +40,16 @@ int BaseParameters::numStandard() const {
   return top;
 }
 
+int BaseParameters::baseIndexOf(int standard_index) const {
+  for (int k = 0; k < rank; ++k)
+    if (independent[k] == standard_index) return k;
+  return -1;
+}
+
+int BaseParameters::constantColumnIndex(int c) const {
+  return numStandard() - static_cast<int>(constant_column_joint.size()) + c;
+}
+
 BaseParameters WithFriction(const BaseParameters& base, const ArmStructure& arm,
                             const FrictionModel& friction) {
   const int n = arm.n();

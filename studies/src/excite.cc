@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "mobman/control/closed_loop.h"
 #include "mobman/identification/base_parameters.h"
+#include "mobman/model/model_file.h"
 #include "mobman/model/nominal_model.h"
 #include "mobman/model/parametric_model.h"
 #include "mobman/model/plant.h"
@@ -264,18 +265,14 @@ void WriteCurrentLog(const MotionLog& log, const std::string& path) {
 
 std::string TruthModelText(const ExcitationRun& run, const RobotDescription& robot) {
   const ArmStructure arm = BuildArmStructure(robot);
-  YAML::Emitter y;
-  y.SetDoublePrecision(17);
-  y << YAML::BeginMap;
-  y << YAML::Key << "robot" << YAML::Value << robot.urdf_path;
-  y << YAML::Key << "method" << YAML::Value << "truth";
-  y << YAML::Key << "joints" << YAML::Value << YAML::Flow << arm.joint_names;
-  y << YAML::Key << "parameter_names" << YAML::Value << YAML::Flow << arm.parameterNames();
-  y << YAML::Key << "standard_parameters" << YAML::Value << YAML::Flow << Vec(run.true_pi);
-  y << YAML::Key << "torque_noise_floor" << YAML::Value << YAML::Flow << Vec(run.noise_floor);
-  y << YAML::EndMap;
-  return std::string("# mobman: the true arm of an excitation run (docs/identification.md)\n") +
-         y.c_str() + "\n";
+  ArmModelFileWriter w("mobman: the true arm of an excitation run (docs/identification.md)");
+  w.scalar("robot", robot.urdf_path);
+  w.scalar("method", "truth");
+  w.joints(arm.joint_names);
+  w.list("parameter_names", arm.parameterNames());
+  w.standardParameters(run.true_pi);
+  w.list("torque_noise_floor", run.noise_floor);
+  return w.text();
 }
 
 void WriteTruthModel(const ExcitationRun& run, const RobotDescription& robot,

@@ -5,12 +5,16 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <map>
 #include <ostream>
 #include <string>
 #include <vector>
 
 #include "mobman/identification/base_parameters.h"
+#include "mobman/identification/ceres_estimate.h"
+#include "mobman/identification/least_squares.h"
 #include "mobman/identification/motion_log.h"
+#include "mobman/identification/motor_electrics.h"
 #include "mobman/model/robot_description.h"
 
 namespace mobman {
@@ -41,11 +45,45 @@ struct IdentifyOptions {
   void Validate() const;  ///< throws InputError naming the option
 };
 
-/// The identification's estimates, their validation and the identified model.
+/// One friction parameter of a joint as the model states it (fv, fc, f1..f3,
+/// fc_positive, fc_negative, tau0), with its standard deviation.
+struct FrictionValue {
+  std::string name;
+  double value = 0.0, std_dev = 0.0;
+};
+
+/// The identification's estimates, their validation and what the identified
+/// model file and the report say (identify_report.h).
 struct IdentifyResult {
+  // --- What was identified from what --------------------------------------
+  std::string robot_urdf;                    ///< the robot description's URDF
+  std::string log_path;                      ///< the training log (as named)
+  std::string validate_path;                 ///< the validation log (empty: none, or the window)
+  IdentifyOptions options;                   ///< as given
+  std::vector<std::string> joints;           ///< the arm's, base to tip
+  std::vector<std::string> friction_models;  ///< per joint (FrictionModel's names)
+  int num_parameters = 0;                    ///< 13 n standard parameters
+  std::vector<std::string> unidentifiable;   ///< standard parameters that enter none
+  int log_rows = 0;                          ///< rows of the training log
+  int edge_rows = 0;                         ///< left out at each end
+  int samples_used = 0;                      ///< training rows after the window and the decimation
+  std::string torque_source;                 ///< where the torques came from (columns, currents)
+  bool kt_identified = false;                ///< K_T taken as the identified K_e
+  // --- The estimates ------------------------------------------------------
   BaseParameters base;
-  Eigen::VectorXd theta, std_dev, residual_rms;  ///< of the chosen method
-  Eigen::VectorXd validation_rms;                ///< empty without a validation log
+  LinearEstimate ols, wls;
+  CeresEstimate unconstrained;  ///< Ceres without the consistency constraints
+  CeresEstimate ceres;          ///< the Ceres estimate written (consistent if asked)
+  Eigen::VectorXd theta, std_dev, residual_rms;      ///< of the chosen method
+  double condition_number = 0.0;                     ///< of the chosen method
+  Eigen::VectorXd standard;                          ///< standard parameters written
+  std::vector<std::vector<FrictionValue>> friction;  ///< per joint, of the chosen estimate
+  std::vector<MotorElectricsEstimate> electrics;     ///< per joint (current logs with voltages)
+  // --- Validation -----------------------------------------------------------
+  /// Per joint torque prediction RMS of each method ("chosen", "ceres",
+  /// "ols", "wls") on the validation set; empty without one.
+  std::map<std::string, Eigen::VectorXd> validation;
+  Eigen::VectorXd validation_rms;  ///< the chosen method's (empty without validation)
   /// Per joint validation RMS of the unconstrained Ceres fit and of the
   /// consistent one (the latter empty without --consistent).
   Eigen::VectorXd validation_rms_unconstrained, validation_rms_consistent;
@@ -53,12 +91,11 @@ struct IdentifyResult {
   /// Validation torques measured and predicted by the chosen estimate
   /// (rows n, sample-major); empty without validation.
   Eigen::VectorXd validation_measured, validation_predicted;
-  Eigen::VectorXd standard;  ///< standard parameters written
-  double condition_number = 0.0;
   int decimation = 1;            ///< the factor used
   double detected_period = 0.0;  ///< of a periodic excitation [s], 0: none
   std::vector<std::string> warnings;
   double seconds_read = 0, seconds_regression = 0, seconds_estimation = 0, seconds_total = 0;
+  bool validated() const { return !validation.empty(); }
 };
 
 /// Reads a motion log with the identification's options and least rows.
@@ -66,13 +103,12 @@ using LogReader = std::function<MotionLog(const LogOptions& options, int min_row
 
 /// Identifies the arm of `robot` from the log read_log gives (log_path
 /// names it in messages and in the model) and predicts the validation
-/// log's torques if validate_path is not empty (read_validation reads it);
-/// the identified model file's text to *model_text, the report (without
-/// the model's path) to `report`. Opens no file itself.
+/// log's torques if validate_path is not empty (read_validation reads it).
+/// Opens no file itself; identify_report.h writes the model file's text and
+/// the report.
 IdentifyResult IdentifyLog(const RobotDescription& robot, const std::string& log_path,
                            const LogReader& read_log, const std::string& validate_path,
-                           const LogReader& read_validation, const IdentifyOptions& options,
-                           std::string* model_text, std::ostream& report);
+                           const LogReader& read_validation, const IdentifyOptions& options);
 
 /// Identifies the arm of `robot` from the log (and predicts the validation
 /// log's torques if given), writes the identified model file `out`

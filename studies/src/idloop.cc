@@ -18,6 +18,7 @@
 #include "commands.h"
 #include "excite.h"
 #include "identify.h"
+#include "identify_report.h"
 #include "mobman/control/closed_loop.h"
 #include "mobman/model/nominal_model.h"
 #include "mobman/model/plant.h"
@@ -146,11 +147,9 @@ IdloopResult RunIdloop(const IdloopConfig& c, const RobotDescription& robot,
     std::istringstream in(out.log);
     return ReadMotionLog(in, o.log_name, joints, lo, min_rows);
   };
-  std::ostringstream report;
-  const IdentifyResult id = IdentifyLog(robot, o.log_name, read_log, "", nullptr, c.identify,
-                                        &out.identified_model, report);
-  report << "\n" << o.model_name << std::endl;
-  out.identify_report = report.str();
+  const IdentifyResult id = IdentifyLog(robot, o.log_name, read_log, "", nullptr, c.identify);
+  out.identified_model = IdentifiedModelText(id);
+  out.identify_report = IdentifyReportText(id) + "\n" + o.model_name + "\n";
   if (o.progress) o.progress(out.identify_report);
   const Eigen::VectorXd theta_true = id.base.FromStandard(run.true_pi);
   int within3 = 0;

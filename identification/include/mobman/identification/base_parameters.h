@@ -36,6 +36,12 @@ struct BaseParameters {
   /// constant columns included (rows are joints 0..n-1 of one sample).
   Eigen::MatrixXd Reduce(const Eigen::MatrixXd& Y) const;
   int numStandard() const;  ///< 13 n + the number of constant columns
+  /// The base parameter that is the standard (extended) parameter
+  /// `standard_index` alone: its index in the base set, or -1 if that
+  /// parameter is not in the base set I.
+  int baseIndexOf(int standard_index) const;
+  /// The extended standard index of friction constant column c: 13 n + c.
+  int constantColumnIndex(int c) const;
 };
 
 /// Base parameters of the arm from `samples` random states (joint angles in

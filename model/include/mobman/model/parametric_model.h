@@ -48,6 +48,11 @@ struct ArmStructure {
   double coulomb_smoothing_speed = 0.01;                           ///< s in tanh(qdot / s) [rad/s]
   int n() const { return static_cast<int>(joint_names.size()); }
   int numParameters() const { return 13 * n(); }
+  /// Where joint j's own parameters are in pi: its rotor inertia J, viscous
+  /// friction fv and Coulomb friction fc (the layout above).
+  int rotorInertiaIndex(int j) const { return 10 * n() + j; }
+  int viscousFrictionIndex(int j) const { return 11 * n() + j; }
+  int coulombFrictionIndex(int j) const { return 12 * n() + j; }
   /// Names of the entries of pi, e.g. "m_upper_arm", "J_elbow".
   std::vector<std::string> parameterNames() const;
 };
