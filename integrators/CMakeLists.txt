@@ -22,7 +22,8 @@ target_link_libraries(mobman_cvode PRIVATE $<BUILD_INTERFACE:mobman_warnings> Ei
   ${SUNDIALS_SUNMATRIXDENSE_A} ${SUNDIALS_NVECSERIAL_A} -Wl,--end-group m)
 target_link_options(mobman_cvode PRIVATE -Wl,--exclude-libs,ALL -Wl,-Bsymbolic)
 
-add_library(mobman_integrators src/simbody_cvode.cc src/integrator.cc src/trajectory.cc)
+add_library(mobman_integrators src/simbody_cvode.cc src/integrator.cc src/trajectory.cc
+  src/work_precision.cc)
 target_include_directories(mobman_integrators PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set_target_properties(mobman_integrators PROPERTIES EXPORT_NAME integrators)

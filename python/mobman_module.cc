@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "accuracy.h"
+#include "accuracy_report.h"
 #include "excite.h"
 #include "identify.h"
 #include "idloop.h"
@@ -682,13 +683,14 @@ PYBIND11_MODULE(mobman, m) {
           py::gil_scoped_release release;
           r = RunAccuracy(c, rd, o);
         }
+        const AccuracyReport report = MakeAccuracyReport(r);
         py::dict d;
         d["complete"] = r.complete;
         d["failure"] = r.failure;
-        d["summary"] = ToPython(r.summary);
-        d["work_precision"] = TableDict(r.work_precision);
-        d["inductance_sweep"] = TableDict(r.inductance_sweep);
-        d["timing"] = ToPython(r.timing);
+        d["summary"] = ToPython(report.summary);
+        d["work_precision"] = TableDict(report.work_precision);
+        d["inductance_sweep"] = TableDict(report.inductance_sweep);
+        d["timing"] = ToPython(report.timing);
         d["config"] = ToPython(AccuracyConfigJson(c));
         return d;
       },

@@ -6,6 +6,8 @@ add_library(mobman_studies
   src/plant_demo.cc
   src/model_inspect.cc
   src/accuracy.cc
+  src/accuracy_command.cc
+  src/accuracy_report.cc
   src/yaml_config.cc
   src/uub.cc
   src/uub_command.cc

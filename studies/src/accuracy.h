@@ -8,8 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "mobman/integrators/trajectory.h"
+#include "mobman/integrators/work_precision.h"
 #include "mobman/model/robot_description.h"
-#include "output.h"
 
 namespace mobman {
 
@@ -109,20 +110,58 @@ struct AccuracyRunOptions {
   std::function<void(const std::string& line)> progress;
 };
 
-/// What the study found (docs/accuracy.md).
+/// What a run of the study is for.
+enum class AccuracyRunKind {
+  kReference,            ///< CVODE at reference_rtol: every error is measured against it
+  kCheck,                ///< CPodes at reference_rtol: the reference's own accuracy
+  kSweep,                ///< an integrator at one tolerance or step
+  kInductanceReference,  ///< CVODE at reference_rtol with one inductance
+  kInductanceSweep,      ///< an integrator with one inductance
+  kRotorReference,       ///< CVODE at reference_rtol with a compared rotor model
+  kRotorSweep,           ///< an integrator at rotor_rtol with a rotor model
+};
+/// timing.csv's name: reference, check, sweep, l-reference, l-sweep,
+/// rotor-reference, rotor-sweep.
+const char* ToString(AccuracyRunKind kind);
+
+/// One integration of the study and its global error.
+struct AccuracyRun {
+  AccuracyRunKind kind = AccuracyRunKind::kSweep;
+  std::string method;       ///< the integrator (integrator.h's names)
+  double tolerance = 0.0;   ///< adaptive methods
+  double step = 0.0;        ///< fixed-step methods [s]
+  double inductance = 0.0;  ///< 0: the robot's own [H]
+  double duration = 0.0;    ///< [s]
+  std::string rotor_model;  ///< empty: the robot's own
+  Trajectory result;        ///< the sampled trajectory and the integrator's statistics
+  /// Against its reference (the reference for kCheck, kSweep and the rotor
+  /// runs, its inductance's reference for kInductanceSweep: NaN relative if
+  /// either is incomplete); none for the references.
+  TrajectoryError error;
+};
+
+/// What the study found (docs/accuracy.md); accuracy_report.h makes its files.
 struct AccuracyResult {
-  bool complete = true;             ///< the reference solution reached the end
-  std::string failure;              ///< why not (then only the summary and the timing exist)
-  int runs = 0;                     ///< integrator runs
-  int failed_runs = 0;              ///< of them, runs that did not reach the end
-  double agreement_relative = 0.0;  ///< the reference against CPodes at the same accuracy
-  CsvTable work_precision;          ///< work_precision.csv
-  CsvTable inductance_sweep;        ///< inductance_sweep.csv
-  CsvTable rotor_models;            ///< rotor_models.csv
-  CsvTable timing_table;            ///< timing.csv: each run's wall time
-  nlohmann::ordered_json summary;   ///< summary.json without "plots"
-  /// What the machine measured (resources.json's study part).
-  nlohmann::ordered_json timing;
+  AccuracyConfig config;          ///< as run
+  std::string robot_rotor_model;  ///< the robot's own rotor model's name
+  int jobs = 1;                   ///< threads it ran on (how, not what)
+  /// Every run, in the study's order: the reference, the check, the sweep
+  /// (per adaptive method its tolerances, then the fixed-step methods'
+  /// steps), per inductance its reference and sweep, the rotor models' runs.
+  std::vector<AccuracyRun> runs;
+  bool complete = true;  ///< the reference solution reached the end
+  std::string failure;   ///< why not (then only the summary and the timing exist)
+  /// The stiffness of the linearised plant at the start and, if the
+  /// integration there succeeds, at the end.
+  std::vector<LinearisedStiffness> stiffness;
+  /// Per motor: L / r [s]; per arm motor: M_ii r / (N K)^2, its back-EMF's
+  /// mechanical time constant [s] (motors' order).
+  std::vector<std::pair<std::string, double>> electrical_time_constants, mechanical_time_constants;
+  double runs_wall_s = 0.0;  ///< all runs' wall time [s]
+
+  const AccuracyRun& reference() const { return runs[0]; }
+  const AccuracyRun& check() const { return runs[1]; }
+  int failedRuns() const;  ///< sweep and rotor runs that did not reach their end
 };
 
 /// Every integrator against the reference, the work-precision sweep, the
@@ -131,11 +170,6 @@ struct AccuracyResult {
 /// does not fit the robot; a failed run is reported in the result.
 AccuracyResult RunAccuracy(const AccuracyConfig& c, const RobotDescription& robot,
                            const AccuracyRunOptions& options = {});
-
-/// Writes timing.csv, work_precision.csv, inductance_sweep.csv,
-/// rotor_models.csv and summary.json into dir, and the figures if plots; returns the figures'
-/// status ("written", "skipped ...", "failed: ...").
-std::string WriteAccuracy(const AccuracyResult& result, const std::string& dir, bool plots);
 
 }  // namespace mobman
 

@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include "mobman/integrators/work_precision.h"
+
 namespace mobman {
 namespace {
 
@@ -224,6 +226,38 @@ TEST(Integrators, UnknownNameListsTheKnownOnes) {
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("'verlet' is unknown; expected one of cvode, rk-merson"));
   }
+}
+
+TEST(Stiffness, EigenvaluesOfTheOscillatorAndTheStiffState) {
+  // m = 1, k = 100, c = 2: lambda = -1 +- i sqrt(99); z' = -1000 z.
+  const TestSystem sys(1.0, 100.0, 2.0, -1000.0);
+  const LinearisedStiffness st = Stiffness(sys.system(), sys.initial(0.1, 1.0));
+  // Central differences of a linear right-hand side: exact up to rounding
+  // of the step cbrt(eps) ~ 6e-6 relative.
+  constexpr double kDifference = 1e-6;
+  EXPECT_NEAR(st.fastest_decay_rate, 1000.0, 1000.0 * kDifference);
+  EXPECT_NEAR(st.slowest_decay_rate, 1.0, kDifference);
+  EXPECT_NEAR(st.stiffness_ratio(), 1000.0, 1000.0 * 2 * kDifference);
+  double imag = 0.0;
+  for (const auto& l : st.eigenvalues) imag = std::max(imag, std::abs(l.imag()));
+  EXPECT_NEAR(imag, std::sqrt(99.0), kDifference);
+  // Undamped: the oscillator's modes do not decay and do not count.
+  const TestSystem lossless(1.0, 100.0, 0.0, -1000.0);
+  const LinearisedStiffness l = Stiffness(lossless.system(), lossless.initial(0.1, 1.0));
+  EXPECT_NEAR(l.slowest_decay_rate, 1000.0, 1000.0 * kDifference);
+}
+
+TEST(CostAtError, InterpolatesLogLogBetweenTheBracketingRuns) {
+  // Errors 1e-4 and 1e-8 at 100 and 10000 evaluations: 1e-6 is half way in
+  // log-log, at 1000 (and the wall times likewise).
+  const std::vector<WorkPrecisionPoint> sweep = {
+      {true, 1e-4, 100.0, 0.01}, {false, 1e-6, 1.0, 1.0}, {true, 1e-8, 10000.0, 1.0}};
+  const auto [rhs, wall] = CostAtError(sweep, 1e-6);
+  EXPECT_NEAR(rhs, 1000.0, 1e-9);  // an incomplete run is left out
+  EXPECT_NEAR(wall, 0.1, 1e-12);
+  // Not bracketed: no number.
+  EXPECT_TRUE(std::isnan(CostAtError(sweep, 1e-10).first));
+  EXPECT_TRUE(std::isnan(CostAtError({}, 1e-6).second));
 }
 
 }  // namespace

@@ -1,0 +1,48 @@
+// What an accuracy study measures of a system and of an integrator's sweep:
+// the stiffness of the linearised system (the eigenvalues of its Jacobian)
+// and the cost of reaching a given global error.
+#ifndef MOBMAN_INTEGRATORS_WORK_PRECISION_H_
+#define MOBMAN_INTEGRATORS_WORK_PRECISION_H_
+
+#include <Simbody.h>
+
+#include <complex>
+#include <limits>
+#include <vector>
+
+namespace mobman {
+
+/// The linearised system's eigenvalues at a state and the decay rates they
+/// span.
+struct LinearisedStiffness {
+  double time = 0.0;  ///< of the state [s]
+  /// The largest and the smallest decay rate -Re(lambda) of the decaying
+  /// modes (Re < -1e-3 1/s; slower ones are the conserved directions:
+  /// positions along the constraint manifold, free rotor angles) [1/s].
+  double fastest_decay_rate = 0.0;
+  double slowest_decay_rate = std::numeric_limits<double>::infinity();
+  double stiffness_ratio() const { return fastest_decay_rate / slowest_decay_rate; }
+  std::vector<std::complex<double>> eigenvalues;  ///< every one, Eigen's order
+};
+
+/// The Jacobian of the system's whole right-hand side dY/dt (realized to
+/// Acceleration) by central differences (step cbrt(eps) max(1, |y_j|)) at
+/// state s, and its eigenvalues.
+LinearisedStiffness Stiffness(const SimTK::System& system, SimTK::State s);
+
+/// One run of an integrator's sweep: its global error and its cost.
+struct WorkPrecisionPoint {
+  bool complete = false;  ///< the run reached its end
+  double error = 0.0;     ///< relative global error (TrajectoryError::relative)
+  double rhs_evals = 0.0;
+  double wall_s = 0.0;
+};
+
+/// The cost at a relative error: RHS evaluations and wall time, interpolated
+/// in log-log between the two completed runs (positive error) that bracket
+/// `target` in the sweep; NaN for both if none do.
+std::pair<double, double> CostAtError(const std::vector<WorkPrecisionPoint>& sweep, double target);
+
+}  // namespace mobman
+
+#endif  // MOBMAN_INTEGRATORS_WORK_PRECISION_H_

@@ -1,0 +1,101 @@
+// `mobman accuracy` on the command line: the files in, RunAccuracy, the
+// files out, the report (accuracy.h, docs/accuracy.md).
+#include <filesystem>
+#include <iostream>
+
+#include "accuracy.h"
+#include "accuracy_report.h"
+#include "commands.h"
+#include "mobman/model/input_limits.h"
+#include "output.h"
+
+namespace mobman {
+
+namespace {
+
+struct AccuracyArgs {
+  RobotFiles files;
+  std::string config;
+  std::string out = "runs/accuracy";
+  bool out_given = false;
+  bool force = false;
+  bool no_plots = false;
+  bool quiet = false;
+  int jobs = 1;
+};
+
+// The command: the files in, RunAccuracy, the files out, the report.
+void RunAccuracyCommand(const AccuracyArgs& a) {
+  const AccuracyConfig c = a.config.empty() ? AccuracyConfig{} : LoadAccuracyConfig(a.config);
+  c.Validate();
+  if (a.jobs < 1) throw InputError("--jobs = " + std::to_string(a.jobs) + ", expected >= 1");
+  const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
+  CheckAccuracyConfig(c, robot);
+  const ResourceMeter meter;
+  const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
+
+  nlohmann::ordered_json config = {{"study", "accuracy"},
+                                   {"robot_urdf", robot.urdf_path},
+                                   {"actuation", robot.actuation_path},
+                                   {"config_file", a.config.empty() ? "(defaults)" : a.config}};
+  config.update(AccuracyConfigJson(c));
+  WriteJson(dir + "/config.json", WithProvenance(config));
+  std::cout << "mobman accuracy: " << AccuracyRunCount(c) << " runs on " << a.jobs << " thread(s), "
+            << c.duration << " s scenario (robot " << robot.name << ")\n";
+  AccuracyRunOptions options;
+  options.jobs = a.jobs;
+  if (!a.quiet) options.progress = [](const std::string& line) { std::cout << line << std::endl; };
+  const AccuracyResult r = RunAccuracy(c, robot, options);
+  const AccuracyReport report = MakeAccuracyReport(r);
+  const std::string plots = WriteAccuracy(report, r.complete, dir, !a.no_plots);
+  WriteResources(dir, meter, report.timing);
+  if (!r.complete) {
+    std::cerr << "mobman: " << r.failure << "\n";
+    CommandStatus() = 1;
+    return;
+  }
+  std::cout << "reference: CVODE rtol " << c.reference_rtol << ", agreement with CPodes "
+            << r.check().error.relative << " (relative)\n";
+  const nlohmann::ordered_json& targets = report.summary["targets"];
+  if (targets.contains("rhs_ratio_rk_merson_over_cvode")) {
+    std::cout << "at error 1e-6: RK-Merson / CVODE = " << targets["rhs_ratio_rk_merson_over_cvode"]
+              << " in RHS evaluations, " << report.timing["wall_ratio_rk_merson_over_cvode"]
+              << " in wall time\n";
+  }
+  const int failed = report.summary["failed_runs"].get<int>();
+  if (failed > 0) std::cout << failed << " run(s) failed; see summary.json\n";
+  std::cout
+      << "results in " << std::filesystem::absolute(dir).string()
+      << "/: work_precision.csv, inductance_sweep.csv, timing.csv, config.json, summary.json, "
+         "rotor_models.csv, resources.json (peak memory "
+      << FormatNumber(PeakRssMib(), 3) << " MiB)"
+      << (plots == "written" ? ", work_precision.png, inductance_sweep.png" : "") << "\n";
+}
+
+}  // namespace
+
+void RegisterAccuracy(CLI::App& app) {
+  auto a = std::make_shared<AccuracyArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "accuracy",
+      "Accuracy study of the stiff coupled plant: every integrator against a reference, "
+      "work-precision, stiffness and an inductance sweep.");
+  a->files.add(*cmd);
+  cmd->add_option(
+      "--config", a->config,
+      "study configuration (YAML; default: the values of studies/configs/accuracy.yaml)");
+  cmd->add_option("--out", a->out,
+                  "run directory (default: runs/accuracy, or the next free runs/accuracy-N)");
+  cmd->add_flag("--force", a->force, "write into an existing non-empty --out directory");
+  cmd->add_flag("--no-plots", a->no_plots, "skip the figures");
+  cmd->add_flag("--quiet", a->quiet, "no progress lines");
+  cmd->add_option("--jobs", a->jobs, "runs in parallel (threads), default 1")
+      ->check(Count(1, limits::kMaxJobs));
+  cmd->callback([a, cmd] {
+    AccuracyArgs args = *a;
+    args.out_given = cmd->count("--out") > 0;
+    RunAccuracyCommand(args);
+  });
+}
+
+}  // namespace mobman

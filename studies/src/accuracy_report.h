@@ -1,0 +1,38 @@
+// `mobman accuracy`'s result as its files (docs/accuracy.md, "Outputs"):
+// the program and the Python module use it.
+#ifndef MOBMAN_STUDIES_ACCURACY_REPORT_H_
+#define MOBMAN_STUDIES_ACCURACY_REPORT_H_
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "accuracy.h"
+#include "output.h"
+
+namespace mobman {
+
+/// The study's tables and summaries, as the files hold them.
+struct AccuracyReport {
+  CsvTable work_precision;         ///< work_precision.csv
+  CsvTable inductance_sweep;       ///< inductance_sweep.csv
+  CsvTable rotor_models;           ///< rotor_models.csv
+  CsvTable timing_table;           ///< timing.csv: each run's wall time
+  nlohmann::ordered_json summary;  ///< summary.json without "plots"
+  /// What the machine measured (resources.json's study part).
+  nlohmann::ordered_json timing;
+};
+
+/// The files' contents of a result (an incomplete one has the timing and
+/// the summary only).
+AccuracyReport MakeAccuracyReport(const AccuracyResult& result);
+
+/// Writes timing.csv, work_precision.csv, inductance_sweep.csv,
+/// rotor_models.csv and summary.json into dir (only timing.csv and the
+/// summary if the result is not complete), and the figures if plots;
+/// returns the figures' status ("written", "skipped ...", "failed: ...").
+std::string WriteAccuracy(const AccuracyReport& report, bool complete, const std::string& dir,
+                          bool plots);
+
+}  // namespace mobman
+
+#endif  // MOBMAN_STUDIES_ACCURACY_REPORT_H_
