@@ -29,6 +29,7 @@ add_library(mobman_studies
   src/navigate.cc
   src/navigate_report.cc
   src/sweep.cc
+  src/sweep_spec.cc
   ${CMAKE_CURRENT_BINARY_DIR}/provenance.cc)
 # Installed as include/mobman/studies/, included as <mobman/studies/X.h>
 # (the headers include each other by their names, which resolve next to the

@@ -98,10 +98,12 @@ ExciteConfig ResolveExciteConfig(const std::string& path, long seed, double dura
   return c;
 }
 
-ExcitationRun RunExcitation(const ExciteConfig& c, const RobotDescription& robot) {
-  c.Validate();
-  ExcitationRun run;
-  const ArmStructure arm = BuildArmStructure(robot);
+namespace {
+
+// The excitation's design options: the joints' ranges inside their limits
+// by range_margin, speed_fraction of their velocity limits.
+ExcitationOptions DesignOptions(const ExciteConfig& c, const RobotDescription& robot,
+                                const ArmStructure& arm) {
   const int n = arm.n();
   ExcitationOptions eo;
   eo.harmonics = c.harmonics;
@@ -128,10 +130,127 @@ ExcitationRun RunExcitation(const ExciteConfig& c, const RobotDescription& robot
     }
     eo.speed_limit[i] = c.speed_fraction * j.velocity_limit;
   }
+  return eo;
+}
+
+// The sensors of the run: encoders on the motor shafts (resolution
+// 2 pi / (counts N) at the joint), current sensors with Gaussian noise
+// (seeded); and what the run used of the limits.
+class ExcitationSensors {
+ public:
+  ExcitationSensors(const ExciteConfig& c, const RobotDescription& robot, const ArmStructure& arm,
+                    const Eigen::VectorXd& speed_limit)
+      : c_(c), robot_(robot), arm_(arm), speed_limit_(speed_limit), rng_(c.sensor_seed) {
+    const int n = arm.n();
+    resolution_.resize(n);
+    k1_.resize(n);
+    effort_limit_.resize(n);
+    for (int i = 0; i < n; ++i) {
+      const Motor& m = robot.motorFor(arm.joint_names[i]);
+      resolution_[i] = c.encoder_counts > 0 ? 2 * M_PI / (c.encoder_counts * m.gear_ratio) : 0.0;
+      k1_[i] = m.gear_ratio * m.torque_constant;
+      // The URDF's effort limits (0: none given): the motor torque N K_T i.
+      effort_limit_[i] = robot.joint(arm.joint_names[i]).effort_limit;
+    }
+    t_.reserve(static_cast<long>(std::floor(c.duration * c.rate)) + 1);
+  }
+  void Record(const ClosedLoopSample& smp);
+  void Log(MotionLog* log) const;
+  Eigen::VectorXd noiseFloor() const { return k1_ * c_.current_noise; }
+  const Eigen::VectorXd& resolution() const { return resolution_; }
+  double sum_e2 = 0.0, max_e = 0.0, saturated = 0.0, max_speed_use = 0.0, max_effort_use = 0.0;
+  long count = 0;
+
+ private:
+  const ExciteConfig& c_;
+  const RobotDescription& robot_;
+  const ArmStructure& arm_;
+  Eigen::VectorXd speed_limit_, resolution_, k1_, effort_limit_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_;
+  std::vector<double> t_;
+  std::vector<Eigen::VectorXd> q_, cur_, u_;
+};
+
+void ExcitationSensors::Record(const ClosedLoopSample& smp) {
+  const int n = arm_.n();
+  Eigen::VectorXd qm = smp.q.head(n), im = smp.currents.head(n);
+  for (int i = 0; i < n; ++i) {
+    if (resolution_[i] > 0) qm[i] = std::round(qm[i] / resolution_[i]) * resolution_[i];
+    im[i] += c_.current_noise * normal_(rng_);
+    const Motor& m = robot_.motorFor(arm_.joint_names[i]);
+    if (std::abs(smp.voltages[i]) >= m.voltage_limit * (1 - 1e-9)) saturated += 1;
+    max_speed_use = std::max(max_speed_use, std::abs(smp.nu[i]) / speed_limit_[i]);
+    if (effort_limit_[i] > 0) {
+      max_effort_use =
+          std::max(max_effort_use, std::abs(k1_[i] * smp.currents[i]) / effort_limit_[i]);
+    }
+  }
+  t_.push_back(smp.t);
+  q_.push_back(qm);
+  cur_.push_back(im);
+  u_.push_back(smp.voltages.head(n));
+  const double e = smp.arm.e.norm();
+  sum_e2 += e * e;
+  max_e = std::max(max_e, e);
+  ++count;
+}
+
+void ExcitationSensors::Log(MotionLog* log) const {
+  const int n = arm_.n();
+  log->path = "excitation";
+  log->joints = arm_.joint_names;
+  log->effort = EffortKind::kCurrent;
+  const int rows = static_cast<int>(t_.size());
+  log->t = Eigen::Map<const Eigen::VectorXd>(t_.data(), rows);
+  log->q.resize(rows, n);
+  log->current.resize(rows, n);
+  log->voltage.resize(rows, n);
+  for (int k = 0; k < rows; ++k) {
+    log->q.row(k) = q_[k].transpose();
+    log->current.row(k) = cur_[k].transpose();
+    log->voltage.row(k) = u_[k].transpose();
+  }
+}
+
+nlohmann::ordered_json ExcitationSummary(const ExcitationRun& run, const ExcitationSensors& sn,
+                                         const ClosedLoopSummary& summary, int n) {
+  const long count = sn.count;
+  return {{"condition_number", run.design.condition_number},
+          {"condition_number_random_start", run.design.initial_condition_number},
+          {"design_evaluations", run.design.evaluations},
+          {"limit_use",
+           {{"range", run.design.range_use},
+            {"speed", run.design.speed_use},
+            {"acceleration", run.design.acceleration_use},
+            {"measured_speed", sn.max_speed_use},
+            {"measured_effort", sn.max_effort_use}}},
+          {"rows", run.log.rows()},
+          {"tracking_error_rms", count ? std::sqrt(sn.sum_e2 / count) : 0.0},
+          {"tracking_error_max", sn.max_e},
+          {"voltage_saturated_fraction", count ? sn.saturated / (count * n) : 0.0},
+          {"torque_noise_floor", Vec(run.noise_floor)},
+          {"encoder_resolution", Vec(sn.resolution())},
+          {"integrator",
+           {{"ok", summary.ok},
+            {"message", summary.message},
+            {"t_end", summary.t_end},
+            {"steps", summary.statistics.steps},
+            {"rhs_evals", summary.statistics.rhs_evals_total()},
+            {"newton_failures", summary.statistics.newton_failures},
+            {"error_test_failures", summary.statistics.error_test_failures}}}};
+}
+
+}  // namespace
+
+ExcitationRun RunExcitation(const ExciteConfig& c, const RobotDescription& robot) {
+  c.Validate();
+  ExcitationRun run;
+  const ArmStructure arm = BuildArmStructure(robot);
+  const ExcitationOptions eo = DesignOptions(c, robot, arm);
   const BaseParameters base = ComputeBaseParameters(arm, arm.q_lower, arm.q_upper);
   run.design = DesignExcitation(arm, base, eo);
   run.true_pi = StandardParameters(robot, arm, c.payload);
-
   PlantOptions po;
   po.fixed_base = true;
   po.payload_mass = c.payload;
@@ -150,93 +269,19 @@ ExcitationRun RunExcitation(const ExciteConfig& c, const RobotDescription& robot
   plant.system().realize(s, SimTK::Stage::Velocity);
   // Start holding q0: currents at the controller's I_ad(0).
   const Eigen::VectorXd x0 = loop.restingStart(s, static_cast<std::uint64_t>(c.seed));
-
-  // Sensors: encoders on the motor shafts (resolution 2 pi / (counts N) at
-  // the joint), current sensors with Gaussian noise; seeded.
-  std::mt19937_64 rng(static_cast<std::uint64_t>(c.sensor_seed));
-  std::normal_distribution<double> normal;
-  Eigen::VectorXd resolution(n), k1(n);
-  run.noise_floor.resize(n);
-  for (int i = 0; i < n; ++i) {
-    const Motor& m = robot.motorFor(arm.joint_names[i]);
-    resolution[i] = c.encoder_counts > 0 ? 2 * M_PI / (c.encoder_counts * m.gear_ratio) : 0.0;
-    k1[i] = m.gear_ratio * m.torque_constant;
-    run.noise_floor[i] = k1[i] * c.current_noise;
-  }
-  const long rows_max = static_cast<long>(std::floor(c.duration * c.rate)) + 1;
-  std::vector<double> t;
-  std::vector<Eigen::VectorXd> q, cur, u;
-  t.reserve(rows_max);
-  double sum_e2 = 0.0, max_e = 0.0, saturated = 0.0, max_speed_use = 0.0, max_effort_use = 0.0;
-  // The URDF's effort limits (0: none given): the motor torque N K_T i.
-  Eigen::VectorXd effort_limit(n);
-  for (int i = 0; i < n; ++i) effort_limit[i] = robot.joint(arm.joint_names[i]).effort_limit;
-  long count = 0;
+  ExcitationSensors sensors(c, robot, arm, eo.speed_limit);
+  run.noise_floor = sensors.noiseFloor();
   const auto start = std::chrono::steady_clock::now();
   const ClosedLoopSummary summary = loop.Run(s, x0, c.duration, [&](const ClosedLoopSample& smp) {
-    Eigen::VectorXd qm = smp.q.head(n), im = smp.currents.head(n);
-    for (int i = 0; i < n; ++i) {
-      if (resolution[i] > 0) qm[i] = std::round(qm[i] / resolution[i]) * resolution[i];
-      im[i] += c.current_noise * normal(rng);
-      const Motor& m = robot.motorFor(arm.joint_names[i]);
-      if (std::abs(smp.voltages[i]) >= m.voltage_limit * (1 - 1e-9)) saturated += 1;
-      max_speed_use = std::max(max_speed_use, std::abs(smp.nu[i]) / eo.speed_limit[i]);
-      if (effort_limit[i] > 0) {
-        max_effort_use =
-            std::max(max_effort_use, std::abs(k1[i] * smp.currents[i]) / effort_limit[i]);
-      }
-    }
-    t.push_back(smp.t);
-    q.push_back(qm);
-    cur.push_back(im);
-    u.push_back(smp.voltages.head(n));
-    const double e = smp.arm.e.norm();
-    sum_e2 += e * e;
-    max_e = std::max(max_e, e);
-    ++count;
+    sensors.Record(smp);
     return true;
   });
   run.simulation_wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   run.ok = summary.ok;
   run.message = summary.message;
-  MotionLog& log = run.log;
-  log.path = "excitation";
-  log.joints = arm.joint_names;
-  log.effort = EffortKind::kCurrent;
-  const int rows = static_cast<int>(t.size());
-  log.t = Eigen::Map<const Eigen::VectorXd>(t.data(), rows);
-  log.q.resize(rows, n);
-  log.current.resize(rows, n);
-  log.voltage.resize(rows, n);
-  for (int k = 0; k < rows; ++k) {
-    log.q.row(k) = q[k].transpose();
-    log.current.row(k) = cur[k].transpose();
-    log.voltage.row(k) = u[k].transpose();
-  }
-  run.summary = {{"condition_number", run.design.condition_number},
-                 {"condition_number_random_start", run.design.initial_condition_number},
-                 {"design_evaluations", run.design.evaluations},
-                 {"limit_use",
-                  {{"range", run.design.range_use},
-                   {"speed", run.design.speed_use},
-                   {"acceleration", run.design.acceleration_use},
-                   {"measured_speed", max_speed_use},
-                   {"measured_effort", max_effort_use}}},
-                 {"rows", rows},
-                 {"tracking_error_rms", count ? std::sqrt(sum_e2 / count) : 0.0},
-                 {"tracking_error_max", max_e},
-                 {"voltage_saturated_fraction", count ? saturated / (count * n) : 0.0},
-                 {"torque_noise_floor", Vec(run.noise_floor)},
-                 {"encoder_resolution", Vec(resolution)},
-                 {"integrator",
-                  {{"ok", summary.ok},
-                   {"message", summary.message},
-                   {"t_end", summary.t_end},
-                   {"steps", summary.statistics.steps},
-                   {"rhs_evals", summary.statistics.rhs_evals_total()},
-                   {"newton_failures", summary.statistics.newton_failures},
-                   {"error_test_failures", summary.statistics.error_test_failures}}}};
+  sensors.Log(&run.log);
+  run.summary = ExcitationSummary(run, sensors, summary, arm.n());
   return run;
 }
 

@@ -129,6 +129,36 @@ struct IdloopArgs {
 
 }  // namespace
 
+namespace {
+
+// Per law: each model's mean tracking RMS, and the identified model's
+// against the prior and the true model.
+nlohmann::ordered_json TrackingSummary(
+    const std::map<std::string, std::map<std::string, std::vector<double>>>& rms) {
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0.0;
+    for (double x : v) s += x;
+    return v.empty() ? NAN : s / v.size();
+  };
+  nlohmann::ordered_json tracking = nlohmann::ordered_json::object();
+  for (const auto& [law, by_model] : rms) {
+    nlohmann::ordered_json j;
+    for (const auto& [name, v] : by_model) j[name + "_error_rms"] = mean(v);
+    const double prior =
+        mean(by_model.count("prior") ? by_model.at("prior") : std::vector<double>{});
+    const double ident =
+        mean(by_model.count("identified") ? by_model.at("identified") : std::vector<double>{});
+    const double truth =
+        mean(by_model.count("truth") ? by_model.at("truth") : std::vector<double>{});
+    j["identified_over_prior"] = ident / prior;
+    j["identified_over_truth"] = ident / truth;
+    tracking[law] = j;
+  }
+  return tracking;
+}
+
+}  // namespace
+
 IdloopResult RunIdloop(const IdloopConfig& c, const RobotDescription& robot,
                        const IdloopRunOptions& o) {
   c.Validate();
@@ -196,25 +226,7 @@ IdloopResult RunIdloop(const IdloopConfig& c, const RobotDescription& robot,
     }
   }
 
-  auto mean = [](const std::vector<double>& v) {
-    double s = 0.0;
-    for (double x : v) s += x;
-    return v.empty() ? NAN : s / v.size();
-  };
-  nlohmann::ordered_json tracking = nlohmann::ordered_json::object();
-  for (const auto& [law, by_model] : rms) {
-    nlohmann::ordered_json j;
-    for (const auto& [name, v] : by_model) j[name + "_error_rms"] = mean(v);
-    const double prior =
-        mean(by_model.count("prior") ? by_model.at("prior") : std::vector<double>{});
-    const double ident =
-        mean(by_model.count("identified") ? by_model.at("identified") : std::vector<double>{});
-    const double truth =
-        mean(by_model.count("truth") ? by_model.at("truth") : std::vector<double>{});
-    j["identified_over_prior"] = ident / prior;
-    j["identified_over_truth"] = ident / truth;
-    tracking[law] = j;
-  }
+  const nlohmann::ordered_json tracking = TrackingSummary(rms);
   out.summary = {
       {"status", failures == 0 ? "ok" : "some runs failed"},
       {"failed_runs", failures},

@@ -220,21 +220,11 @@ Scenario ReadScenario(const std::string& path) {
   }
 }
 
-static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
-  Scenario s;
-  s.source = path;
-  const YAML::Node& r = f.root();
-  // The options sections through the schema (with the unknown-key check of
-  // every section); then the data: world, roadmap.labels, query.
-  SchemaReader(f, r, "").run([&](SchemaReader& reader) { VisitScenario(reader, s); });
-  const YAML::Node w = r["world"];
-  if (!w) throw InputError("scenario '" + path + "': the 'world' section is missing");
-  f.CheckKeys(w, "world", {"bounds", "obstacles", "moving", "arm_obstacles"});
-  if (w["bounds"]) {
-    const auto b = f.Numbers(w["bounds"], "world.bounds (x_min, y_min, x_max, y_max)", 4, 4);
-    s.scene.bounds_min = {b[0], b[1]};
-    s.scene.bounds_max = {b[2], b[3]};
-  }
+namespace {
+
+// world.obstacles: polygons and discs.
+void ReadStaticObstacles(const YamlConfig& f, const YAML::Node& w, const std::string& path,
+                         Scenario* s) {
   if (w["obstacles"]) {
     for (const auto& o : w["obstacles"]) {
       f.CheckKeys(o, "world.obstacles", {"name", "polygon", "disc"});
@@ -255,9 +245,14 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
         throw InputError("scenario '" + path + "', " + Line(o) + ": obstacle '" + so.name +
                          "' needs a polygon or a disc");
       }
-      s.scene.obstacles.push_back(so);
+      s->scene.obstacles.push_back(so);
     }
   }
+}
+
+// world.moving: footprints or discs along timed waypoints.
+void ReadMovingObstacles(const YamlConfig& f, const YAML::Node& w, const std::string& path,
+                         Scenario* s) {
   if (w["moving"]) {
     for (const auto& o : w["moving"]) {
       f.CheckKeys(o, "world.moving", {"name", "footprint", "radius", "waypoints", "velocity"});
@@ -279,9 +274,14 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
         const auto v = f.Numbers(o["velocity"], where + ".velocity", 2, 2);
         m.velocity = {v[0], v[1]};
       }
-      s.scene.moving.push_back(m);
+      s->scene.moving.push_back(m);
     }
   }
+}
+
+// world.arm_obstacles: boxes and cylinders the arm must keep out of.
+void ReadArmObstacles(const YamlConfig& f, const YAML::Node& w, const std::string& path,
+                      Scenario* s) {
   if (w["arm_obstacles"]) {
     for (const auto& o : w["arm_obstacles"]) {
       f.CheckKeys(o, "world.arm_obstacles", {"name", "box", "cylinder"});
@@ -309,9 +309,14 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
         throw InputError("scenario '" + path + "', " + Line(o) + ": " + where +
                          " needs a box or a cylinder");
       }
-      s.scene.arm_obstacles.push_back(a);
+      s->scene.arm_obstacles.push_back(a);
     }
   }
+}
+
+// roadmap.labels and query: the named nodes and the start, goal and via.
+void ReadLabelsAndQuery(const YamlConfig& f, const YAML::Node& r, const std::string& path,
+                        Scenario* s) {
   if (const YAML::Node n = r["roadmap"]) {
     if (n["labels"]) {
       if (!n["labels"].IsMap()) {
@@ -320,11 +325,10 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
       }
       for (const auto& kv : n["labels"]) {
         const std::string label = kv.first.as<std::string>();
-        s.labels.emplace_back(label, PoseOf(f, kv.second, "roadmap.labels." + label));
+        s->labels.emplace_back(label, PoseOf(f, kv.second, "roadmap.labels." + label));
       }
     }
   }
-  s.platform.turning_radius = s.roadmap.turning_radius;
   if (const YAML::Node n = r["query"]) {
     f.CheckKeys(n, "query", {"start", "goal", "via"});
     if (const YAML::Node v = n["via"]) {
@@ -334,21 +338,48 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
       }
       for (const auto& label : v) {
         const std::string name = label.as<std::string>();
-        const bool known = std::any_of(s.labels.begin(), s.labels.end(),
+        const bool known = std::any_of(s->labels.begin(), s->labels.end(),
                                        [&](const auto& l) { return l.first == name; });
         if (!known) {
           throw InputError("scenario '" + path + "', " + Line(label) + ": query.via names '" +
                            name + "', which is not one of roadmap.labels");
         }
-        s.via.push_back(name);
+        s->via.push_back(name);
       }
     }
-    if (n["start"]) s.start = PoseOf(f, n["start"], "query.start");
-    if (n["goal"]) s.goal = PoseOf(f, n["goal"], "query.goal");
+    if (n["start"]) s->start = PoseOf(f, n["start"], "query.start");
+    if (n["goal"]) s->goal = PoseOf(f, n["goal"], "query.goal");
   }
   if (!r["query"] || !r["query"]["start"] || !r["query"]["goal"]) {
     throw InputError("scenario '" + path + "': query.start and query.goal are required");
   }
+  if (!r["query"] || !r["query"]["start"] || !r["query"]["goal"]) {
+    throw InputError("scenario '" + path + "': query.start and query.goal are required");
+  }
+}
+
+}  // namespace
+
+static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
+  Scenario s;
+  s.source = path;
+  const YAML::Node& r = f.root();
+  // The options sections through the schema (with the unknown-key check of
+  // every section); then the data: world, roadmap.labels, query.
+  SchemaReader(f, r, "").run([&](SchemaReader& reader) { VisitScenario(reader, s); });
+  const YAML::Node w = r["world"];
+  if (!w) throw InputError("scenario '" + path + "': the 'world' section is missing");
+  f.CheckKeys(w, "world", {"bounds", "obstacles", "moving", "arm_obstacles"});
+  if (w["bounds"]) {
+    const auto b = f.Numbers(w["bounds"], "world.bounds (x_min, y_min, x_max, y_max)", 4, 4);
+    s.scene.bounds_min = {b[0], b[1]};
+    s.scene.bounds_max = {b[2], b[3]};
+  }
+  ReadStaticObstacles(f, w, path, &s);
+  ReadMovingObstacles(f, w, path, &s);
+  ReadArmObstacles(f, w, path, &s);
+  ReadLabelsAndQuery(f, r, path, &s);
+  s.platform.turning_radius = s.roadmap.turning_radius;
   std::string& nm = s.closed_loop.nominal_model;
   if (nm != "identified" && nm != "robot" && !nm.empty() && nm[0] != '/') {
     const std::string base = std::filesystem::path(path).parent_path().string();

@@ -125,12 +125,10 @@ struct Scenario {
   void validate() const;
 };
 
-/// The schema of a scenario file (yaml_config.h): every options section,
-/// each field under its key; `world`, `roadmap.labels` and `query` are the
-/// scenario's data, read and echoed by LoadScenario and ScenarioJson. The
-/// reader, the unknown-key check, the echo and the defaults test all use it.
+/// The scenario's world, roadmap, query, sonar and platform sections of
+/// VisitScenario, in the file's order.
 template <class Visitor, class S>
-void VisitScenario(Visitor& v, S& s) {
+void VisitScenarioSensing(Visitor& v, S& s) {
   v.external("world");
   v.section("robot", [&] { v.field("footprint_margin", s.footprint_margin); });
   v.section("roadmap", [&] {
@@ -164,6 +162,11 @@ void VisitScenario(Visitor& v, S& s) {
     v.field("max_yaw_accel", s.platform.max_yaw_accel);
     v.field("arrive_tolerance", s.platform.arrive_tolerance);
   });
+}
+
+/// The local planners', the navigator's and the run's sections of VisitScenario.
+template <class Visitor, class S>
+void VisitScenarioPlanners(Visitor& v, S& s) {
   v.section("band", [&] {
     v.field("rules", s.band.rules);
     v.field("approach_distance", s.band.approach_distance);
@@ -213,6 +216,12 @@ void VisitScenario(Visitor& v, S& s) {
     v.field("t_max", s.run.t_max);
     v.field("planner", s.planner);
   });
+}
+
+/// The arm planner's, the cooperative planner's, the closed loop's and the
+/// faults' sections of VisitScenario.
+template <class Visitor, class S>
+void VisitScenarioControl(Visitor& v, S& s) {
   v.section("arm_planner", [&] {
     v.field("enabled", s.arm_planner_enabled);
     v.field("rules", s.arm_planner.rules);
@@ -266,6 +275,17 @@ void VisitScenario(Visitor& v, S& s) {
     v.field("arm_voltage_reversed_at", s.faults.arm_voltage_reversed_at);
     v.field("sonar_garbage_at", s.faults.sonar_garbage_at);
   });
+}
+
+/// The schema of a scenario file (yaml_config.h): every options section,
+/// each field under its key; `world`, `roadmap.labels` and `query` are the
+/// scenario's data, read and echoed by LoadScenario and ScenarioJson. The
+/// reader, the unknown-key check, the echo and the defaults test all use it.
+template <class Visitor, class S>
+void VisitScenario(Visitor& v, S& s) {
+  VisitScenarioSensing(v, s);
+  VisitScenarioPlanners(v, s);
+  VisitScenarioControl(v, s);
 }
 
 /// Reads a scenario file and validates it. Throws InputError naming the
