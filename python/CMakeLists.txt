@@ -6,7 +6,8 @@ set(PYTHON_EXECUTABLE /usr/bin/python3)
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.10 CONFIG REQUIRED)
 
-pybind11_add_module(mobman_python MODULE mobman_module.cc)
+pybind11_add_module(mobman_python MODULE module.cc bindings.cc model_py.cc integrators_py.cc
+                    control_py.cc planning_py.cc identification_py.cc studies_py.cc)
 set_target_properties(mobman_python PROPERTIES OUTPUT_NAME mobman
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(mobman_python PRIVATE mobman_studies mobman_warnings)

@@ -57,6 +57,12 @@ gtest_discover_tests(navigate_slow_test DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 1200 LABELS slow COST 30)
 
 add_test(NAME format_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
+# The study drivers' size limits (DESIGN.md): functions <= 100 lines,
+# lambdas <= 30, files <= 700 in studies/src.
+add_test(NAME size_check COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check-sizes.py
+         ${PROJECT_SOURCE_DIR}/studies/src)
+add_test(NAME size_check_finds_breaches COMMAND bash
+         ${PROJECT_SOURCE_DIR}/tests/scripts/check_sizes_test.sh)
 add_test(NAME licence_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-licences.sh
          $<TARGET_FILE:mobman> $<TARGET_FILE:identification_test>
          $<TARGET_FILE:planning_test>)
