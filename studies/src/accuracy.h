@@ -126,14 +126,14 @@ const char* ToString(AccuracyRunKind kind);
 
 /// One integration of the study and its global error.
 struct AccuracyRun {
-  AccuracyRunKind kind = AccuracyRunKind::kSweep;
-  std::string method;       ///< the integrator (integrator.h's names)
-  double tolerance = 0.0;   ///< adaptive methods
-  double step = 0.0;        ///< fixed-step methods [s]
-  double inductance = 0.0;  ///< 0: the robot's own [H]
-  double duration = 0.0;    ///< [s]
-  std::string rotor_model;  ///< empty: the robot's own
-  Trajectory result;        ///< the sampled trajectory and the integrator's statistics
+  AccuracyRunKind kind = AccuracyRunKind::kSweep;  ///< what the run is for
+  std::string method;                              ///< the integrator (integrator.h's names)
+  double tolerance = 0.0;                          ///< adaptive methods
+  double step = 0.0;                               ///< fixed-step methods [s]
+  double inductance = 0.0;                         ///< 0: the robot's own [H]
+  double duration = 0.0;                           ///< [s]
+  std::string rotor_model;                         ///< empty: the robot's own
+  Trajectory result;  ///< the sampled trajectory and the integrator's statistics
   /// Against its reference (the reference for kCheck, kSweep and the rotor
   /// runs, its inductance's reference for kInductanceSweep: NaN relative if
   /// either is incomplete); none for the references.
@@ -156,11 +156,12 @@ struct AccuracyResult {
   std::vector<LinearisedStiffness> stiffness;
   /// Per motor: L / r [s]; per arm motor: M_ii r / (N K)^2, its back-EMF's
   /// mechanical time constant [s] (motors' order).
-  std::vector<std::pair<std::string, double>> electrical_time_constants, mechanical_time_constants;
+  std::vector<std::pair<std::string, double>> electrical_time_constants;
+  std::vector<std::pair<std::string, double>> mechanical_time_constants;  ///< see above [s]
   double runs_wall_s = 0.0;  ///< all runs' wall time [s]
 
-  const AccuracyRun& reference() const { return runs[0]; }
-  const AccuracyRun& check() const { return runs[1]; }
+  const AccuracyRun& reference() const { return runs[0]; }  ///< CVODE at reference_rtol
+  const AccuracyRun& check() const { return runs[1]; }      ///< CPodes at reference_rtol
   int failedRuns() const;  ///< sweep and rotor runs that did not reach their end
 };
 

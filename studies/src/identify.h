@@ -48,8 +48,9 @@ struct IdentifyOptions {
 /// One friction parameter of a joint as the model states it (fv, fc, f1..f3,
 /// fc_positive, fc_negative, tau0), with its standard deviation.
 struct FrictionValue {
-  std::string name;
-  double value = 0.0, std_dev = 0.0;
+  std::string name;      ///< fv, fc, f1, f2, f3, fc_positive, fc_negative or tau0
+  double value = 0.0;    ///< [N m s/rad, N m, s/rad or rad/s]
+  double std_dev = 0.0;  ///< its standard deviation
 };
 
 /// The identification's estimates, their validation and what the identified
@@ -71,7 +72,8 @@ struct IdentifyResult {
   bool kt_identified = false;                ///< K_T taken as the identified K_e
   // --- The estimates ------------------------------------------------------
   BaseParameters base;
-  LinearEstimate ols, wls;
+  LinearEstimate ols;           ///< ordinary least squares
+  LinearEstimate wls;           ///< weighted least squares
   CeresEstimate unconstrained;  ///< Ceres without the consistency constraints
   CeresEstimate ceres;          ///< the Ceres estimate written (consistent if asked)
   Eigen::VectorXd theta, std_dev, residual_rms;      ///< of the chosen method
@@ -95,7 +97,7 @@ struct IdentifyResult {
   double detected_period = 0.0;  ///< of a periodic excitation [s], 0: none
   std::vector<std::string> warnings;
   double seconds_read = 0, seconds_regression = 0, seconds_estimation = 0, seconds_total = 0;
-  bool validated() const { return !validation.empty(); }
+  bool validated() const { return !validation.empty(); }  ///< a validation set was given
 };
 
 /// Reads a motion log with the identification's options and least rows.

@@ -16,7 +16,8 @@ namespace mobman {
 /// Fig. 14: the platform slows down in the doorway (the longest stretch
 /// driven in the narrow-passage mode before the band was first cut).
 struct DoorwayCheck {
-  double from = NAN, to = NAN;       ///< the narrow passage [s]
+  double from = NAN;                 ///< the narrow passage's start [s]
+  double to = NAN;                   ///< its end [s]
   double mean_speed = NAN;           ///< in it [m/s]
   double approach_mean_speed = NAN;  ///< over the 10 s before it [m/s]
   double after_mean_speed = NAN;     ///< over the steady stretch after it [m/s]
@@ -26,10 +27,13 @@ struct DoorwayCheck {
 
 /// Fig. 14: constant speed after the doorway.
 struct SteadySpeedCheck {
-  double from = NAN, to = NAN;  ///< from 2 s after the doorway to the band's cut [s]
-  double mean_speed = NAN, sd_speed = NAN, cv = NAN;  ///< of |v| over it
-  bool pass = false;                                  ///< at least 3 s long and cv < 0.15
-  std::string note;
+  double from = NAN;        ///< 2 s after the doorway [s]
+  double to = NAN;          ///< the band's cut (or the run's end) [s]
+  double mean_speed = NAN;  ///< of |v| over it [m/s]
+  double sd_speed = NAN;    ///< its standard deviation [m/s]
+  double cv = NAN;          ///< sd / mean
+  bool pass = false;        ///< at least 3 s long and cv < 0.15
+  std::string note;         ///< where it differs from the paper (empty: nowhere)
 };
 
 /// Fig. 15: only the waist and the shoulder move while the platform drives.
@@ -43,20 +47,22 @@ struct ArmJointsCheck {
 
 /// Section 5: meets the moving obstacle, returns to node E, replans.
 struct ReturnCheck {
-  double band_cut_at = NAN;                    ///< the first band_separated event [s]
-  std::string returned_to;                     ///< the node of the first return after it
-  double return_at = NAN, replanned_at = NAN;  ///< [s]
-  int replans = 0;
-  bool pass = false;  ///< a cut, a return to E, a replanning
-  std::string note;
+  double band_cut_at = NAN;   ///< the first band_separated event [s]
+  std::string returned_to;    ///< the node of the first return after it
+  double return_at = NAN;     ///< when it returned [s]
+  double replanned_at = NAN;  ///< when it replanned [s]
+  int replans = 0;            ///< replannings of the run
+  bool pass = false;          ///< a cut, a return to E, a replanning
+  std::string note;           ///< a return to another node
 };
 
 /// Figs. 16-19: reaches the goal without collision, stable throughout.
 struct GoalCheck {
-  bool reached_goal = false;
-  double time_to_goal = NAN;  ///< [s]
-  int collisions = 0;
-  double min_clearance = NAN, min_stability_margin = NAN;  ///< [m]
+  bool reached_goal = false;                ///< the navigator arrived
+  double time_to_goal = NAN;                ///< [s]
+  int collisions = 0;                       ///< recorded instants in contact
+  double min_clearance = NAN;               ///< the footprint's [m]
+  double min_stability_margin = NAN;        ///< the ZMP's [m]
   double rest_stability_margin = NAN;       ///< the ZMP margin of the first sample [m]
   double stability_margin_over_rest = NAN;  ///< min / rest
   bool pass = false;                        ///< reached, no collision, ratio >= 0.5
@@ -64,11 +70,11 @@ struct GoalCheck {
 
 /// The observations of Section 5, each with its measured numbers and verdict.
 struct PaperChecksResult {
-  DoorwayCheck slows_in_doorway;
-  SteadySpeedCheck steady_speed_after_doorway;
-  ArmJointsCheck only_waist_and_shoulder_move;
-  ReturnCheck returns_to_node_e_and_replans;
-  GoalCheck goal_without_collision_stable;
+  DoorwayCheck slows_in_doorway;                ///< Fig. 14
+  SteadySpeedCheck steady_speed_after_doorway;  ///< Fig. 14
+  ArmJointsCheck only_waist_and_shoulder_move;  ///< Fig. 15
+  ReturnCheck returns_to_node_e_and_replans;    ///< Section 5
+  GoalCheck goal_without_collision_stable;      ///< Figs. 16-19
   /// The checks' names in summary.json's order.
   static const std::vector<std::string>& Names();
   /// The verdict of the check `name` (one of Names(); throws InputError otherwise).

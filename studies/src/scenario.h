@@ -48,7 +48,8 @@ struct ClosedLoopScenario {
   /// The Newton matrix (CvodeOptions::Jacobian): "structured" (the u and z
   /// columns at Stage::Dynamics with G M^-1 G^T factored once, the
   /// ignorable positions' columns zero) or "differences" (every column by
-  /// differences of the whole right-hand side, as before 2026-12-21).
+  /// differences of the whole right-hand side: the reference the structured
+  /// matrix is tested against).
   std::string jacobian = "structured";
   double record_interval = 0.05;   ///< trajectory.csv rows [s], a divisor of run.dt
   double arm_max_speed = 0.6;      ///< peak joint speed of the arm's reference moves [rad/s], > 0

@@ -245,35 +245,37 @@ enum class UubPlant { kFixedBase, kMobile };
 
 /// One closed-loop run of the study, as designed (or deliberately broken).
 struct UubRunSpec {
-  UubRunKind kind = UubRunKind::kTrial;
-  UubPlant plant = UubPlant::kFixedBase;
-  int index = 0;  ///< trial (or pilot) number: its plant's random draw
-  ArmLaw law = ArmLaw::kMenn;
-  double kd = 0.0;             ///< K_D [N m s/rad]
-  double initial_error = 0.0;  ///< ||a(0)|| [rad/s]
+  UubRunKind kind = UubRunKind::kTrial;   ///< what the run is for
+  UubPlant plant = UubPlant::kFixedBase;  ///< the plant it simulates
+  int index = 0;                          ///< trial (or pilot) number: its plant's random draw
+  ArmLaw law = ArmLaw::kMenn;             ///< the arm's control law
+  double kd = 0.0;                        ///< K_D [N m s/rad]
+  double initial_error = 0.0;             ///< ||a(0)|| [rad/s]
   /// The ultimate bound on ||a|| the run's entered_at refers to (inf: none).
   double bound = std::numeric_limits<double>::infinity();
   // Deliberate breakage (negative controls); the defaults are the design.
-  bool adaptation = true;
-  bool robust_sign_as_printed = false;
-  double disturbance_scale = 1.0;
-  double platform_gain_scale = 1.0;  ///< multiplies the platform controller's k_v, k_omega
-  std::optional<double> payload;     ///< replaces the drawn payload [kg]
-  std::string negative_control;      ///< its name, empty for the design
+  bool adaptation = true;               ///< the tuning laws (39)-(40) on
+  bool robust_sign_as_printed = false;  ///< the robust term's sign as printed in eq. (15)
+  double disturbance_scale = 1.0;       ///< multiplies the drawn joint disturbances
+  double platform_gain_scale = 1.0;     ///< multiplies the platform controller's k_v, k_omega
+  std::optional<double> payload;        ///< replaces the drawn payload [kg]
+  std::string negative_control;         ///< its name, empty for the design
 };
 
 /// One run's outcome: its plant's draw, what the monitor measured, and the
 /// integrator's work.
 struct UubRun {
-  UubRunSpec spec;
-  UubRunMeasures measures;
-  double payload = 0.0;              ///< [kg]
-  double mismatch = 0.0;             ///< the largest relative parameter mismatch of the draw
-  double disturbance = 0.0;          ///< ||amplitudes|| of the joints' disturbance [N m]
-  Eigen::MatrixXd initial_v;         ///< V_0 of the network (fixed-base MENN pilots)
-  double wall_s = 0.0, t_end = 0.0;  ///< wall time [s], time reached [s]
-  long steps = 0, rhs_evals = 0;
-  bool ok() const { return measures.ok; }
+  UubRunSpec spec;                         ///< the run as designed (or broken)
+  UubRunMeasures measures;                 ///< what its monitor measured
+  double payload = 0.0;                    ///< [kg]
+  double mismatch = 0.0;                   ///< the largest relative parameter mismatch of the draw
+  double disturbance = 0.0;                ///< ||amplitudes|| of the joints' disturbance [N m]
+  Eigen::MatrixXd initial_v;               ///< V_0 of the network (fixed-base MENN pilots)
+  double wall_s = 0.0;                     ///< wall time [s]
+  double t_end = 0.0;                      ///< time reached [s]
+  long steps = 0;                          ///< the integrator's steps
+  long rhs_evals = 0;                      ///< its right-hand sides
+  bool ok() const { return measures.ok; }  ///< reached its end with finite signals
   /// At the file boundary: "ok" or "failed: <why>".
   std::string status() const;
 };
@@ -281,8 +283,13 @@ struct UubRun {
 /// The phases' wall times [s]: what the machine measured, the only part of
 /// a result that differs from run to run.
 struct UubPhaseTimes {
-  double total = 0.0, pilots = 0.0, trials = 0.0, baselines = 0.0, kd_sweep = 0.0,
-         whole_robot = 0.0, negative_controls = 0.0;
+  double total = 0.0;              ///< the whole study
+  double pilots = 0.0;             ///< the fixed-base pilots
+  double trials = 0.0;             ///< the MENN trials
+  double baselines = 0.0;          ///< the baselines' runs
+  double kd_sweep = 0.0;           ///< the K_D sweep
+  double whole_robot = 0.0;        ///< the whole robot's pilots and trials
+  double negative_controls = 0.0;  ///< the negative controls
 };
 
 /// The premises the trials measure against the values the design assumes.
@@ -301,15 +308,20 @@ struct UubResult {
   /// MENN trials, the baselines (per trial, each baseline in turn), the K_D
   /// sweep (per gain, its trials), the whole robot's pilots and trials, the
   /// negative controls (per control, its trials).
-  std::vector<UubRun> pilots, trials, baseline_runs, kd_sweep_runs, mobile_pilots, mobile_trials,
-      negative_runs;
+  std::vector<UubRun> pilots;
+  std::vector<UubRun> trials;              ///< the MENN trials on the fixed base
+  std::vector<UubRun> baseline_runs;       ///< the baselines, per trial each in turn
+  std::vector<UubRun> kd_sweep_runs;       ///< per gain of the K_D sweep, its trials
+  std::vector<UubRun> mobile_pilots;       ///< the whole robot's pilots
+  std::vector<UubRun> mobile_trials;       ///< the whole robot's trials
+  std::vector<UubRun> negative_runs;       ///< per negative control, its trials
   UubConstantsEstimate estimate;           ///< the bounds' constants, from the pilots
   UubBounds bounds;                        ///< eqs. (35)-(37) with them
   std::vector<UubBounds> kd_sweep_bounds;  ///< per K_D of the sweep
   double admissible_ball = 0.0;            ///< the initial errors' ball of eq. (36) [rad/s]
   double weight_bound = 0.0;               ///< ||Z_hat|| <= Z_M + ||Z_tilde||
   UubTheoremResult theorem;                ///< the paper's theorem on the fixed-base arm
-  UubAssumptionChecks assumptions;
+  UubAssumptionChecks assumptions;         ///< rho_2 and r_x against the trials
   /// Each subsystem's tight bound, arm_fixed_base first, then the
   /// configuration's mobile subsystems.
   std::vector<TightBoundEvaluation> subsystems;

@@ -219,9 +219,9 @@ TEST(Sweep, WorldSolvableFindsTheWayThroughADoorwayAndNoneWithout) {
   EXPECT_FALSE(WorldSolvable(12, 6, boxed, start, goal, 0.4));
 }
 
-// World 4 of seed 1 had boxes that closed the right room (no route at all:
-// docs/sweeps.md, before 2026-12-18); its boxes are now drawn again until
-// the roadmap finds a route, which `mobman navigate` checks before it runs.
+// World 4 of seed 1 is one whose first draw of boxes closes the right room
+// (no route at all); its boxes are drawn again until the roadmap finds a
+// route, which `mobman navigate` checks before it runs.
 TEST(Sweep, EveryRandomWorldOfTheBenchmarkHasARouteToItsGoal) {
   testing::TempDir dir;
   testing::WriteText(dir.file("w4.yaml"), RandomWorldScenario(1, 4));

@@ -20,7 +20,7 @@ class QuinticShaper {
   /// From the value and derivatives at t to `target`, reached at rest at
   /// t + duration (> 0).
   void Retarget(double t, const Eigen::VectorXd& target, double duration);
-  const Eigen::VectorXd& target() const { return target_; }
+  const Eigen::VectorXd& target() const { return target_; }  ///< the last target
   /// The value and its first two derivatives at t.
   void Evaluate(double t, Eigen::VectorXd* p, Eigen::VectorXd* v, Eigen::VectorXd* a) const;
 
@@ -36,8 +36,11 @@ class QuinticShaper {
 /// the present one is not a new move.
 class ArmReferenceShaper {
  public:
+  /// At rest at q0 [rad]; peak speed max_speed [rad/s], shortest move min_time [s].
   ArmReferenceShaper(const Eigen::VectorXd& q0, double max_speed, double min_time);
+  /// A move from the reference at t to `target` [rad].
   void Retarget(double t, const Eigen::VectorXd& target);
+  /// The reference and its first two derivatives at t.
   void Evaluate(double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* qdd) const;
 
  private:
@@ -49,8 +52,12 @@ class ArmReferenceShaper {
 /// reached in `ramp` seconds (C2 in v_d, so dv_d/dt of the feedforward is C1).
 class VelocityReferenceShaper {
  public:
+  /// At rest; a new command is reached in ramp seconds (> 0).
   explicit VelocityReferenceShaper(double ramp);
+  /// From the reference at t to the command [v, omega] (a repeated one is
+  /// not a new ramp).
   void Retarget(double t, const Eigen::Vector2d& command);
+  /// The reference [v, omega] and its derivative at t.
   void Evaluate(double t, Eigen::Vector2d* v, Eigen::Vector2d* vdot) const;
 
  private:

@@ -30,12 +30,13 @@ namespace mobman {
 /// skew-symmetry residual |a^T (dM/dt / 2 - C) a| / ||a||^2 [N m s/rad] (the
 /// arm; the platform's M is constant).
 struct UubTightMeasure {
-  double w_sup = 0.0;
-  double lambda_max_sup = 0.0;
+  double w_sup = 0.0;           ///< sup ||w||_{M^-1} from t_w on
+  double lambda_max_sup = 0.0;  ///< sup lambda_max(M) from t_w on
+  /// inf lambda_min(M) from t_w on
   double lambda_min_inf = std::numeric_limits<double>::infinity();
-  double nu_tw = std::numeric_limits<double>::quiet_NaN();
-  double nu_ultimate = 0.0;
-  double skew_residual = 0.0;
+  double nu_tw = std::numeric_limits<double>::quiet_NaN();  ///< ||x||_M at t_w (NaN: not reached)
+  double nu_ultimate = 0.0;                                 ///< sup ||x||_M after the transient
+  double skew_residual = 0.0;  ///< the largest skew-symmetry residual [N m s/rad]
   /// One sample at time t: the energy norm nu, ||w||_{M^-1} and M's extreme
   /// eigenvalues (ignored before t_w).
   void Add(double t, double t_w, double transient, double nu, double w_m, double lmin, double lmax);
@@ -54,7 +55,8 @@ struct UubRunMeasures {
   double entered_at = std::numeric_limits<double>::quiet_NaN();
   /// The first time after which ||a|| <= 2 ultimate_error [s].
   double settled_at = std::numeric_limits<double>::quiet_NaN();
-  double weight_norm_max = 0.0, weight_norm_ultimate = 0.0;      ///< ||Z_hat||_F
+  double weight_norm_max = 0.0;       ///< sup ||Z_hat||_F
+  double weight_norm_ultimate = 0.0;  ///< sup ||Z_hat||_F after the transient
   double rms_error = std::numeric_limits<double>::quiet_NaN();   ///< RMS of ||e|| [rad]
   double peak_error = std::numeric_limits<double>::quiet_NaN();  ///< sup ||e|| after the transient
   double effort_rms = std::numeric_limits<double>::quiet_NaN();  ///< RMS of the arm's ||u|| [V]
@@ -64,11 +66,11 @@ struct UubRunMeasures {
   double a_max = 0.0;          ///< sup ||a|| [rad/s]
   /// sqrt(lambda_max / lambda_min) of M_a0 over the pilot fit's samples (1: none).
   double inertia_condition = 1.0;
-  UubTightMeasure arm_tight;
+  UubTightMeasure arm_tight;  ///< the tight bound's measures of a
   /// The platform (mobile runs): ||e_v|| after the transient and its RMS.
   double ev_ultimate = std::numeric_limits<double>::quiet_NaN();
-  double ev_rms = std::numeric_limits<double>::quiet_NaN();
-  UubTightMeasure platform_tight;
+  double ev_rms = std::numeric_limits<double>::quiet_NaN();  ///< RMS of ||e_v||
+  UubTightMeasure platform_tight;  ///< the tight bound's measures of e_v (mobile runs)
   /// The design's damping rate of e_v with this run's Mv0_bar (mobile runs,
   /// PlatformDampingRate) [1/s]; 0 on a fixed base.
   double platform_rate = 0.0;
@@ -76,7 +78,8 @@ struct UubRunMeasures {
   std::vector<std::array<double, 4>> series;
   /// With UubMonitorOptions::pilot_fit: sigma = [1; sigma(V^T x_1)] and the
   /// function the MENN approximates (eq. 10) at each sample from t = 0.
-  std::vector<Eigen::VectorXd> fit_sigma, fit_target;
+  std::vector<Eigen::VectorXd> fit_sigma;
+  std::vector<Eigen::VectorXd> fit_target;  ///< g of eq. (10) at the same samples [N m]
 };
 
 /// What a monitor measures and how the design damps the errors.
@@ -92,10 +95,12 @@ struct UubMonitorOptions {
   /// The design's damping of a ([D4], [D5] of docs/control.md): K_D, plus
   /// K_z (||Z_hat||_F + z_max) for the MENN law (with its corrected sign).
   double kd = 0.0;
-  bool menn = true;
-  double kz = 0.0, z_max = 0.0;
+  bool menn = true;    ///< the MENN law (its robust term damps too)
+  double kz = 0.0;     ///< K_z of eq. (38)
+  double z_max = 0.0;  ///< z_max of eq. (38)
   /// The platform's design gains (mobile runs) and its nominal Mv0_bar.
   PlatformControllerOptions platform;
+  /// The platform controller's nominal Mv0_bar (mobile runs).
   Eigen::Matrix2d platform_mass = Eigen::Matrix2d::Identity();
 };
 

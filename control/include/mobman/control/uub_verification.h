@@ -27,12 +27,14 @@ struct UubEstimateOptions {
   double margin = 1.0;           ///< safety factor on the estimated constants, >= 1
   double reference_bound = 0.0;  ///< q_M (ArmReferenceBound), > 0
   /// Declared constants (nullopt: estimated).
-  std::optional<double> epsilon_n, z_m, r_x;
+  std::optional<double> epsilon_n;
+  std::optional<double> z_m;  ///< declared Z_M (nullopt: estimated)
+  std::optional<double> r_x;  ///< declared r_x (nullopt: estimated)
 };
 
 /// The bound constants and how they were estimated.
 struct UubConstantsEstimate {
-  UubConstants constants;
+  UubConstants constants;                   ///< the constants, declared or estimated
   double fit_residual_max = 0.0;            ///< largest residual of the pilots' weight fit [N m]
   double fit_rms = 0.0;                     ///< its RMS [N m]
   double z_fit = 0.0;                       ///< ||[W; V_0]||_F of the fitted ideal weights
@@ -58,16 +60,20 @@ struct TightBoundEvaluation {
   std::string name;  ///< the subsystem (or negative control) judged
   /// W_bar = margin * the pilots' sup ||w||_{M^-1} (NaN: no pilot completed).
   double disturbance_bound = std::numeric_limits<double>::quiet_NaN();
-  int pilots_completed = 0;
+  int pilots_completed = 0;  ///< pilots that reached their end
   /// Per trial (NaN where the trial is incomplete): the damping rate, the
   /// bound [D13], the measured sup nu after the transient, their ratio.
-  std::vector<double> rate, bound, error, tightness;
-  UubTheoremResult result;
+  std::vector<double> rate;
+  std::vector<double> bound;         ///< per trial: the bound [D13]
+  std::vector<double> error;         ///< per trial: the measured sup nu after the transient
+  std::vector<double> tightness;     ///< per trial: error / bound
+  UubTheoremResult result;           ///< premises, verdict and counts
   int passed = 0;                    ///< trials inside (0 when not applicable)
   int beyond_disturbance_bound = 0;  ///< trials whose sup ||w|| exceeded W_bar
+  /// The median error / bound of the trials.
   double tightness_median = std::numeric_limits<double>::quiet_NaN();
-  double tightness_min = std::numeric_limits<double>::quiet_NaN();
-  double tightness_max = std::numeric_limits<double>::quiet_NaN();
+  double tightness_min = std::numeric_limits<double>::quiet_NaN();  ///< smallest error / bound
+  double tightness_max = std::numeric_limits<double>::quiet_NaN();  ///< largest error / bound
 };
 
 /// The tight bound of docs/control.md, Section 4b, on `trials`, with the

@@ -20,7 +20,9 @@ struct LinearisedStiffness {
   /// modes (Re < -1e-3 1/s; slower ones are the conserved directions:
   /// positions along the constraint manifold, free rotor angles) [1/s].
   double fastest_decay_rate = 0.0;
+  /// The smallest decay rate of the decaying modes [1/s] (inf: none).
   double slowest_decay_rate = std::numeric_limits<double>::infinity();
+  /// fastest / slowest decay rate.
   double stiffness_ratio() const { return fastest_decay_rate / slowest_decay_rate; }
   std::vector<std::complex<double>> eigenvalues;  ///< every one, Eigen's order
 };
@@ -32,10 +34,10 @@ LinearisedStiffness Stiffness(const SimTK::System& system, SimTK::State s);
 
 /// One run of an integrator's sweep: its global error and its cost.
 struct WorkPrecisionPoint {
-  bool complete = false;  ///< the run reached its end
-  double error = 0.0;     ///< relative global error (TrajectoryError::relative)
-  double rhs_evals = 0.0;
-  double wall_s = 0.0;
+  bool complete = false;   ///< the run reached its end
+  double error = 0.0;      ///< relative global error (TrajectoryError::relative)
+  double rhs_evals = 0.0;  ///< right-hand sides evaluated
+  double wall_s = 0.0;     ///< wall time of the run [s]
 };
 
 /// The cost at a relative error: RHS evaluations and wall time, interpolated

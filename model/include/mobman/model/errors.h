@@ -16,12 +16,16 @@
 
 #include <stdexcept>
 
+/// Exported from every shared object that throws them (the CVODE wrapper
+/// is built with hidden visibility).
+#define MOBMAN_ERROR_API __attribute__((visibility("default")))
+
 namespace mobman {
 
 /// A caller's or a file's mistake: the message names the file, the element
 /// or field, the offending value and what was expected. Thrown in every
 /// build type; the command line turns it into one line and exit status 2.
-class __attribute__((visibility("default"))) InputError : public std::runtime_error {
+class MOBMAN_ERROR_API InputError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
@@ -29,7 +33,7 @@ class __attribute__((visibility("default"))) InputError : public std::runtime_er
 /// A result file could not be written (disk full, quota, file size limit,
 /// permissions): not the input's fault. The command line reports it with
 /// exit status 4 (docs/reliability.md).
-class __attribute__((visibility("default"))) OutputError : public std::runtime_error {
+class MOBMAN_ERROR_API OutputError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
@@ -37,7 +41,7 @@ class __attribute__((visibility("default"))) OutputError : public std::runtime_e
 /// A computation that could not go on (an integrator that cannot meet its
 /// tolerance, a factorization of a singular matrix) on input that passed
 /// every check: a result, reported with exit status 1, not a bug.
-class __attribute__((visibility("default"))) NumericalError : public std::runtime_error {
+class MOBMAN_ERROR_API NumericalError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };

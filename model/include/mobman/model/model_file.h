@@ -41,22 +41,23 @@ class ArmModelFileWriter {
   /// torque_constant; others are records).
   void motor(const std::string& joint,
              const std::vector<std::pair<std::string, double>>& constants);
-  void endMotors();
+  void endMotors();  ///< closes the motors map
 
   // --- What the file records besides --------------------------------------
+  /// key: value (text, a number written with 17 digits, or a boolean).
   void scalar(const std::string& key, const std::string& value);
-  void scalar(const std::string& key, const char* value);
-  void scalar(const std::string& key, double value);
-  void scalar(const std::string& key, long value);
-  void scalar(const std::string& key, int value);
-  void scalar(const std::string& key, bool value);
+  void scalar(const std::string& key, const char* value);  ///< key: text
+  void scalar(const std::string& key, double value);       ///< key: number
+  void scalar(const std::string& key, long value);         ///< key: integer
+  void scalar(const std::string& key, int value);          ///< key: integer
+  void scalar(const std::string& key, bool value);         ///< key: true or false
   /// A flow sequence: [a, b, ...].
   void list(const std::string& key, const std::vector<std::string>& values);
-  void list(const std::string& key, const std::vector<double>& values);
-  void list(const std::string& key, const Eigen::VectorXd& values);
+  void list(const std::string& key, const std::vector<double>& values);  ///< [numbers]
+  void list(const std::string& key, const Eigen::VectorXd& values);      ///< [numbers]
   /// A block map under key; scalars and lists go into it until endMap().
   void beginMap(const std::string& key);
-  void endMap();
+  void endMap();  ///< closes the innermost open map
   /// A flow map under key: {name: value, ...}, the first entry text.
   void flowMap(const std::string& key, const std::pair<std::string, std::string>& first,
                const std::vector<std::pair<std::string, double>>& values);
@@ -65,7 +66,7 @@ class ArmModelFileWriter {
   /// One flow map item: {name: text, key: value, ...}.
   void item(const std::pair<std::string, std::string>& first,
             const std::vector<std::pair<std::string, double>>& values);
-  void endSequence();
+  void endSequence();  ///< closes the open sequence
 
   /// The file's text (the comment line, the mapping, a final newline); the
   /// mapping is closed by the first call, nothing can be added after it.

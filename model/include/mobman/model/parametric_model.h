@@ -51,8 +51,8 @@ struct ArmStructure {
   /// Where joint j's own parameters are in pi: its rotor inertia J, viscous
   /// friction fv and Coulomb friction fc (the layout above).
   int rotorInertiaIndex(int j) const { return 10 * n() + j; }
-  int viscousFrictionIndex(int j) const { return 11 * n() + j; }
-  int coulombFrictionIndex(int j) const { return 12 * n() + j; }
+  int viscousFrictionIndex(int j) const { return 11 * n() + j; }  ///< fv of joint j in pi
+  int coulombFrictionIndex(int j) const { return 12 * n() + j; }  ///< fc of joint j in pi
   /// Names of the entries of pi, e.g. "m_upper_arm", "J_elbow".
   std::vector<std::string> parameterNames() const;
 };

@@ -58,13 +58,16 @@ struct SupervisedArm {
 
 /// What the robot measures at a planner tick.
 struct SupervisorInput {
-  double t = 0.0;
-  Pose2 pose;                     ///< the platform [m, rad]
-  double v = 0.0, omega = 0.0;    ///< measured speeds [m/s, rad/s]
-  Eigen::VectorXd q_arm, qd_arm;  ///< the arm (empty: no arm) [rad, rad/s]
+  double t = 0.0;          ///< the tick's time [s]
+  Pose2 pose;              ///< the platform [m, rad]
+  double v = 0.0;          ///< measured forward speed [m/s]
+  double omega = 0.0;      ///< measured turn rate [rad/s]
+  Eigen::VectorXd q_arm;   ///< the arm's joints (empty: no arm) [rad]
+  Eigen::VectorXd qd_arm;  ///< their speeds [rad/s]
   /// The arm's present reference and its accelerations (F_art's goal, the
   /// cooperative planner's dynamic margin) [rad, rad/s^2].
-  Eigen::VectorXd q_arm_d, qdd_arm_d;
+  Eigen::VectorXd q_arm_d;
+  Eigen::VectorXd qdd_arm_d;  ///< the reference's accelerations [rad/s^2]
 };
 
 /// What the supervisor commands after a tick. The references are to be
@@ -122,25 +125,26 @@ class NavigationSupervisor {
   /// Ends the run from outside (the controllers diverged), with an event.
   void stop(double t, const std::string& kind, const std::string& detail);
 
-  SupervisorOutcome outcome() const { return outcome_; }
-  bool finished() const { return outcome_ != SupervisorOutcome::kRunning; }
+  SupervisorOutcome outcome() const { return outcome_; }  ///< how the run ended (so far)
+  bool finished() const { return outcome_ != SupervisorOutcome::kRunning; }  ///< it has ended
   /// Why the run ended (the navigator's last event, the sensor's or the
   /// task's message); empty while running.
   const std::string& message() const { return message_; }
-  bool reachedGoal() const { return reached_goal_; }
-  double timeToGoal() const { return time_to_goal_; }  ///< NaN before the goal
-  bool inTask() const { return task_phase_; }          ///< the goal task is running
-  const SupervisedTask& task() const { return task_; }
+  bool reachedGoal() const { return reached_goal_; }    ///< the navigator arrived
+  double timeToGoal() const { return time_to_goal_; }   ///< NaN before the goal
+  bool inTask() const { return task_phase_; }           ///< the goal task is running
+  const SupervisedTask& task() const { return task_; }  ///< the goal task's outcome
   /// The last cooperative (or navigator) step: the platform's command and
   /// the arm's goal and mode.
   const CooperativeStep& lastStep() const { return step_; }
   /// The arm planner's smallest control-point clearance to an arm obstacle
   /// [m] (inf: none seen) and its largest ||F_art|| [N m].
   double armMinClearance() const { return arm_min_clearance_; }
-  double artificialForceMax() const { return artificial_force_max_; }
-  long plannerCycles() const { return planner_cycles_; }
+  double artificialForceMax() const { return artificial_force_max_; }  ///< [N m]
+  long plannerCycles() const { return planner_cycles_; }         ///< planner ticks that planned
   double plannerWallSeconds() const { return planner_wall_s_; }  ///< in planning [s]
-  const Navigator& navigator() const { return navigator_; }
+  const Navigator& navigator() const { return navigator_; }      ///< routes, events, replans
+  /// The cooperative planner (null without an arm): its options, its margin function.
   CooperativePlanner* cooperative() { return cooperative_.get(); }
   /// Every event: the navigator's and the supervisor's, by time (stable).
   std::vector<NavigationEvent> events() const;
