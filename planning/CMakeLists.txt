@@ -17,6 +17,7 @@ add_library(mobman_planning
   src/navigator.cc
   src/navigation_supervisor.cc
   src/arm_planner.cc
+  src/arm_clearance.cc
   src/cooperative.cc
   src/multibody_stability.cc
 )

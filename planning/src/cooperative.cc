@@ -6,6 +6,7 @@
 #include <set>
 
 #include "mobman/model/support_polygon.h"
+#include "mobman/planning/arm_clearance.h"
 
 namespace mobman {
 
@@ -66,6 +67,9 @@ StabilityModel::StabilityModel(const RobotDescription& robot, double gravity)
     name = parent_joint[name]->parent;
   }
   X_B_base_ = X;
+  // The payload's point, carried or not (a closed loop may give the mass).
+  if (arm_.n() > 0 && robot.payload.link == arm_.link_names.back())
+    tool_B_ = robot.payload.position;
   // Support polygon: the wheel contacts (under the wheel joints) and casters.
   std::vector<Eigen::Vector2d> contacts = robot.platform.caster_points;
   for (const auto& wheel : {robot.platform.left_wheel_joint, robot.platform.right_wheel_joint}) {
@@ -142,6 +146,12 @@ void CooperativeOptions::validate(int joints) const {
   if (!(narrow_dv > 0 && narrow_dv < 1))
     fail("narrow_dv", "= " + FormatNumber(narrow_dv) + ", must be in (0, 1)");
   if (!(min_margin >= 0)) fail("min_margin", "= " + FormatNumber(min_margin) + ", must be >= 0");
+  if (!(arm_clearance >= 0) || !std::isfinite(arm_clearance))
+    fail("arm_clearance", "= " + FormatNumber(arm_clearance) + ", must be >= 0 [m]");
+  if (!(arm_link_radius >= 0) || !std::isfinite(arm_link_radius))
+    fail("arm_link_radius", "= " + FormatNumber(arm_link_radius) + ", must be >= 0 [m]");
+  if (!(arm_lookahead >= 0) || !(arm_lookahead <= 60))
+    fail("arm_lookahead", "= " + FormatNumber(arm_lookahead) + ", must be in [0, 60] [s]");
   if (stability_model != "multibody" && stability_model != "lumped") {
     fail("stability_model", "= '" + stability_model + "', expected multibody or lumped");
   }
@@ -235,7 +245,117 @@ CooperativeStep CooperativePlanner::step(const LocalInput& in_raw, const BandObs
   const double xg = std::clamp(out.platform.x_g, -1.0, 1.0);
   if (n >= 1) out.arm_target[0] -= options_.waist_correction * xg;
   if (n >= 2) out.arm_target[1] -= options_.shoulder_correction * std::abs(xg);
+  if (obstacles.scene) keepArmClear(in, *obstacles.scene, q_arm, dt, &out);
   return out;
+}
+
+namespace {
+
+// Where the platform's command (v, omega) takes it within `horizon`, every
+// quarter second (the start included): the poses of a unicycle arc.
+std::vector<Pose2> PosesAhead(const Pose2& p, double v, double w, double horizon) {
+  std::vector<Pose2> out = {p};
+  const int steps = static_cast<int>(std::ceil(horizon / 0.25));
+  for (int k = 1; k <= steps; ++k) {
+    const double t = std::min(horizon, 0.25 * k);
+    const double th = p.theta + w * t;
+    if (std::abs(w) < 1e-9) {
+      out.push_back({p.x + v * t * std::cos(p.theta), p.y + v * t * std::sin(p.theta), th});
+    } else {
+      out.push_back({p.x + v / w * (std::sin(th) - std::sin(p.theta)),
+                     p.y - v / w * (std::cos(th) - std::cos(p.theta)), th});
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+double CooperativePlanner::clearanceAhead(const Scene& scene, const Eigen::VectorXd& q,
+                                          const std::vector<Pose2>& poses) const {
+  const ArmGeometry g{model_.arm(), model_.armBase(), model_.toolPoint(), options_.arm_link_radius};
+  double c = std::numeric_limits<double>::infinity();
+  for (const Pose2& p : poses) c = std::min(c, ArmSweptClearance(scene, g, q, p.position()));
+  return c;
+}
+
+// Sections 3.1 and 3.3 with the arm's extent, kept at every planner tick:
+// the platform moves only while the arm, where it is, keeps half of
+// arm_clearance at every position the next period's command reaches (for
+// any heading there: the command changes at every tick), and the arm moves
+// only to a target that keeps arm_clearance at every position the command
+// reaches within arm_lookahead, along a line (the joints' straight line that the
+// reference's quintic follows) that keeps half of it where the platform is
+// and goes next. If the planner's target does not, the target is the
+// shoulder angle (the joint that reconfigures the arm while driving,
+// Fig. 15) that does, keeps the ZMP margin and scores best: the clearest,
+// up to twice the margin, then the nearest to the planner's; if none does,
+// the arm stays where it is and the platform waits.
+void CooperativePlanner::keepArmClear(const LocalInput& in, const Scene& scene,
+                                      const Eigen::VectorXd& q_arm, double dt,
+                                      CooperativeStep* out) {
+  if (scene.arm_obstacles.empty()) return;
+  const int n = model_.arm().n();
+  if (q_arm.size() != n) return;
+  const std::vector<Pose2> ahead =
+      PosesAhead(in.pose, out->platform.v, out->platform.omega, options_.arm_lookahead);
+  const std::vector<Pose2> far =
+      PosesAhead(in.pose, out->platform.v, out->platform.omega, 2 * options_.arm_lookahead);
+  const std::vector<Pose2> next =
+      PosesAhead(in.pose, out->platform.v, out->platform.omega, std::max(dt, 0.25));
+  const double half = 0.5 * options_.arm_clearance;
+  // The target's clearance ahead, or -inf if its line is not clear here.
+  const auto target_clearance = [&](const Eigen::VectorXd& to) {
+    for (int k = 1; k < 4; ++k) {
+      if (clearanceAhead(scene, q_arm + (to - q_arm) * (k / 4.0), next) < half)
+        return -std::numeric_limits<double>::infinity();
+    }
+    return clearanceAhead(scene, to, ahead);
+  };
+  out->arm_clearance = target_clearance(out->arm_target);
+  bool clear = out->arm_clearance >= options_.arm_clearance;
+  if (clear) {
+    adjusted_target_.resize(0);
+  } else if (adjusted_target_.size() == n &&
+             target_clearance(adjusted_target_) >= options_.arm_clearance) {
+    // The last adjusted target while it stays clear: no new move each tick.
+    out->arm_target = adjusted_target_;
+    out->arm_clearance = target_clearance(adjusted_target_);
+    out->arm_adjusted = true;
+    clear = true;
+  } else if (n >= 2) {
+    // The candidates' score: their clearance over twice the look-ahead (so
+    // that a target that the way on will make unclear loses early), up to
+    // twice the margin (more is no safer), less 0.05 m per radian from the
+    // planner's shoulder.
+    const double s0 = out->arm_target[1];
+    const double lo = model_.arm().q_lower[1], hi = model_.arm().q_upper[1];
+    double best_score = -std::numeric_limits<double>::infinity();
+    Eigen::VectorXd best;
+    for (double s = lo; s <= hi + 1e-9; s += 0.05) {
+      Eigen::VectorXd q = out->arm_target;
+      q[1] = s;
+      if (model_.margin(q, Eigen::Vector2d::Zero()) < options_.min_margin) continue;
+      const double c = target_clearance(q);
+      if (c < options_.arm_clearance) continue;
+      const double score = std::min(clearanceAhead(scene, q, far), 2 * options_.arm_clearance) -
+                           0.05 * std::abs(s - s0);
+      if (score <= best_score) continue;
+      best = q;
+      best_score = score;
+      out->arm_clearance = c;
+    }
+    clear = best.size() > 0;
+    out->arm_target = clear ? best : q_arm;
+    out->arm_adjusted = true;
+    adjusted_target_ = out->arm_target;
+  }
+  if (!clear || clearanceAhead(scene, q_arm, next) < half) {
+    out->platform.v = 0.0;
+    out->platform.omega = 0.0;
+    out->arm_held = true;
+    out->limited = true;
+  }
 }
 
 Pose2 PlatformGoalForTask(const StabilityModel& model, const Eigen::Vector3d& task_W,

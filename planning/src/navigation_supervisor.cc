@@ -57,6 +57,70 @@ NavigationSupervisor::NavigationSupervisor(Roadmap* roadmap, const Scene& scene,
     cooperative_ = std::make_unique<CooperativePlanner>(*stability, cooperative, &navigator_);
   }
   task_.asked = options_.task_pose.size() > 0;
+  footprint_ = roadmap->footprint();
+  if (!(options_.safety_margin >= 0) || !(options_.stop_time >= 0) ||
+      !(options_.safety_stall_time > 0))
+    throw InputError(
+        "NavigationSupervisor: safety_margin and stop_time must be >= 0, "
+        "safety_stall_time > 0");
+}
+
+double NavigationSupervisor::knownClearance(const Pose2& pose) const {
+  const Polygon fp = Transform(footprint_, pose);
+  double c = known_.staticClearance(fp).distance;
+  for (const Eigen::Vector2d& e : obstacles_.echoes_W)
+    c = std::min(c, PolygonDiscDistance(fp, e, 0.0));
+  return c;
+}
+
+// The safety governor: the command held for one period (the next tick can
+// stop it), at the larger of the measured and the commanded speeds (the
+// platform ramps between them), then a stop in stop_time; stopped instead
+// if the footprint would come within safety_margin of what the robot knows
+// (the map and the sonar's echoes), closer than it is. Stopped for
+// safety_stall_time: the way ahead is blocked.
+void NavigationSupervisor::govern(const SupervisorInput& in, SupervisorCommand* cmd) {
+  const double now = knownClearance(in.pose);
+  const double v =
+      std::abs(in.v) > std::abs(cmd->platform_velocity[0]) ? in.v : cmd->platform_velocity[0];
+  const double w = std::abs(in.omega) > std::abs(cmd->platform_velocity[1])
+                       ? in.omega
+                       : cmd->platform_velocity[1];
+  const double t1 = options_.dt, t2 = options_.stop_time, h = 0.025;
+  Pose2 p = in.pose;
+  bool unsafe = false;
+  for (double t = h; t <= t1 + t2 + 1e-9 && !unsafe; t += h) {
+    const double f = t <= t1 || t2 <= 0 ? 1.0 : std::max(0.0, 1.0 - (t - t1) / t2);
+    p.x += v * f * std::cos(p.theta) * h;
+    p.y += v * f * std::sin(p.theta) * h;
+    p.theta = WrapAngle(p.theta + w * f * h);
+    const double c = knownClearance(p);
+    unsafe = c < options_.safety_margin && c < now - 1e-9;
+  }
+  if (!unsafe) {
+    safety_held_since_ = -1.0;
+    return;
+  }
+  cmd->platform = true;
+  cmd->platform_velocity.setZero();
+  ++safety_stops_;
+  if (safety_held_since_ < 0) {
+    safety_held_since_ = in.t;
+    event(in.t, "safety_stop",
+          "the command would bring the footprint within safety_margin = " +
+              FormatNumber(options_.safety_margin) + " m of what the robot knows (clearance " +
+              FormatNumber(now, 3) + " m now)");
+  } else if (in.t - safety_held_since_ > options_.safety_stall_time) {
+    safety_held_since_ = -1.0;
+    LocalInput li;
+    li.t = in.t;
+    li.pose = in.pose;
+    li.v = in.v;
+    li.omega = in.omega;
+    navigator_.block(li, obstacles_,
+                     "the safety governor stopped the platform for " +
+                         FormatNumber(options_.safety_stall_time) + " s");
+  }
 }
 
 void NavigationSupervisor::start(const Pose2& start, const Pose2& goal,
@@ -121,6 +185,7 @@ SupervisorCommand NavigationSupervisor::tick(const SupervisorInput& in) {
   } else {
     plan(in, &cmd);
   }
+  if (!finished() && cmd.platform) govern(in, &cmd);
   return cmd;
 }
 

@@ -368,6 +368,127 @@ double Navigator::distanceToGo(const Pose2& robot) const {
   return d;
 }
 
+bool Navigator::replanFrom(const LocalInput& in, const BandObstacles& obstacles, int node,
+                           bool final) {
+  if (final) ++replans_;  // counted whether it succeeds or not
+  if (replans_ + (final ? 0 : 1) > options_.max_replans) {
+    if (!final) return false;
+    state_ = State::kFailed;
+    event(in.t, "no_path", node,
+          "gave up after max_replans = " + std::to_string(options_.max_replans));
+    return false;
+  }
+  // From where the robot stands (within pass_radius of the node, at
+  // whatever heading): the new band starts there.
+  RoadmapQuery q = roadmap_->query(memory_, in.pose, goal_);
+  if (q.status == RoadmapQuery::Status::kGoalInvalid) {
+    // The goal is free in the map (the first query found it so): what
+    // covers it now is a remembered echo of something that moved on.
+    // Those discs are forgotten, the rest kept.
+    const Polygon fp = Transform(roadmap_->footprint(), goal_);
+    const size_t known = scene_->obstacles.size();
+    auto& obs = memory_.obstacles;
+    obs.erase(std::remove_if(obs.begin() + long(known), obs.end(),
+                             [&](const StaticObstacle& o) {
+                               return PolygonDiscDistance(fp, o.center, o.radius) <= 0.0;
+                             }),
+              obs.end());
+    q = roadmap_->query(memory_, in.pose, goal_);
+  }
+  const size_t known = scene_->obstacles.size();
+  if (final && !q.solved() && memory_.obstacles.size() > known) {
+    // What the robot learnt while driving closes every way to the goal
+    // (a remembered echo of a moving obstacle stays where it was seen):
+    // it is all forgotten, the echoes and the legs found blocked, and
+    // the robot goes to look again (at most max_replans times). Not from
+    // a hold with the way back blocked: what blocks it is there now, and
+    // forgetting it would send the robot into it again.
+    memory_.obstacles.resize(known);
+    roadmap_->restoreAll();
+    event(in.t, "forgot", node, "no way to the goal past what was sensed: " + q.message);
+    q = roadmap_->query(memory_, in.pose, goal_);
+  }
+  if (!q.solved()) {
+    last_query_message_ = q.message;
+    if (final) {
+      setRoute(q);
+      state_ = State::kFailed;
+      event(in.t, "no_path", node, q.message);
+    }
+    return false;
+  }
+  if (!final) ++replans_;
+  setRoute(q);
+  std::string via;
+  for (int n : route_.nodes) via += (via.empty() ? "" : " ") + nodeName(n);
+  event(in.t, "replanned", node, final ? via : via + " (from where the robot stands)");
+  state_ = State::kDriving;
+  target_ = 1;
+  beginLeg(in.pose, obstacles);
+  return true;
+}
+
+void Navigator::blocked(const LocalInput& in, const BandObstacles& obstacles,
+                        const std::string& reason) {
+  if (state_ == State::kReturning) {
+    event(in.t, "return_blocked", return_node_, reason);
+    state_ = State::kHolding;
+    hold_until_ = in.t + options_.hold_time;
+    return;
+  }
+  const int a = route_.nodes[target_ - 1], b = route_.nodes[target_];
+  event(in.t, "band_separated", b, "leg " + nodeName(a) + " -> " + nodeName(b) + ": " + reason);
+  invalidateLeg(target_);
+  // Remember what cut the band, for the replanning: the roadmap's lazy
+  // re-check then blocks every edge through it, not just this leg.
+  for (const auto& e : obstacles.echoes_W) {
+    StaticObstacle seen;
+    seen.name = "sensed at t = " + FormatNumber(in.t, 4);
+    // The disc lies behind the echo, seen from the robot: the surface that
+    // answered is its near side.
+    const Eigen::Vector2d away = e - in.pose.position();
+    seen.center =
+        away.norm() > 1e-9 ? Eigen::Vector2d(e + options_.memory_radius * away.normalized()) : e;
+    seen.radius = options_.memory_radius;
+    memory_.obstacles.push_back(seen);
+  }
+  return_node_ = a;
+  cut_at_ = in.t;
+  // Back to the leg's first node, to arrive facing it: the band's
+  // Reeds-Shepp path turns the platform round rather than reversing it
+  // the whole way back.
+  return_pose_ = route_.waypoints[target_ - 1];
+  const Eigen::Vector2d back = return_pose_.position() - in.pose.position();
+  route_length_ += 2.0 * back.norm();  // there and back
+  if (back.norm() > 1e-6) return_pose_.theta = std::atan2(back.y(), back.x());
+  event(in.t, "return_to_node", a, "");
+  return_retries_ = 0;
+  // The way back along the track the robot drove on this leg (free when
+  // it drove it), facing back, for a return whose direct band does not fit
+  // (a doorway's jambs).
+  return_fallback_.clear();
+  for (auto it = leg_track_.rbegin(); it != leg_track_.rend(); ++it) {
+    if ((it->position() - in.pose.position()).norm() < 0.25) continue;
+    if ((it->position() - return_pose_.position()).norm() < 0.3) continue;
+    Pose2 back_pose = *it;
+    back_pose.theta = WrapAngle(back_pose.theta + M_PI);
+    return_fallback_.push_back(back_pose);
+  }
+  return_fallback_.push_back(return_pose_);
+  if (planner_->startLeg(in.pose, return_pose_, obstacles, return_fallback_)) {
+    state_ = State::kReturning;
+  } else {
+    event(in.t, "return_blocked", a, planner_->reason());
+    state_ = State::kHolding;
+    hold_until_ = in.t + options_.hold_time;
+  }
+}
+
+void Navigator::block(const LocalInput& in, const BandObstacles& obstacles,
+                      const std::string& reason) {
+  if (state_ == State::kDriving || state_ == State::kReturning) blocked(in, obstacles, reason);
+}
+
 LocalOutput Navigator::step(LocalInput in, const BandObstacles& obstacles, double dt) {
   LocalOutput stop;
   if (state_ == State::kIdle || state_ == State::kArrived || state_ == State::kFailed) {
@@ -377,11 +498,19 @@ LocalOutput Navigator::step(LocalInput in, const BandObstacles& obstacles, doubl
     if (in.t < hold_until_) return planner_->limit(stop, in, dt);
     if (planner_->startLeg(in.pose, return_pose_, obstacles, return_fallback_)) {
       state_ = State::kReturning;
-    } else if (++return_retries_ > options_.max_return_retries) {
-      state_ = State::kFailed;
-      event(in.t, "no_path", return_node_, "the way back stayed blocked: " + planner_->reason());
-      return planner_->limit(stop, in, dt);
     } else {
+      // The way back is blocked: the way on from where the robot stands (its
+      // pose connected to the roadmap, the blocked edges left out).
+      const std::string back = planner_->reason();
+      if (replanFrom(in, obstacles, return_node_, false)) return planner_->limit(stop, in, dt);
+      if (++return_retries_ > options_.max_return_retries) {
+        state_ = State::kFailed;
+        event(in.t, "no_path", return_node_,
+              "the way back stayed blocked (" + back + ") and the roadmap has no way on from (" +
+                  FormatNumber(in.pose.x, 4) + ", " + FormatNumber(in.pose.y, 4) +
+                  "): " + last_query_message_);
+        return planner_->limit(stop, in, dt);
+      }
       hold_until_ = in.t + options_.hold_time;
       return planner_->limit(stop, in, dt);
     }
@@ -407,54 +536,8 @@ LocalOutput Navigator::step(LocalInput in, const BandObstacles& obstacles, doubl
       // the cut, or a passing obstacle cuts every new band at once.
       if (in.t < cut_at_ + options_.hold_time) return planner_->limit(stop, in, dt);
       event(in.t, "node_reached", return_node_, "returned");
-      if (++replans_ > options_.max_replans) {
-        state_ = State::kFailed;
-        event(in.t, "no_path", return_node_,
-              "gave up after max_replans = " + std::to_string(options_.max_replans));
-        return planner_->limit(stop, in, dt);
-      }
-      // From where the robot stands (within pass_radius of the node, at
-      // whatever heading): the new band starts there.
-      RoadmapQuery q = roadmap_->query(memory_, in.pose, goal_);
-      if (q.status == RoadmapQuery::Status::kGoalInvalid) {
-        // The goal is free in the map (the first query found it so): what
-        // covers it now is a remembered echo of something that moved on.
-        // Those discs are forgotten, the rest kept.
-        const Polygon fp = Transform(roadmap_->footprint(), goal_);
-        const size_t known = scene_->obstacles.size();
-        auto& obs = memory_.obstacles;
-        obs.erase(std::remove_if(obs.begin() + long(known), obs.end(),
-                                 [&](const StaticObstacle& o) {
-                                   return PolygonDiscDistance(fp, o.center, o.radius) <= 0.0;
-                                 }),
-                  obs.end());
-        q = roadmap_->query(memory_, in.pose, goal_);
-      }
-      const size_t known = scene_->obstacles.size();
-      if (!q.solved() && memory_.obstacles.size() > known) {
-        // What the robot learnt while driving closes every way to the goal
-        // (a remembered echo of a moving obstacle stays where it was seen):
-        // it is all forgotten, the echoes and the legs found blocked, and
-        // the robot goes to look again (at most max_replans times).
-        memory_.obstacles.resize(known);
-        roadmap_->restoreAll();
-        event(in.t, "forgot", return_node_,
-              "no way to the goal past what was sensed: " + q.message);
-        q = roadmap_->query(memory_, in.pose, goal_);
-      }
-      setRoute(q);
-      if (!route_.solved()) {
-        state_ = State::kFailed;
-        event(in.t, "no_path", return_node_, route_.message);
-        return planner_->limit(stop, in, dt);
-      }
-      std::string via;
-      for (int n : route_.nodes) via += (via.empty() ? "" : " ") + nodeName(n);
-      event(in.t, "replanned", return_node_, via);
-      state_ = State::kDriving;
-      target_ = 1;
-      beginLeg(in.pose, obstacles);
-      return out;
+      replanFrom(in, obstacles, return_node_, true);
+      return state_ == State::kFailed ? planner_->limit(stop, in, dt) : out;
     }
     route_length_ +=
         roadmap_->metric().distance(route_.waypoints[target_ - 1], route_.waypoints[target_]);
@@ -468,61 +551,7 @@ LocalOutput Navigator::step(LocalInput in, const BandObstacles& obstacles, doubl
     beginLeg(in.pose, obstacles);
     return out;
   }
-  if (out.status == LocalOutput::Status::kBlocked) {
-    if (state_ == State::kReturning) {
-      event(in.t, "return_blocked", return_node_, out.reason);
-      state_ = State::kHolding;
-      hold_until_ = in.t + options_.hold_time;
-      return out;
-    }
-    const int a = route_.nodes[target_ - 1], b = route_.nodes[target_];
-    event(in.t, "band_separated", b,
-          "leg " + nodeName(a) + " -> " + nodeName(b) + ": " + out.reason);
-    invalidateLeg(target_);
-    // Remember what cut the band, for the replanning: the roadmap's lazy
-    // re-check then blocks every edge through it, not just this leg.
-    for (const auto& e : obstacles.echoes_W) {
-      StaticObstacle seen;
-      seen.name = "sensed at t = " + FormatNumber(in.t, 4);
-      // The disc lies behind the echo, seen from the robot: the surface that
-      // answered is its near side.
-      const Eigen::Vector2d away = e - in.pose.position();
-      seen.center =
-          away.norm() > 1e-9 ? Eigen::Vector2d(e + options_.memory_radius * away.normalized()) : e;
-      seen.radius = options_.memory_radius;
-      memory_.obstacles.push_back(seen);
-    }
-    return_node_ = a;
-    cut_at_ = in.t;
-    // Back to the leg's first node, to arrive facing it: the band's
-    // Reeds-Shepp path turns the platform round rather than reversing it
-    // the whole way back.
-    return_pose_ = route_.waypoints[target_ - 1];
-    const Eigen::Vector2d back = return_pose_.position() - in.pose.position();
-    route_length_ += 2.0 * back.norm();  // there and back
-    if (back.norm() > 1e-6) return_pose_.theta = std::atan2(back.y(), back.x());
-    event(in.t, "return_to_node", a, "");
-    return_retries_ = 0;
-    // The way back along the track the robot drove on this leg (free when
-    // it drove it), facing back, for a return whose direct band does not fit
-    // (a doorway's jambs).
-    return_fallback_.clear();
-    for (auto it = leg_track_.rbegin(); it != leg_track_.rend(); ++it) {
-      if ((it->position() - in.pose.position()).norm() < 0.25) continue;
-      if ((it->position() - return_pose_.position()).norm() < 0.3) continue;
-      Pose2 back_pose = *it;
-      back_pose.theta = WrapAngle(back_pose.theta + M_PI);
-      return_fallback_.push_back(back_pose);
-    }
-    return_fallback_.push_back(return_pose_);
-    if (planner_->startLeg(in.pose, return_pose_, obstacles, return_fallback_)) {
-      state_ = State::kReturning;
-    } else {
-      event(in.t, "return_blocked", a, planner_->reason());
-      state_ = State::kHolding;
-      hold_until_ = in.t + options_.hold_time;
-    }
-  }
+  if (out.status == LocalOutput::Status::kBlocked) blocked(in, obstacles, out.reason);
   return out;
 }
 

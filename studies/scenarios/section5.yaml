@@ -65,6 +65,8 @@ run:
   dt: 0.05
   t_max: 300
   planner: fuzzy-band
+paper_checks:
+  doorway: [5.9, 3.5, 6.1, 4.5]  # the opening between wall_door_south and wall_door_north
 closed_loop:
   payload: 1.0              # at the hand [kg] (Table 1: up to 1.2 kg with the hand)
   task_pose: [0.0, 0.7, 0.9, 0.4, 0.0]   # Fig. 19: at the goal the arm reaches forward with it

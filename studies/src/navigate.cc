@@ -83,7 +83,7 @@ namespace {
 // One paper check on the variant designed to break it, on its own copy of
 // the roadmap as the study was given it.
 NavigateNegativeControl RunNegativeControl(PaperCheckVariant v, const RobotDescription& robot,
-                                           Roadmap map) {
+                                           const Polygon& footprint, Roadmap map) {
   if (!v.rules_text.empty()) {
     // The variant's rules from memory; the name is the file WriteNavigate
     // gives them in the run directory.
@@ -95,7 +95,7 @@ NavigateNegativeControl RunNegativeControl(PaperCheckVariant v, const RobotDescr
   NavigationCallbacks vcb;
   vcb.sample = [&](const NavigationSample& smp) { vs.push_back(smp); };
   out.run = RunNavigation(v.scenario, robot, &map, vcb);
-  out.checks = EvaluatePaperChecks(v.scenario, out.run, vs);
+  out.checks = EvaluatePaperChecks(v.scenario, footprint, out.run, vs);
   out.detected = !out.checks.pass(v.check);
   out.variant = std::move(v);
   return out;
@@ -105,6 +105,7 @@ NavigateNegativeControl RunNegativeControl(PaperCheckVariant v, const RobotDescr
 // first exception (in that order) is rethrown.
 std::vector<NavigateNegativeControl> RunNegativeControls(const Scenario& s,
                                                          const RobotDescription& robot,
+                                                         const Polygon& footprint,
                                                          const Roadmap& pristine,
                                                          const NavigateRunOptions& o) {
   std::vector<PaperCheckVariant> variants = PaperCheckVariants(s);
@@ -115,7 +116,7 @@ std::vector<NavigateNegativeControl> RunNegativeControls(const Scenario& s,
       std::lock_guard<std::mutex> lock(log);
       o.log("negative control for " + variants[i].check + ": " + variants[i].variant);
     }
-    out[i] = RunNegativeControl(variants[i], robot, pristine);
+    out[i] = RunNegativeControl(variants[i], robot, footprint, pristine);
   });
   return out;
 }
@@ -125,6 +126,23 @@ double SecondsSince(std::chrono::steady_clock::time_point t0) {
 }
 
 }  // namespace
+
+std::vector<std::string> NavigateResult::failures() const {
+  std::vector<std::string> f;
+  if (!run.reached_goal)
+    f.push_back(std::string("the goal was not reached (") + ToString(run.status) + ")");
+  if (run.collisions > 0)
+    f.push_back("the platform touched an obstacle at " + std::to_string(run.collisions) +
+                " recorded instants");
+  if (run.arm_collisions > 0)
+    f.push_back("the arm entered an arm obstacle at " + std::to_string(run.arm_collisions) +
+                " recorded instants");
+  for (const std::string& name : PaperChecksResult::Names())
+    if (!checks.pass(name)) f.push_back("the paper check " + name + " failed");
+  for (const NavigateNegativeControl& c : negative_controls)
+    if (!c.detected) f.push_back("the negative control " + c.variant.variant + " passed its check");
+  return f;
+}
 
 NavigateResult RunNavigate(const PreparedNavigation& prepared, Roadmap* map,
                            const NavigateRunOptions& o) {
@@ -149,11 +167,12 @@ NavigateResult RunNavigate(const PreparedNavigation& prepared, Roadmap* map,
   out.run = RunNavigation(s, prepared.robot, map, cb);
   out.closed_loop_wall_s = SecondsSince(ts);
 
-  out.checks = EvaluatePaperChecks(s, out.run, out.samples);
+  out.checks = EvaluatePaperChecks(s, prepared.footprint, out.run, out.samples);
   out.negative_controls_run = o.negative_controls;
   if (o.negative_controls) {
     const auto tn = std::chrono::steady_clock::now();
-    out.negative_controls = RunNegativeControls(s, prepared.robot, *pristine, o);
+    out.negative_controls =
+        RunNegativeControls(s, prepared.robot, prepared.footprint, *pristine, o);
     out.negative_controls_wall_s = SecondsSince(tn);
     for (const NavigateNegativeControl& c : out.negative_controls) {
       if (c.detected) continue;
@@ -308,8 +327,10 @@ void RegisterNavigate(CLI::App& app) {
     }
     std::cout << "paper checks: " << sm["paper_checks"].size() - failed << " of "
               << sm["paper_checks"].size() << " pass\n";
+    for (const auto& f : sm["failures"])
+      std::cout << "not a success: " << f.get<std::string>() << "\n";
     std::cout << "results and figures in " << o.dir << std::endl;
-    if (!sm["reached_goal"].get<bool>()) CommandStatus() = 1;
+    if (!sm["success"].get<bool>()) CommandStatus() = 1;
   });
 }
 

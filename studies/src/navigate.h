@@ -105,6 +105,10 @@ struct NavigateResult {
   std::vector<std::string> warnings;      ///< a negative control that its check passed
   double closed_loop_wall_s = 0.0;        ///< the main run's wall time [s]
   double negative_controls_wall_s = 0.0;  ///< the negative controls' wall time [s]
+  /// Why the study is not a success (exit status 1), one line each: the
+  /// goal not reached, anything touched (the platform or the arm), a paper
+  /// check failed, a negative control its check passed. Empty: a success.
+  std::vector<std::string> failures() const;
 };
 
 /// Runs the navigation study on a prepared scenario and robot and the

@@ -57,6 +57,7 @@ Json ReturnJson(const ReturnCheck& r) {
             {"replans", r.replans},
             {"paper", "meets the moving obstacle, returns to node E, replans"}};
   c["pass"] = r.pass;
+  c["criterion"] = "the band cut, a return to the node passed last, a replanning";
   if (!r.note.empty()) c["note"] = r.note;
   return c;
 }
@@ -65,13 +66,16 @@ Json GoalJson(const GoalCheck& g) {
   Json c = {{"reached_goal", g.reached_goal},
             {"time_to_goal", g.time_to_goal},
             {"collisions", g.collisions},
+            {"arm_collisions", g.arm_collisions},
             {"min_clearance", g.min_clearance},
             {"min_stability_margin", g.min_stability_margin},
             {"rest_stability_margin", g.rest_stability_margin},
             {"stability_margin_over_rest", g.stability_margin_over_rest},
             {"paper", "reaches the goal without collision, stable throughout (Figs. 16-19)"}};
   c["pass"] = g.pass;
-  c["criterion"] = "reached, no collision, ZMP margin at least 0.5 x its value at rest throughout";
+  c["criterion"] =
+      "reached, no collision of the platform or the arm, ZMP margin at least 0.5 x its value at "
+      "rest throughout";
   return c;
 }
 
@@ -112,6 +116,8 @@ Json NavigateSummaryJson(const NavigateResult& r) {
     summary["negative_controls"] = controls;
     summary["negative_controls_detected"] = detected;
   }
+  summary["success"] = r.failures().empty();  // exit status 0
+  summary["failures"] = r.failures();
   summary["roadmap"] = {
       {"source", r.roadmap_source}, {"nodes", r.roadmap_nodes}, {"edges", r.roadmap_edges}};
   if (r.learn) {
@@ -229,7 +235,10 @@ nlohmann::ordered_json NavigationSummaryJson(const NavigationResult& r) {
       {"arm_tracking_rms", r.arm_tracking_rms},
       {"platform_tracking_rms", r.platform_tracking_rms},
       {"arm",
-       {{"min_clearance", r.arm_min_clearance}, {"artificial_force_max", r.artificial_force_max}}},
+       {{"min_clearance", r.arm_min_clearance},
+        {"collisions", r.arm_collisions},
+        {"control_point_min_clearance", r.arm_control_point_clearance},
+        {"artificial_force_max", r.artificial_force_max}}},
       {"stability_model", r.stability.model},
       {"stability_models_vs_plant",
        {{"samples", r.stability.samples},

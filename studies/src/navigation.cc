@@ -33,7 +33,7 @@ std::vector<std::string> TrajectoryColumns(const std::vector<std::string>& joint
   for (const char* k : {"zmp_margin", "clearance", "track_v", "track_omega"}) c.push_back(k);
   for (const auto& j : joints) c.push_back("track_" + j);
   for (const char* k : {"weight_norm_arm", "weight_norm_platform", "d_v", "e_v", "q_s", "F_v",
-                        "X_G", "arm_travel"}) {
+                        "X_G", "arm_travel", "arm_clearance"}) {
     c.push_back(k);
   }
   return c;
@@ -55,6 +55,7 @@ std::vector<double> TrajectoryRow(const NavigationSample& s) {
     r.push_back(v);
   }
   r.push_back(s.arm_mode == "travel" ? 0.0 : s.arm_mode == "narrow" ? 1.0 : 2.0);
+  r.push_back(s.arm_clearance);
   return r;
 }
 
@@ -239,6 +240,8 @@ const char* ToString(NavigationResult::Status status) {
       return "integrator_failed";
     case NavigationResult::Status::kControllerDiverged:
       return "controller_diverged";
+    case NavigationResult::Status::kCollision:
+      return "collision";
     case NavigationResult::Status::kSensorFailed:
       return "sensor_failed";
   }

@@ -29,12 +29,15 @@ namespace mobman {
 struct NavigationSample {
   double t = 0.0;
   Pose2 pose;
-  double v = 0.0, omega = 0.0;                     ///< measured [m/s, rad/s]
-  double v_d = 0.0, omega_d = 0.0;                 ///< the controller's reference
-  Eigen::VectorXd q_arm, q_arm_d;                  ///< arm joints and their reference [rad]
-  Eigen::VectorXd currents, voltages;              ///< per motor (Plant::motorNames order) [A, V]
-  double zmp_margin = 0.0;                         ///< the plant's ZMP stability margin [m]
-  double clearance = 0.0;                          ///< true clearance of the footprint [m]
+  double v = 0.0, omega = 0.0;         ///< measured [m/s, rad/s]
+  double v_d = 0.0, omega_d = 0.0;     ///< the controller's reference
+  Eigen::VectorXd q_arm, q_arm_d;      ///< arm joints and their reference [rad]
+  Eigen::VectorXd currents, voltages;  ///< per motor (Plant::motorNames order) [A, V]
+  double zmp_margin = 0.0;             ///< the plant's ZMP stability margin [m]
+  double clearance = 0.0;              ///< true clearance of the footprint [m]
+  /// True clearance of the arm's links (capsules, arm_clearance.h) to the
+  /// arm obstacles [m] (inf: none in the scene).
+  double arm_clearance = 0.0;
   double weight_arm = 0.0, weight_platform = 0.0;  ///< ||Z_hat||_F of the MENNs
   LocalOutput fuzzy;                               ///< the local planner's last inputs and outputs
   std::string arm_mode;                            ///< travel, narrow or task
@@ -50,6 +53,7 @@ struct NavigationResult {
     kIntegratorFailed,    ///< CVODE failed
     kControllerDiverged,  ///< past a closed_loop.divergence_* limit
     kSensorFailed,        ///< no valid sonar scan for closed_loop.sensor_timeout
+    kCollision,           ///< the platform or the arm touched an obstacle: the run ends there
   };
   Status status = Status::kTimeout;  ///< summary.json's status (ToString)
   std::string message;               ///< what ended the run and when
@@ -75,10 +79,15 @@ struct NavigationResult {
   /// Tracking RMS over the recorded instants: ||q_d - q|| of the arm [rad],
   /// ||v_d - v|| of the platform ([v, omega], eq. 46).
   double arm_tracking_rms = 0.0, platform_tracking_rms = 0.0;
+  /// The arm's smallest clearance to an arm obstacle over the run, measured
+  /// on its links' capsules at the plant's joint angles [m] (NaN: none in
+  /// the scene), and the recorded instants with a link inside one.
+  double arm_min_clearance = 0.0;
+  int arm_collisions = 0;
   /// The arm's reactive planner (Section 3.1): the smallest distance of the
-  /// arm's control points to an arm obstacle [m] (NaN: none in the scene)
-  /// and the largest ||F_art|| fed to the arm controller [N m].
-  double arm_min_clearance = 0.0, artificial_force_max = 0.0;
+  /// arm's control points to an arm obstacle it saw [m] (NaN: none) and the
+  /// largest ||F_art|| it fed to the arm controller [N m].
+  double arm_control_point_clearance = 0.0, artificial_force_max = 0.0;
   /// The goal task (Fig. 19, closed_loop.task_pose): the arm moves the
   /// payload to the task pose with the platform at rest at the goal.
   struct GoalTask {

@@ -8,6 +8,7 @@
 #include "mobman/control/closed_loop.h"
 #include "mobman/control/reference_shaper.h"
 #include "mobman/model/plant.h"
+#include "mobman/planning/arm_clearance.h"
 #include "mobman/planning/multibody_stability.h"
 #include "mobman/planning/navigation_supervisor.h"
 #include "navigation.h"
@@ -41,6 +42,9 @@ NavigationSupervisorOptions SupervisorOptions(const Scenario& sc) {
   o.task_tolerance = cl.task_tolerance;
   o.task_timeout = cl.task_timeout;
   o.task_point = cl.task_point;
+  // The platform comes to rest within the velocity reference's ramp; 0.1 s
+  // more for its controller's tracking (the speed error settles within it).
+  o.stop_time = cl.velocity_ramp + 0.1;
   return o;
 }
 
@@ -113,6 +117,7 @@ class ClosedLoopNavigation {
   void Tick(const ClosedLoopSample& smp, const Pose2& p);
   NavigationSample Sample(const ClosedLoopSample& smp, const Pose2& p, bool plan_now);
   void Accumulate(const ClosedLoopSample& smp, const NavigationSample& ns, const Pose2& p);
+  void Touched(double t, const NavigationSample& ns);
   void CompareStability(const ClosedLoopSample& smp, double truth);
   void Finish(const ClosedLoopSummary& sum);
 
@@ -127,6 +132,7 @@ class ClosedLoopNavigation {
   std::unique_ptr<LocalPlanner> local_;
   std::unique_ptr<ArmReactivePlanner> arm_planner_;
   SupervisedArm arm_;
+  ArmGeometry arm_geometry_;
   NavigationSupervisor sup_;
   const Eigen::VectorXd travel_;
   ArmReferenceShaper arm_ref_;
@@ -142,6 +148,7 @@ class ClosedLoopNavigation {
   const long records_per_cycle_;
   long record_ = 0;
   bool diverged_ = false;
+  bool touched_ = false;
   NavigationResult res_;
   FootprintMetrics footprint_;
   Pose2 last_pose_;
@@ -165,6 +172,8 @@ ClosedLoopNavigation::ClosedLoopNavigation(const Scenario& sc, const RobotDescri
                                           : nullptr),
       arm_{BuildArmStructure(robot), Eigen::Vector3d::Zero(), stability_.armBase(),
            arm_planner_.get()},
+      arm_geometry_{arm_.structure, stability_.armBase(), ArmToolPoint(robot, arm_.structure),
+                    sc.cooperative.arm_link_radius},
       sup_(map, sc.scene, local_.get(), sc.navigator, SupervisorOptions(sc), &arm_, &stability_,
            sc.cooperative),
       travel_(sup_.cooperative()->options().travel_pose),
@@ -291,6 +300,7 @@ NavigationSample ClosedLoopNavigation::Sample(const ClosedLoopSample& smp, const
   ns.zmp_margin = plant_.zmp(*smp.state).stability_margin;
   if (plan_now) CompareStability(smp, ns.zmp_margin);
   ns.clearance = footprint_.record(sc_.scene, map_->footprint(), p, smp.t);
+  ns.arm_clearance = ArmClearance(sc_.scene, arm_geometry_, ns.q_arm, p);
   ns.weight_arm = smp.arm.weight_norm;
   ns.weight_platform = smp.platform.weight_norm;
   ns.fuzzy = sup_.lastStep().platform;
@@ -298,9 +308,25 @@ NavigationSample ClosedLoopNavigation::Sample(const ClosedLoopSample& smp, const
   return ns;
 }
 
+// A touch ends the run: the platform's footprint or an arm link in contact
+// with an obstacle (the truth, moving obstacles where they are).
+void ClosedLoopNavigation::Touched(double t, const NavigationSample& ns) {
+  const bool platform = sc_.scene.collision(Transform(map_->footprint(), ns.pose), t);
+  if ((!platform && !(ns.arm_clearance < 0)) || sup_.finished()) return;
+  touched_ = true;
+  res_.message =
+      "at t = " + FormatNumber(t) + " s: " +
+      (platform ? "the platform touches " +
+                      sc_.scene.clearance(Transform(map_->footprint(), ns.pose), t).obstacle
+                : std::string("an arm link is inside an arm obstacle"));
+  sup_.stop(t, "collision", res_.message);
+}
+
 void ClosedLoopNavigation::Accumulate(const ClosedLoopSample& smp, const NavigationSample& ns,
                                       const Pose2& p) {
   res_.min_stability_margin = std::min(res_.min_stability_margin, ns.zmp_margin);
+  res_.arm_min_clearance = std::min(res_.arm_min_clearance, ns.arm_clearance);
+  if (ns.arm_clearance < 0) ++res_.arm_collisions;
   if (sup_.inTask()) {
     res_.goal_task.min_stability_margin =
         std::isnan(res_.goal_task.min_stability_margin)
@@ -343,6 +369,7 @@ bool ClosedLoopNavigation::OnSample(const ClosedLoopSample& smp) {
   const NavigationSample ns = Sample(smp, p, plan_now);
   Accumulate(smp, ns, p);
   if (cb_.sample) cb_.sample(ns);
+  Touched(smp.t, ns);
   return !sup_.finished();
 }
 
@@ -356,6 +383,7 @@ NavigationResult ClosedLoopNavigation::Run() {
   res_.travel_pose = sup_.cooperative()->options().travel_pose;
   res_.narrow_pose = sup_.cooperative()->options().narrow_pose;
   res_.min_stability_margin = kInf;
+  res_.arm_min_clearance = kInf;
   res_.goal_task.asked = !cl_.task_pose.empty();
   res_.stability.model = sc_.cooperative.stability_model;
   last_pose_ = sc_.start;
@@ -371,14 +399,15 @@ void ClosedLoopNavigation::Finish(const ClosedLoopSummary& sum) {
   using Status = NavigationResult::Status;
   if (r.status != Status::kIntegratorFailed) {
     const SupervisorOutcome o = sup_.outcome();
-    r.status = diverged_                               ? Status::kControllerDiverged
+    r.status = touched_                                ? Status::kCollision
+               : diverged_                             ? Status::kControllerDiverged
                : o == SupervisorOutcome::kFailed       ? Status::kFailed
                : o == SupervisorOutcome::kSensorFailed ? Status::kSensorFailed
                : sup_.reachedGoal()                    ? Status::kArrived
                                                        : Status::kTimeout;
     if (r.status == Status::kTimeout) {
       r.message = "run.t_max = " + FormatNumber(sc_.run.t_max) + " s reached before the goal";
-    } else if (!diverged_) {
+    } else if (!diverged_ && !touched_) {
       r.message = sup_.message();
     }
   }
@@ -413,7 +442,9 @@ void ClosedLoopNavigation::Finish(const ClosedLoopSummary& sum) {
   r.goal_task.tool_point_error = task.tool_point_error;
   r.collisions = footprint_.collisions;
   r.min_clearance = std::isfinite(footprint_.min_clearance) ? footprint_.min_clearance : NAN;
-  r.arm_min_clearance = std::isfinite(sup_.armMinClearance()) ? sup_.armMinClearance() : NAN;
+  if (!std::isfinite(r.arm_min_clearance)) r.arm_min_clearance = NAN;
+  r.arm_control_point_clearance =
+      std::isfinite(sup_.armMinClearance()) ? sup_.armMinClearance() : NAN;
   r.artificial_force_max = sup_.artificialForceMax();
   r.planner_cycles = sup_.plannerCycles();
   r.planner_wall_s = sup_.plannerWallSeconds();

@@ -74,11 +74,27 @@ double FirstEvent(const NavigationResult& r, const std::string& kind, double aft
   return kNaN;
 }
 
-// The doorway: the longest stretch the cooperative planner drove in its
-// narrow-passage mode (d_v below cooperative.narrow_dv) before the band
-// was first cut (the return and the other route come after).
-Window DoorwayWindow(const std::vector<NavigationSample>& samples, double cut) {
+// The doorway: the first stretch the platform's footprint overlaps the
+// scenario's doorway opening (paper_checks.doorway) before the band was
+// first cut; without one, the longest stretch the cooperative planner drove
+// in its narrow-passage mode (d_v below cooperative.narrow_dv) before it.
+Window DoorwayWindow(const Scenario& sc, const Polygon& footprint,
+                     const std::vector<NavigationSample>& samples, double cut) {
   Window door;
+  if (sc.doorway.size() == 4) {
+    const Polygon opening = {{sc.doorway[0], sc.doorway[1]},
+                             {sc.doorway[2], sc.doorway[1]},
+                             {sc.doorway[2], sc.doorway[3]},
+                             {sc.doorway[0], sc.doorway[3]}};
+    for (const NavigationSample& s : samples) {
+      if (s.t > cut) break;
+      const bool in = PolygonsIntersect(Transform(footprint, s.pose), opening);
+      if (in && std::isnan(door.t0)) door.t0 = s.t;
+      if (in) door.t1 = s.t;
+      if (!in && std::isfinite(door.t0)) break;
+    }
+    return door;
+  }
   double from = kNaN;
   for (size_t k = 0; k <= samples.size(); ++k) {
     const bool narrow =
@@ -94,9 +110,9 @@ Window DoorwayWindow(const std::vector<NavigationSample>& samples, double cut) {
 }
 
 // Fig. 14: slower in the doorway than on the approach, steady after it.
-void CheckSpeeds(const NavigationResult& r, const std::vector<NavigationSample>& samples,
-                 double cut, PaperChecksResult* out) {
-  const Window door = DoorwayWindow(samples, cut);
+void CheckSpeeds(const Scenario& sc, const Polygon& footprint, const NavigationResult& r,
+                 const std::vector<NavigationSample>& samples, double cut, PaperChecksResult* out) {
+  const Window door = DoorwayWindow(sc, footprint, samples, cut);
   const Window before{door.t0 - kApproach, door.t0};
   const Window steady{door.t1 + kSettle, std::isfinite(cut) ? cut : r.time};
   const std::vector<double> vd = Speeds(samples, door), vb = Speeds(samples, before),
@@ -158,11 +174,17 @@ ArmJointsCheck CheckArmJoints(const Scenario& sc, const NavigationResult& r,
   return c;
 }
 
-// Section 5: the band cut, the return to node E and the replanning.
+// Section 5: the band cut, the return to the node the robot passed last
+// (the paper's E: the node past the doorway) and the replanning.
 ReturnCheck CheckReturn(const NavigationResult& r, double cut) {
   ReturnCheck c;
   c.band_cut_at = cut;
   c.replans = r.replans;
+  std::string last = "start";  // the node the robot passed last before the cut
+  for (const auto& e : r.events) {
+    if (e.t > cut) break;
+    if (e.kind == "node_reached") last = e.node;
+  }
   if (std::isfinite(cut)) {
     for (const auto& e : r.events) {
       if (e.t < cut) continue;
@@ -173,9 +195,14 @@ ReturnCheck CheckReturn(const NavigationResult& r, double cut) {
       if (e.kind == "replanned" && std::isnan(c.replanned_at)) c.replanned_at = e.t;
     }
   }
-  c.pass = std::isfinite(cut) && c.returned_to == "E" && std::isfinite(c.replanned_at);
-  if (std::isfinite(cut) && c.returned_to != "E" && !c.returned_to.empty())
-    c.note = "returned to node " + c.returned_to + ", not E";
+  c.pass = std::isfinite(cut) && !c.returned_to.empty() && c.returned_to == last &&
+           std::isfinite(c.replanned_at);
+  if (std::isfinite(cut) && !c.returned_to.empty() && c.returned_to != last) {
+    c.note = "returned to node " + c.returned_to + ", not to " + last + ", the node it passed last";
+  } else if (c.pass && c.returned_to != "E") {
+    c.note = "returned to node " + c.returned_to +
+             ", the node it passed last (the paper's E; this roadmap's route does not pass E)";
+  }
   return c;
 }
 
@@ -186,22 +213,24 @@ GoalCheck CheckGoal(const NavigationResult& r, const std::vector<NavigationSampl
   c.reached_goal = r.reached_goal;
   c.time_to_goal = r.time_to_goal;
   c.collisions = r.collisions;
+  c.arm_collisions = r.arm_collisions;
   c.min_clearance = r.min_clearance;
   c.min_stability_margin = r.min_stability_margin;
   c.rest_stability_margin = samples.empty() ? kNaN : samples.front().zmp_margin;
   c.stability_margin_over_rest = r.min_stability_margin / c.rest_stability_margin;
-  c.pass = r.reached_goal && r.collisions == 0 && c.rest_stability_margin > 0 &&
-           c.stability_margin_over_rest >= kStableFraction;
+  c.pass = r.reached_goal && r.collisions == 0 && r.arm_collisions == 0 &&
+           c.rest_stability_margin > 0 && c.stability_margin_over_rest >= kStableFraction;
   return c;
 }
 
 }  // namespace
 
-PaperChecksResult EvaluatePaperChecks(const Scenario& sc, const NavigationResult& r,
+PaperChecksResult EvaluatePaperChecks(const Scenario& sc, const Polygon& footprint,
+                                      const NavigationResult& r,
                                       const std::vector<NavigationSample>& samples) {
   PaperChecksResult out;
   const double cut = FirstEvent(r, "band_separated");
-  CheckSpeeds(r, samples, cut, &out);
+  CheckSpeeds(sc, footprint, r, samples, cut, &out);
   out.only_waist_and_shoulder_move = CheckArmJoints(sc, r, samples);
   out.returns_to_node_e_and_replans = CheckReturn(r, cut);
   out.goal_without_collision_stable = CheckGoal(r, samples);

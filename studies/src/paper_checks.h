@@ -45,15 +45,16 @@ struct ArmJointsCheck {
   bool pass = false;  ///< others within 0.02 rad, waist or shoulder through 0.05 rad
 };
 
-/// Section 5: meets the moving obstacle, returns to node E, replans.
+/// Section 5: meets the moving obstacle, returns to node E (the node it passed
+/// last: E on the paper's route), replans.
 struct ReturnCheck {
   double band_cut_at = NAN;   ///< the first band_separated event [s]
   std::string returned_to;    ///< the node of the first return after it
   double return_at = NAN;     ///< when it returned [s]
   double replanned_at = NAN;  ///< when it replanned [s]
   int replans = 0;            ///< replannings of the run
-  bool pass = false;          ///< a cut, a return to E, a replanning
-  std::string note;           ///< a return to another node
+  bool pass = false;          ///< a cut, a return to the node passed last, a replanning
+  std::string note;           ///< a return to another node, or to one that is not E
 };
 
 /// Figs. 16-19: reaches the goal without collision, stable throughout.
@@ -61,11 +62,12 @@ struct GoalCheck {
   bool reached_goal = false;                ///< the navigator arrived
   double time_to_goal = NAN;                ///< [s]
   int collisions = 0;                       ///< recorded instants in contact
+  int arm_collisions = 0;                   ///< recorded instants with an arm link inside
   double min_clearance = NAN;               ///< the footprint's [m]
   double min_stability_margin = NAN;        ///< the ZMP's [m]
   double rest_stability_margin = NAN;       ///< the ZMP margin of the first sample [m]
   double stability_margin_over_rest = NAN;  ///< min / rest
-  bool pass = false;                        ///< reached, no collision, ratio >= 0.5
+  bool pass = false;  ///< reached, no collision of the platform or the arm, ratio >= 0.5
 };
 
 /// The observations of Section 5, each with its measured numbers and verdict.
@@ -83,7 +85,10 @@ struct PaperChecksResult {
 };
 
 /// The paper's observations checked on a run and its recorded samples.
-PaperChecksResult EvaluatePaperChecks(const Scenario& s, const NavigationResult& r,
+/// `footprint`: the platform's (the doorway is where it overlaps the
+/// scenario's paper_checks.doorway).
+PaperChecksResult EvaluatePaperChecks(const Scenario& s, const Polygon& footprint,
+                                      const NavigationResult& r,
                                       const std::vector<NavigationSample>& samples);
 
 /// A variant of a scenario designed to break one paper check (its negative

@@ -180,8 +180,9 @@ void RunPlanCommand(const PlanArgs& a) {
   std::cout << "peak memory " << FormatNumber(PeakRssMib(), 3) << " MiB; results in " << dir
             << std::endl;
   // An unreachable goal is a result (written out), not an input error:
-  // status 1, as for a study whose checks fail.
-  const bool sim_failed = r.run && !r.run->reached_goal;
+  // status 1, as for a study whose checks fail; so is a simulated run
+  // that touched anything.
+  const bool sim_failed = r.run && (!r.run->reached_goal || r.run->collisions > 0);
   if (!r.query.solved() || sim_failed) CommandStatus() = 1;
 }
 

@@ -169,6 +169,12 @@ void Scenario::validate() const {
   ValidateScene(scene, "scenario '" + source + "'");
   closed_loop.validate(source);
   faults.validate(source);
+  if (!doorway.empty() && !(doorway[0] < doorway[2] && doorway[1] < doorway[3])) {
+    throw InputError("scenario '" + source + "': paper_checks.doorway = [" +
+                     FormatNumber(doorway[0]) + ", " + FormatNumber(doorway[1]) + ", " +
+                     FormatNumber(doorway[2]) + ", " + FormatNumber(doorway[3]) +
+                     "] must be [x_min, y_min, x_max, y_max] with x_min < x_max, y_min < y_max");
+  }
   roadmap.validate();
   try {
     arm_planner.validate();

@@ -122,6 +122,10 @@ struct Scenario {
   bool arm_planner_enabled = true;
   ClosedLoopScenario closed_loop;  ///< navigate only
   InjectedFaults faults;           ///< navigate only
+  /// The paper's checks (paper_checks.h): the doorway of Section 5 as the
+  /// box of its opening [x_min, y_min, x_max, y_max] in W [m] (empty: the
+  /// longest stretch driven in the narrow-passage mode stands for it).
+  std::vector<double> doorway;
   /// Throws InputError naming the field (scene, options, start and goal finite).
   void validate() const;
 };
@@ -241,6 +245,9 @@ void VisitScenarioControl(Visitor& v, S& s) {
     v.field("narrow_dv", s.cooperative.narrow_dv);
     v.field("min_margin", s.cooperative.min_margin);
     v.field("stability_model", s.cooperative.stability_model);
+    v.field("arm_clearance", s.cooperative.arm_clearance);
+    v.field("arm_link_radius", s.cooperative.arm_link_radius);
+    v.field("arm_lookahead", s.cooperative.arm_lookahead);
   });
   v.section("closed_loop", [&] {
     auto& c = s.closed_loop;
@@ -269,6 +276,7 @@ void VisitScenarioControl(Visitor& v, S& s) {
     v.field("task_tolerance", c.task_tolerance);
     v.field("task_timeout", c.task_timeout);
   });
+  v.section("paper_checks", [&] { v.list("doorway", s.doorway, 4, 4); });
   // The times are infinite (never) unless given; JSON writes infinity as null.
   v.section("faults", [&] {
     v.field("plant_nan_at", s.faults.plant_nan_at);

@@ -180,7 +180,9 @@ TEST(ConfigSchema, EveryKeyReachesItsOwnField) {
     EXPECT_EQ(echoed, s.keys);
     int varied = 0;
     for (const auto& [key, value] : leaves) {
-      const Json other = Other(value);
+      // The doorway is a rectangle (4 numbers); other empty lists accept 3.
+      const Json other =
+          key == "paper_checks.doorway" ? Json::array({0.5, 0.5, 1.5, 1.5}) : Other(value);
       if (other.is_null()) continue;  // an external key: the scenario's data
       SCOPED_TRACE(key);
       testing::TempDir dir;

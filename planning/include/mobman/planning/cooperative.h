@@ -60,6 +60,9 @@ class StabilityModel {
   const ArmStructure& arm() const { return arm_; }
   const std::vector<Eigen::Vector2d>& supportPolygon() const { return support_B_; }
   const Eigen::Isometry3d& armBase() const { return X_B_base_; }
+  /// The payload's point in the last arm link (the tool point, whatever the
+  /// payload's mass; zero when the payload hangs on another link) [m].
+  const Eigen::Vector3d& toolPoint() const { return tool_B_; }
   /// Centre of mass in B for the arm at q [m].
   Eigen::Vector3d centerOfMass(const Eigen::VectorXd& q) const;
   /// Signed distance of the ZMP to the support polygon's edge [m] (positive:
@@ -81,6 +84,7 @@ class StabilityModel {
  private:
   ArmStructure arm_;
   Eigen::Isometry3d X_B_base_ = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d tool_B_ = Eigen::Vector3d::Zero();
   double gravity_;
   double platform_mass_ = 0.0;
   Eigen::Vector3d platform_com_B_ = Eigen::Vector3d::Zero();
@@ -103,6 +107,15 @@ struct CooperativeOptions {
   /// (StabilityModel). The planner itself uses whatever setMarginFunction
   /// gave it, the lumped model by default.
   std::string stability_model = "multibody";
+  /// The arm's clearance to the scene's arm obstacles (arm_clearance.h):
+  /// the arm's target must keep this much from them at every pose the
+  /// platform's command reaches within arm_lookahead; else the planner picks
+  /// the nearest shoulder angle that does, and the platform waits while the
+  /// arm's present pose is within half of it of one where the platform goes
+  /// next [m], >= 0.
+  double arm_clearance = 0.1;
+  double arm_link_radius = 0.06;  ///< the links' capsule radius [m], >= 0
+  double arm_lookahead = 2.0;     ///< [s], >= 0
   void validate(int joints) const;
 };
 
@@ -114,6 +127,10 @@ struct CooperativeStep {
   double margin = 0.0;         ///< ZMP margin predicted for the command [m]
   double q_s = 0.0;            ///< the stability input given to the platform planner
   bool limited = false;        ///< the constraint slowed the platform down
+  /// The arm's clearance (arm_clearance): the target moved to keep it, or
+  /// the platform held for it; the clearance of the target ahead [m].
+  bool arm_adjusted = false, arm_held = false;
+  double arm_clearance = std::numeric_limits<double>::infinity();
 };
 
 /// Fig. 7: the platform first (Navigator and its local planner, with q_s),
@@ -139,9 +156,14 @@ class CooperativePlanner {
   double referenceMargin() const { return reference_; }
 
  private:
+  void keepArmClear(const LocalInput& in, const Scene& scene, const Eigen::VectorXd& q_arm,
+                    double dt, CooperativeStep* out);
+  double clearanceAhead(const Scene& scene, const Eigen::VectorXd& q,
+                        const std::vector<Pose2>& poses) const;
   StabilityModel model_;
   CooperativeOptions options_;
   Navigator* navigator_;
+  Eigen::VectorXd adjusted_target_;  // the arm's last target moved for clearance (empty: none)
   double reference_;
   MarginFunction margin_;
 };

@@ -45,6 +45,16 @@ struct NavigationSupervisorOptions {
   /// With a task: the point the payload should reach (W) for the tool
   /// point's error (empty: not measured).
   std::vector<double> task_point;
+  /// The safety governor: every command is held for one period, then the
+  /// platform comes to rest within stop_time (its velocity reference's
+  /// ramp and the tracking; 0: at once); if the footprint would come within
+  /// safety_margin of the map or a sonar echo, closer than it is, the
+  /// platform is stopped instead [m], >= 0.
+  double safety_margin = 0.02;
+  double stop_time = 0.0;  ///< [s], >= 0
+  /// Stopped by the governor this long: the way ahead is blocked (the
+  /// navigator returns or holds, as for a band that separates) [s], > 0.
+  double safety_stall_time = 5.0;
 };
 
 /// The robot's arm as the supervisor plans it (all of it optional: no arm
@@ -141,7 +151,9 @@ class NavigationSupervisor {
   /// [m] (inf: none seen) and its largest ||F_art|| [N m].
   double armMinClearance() const { return arm_min_clearance_; }
   double artificialForceMax() const { return artificial_force_max_; }  ///< [N m]
-  long plannerCycles() const { return planner_cycles_; }         ///< planner ticks that planned
+  long plannerCycles() const { return planner_cycles_; }  ///< planner ticks that planned
+  /// Planner ticks the safety governor stopped the platform.
+  long safetyStops() const { return safety_stops_; }
   double plannerWallSeconds() const { return planner_wall_s_; }  ///< in planning [s]
   const Navigator& navigator() const { return navigator_; }      ///< routes, events, replans
   /// The cooperative planner (null without an arm): its options, its margin function.
@@ -154,6 +166,8 @@ class NavigationSupervisor {
   void goalTask(const SupervisorInput& in, SupervisorCommand* cmd);
   void plan(const SupervisorInput& in, SupervisorCommand* cmd);
   void armPlanner(const SupervisorInput& in, SupervisorCommand* cmd);
+  void govern(const SupervisorInput& in, SupervisorCommand* cmd);
+  double knownClearance(const Pose2& pose) const;
   void event(double t, const std::string& kind, const std::string& detail);
 
   const Scene& scene_;
@@ -178,6 +192,9 @@ class NavigationSupervisor {
   double arm_min_clearance_ = std::numeric_limits<double>::infinity();
   double artificial_force_max_ = 0.0;
   long planner_cycles_ = 0;
+  Polygon footprint_;
+  long safety_stops_ = 0;
+  double safety_held_since_ = -1.0;  // when the governor's present stop began (< 0: none)
   double planner_wall_s_ = 0.0;
   std::vector<NavigationEvent> events_;  // the supervisor's own
 };

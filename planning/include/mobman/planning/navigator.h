@@ -78,6 +78,11 @@ class Navigator {
                      const BandObstacles& obstacles, const std::vector<int>& via = {});
   /// One cycle. `in.distance_to_go` is filled in here.
   LocalOutput step(LocalInput in, const BandObstacles& obstacles, double dt);
+  /// The way ahead is blocked by what the navigator's planner cannot see
+  /// (a safety stop, an arm that cannot pass): as a band that separates, in
+  /// kDriving (the leg invalidated, back to its first node) or kReturning
+  /// (the return held and retried); nothing in another state.
+  void block(const LocalInput& in, const BandObstacles& obstacles, const std::string& reason);
 
   State state() const { return state_; }
   const std::vector<NavigationEvent>& events() const { return events_; }
@@ -107,6 +112,12 @@ class Navigator {
   double distanceToGo(const Pose2& robot) const;
   bool passed(const Pose2& robot) const;
   LocalOutput align(const LocalInput& in, const BandObstacles& obstacles, double dt);
+  // A route from the robot's pose to the goal (what was sensed forgotten if
+  // it closes every way), driven from here; false if there is none or
+  // max_replans is spent. `final`: that ends the run (kFailed, no_path).
+  bool replanFrom(const LocalInput& in, const BandObstacles& obstacles, int node, bool final);
+  void blocked(const LocalInput& in, const BandObstacles& obstacles, const std::string& reason);
+  std::string last_query_message_;  // why the last replanning from here found no route
   Roadmap* roadmap_;
   const Scene* scene_;
   LocalPlanner* planner_;

@@ -1,0 +1,56 @@
+// The arm's clearance to the 3-D arm obstacles of a scene, measured on the
+// links' extent: each link is a capsule (the segment between consecutive
+// joint origins, from the arm base to the tool point, of one radius), not a
+// control point. Two questions: the clearance at the platform's pose, and
+// the clearance for every heading of the platform at a position (the arm
+// carried round as the platform turns on the spot), which is what a planner
+// must keep when it does not know the heading the platform will have there.
+// Section 3.1 and 3.3 of the paper (Mbede et al., see cooperative.h);
+// docs/planning.md#arm-clearance.
+#ifndef MOBMAN_PLANNING_ARM_CLEARANCE_H_
+#define MOBMAN_PLANNING_ARM_CLEARANCE_H_
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "mobman/model/parametric_model.h"
+#include "mobman/planning/scene.h"
+
+namespace mobman {
+
+/// The arm as the clearance sees it.
+struct ArmGeometry {
+  ArmStructure structure;  ///< the arm's joints and links
+  /// The arm base's pose in the platform frame B.
+  Eigen::Isometry3d X_B_base = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d tool_B = Eigen::Vector3d::Zero();  ///< the tool point in the last link [m]
+  /// The capsules' radius: half the links' width, the payload's reach [m], >= 0.
+  double link_radius = 0.06;
+};
+
+/// Points along the arm's link segments in the platform frame B at q, every
+/// `spacing` metres or closer (both ends included), from the arm base to
+/// the tool point [m]. Throws InputError for a q of the wrong size.
+std::vector<Eigen::Vector3d> ArmLinkPoints(const ArmGeometry& arm, const Eigen::VectorXd& q,
+                                           double spacing = 0.02);
+
+/// The smallest signed distance of the arm's capsules at q to the scene's
+/// arm obstacles, the platform at `pose` (negative: inside, by at most the
+/// depth of the deepest point) [m]; infinity without arm obstacles. The
+/// obstacle's name to *nearest if given.
+double ArmClearance(const Scene& scene, const ArmGeometry& arm, const Eigen::VectorXd& q,
+                    const Pose2& pose, std::string* nearest = nullptr);
+
+/// A lower bound on ArmClearance for every heading of the platform at
+/// `position` (W): each point of the arm sweeps a circle about the platform
+/// origin at its height, and the distance of that ring to an obstacle is at
+/// least the hypotenuse of their horizontal and vertical gaps [m].
+double ArmSweptClearance(const Scene& scene, const ArmGeometry& arm, const Eigen::VectorXd& q,
+                         const Eigen::Vector2d& position);
+
+}  // namespace mobman
+
+#endif  // MOBMAN_PLANNING_ARM_CLEARANCE_H_

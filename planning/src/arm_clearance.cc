@@ -1,0 +1,97 @@
+#include "mobman/planning/arm_clearance.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mobman/model/errors.h"
+#include "mobman/planning/arm_planner.h"
+
+namespace mobman {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The obstacle's horizontal footprint seen from c: the nearest and the
+// farthest distance of its points from c (0 nearest when c is above it),
+// and its vertical slab.
+struct Footprint {
+  double nearest = 0.0, farthest = 0.0, z_low = 0.0, z_high = 0.0;
+};
+
+Footprint FootprintFrom(const ArmObstacle& o, const Eigen::Vector2d& c) {
+  Footprint f;
+  if (o.kind == ArmObstacle::Kind::kBox) {
+    const double cy = std::cos(o.yaw), sy = std::sin(o.yaw);
+    const Eigen::Vector2d d(c.x() - o.center.x(), c.y() - o.center.y());
+    const Eigen::Vector2d local(cy * d.x() + sy * d.y(), -sy * d.x() + cy * d.y());
+    const Eigen::Vector2d h = 0.5 * o.size.head<2>();
+    f.nearest = (local - local.cwiseMax(-h).cwiseMin(h)).norm();
+    f.farthest = (local.cwiseAbs() + h).norm();
+    f.z_low = o.center.z() - 0.5 * o.size.z();
+    f.z_high = o.center.z() + 0.5 * o.size.z();
+  } else {
+    const double r = (c - o.center.head<2>()).norm();
+    f.nearest = std::max(0.0, r - o.radius);
+    f.farthest = r + o.radius;
+    f.z_low = o.z_min;
+    f.z_high = o.z_max;
+  }
+  return f;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> ArmLinkPoints(const ArmGeometry& arm, const Eigen::VectorXd& q,
+                                           double spacing) {
+  if (!(spacing > 0)) throw InputError("ArmLinkPoints: spacing must be > 0");
+  const ArmControlPoints cp = ComputeArmControlPoints(arm.structure, arm.X_B_base, q, arm.tool_B);
+  std::vector<Eigen::Vector3d> chain = {arm.X_B_base.translation()};
+  chain.insert(chain.end(), cp.p_W.begin(), cp.p_W.end());
+  std::vector<Eigen::Vector3d> points = {chain.front()};
+  for (size_t k = 1; k < chain.size(); ++k) {
+    const Eigen::Vector3d a = chain[k - 1], b = chain[k];
+    const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / spacing)));
+    for (int i = 1; i <= steps; ++i) points.push_back(a + (b - a) * (double(i) / steps));
+  }
+  return points;
+}
+
+double ArmClearance(const Scene& scene, const ArmGeometry& arm, const Eigen::VectorXd& q,
+                    const Pose2& pose, std::string* nearest) {
+  if (scene.arm_obstacles.empty()) return kInf;
+  const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+  double best = kInf;
+  for (const Eigen::Vector3d& p : ArmLinkPoints(arm, q)) {
+    const Eigen::Vector3d w(pose.x + c * p.x() - s * p.y(), pose.y + s * p.x() + c * p.y(), p.z());
+    for (const ArmObstacle& o : scene.arm_obstacles) {
+      const double d = o.distance(w) - arm.link_radius;
+      if (d < best) {
+        best = d;
+        if (nearest) *nearest = o.name;
+      }
+    }
+  }
+  return best;
+}
+
+double ArmSweptClearance(const Scene& scene, const ArmGeometry& arm, const Eigen::VectorXd& q,
+                         const Eigen::Vector2d& position) {
+  if (scene.arm_obstacles.empty()) return kInf;
+  std::vector<Footprint> feet;
+  for (const ArmObstacle& o : scene.arm_obstacles) feet.push_back(FootprintFrom(o, position));
+  double best = kInf;
+  for (const Eigen::Vector3d& p : ArmLinkPoints(arm, q)) {
+    const double rho = std::hypot(p.x(), p.y());
+    for (const Footprint& f : feet) {
+      const double gap_h = rho < f.nearest    ? f.nearest - rho
+                           : rho > f.farthest ? rho - f.farthest
+                                              : 0;
+      const double gap_v = std::max({f.z_low - p.z(), p.z() - f.z_high, 0.0});
+      best = std::min(best, std::hypot(gap_h, gap_v) - arm.link_radius);
+    }
+  }
+  return best;
+}
+
+}  // namespace mobman
