@@ -266,11 +266,19 @@ bool ElasticBand::update(const Pose2& robot, const BandObstacles& obstacles, dou
     // farther than half the bubble's clearance (so the straight sweep from
     // the old pose is free). A lateral move is cheap here but long in the
     // Reeds-Shepp metric: the repair then threads new bubbles as needed.
+    // Nor does the first interior bubble's move make a manoeuvre: the
+    // Reeds-Shepp path from the band's anchor (which does not move) changes
+    // its sense no more often than before (a sideways move close to the
+    // anchor, at the same heading, is a cusp the repair would then thread
+    // into the band, and the robot would reverse out of a doorway to come
+    // back in). The other bubbles move with their neighbours.
+    const int cusps = i == 1 ? metric_.cusps(bubbles_[0].pose, bubbles_[1].pose) : 0;
     const double turn = std::clamp(WrapAngle(theta - bubbles_[i].pose.theta), -0.3, 0.3);
     for (double f : {1.0, 0.5, 0.25}) {
       Pose2 q{bubbles_[i].pose.x + f * move.x(), bubbles_[i].pose.y + f * move.y(),
               WrapAngle(bubbles_[i].pose.theta + f * turn)};
       if (f * (move.norm() + lever_ * std::abs(turn)) >= 0.5 * here.clearance) continue;
+      if (i == 1 && metric_.cusps(bubbles_[0].pose, q) > cusps) continue;
       const Bubble moved = makeBubble(q, bubbles_[i].direction, obstacles);
       if (moved.clearance > 0.0) {
         next[i] = moved;

@@ -59,17 +59,22 @@ NavigationSupervisor::NavigationSupervisor(Roadmap* roadmap, const Scene& scene,
   task_.asked = options_.task_pose.size() > 0;
   footprint_ = roadmap->footprint();
   if (!(options_.safety_margin >= 0) || !(options_.stop_time >= 0) ||
-      !(options_.safety_stall_time > 0))
+      !(options_.safety_stall_time > 0) || !(options_.echo_memory >= 0) ||
+      !(options_.obstacle_speed >= 0))
     throw InputError(
-        "NavigationSupervisor: safety_margin and stop_time must be >= 0, "
-        "safety_stall_time > 0");
+        "NavigationSupervisor: safety_margin, stop_time, echo_memory and obstacle_speed must be "
+        ">= 0, safety_stall_time > 0");
 }
 
-double NavigationSupervisor::knownClearance(const Pose2& pose) const {
+double NavigationSupervisor::knownClearance(const Pose2& pose, double t) const {
   const Polygon fp = Transform(footprint_, pose);
   double c = known_.staticClearance(fp).distance;
-  for (const Eigen::Vector2d& e : obstacles_.echoes_W)
-    c = std::min(c, PolygonDiscDistance(fp, e, 0.0));
+  // The present scan's echoes are the memory's youngest (age 0); an older
+  // one's reach grown by the obstacles' speed, signed (a disc grown over
+  // the footprint is not a clearance of 0 that any move keeps).
+  for (const Echo& e : echo_memory_) {
+    c = std::min(c, PolygonDiscDistance(fp, e.p, 0.0) - options_.obstacle_speed * (t - e.t));
+  }
   return c;
 }
 
@@ -80,7 +85,7 @@ double NavigationSupervisor::knownClearance(const Pose2& pose) const {
 // (the map and the sonar's echoes), closer than it is. Stopped for
 // safety_stall_time: the way ahead is blocked.
 void NavigationSupervisor::govern(const SupervisorInput& in, SupervisorCommand* cmd) {
-  const double now = knownClearance(in.pose);
+  const double now = knownClearance(in.pose, in.t);
   const double v =
       std::abs(in.v) > std::abs(cmd->platform_velocity[0]) ? in.v : cmd->platform_velocity[0];
   const double w = std::abs(in.omega) > std::abs(cmd->platform_velocity[1])
@@ -94,7 +99,7 @@ void NavigationSupervisor::govern(const SupervisorInput& in, SupervisorCommand* 
     p.x += v * f * std::cos(p.theta) * h;
     p.y += v * f * std::sin(p.theta) * h;
     p.theta = WrapAngle(p.theta + w * f * h);
-    const double c = knownClearance(p);
+    const double c = knownClearance(p, in.t);
     unsafe = c < options_.safety_margin && c < now - 1e-9;
   }
   if (!unsafe) {
@@ -127,6 +132,8 @@ void NavigationSupervisor::start(const Pose2& start, const Pose2& goal,
                                  const std::vector<int>& via) {
   scan_ = ring_.measure(scene_, start, 0.0);
   obstacles_ = BandObstacles{&known_, ring_.unknownEchoes(scan_, known_, start, tolerance_)};
+  echo_memory_.clear();
+  for (const Eigen::Vector2d& e : obstacles_.echoes_W) echo_memory_.push_back({0.0, e});
   navigator_.start(start, goal, 0.0, obstacles_, via);
   if (cooperative_) {
     step_.arm_target = cooperative_->options().travel_pose;
@@ -154,6 +161,11 @@ void NavigationSupervisor::sense(const SupervisorInput& in) {
   if (ValidScan(fresh, options_.sonar.max_range)) {
     scan_ = fresh;
     obstacles_.echoes_W = ring_.unknownEchoes(scan_, known_, in.pose, tolerance_);
+    echo_memory_.erase(
+        std::remove_if(echo_memory_.begin(), echo_memory_.end(),
+                       [&](const Echo& e) { return e.t < in.t - options_.echo_memory; }),
+        echo_memory_.end());
+    for (const Eigen::Vector2d& e : obstacles_.echoes_W) echo_memory_.push_back({in.t, e});
     last_valid_scan_ = in.t;
     if (sensor_invalid_) event(in.t, "sensor_valid", "sonar readings are ranges again");
     sensor_invalid_ = false;

@@ -486,6 +486,10 @@ void Navigator::blocked(const LocalInput& in, const BandObstacles& obstacles,
 
 void Navigator::block(const LocalInput& in, const BandObstacles& obstacles,
                       const std::string& reason) {
+  if (state_ == State::kReturning) {
+    ++return_retries_;
+    return_block_reason_ = reason;
+  }
   if (state_ == State::kDriving || state_ == State::kReturning) blocked(in, obstacles, reason);
 }
 
@@ -496,12 +500,15 @@ LocalOutput Navigator::step(LocalInput in, const BandObstacles& obstacles, doubl
   }
   if (state_ == State::kHolding) {
     if (in.t < hold_until_) return planner_->limit(stop, in, dt);
-    if (planner_->startLeg(in.pose, return_pose_, obstacles, return_fallback_)) {
+    // A return stopped max_return_retries times on the way (by the
+    // supervisor: the governor, the arm) is not tried again.
+    const bool tried_out = return_retries_ > options_.max_return_retries;
+    if (!tried_out && planner_->startLeg(in.pose, return_pose_, obstacles, return_fallback_)) {
       state_ = State::kReturning;
     } else {
       // The way back is blocked: the way on from where the robot stands (its
       // pose connected to the roadmap, the blocked edges left out).
-      const std::string back = planner_->reason();
+      const std::string back = tried_out ? return_block_reason_ : planner_->reason();
       if (replanFrom(in, obstacles, return_node_, false)) return planner_->limit(stop, in, dt);
       if (++return_retries_ > options_.max_return_retries) {
         state_ = State::kFailed;

@@ -90,6 +90,20 @@ PathSegment ReedsShepp::firstSegment(const Pose2& a, const Pose2& b) const {
   return seg;
 }
 
+int ReedsShepp::cusps(const Pose2& a, const Pose2& b) const {
+  impl_->set(impl_->a, a);
+  impl_->set(impl_->b, b);
+  const auto path = impl_->space.reedsShepp(impl_->a, impl_->b);
+  int n = 0, sense = 0;
+  for (int i = 0; i < 5; ++i) {
+    if (path.length_[i] == 0.0 || path.type_[i] == ob::ReedsSheppStateSpace::RS_NOP) continue;
+    const int s = path.length_[i] < 0 ? -1 : 1;
+    n += sense != 0 && s != sense;
+    sense = s;
+  }
+  return n;
+}
+
 std::vector<PathSample> ReedsShepp::sample(const Pose2& a, const Pose2& b, double step) const {
   impl_->set(impl_->a, a);
   impl_->set(impl_->b, b);

@@ -83,7 +83,7 @@ struct NavigationResult {
   /// on its links' capsules at the plant's joint angles [m] (NaN: none in
   /// the scene), and the recorded instants with a link inside one.
   double arm_min_clearance = 0.0;
-  int arm_collisions = 0;
+  int arm_collisions = 0;  ///< records with a link inside an arm obstacle
   /// The arm's reactive planner (Section 3.1): the smallest distance of the
   /// arm's control points to an arm obstacle it saw [m] (NaN: none) and the
   /// largest ||F_art|| it fed to the arm controller [N m].

@@ -162,6 +162,21 @@ void ReadHeader(const YamlConfig& f, const YAML::Node& r, const std::string& whe
   }
 }
 
+// A swept key: dotted names (a.b.c), or several joined by '+' (a tied axis:
+// one value written into each); no empty name.
+void CheckKey(const std::string& key, const std::string& name, const std::string& where) {
+  bool empty = key.empty() || key.back() == '.' || key.back() == '+';
+  for (size_t i = 0; i < key.size(); ++i) {
+    const bool sep = key[i] == '.' || key[i] == '+';
+    if (sep && (i == 0 || key[i - 1] == '.' || key[i - 1] == '+')) empty = true;
+  }
+  if (empty) {
+    throw InputError(where + ": " + name + " '" + key +
+                     "' is not a key (expected dotted names such as closed_loop.rtol, or several "
+                     "joined by '+' such as sonar.seed+closed_loop.seed)");
+  }
+}
+
 // The grid: key -> list of values, the product in file order (last key fastest).
 Grid ReadGrid(const YAML::Node& r, const std::string& where, SweepSpec* s) {
   Grid grid;
@@ -170,6 +185,7 @@ Grid ReadGrid(const YAML::Node& r, const std::string& where, SweepSpec* s) {
   if (!g.IsMap()) throw InputError(where + ", " + Line(g) + ": grid must map keys to lists");
   for (const auto& kv : g) {
     const std::string key = kv.first.as<std::string>();
+    CheckKey(key, "grid key", where + ", " + Line(kv.first));
     if (!kv.second.IsSequence() || kv.second.size() == 0) {
       throw InputError(where + ", " + Line(kv.second) + ": grid." + key +
                        " must be a non-empty list of values");
@@ -194,6 +210,7 @@ Draw ReadDraw(const std::string& key, const std::string& kind, const YAML::Node&
   Draw dr;
   dr.key = key;
   dr.kind = kind;
+  CheckKey(key, "random." + kind + " key", where + ", " + Line(range_node));
   const std::string name = "random." + kind + "." + dr.key;
   if (dr.kind == "choice") {
     if (!range_node.IsSequence() || range_node.size() == 0)
@@ -354,7 +371,14 @@ std::string PointConfiguration(const SweepSpec& spec, const SweepPoint& point) {
   YAML::Node root = point.world >= 0
                         ? YAML::Load(RandomWorldScenario(spec.world_seed, point.world))
                         : LoadYaml(ReadText(spec.base, "sweep"), "sweep base '" + spec.base + "'");
-  for (const SweepValue& v : point.values) SetDotted(root, v.key, v.value);
+  // A key "a.b+c.d" is a tied axis: its value goes into each named key.
+  for (const SweepValue& v : point.values) {
+    for (size_t from = 0; from <= v.key.size();) {
+      const size_t plus = std::min(v.key.find('+', from), v.key.size());
+      SetDotted(root, v.key.substr(from, plus - from), v.value);
+      from = plus + 1;
+    }
+  }
   YAML::Emitter e;
   e.SetDoublePrecision(17);
   e << root;

@@ -73,6 +73,48 @@ TEST(ArmReferenceShaper, MovesNoFasterThanItsSpeedLimit) {
   EXPECT_EQ((q1 - q2).norm(), 0.0);
 }
 
+TEST(ArmReferenceShaper, ARetargetBehindTheMotionStopsFirstAndNeverSwingsOut) {
+  // Moving fast toward +1 rad, the target turns back to -0.2 rad (a joint
+  // limit just beyond it, as a planner's retreat from an obstacle asks).
+  const double max_speed = 1.0, min_time = 0.4;
+  ArmReferenceShaper arm(Eigen::VectorXd::Zero(1), max_speed, min_time);
+  arm.Retarget(0.0, Eigen::VectorXd::Constant(1, 1.0));
+  Eigen::VectorXd p0, v0, a0;
+  arm.Evaluate(0.9, &p0, &v0, &a0);
+  ASSERT_GT(v0[0], 0.5);  // moving toward the old target
+  const Eigen::VectorXd target = Eigen::VectorXd::Constant(1, -0.2);
+  arm.Retarget(0.9, target);
+  EXPECT_EQ(arm.target()[0], -0.2);
+  // C2 across the retarget: the same state on both sides, to rounding.
+  Eigen::VectorXd p1, v1, a1;
+  arm.Evaluate(0.9, &p1, &v1, &a1);
+  constexpr double kRounding = 1e-12;
+  EXPECT_LT(std::abs(p1[0] - p0[0]) + std::abs(v1[0] - v0[0]) + std::abs(a1[0] - a0[0]), kRounding);
+  // Never beyond the start by more than the natural stopping distance
+  // (v0 T / 2 + a0 T^2 / 12 with T = min_time / 2), never below the target,
+  // and continuous (1 ms samples: a jump would show as a step > speed * dt).
+  const double ts = 0.5 * min_time;
+  const double stop = p0[0] + v0[0] * ts / 2 + a0[0] * ts * ts / 12;
+  double hi = -1e9, lo = 1e9, prev = p0[0], worst_step = 0.0;
+  for (int k = 1; k <= 6000; ++k) {
+    Eigen::VectorXd q, qd, qdd;
+    arm.Evaluate(0.9 + k * 0.001, &q, &qd, &qdd);
+    hi = std::max(hi, q[0]);
+    lo = std::min(lo, q[0]);
+    worst_step = std::max(worst_step, std::abs(q[0] - prev));
+    prev = q[0];
+  }
+  EXPECT_LE(hi, stop + 1e-9);
+  EXPECT_GE(lo, -0.2 - 1e-9);
+  EXPECT_NEAR(prev, -0.2, 1e-12);                  // at rest at the target in the end
+  EXPECT_LE(worst_step, 3.0 * max_speed * 0.001);  // 3x: the stop's own speed
+  // Negative control: the one quintic from the moving state to the target
+  // (the shaper's former rule) swings well beyond the stopping point.
+  QuinticShaper one(p0);
+  one.Start(0.9, p0, v0, a0, target, std::max(min_time, 1.875 * (p0[0] + 0.2) / max_speed));
+  EXPECT_GT(one.Excursion(), 0.05);
+}
+
 TEST(VelocityReferenceShaper, ReachesTheCommandInTheRampTime) {
   VelocityReferenceShaper v(0.5);
   v.Retarget(1.0, Eigen::Vector2d(0.3, -0.2));

@@ -2,9 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <random>
 #include <set>
+#include <string>
+#include <vector>
 
 #include "mobman/model/plant.h"
+#include "mobman/planning/arm_clearance.h"
 #include "mobman/planning/multibody_stability.h"
 #include "support/test_scene.h"
 #include "support/test_support.h"
@@ -316,6 +322,156 @@ TEST(WithStandardParameters, RoundTripsTheParametersAndRefusesUnphysicalOnes) {
   bad = pi;
   bad[4] = -1.0;  // I_xx of the first link
   EXPECT_THROW(WithStandardParameters(robot, arm, bad), InputError);
+}
+
+}  // namespace
+}  // namespace mobman
+
+namespace mobman {
+namespace {
+
+// The arm's links under an overhead beam (Sections 3.1, 3.3 with the links'
+// extent, arm_clearance.h). The doorway scene with a beam across the right
+// room (x 6.4 ... 7.6, the whole width), its underside 5 cm below the top of
+// the travel pose's capsules: the arm must fold to pass, whatever the
+// heading and speed the route has under it.
+struct BeamScene {
+  Scene scene = testing::DoorwayScene();
+  ArmGeometry arm{Model().arm(), Model().armBase(), Model().toolPoint(),
+                  CooperativeOptions{}.arm_link_radius};
+  double travel_top = 0.0, folded_top = 0.0;
+
+  static double Top(const ArmGeometry& g, const Eigen::VectorXd& q) {
+    double z = -1e9;
+    for (const Eigen::Vector3d& p : ArmLinkPoints(g, q)) z = std::max(z, p.z());
+    return z + g.link_radius;
+  }
+  BeamScene() {
+    travel_top = Top(arm, Travel());
+    Eigen::VectorXd folded = Travel();
+    folded[1] = Model().arm().q_upper[1] - 0.05;
+    folded_top = Top(arm, folded);
+    const double bottom = travel_top - 0.05;
+    ArmObstacle beam;
+    beam.name = "beam";
+    beam.center = {7.0, 3.0, bottom + 0.1};
+    beam.size = {1.2, 6.0, 0.2};
+    scene.arm_obstacles.push_back(beam);
+  }
+};
+
+struct ArmRun {
+  bool arrived = false;
+  double min_clearance = 1e9;  // the arm's links to the beam, every step [m]
+  double max_speed_under = 0.0;
+  std::string where;
+};
+
+// Drives the navigator's commands kinematically (the arm a servo with a 0.3 s
+// lag toward the cooperative planner's target) from start to goal; the
+// planner sees `planner_scene`, the clearance is measured in `beam.scene`.
+ArmRun DriveUnderTheBeam(const BeamScene& beam, const Scene& planner_scene, const Pose2& start,
+                         const Pose2& goal, double max_speed) {
+  const Polygon fp = testing::TablePlatformFootprint();
+  RoadmapOptions ro;
+  ro.nodes = 300;
+  ro.seed = 11;
+  Roadmap map = Roadmap::Learn(planner_scene, fp, ro, {});
+  PlatformLimits limits;
+  limits.max_speed = max_speed;
+  FuzzyBandPlanner band(FuzzyBandOptions{}, limits, fp);
+  Navigator nav(&map, &planner_scene, &band, NavigatorOptions{});
+  CooperativePlanner coop(Model(), CooperativeOptions{}, &nav);
+  const BandObstacles obstacles{&planner_scene, {}};
+  ArmRun run;
+  if (!nav.start(start, goal, 0.0, obstacles).solved()) return run;
+  Pose2 pose = start;
+  double v = 0, w = 0;
+  Eigen::VectorXd q = coop.options().travel_pose;
+  const double dt = 0.05;
+  for (int k = 0; k < 8000 && nav.state() != Navigator::State::kArrived; ++k) {
+    LocalInput in;
+    in.t = k * dt;
+    in.pose = pose;
+    in.v = v;
+    in.omega = w;
+    const CooperativeStep s = coop.step(in, obstacles, dt, q, coop.options().travel_pose);
+    q += (s.arm_target - q) * std::min(1.0, dt / 0.3);
+    v = s.platform.v;
+    w = s.platform.omega;
+    pose.x += v * std::cos(pose.theta) * dt;
+    pose.y += v * std::sin(pose.theta) * dt;
+    pose.theta = WrapAngle(pose.theta + w * dt);
+    const double c = ArmClearance(beam.scene, beam.arm, q, pose);
+    if (c < run.min_clearance) {
+      run.min_clearance = c;
+      run.where = "(" + std::to_string(pose.x) + ", " + std::to_string(pose.y) + ", " +
+                  std::to_string(pose.theta) + ")";
+    }
+    if (pose.x > 6.0 && pose.x < 8.0) run.max_speed_under = std::max(run.max_speed_under, v);
+  }
+  run.arrived = nav.state() == Navigator::State::kArrived;
+  return run;
+}
+
+TEST(CooperativePlanner, KeepsTheArmsLinksOutOfAnOverheadBeamOnEveryHeadingAndSpeed) {
+  const BeamScene beam;
+  // The scene is what the test says: the travel pose does not pass under
+  // the beam, the folded one does with the planner's margin to spare.
+  ASSERT_GT(beam.folded_top + CooperativeOptions{}.arm_clearance, 0.0);
+  ASSERT_LT(beam.folded_top + CooperativeOptions{}.arm_clearance, beam.travel_top - 0.05);
+  struct Route {
+    Pose2 start, goal;
+  };
+  // Under the beam heading east, north-east and south-east (the routes from
+  // the door to the goals), at a slow and at the full platform speed.
+  const std::vector<Route> routes = {{{1.5, 2.0, 0.0}, {8.8, 3.0, 0.0}},
+                                     {{1.5, 2.0, 0.0}, {8.8, 5.2, 1.2}},
+                                     {{1.5, 4.5, 0.0}, {8.8, 0.8, -1.2}}};
+  for (const Route& r : routes) {
+    for (double speed : {0.2, 0.5}) {
+      const ArmRun run = DriveUnderTheBeam(beam, beam.scene, r.start, r.goal, speed);
+      const std::string what = "goal (" + std::to_string(r.goal.x) + ", " +
+                               std::to_string(r.goal.y) + ") at " + std::to_string(speed);
+      EXPECT_TRUE(run.arrived) << what;
+      // Outside the beam at every step; the planner keeps arm_clearance
+      // (0.1 m) for its targets and half of it for the arm where it is.
+      EXPECT_GT(run.min_clearance, 0.0) << what << " at " << run.where;
+      EXPECT_GT(run.max_speed_under, 0.05) << what;  // it drove under, not round
+    }
+  }
+  // Negative control: a planner blind to the beam (its scene without the
+  // arm obstacles) drives the travel pose into it.
+  Scene blind = beam.scene;
+  blind.arm_obstacles.clear();
+  const ArmRun run = DriveUnderTheBeam(beam, blind, routes[0].start, routes[0].goal, 0.5);
+  EXPECT_LT(run.min_clearance, 0.0);
+}
+
+// The swept clearance is a lower bound on the clearance at every heading
+// (inside an obstacle it gives -link_radius, no depth: a bound on
+// max(clearance, -link_radius)).
+TEST(ArmSweptClearance, IsALowerBoundOnTheClearanceAtEveryHeading) {
+  const BeamScene beam;
+  std::mt19937 gen(3);
+  std::uniform_real_distribution<double> x(5.8, 8.2), y(0.5, 5.5), s(-0.5, 1.5);
+  for (int trial = 0; trial < 40; ++trial) {
+    Eigen::VectorXd q = Travel();
+    q[1] = std::clamp(s(gen), Model().arm().q_lower[1], Model().arm().q_upper[1]);
+    const Eigen::Vector2d p(x(gen), y(gen));
+    const double swept = ArmSweptClearance(beam.scene, beam.arm, q, p);
+    double lowest = 1e9;
+    for (int k = 0; k < 72; ++k) {
+      const double c = ArmClearance(beam.scene, beam.arm, q, {p.x(), p.y(), k * M_PI / 36});
+      EXPECT_LE(swept, std::max(c, -beam.arm.link_radius) + 1e-12)
+          << "trial " << trial << " heading " << k * 5 << " deg";
+      lowest = std::min(lowest, c);
+    }
+    // A bound, not a guess: within the arm's horizontal extent of the
+    // true lowest (the ring's gap is the worst heading's, at most the
+    // distance a point travels round it, 2 x its reach, here < 1.5 m).
+    EXPECT_GT(swept, lowest - 1.5) << "trial " << trial;
+  }
 }
 
 }  // namespace

@@ -118,5 +118,114 @@ TEST(FootprintMetrics, CountsContactsAndTheSmallestClearance) {
   EXPECT_LE(m.min_clearance, 0.0);
 }
 
+// A local planner that ignores the world: (v, omega) on every leg, always.
+class Reckless : public LocalPlanner {
+ public:
+  Reckless(double v, double omega) : LocalPlanner(PlatformLimits{}), v_(v), omega_(omega) {}
+  const char* name() const override { return "reckless"; }
+  bool startLeg(const Pose2&, const Pose2&, const BandObstacles&,
+                const std::vector<Pose2>&) override {
+    return true;
+  }
+  LocalOutput step(const LocalInput&, const BandObstacles&, double) override {
+    LocalOutput out;
+    out.v = v_;
+    out.omega = omega_;
+    return out;
+  }
+  const std::string& reason() const override { return reason_; }
+
+ private:
+  double v_, omega_;
+  std::string reason_;
+};
+
+// The platform driven kinematically by `command` (the supervisor's, or a
+// raw constant one without it) for t_max; the true clearance at every tick.
+FootprintMetrics DriveAt(const Scene& scene, NavigationSupervisor* sup, const Pose2& start,
+                         const Eigen::Vector2d& raw, double t_max, long* stops = nullptr) {
+  const Polygon fp = testing::TablePlatformFootprint();
+  FootprintMetrics m;
+  Pose2 pose = start;
+  Eigen::Vector2d v = Eigen::Vector2d::Zero();
+  const double dt = 0.05;
+  for (int k = 0; k * dt <= t_max; ++k) {
+    const double t = k * dt;
+    m.record(scene, fp, pose, t);
+    if (sup) {
+      SupervisorInput in;
+      in.t = t;
+      in.pose = pose;
+      in.v = v[0];
+      in.omega = v[1];
+      const SupervisorCommand cmd = sup->tick(in);
+      if (sup->finished()) break;
+      if (cmd.platform) v = cmd.platform_velocity;
+    } else {
+      v = raw;
+    }
+    pose.x += v[0] * dt * std::cos(pose.theta);
+    pose.y += v[0] * dt * std::sin(pose.theta);
+    pose.theta = WrapAngle(pose.theta + v[1] * dt);
+  }
+  if (sup && stops) *stops = sup->safetyStops();
+  return m;
+}
+
+// The supervisor's safety governor (navigation_supervisor.h) under a local
+// planner that drives straight at the south wall's corner (the doorway's
+// jamb at (4.9 ... 5.1, 2.5)): the platform stops short of it, at every
+// tick outside the map, whatever the planner asks.
+TEST(NavigationSupervisor, TheGovernorStopsAPlatformDrivenAtAWallCornerBeforeContact) {
+  const Scene scene = testing::DoorwayScene();
+  Roadmap map = DoorwayRoadmap();
+  // Its right front corner (y 2.6 - 0.17) aimed 0.07 m inside the jamb.
+  const Pose2 start{3.0, 2.6, 0.0};
+  for (double speed : {0.2, 0.5}) {
+    Reckless local(speed, 0.0);
+    NavigationSupervisor sup(&map, scene, &local, NavigatorOptions{}, {});
+    sup.start(start, {8.5, 3.0, 0.0}, {});
+    long stops = 0;
+    const FootprintMetrics m = DriveAt(scene, &sup, start, {}, 15.0, &stops);
+    EXPECT_EQ(m.collisions, 0) << speed;
+    // Stopped within safety_margin (0.02 m), not far short: the governor
+    // looks one period ahead (a step of speed x 0.05 s, at most 0.025 m).
+    EXPECT_GT(m.min_clearance, 0.0) << speed;
+    EXPECT_LT(m.min_clearance, 0.02 + speed * 0.05 + 1e-9) << speed;
+    EXPECT_GT(stops, 0) << speed;
+  }
+  // Negative control: the same commands without the supervisor touch it.
+  const FootprintMetrics raw = DriveAt(scene, nullptr, start, {0.5, 0.0}, 15.0);
+  EXPECT_GT(raw.collisions, 0);
+}
+
+// A trolley crossing the platform's way (1 m long, moving north at
+// 0.15 m/s), its long side toward the platform, which the planner drives at
+// regardless: the governor sees it only through the sonar's echoes and stops
+// the platform before its side; the trolley goes by, the platform goes on.
+TEST(NavigationSupervisor, TheGovernorStopsAPlatformDrivenAtAMovingTrolleysSideBeforeContact) {
+  Scene scene = testing::DoorwayScene();
+  MovingObstacle trolley;
+  trolley.name = "trolley";
+  trolley.footprint_B = RectangleFootprint(0.4, 1.0, {0, 0}, 0.0);
+  trolley.times = {0.0};
+  trolley.poses = {{3.0, 0.6, 0.0}};
+  trolley.velocity = {0.0, 0.15};
+  scene.moving.push_back(trolley);
+  Roadmap map = DoorwayRoadmap();
+  const Pose2 start{1.0, 1.0, 0.0};
+  Reckless local(0.4, 0.0);
+  NavigationSupervisor sup(&map, scene, &local, NavigatorOptions{}, {});
+  sup.start(start, {8.5, 3.0, 0.0}, {});
+  long stops = 0;
+  const FootprintMetrics m = DriveAt(scene, &sup, start, {}, 12.0, &stops);
+  EXPECT_EQ(m.collisions, 0);
+  EXPECT_GT(m.min_clearance, 0.0);
+  EXPECT_GT(stops, 0);
+  // Negative control: without the supervisor the platform meets the side.
+  const FootprintMetrics raw = DriveAt(scene, nullptr, start, {0.4, 0.0}, 12.0);
+  EXPECT_GT(raw.collisions, 0);
+}
+
 }  // namespace
 }  // namespace mobman

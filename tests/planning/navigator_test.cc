@@ -166,7 +166,7 @@ TEST(Navigator, ABandCutByAMovingObstacleSendsTheRobotBackAndReroutes) {
   EXPECT_THAT(kinds, ::testing::Not(::testing::Contains("forgot")));
   // The route that reached the goal takes the other corridor.
   ASSERT_GE(run.routes.size(), 2u);
-  EXPECT_NE(RouteBelowIsland(run.routes.back()), below);
+  EXPECT_NE(RouteBelowIsland(run.routes.back()), below) << Describe(run.events);
   EXPECT_EQ(run.events.back().kind, "goal_reached");
 }
 

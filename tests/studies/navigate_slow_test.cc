@@ -145,5 +145,36 @@ TEST(NavigateSlow, TheDefaultScenarioShowsWhatSection5Reports) {
               ::testing::HasSubstr("/lapack/liblapack.so.3"));
 }
 
+// Six runs of the shipped robustness sweep (studies/sweeps/
+// section5_robustness.yaml): three other samples of the roadmap, each with
+// both seeds. Each arrives with the five paper checks, nothing touched (the
+// platform nor the arm), the run's exit status 0. The roadmaps are three
+// whose routes differ (7 enters the doorway from the west corridor, 29 and 48
+// from the south-west; measured on this commit's 100-run sweep, which
+// docs/navigation.md reports).
+TEST(NavigateSlow, ASubsetOfTheRobustnessSweepArrivesWithFiveChecksAndNoContact) {
+  testing::TempDir dir;
+  std::string sweep = testing::ReadText(DataDir() + "/sweeps/section5_robustness.yaml");
+  const size_t from = sweep.find("roadmap.seed: [");
+  ASSERT_NE(from, std::string::npos);
+  const size_t to = sweep.find(']', from);
+  sweep.replace(from, to + 1 - from, "roadmap.seed: [7, 29, 48]");
+  testing::WriteText(dir.file("subset.yaml"), sweep);
+  const testing::CommandResult r = testing::RunMobman(
+      "sweep " + dir.file("subset.yaml") + " --quiet --no-plots --jobs 2 --out " + dir.file("run"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  for (int point = 0; point < 6; ++point) {
+    const std::string run = dir.file("run") + "/points/" + std::to_string(point);
+    const auto s = nlohmann::json::parse(testing::ReadText(run + "/summary.json"));
+    EXPECT_EQ(s["status"], "arrived") << point << ": " << s["message"];
+    EXPECT_TRUE(s["success"].get<bool>()) << point << ": " << s["failures"].dump();
+    EXPECT_EQ(s["collisions"], 0) << point;
+    EXPECT_EQ(s["arm"]["collisions"], 0) << point;
+    EXPECT_GT(s["arm"]["min_clearance"].get<double>(), 0.0) << point;
+  }
+  const std::string results = testing::ReadText(dir.file("run") + "/results.csv");
+  EXPECT_THAT(results, ::testing::HasSubstr("point,roadmap.seed,sonar.seed+closed_loop.seed,"));
+}
+
 }  // namespace
 }  // namespace mobman

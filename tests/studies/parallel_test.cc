@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "mobman/model/errors.h"
@@ -30,6 +32,11 @@ TEST(ParallelFor, RethrowsTheLowestFailingIndexAfterEveryWorkerStopped) {
       ParallelFor(50, jobs, [&](size_t i) {
         ++running;
         ++started;
+        // Each index takes 5 ms, far longer than the throw's unwinding to
+        // the worker's catch (microseconds; about a millisecond under the
+        // sanitizers): an index of no cost let another worker run a dozen
+        // more in that time, and the bound below failed 1 run in 5.
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
         if (i == 7 || i == 20) {
           --running;
           throw std::runtime_error("index " + std::to_string(i));

@@ -89,6 +89,22 @@ TEST(Sweep, PointsAreTheGridTimesTheDrawsAndDoNotDependOnTheShard) {
   EXPECT_NE(other.fingerprint, s.fingerprint);
 }
 
+// A tied axis ("a+b"): one value written into each named key, as
+// `navigate --seed S` sets the sonar's and the MENNs' seeds together.
+TEST(Sweep, ATiedAxisWritesItsValueIntoEachKey) {
+  testing::TempDir dir;
+  const SweepSpec s = LoadSweep(Write(dir, "s.yaml",
+                                      "study: navigate\ngrid:\n  roadmap.seed: [4, 5]\n"
+                                      "  sonar.seed+closed_loop.seed: [7, 8]\n"));
+  ASSERT_EQ(s.points.size(), 4u);
+  EXPECT_EQ(s.grid_keys, (std::vector<std::string>{"roadmap.seed", "sonar.seed+closed_loop.seed"}));
+  testing::WriteText(dir.file("p.yaml"), PointConfiguration(s, s.points[1]));
+  const Scenario sc = LoadScenario(dir.file("p.yaml"));
+  EXPECT_EQ(sc.roadmap.seed, 4u);
+  EXPECT_EQ(sc.sonar.seed, 8u);
+  EXPECT_EQ(sc.closed_loop.seed, 8);
+}
+
 TEST(Sweep, ShardedAndMergedEqualsTheWholeSweepAtAnyJobs) {
   testing::TempDir dir;
   const std::string file = Write(dir, "s.yaml", NavigateSweep(dir));
@@ -246,6 +262,12 @@ TEST(Sweep, BadInputStopsTheSweepBeforeAnyRun) {
       {"study: navigate\ngrid:\n  closed_loop.max_order: [2, 9]\n",
        "point 1 ( closed_loop.max_order=9 ): scenario"},
       {"study: navigate\ngrid:\n  closed_loop.rtl: [1e-4]\n", "unknown key 'closed_loop.rtl'"},
+      {"study: navigate\ngrid:\n  sonar.seed+: [1]\n", "grid key 'sonar.seed+' is not a key"},
+      {"study: navigate\ngrid:\n  sonar..seed: [1]\n", "grid key 'sonar..seed' is not a key"},
+      {"study: navigate\nrandom:\n  count: 1\n  integer:\n    +sonar.seed: [1, 9]\n",
+       "random.integer key '+sonar.seed' is not a key"},
+      {"study: navigate\ngrid:\n  sonar.seed+closed_loop.sed: [1]\n",
+       "unknown key 'closed_loop.sed'"},
       {"study: navigate\ngrid:\n  a: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n  b: [1, 2, 3, 4, 5, 6, 7, "
        "8, "
        "9, 10]\n  c: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n  d: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n  e: "

@@ -7,6 +7,7 @@
 #define MOBMAN_CONTROL_REFERENCE_SHAPER_H_
 
 #include <Eigen/Core>
+#include <limits>
 
 namespace mobman {
 
@@ -20,6 +21,13 @@ class QuinticShaper {
   /// From the value and derivatives at t to `target`, reached at rest at
   /// t + duration (> 0).
   void Retarget(double t, const Eigen::VectorXd& target, double duration);
+  /// From the value p0 and derivatives v0, a0 given at t (not this
+  /// shaper's) to `target`, reached at rest at t + duration (> 0).
+  void Start(double t, const Eigen::VectorXd& p0, const Eigen::VectorXd& v0,
+             const Eigen::VectorXd& a0, const Eigen::VectorXd& target, double duration);
+  /// How far the segment from t0 goes beyond the interval between its start
+  /// and its target in any channel (sampled at 50 points) [units of p].
+  double Excursion() const;
   const Eigen::VectorXd& target() const { return target_; }  ///< the last target
   /// The value and its first two derivatives at t.
   void Evaluate(double t, Eigen::VectorXd* p, Eigen::VectorXd* v, Eigen::VectorXd* a) const;
@@ -33,7 +41,12 @@ class QuinticShaper {
 /// The arm's joint reference toward a planner's target; a move's duration
 /// keeps the peak joint speed (1.875 |h| / T for a rest-to-rest quintic)
 /// under max_speed, and is at least min_time. A target within 1e-9 rad of
-/// the present one is not a new move.
+/// the present one is not a new move. A retarget while the reference moves
+/// never swings it out beyond its start and its target by more than its
+/// stopping distance: where the one quintic would (a target behind the
+/// reference's motion, or one it would overshoot), the reference first
+/// comes to rest in min_time / 2 (a quintic to its natural stop, v0 T / 2 +
+/// a0 T^2 / 12 on), then moves to the target from rest; C2 throughout.
 class ArmReferenceShaper {
  public:
   /// At rest at q0 [rad]; peak speed max_speed [rad/s], shortest move min_time [s].
@@ -42,9 +55,12 @@ class ArmReferenceShaper {
   void Retarget(double t, const Eigen::VectorXd& target);
   /// The reference and its first two derivatives at t.
   void Evaluate(double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* qdd) const;
+  /// The last target [rad].
+  const Eigen::VectorXd& target() const { return move_.target(); }
 
  private:
-  QuinticShaper q_;
+  QuinticShaper stop_, move_;  // the stop (before t_move_), the move (from t_move_)
+  double t_move_ = -std::numeric_limits<double>::infinity();
   double max_speed_, min_time_;
 };
 

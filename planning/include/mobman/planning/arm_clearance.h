@@ -47,7 +47,10 @@ double ArmClearance(const Scene& scene, const ArmGeometry& arm, const Eigen::Vec
 /// A lower bound on ArmClearance for every heading of the platform at
 /// `position` (W): each point of the arm sweeps a circle about the platform
 /// origin at its height, and the distance of that ring to an obstacle is at
-/// least the hypotenuse of their horizontal and vertical gaps [m].
+/// least the hypotenuse of their horizontal and vertical gaps [m]. No
+/// depth inside: a ring that meets an obstacle gives -link_radius, so the
+/// bound is on max(ArmClearance, -link_radius) (a positive value is a
+/// guarantee for every heading, which is what a planner asks).
 double ArmSweptClearance(const Scene& scene, const ArmGeometry& arm, const Eigen::VectorXd& q,
                          const Eigen::Vector2d& position);
 

@@ -127,9 +127,10 @@ struct CooperativeStep {
   double margin = 0.0;         ///< ZMP margin predicted for the command [m]
   double q_s = 0.0;            ///< the stability input given to the platform planner
   bool limited = false;        ///< the constraint slowed the platform down
-  /// The arm's clearance (arm_clearance): the target moved to keep it, or
-  /// the platform held for it; the clearance of the target ahead [m].
-  bool arm_adjusted = false, arm_held = false;
+  /// The arm's clearance (arm_clearance): the target moved to keep it.
+  bool arm_adjusted = false;
+  bool arm_held = false;  ///< the platform held for the arm's clearance
+  /// The clearance of the arm's target over the poses ahead [m].
   double arm_clearance = std::numeric_limits<double>::infinity();
 };
 

@@ -55,6 +55,17 @@ struct NavigationSupervisorOptions {
   /// Stopped by the governor this long: the way ahead is blocked (the
   /// navigator returns or holds, as for a band that separates) [s], > 0.
   double safety_stall_time = 5.0;
+  /// The governor remembers the sonar's unknown echoes this long [s], >= 0,
+  /// each grown by obstacle_speed times its age (an obstacle seen there may
+  /// have come that much closer): the part of an obstacle the beams no
+  /// longer see (a trolley's corner passing between two beams, close by) is
+  /// still kept clear of. The default 0 m/s keeps each echo where it was
+  /// seen: at 0.3 m/s the grown echoes of the Section 5 trolley stop the
+  /// platform beside it for tens of seconds (2 of the 100 runs of the
+  /// robustness sweep then gave up), and 1.5 s of memory is what a trolley
+  /// at 0.15 m/s takes to pass half the platform's width.
+  double echo_memory = 1.5;
+  double obstacle_speed = 0.0;  ///< the fastest obstacle's speed it assumes [m/s], >= 0
 };
 
 /// The robot's arm as the supervisor plans it (all of it optional: no arm
@@ -167,7 +178,7 @@ class NavigationSupervisor {
   void plan(const SupervisorInput& in, SupervisorCommand* cmd);
   void armPlanner(const SupervisorInput& in, SupervisorCommand* cmd);
   void govern(const SupervisorInput& in, SupervisorCommand* cmd);
-  double knownClearance(const Pose2& pose) const;
+  double knownClearance(const Pose2& pose, double t) const;
   void event(double t, const std::string& kind, const std::string& detail);
 
   const Scene& scene_;
@@ -194,6 +205,11 @@ class NavigationSupervisor {
   long planner_cycles_ = 0;
   Polygon footprint_;
   long safety_stops_ = 0;
+  struct Echo {
+    double t;
+    Eigen::Vector2d p;
+  };
+  std::vector<Echo> echo_memory_;    // the unknown echoes of the last echo_memory seconds
   double safety_held_since_ = -1.0;  // when the governor's present stop began (< 0: none)
   double planner_wall_s_ = 0.0;
   std::vector<NavigationEvent> events_;  // the supervisor's own

@@ -117,7 +117,8 @@ class Navigator {
   // max_replans is spent. `final`: that ends the run (kFailed, no_path).
   bool replanFrom(const LocalInput& in, const BandObstacles& obstacles, int node, bool final);
   void blocked(const LocalInput& in, const BandObstacles& obstacles, const std::string& reason);
-  std::string last_query_message_;  // why the last replanning from here found no route
+  std::string last_query_message_;   // why the last replanning from here found no route
+  std::string return_block_reason_;  // why the return was last stopped on the way
   Roadmap* roadmap_;
   const Scene* scene_;
   LocalPlanner* planner_;

@@ -46,6 +46,9 @@ class ReedsShepp {
   std::vector<PathSample> sample(const Pose2& a, const Pose2& b, double step) const;
   /// The first segment of the shortest path from a to b (length 0 if a = b).
   PathSegment firstSegment(const Pose2& a, const Pose2& b) const;
+  /// How often the shortest path from a to b changes its sense of travel
+  /// (0: driven forward, or backward, throughout).
+  int cusps(const Pose2& a, const Pose2& b) const;
   /// The pose at fraction t in [0, 1] of the shortest path's length.
   Pose2 interpolate(const Pose2& a, const Pose2& b, double t) const;
 
