@@ -152,6 +152,8 @@ void CooperativeOptions::validate(int joints) const {
     fail("arm_link_radius", "= " + FormatNumber(arm_link_radius) + ", must be >= 0 [m]");
   if (!(arm_lookahead >= 0) || !(arm_lookahead <= 60))
     fail("arm_lookahead", "= " + FormatNumber(arm_lookahead) + ", must be in [0, 60] [s]");
+  if (!(arm_stall_time > 0) || !(arm_stall_time <= 600))
+    fail("arm_stall_time", "= " + FormatNumber(arm_stall_time) + ", must be in (0, 600] [s]");
   if (stability_model != "multibody" && stability_model != "lumped") {
     fail("stability_model", "= '" + stability_model + "', expected multibody or lumped");
   }
@@ -245,7 +247,7 @@ CooperativeStep CooperativePlanner::step(const LocalInput& in_raw, const BandObs
   const double xg = std::clamp(out.platform.x_g, -1.0, 1.0);
   if (n >= 1) out.arm_target[0] -= options_.waist_correction * xg;
   if (n >= 2) out.arm_target[1] -= options_.shoulder_correction * std::abs(xg);
-  if (obstacles.scene) keepArmClear(in, *obstacles.scene, q_arm, dt, &out);
+  if (obstacles.scene) keepArmClear(in, obstacles, q_arm, dt, &out);
   return out;
 }
 
@@ -291,9 +293,10 @@ double CooperativePlanner::clearanceAhead(const Scene& scene, const Eigen::Vecto
 // Fig. 15) that does, keeps the ZMP margin and scores best: the clearest,
 // up to twice the margin, then the nearest to the planner's; if none does,
 // the arm stays where it is and the platform waits.
-void CooperativePlanner::keepArmClear(const LocalInput& in, const Scene& scene,
+void CooperativePlanner::keepArmClear(const LocalInput& in, const BandObstacles& obstacles,
                                       const Eigen::VectorXd& q_arm, double dt,
                                       CooperativeStep* out) {
+  const Scene& scene = *obstacles.scene;
   if (scene.arm_obstacles.empty()) return;
   const int n = model_.arm().n();
   if (q_arm.size() != n) return;
@@ -304,10 +307,14 @@ void CooperativePlanner::keepArmClear(const LocalInput& in, const Scene& scene,
   const std::vector<Pose2> next =
       PosesAhead(in.pose, out->platform.v, out->platform.omega, std::max(dt, 0.25));
   const double half = 0.5 * options_.arm_clearance;
-  // The target's clearance ahead, or -inf if its line is not clear here.
+  // The target's clearance ahead, or -inf if its line is not clear here:
+  // half the margin, or where the arm is already closer than that, no
+  // closer than it is (an arm caught close to an obstacle may fold away).
+  const double now = clearanceAhead(scene, q_arm, next);
+  const double line_min = std::min(half, now) - 1e-9;
   const auto target_clearance = [&](const Eigen::VectorXd& to) {
     for (int k = 1; k < 4; ++k) {
-      if (clearanceAhead(scene, q_arm + (to - q_arm) * (k / 4.0), next) < half)
+      if (clearanceAhead(scene, q_arm + (to - q_arm) * (k / 4.0), next) < line_min)
         return -std::numeric_limits<double>::infinity();
     }
     return clearanceAhead(scene, to, ahead);
@@ -350,12 +357,28 @@ void CooperativePlanner::keepArmClear(const LocalInput& in, const Scene& scene,
     out->arm_adjusted = true;
     adjusted_target_ = out->arm_target;
   }
-  if (!clear || clearanceAhead(scene, q_arm, next) < half) {
-    out->platform.v = 0.0;
-    out->platform.omega = 0.0;
-    out->arm_held = true;
-    out->limited = true;
-  }
+  if (!clear || now < half) holdForArm(in, obstacles, out);
+}
+
+void CooperativePlanner::holdForArm(const LocalInput& in, const BandObstacles& obstacles,
+                                    CooperativeStep* out) {
+  out->platform.v = 0.0;
+  out->platform.omega = 0.0;
+  out->arm_held = true;
+  out->limited = true;
+  // A hold that follows the last within a second continues it (a platform
+  // that creeps a tick at a time is held all the same).
+  if (held_since_ < 0 || in.t - last_held_ > 1.0) held_since_ = in.t;
+  last_held_ = in.t;
+  if (in.t - held_since_ <= options_.arm_stall_time) return;
+  // No pose of the arm passes where the platform goes: the leg is blocked
+  // (the navigator goes back, or plans from here, round it).
+  held_since_ = -1.0;
+  navigator_->block(in, obstacles,
+                    "the arm found no pose keeping cooperative.arm_clearance = " +
+                        FormatNumber(options_.arm_clearance) +
+                        " m from world.arm_obstacles on the way ahead for " +
+                        FormatNumber(options_.arm_stall_time) + " s");
 }
 
 Pose2 PlatformGoalForTask(const StabilityModel& model, const Eigen::Vector3d& task_W,

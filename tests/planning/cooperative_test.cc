@@ -346,12 +346,13 @@ struct BeamScene {
     for (const Eigen::Vector3d& p : ArmLinkPoints(g, q)) z = std::max(z, p.z());
     return z + g.link_radius;
   }
-  BeamScene() {
+  // The underside `below` the travel pose's top (default 5 cm).
+  explicit BeamScene(double below = 0.05) {
     travel_top = Top(arm, Travel());
     Eigen::VectorXd folded = Travel();
     folded[1] = Model().arm().q_upper[1] - 0.05;
     folded_top = Top(arm, folded);
-    const double bottom = travel_top - 0.05;
+    const double bottom = travel_top - below;
     ArmObstacle beam;
     beam.name = "beam";
     beam.center = {7.0, 3.0, bottom + 0.1};
@@ -365,13 +366,15 @@ struct ArmRun {
   double min_clearance = 1e9;  // the arm's links to the beam, every step [m]
   double max_speed_under = 0.0;
   std::string where;
+  std::string events;  // the navigator's events, "kind: detail" per line
 };
 
 // Drives the navigator's commands kinematically (the arm a servo with a 0.3 s
 // lag toward the cooperative planner's target) from start to goal; the
 // planner sees `planner_scene`, the clearance is measured in `beam.scene`.
 ArmRun DriveUnderTheBeam(const BeamScene& beam, const Scene& planner_scene, const Pose2& start,
-                         const Pose2& goal, double max_speed) {
+                         const Pose2& goal, double max_speed,
+                         const CooperativeOptions& co = CooperativeOptions{}) {
   const Polygon fp = testing::TablePlatformFootprint();
   RoadmapOptions ro;
   ro.nodes = 300;
@@ -381,7 +384,7 @@ ArmRun DriveUnderTheBeam(const BeamScene& beam, const Scene& planner_scene, cons
   limits.max_speed = max_speed;
   FuzzyBandPlanner band(FuzzyBandOptions{}, limits, fp);
   Navigator nav(&map, &planner_scene, &band, NavigatorOptions{});
-  CooperativePlanner coop(Model(), CooperativeOptions{}, &nav);
+  CooperativePlanner coop(Model(), co, &nav);
   const BandObstacles obstacles{&planner_scene, {}};
   ArmRun run;
   if (!nav.start(start, goal, 0.0, obstacles).solved()) return run;
@@ -411,6 +414,7 @@ ArmRun DriveUnderTheBeam(const BeamScene& beam, const Scene& planner_scene, cons
     if (pose.x > 6.0 && pose.x < 8.0) run.max_speed_under = std::max(run.max_speed_under, v);
   }
   run.arrived = nav.state() == Navigator::State::kArrived;
+  for (const NavigationEvent& e : nav.events()) run.events += e.kind + ": " + e.detail + "\n";
   return run;
 }
 
@@ -446,6 +450,31 @@ TEST(CooperativePlanner, KeepsTheArmsLinksOutOfAnOverheadBeamOnEveryHeadingAndSp
   blind.arm_obstacles.clear();
   const ArmRun run = DriveUnderTheBeam(beam, blind, routes[0].start, routes[0].goal, 0.5);
   EXPECT_LT(run.min_clearance, 0.0);
+}
+
+// A beam no arm pose passes under (its underside below the folded arm's
+// top): the platform is held before it, and after arm_stall_time (5 s) the
+// leg counts as blocked, the navigator goes back and looks for another way
+// (there is none: the beam spans the room) instead of waiting for good; the
+// arm never inside the beam.
+TEST(CooperativePlanner, ABeamNoArmPosePassesBlocksTheLegAfterTheStallTime) {
+  const BeamScene probe;
+  const BeamScene beam(probe.travel_top - probe.folded_top + 0.02);
+  const ArmRun run = DriveUnderTheBeam(beam, beam.scene, {1.5, 2.0, 0.0}, {8.8, 3.0, 0.0}, 0.5);
+  EXPECT_FALSE(run.arrived);
+  EXPECT_GT(run.min_clearance, 0.0) << run.where;
+  EXPECT_NE(run.events.find("the arm found no pose keeping cooperative.arm_clearance"),
+            std::string::npos)
+      << run.events;
+  EXPECT_NE(run.events.find("no_path"), std::string::npos) << run.events;
+  // Negative control: with a stall time longer than the drive (600 s of
+  // the 400 s) the platform waits before the beam to the end.
+  CooperativeOptions patient;
+  patient.arm_stall_time = 600.0;
+  const ArmRun waits =
+      DriveUnderTheBeam(beam, beam.scene, {1.5, 2.0, 0.0}, {8.8, 3.0, 0.0}, 0.5, patient);
+  EXPECT_EQ(waits.events.find("the arm found no pose"), std::string::npos) << waits.events;
+  EXPECT_EQ(waits.events.find("no_path"), std::string::npos) << waits.events;
 }
 
 // The swept clearance is a lower bound on the clearance at every heading

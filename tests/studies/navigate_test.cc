@@ -320,6 +320,50 @@ TEST(NavigateCommand, AFailedRunWritesItsOutputsAndSaysWhatHappened) {
   EXPECT_TRUE(std::filesystem::exists(dir.file("b") + "/trajectory.csv"));
 }
 
+// Exit status 1 for a run that arrives with a paper check failed, and for a
+// run in which anything was touched (README: 0 only for a success).
+TEST(NavigateCommand, AFailedCheckOrAContactIsExitStatusOne) {
+  testing::TempDir dir;
+  const std::string base = testing::ReadText(DefaultNavigationScenarioPath());
+  // The narrow-passage pose folds the elbow (the negative control of
+  // only_waist_and_shoulder_move): the run goes on to the goal, the check
+  // fails.
+  const std::string elbow =
+      Write(dir, "elbow.yaml",
+            testing::ReplaceOnce(base, "closed_loop:\n",
+                                 "cooperative:\n  narrow_pose: [0.0, 0.0, 1.6, 0.0, 0.0]\n"
+                                 "closed_loop:\n"));
+  testing::CommandResult r = testing::RunMobman("navigate --no-plots --quiet --scenario " + elbow +
+                                                " --out " + dir.file("a"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("not a success"));
+  auto s = Json(dir.file("a") + "/summary.json");
+  EXPECT_FALSE(s["paper_checks"]["only_waist_and_shoulder_move"]["pass"].get<bool>());
+  EXPECT_FALSE(s["success"].get<bool>());
+  EXPECT_THAT(s["failures"].dump(), HasSubstr("only_waist_and_shoulder_move failed"));
+  // A cart that runs into the platform at its start (0.6 m/s from the
+  // east, faster than the platform can leave): contact, the run ends
+  // 'collision' at once.
+  const std::string ram = Write(
+      dir, "ram.yaml",
+      testing::ReplaceOnce(base, "  moving:\n",
+                           "  moving:\n    - name: cart\n      footprint: [[-0.2, -0.3], [0.2, "
+                           "-0.3], [0.2, 0.3], [-0.2, 0.3]]\n      waypoints: [[0, 2.4, 1.0, 0], "
+                           "[3, 0.6, 1.0, 0]]\n"));
+  r = testing::RunMobman("navigate --no-plots --quiet --t-max 10 --scenario " + ram + " --out " +
+                         dir.file("b"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  s = Json(dir.file("b") + "/summary.json");
+  EXPECT_EQ(s["status"], "collision");
+  EXPECT_GT(s["collisions"].get<int>(), 0);
+  EXPECT_LT(s["time_simulated"].get<double>(), 10.0);  // ended by the contact
+  EXPECT_FALSE(s["success"].get<bool>());
+  EXPECT_THAT(s["failures"].dump(), HasSubstr("touched an obstacle"));
+  // And the same scenario without the cart: no contact by 10 s.
+  r = testing::RunMobman("navigate --no-plots --quiet --t-max 10 --out " + dir.file("c"));
+  EXPECT_EQ(Json(dir.file("c") + "/summary.json")["collisions"], 0);
+}
+
 TEST(NavigateCommand, AnExistingRunDirectoryIsNotOverwrittenWithoutForce) {
   testing::TempDir dir;
   const std::string out = dir.file("mine");

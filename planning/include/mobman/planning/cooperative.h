@@ -116,6 +116,9 @@ struct CooperativeOptions {
   double arm_clearance = 0.1;
   double arm_link_radius = 0.06;  ///< the links' capsule radius [m], >= 0
   double arm_lookahead = 2.0;     ///< [s], >= 0
+  /// The platform held this long for the arm: the leg is blocked (the
+  /// navigator returns and plans round it) [s], > 0.
+  double arm_stall_time = 5.0;
   void validate(int joints) const;
 };
 
@@ -157,14 +160,17 @@ class CooperativePlanner {
   double referenceMargin() const { return reference_; }
 
  private:
-  void keepArmClear(const LocalInput& in, const Scene& scene, const Eigen::VectorXd& q_arm,
-                    double dt, CooperativeStep* out);
+  void keepArmClear(const LocalInput& in, const BandObstacles& obstacles,
+                    const Eigen::VectorXd& q_arm, double dt, CooperativeStep* out);
+  void holdForArm(const LocalInput& in, const BandObstacles& obstacles, CooperativeStep* out);
   double clearanceAhead(const Scene& scene, const Eigen::VectorXd& q,
                         const std::vector<Pose2>& poses) const;
   StabilityModel model_;
   CooperativeOptions options_;
   Navigator* navigator_;
   Eigen::VectorXd adjusted_target_;  // the arm's last target moved for clearance (empty: none)
+  double held_since_ = -1.0;         // the platform held for the arm since then (< 0: not)
+  double last_held_ = -1e9;          // the last tick the platform was held for the arm
   double reference_;
   MarginFunction margin_;
 };
