@@ -13,6 +13,7 @@ namespace mobman {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
 // |v| above this the platform is driving [m/s] (the planners' creep speeds
 // are above it, a platform holding still is below).
 constexpr double kDrivingSpeed = 0.02;
@@ -229,7 +230,17 @@ PaperChecksResult EvaluatePaperChecks(const Scenario& sc, const Polygon& footpri
                                       const NavigationResult& r,
                                       const std::vector<NavigationSample>& samples) {
   PaperChecksResult out;
-  const double cut = FirstEvent(r, "band_separated");
+  // Section 5's order: the doorway, the steady corridor, the trolley's cut
+  // of the band, the return. With the doorway declared, the cut is the
+  // first after the platform passed it (on other samples of the roadmap the
+  // band can be cut before it, at a jamb on the approach, and the robot
+  // comes back and passes the doorway later; that cut is not the paper's);
+  // without, the first.
+  double cut = FirstEvent(r, "band_separated");
+  if (sc.doorway.size() == 4) {
+    const Window door = DoorwayWindow(sc, footprint, samples, kInf);
+    if (door.valid()) cut = FirstEvent(r, "band_separated", door.t1);
+  }
   CheckSpeeds(sc, footprint, r, samples, cut, &out);
   out.only_waist_and_shoulder_move = CheckArmJoints(sc, r, samples);
   out.returns_to_node_e_and_replans = CheckReturn(r, cut);
