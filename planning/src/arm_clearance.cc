@@ -78,10 +78,17 @@ double ArmClearance(const Scene& scene, const ArmGeometry& arm, const Eigen::Vec
 double ArmSweptClearance(const Scene& scene, const ArmGeometry& arm, const Eigen::VectorXd& q,
                          const Eigen::Vector2d& position) {
   if (scene.arm_obstacles.empty()) return kInf;
+  return ArmSweptClearance(scene, arm, ArmLinkPoints(arm, q), position);
+}
+
+double ArmSweptClearance(const Scene& scene, const ArmGeometry& arm,
+                         const std::vector<Eigen::Vector3d>& points,
+                         const Eigen::Vector2d& position) {
+  if (scene.arm_obstacles.empty()) return kInf;
   std::vector<Footprint> feet;
   for (const ArmObstacle& o : scene.arm_obstacles) feet.push_back(FootprintFrom(o, position));
   double best = kInf;
-  for (const Eigen::Vector3d& p : ArmLinkPoints(arm, q)) {
+  for (const Eigen::Vector3d& p : points) {
     const double rho = std::hypot(p.x(), p.y());
     for (const Footprint& f : feet) {
       const double gap_h = rho < f.nearest    ? f.nearest - rho

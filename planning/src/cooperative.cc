@@ -277,7 +277,9 @@ double CooperativePlanner::clearanceAhead(const Scene& scene, const Eigen::Vecto
                                           const std::vector<Pose2>& poses) const {
   const ArmGeometry g{model_.arm(), model_.armBase(), model_.toolPoint(), options_.arm_link_radius};
   double c = std::numeric_limits<double>::infinity();
-  for (const Pose2& p : poses) c = std::min(c, ArmSweptClearance(scene, g, q, p.position()));
+  if (scene.arm_obstacles.empty()) return c;
+  const std::vector<Eigen::Vector3d> points = ArmLinkPoints(g, q);
+  for (const Pose2& p : poses) c = std::min(c, ArmSweptClearance(scene, g, points, p.position()));
   return c;
 }
 

@@ -92,6 +92,17 @@ void NavigationSupervisor::govern(const SupervisorInput& in, SupervisorCommand* 
                        ? in.omega
                        : cmd->platform_velocity[1];
   const double t1 = options_.dt, t2 = options_.stop_time, h = 0.025;
+  // No point of the footprint travels farther along the arc than its speed
+  // bound (|v| + |omega| times the farthest corner's radius) over the held
+  // period and the stop's ramp (half of it, the speed falling linearly):
+  // clear by more than that and the margin, the arc is safe unchecked.
+  double radius = 0.0;
+  for (const Eigen::Vector2d& c : footprint_) radius = std::max(radius, c.norm());
+  const double travel = (std::abs(v) + std::abs(w) * radius) * (t1 + 0.5 * t2 + h);
+  if (now - travel > options_.safety_margin) {
+    safety_held_since_ = -1.0;
+    return;
+  }
   Pose2 p = in.pose;
   bool unsafe = false;
   for (double t = h; t <= t1 + t2 + 1e-9 && !unsafe; t += h) {

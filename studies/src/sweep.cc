@@ -306,18 +306,23 @@ std::vector<std::string> WriteConfigurations(const SweepSpec& s,
 
 // One point: the study run as its own process, and its results.csv row
 // from its summary.json (the machine's measurements, wall times and peak
-// memory, are looked up in resources.json).
+// memory, are looked up in resources.json). With `force` (the sweep's
+// --force) the run writes into what an earlier sweep left in its
+// directory; a run that did not complete (exit >= 2) has no metrics, even
+// if an earlier run's files are there.
 std::vector<std::string> RunPoint(const SweepSpec& s, const SweepPoint& p, const std::string& file,
-                                  const std::string& dir, double* wall_s) {
+                                  const std::string& dir, bool force, double* wall_s) {
   const std::string out = dir + "/points/" + std::to_string(p.index);
   std::vector<std::string> argv = {SelfPath(), s.study, StudyFlag(s.study), file,
                                    "--out",    out,     "--no-plots",       "--quiet"};
+  if (force) argv.push_back("--force");
   argv.insert(argv.end(), s.args.begin(), s.args.end());
   const auto ts = std::chrono::steady_clock::now();
   const int exit = RunProgram(argv, dir + "/logs/" + std::to_string(p.index) + ".log");
   *wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
   nlohmann::json summary = nlohmann::json::object();
   for (const char* name : {"/resources.json", "/summary.json"}) {
+    if (exit >= 2) break;
     try {
       std::ifstream in(out + name);
       if (in) summary.update(nlohmann::json::parse(in));
@@ -358,7 +363,7 @@ void RunSweep(const SweepArgs& a) {
   size_t done = 0;
   ParallelFor(mine.size(), std::min<int>(a.jobs, std::max<int>(1, int(mine.size()))),
               [&](size_t i) {
-                rows[i] = RunPoint(s, *mine[i], files[i], dir, &walls[i]);
+                rows[i] = RunPoint(s, *mine[i], files[i], dir, a.force, &walls[i]);
                 std::lock_guard<std::mutex> lock(print);
                 ++done;
                 if (!a.quiet) {

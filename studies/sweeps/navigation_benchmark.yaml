@@ -8,7 +8,7 @@
 #   mobman sweep studies/sweeps/navigation_benchmark.yaml --jobs 2
 study: navigate
 worlds:
-  count: 20
+  count: 100
   seed: 1
 grid:
   run.planner: [fuzzy-band, dwa]

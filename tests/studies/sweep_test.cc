@@ -195,6 +195,18 @@ grid:
   const auto cfg =
       nlohmann::json::parse(testing::ReadText(dir.file("run") + "/points/1/config.json"));
   EXPECT_EQ(cfg["controller"]["kd"], 20.0);
+  // Again into the same directory: refused without --force; with it, every
+  // point runs again (each run writing into its earlier directory) and the
+  // table is the same.
+  const testing::CommandResult again =
+      testing::RunMobman("sweep " + file + " --quiet --no-plots --jobs 2 --out " + dir.file("run"));
+  EXPECT_EQ(again.status, 2) << again.out;
+  const testing::CommandResult forced = testing::RunMobman(
+      "sweep " + file + " --quiet --no-plots --jobs 2 --force --out " + dir.file("run"));
+  ASSERT_EQ(forced.status, 0) << forced.out;
+  const std::string res2 = testing::ReadText(dir.file("run") + "/results.csv");
+  EXPECT_THAT(res2, HasSubstr("\n0,5.0,0,true,1,"));
+  EXPECT_THAT(res2, HasSubstr("\n1,20.0,0,true,1,"));
 }
 
 TEST(Sweep, RandomWorldsAreValidScenariosWithAFreeStartAndGoal) {

@@ -53,6 +53,11 @@ double ArmClearance(const Scene& scene, const ArmGeometry& arm, const Eigen::Vec
 /// guarantee for every heading, which is what a planner asks).
 double ArmSweptClearance(const Scene& scene, const ArmGeometry& arm, const Eigen::VectorXd& q,
                          const Eigen::Vector2d& position);
+/// The same for the arm's link points already computed (ArmLinkPoints at
+/// q, platform frame B): one forward kinematics for many positions.
+double ArmSweptClearance(const Scene& scene, const ArmGeometry& arm,
+                         const std::vector<Eigen::Vector3d>& points,
+                         const Eigen::Vector2d& position);
 
 }  // namespace mobman
 
