@@ -39,7 +39,7 @@ mobman_test(studies_test studies/cli_test.cc studies/accuracy_test.cc studies/uu
   studies/excite_test.cc studies/idloop_test.cc studies/fuzzy_command_test.cc
   studies/plan_test.cc studies/navigate_test.cc studies/sweep_test.cc
   studies/reliability_test.cc studies/robustness_test.cc studies/config_schema_test.cc
-  studies/parallel_test.cc)
+  studies/parallel_test.cc studies/paper_checks_test.cc)
 target_link_libraries(studies_test PRIVATE mobman_studies GTest::gmock)
 target_compile_definitions(studies_test PRIVATE MOBMAN_PROJECT_VERSION="${PROJECT_VERSION}")
 add_dependencies(studies_test mobman)
@@ -84,7 +84,8 @@ target_link_libraries(identification_test PRIVATE mobman_identification Ceres::c
 
 mobman_test(planning_test planning/geometry_test.cc planning/scene_test.cc
   planning/roadmap_test.cc planning/elastic_band_test.cc planning/navigator_test.cc
-  planning/platform_rules_test.cc planning/arm_planner_test.cc planning/cooperative_test.cc
+  planning/platform_rules_test.cc planning/arm_planner_test.cc planning/arm_force_loop_test.cc
+  planning/cooperative_test.cc
   planning/local_planner_test.cc planning/navigation_supervisor_test.cc)
 target_link_libraries(planning_test PRIVATE mobman_planning GTest::gmock)
 

@@ -28,6 +28,20 @@ void CurrentLoopOptions::Validate(const std::string& prefix) const {
   Require(eps2 > 0 && std::isfinite(eps2), prefix + ".eps2", eps2, "> 0");
   Require(derivative_time_constant > 0 && std::isfinite(derivative_time_constant),
           prefix + ".derivative_time_constant", derivative_time_constant, "> 0");
+  Require(saturation_onset > 0 && saturation_onset < 1, prefix + ".saturation_onset",
+          saturation_onset, "in (0, 1)");
+}
+
+Eigen::VectorXd SaturationAdaptationWeights(const std::vector<Motor>& nominal,
+                                            const Eigen::VectorXd& voltage, double onset) {
+  Eigen::VectorXd w = Eigen::VectorXd::Ones(voltage.size());
+  for (int k = 0; k < voltage.size() && k < int(nominal.size()); ++k) {
+    const double lim = nominal[k].voltage_limit;
+    if (!(lim > 0)) continue;
+    const double s = std::clamp((std::abs(voltage[k]) / lim - onset) / (1.0 - onset), 0.0, 1.0);
+    w[k] = 1.0 - s * s * (3.0 - 2.0 * s);
+  }
+  return w;
 }
 
 Eigen::VectorXd CurrentLoopVoltage(const std::vector<Motor>& nominal, const CurrentLoopOptions& o,
@@ -232,8 +246,8 @@ void ArmController::Compute(const ArmMeasurement& m, const ArmPrepared& p, const
   out->tau_d = p.tau_known;
   out->f1_nominal = p.f1_nominal;
   const double* xm = x + n;  // MENN part
+  MennEvaluation ev;
   if (law() == ArmLaw::kMenn) {
-    MennEvaluation ev;
     menn_.Evaluate(xm, p.menn_input, &ev);
     out->f1_hat = ev.y;
     out->sigma = ev.sigma;
@@ -244,11 +258,6 @@ void ArmController::Compute(const ArmMeasurement& m, const ArmPrepared& p, const
     // Eq. (38); it enters tau_d with a minus sign (docs/control.md), eq. (29).
     const double robust = options_.kz * (out->weight_norm + options_.z_max);
     out->tau_d += ev.y + (options_.robust_sign_as_printed ? -robust : robust) * p.a;
-    if (xdot) {
-      menn_.Derivatives(xm, ev, p.a, xdot + n);  // eqs. (39)-(40)
-      // Without adaptation the weights stay; the context units still run.
-      if (!options_.adaptation) std::fill(xdot + n, xdot + n + menn_.sizeW() + menn_.sizeV(), 0.0);
-    }
   } else {
     out->f1_hat = Eigen::VectorXd::Zero(n);
     out->sigma.resize(0);
@@ -262,6 +271,17 @@ void ArmController::Compute(const ArmMeasurement& m, const ArmPrepared& p, const
   out->voltage = CurrentLoopVoltage(nominal_.motors, options_.current, out->i_ad, out->i_ad_rate,
                                     m.current, m.qd);
   if (xdot) Eigen::Map<Eigen::VectorXd>(xdot, n) = out->i_ad_rate;
+  if (xdot && law() == ArmLaw::kMenn) {
+    // Eqs. (39)-(40), the error of a saturated joint left out.
+    const Eigen::VectorXd a =
+        options_.current.saturation_aware
+            ? Eigen::VectorXd(p.a.cwiseProduct(SaturationAdaptationWeights(
+                  nominal_.motors, out->voltage, options_.current.saturation_onset)))
+            : p.a;
+    menn_.Derivatives(xm, ev, a, xdot + n);
+    // Without adaptation the weights stay; the context units still run.
+    if (!options_.adaptation) std::fill(xdot + n, xdot + n + menn_.sizeW() + menn_.sizeV(), 0.0);
+  }
 }
 
 }  // namespace mobman

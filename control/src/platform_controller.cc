@@ -185,7 +185,14 @@ void PlatformController::Compute(const PlatformMeasurement& m, const double* x, 
   out->voltage = CurrentLoopVoltage(nominal_.wheel_motors, options_.current, out->i_d, i_rate,
                                     m.wheel_current, m.wheel_speed);
   if (xdot) {
-    menn_.Derivatives(xm, ev, out->e_v, xdot + 2);  // eqs. (59)-(60)
+    // Eqs. (59)-(60); e_v drives both wheels: its weight is the smaller of
+    // theirs while either saturates.
+    const double w = options_.current.saturation_aware
+                         ? SaturationAdaptationWeights(nominal_.wheel_motors, out->voltage,
+                                                       options_.current.saturation_onset)
+                               .minCoeff()
+                         : 1.0;
+    menn_.Derivatives(xm, ev, w * out->e_v, xdot + 2);
     xdot[0] = i_rate[0];
     xdot[1] = i_rate[1];
   }

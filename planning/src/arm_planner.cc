@@ -51,6 +51,39 @@ void ArmPlannerOptions::validate() const {
   }
   if (!(influence > 0) || !std::isfinite(influence)) fail("influence", influence, "> 0 [m]");
   if (!(max_force > 0) || !std::isfinite(max_force)) fail("max_force", max_force, "> 0 [N]");
+  if (!(max_torque_fraction > 0 && max_torque_fraction <= 1)) {
+    fail("max_torque_fraction", max_torque_fraction, "in (0, 1]");
+  }
+  if (!(force_rise_time > 0) || !std::isfinite(force_rise_time)) {
+    fail("force_rise_time", force_rise_time, "> 0 [s]");
+  }
+}
+
+ArtificialForceLimits ArtificialForceLimitsOf(const ArmPlannerOptions& options,
+                                              const std::vector<Motor>& arm_motors) {
+  const int n = int(arm_motors.size());
+  ArtificialForceLimits l;
+  l.bound.resize(n);
+  l.rate.resize(n);
+  for (int j = 0; j < n; ++j) {
+    const Motor& m = arm_motors[j];
+    const double stall = m.gear_ratio * m.torque_constant * m.voltage_limit / m.resistance;
+    l.bound[j] = options.max_torque_fraction * stall;
+    l.rate[j] = l.bound[j] / options.force_rise_time;
+  }
+  return l;
+}
+
+Eigen::VectorXd LimitArtificialForce(const Eigen::VectorXd& f, const Eigen::VectorXd& previous,
+                                     double dt, const ArtificialForceLimits& limits) {
+  if (limits.bound.size() == 0) return f;
+  if (limits.bound.size() != f.size() || previous.size() != f.size()) {
+    throw InputError("F_art limits: " + std::to_string(limits.bound.size()) + " joints, F_art " +
+                     std::to_string(f.size()) + ", previous " + std::to_string(previous.size()));
+  }
+  const Eigen::VectorXd step = limits.rate * std::max(dt, 0.0);
+  const Eigen::VectorXd g = previous + (f - previous).cwiseMax(-step).cwiseMin(step);
+  return g.cwiseMax(-limits.bound).cwiseMin(limits.bound);
 }
 
 ArmReactivePlanner::ArmReactivePlanner(ArmPlannerOptions options)

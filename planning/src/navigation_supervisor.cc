@@ -220,10 +220,22 @@ void NavigationSupervisor::armPlanner(const SupervisorInput& in, SupervisorComma
   const Eigen::Vector3d goal =
       ComputeArmControlPoints(arm_->structure, X_W_base, in.q_arm_d, arm_->tool_B).p_W.back();
   const ArmPlan ap = arm_->reactive->plan(scene_, points, goal);
+  // F_art within the bound and the rate the arm loop is verified for
+  // (SupervisedArm::force_limits), from the last one fed to it.
+  if (f_art_.size() != ap.f_art.size()) f_art_ = Eigen::VectorXd::Zero(ap.f_art.size());
+  const double dt = std::isfinite(f_art_t_) ? in.t - f_art_t_ : 0.0;
+  const Eigen::VectorXd f = LimitArtificialForce(ap.f_art, f_art_, dt, arm_->force_limits);
+  if ((f - ap.f_art).lpNorm<Eigen::Infinity>() > 1e-12) ++force_limited_ticks_;
+  f_art_ = f;
+  f_art_t_ = in.t;
   cmd->f_art = true;
-  cmd->artificial_force = ap.f_art;
+  cmd->artificial_force = f;
   if (std::isfinite(ap.d_a)) arm_min_clearance_ = std::min(arm_min_clearance_, ap.d_a);
-  artificial_force_max_ = std::max(artificial_force_max_, ap.f_art.norm());
+  artificial_force_max_ = std::max(artificial_force_max_, f.norm());
+  planned_force_max_ = std::max(planned_force_max_, ap.f_art.norm());
+  if (artificial_force_joint_max_.size() != f.size())
+    artificial_force_joint_max_ = Eigen::VectorXd::Zero(f.size());
+  artificial_force_joint_max_ = artificial_force_joint_max_.cwiseMax(f.cwiseAbs());
 }
 
 // The goal task (Fig. 19): the platform at rest, the arm carries the

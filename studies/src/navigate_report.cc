@@ -12,15 +12,22 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
+Json VectorJson(const Eigen::VectorXd& v) {
+  return std::vector<double>(v.data(), v.data() + v.size());
+}
+
 Json DoorwayJson(const DoorwayCheck& d) {
   Json c = {{"doorway_from", d.from},
             {"doorway_to", d.to},
             {"doorway_mean_speed", d.mean_speed},
             {"approach_mean_speed", d.approach_mean_speed},
+            {"cruise_speed", d.cruise_speed},
             {"after_mean_speed", d.after_mean_speed},
             {"paper", "slows down in the doorway, t = 36-42 s (Fig. 14)"}};
   c["pass"] = d.pass;
-  c["criterion"] = "doorway mean speed < 0.8 x the mean speed over the 10 s before it";
+  c["criterion"] =
+      "doorway mean speed < 0.8 x the cruise speed before it (the median |v| while driving, "
+      "|v| > 0.02 m/s, from the start to the doorway)";
   if (!d.note.empty()) c["note"] = d.note;
   return c;
 }
@@ -238,7 +245,11 @@ nlohmann::ordered_json NavigationSummaryJson(const NavigationResult& r) {
        {{"min_clearance", r.arm_min_clearance},
         {"collisions", r.arm_collisions},
         {"control_point_min_clearance", r.arm_control_point_clearance},
-        {"artificial_force_max", r.artificial_force_max}}},
+        {"artificial_force_max", r.artificial_force_max},
+        {"artificial_force_joint_max", VectorJson(r.artificial_force_joint_max)},
+        {"artificial_force_bound", VectorJson(r.artificial_force_bound)},
+        {"planned_force_max", r.planned_force_max},
+        {"force_limited_ticks", r.force_limited_ticks}}},
       {"stability_model", r.stability.model},
       {"stability_models_vs_plant",
        {{"samples", r.stability.samples},

@@ -88,6 +88,13 @@ struct NavigationResult {
   /// arm's control points to an arm obstacle it saw [m] (NaN: none) and the
   /// largest ||F_art|| it fed to the arm controller [N m].
   double arm_control_point_clearance = 0.0, artificial_force_max = 0.0;
+  /// F_art as planned (before its bound and rate limit, arm_planner's
+  /// max_torque_fraction and force_rise_time): its largest norm [N m]; the
+  /// largest |F_art_j| fed per joint [N m] and the bound per joint [N m];
+  /// the planner ticks at which the limits changed it.
+  double planned_force_max = 0.0;
+  Eigen::VectorXd artificial_force_joint_max, artificial_force_bound;
+  long force_limited_ticks = 0;
   /// The goal task (Fig. 19, closed_loop.task_pose): the arm moves the
   /// payload to the task pose with the platform at rest at the goal.
   struct GoalTask {

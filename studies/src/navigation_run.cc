@@ -183,6 +183,9 @@ ClosedLoopNavigation::ClosedLoopNavigation(const Scenario& sc, const RobotDescri
       nominal_arm_(NavigationNominalArm(sc.closed_loop, robot, &nominal_source_)),
       records_per_cycle_(std::lround(sc.run.dt / sc.closed_loop.record_interval)) {
   arm_.tool_B = ArmToolPoint(robot, arm_.structure);
+  // F_art's bound and rate from the motors as the controllers know them.
+  if (arm_planner_)
+    arm_.force_limits = ArtificialForceLimitsOf(sc.arm_planner, nominal_arm_.motors);
   ArmReference ar;
   ar.start = ar.goal = travel_;
   ar.trajectory = [this](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* qdd) {
@@ -446,6 +449,10 @@ void ClosedLoopNavigation::Finish(const ClosedLoopSummary& sum) {
   r.arm_control_point_clearance =
       std::isfinite(sup_.armMinClearance()) ? sup_.armMinClearance() : NAN;
   r.artificial_force_max = sup_.artificialForceMax();
+  r.planned_force_max = sup_.plannedForceMax();
+  r.artificial_force_joint_max = sup_.artificialForceJointMax();
+  r.artificial_force_bound = arm_.force_limits.bound;
+  r.force_limited_ticks = sup_.forceLimitedTicks();
   r.planner_cycles = sup_.plannerCycles();
   r.planner_wall_s = sup_.plannerWallSeconds();
   r.events = sup_.events();

@@ -17,7 +17,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // |v| above this the platform is driving [m/s] (the planners' creep speeds
 // are above it, a platform holding still is below).
 constexpr double kDrivingSpeed = 0.02;
-// The approach to the doorway the speed in it is compared with [s].
+// The approach to the doorway, reported beside the cruise speed [s].
 constexpr double kApproach = 10.0;
 // After the doorway the platform is given this long to reach its cruise
 // speed before its steadiness is measured [s].
@@ -25,8 +25,8 @@ constexpr double kSettle = 2.0;
 // Steady speed: coefficient of variation of v below this (the paper's Fig.
 // 14 shows a flat line; 15 % leaves room for the band's steering).
 constexpr double kSteadyCv = 0.15;
-// Slower in the doorway: its mean speed below this fraction of the speed
-// on the approach to it.
+// Slower in the doorway: its mean speed below this fraction of the cruise
+// speed before it (docs/paper-notes.md, "Fig. 14: slower than what").
 constexpr double kSlowerFraction = 0.8;
 // Joints other than the waist and the shoulder count as still within this
 // of their pose while the platform drives [rad] (the tracking error of the
@@ -58,6 +58,14 @@ double Sd(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += (x - m) * (x - m);
   return std::sqrt(s / double(v.size() - 1));
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return kNaN;
+  const size_t h = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + h, v.end());
+  if (v.size() % 2 == 1) return v[h];
+  return 0.5 * (v[h] + *std::max_element(v.begin(), v.begin() + h));
 }
 
 std::vector<double> Speeds(const std::vector<NavigationSample>& samples, const Window& w) {
@@ -110,7 +118,20 @@ Window DoorwayWindow(const Scenario& sc, const Polygon& footprint,
   return door;
 }
 
-// Fig. 14: slower in the doorway than on the approach, steady after it.
+// The platform's cruise speed before t: the median |v| of the samples from
+// the start to t at which it drives (|v| above kDrivingSpeed): what it drove
+// at, not what the route's last turn or a cabinet beside it left of it.
+double CruiseSpeed(const std::vector<NavigationSample>& samples, double t) {
+  std::vector<double> v;
+  for (const auto& s : samples) {
+    if (s.t >= t) break;
+    if (std::abs(s.v) > kDrivingSpeed) v.push_back(std::abs(s.v));
+  }
+  return v.size() > 1 ? Median(std::move(v)) : kNaN;
+}
+
+// Fig. 14: slower in the doorway than the platform's cruise speed before it
+// (eq. 20's speed rule slows it where the band is narrow), steady after it.
 void CheckSpeeds(const Scenario& sc, const Polygon& footprint, const NavigationResult& r,
                  const std::vector<NavigationSample>& samples, double cut, PaperChecksResult* out) {
   const Window door = DoorwayWindow(sc, footprint, samples, cut);
@@ -124,7 +145,9 @@ void CheckSpeeds(const Scenario& sc, const Polygon& footprint, const NavigationR
   d.mean_speed = Mean(vd);
   d.approach_mean_speed = Mean(vb);
   d.after_mean_speed = Mean(vs);
-  d.pass = door.valid() && vb.size() > 1 && d.mean_speed < kSlowerFraction * d.approach_mean_speed;
+  d.cruise_speed = door.valid() ? CruiseSpeed(samples, door.t0) : kNaN;
+  d.pass = door.valid() && std::isfinite(d.cruise_speed) &&
+           d.mean_speed < kSlowerFraction * d.cruise_speed;
   if (!door.valid()) {
     d.note = "no narrow passage was driven";
   } else if (door.t0 > 42.0 || door.t1 < 36.0 || door.t0 < 30.0 || door.t1 > 48.0) {

@@ -20,9 +20,12 @@ struct DoorwayCheck {
   double to = NAN;                   ///< its end [s]
   double mean_speed = NAN;           ///< in it [m/s]
   double approach_mean_speed = NAN;  ///< over the 10 s before it [m/s]
-  double after_mean_speed = NAN;     ///< over the steady stretch after it [m/s]
-  bool pass = false;                 ///< mean_speed < 0.8 approach_mean_speed
-  std::string note;                  ///< where it differs from the paper (empty: nowhere)
+  /// The median |v| while driving (|v| > 0.02 m/s) from the start to the
+  /// doorway [m/s].
+  double cruise_speed = NAN;
+  double after_mean_speed = NAN;  ///< over the steady stretch after it [m/s]
+  bool pass = false;              ///< mean_speed < 0.8 cruise_speed
+  std::string note;               ///< where it differs from the paper (empty: nowhere)
 };
 
 /// Fig. 14: constant speed after the doorway.

@@ -236,6 +236,8 @@ void VisitScenarioControl(Visitor& v, S& s) {
     v.field("repulsion_gain", s.arm_planner.repulsion_gain);
     v.field("influence", s.arm_planner.influence);
     v.field("max_force", s.arm_planner.max_force);
+    v.field("max_torque_fraction", s.arm_planner.max_torque_fraction);
+    v.field("force_rise_time", s.arm_planner.force_rise_time);
   });
   v.section("cooperative", [&] {
     v.list("travel_pose", s.cooperative.travel_pose, 1, 32);

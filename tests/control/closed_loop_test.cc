@@ -232,6 +232,70 @@ TEST(ArmController, EModificationBoundsTheWeightsWhichDriftWithoutIt) {
   EXPECT_LT(emod.sup, 3.0);
 }
 
+// ||Z_hat||_F at the end of a shoulder load the amplifier cannot hold, how
+// long the amplifier saturates, and when the error has settled after it.
+struct Windup {
+  double end_of_load = 0.0, saturated_time = 0.0;
+  double settled_at = 0.0;  // the last record with ||e|| above 0.01 rad [s]
+  bool ok = false;
+};
+
+Windup RunOverload(bool saturation_aware) {
+  // 130 N m against the shoulder from t = 1 s to 3 s (its motor gives 96 N m
+  // at stall at 12 V), smoothly on and off over 0.1 s.
+  class Load : public DisturbanceLaw {
+   public:
+    void Compute(double t, Eigen::VectorXd* tau) const override {
+      auto ramp = [](double s) {
+        s = std::clamp(s / 0.1, 0.0, 1.0);
+        return s * s * (3 - 2 * s);
+      };
+      tau->setZero(5);
+      (*tau)[1] = -130.0 * ramp(t - 1.0) * (1.0 - ramp(t - 3.0));
+    }
+  } load;
+  ArmControllerOptions o;
+  o.current.saturation_aware = saturation_aware;
+  ArmReference ref;
+  ref.start = ref.goal = (Eigen::VectorXd(5) << 0.0, 0.3, 1.0, 0.3, 0.0).finished();
+  ArmRig rig(o, ref, 1.0, 1.0);
+  rig.plant.setDisturbanceLaw(&load);
+  Eigen::VectorXd x0;
+  const SimTK::State s0 = rig.Start(ref.start, &x0);
+  Windup w;
+  const double dt = LoopOptions().record_interval;
+  const ClosedLoopSummary sum = rig.loop.Run(s0, x0, 6.0, [&](const ClosedLoopSample& smp) {
+    if (smp.t <= 3.1) w.end_of_load = smp.arm.weight_norm;
+    if (smp.arm.e.norm() > 0.01) w.settled_at = smp.t;
+    if (std::abs(smp.arm.voltage[1]) >= 12.0) w.saturated_time += dt;
+    return true;
+  });
+  w.ok = sum.ok;
+  return w;
+}
+
+TEST(ArmController, TheTuningLawsDoNotLearnFromASaturatedAmplifier) {
+  const Windup aware = RunOverload(true);
+  const Windup plain = RunOverload(false);
+  ASSERT_TRUE(aware.ok && plain.ok);
+  // The load saturates the shoulder's amplifier in both (measured 0.8 s and
+  // 2.3 s of the 6 s).
+  EXPECT_GT(aware.saturated_time, 0.2);
+  EXPECT_GT(plain.saturated_time, 0.2);
+  // Learning from the error the amplifier could not act on winds the
+  // weights up past Z_M, the bound eq. (38)'s robust term assumes (measured
+  // 6.0 -> 59.5); leaving the saturated joint's error out keeps them inside
+  // it (6.0 -> 15.8).
+  const double z_max = ArmControllerOptions{}.z_max;
+  EXPECT_GT(plain.end_of_load, z_max) << plain.end_of_load;
+  EXPECT_LT(aware.end_of_load, z_max) << aware.end_of_load;
+  // Both come back to the reference once the load is gone (within 0.01 rad
+  // by t = 5.3 s, measured; the plain one 0.7 s sooner: its wound-up weights
+  // push back harder).
+  EXPECT_LT(aware.settled_at, 5.9);
+  EXPECT_LT(plain.settled_at, 5.9);
+}
+
 TEST(ArmController, SampledDataModeTracksLikeTheContinuousController) {
   ArmControllerOptions o;
   ArmRig cont(o, Tracking(), 1.2, 0.5);

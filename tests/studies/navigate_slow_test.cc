@@ -90,9 +90,9 @@ TEST(NavigateSlow, TheDefaultScenarioShowsWhatSection5Reports) {
   EXPECT_EQ(controls["steady_speed_after_doorway"]["status"], "sensor_failed");
   EXPECT_EQ(s["negative_controls_detected"], 5);
   // And for the reason it was designed to. At a constant speed the doorway
-  // is driven as fast as its approach (measured: 0.150 and 0.149 m/s).
+  // is driven as fast as the platform cruises before it.
   EXPECT_GT(controls["slows_in_doorway"]["doorway_mean_speed"].get<double>(),
-            0.8 * controls["slows_in_doorway"]["approach_mean_speed"].get<double>());
+            0.8 * controls["slows_in_doorway"]["cruise_speed"].get<double>());
   // The elbow folds by 0.4 rad in the narrow passage, against 0.6 mrad of
   // tracking error on the run (the limit: 0.02 rad); the waist and shoulder
   // sweep 0.40 rad on the run.

@@ -39,8 +39,26 @@ struct CurrentLoopOptions {
   double eps2 = 0.05;  ///< eps_2 of eq. (41) [V], > 0
   /// Time constant of the filter whose output derivative is dI_ad/dt [s], > 0.
   double derivative_time_constant = 2e-3;
+  /// The MENN's tuning laws (39)-(40), (59)-(60) learn from a joint's error
+  /// only while its amplifier is not saturated: the error's weight falls
+  /// from 1 at |u_e| = saturation_onset u_max to 0 at u_max
+  /// (SaturationAdaptationWeights). In (0, 1).
+  double saturation_onset = 0.9;
+  /// false: the tuning laws ignore the saturation (the paper's; a negative
+  /// control).
+  bool saturation_aware = true;
+  /// Throws InputError naming `prefix`.field for a value out of range.
   void Validate(const std::string& prefix) const;
 };
+
+/// The weight of each motor's error in the MENN's tuning laws at the
+/// commanded voltages u (per motor): 1 for |u_k| <= onset u_max,k, 0 for
+/// |u_k| >= u_max,k, a C1 smoothstep between. Conditional adaptation (an
+/// anti-windup): while the amplifier saturates the error grows whatever
+/// the network outputs, and learning from it winds the weights up. A
+/// motor without a voltage limit (u_max <= 0) weighs 1.
+Eigen::VectorXd SaturationAdaptationWeights(const std::vector<Motor>& nominal,
+                                            const Eigen::VectorXd& voltage, double onset);
 
 /// u_e of eq. (18) with gamma_2 of eq. (41) for motors with nominal
 /// constants: desired current, its derivative, measured current and joint
@@ -81,6 +99,7 @@ struct ArmControllerOptions {
   /// Hidden units, gains, e-modification, context; inputs and outputs are set
   /// by the controller.
   MennOptions menn;
+  /// Throws InputError naming arm.field for a value out of range.
   void Validate() const;
 };
 

@@ -22,6 +22,7 @@
 
 #include "mobman/control/fuzzy.h"
 #include "mobman/model/parametric_model.h"
+#include "mobman/model/robot_description.h"
 #include "mobman/planning/scene.h"
 
 namespace mobman {
@@ -29,9 +30,9 @@ namespace mobman {
 /// The arm's control points in W and their translational Jacobians (3 x n):
 /// the origin of every joint frame after the first and the tool point.
 struct ArmControlPoints {
-  std::vector<Eigen::Vector3d> p_W;
-  std::vector<Eigen::MatrixXd> J_W;  ///< d p_W / d q, 3 x n each
-  int tool() const { return int(p_W.size()) - 1; }
+  std::vector<Eigen::Vector3d> p_W;                 ///< the points in W [m]
+  std::vector<Eigen::MatrixXd> J_W;                 ///< d p_W / d q, 3 x n each
+  int tool() const { return int(p_W.size()) - 1; }  ///< the tool point's index (the last)
 };
 
 /// Forward kinematics of the arm with its base at X_W_base (W: the world).
@@ -48,8 +49,35 @@ struct ArmPlannerOptions {
   double repulsion_gain = 0.02;   ///< k_rep of the source force k_rep / r^2 [N m^2], >= 0
   double influence = 0.3;         ///< obstacles farther than this do not repel [m], > 0
   double max_force = 40.0;        ///< cap of each control point's force [N], > 0
+  /// F_art's bound per joint as a fraction of the torque the joint's motor
+  /// delivers at stall at its voltage limit (N K_T u_max / r), in (0, 1]
+  /// (ArtificialForceLimitsOf).
+  double max_torque_fraction = 0.2;
+  /// F_art's rate limit per joint: its bound over this time [s], > 0.
+  double force_rise_time = 0.5;
+  /// Throws InputError naming arm.field for a value out of range.
   void validate() const;
 };
+
+/// F_art (eq. 15) as an input the arm controller is verified for: each
+/// joint's |F_art_j| at most bound[j], its change over one planner period
+/// dt at most rate[j] dt (the arm loop's quintic over that period then
+/// changes it at most 1.875 rate[j]).
+struct ArtificialForceLimits {
+  Eigen::VectorXd bound;  ///< [N m] per arm joint
+  Eigen::VectorXd rate;   ///< [N m/s] per arm joint
+};
+
+/// The limits of `options` for the arm's motors (one per joint, in joint
+/// order): bound_j = max_torque_fraction N_j K_T,j u_max,j / r_j, rate_j =
+/// bound_j / force_rise_time.
+ArtificialForceLimits ArtificialForceLimitsOf(const ArmPlannerOptions& options,
+                                              const std::vector<Motor>& arm_motors);
+
+/// `f` limited: from `previous` toward it by at most rate dt per joint, and
+/// within +-bound. Empty limits: f as it is.
+Eigen::VectorXd LimitArtificialForce(const Eigen::VectorXd& f, const Eigen::VectorXd& previous,
+                                     double dt, const ArtificialForceLimits& limits);
 
 /// One cycle's output of the arm planner: the artificial force F_art of eq. (15) and what it came
 /// from.
@@ -73,8 +101,8 @@ class ArmReactivePlanner {
   /// scene's arm obstacles.
   ArmPlan plan(const Scene& scene, const ArmControlPoints& points,
                const Eigen::Vector3d& goal_W) const;
-  const FuzzyEngine& engine() const { return engine_; }
-  const ArmPlannerOptions& options() const { return options_; }
+  const FuzzyEngine& engine() const { return engine_; }          ///< the loaded rules
+  const ArmPlannerOptions& options() const { return options_; }  ///< as given
 
  private:
   ArmPlannerOptions options_;

@@ -75,6 +75,7 @@ struct SupervisedArm {
   Eigen::Vector3d tool_B = Eigen::Vector3d::Zero();            ///< the tool point in the last link
   Eigen::Isometry3d X_B_base = Eigen::Isometry3d::Identity();  ///< the arm base in the platform
   const ArmReactivePlanner* reactive = nullptr;  ///< Section 3.1's planner (null: off)
+  ArtificialForceLimits force_limits;            ///< F_art's bound and rate (empty: none)
 };
 
 /// What the robot measures at a planner tick.
@@ -159,9 +160,16 @@ class NavigationSupervisor {
   /// the arm's goal and mode.
   const CooperativeStep& lastStep() const { return step_; }
   /// The arm planner's smallest control-point clearance to an arm obstacle
-  /// [m] (inf: none seen) and its largest ||F_art|| [N m].
+  /// [m] (inf: none seen) and its largest ||F_art|| [N m], as fed to the arm
+  /// controller (SupervisedArm::force_limits applied).
   double armMinClearance() const { return arm_min_clearance_; }
   double artificialForceMax() const { return artificial_force_max_; }  ///< [N m]
+  /// The largest |F_art_j| fed to the arm controller, per joint [N m] (empty: none fed).
+  const Eigen::VectorXd& artificialForceJointMax() const { return artificial_force_joint_max_; }
+  /// The largest ||F_art|| the arm planner computed, before the limits [N m].
+  double plannedForceMax() const { return planned_force_max_; }
+  /// Planner ticks at which the limits changed F_art.
+  long forceLimitedTicks() const { return force_limited_ticks_; }
   long plannerCycles() const { return planner_cycles_; }  ///< planner ticks that planned
   /// Planner ticks the safety governor stopped the platform.
   long safetyStops() const { return safety_stops_; }
@@ -202,6 +210,11 @@ class NavigationSupervisor {
   SupervisedTask task_;
   double arm_min_clearance_ = std::numeric_limits<double>::infinity();
   double artificial_force_max_ = 0.0;
+  double planned_force_max_ = 0.0;
+  Eigen::VectorXd artificial_force_joint_max_;
+  Eigen::VectorXd f_art_;  // the last F_art fed to the arm controller
+  double f_art_t_ = std::numeric_limits<double>::quiet_NaN();
+  long force_limited_ticks_ = 0;
   long planner_cycles_ = 0;
   Polygon footprint_;
   long safety_stops_ = 0;
