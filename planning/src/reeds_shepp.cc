@@ -21,6 +21,15 @@ class RsSpace : public ob::ReedsSheppStateSpace {
   }
 };
 
+// A segment shorter than this [units of rho] is rounding, not a piece of the
+// path: OMPL returns the straight path between two aligned poses as a left
+// turn, a straight and a left turn of +-1e-15, and the sign of such a
+// vanishing turn is not a sense of travel (it made a band's bubble a
+// reversal inside a straight forward stretch).
+constexpr double kNegligible = 1e-9;
+
+static bool Negligible(double length) { return std::abs(length) < kNegligible; }
+
 struct ReedsShepp::Impl {
   explicit Impl(double rho)
       : space(rho), a(space.allocState()), b(space.allocState()), c(space.allocState()) {}
@@ -79,7 +88,7 @@ PathSegment ReedsShepp::firstSegment(const Pose2& a, const Pose2& b) const {
   const auto path = impl_->space.reedsShepp(impl_->a, impl_->b);
   PathSegment seg;
   for (int i = 0; i < 5; ++i) {
-    if (path.length_[i] == 0.0 || path.type_[i] == ob::ReedsSheppStateSpace::RS_NOP) continue;
+    if (Negligible(path.length_[i]) || path.type_[i] == ob::ReedsSheppStateSpace::RS_NOP) continue;
     seg.direction = path.length_[i] < 0 ? -1 : 1;
     seg.length = std::abs(path.length_[i]) * rho_;
     seg.turn = path.type_[i] == ob::ReedsSheppStateSpace::RS_LEFT    ? 1
@@ -96,7 +105,7 @@ int ReedsShepp::cusps(const Pose2& a, const Pose2& b) const {
   const auto path = impl_->space.reedsShepp(impl_->a, impl_->b);
   int n = 0, sense = 0;
   for (int i = 0; i < 5; ++i) {
-    if (path.length_[i] == 0.0 || path.type_[i] == ob::ReedsSheppStateSpace::RS_NOP) continue;
+    if (Negligible(path.length_[i]) || path.type_[i] == ob::ReedsSheppStateSpace::RS_NOP) continue;
     const int s = path.length_[i] < 0 ? -1 : 1;
     n += sense != 0 && s != sense;
     sense = s;
@@ -121,8 +130,8 @@ std::vector<PathSample> ReedsShepp::sample(const Pose2& a, const Pose2& b, doubl
     // The sense of travel: the sign of the segment that contains arc length s.
     double seg_start = 0.0;
     for (int i = 0; i < 5; ++i) {
+      if (Negligible(path.length_[i])) continue;
       const double len = std::abs(path.length_[i]) * rho_;
-      if (len == 0.0) continue;
       p.direction = path.length_[i] < 0 ? -1 : 1;
       if (p.s <= seg_start + len) break;
       seg_start += len;
