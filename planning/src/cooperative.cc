@@ -154,6 +154,8 @@ void CooperativeOptions::validate(int joints) const {
     fail("arm_lookahead", "= " + FormatNumber(arm_lookahead) + ", must be in [0, 60] [s]");
   if (!(arm_stall_time > 0) || !(arm_stall_time <= 600))
     fail("arm_stall_time", "= " + FormatNumber(arm_stall_time) + ", must be in (0, 600] [s]");
+  if (!(arm_back_out >= 0) || !(arm_back_out <= 10))
+    fail("arm_back_out", "= " + FormatNumber(arm_back_out) + ", must be in [0, 10] [m]");
   if (stability_model != "multibody" && stability_model != "lumped") {
     fail("stability_model", "= '" + stability_model + "', expected multibody or lumped");
   }
@@ -253,6 +255,13 @@ CooperativeStep CooperativePlanner::step(const LocalInput& in_raw, const BandObs
 
 namespace {
 
+// The points a joint-space line from `from` to `to` is checked at: every
+// 0.05 rad of its largest joint's motion (1.5 cm at the RV-M1's hand), at
+// least the quarters.
+int LineSteps(const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
+  return std::max(4, int(std::ceil((to - from).lpNorm<Eigen::Infinity>() / 0.05)));
+}
+
 // Where the platform's command (v, omega) takes it within `horizon`, every
 // quarter second (the start included): the poses of a unicycle arc.
 std::vector<Pose2> PosesAhead(const Pose2& p, double v, double w, double horizon) {
@@ -314,9 +323,14 @@ void CooperativePlanner::keepArmClear(const LocalInput& in, const BandObstacles&
   // closer than it is (an arm caught close to an obstacle may fold away).
   const double now = clearanceAhead(scene, q_arm, next);
   const double line_min = std::min(half, now) - 1e-9;
+  if (back_target_.size() == n) {  // backing out for the arm, or reconfiguring after it
+    backOut(in, obstacles, q_arm, out);
+    return;
+  }
   const auto target_clearance = [&](const Eigen::VectorXd& to) {
-    for (int k = 1; k < 4; ++k) {
-      if (clearanceAhead(scene, q_arm + (to - q_arm) * (k / 4.0), next) < line_min)
+    const int steps = LineSteps(q_arm, to);
+    for (int k = 1; k < steps; ++k) {
+      if (clearanceAhead(scene, q_arm + (to - q_arm) * (double(k) / steps), next) < line_min)
         return -std::numeric_limits<double>::infinity();
     }
     return clearanceAhead(scene, to, ahead);
@@ -337,32 +351,113 @@ void CooperativePlanner::keepArmClear(const LocalInput& in, const BandObstacles&
     // that a target that the way on will make unclear loses early), up to
     // twice the margin (more is no safer), less 0.05 m per radian from the
     // planner's shoulder.
-    const double s0 = out->arm_target[1];
-    const double lo = model_.arm().q_lower[1], hi = model_.arm().q_upper[1];
-    double best_score = -std::numeric_limits<double>::infinity();
-    Eigen::VectorXd best;
-    for (double s = lo; s <= hi + 1e-9; s += 0.05) {
-      Eigen::VectorXd q = out->arm_target;
-      q[1] = s;
-      if (model_.margin(q, Eigen::Vector2d::Zero()) < options_.min_margin) continue;
-      const double c = target_clearance(q);
-      if (c < options_.arm_clearance) continue;
-      const double score = std::min(clearanceAhead(scene, q, far), 2 * options_.arm_clearance) -
-                           0.05 * std::abs(s - s0);
-      if (score <= best_score) continue;
-      best = q;
-      best_score = score;
-      out->arm_clearance = c;
-    }
+    const double far_cap = 2 * options_.arm_clearance;
+    const Eigen::VectorXd best = bestShoulder(
+        out->arm_target, target_clearance,
+        [&](const Eigen::VectorXd& q, double) {
+          return std::min(clearanceAhead(scene, q, far), far_cap);
+        },
+        &out->arm_clearance);
     clear = best.size() > 0;
     out->arm_target = clear ? best : q_arm;
     out->arm_adjusted = true;
     adjusted_target_ = out->arm_target;
   }
+  if (!clear && startBackOut(in, obstacles, q_arm, ahead, line_min, out)) return;
   if (!clear || now < half) holdForArm(in, obstacles, out);
 }
 
-void CooperativePlanner::holdForArm(const LocalInput& in, const BandObstacles& obstacles,
+// Backing out: at this speed [m/s], at most `arm_back_out` from where it
+// began (the arm's joint-space line to the other side of an obstacle
+// clears within tenths of a metre: 0.1-0.2 m beside the Section 5 duct).
+constexpr double kBackOutSpeed = 0.1;
+// The arm is at its new target within this [rad].
+constexpr double kReconfigured = 0.02;
+
+Eigen::VectorXd CooperativePlanner::bestShoulder(
+    const Eigen::VectorXd& target, const std::function<double(const Eigen::VectorXd&)>& clearance,
+    const std::function<double(const Eigen::VectorXd&, double)>& score,
+    double* best_clearance) const {
+  const double s0 = target[1];
+  const double lo = model_.arm().q_lower[1], hi = model_.arm().q_upper[1];
+  double best_score = -std::numeric_limits<double>::infinity();
+  Eigen::VectorXd best;
+  for (double s = lo; s <= hi + 1e-9; s += 0.05) {
+    Eigen::VectorXd q = target;
+    q[1] = s;
+    if (model_.margin(q, Eigen::Vector2d::Zero()) < options_.min_margin) continue;
+    const double c = clearance(q);
+    if (c < options_.arm_clearance) continue;
+    // Less 0.05 m per radian from the planner's shoulder.
+    const double sc = score(q, c) - 0.05 * std::abs(s - s0);
+    if (sc <= best_score) continue;
+    best = q;
+    best_score = sc;
+    *best_clearance = c;
+  }
+  return best;
+}
+
+bool CooperativePlanner::startBackOut(const LocalInput& in, const BandObstacles& obstacles,
+                                      const Eigen::VectorXd& q_arm, const std::vector<Pose2>& ahead,
+                                      double line_min, CooperativeStep* out) {
+  // Beside an obstacle the arm may sit on its far side (the shoulder
+  // lowered to keep under it): every straight line to a shoulder angle that
+  // passes ahead crosses the obstacle where the platform stands. Away from
+  // it the line is clear: the target is the best of those shoulder angles.
+  if (!(options_.arm_back_out > 0.0) || !(out->platform.v > 0.0)) return false;
+  const Scene& scene = *obstacles.scene;
+  double c = 0.0;
+  const Eigen::VectorXd best = bestShoulder(
+      out->arm_target, [&](const Eigen::VectorXd& q) { return clearanceAhead(scene, q, ahead); },
+      [&](const Eigen::VectorXd&, double cl) { return std::min(cl, 2 * options_.arm_clearance); },
+      &c);
+  if (best.size() == 0) return false;
+  back_target_ = best;
+  back_from_ = in.pose;
+  back_line_min_ = line_min;
+  reconfigure_since_ = -1.0;
+  backOut(in, obstacles, q_arm, out);
+  return true;
+}
+
+void CooperativePlanner::backOut(const LocalInput& in, const BandObstacles& obstacles,
+                                 const Eigen::VectorXd& q_arm, CooperativeStep* out) {
+  const Scene& scene = *obstacles.scene;
+  out->arm_adjusted = true;
+  // The line to the target clear where the platform stands: reconfigure at
+  // rest, then drive on with the target as the adjusted one.
+  bool line_clear = clearanceAhead(scene, back_target_, {in.pose}) >= back_line_min_;
+  const int steps = LineSteps(q_arm, back_target_);
+  for (int k = 1; k < steps && line_clear; ++k) {
+    const Eigen::VectorXd q = q_arm + (back_target_ - q_arm) * (double(k) / steps);
+    line_clear = clearanceAhead(scene, q, {in.pose}) >= back_line_min_;
+  }
+  if (line_clear || reconfigure_since_ >= 0) {
+    if (reconfigure_since_ < 0) reconfigure_since_ = in.t;
+    out->arm_target = back_target_;
+    out->platform.v = 0.0;
+    out->platform.omega = 0.0;
+    out->limited = true;
+    if ((q_arm - back_target_).lpNorm<Eigen::Infinity>() <= kReconfigured ||
+        in.t - reconfigure_since_ > options_.arm_stall_time) {
+      adjusted_target_ = back_target_;
+      back_target_.resize(0);
+    }
+    return;
+  }
+  // Back along the heading, the arm held where it is, its links clear along
+  // the way back; else (or once arm_back_out is used up) held.
+  out->arm_target = q_arm;
+  const std::vector<Pose2> back = PosesAhead(in.pose, -kBackOutSpeed, 0.0, 1.0);
+  const bool can = (in.pose.position() - back_from_.position()).norm() < options_.arm_back_out &&
+                   clearanceAhead(scene, q_arm, back) >= back_line_min_;
+  if (holdForArm(in, obstacles, out) || !can) return;  // held (or, held too long, blocked)
+  out->platform.v = -kBackOutSpeed;
+  out->platform.omega = 0.0;
+}
+
+bool CooperativePlanner::holdForArm(const LocalInput& in, const BandObstacles& obstacles,
                                     CooperativeStep* out) {
   out->platform.v = 0.0;
   out->platform.omega = 0.0;
@@ -372,15 +467,17 @@ void CooperativePlanner::holdForArm(const LocalInput& in, const BandObstacles& o
   // that creeps a tick at a time is held all the same).
   if (held_since_ < 0 || in.t - last_held_ > 1.0) held_since_ = in.t;
   last_held_ = in.t;
-  if (in.t - held_since_ <= options_.arm_stall_time) return;
+  if (in.t - held_since_ <= options_.arm_stall_time) return false;
   // No pose of the arm passes where the platform goes: the leg is blocked
   // (the navigator goes back, or plans from here, round it).
   held_since_ = -1.0;
+  back_target_.resize(0);
   navigator_->block(in, obstacles,
                     "the arm found no pose keeping cooperative.arm_clearance = " +
                         FormatNumber(options_.arm_clearance) +
                         " m from world.arm_obstacles on the way ahead for " +
                         FormatNumber(options_.arm_stall_time) + " s");
+  return true;
 }
 
 Pose2 PlatformGoalForTask(const StabilityModel& model, const Eigen::Vector3d& task_W,

@@ -251,6 +251,7 @@ void VisitScenarioControl(Visitor& v, S& s) {
     v.field("arm_link_radius", s.cooperative.arm_link_radius);
     v.field("arm_lookahead", s.cooperative.arm_lookahead);
     v.field("arm_stall_time", s.cooperative.arm_stall_time);
+    v.field("arm_back_out", s.cooperative.arm_back_out);
   });
   v.section("closed_loop", [&] {
     auto& c = s.closed_loop;

@@ -365,6 +365,7 @@ struct ArmRun {
   bool arrived = false;
   double min_clearance = 1e9;  // the arm's links to the beam, every step [m]
   double max_speed_under = 0.0;
+  double min_speed = 0.0;  // the most negative v (backing) [m/s]
   std::string where;
   std::string events;  // the navigator's events, "kind: detail" per line
 };
@@ -374,7 +375,8 @@ struct ArmRun {
 // planner sees `planner_scene`, the clearance is measured in `beam.scene`.
 ArmRun DriveUnderTheBeam(const BeamScene& beam, const Scene& planner_scene, const Pose2& start,
                          const Pose2& goal, double max_speed,
-                         const CooperativeOptions& co = CooperativeOptions{}) {
+                         const CooperativeOptions& co = CooperativeOptions{},
+                         const Eigen::VectorXd& q0 = Eigen::VectorXd()) {
   const Polygon fp = testing::TablePlatformFootprint();
   RoadmapOptions ro;
   ro.nodes = 300;
@@ -390,7 +392,7 @@ ArmRun DriveUnderTheBeam(const BeamScene& beam, const Scene& planner_scene, cons
   if (!nav.start(start, goal, 0.0, obstacles).solved()) return run;
   Pose2 pose = start;
   double v = 0, w = 0;
-  Eigen::VectorXd q = coop.options().travel_pose;
+  Eigen::VectorXd q = q0.size() ? q0 : coop.options().travel_pose;
   const double dt = 0.05;
   for (int k = 0; k < 8000 && nav.state() != Navigator::State::kArrived; ++k) {
     LocalInput in;
@@ -412,6 +414,7 @@ ArmRun DriveUnderTheBeam(const BeamScene& beam, const Scene& planner_scene, cons
                   std::to_string(pose.theta) + ")";
     }
     if (pose.x > 6.0 && pose.x < 8.0) run.max_speed_under = std::max(run.max_speed_under, v);
+    run.min_speed = std::min(run.min_speed, v);
   }
   run.arrived = nav.state() == Navigator::State::kArrived;
   for (const NavigationEvent& e : nav.events()) run.events += e.kind + ": " + e.detail + "\n";
@@ -457,6 +460,41 @@ TEST(CooperativePlanner, KeepsTheArmsLinksOutOfAnOverheadBeamOnEveryHeadingAndSp
 // leg counts as blocked, the navigator goes back and looks for another way
 // (there is none: the beam spans the room) instead of waiting for good; the
 // arm never inside the beam.
+// The arm on the far side of the beam: the shoulder at its lower limit (the
+// arm leaning forward, under the beam's edge) does not pass under it, the
+// folded arm does, and from where the platform stands every straight
+// joint-space line from the one to the other crosses the beam. The platform
+// backs out along its heading until the line is clear, the arm reconfigures
+// at rest, and the platform drives under the beam; with arm_back_out 0 it
+// holds and the leg is blocked, again and again (the trap of the robustness
+// sweep's roadmap 21, docs/navigation.md).
+TEST(CooperativePlanner, AnArmOnTheFarSideOfABeamBacksOutAndReconfigures) {
+  const BeamScene beam;
+  Eigen::VectorXd low = Travel();
+  low[1] = Model().arm().q_lower[1];
+  // Facing the beam from the west and from the east, 0.6 m and 0.4 m from
+  // its edge (x 6.4 and 7.6).
+  for (const Pose2& start : {Pose2{5.8, 2.0, 0.0}, Pose2{8.2, 2.0, M_PI}, Pose2{6.0, 2.0, 0.0}}) {
+    const Pose2 goal{start.theta == 0.0 ? 8.8 : 4.0, 3.0, start.theta};
+    const std::string what = "from x = " + std::to_string(start.x);
+    const double c0 = ArmClearance(beam.scene, beam.arm, low, start);
+    ASSERT_GT(c0, 0.0) << what;
+    const ArmRun run = DriveUnderTheBeam(beam, beam.scene, start, goal, 0.3, {}, low);
+    EXPECT_TRUE(run.arrived) << what << "\n" << run.events;
+    EXPECT_LT(run.min_speed, -0.05) << what;  // it backed out
+    // Never into the beam (the line keeps half the margin, or, for an arm
+    // caught closer, what it had on the way ahead: 9.5 mm from x = 6.0,
+    // measured, where it started 13 mm from the beam).
+    EXPECT_GT(run.min_clearance, 0.0) << what << " at " << run.where;
+    CooperativeOptions holds;
+    holds.arm_back_out = 0.0;
+    const ArmRun held = DriveUnderTheBeam(beam, beam.scene, start, goal, 0.3, holds, low);
+    EXPECT_FALSE(held.arrived) << what;
+    EXPECT_NE(held.events.find("the arm found no pose keeping"), std::string::npos) << what;
+    EXPECT_GT(held.min_clearance, 0.0) << what;
+  }
+}
+
 TEST(CooperativePlanner, ABeamNoArmPosePassesBlocksTheLegAfterTheStallTime) {
   const BeamScene probe;
   const BeamScene beam(probe.travel_top - probe.folded_top + 0.02);

@@ -119,6 +119,11 @@ struct CooperativeOptions {
   /// The platform held this long for the arm: the leg is blocked (the
   /// navigator returns and plans round it) [s], > 0.
   double arm_stall_time = 5.0;
+  /// No shoulder angle's line to a pose that passes is clear where the
+  /// platform stands (the arm on the far side of the obstacle): the
+  /// platform backs out along its heading, at most this far, until it is,
+  /// and the arm reconfigures at rest [m], >= 0 (0: it holds).
+  double arm_back_out = 1.0;
   void validate(int joints) const;
 };
 
@@ -162,7 +167,27 @@ class CooperativePlanner {
  private:
   void keepArmClear(const LocalInput& in, const BandObstacles& obstacles,
                     const Eigen::VectorXd& q_arm, double dt, CooperativeStep* out);
-  void holdForArm(const LocalInput& in, const BandObstacles& obstacles, CooperativeStep* out);
+  // Holds the platform for the arm; true when the hold has lasted
+  // arm_stall_time and the leg was blocked.
+  bool holdForArm(const LocalInput& in, const BandObstacles& obstacles, CooperativeStep* out);
+  // The shoulder angle (every 0.05 rad of its range, the other joints as in
+  // `target`) that keeps the ZMP margin and clearance(q) >= arm_clearance
+  // with the best score(q, clearance) less 0.05 per radian from target's
+  // (its clearance in *best_clearance); empty if none.
+  Eigen::VectorXd bestShoulder(const Eigen::VectorXd& target,
+                               const std::function<double(const Eigen::VectorXd&)>& clearance,
+                               const std::function<double(const Eigen::VectorXd&, double)>& score,
+                               double* best_clearance) const;
+  // No shoulder angle's line is clear here, but one would keep the
+  // clearance ahead: it becomes the back-out's target (true).
+  bool startBackOut(const LocalInput& in, const BandObstacles& obstacles,
+                    const Eigen::VectorXd& q_arm, const std::vector<Pose2>& ahead, double line_min,
+                    CooperativeStep* out);
+  // One tick of the back-out: the platform backs along its heading until the
+  // arm's line to the target is clear where it stands, then holds while the
+  // arm gets there.
+  void backOut(const LocalInput& in, const BandObstacles& obstacles, const Eigen::VectorXd& q_arm,
+               CooperativeStep* out);
   double clearanceAhead(const Scene& scene, const Eigen::VectorXd& q,
                         const std::vector<Pose2>& poses) const;
   StabilityModel model_;
@@ -171,6 +196,10 @@ class CooperativePlanner {
   Eigen::VectorXd adjusted_target_;  // the arm's last target moved for clearance (empty: none)
   double held_since_ = -1.0;         // the platform held for the arm since then (< 0: not)
   double last_held_ = -1e9;          // the last tick the platform was held for the arm
+  Eigen::VectorXd back_target_;      // the back-out's arm target (empty: not backing out)
+  Pose2 back_from_;                  // where the back-out began
+  double back_line_min_ = 0.0;       // the clearance the arm's line keeps meanwhile [m]
+  double reconfigure_since_ = -1.0;  // the arm reconfiguring at rest since then (< 0: not)
   double reference_;
   MarginFunction margin_;
 };
