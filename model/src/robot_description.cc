@@ -109,6 +109,37 @@ std::vector<std::pair<std::string, int>> JointOrder(const std::string& text) {
   return order;
 }
 
+// Every <inertial> has a <mass value> that is a number, all of it: urdfdom
+// reads "${m}" (an unexpanded xacro property), "4.97kg", "nan", "inf", ""
+// or a missing <mass> as a massless link, silently.
+void CheckInertialMasses(const std::string& text, const std::string& where) {
+  TiXmlDocument doc;
+  doc.Parse(text.c_str());
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  if (robot == nullptr) return;
+  for (const TiXmlElement* l = robot->FirstChildElement("link"); l != nullptr;
+       l = l->NextSiblingElement("link")) {
+    const TiXmlElement* in = l->FirstChildElement("inertial");
+    if (in == nullptr) continue;
+    const char* name = l->Attribute("name");
+    const std::string link = "link '" + std::string(name ? name : "?") + "'";
+    const TiXmlElement* m = in->FirstChildElement("mass");
+    const char* v = m ? m->Attribute("value") : nullptr;
+    const std::string at = where + ", line " + std::to_string((m ? m : in)->Row()) + ": " + link;
+    if (v == nullptr) {
+      throw InputError(at + ": <inertial> without <mass value=\"...\"> (expected the mass in kg)");
+    }
+    char* end = nullptr;
+    const double x = std::strtod(v, &end);
+    while (end != nullptr && (*end == ' ' || *end == '\t' || *end == '\n' || *end == '\r')) ++end;
+    if (end == v || end == nullptr || *end != '\0' || !std::isfinite(x)) {
+      throw InputError(at + ": <mass value=\"" + std::string(v).substr(0, 40) +
+                       "\"> is not a finite number (expected the mass in kg; an unexpanded "
+                       "xacro property or a unit is not read)");
+    }
+  }
+}
+
 // The joints' parent -> child graph must have no cycle before urdfdom sees
 // it: urdfdom links parents to children with shared pointers, so a cycle (a
 // joint from a link to itself, a link with two parents, A -> B -> A) leaks
@@ -563,6 +594,7 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
   const std::string text = ReadInputFile(urdf_path, "robot file");
   CheckXmlNesting(text, urdf_where);
   CheckJointCycles(text, urdf_where);
+  CheckInertialMasses(text, urdf_where);
   CollectingHandler handler;
   console_bridge::useOutputHandler(&handler);
   urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);

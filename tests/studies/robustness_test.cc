@@ -184,6 +184,35 @@ TEST(NoCrash, AHugeMassIsOutOfRange) {
   EXPECT_FALSE(fs::exists(dir.file("o")));
 }
 
+TEST(SilentInput, AMassThatIsNotANumberNamesItsLink) {
+  // urdfdom read each of these as a massless link and the run went on.
+  testing::TempDir dir;
+  const std::string text = testing::ReadText(testing::RobotUrdf());
+  // The forearm's mass (the platform's is checked as its inertia anyway).
+  const size_t mass = text.find("<mass value=\"", text.find("<link name=\"forearm\""));
+  ASSERT_NE(mass, std::string::npos);
+  const size_t value = mass + 13, end = text.find('"', value);
+  const size_t tag_end = text.find("/>", mass) + 2;
+  std::vector<std::string> payloads;
+  for (const char* v : {"${m}", "nan", "inf", "4.97kg", ""}) {
+    std::string edited = text;
+    edited.replace(value, end - value, v);
+    payloads.push_back(edited);
+  }
+  std::string no_mass = text;
+  no_mass.erase(mass, tag_end - mass);
+  payloads.push_back(no_mass);
+  for (size_t k = 0; k < payloads.size(); ++k) {
+    const std::string urdf = dir.file("m" + std::to_string(k) + ".urdf");
+    testing::WriteText(urdf, payloads[k]);
+    const std::string out = dir.file("o" + std::to_string(k));
+    std::vector<std::string> args = ShortDemo(out);
+    args.insert(args.end(), {"--robot", urdf});
+    ExpectOneLineError(RunMobmanArgv(args), "link 'forearm'");
+    EXPECT_FALSE(fs::exists(out)) << k;
+  }
+}
+
 TEST(NoCrash, WorldBoundsBeyondTheLimitAreRefused) {
   testing::TempDir dir;
   const std::string scenario = dir.file("huge.yaml");
