@@ -95,6 +95,30 @@ py::dict StatisticsDict(const IntegratorStatistics& s) {
   return d;
 }
 
+void CheckStateOf(const SimTK::System& system, const SimTK::State& s, const std::string& what) {
+  const SimTK::State& d = system.getDefaultState();
+  // The numbers of q, u and z are allocated at Stage::Model, which every
+  // state a plant or an integrator hands out has reached.
+  bool same =
+      s.getSystemStage() >= SimTK::Stage::Model && s.getNumSubsystems() == d.getNumSubsystems();
+  for (int k = 0; same && k < d.getNumSubsystems(); ++k) {
+    const SimTK::SubsystemIndex i(k);
+    same = s.getSubsystemName(i) == d.getSubsystemName(i) && s.getNQ(i) == d.getNQ(i) &&
+           s.getNU(i) == d.getNU(i) && s.getNZ(i) == d.getNZ(i);
+  }
+  if (!same) {
+    throw InputError(what + ": the state was made by another plant (" + std::to_string(s.getNQ()) +
+                     " q, " + std::to_string(s.getNU()) + " u, " + std::to_string(s.getNZ()) +
+                     " z; this plant's states have " + std::to_string(d.getNQ()) + ", " +
+                     std::to_string(d.getNU()) + ", " + std::to_string(d.getNZ()) +
+                     "): use this plant's default_state() or an integrator's state of it");
+  }
+}
+
+void CheckState(const PyPlant& plant, const SimTK::State& state, const std::string& what) {
+  CheckStateOf(plant.plant->system(), state, what);
+}
+
 py::dict PoseDict(const Pose2& p) {
   py::dict d;
   d["x"] = p.x;
@@ -108,7 +132,11 @@ Pose2 ToPose(const std::vector<double>& v, const char* what) {
     throw InputError(std::string(what) + ": expected 3 values (x, y, theta), got " +
                      std::to_string(v.size()));
   }
-  return {v[0], v[1], v[2]};
+  const Pose2 p{v[0], v[1], v[2]};
+  if (const std::string problem = PoseProblem(p); !problem.empty()) {
+    throw InputError(std::string(what) + ": " + problem);
+  }
+  return p;
 }
 
 // events.csv's rows as dicts: t, kind, node, detail.

@@ -53,6 +53,21 @@ struct PyPlant {
           bool friction, bool joint_stops);
 };
 
+/// Throws InputError naming `what` unless the state was made by `system`
+/// (its subsystems and their numbers of q, u and z are the system's: a fixed-base plant's state
+/// given to a mobile plant is refused, where Simbody would abort).
+void CheckStateOf(const SimTK::System& system, const SimTK::State& state, const std::string& what);
+/// CheckStateOf the plant's system.
+void CheckState(const PyPlant& plant, const SimTK::State& state, const std::string& what);
+
+/// An integrator of one plant, which knows whether it was initialised (a step
+/// before initialize() is refused, where it would dereference nothing).
+struct PyIntegrator {
+  const SimTK::System* system = nullptr;
+  std::unique_ptr<Integrator> integrator;
+  bool initialized = false;
+};
+
 /// An integrator's counters as a dict.
 py::dict StatisticsDict(const IntegratorStatistics& s);
 /// A pose as {x, y, theta}.

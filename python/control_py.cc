@@ -195,6 +195,7 @@ void DefineClosedLoop(py::module_& m) {
           throw InputError("run_closed_loop: the controller has " + std::to_string(arm.n()) +
                            " joints, the plant " + std::to_string(plant.plant->numArmJoints()));
         }
+        CheckState(plant, state, "run_closed_loop");
         return RunClosedLoopPy(*plant.plant, arm, platform, state, duration, seed, rtol,
                                record_interval);
       },

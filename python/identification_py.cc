@@ -46,7 +46,11 @@ void DefineIdentification(py::module_& m) {
       "identify",
       [](const std::string& log, const std::string& out, std::optional<std::string> validate,
          std::optional<std::string> robot, std::optional<std::string> actuation,
-         const std::string& method, const std::string& friction, bool consistent) {
+         const std::string& method, const std::string& friction, bool consistent, bool force) {
+        if (const std::string problem = ExistingOutputProblem(out, force, "force=True");
+            !problem.empty()) {
+          throw OutputError("identify: " + problem);
+        }
         IdentifyOptions o;
         o.method = method;
         o.friction = friction;
@@ -73,9 +77,11 @@ void DefineIdentification(py::module_& m) {
       },
       py::arg("log"), py::arg("out"), py::arg("validate") = py::none(),
       py::arg("robot") = py::none(), py::arg("actuation") = py::none(), py::arg("method") = "ceres",
-      py::arg("friction") = "coulomb", py::arg("consistent") = false,
+      py::arg("friction") = "coulomb", py::arg("consistent") = false, py::arg("force") = false,
       "Identifies the arm from a motion log (docs/log-format.md) and writes the identified model "
-      "file `out`, as `mobman identify` does; returns the estimate.");
+      "file `out`, as `mobman identify` does; returns the estimate. An existing `out` is "
+      "refused (OutputError) unless force=True, and one that is not a regular file (a device, "
+      "a directory) always.");
 }
 
 }  // namespace mobman::python

@@ -60,6 +60,7 @@ void DefinePlant(py::module_& m) {
       .def(
           "set_configuration",
           [](const PyPlant& p, SimTK::State& s, const Eigen::VectorXd& q) {
+            CheckState(p, s, "Plant.set_configuration");
             CheckValueCount("q", q.size(), p.plant->coordinateNames());
             p.plant->setConfiguration(s, q);
           },
@@ -67,6 +68,7 @@ void DefinePlant(py::module_& m) {
       .def(
           "set_speeds",
           [](const PyPlant& p, SimTK::State& s, const Eigen::VectorXd& nu) {
+            CheckState(p, s, "Plant.set_speeds");
             CheckValueCount("qdot", nu.size(), p.plant->speedNames());
             p.plant->setSpeeds(s, nu);
           },
@@ -74,6 +76,7 @@ void DefinePlant(py::module_& m) {
       .def(
           "set_currents",
           [](const PyPlant& p, SimTK::State& s, const Eigen::VectorXd& i) {
+            CheckState(p, s, "Plant.set_currents");
             CheckValueCount("currents", i.size(), p.plant->motorNames());
             p.plant->setCurrents(s, i);
           },
@@ -81,27 +84,55 @@ void DefinePlant(py::module_& m) {
       .def(
           "set_voltages",
           [](const PyPlant& p, SimTK::State& s, const Eigen::VectorXd& u) {
+            CheckState(p, s, "Plant.set_voltages");
             CheckValueCount("voltages", u.size(), p.plant->motorNames());
             p.plant->setHeldVoltages(s, u);
           },
           py::arg("state"), py::arg("voltages"), "The held motor voltages [V] (zero-order hold).")
       .def("configuration",
-           [](const PyPlant& p, const SimTK::State& s) { return p.plant->configuration(s); })
-      .def("speeds", [](const PyPlant& p, const SimTK::State& s) { return p.plant->speeds(s); })
-      .def("currents", [](const PyPlant& p, const SimTK::State& s) { return p.plant->currents(s); })
+           [](const PyPlant& p, const SimTK::State& s) {
+             CheckState(p, s, "Plant.configuration");
+             return p.plant->configuration(s);
+           })
+      .def("speeds",
+           [](const PyPlant& p, const SimTK::State& s) {
+             CheckState(p, s, "Plant.speeds");
+             return p.plant->speeds(s);
+           })
+      .def("currents",
+           [](const PyPlant& p, const SimTK::State& s) {
+             CheckState(p, s, "Plant.currents");
+             return p.plant->currents(s);
+           })
       .def("applied_voltages",
-           [](const PyPlant& p, const SimTK::State& s) { return p.plant->appliedVoltages(s); })
+           [](const PyPlant& p, const SimTK::State& s) {
+             CheckState(p, s, "Plant.applied_voltages");
+             return p.plant->appliedVoltages(s);
+           })
       .def("mass_matrix",
-           [](const PyPlant& p, const SimTK::State& s) { return p.plant->massMatrix(s); })
+           [](const PyPlant& p, const SimTK::State& s) {
+             CheckState(p, s, "Plant.mass_matrix");
+             return p.plant->massMatrix(s);
+           })
       .def("bias_forces",
-           [](const PyPlant& p, const SimTK::State& s) { return p.plant->biasForces(s); })
+           [](const PyPlant& p, const SimTK::State& s) {
+             CheckState(p, s, "Plant.bias_forces");
+             return p.plant->biasForces(s);
+           })
       .def("gravity_forces",
-           [](const PyPlant& p, const SimTK::State& s) { return p.plant->gravityForces(s); })
+           [](const PyPlant& p, const SimTK::State& s) {
+             CheckState(p, s, "Plant.gravity_forces");
+             return p.plant->gravityForces(s);
+           })
       .def("forward_dynamics",
-           [](const PyPlant& p, const SimTK::State& s) { return p.plant->forwardDynamics(s); })
+           [](const PyPlant& p, const SimTK::State& s) {
+             CheckState(p, s, "Plant.forward_dynamics");
+             return p.plant->forwardDynamics(s);
+           })
       .def(
           "zmp",
           [](const PyPlant& p, const SimTK::State& s, std::optional<Eigen::VectorXd> nudot) {
+            CheckState(p, s, "Plant.zmp");
             if (!nudot) return ZmpDict(p.plant->zmp(s));
             CheckValueCount("nudot", nudot->size(), p.plant->speedNames());
             return ZmpDict(p.plant->zmp(s, *nudot));
@@ -110,6 +141,7 @@ void DefinePlant(py::module_& m) {
           "The ZMP with the state's accelerations, or with the given nudot (zero: quasi-static).")
       .def("energy",
            [](const PyPlant& p, const SimTK::State& s) {
+             CheckState(p, s, "Plant.energy");
              const EnergyReport e = p.plant->energy(s);
              py::dict d;
              d["kinetic"] = e.kinetic;
@@ -118,8 +150,10 @@ void DefinePlant(py::module_& m) {
              d["total"] = e.total();
              return d;
            })
-      .def("constraint_error",
-           [](const PyPlant& p, const SimTK::State& s) { return p.plant->constraintError(s); });
+      .def("constraint_error", [](const PyPlant& p, const SimTK::State& s) {
+        CheckState(p, s, "Plant.constraint_error");
+        return p.plant->constraintError(s);
+      });
 }
 
 // model_inspect: `mobman model inspect --json`.

@@ -41,8 +41,12 @@ void CeresOptions::Validate() const {
 }
 
 void ConsistentOptions::Validate() const {
-  if (!(prior_weight > 0.0) || !std::isfinite(prior_weight))
-    throw InputError("prior weight " + FormatNumber(prior_weight) + ": expected a positive number");
+  // A million equations' worth of prior already fixes every parameter to its
+  // prior; far above, the squared weights overflow (1e308 made Ceres fail and
+  // print its log).
+  if (!(prior_weight > 0.0 && prior_weight <= kMaxPriorWeight))
+    throw InputError("prior weight " + FormatNumber(prior_weight) +
+                     ": expected a number > 0 and <= " + FormatNumber(kMaxPriorWeight));
   if (max_iterations < 1)
     throw InputError("max_iterations " + std::to_string(max_iterations) + ": expected >= 1");
 }

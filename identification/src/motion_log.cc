@@ -1,7 +1,9 @@
 #include "mobman/identification/motion_log.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -204,7 +206,12 @@ class LimitedLines {
     line->clear();
     std::streambuf* sb = in_.rdbuf();
     for (;;) {
-      const int c = sb->sbumpc();
+      int c = 0;
+      try {
+        c = sb->sbumpc();
+      } catch (const std::ios_base::failure& e) {  // a read error (EIO: /proc/self/mem)
+        throw InputError(where_ + ": cannot be read (" + std::strerror(errno) + ")");
+      }
       if (c == std::char_traits<char>::eof()) return !line->empty();
       if (++bytes_ > limits::kMaxLogBytes) {
         throw InputError(where_ + ": larger than the limit of " +
@@ -234,13 +241,8 @@ MotionLog ReadMotionLog(const std::string& path, const std::vector<std::string>&
                         const LogOptions& options, int min_rows) {
   options.Validate();
   const std::string where = "log '" + path + "'";
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw InputError(where + ": is a directory, expected a CSV file");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(where + ": cannot be opened");
-  return ReadMotionLog(in, path, joints, options, min_rows);
+  InputFile file(path, "log");
+  return ReadMotionLog(file.stream(), path, joints, options, min_rows);
 }
 
 MotionLog ReadMotionLog(std::istream& in, const std::string& path,
@@ -317,7 +319,7 @@ MotionLog ReadMotionLog(std::istream& in, const std::string& path,
     throw InputError(where + ", line 1: has both tau_<joint> and i_<joint>; give one effort");
   }
   log.effort = all_tau ? EffortKind::kTorque : EffortKind::kCurrent;
-  if (all_tau) partial("i_", false);
+  partial(all_tau ? "i_" : "tau_", false);  // the other effort, for some joints only
   bool all_u = any_u;
   for (const std::string& j : joints) all_u &= has("u_" + j);
   if (any_u && !all_u) partial("u_", false);

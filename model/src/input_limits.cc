@@ -1,9 +1,13 @@
 #include "mobman/model/input_limits.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
-#include <filesystem>
-#include <fstream>
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <set>
 
 #include "mobman/model/errors.h"
@@ -60,6 +64,11 @@ void CheckUniqueKeys(const YAML::Node& n, const std::string& where, int depth, l
 }  // namespace
 
 YAML::Node LoadYaml(const std::string& text, const std::string& where) {
+  if (const std::size_t bad = InvalidUtf8At(text); bad != std::string::npos) {
+    const long line = 1 + std::count(text.begin(), text.begin() + long(bad), '\n');
+    throw InputError(where + ", line " + std::to_string(line) +
+                     ": not valid UTF-8 (YAML files are UTF-8 text)");
+  }
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -72,20 +81,44 @@ YAML::Node LoadYaml(const std::string& text, const std::string& where) {
   return root;
 }
 
-std::string ReadInputFile(const std::string& path, const std::string& what, std::size_t max_bytes) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw InputError(what + " '" + path + "': is a directory, expected a file");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+InputFile::InputFile(const std::string& path, const std::string& what) {
+  if (InvalidUtf8At(path) != std::string::npos) {
     throw InputError(what + " '" + path +
-                     "': cannot be opened (does it exist and is it readable?)");
+                     "': the path is not valid UTF-8 (the results record their inputs' paths in "
+                     "JSON, which is UTF-8); rename the file");
   }
+  // Non-blocking: a FIFO without a writer would block open() for ever.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    throw InputError(what + " '" + path + "': cannot be opened (" + std::strerror(errno) +
+                     "; does it exist and is it readable?)");
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw InputError(what + " '" + path + "': " +
+                     (S_ISDIR(st.st_mode) ? "is a directory, expected a file"
+                                          : "is not a regular file (a FIFO, a device or a "
+                                            "socket is not read), expected a file"));
+  }
+  ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+  buf_ = std::make_unique<__gnu_cxx::stdio_filebuf<char>>(fd, std::ios::in | std::ios::binary);
+  in_.rdbuf(buf_.get());
+}
+
+InputFile::~InputFile() = default;
+
+std::string ReadInputFile(const std::string& path, const std::string& what, std::size_t max_bytes) {
+  InputFile file(path, what);
+  std::istream& in = file.stream();
   std::string text;
   char buffer[1 << 16];
   while (in) {
-    in.read(buffer, sizeof buffer);
+    try {
+      in.read(buffer, sizeof buffer);
+    } catch (const std::ios_base::failure&) {  // a read error (EIO: /proc/self/mem)
+      throw InputError(what + " '" + path + "': cannot be read (" + std::strerror(errno) + ")");
+    }
     text.append(buffer, static_cast<std::size_t>(in.gcount()));
     if (text.size() > max_bytes) {
       throw InputError(what + " '" + path + "': larger than the limit of " +

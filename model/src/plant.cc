@@ -7,6 +7,8 @@
 #include <map>
 #include <sstream>
 
+#include "mobman/model/format.h"
+#include "mobman/model/input_limits.h"
 #include "mobman/model/support_polygon.h"
 #include "plant_internal.h"
 
@@ -85,6 +87,11 @@ void PlantOptions::Validate() const {
   }
   if (!std::isfinite(payload_mass)) {
     throw InputError("Invalid option: plant.payload_mass is not finite");
+  }
+  if (payload_mass > limits::kMaxMass) {
+    throw InputError("Invalid option: plant.payload_mass = " + FormatNumber(payload_mass) +
+                     " kg, must be <= " + FormatNumber(limits::kMaxMass) +
+                     " kg (docs/reliability.md#input-limits)");
   }
 }
 

@@ -58,9 +58,9 @@ Eigen::Isometry3d ToIsometry(const urdf::Pose& p) {
 // manipulator study models but small enough that Simbody and the
 // integrators compute with them (1e300 kg makes Simbody's mass matrix
 // overflow): docs/reliability.md#input-limits.
-constexpr double kMaxLinkMass = 1e5;         // kg
-constexpr double kMaxPrincipalMoment = 1e6;  // kg m^2
-constexpr double kMaxLength = 1e3;           // m: joint offsets, wheel radius, track
+constexpr double kMaxLinkMass = limits::kMaxMass;  // kg
+constexpr double kMaxPrincipalMoment = 1e6;        // kg m^2
+constexpr double kMaxLength = 1e3;                 // m: joint offsets, wheel radius, track
 
 void CheckInertia(const std::string& where, const LinkInertia& in) {
   if (!std::isfinite(in.mass) || in.mass <= 0.0 || in.mass > kMaxLinkMass) {

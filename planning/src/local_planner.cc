@@ -6,6 +6,7 @@
 #include "mobman/model/data_directory.h"
 #include "mobman/model/errors.h"
 #include "mobman/model/format.h"
+#include "mobman/model/input_limits.h"
 
 namespace mobman {
 
@@ -43,7 +44,12 @@ void PlatformLimits::validate() const {
   Positive("platform.max_yaw_rate", max_yaw_rate);
   Positive("platform.max_accel", max_accel);
   Positive("platform.max_yaw_accel", max_yaw_accel);
-  Positive("platform.turning_radius", turning_radius);
+  if (!(turning_radius >= limits::kMinTurningRadius &&
+        turning_radius <= limits::kMaxTurningRadius)) {
+    Fail("platform.turning_radius", turning_radius,
+         "in [" + FormatNumber(limits::kMinTurningRadius) + ", " +
+             FormatNumber(limits::kMaxTurningRadius) + "] [m] (docs/reliability.md#input-limits)");
+  }
   Positive("platform.arrive_tolerance", arrive_tolerance);
 }
 

@@ -7,6 +7,7 @@
 
 #include "mobman/model/errors.h"
 #include "mobman/model/format.h"
+#include "mobman/model/input_limits.h"
 
 namespace mobman {
 
@@ -52,9 +53,12 @@ struct ReedsShepp::Impl {
 };
 
 ReedsShepp::ReedsShepp(double turning_radius) : rho_(turning_radius) {
-  if (!(turning_radius > 0) || !std::isfinite(turning_radius)) {
+  if (!(turning_radius >= limits::kMinTurningRadius &&
+        turning_radius <= limits::kMaxTurningRadius)) {
     throw InputError("Invalid option: turning_radius = " + FormatNumber(turning_radius) +
-                     ", must be > 0 [m]");
+                     ", must be " + "in [" + FormatNumber(limits::kMinTurningRadius) + ", " +
+                     FormatNumber(limits::kMaxTurningRadius) +
+                     "] [m] (docs/reliability.md#input-limits)");
   }
   impl_ = std::make_unique<Impl>(rho_);
 }

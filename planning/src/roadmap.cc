@@ -20,6 +20,7 @@
 #include <set>
 #include <sstream>
 
+#include "mobman/model/atomic_file.h"
 #include "mobman/model/errors.h"
 #include "mobman/model/format.h"
 #include "mobman/model/input_limits.h"
@@ -124,6 +125,15 @@ int Find(std::vector<int>& parent, int i) {
 
 }  // namespace
 
+std::string PoseProblem(const Pose2& p) {
+  if (!std::isfinite(p.x) || !std::isfinite(p.y)) return "its position is not finite";
+  if (!(std::abs(p.theta) <= limits::kMaxHeading)) {
+    return "its heading " + FormatNumber(p.theta) + " rad is not within +-" +
+           FormatNumber(limits::kMaxHeading) + " rad (docs/reliability.md#input-limits)";
+  }
+  return "";
+}
+
 void RoadmapOptions::validate() const {
   auto fail = [](const std::string& field, double v, const std::string& bound) {
     throw InputError("Invalid option: roadmap." + field + " = " + FormatNumber(v) + ", must be " +
@@ -132,8 +142,11 @@ void RoadmapOptions::validate() const {
   if (nodes < 2) fail("nodes", nodes, ">= 2");
   if (nodes > 1000000) fail("nodes", nodes, "<= 1000000");
   if (neighbours < 1) fail("neighbours", neighbours, ">= 1");
-  if (!(turning_radius > 0) || !std::isfinite(turning_radius)) {
-    fail("turning_radius", turning_radius, "> 0 [m]");
+  if (!(turning_radius >= limits::kMinTurningRadius &&
+        turning_radius <= limits::kMaxTurningRadius)) {
+    fail("turning_radius", turning_radius,
+         "in [" + FormatNumber(limits::kMinTurningRadius) + ", " +
+             FormatNumber(limits::kMaxTurningRadius) + "] [m] (docs/reliability.md#input-limits)");
   }
   if (!(resolution > 0) || !std::isfinite(resolution)) fail("resolution", resolution, "> 0 [m]");
   if (!(clearance >= 0) || !std::isfinite(clearance)) fail("clearance", clearance, ">= 0 [m]");
@@ -223,6 +236,9 @@ Roadmap Roadmap::Learn(const Scene& scene, const Polygon& footprint_B,
     if (label.empty() || !seen.insert(label).second) {
       throw InputError("roadmap: labelled node '" + label + "' is " +
                        (label.empty() ? "unnamed" : "given twice"));
+    }
+    if (const std::string problem = PoseProblem(pose); !problem.empty()) {
+      throw InputError("roadmap: labelled node '" + label + "': " + problem);
     }
     if (!std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.theta) ||
         !map.poseFree(scene, pose, options.clearance)) {
@@ -350,20 +366,23 @@ void Roadmap::restoreAll() {
 RoadmapQuery Roadmap::query(const Scene& scene, const Pose2& start, const Pose2& goal) {
   RoadmapQuery q;
   auto invalid = [&](const Pose2& p) {
-    return !std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.theta) ||
-           scene.staticCollision(Transform(footprint_B_, p));
+    return !PoseProblem(p).empty() || scene.staticCollision(Transform(footprint_B_, p));
   };
   auto where = [](const Pose2& p) {
     return "(" + FormatNumber(p.x) + ", " + FormatNumber(p.y) + ", " + FormatNumber(p.theta) + ")";
   };
   if (invalid(start)) {
     q.status = RoadmapQuery::Status::kStartInvalid;
-    q.message = "start " + where(start) + " is outside the world or in collision";
+    const std::string problem = PoseProblem(start);
+    q.message = "start " + where(start) +
+                (problem.empty() ? " is outside the world or in collision" : ": " + problem);
     return q;
   }
   if (invalid(goal)) {
     q.status = RoadmapQuery::Status::kGoalInvalid;
-    q.message = "goal " + where(goal) + " is outside the world or in collision";
+    const std::string problem = PoseProblem(goal);
+    q.message = "goal " + where(goal) +
+                (problem.empty() ? " is outside the world or in collision" : ": " + problem);
     return q;
   }
   const int n = int(nodes_.size());
@@ -420,7 +439,7 @@ RoadmapQuery Roadmap::query(const Scene& scene, const Pose2& start, const Pose2&
         "no collision-free Reeds-Shepp path joins the goal " + where(goal) + " to the roadmap";
     return q;
   }
-  const bool recheck = Fingerprint(scene) != fingerprint_;
+  const bool recheck = loaded_ || Fingerprint(scene) != fingerprint_;
   for (;;) {
     q.nodes.clear();
     q.waypoints.clear();
@@ -545,19 +564,9 @@ void Roadmap::save(const std::string& path) const {
   }
   j["edges"] = nlohmann::json::array();
   for (const auto& e : edges_) j["edges"].push_back({e.a, e.b, e.length, e.blocked});
-  const std::string tmp = path + ".partial";
-  {
-    std::ofstream out(tmp);
-    out << j.dump(1) << '\n';
-    out.close();
-    if (!out) {
-      throw OutputError("roadmap file '" + path + "': cannot write " + tmp +
-                        " (disk full, over a size limit or not writable)");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    throw OutputError("roadmap file '" + path + "': cannot rename " + tmp + " to it");
-  }
+  AtomicFile file(path);
+  file.stream() << j.dump(1) << '\n';
+  file.commit();
 }
 
 Roadmap Roadmap::Load(const std::string& path, const Scene& scene) {
@@ -613,6 +622,9 @@ Roadmap Roadmap::Load(const std::string& path, const Scene& scene) {
       const auto& p = nd.at("pose");
       node.pose = {p.at(0).get<double>(), p.at(1).get<double>(), p.at(2).get<double>()};
       node.label = nd.at("label").get<std::string>();
+      if (const std::string problem = PoseProblem(node.pose); !problem.empty()) {
+        throw InputError(where + ": node " + std::to_string(map.nodes_.size()) + ": " + problem);
+      }
       map.nodes_.push_back(node);
     }
     const int n = int(map.nodes_.size());
@@ -626,9 +638,17 @@ Roadmap Roadmap::Load(const std::string& path, const Scene& scene) {
         throw InputError(where + ": edge " + je.dump() + " must join nodes 0 <= a < b < " +
                          std::to_string(n) + " with a length >= 0");
       }
+      // save() writes the length to 17 digits: the metric gives it back to
+      // rounding, a length that differs was not measured on these nodes.
+      const double d = map.metric_.distance(map.nodes_[e.a].pose, map.nodes_[e.b].pose);
+      if (!(std::abs(e.length - d) <= 1e-9 * (1.0 + d))) {
+        throw InputError(where + ": edge " + je.dump() + " has length " + FormatNumber(e.length) +
+                         ", the Reeds-Shepp distance of its nodes is " + FormatNumber(d));
+      }
       map.edges_.push_back(e);
     }
     map.buildIndex();
+    map.loaded_ = true;
     return map;
   } catch (const nlohmann::json::exception& e) {
     throw InputError(where + ": missing or malformed field (" + e.what() + ")");

@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
 
-from plot_common import num, rows, save  # noqa: E402
+from plot_common import num, rows, save, write_file, write_via_private_dir  # noqa: E402
 
 ARM_KEYS = ("waist", "shoulder", "elbow", "wrist_pitch", "wrist_roll")
 
@@ -317,9 +317,7 @@ def figures_3d(run, scene, tr, events):
 
     anim = FuncAnimation(fig, update, frames=len(frames), blit=False)
     out = os.path.join(run, "arm_platform.gif")
-    tmp = out + ".partial.gif"
-    anim.save(tmp, writer=PillowWriter(fps=5), dpi=60)
-    os.replace(tmp, out)
+    write_via_private_dir(out, lambda name: anim.save(name, writer=PillowWriter(fps=5), dpi=60))
     plt.close(fig)
 
 
@@ -372,10 +370,8 @@ def animate(run, scene, tr, fp):
             ax.draw_artist(artist)
         images.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba()).copy()))
     out = os.path.join(run, "top_view.gif")
-    tmp = out + ".partial.gif"
-    images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], duration=100,
-                   loop=0)
-    os.replace(tmp, out)
+    write_file(out, lambda f: images[0].save(f, format="GIF", save_all=True,
+                                             append_images=images[1:], duration=100, loop=0))
     plt.close(fig)
 
 

@@ -10,6 +10,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from plot_common import save  # noqa: E402
+
 
 def read(path):
     with open(path, newline="") as f:
@@ -57,9 +59,7 @@ def main():
     ax[1, 2].legend(fontsize=7)
     fig.tight_layout()
     out = os.path.join(run, "plant_demo.png")
-    tmp = out + ".partial.png"
-    fig.savefig(tmp, dpi=100)
-    os.replace(tmp, out)
+    save(fig, out)
 
 
 if __name__ == "__main__":

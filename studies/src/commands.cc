@@ -81,6 +81,19 @@ CLI::Validator FinitePositive() {
       "FINITE > 0");
 }
 
+CLI::Validator FiniteNonNegative() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0' || !std::isfinite(v) || !(v >= 0.0)) {
+          return "'" + text + "' is not a finite number >= 0";
+        }
+        return "";
+      },
+      "FINITE >= 0");
+}
+
 CLI::Validator Count(long lo, long hi) {
   return CLI::Validator(
       [lo, hi](std::string& text) -> std::string {

@@ -50,10 +50,12 @@ void RegisterSweep(CLI::App& app);
 
 /// Option checks run while the command line is parsed, so a bad value is a
 /// parse error (one line, exit 2) before anything runs, and an override is
-/// never replaced by a default. FinitePositive: a finite number > 0.
+/// never replaced by a default. FinitePositive: a finite number > 0;
+/// FiniteNonNegative: >= 0.
 /// Count(lo, hi): an integer in [lo, hi] (the limits of
 /// `docs/reliability.md#input-limits`). Seed: an integer >= 0.
 CLI::Validator FinitePositive();
+CLI::Validator FiniteNonNegative();
 CLI::Validator Count(long lo, long hi);
 CLI::Validator Seed();
 

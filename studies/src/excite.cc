@@ -93,7 +93,7 @@ ExciteConfig ResolveExciteConfig(const std::string& path, long seed, double dura
     c.seed = seed;
     c.sensor_seed = seed + 1;
   }
-  if (duration >= 0) c.duration = duration;
+  if (duration != -1.0) c.duration = duration;  // -1: the file's; NaN is refused by Validate
   c.Validate();
   return c;
 }

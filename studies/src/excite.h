@@ -78,7 +78,7 @@ ExciteConfig LoadExciteConfig(const std::string& path);
 
 /// The configuration `mobman excite` runs: the file's (empty path: the
 /// defaults), then --seed (seed >= 0: the design's seed, the sensors' seed + 1)
-/// and --duration (>= 0) applied, validated. Throws InputError.
+/// and --duration (unless -1) applied, validated. Throws InputError.
 ExciteConfig ResolveExciteConfig(const std::string& path, long seed, double duration);
 
 /// An excitation experiment: the design and the measured log.

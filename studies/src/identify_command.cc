@@ -6,6 +6,7 @@
 #include "commands.h"
 #include "identify.h"
 #include "identify_report.h"
+#include "mobman/model/input_limits.h"
 #include "output.h"
 
 namespace mobman {
@@ -78,8 +79,9 @@ void PlotValidation(const std::string& csv, const std::string& png) {
 
 void RunIdentify(const IdentifyArgs& a) {
   a.options.Validate();
-  if (!a.force && std::filesystem::exists(a.out)) {
-    throw InputError("--out '" + a.out + "' exists; pass --force to overwrite it");
+  if (const std::string problem = ExistingOutputProblem(a.out, a.force, "--force");
+      !problem.empty()) {
+    throw InputError("--out " + problem);
   }
   const std::string stem = std::filesystem::path(a.out).replace_extension("").string();
   const std::string csv = stem + ".validation.csv", png = stem + ".validation.png";
@@ -123,17 +125,19 @@ void RegisterIdentify(CLI::App& app) {
                   "current logs: nominal (the actuation file's K_T, default) or back-emf "
                   "(K_T = the identified K_e; needs u_<joint> columns)");
   cmd->add_option("--prior-weight", a->options.prior_weight,
-                  "consistent mode: pull towards the description's parameters, default 1e-6");
+                  "consistent mode: pull towards the description's parameters, default 1e-6")
+      ->check(FinitePositive());
   cmd->add_option("--cutoff", a->options.cutoff_hz, "derivative filter cut-off [Hz], default 20");
-  cmd->add_option(
-      "--skip", a->options.skip_s,
-      "seconds left out at each end (default 0.2 when derivatives are derived, else 0)");
+  cmd->add_option("--skip", a->options.skip_s,
+                  "seconds left out at each end (default 0.2 when derivatives are derived, else 0)")
+      ->check(FiniteNonNegative());
   cmd->add_option("--friction", a->options.friction,
                   "friction model per joint: [JOINT=]MODEL,... with MODEL coulomb (default), "
                   "asymmetric or sigmoid, each optionally +offset (docs/identification.md)");
   cmd->add_option("--decimate", a->options.decimate,
                   "keep every K-th sample after low-passing the torques (0: auto, "
-                  "rate / (2 cut-off); 1: all)");
+                  "rate / (2 cut-off); 1: all)")
+      ->check(Count(0, limits::kMaxLogSamples));
   cmd->add_option("--validate-window", a->window,
                   "T0 T1: hold out this window of the log [s] and validate on it")
       ->expected(2);

@@ -20,11 +20,21 @@ namespace {
 // A message as one line on the terminal: control characters (a file's
 // content echoed in a message may hold escape sequences or line breaks) are
 // printed as \xNN, so a message can neither span lines nor drive the
-// terminal. UTF-8 text stays as it is, except its C1 controls (U+0080-009F).
+// terminal. UTF-8 text stays as it is, except its C1 controls (U+0080-009F)
+// and the bytes that are not UTF-8 (a path's 0xFF).
 std::string Printable(const std::string& text) {
   std::string out;
+  size_t bad = mobman::InvalidUtf8At(text);
   for (size_t i = 0; i < text.size(); ++i) {
     const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (i == bad) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02X", c);
+      out += buf;
+      const size_t next = mobman::InvalidUtf8At(text.substr(i + 1));
+      bad = next == std::string::npos ? next : i + 1 + next;
+      continue;
+    }
     const bool c1 = c == 0xC2 && i + 1 < text.size() &&
                     static_cast<unsigned char>(text[i + 1]) >= 0x80 &&
                     static_cast<unsigned char>(text[i + 1]) <= 0x9F;

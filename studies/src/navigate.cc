@@ -66,7 +66,9 @@ PreparedNavigation PrepareNavigation(const NavigateArgs& a) {
     s.sonar.seed = unsigned(a.seed);
     s.run.sonar.seed = unsigned(a.seed);
   }
-  if (a.t_max > 0) s.run.t_max = a.t_max;
+  // -1 (the default) keeps run.t_max; any other value, NaN included, replaces
+  // it and is validated with the scenario.
+  if (a.t_max != -1.0) s.run.t_max = a.t_max;
   if (!a.planner.empty()) s.planner = a.planner;
   s.validate();
   p.robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());

@@ -30,7 +30,7 @@ struct NavigateArgs {
   std::string roadmap;                ///< load instead of learning
   std::string planner;                ///< overrides run.planner
   long seed = -1;                     ///< >= 0: overrides sonar.seed and closed_loop.seed
-  double t_max = -1;                  ///< > 0: overrides run.t_max [s]
+  double t_max = -1;                  ///< overrides run.t_max [s] unless -1
   bool no_plots = false;              ///< skip the figures
   bool quiet = false;                 ///< no progress bar
   int jobs = 0;                       ///< negative controls in parallel; 0: one per core

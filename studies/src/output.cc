@@ -136,50 +136,15 @@ std::string PrepareRunDirectory(const std::string& given, bool explicit_path, bo
   }
 }
 
-AtomicFile::AtomicFile(std::string path) : path_(std::move(path)), tmp_(path_ + ".partial") {
-  // A stale temporary of an interrupted run, or anything planted under its
-  // name, is removed first; unlink removes a symbolic link, not its target.
-  if (::unlink(tmp_.c_str()) != 0 && errno != ENOENT) {
-    throw OutputError("output file '" + tmp_ +
-                      "' exists and cannot be removed: " + std::strerror(errno));
-  }
-  const int fd = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
-  if (fd < 0) {
-    throw OutputError("output file '" + tmp_ + "' cannot be created: " + std::strerror(errno));
-  }
-  buf_ = std::make_unique<__gnu_cxx::stdio_filebuf<char>>(fd, std::ios::out | std::ios::binary);
-  out_.rdbuf(buf_.get());
-}
-
-void AtomicFile::check() {
-  if (!out_) {
-    throw OutputError("output file '" + path_ +
-                      "': the write failed (disk full, over a size limit or not writable)");
-  }
-}
-
-AtomicFile::~AtomicFile() {
-  if (buf_) buf_->close();
-}
-
-void AtomicFile::commit() {
-  out_.flush();
-  const bool ok = static_cast<bool>(out_);
-  // The data reaches the disk before the name does: after a crash of the
-  // machine, a file under its final name is complete too.
-  const bool synced = ok && ::fsync(buf_->fd()) == 0;
-  const bool closed = buf_->close() != nullptr;
-  buf_.reset();
-  if (!ok || !closed) {
-    throw OutputError("output file '" + path_ +
-                      "': the write failed (disk full, over a size limit or not writable)");
-  }
-  if (!synced) throw OutputError("output file '" + path_ + "': cannot be synced to the disk");
+std::string ExistingOutputProblem(const std::string& path, bool force,
+                                  const std::string& force_flag) {
   std::error_code ec;
-  fs::rename(tmp_, path_, ec);
-  if (ec)
-    throw OutputError("output file '" + path_ + "' cannot be renamed into place: " + ec.message());
-  committed_ = true;
+  const fs::file_status st = fs::symlink_status(path, ec);
+  if (!fs::exists(st)) return "";
+  if (!fs::is_regular_file(st) && !fs::is_symlink(st)) {
+    return "'" + path + "' exists and is not a regular file; give the name of a file to write";
+  }
+  return force ? "" : "'" + path + "' exists; pass " + force_flag + " to overwrite it";
 }
 
 std::string CsvField(const std::string& text) {
@@ -269,8 +234,12 @@ int RunProgram(const std::vector<std::string>& argv, const std::string& log, std
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   if (!log.empty()) {
+    // A new file, as AtomicFile makes its temporary: whatever is under the
+    // name (a link, a hard link to a file elsewhere) is removed, not written
+    // through. (A log grows as the program runs; it is no result.)
+    ::unlink(log.c_str());
     posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW, 0644);
+                                     O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW, 0644);
     posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
   }
   pid_t pid = 0;
@@ -319,7 +288,9 @@ nlohmann::ordered_json WithProvenance(const nlohmann::ordered_json& config) {
 
 void WriteJson(const std::string& path, const nlohmann::ordered_json& value) {
   AtomicFile f(path);
-  f.stream() << value.dump(2) << "\n";
+  // A name that is not UTF-8 is refused where it is read; replacing (U+FFFD)
+  // is the last line of defence, so that a dump can never throw mid-write.
+  f.stream() << value.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
   f.commit();
 }
 

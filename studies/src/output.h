@@ -5,7 +5,6 @@
 #define MOBMAN_STUDIES_OUTPUT_H_
 
 #include <chrono>
-#include <ext/stdio_filebuf.h>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -13,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "mobman/model/atomic_file.h"
 #include "mobman/model/errors.h"
 #include "mobman/model/format.h"
 
@@ -24,35 +24,13 @@ namespace mobman {
 /// Returns the directory used. Throws InputError with the path on failure.
 std::string PrepareRunDirectory(const std::string& dir, bool explicit_path, bool force);
 
-/// A file written to `<path>.partial` and renamed to `<path>` by commit().
-/// Destroyed without commit(), the partial file is left under its
-/// temporary name, which no reader takes for a result. The temporary is
-/// created with O_CREAT | O_EXCL | O_NOFOLLOW after removing any stale
-/// entry of that name (a symbolic link is removed, never followed), and the
-/// rename replaces a link planted under the final name instead of writing
-/// through it: a write never reaches outside the run directory.
-class AtomicFile {
- public:
-  explicit AtomicFile(std::string path);
-  ~AtomicFile();
-  AtomicFile(const AtomicFile&) = delete;
-  AtomicFile& operator=(const AtomicFile&) = delete;
-  std::ostream& stream() { return out_; }
-  /// Throws OutputError naming the file if a write so far failed (the
-  /// writers call it as they go, so a full disk stops a run early).
-  void check();
-  /// Flushes, checks for write errors, syncs the data to the disk and
-  /// renames. Throws OutputError naming the file if the disk refused it.
-  void commit();
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-  std::string tmp_;
-  std::unique_ptr<__gnu_cxx::stdio_filebuf<char>> buf_;
-  std::ostream out_{nullptr};
-  bool committed_ = false;
-};
+/// Empty if a result may be written to `path`: nothing is there, or a
+/// regular file (or a link, which the writer replaces) and `force`. Else
+/// what is wrong, naming the path and `force_flag` ("'m.yaml' exists; pass
+/// --force to overwrite it"); a device, a directory or a FIFO is refused
+/// even with `force` (the rename would replace it).
+std::string ExistingOutputProblem(const std::string& path, bool force,
+                                  const std::string& force_flag);
 
 /// A CSV field as RFC 4180 writes it: quoted (with its quotes doubled) if it
 /// holds a comma, a quote, a line break or leading or trailing spaces, as

@@ -140,6 +140,11 @@ void RunPlanCommand(const PlanArgs& a) {
   const Scenario& s = p.scenario;
   const RobotDescription& robot = p.robot;
   const Polygon& footprint = p.footprint;
+  // A roadmap file is input: read (and refused) before anything is written.
+  const auto tl = std::chrono::steady_clock::now();
+  std::optional<Roadmap> loaded;
+  if (!a.roadmap.empty()) loaded = Roadmap::Load(a.roadmap, s.scene);
+  const double load_s = MsSince(tl) / 1e3;
   const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
   nlohmann::ordered_json config = {{"study", "plan"},
                                    {"robot", robot.urdf_path},
@@ -150,10 +155,10 @@ void RunPlanCommand(const PlanArgs& a) {
   WriteJson(dir + "/config.json", WithProvenance(config));
 
   LearnSummary learn;
-  const auto tl = std::chrono::steady_clock::now();
-  Roadmap map = a.roadmap.empty() ? Roadmap::Learn(s.scene, footprint, s.roadmap, s.labels, &learn)
-                                  : Roadmap::Load(a.roadmap, s.scene);
-  const double learn_s = MsSince(tl) / 1e3;
+  const auto tn = std::chrono::steady_clock::now();
+  Roadmap map =
+      loaded ? std::move(*loaded) : Roadmap::Learn(s.scene, footprint, s.roadmap, s.labels, &learn);
+  const double learn_s = loaded ? load_s : MsSince(tn) / 1e3;
   map.save(dir + "/roadmap.json");
   if (a.roadmap.empty() && !learn.complete) {
     std::cerr << "mobman: warning: " << learn.message

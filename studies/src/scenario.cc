@@ -16,7 +16,11 @@ std::string Line(const YAML::Node& n) { return "line " + std::to_string(n.Mark()
 
 Pose2 PoseOf(const YamlConfig& f, const YAML::Node& n, const std::string& where) {
   const auto v = f.Numbers(n, where + " (x, y, theta)", 3, 3);
-  return {v[0], v[1], v[2]};
+  const Pose2 p{v[0], v[1], v[2]};
+  if (const std::string problem = PoseProblem(p); !problem.empty()) {
+    throw InputError(f.prefix() + ", " + Line(n) + ": " + where + ": " + problem);
+  }
+  return p;
 }
 
 Polygon PolygonOf(const YamlConfig& f, const YAML::Node& n, const std::string& where,
@@ -31,6 +35,19 @@ Polygon PolygonOf(const YamlConfig& f, const YAML::Node& n, const std::string& w
     p.emplace_back(xy[0], xy[1]);
   }
   return p;
+}
+
+// w[key] if it is a list (or absent: an empty node); a scalar, a mapping or
+// an empty value is refused (iterating one reads nothing: a world without its
+// walls).
+YAML::Node ListOf(const YAML::Node& w, const char* key, const std::string& path,
+                  const std::string& what) {
+  const YAML::Node n = w[key];
+  if (n && !n.IsSequence()) {
+    throw InputError("scenario '" + path + "', " + Line(n) + ": world." + key +
+                     " must be a list of " + what + " (an empty list [] for none)");
+  }
+  return n;
 }
 
 }  // namespace
@@ -231,8 +248,9 @@ namespace {
 // world.obstacles: polygons and discs.
 void ReadStaticObstacles(const YamlConfig& f, const YAML::Node& w, const std::string& path,
                          Scenario* s) {
-  if (w["obstacles"]) {
-    for (const auto& o : w["obstacles"]) {
+  if (const YAML::Node list =
+          ListOf(w, "obstacles", path, "obstacles ({name, polygon} or {name, disc})")) {
+    for (const auto& o : list) {
       f.CheckKeys(o, "world.obstacles", {"name", "polygon", "disc"});
       StaticObstacle so;
       so.name = o["name"] ? o["name"].as<std::string>() : "obstacle " + Line(o);
@@ -259,8 +277,9 @@ void ReadStaticObstacles(const YamlConfig& f, const YAML::Node& w, const std::st
 // world.moving: footprints or discs along timed waypoints.
 void ReadMovingObstacles(const YamlConfig& f, const YAML::Node& w, const std::string& path,
                          Scenario* s) {
-  if (w["moving"]) {
-    for (const auto& o : w["moving"]) {
+  if (const YAML::Node list =
+          ListOf(w, "moving", path, "moving obstacles ({name, footprint or radius, waypoints})")) {
+    for (const auto& o : list) {
       f.CheckKeys(o, "world.moving", {"name", "footprint", "radius", "waypoints", "velocity"});
       MovingObstacle m;
       m.name = o["name"] ? o["name"].as<std::string>() : "moving " + Line(o);
@@ -288,8 +307,9 @@ void ReadMovingObstacles(const YamlConfig& f, const YAML::Node& w, const std::st
 // world.arm_obstacles: boxes and cylinders the arm must keep out of.
 void ReadArmObstacles(const YamlConfig& f, const YAML::Node& w, const std::string& path,
                       Scenario* s) {
-  if (w["arm_obstacles"]) {
-    for (const auto& o : w["arm_obstacles"]) {
+  if (const YAML::Node list =
+          ListOf(w, "arm_obstacles", path, "arm obstacles ({name, box} or {name, cylinder})")) {
+    for (const auto& o : list) {
       f.CheckKeys(o, "world.arm_obstacles", {"name", "box", "cylinder"});
       ArmObstacle a;
       a.name = o["name"] ? o["name"].as<std::string>() : "arm obstacle " + Line(o);

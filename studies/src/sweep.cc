@@ -32,6 +32,7 @@
 #include "mobman/model/input_limits.h"
 #include "output.h"
 #include "parallel.h"
+#include "provenance.h"
 #include "scenario.h"
 #include "uub.h"
 #include "yaml_config.h"
@@ -304,22 +305,59 @@ std::vector<std::string> WriteConfigurations(const SweepSpec& s,
   return files;
 }
 
+// What a point's result depends on: its configuration file, the study, the
+// sweep's extra arguments and the program that runs it. A finished point
+// records it (points/N/sweep_point.json); a rerun with --force takes the
+// point's results only if it matches.
+std::string PointHash(const SweepSpec& s, const std::string& file) {
+  std::string all = std::string(MobmanCommit()) + '\0' + s.study + '\0' +
+                    ReadInputFile(file, "sweep point configuration");
+  for (const std::string& arg : s.args) all += '\0' + arg;
+  return Fnv1a(all);
+}
+
+// The exit status of the point's earlier run if it finished (0 or 1) with
+// this hash and its summary is there; -1 otherwise.
+int FinishedExit(const std::string& out, const std::string& hash) {
+  try {
+    if (!fs::exists(out + "/sweep_point.json") || !fs::exists(out + "/summary.json")) return -1;
+    const auto j = nlohmann::json::parse(ReadInputFile(out + "/sweep_point.json", "sweep point"));
+    const int exit = j.at("exit").get<int>();
+    return j.at("hash").get<std::string>() == hash && (exit == 0 || exit == 1) ? exit : -1;
+  } catch (const std::exception&) {  // damaged: run it again
+    return -1;
+  }
+}
+
 // One point: the study run as its own process, and its results.csv row
 // from its summary.json (the machine's measurements, wall times and peak
 // memory, are looked up in resources.json). With `force` (the sweep's
-// --force) the run writes into what an earlier sweep left in its
-// directory; a run that did not complete (exit >= 2) has no metrics, even
-// if an earlier run's files are there.
+// --force) a point that an earlier run of the same sweep finished with the
+// same hash is resumed (its results taken, not run again: *resumed), any
+// other is removed and run afresh, so that no earlier run's number is left;
+// a run that did not complete (exit >= 2) has no metrics.
 std::vector<std::string> RunPoint(const SweepSpec& s, const SweepPoint& p, const std::string& file,
-                                  const std::string& dir, bool force, double* wall_s) {
+                                  const std::string& dir, bool force, double* wall_s,
+                                  bool* resumed) {
   const std::string out = dir + "/points/" + std::to_string(p.index);
-  std::vector<std::string> argv = {SelfPath(), s.study, StudyFlag(s.study), file,
-                                   "--out",    out,     "--no-plots",       "--quiet"};
-  if (force) argv.push_back("--force");
-  argv.insert(argv.end(), s.args.begin(), s.args.end());
-  const auto ts = std::chrono::steady_clock::now();
-  const int exit = RunProgram(argv, dir + "/logs/" + std::to_string(p.index) + ".log");
-  *wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
+  const std::string hash = PointHash(s, file);
+  int exit = force ? FinishedExit(out, hash) : -1;
+  *resumed = exit >= 0;
+  *wall_s = 0.0;
+  if (!*resumed) {
+    std::error_code ec;
+    fs::remove_all(out, ec);
+    if (ec) throw OutputError("sweep: '" + out + "' cannot be removed: " + ec.message());
+    std::vector<std::string> argv = {SelfPath(), s.study, StudyFlag(s.study), file,
+                                     "--out",    out,     "--no-plots",       "--quiet"};
+    argv.insert(argv.end(), s.args.begin(), s.args.end());
+    const auto ts = std::chrono::steady_clock::now();
+    exit = RunProgram(argv, dir + "/logs/" + std::to_string(p.index) + ".log");
+    *wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
+    if ((exit == 0 || exit == 1) && fs::exists(out + "/summary.json")) {
+      WriteJson(out + "/sweep_point.json", {{"hash", hash}, {"exit", exit}});
+    }
+  }
   nlohmann::json summary = nlohmann::json::object();
   for (const char* name : {"/resources.json", "/summary.json"}) {
     if (exit >= 2) break;
@@ -359,19 +397,25 @@ void RunSweep(const SweepArgs& a) {
   fs::create_directories(dir + "/logs");
   std::vector<std::vector<std::string>> rows(mine.size());
   std::vector<double> walls(mine.size(), 0.0);
+  std::vector<char> resumed(mine.size(), 0);
   std::mutex print;
   size_t done = 0;
   ParallelFor(mine.size(), std::min<int>(a.jobs, std::max<int>(1, int(mine.size()))),
               [&](size_t i) {
-                rows[i] = RunPoint(s, *mine[i], files[i], dir, a.force, &walls[i]);
+                bool r = false;
+                rows[i] = RunPoint(s, *mine[i], files[i], dir, a.force, &walls[i], &r);
+                resumed[i] = r;
                 std::lock_guard<std::mutex> lock(print);
                 ++done;
                 if (!a.quiet) {
                   std::cout << "[" << done << "/" << mine.size() << "] point " << mine[i]->index
                             << ": exit " << rows[i][Header(s).size() - s.metrics.size() - 1] << ", "
-                            << FormatNumber(walls[i], 3) << " s" << std::endl;
+                            << (r ? std::string("resumed (finished by an earlier run)")
+                                  : FormatNumber(walls[i], 3) + " s")
+                            << std::endl;
                 }
               });
+  const long resumed_points = std::count(resumed.begin(), resumed.end(), 1);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   double busy = 0;
   for (double w : walls) busy += w;
@@ -380,8 +424,9 @@ void RunSweep(const SweepArgs& a) {
   int failed = 0;
   for (const auto& r : rows)
     failed += std::atoi(r[Header(s).size() - s.metrics.size() - 1].c_str()) >= 2;
-  const nlohmann::ordered_json sweep_json = WriteResults(
-      dir, s, rows, std::to_string(k) + "/" + std::to_string(n), {{"run_errors", failed}});
+  const nlohmann::ordered_json sweep_json =
+      WriteResults(dir, s, rows, std::to_string(k) + "/" + std::to_string(n),
+                   {{"run_errors", failed}, {"resumed_points", resumed_points}});
   nlohmann::ordered_json point_walls = nlohmann::ordered_json::object();
   for (size_t i = 0; i < mine.size(); ++i) point_walls[std::to_string(mine[i]->index)] = walls[i];
   WriteResources(dir, meter,
@@ -402,6 +447,54 @@ struct MergeArgs {
   std::string out = "runs/sweep-merged";
   bool out_given = false, force = false, no_plots = false;
 };
+
+// A part's results.csv, each row checked against its sweep.json: as many
+// rows as it says it wrote, every row with the header's fields and a point
+// of this shard (index % n == k - 1, below points_in_sweep), into `rows`.
+void ReadPartRows(const std::string& part, const nlohmann::json& j, int k, int n,
+                  std::string* header, std::map<int, std::string>* rows) {
+  const std::string where = "merge: '" + part + "/results.csv'";
+  long points = 0, expected_rows = 0;
+  try {
+    points = j.at("points_in_sweep").get<long>();
+    expected_rows = j.at("rows").get<long>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError("merge: '" + part + "/sweep.json' is not a sweep part's: " + e.what());
+  }
+  InputFile file(part + "/results.csv", "merge: sweep part's results");
+  std::istream& in = file.stream();
+  std::string h;
+  std::getline(in, h);
+  if (header->empty()) *header = h;
+  if (h != *header) throw InputError(where + " has other columns");
+  const size_t fields = SplitCsv(h).size();
+  long count = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    ++count;
+    const std::vector<std::string> cells = SplitCsv(line);
+    const std::string cell = cells[0];
+    char* end = nullptr;
+    const long idx = std::strtol(cell.c_str(), &end, 10);
+    if (cell.empty() || *end != '\0' || idx < 0 || idx >= points || idx % n != k - 1) {
+      throw InputError(where + ": a row's point '" + cell + "' is not a point of shard " +
+                       std::to_string(k) + "/" + std::to_string(n) + " of a sweep of " +
+                       std::to_string(points) + " points");
+    }
+    if (cells.size() != fields) {
+      throw InputError(where + ": the row of point " + cell + " has " +
+                       std::to_string(cells.size()) + " fields, the header " +
+                       std::to_string(fields) + " (a file cut short?)");
+    }
+    if (!rows->emplace(int(idx), line).second) {
+      throw InputError("merge: point " + std::to_string(idx) + " appears in two parts");
+    }
+  }
+  if (count != expected_rows) {
+    throw InputError(where + " has " + std::to_string(count) + " rows, its sweep.json says " +
+                     std::to_string(expected_rows) + " (a file cut short or edited?)");
+  }
+}
 
 void RunMerge(const MergeArgs& a) {
   if (a.parts.empty()) throw InputError("merge: give the part directories of one sweep");
@@ -439,25 +532,7 @@ void RunMerge(const MergeArgs& a) {
     if (!seen.insert(k).second) {
       throw InputError("merge: shard " + std::to_string(k) + " is given twice ('" + part + "')");
     }
-    std::ifstream in(part + "/results.csv");
-    if (!in) throw InputError("merge: '" + part + "/results.csv' cannot be opened");
-    std::string h;
-    std::getline(in, h);
-    if (header.empty()) header = h;
-    if (h != header) throw InputError("merge: '" + part + "/results.csv' has other columns");
-    for (std::string line; std::getline(in, line);) {
-      if (line.empty()) continue;
-      const std::string cell = SplitCsv(line)[0];
-      char* end = nullptr;
-      const long idx = std::strtol(cell.c_str(), &end, 10);
-      if (cell.empty() || *end != '\0' || idx < 0 || idx > long(limits::kMaxSweepPoints)) {
-        throw InputError("merge: '" + part + "/results.csv': a row's point '" + cell +
-                         "' is not a point index");
-      }
-      if (!rows.emplace(idx, line).second) {
-        throw InputError("merge: point " + std::to_string(idx) + " appears in two parts");
-      }
-    }
+    ReadPartRows(part, j, k, n, &header, &rows);
   }
   std::string missing;
   for (int k = 1; k <= shards; ++k) {
@@ -472,6 +547,13 @@ void RunMerge(const MergeArgs& a) {
     throw InputError("merge: the sweep file '" + sweep_file +
                      "' has changed since the parts were run (fingerprint " + s.fingerprint +
                      ", the parts' " + fingerprint + ")");
+  }
+  for (const SweepPoint& p : s.points) {
+    if (!rows.count(p.index)) {
+      throw InputError("merge: point " + std::to_string(p.index) +
+                       " of the sweep is in no part's "
+                       "results.csv; the merged table would be incomplete");
+    }
   }
   const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
   std::vector<std::vector<std::string>> table;

@@ -47,6 +47,9 @@ struct SweepSpec {
   std::string fingerprint;
 };
 
+/// FNV-1a 64 of the text, as 16 hexadecimal digits.
+std::string Fnv1a(const std::string& text);
+
 /// Reads and resolves a sweep file (grid x random draws, every random
 /// value drawn from (seed, point index) so that shards and --jobs do not
 /// change them). Throws InputError naming the file, the line and the key.

@@ -92,6 +92,8 @@ void SetDotted(YAML::Node root, const std::string& key, const YAML::Node& value)
   chain.back()[parts.back()] = value;
 }
 
+}  // namespace
+
 std::string Fnv1a(const std::string& text) {
   std::uint64_t h = 1469598103934665603ull;
   for (unsigned char c : text) {
@@ -102,8 +104,6 @@ std::string Fnv1a(const std::string& text) {
   os << std::hex << std::setw(16) << std::setfill('0') << h;
   return os.str();
 }
-
-}  // namespace
 
 std::pair<int, int> ParseShard(const std::string& text) {
   int k = 0, n = 0;

@@ -256,6 +256,10 @@ TEST(IdentifyCommand, AFixedBaseArmFromItsUrdfAloneWithValidationFigure) {
   const Truth t;
   testing::TempDir dir;
   WriteTorqueLogCsv(RealLog(t, 41, 12.0), dir.file("log.csv"));
+  // A link planted under the figure's temporary name is removed, not written
+  // through (matplotlib opened it with O_CREAT | O_TRUNC).
+  testing::WriteText(dir.file("victim"), "precious\n");
+  std::filesystem::create_symlink(dir.file("victim"), dir.file("model.validation.png.partial"));
   const testing::CommandResult r = testing::RunMobman(
       "identify --robot " + TestData("panda_arm.urdf") + " --log " + dir.file("log.csv") +
       " --friction coulomb+offset --validate-window 4 8 --out " + dir.file("model.yaml"));
@@ -264,6 +268,9 @@ TEST(IdentifyCommand, AFixedBaseArmFromItsUrdfAloneWithValidationFigure) {
   EXPECT_THAT(r.out, HasSubstr("tau0 = "));
   EXPECT_TRUE(std::filesystem::exists(dir.file("model.validation.csv")));
   EXPECT_TRUE(std::filesystem::exists(dir.file("model.validation.png"))) << r.out;
+  EXPECT_EQ(testing::ReadText(dir.file("victim")), "precious\n");
+  EXPECT_FALSE(std::filesystem::is_symlink(dir.file("model.validation.png")));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("model.validation.png.partial")));
 }
 
 TEST(IdentifyCommand, RealRobotBadInputsAreOneLineWithStatusTwo) {

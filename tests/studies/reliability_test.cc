@@ -8,6 +8,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -18,6 +19,7 @@
 #include <random>
 #include <set>
 #include <thread>
+#include <tuple>
 
 #include "mobman/model/input_limits.h"
 #include "support/test_support.h"
@@ -472,13 +474,24 @@ TEST(InputLimits, AFileBeyondTheTextLimitIsRefusedByName) {
   EXPECT_FALSE(fs::exists(dir.file("o")));
 }
 
-// A device that never ends is read up to the limit, not forever.
-TEST(InputLimits, AnEndlessDeviceIsRefusedNotReadForever) {
+// A device that never ends, or a FIFO without a writer (which blocked the
+// open for ever), is not read: inputs are regular files.
+TEST(InputLimits, AnEndlessDeviceOrAFifoIsRefusedNotReadForever) {
   testing::TempDir dir;
-  const testing::CommandResult r =
-      testing::RunMobman("navigate --scenario /dev/zero --out " + dir.file("o"));
-  EXPECT_EQ(r.status, 2) << r.out;
-  EXPECT_THAT(r.out, HasSubstr("scenario '/dev/zero': larger than the limit of 16 MiB"));
+  const std::string fifo = dir.file("fifo");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const auto& [flag, path, command] :
+       std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"--scenario", "/dev/zero", "navigate"},
+           {"--scenario", fifo, "navigate"},
+           {"--log", fifo, "identify"}}) {
+    SCOPED_TRACE(flag + " " + path);
+    const testing::CommandResult r =
+        testing::RunMobman(command + " " + flag + " " + path + " --out " + dir.file("o"));
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_THAT(r.out, HasSubstr("'" + path + "': is not a regular file"));
+    EXPECT_FALSE(fs::exists(dir.file("o")));
+  }
 }
 
 TEST(InputLimits, ALogLineBeyondTheLimitIsRefused) {

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -123,6 +124,28 @@ TEST(SafeOutput, APlantedSymlinkIsReplacedNotWrittenThrough) {
   EXPECT_TRUE(fs::is_regular_file(out + "/fall.csv"));
 }
 
+TEST(SafeOutput, TheRoadmapAndTheFiguresAreWrittenByTheSafeWriter) {
+  // roadmap.json was opened O_CREAT | O_TRUNC under its temporary name, and
+  // so was every figure (matplotlib): a planted link's target was overwritten.
+  testing::TempDir dir;
+  const std::string out = dir.file("run");
+  fs::create_directory(out);
+  std::vector<std::string> victims;
+  for (const char* name : {"roadmap.json.partial", "plan.png.partial"}) {
+    victims.push_back(dir.file(std::string("victim-") + name));
+    testing::WriteText(victims.back(), "precious\n");
+    fs::create_symlink(victims.back(), out + "/" + name);
+  }
+  const CommandResult r = RunMobmanArgv({"plan", "--force", "--out", out});
+  EXPECT_EQ(r.status, 0) << r.out;
+  for (const std::string& v : victims) EXPECT_EQ(testing::ReadText(v), "precious\n") << v;
+  for (const char* name : {"roadmap.json", "plan.png"}) {
+    EXPECT_TRUE(fs::is_regular_file(out + "/" + name)) << name << "\n" << r.out;
+    EXPECT_FALSE(fs::is_symlink(out + "/" + name)) << name;
+    EXPECT_FALSE(fs::exists(out + "/" + name + std::string(".partial"))) << name;
+  }
+}
+
 TEST(SafeOutput, ARunDirectoryThatIsASymlinkIsRefused) {
   testing::TempDir dir;
   fs::create_directory(dir.file("elsewhere"));
@@ -211,6 +234,173 @@ TEST(SilentInput, AMassThatIsNotANumberNamesItsLink) {
     ExpectOneLineError(RunMobmanArgv(args), "link 'forearm'");
     EXPECT_FALSE(fs::exists(out)) << k;
   }
+}
+
+std::string TorqueLog(const std::vector<double>& times);
+
+// The shipped scenario with one text replaced, written to dir/name.
+std::string EditedScenario(const testing::TempDir& dir, const std::string& name,
+                           const std::string& from, const std::string& to) {
+  const std::string path = dir.file(name);
+  testing::WriteText(path, Edited(testing::DataDir() + "/scenarios/section5.yaml", from, to));
+  return path;
+}
+
+TEST(NoCrash, AHeadingOrTurningRadiusOMPLCannotMeasureIsRefused) {
+  // Each ended in OMPL's ReedsSheppStateSpace.cpp assertion (exit 134).
+  testing::TempDir dir;
+  struct Case {
+    std::string from, to, says;
+  };
+  const std::vector<Case> cases = {
+      {"goal: [13.2, 3.6, 1.5708]", "goal: [13.2, 3.6, 1e10]", "query.goal: its heading 1e+10"},
+      {"start: [0.8, 1.0, 0.0]", "start: [0.8, 1.0, -1e300]", "query.start: its heading"},
+      {"A: [2.2, 1.6, 0.6]", "A: [2.2, 1.6, 1e10]", "roadmap.labels.A: its heading"},
+      {"turning_radius: 0.5", "turning_radius: 1e-12", "roadmap.turning_radius = 1e-12"},
+      // Row 2: these ran past a minute (the edges sampled in ~1e7 steps).
+      {"turning_radius: 0.5", "turning_radius: 1e12", "roadmap.turning_radius = 1e+12"},
+      {"turning_radius: 0.5", "turning_radius: 1e-6", "must be in [0.01, 100]"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.to);
+    const std::string scenario = EditedScenario(dir, "s.yaml", c.from, c.to);
+    for (const char* command : {"plan", "navigate"}) {
+      ExpectOneLineError(
+          RunMobmanArgv({command, "--scenario", scenario, "--no-plots", "--out", dir.file("o")}),
+          c.says);
+      EXPECT_FALSE(fs::exists(dir.file("o")));
+    }
+  }
+}
+
+TEST(NoCrash, ARoadmapFileWithAnUnmeasurablePoseOptionOrEdgeIsRefused) {
+  testing::TempDir dir;
+  ASSERT_EQ(RunMobmanArgv({"plan", "--no-plots", "--out", dir.file("base")}).status, 0);
+  const std::string text = testing::ReadText(dir.file("base") + "/roadmap.json");
+  auto edited = [&](const std::function<void(nlohmann::json&)>& edit) {
+    nlohmann::json j = nlohmann::json::parse(text);
+    edit(j);
+    const std::string path = dir.file("edited.json");
+    testing::WriteText(path, j.dump());
+    return path;
+  };
+  struct Case {
+    std::function<void(nlohmann::json&)> edit;
+    std::string says;
+  };
+  const std::vector<Case> cases = {
+      {[](nlohmann::json& j) { j["nodes"][5]["pose"][2] = 1e10; }, "node 5: its heading 1e+10"},
+      {[](nlohmann::json& j) { j["options"]["turning_radius"] = 1e-12; }, "turning_radius = 1e-12"},
+      // A zero-length edge between far nodes (through a wall) gave "solved".
+      {[](nlohmann::json& j) { j["edges"][3][2] = 0.0; }, "the Reeds-Shepp distance of its nodes"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.says);
+    const std::string file = edited(c.edit);
+    ExpectOneLineError(
+        RunMobmanArgv({"plan", "--roadmap", file, "--no-plots", "--out", dir.file("o")}), c.says);
+    EXPECT_FALSE(fs::exists(dir.file("o")));
+  }
+}
+
+TEST(SilentInput, AWorldListThatIsNotAListIsRefused) {
+  // Each read as a world without its walls (or its trolley), exit 0.
+  testing::TempDir dir;
+  const std::string scenario = testing::ReadText(testing::DataDir() + "/scenarios/section5.yaml");
+  const size_t obstacles = scenario.find("  obstacles:");
+  const size_t arm = scenario.find("  arm_obstacles:");
+  const size_t moving = scenario.find("  moving:");
+  const size_t next = scenario.find("\nrobot:") + 1;  // the section after world
+  ASSERT_NE(obstacles, std::string::npos);
+  ASSERT_TRUE(obstacles < arm && arm < moving && moving < next);
+  // Each list (up to the next key of world) replaced by a value.
+  auto with = [&](size_t from, size_t to, const std::string& value) {
+    std::string s = scenario;
+    const std::string key = s.substr(from, s.find(':', from) + 1 - from);
+    s.replace(from, to - from, key + value + "\n");
+    return s;
+  };
+  struct Case {
+    std::string text, says;
+  };
+  const std::vector<Case> cases = {
+      {with(obstacles, arm, " 5"), "world.obstacles must be a list of obstacles"},
+      {with(obstacles, arm, " walls"), "world.obstacles must be a list"},
+      {with(obstacles, arm, ""), "world.obstacles must be a list"},
+      {with(obstacles, arm, " {wall: 1}"), "world.obstacles must be a list"},
+      {with(moving, next, " trolley"), "world.moving must be a list of moving obstacles"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.says);
+    testing::WriteText(dir.file("s.yaml"), c.text);
+    ExpectOneLineError(RunMobmanArgv({"plan", "--scenario", dir.file("s.yaml"), "--no-plots",
+                                      "--out", dir.file("o")}),
+                       c.says);
+    EXPECT_FALSE(fs::exists(dir.file("o")));
+  }
+}
+
+TEST(ExitContract, BytesThatAreNotUtf8AreBadInputNotAnInternalError) {
+  // Each was exit 3 "internal error" (the JSON writer threw on the bytes)
+  // with an empty config.json.partial left behind.
+  testing::TempDir dir;
+  const std::string label = EditedScenario(dir, "label.yaml", "A: [2.2", "\"A\xFF\xFE\": [2.2");
+  const CommandResult r1 =
+      RunMobmanArgv({"plan", "--scenario", label, "--no-plots", "--out", dir.file("o1")});
+  ExpectOneLineError(r1, "line 41: not valid UTF-8");
+  EXPECT_FALSE(fs::exists(dir.file("o1")));
+  const std::string named = dir.file("s\xFF.yaml");
+  fs::copy_file(testing::DataDir() + "/scenarios/section5.yaml", named);
+  const CommandResult r2 =
+      RunMobmanArgv({"plan", "--scenario", named, "--no-plots", "--out", dir.file("o2")});
+  ExpectOneLineError(r2, "the path is not valid UTF-8");
+  EXPECT_THAT(r2.out, HasSubstr("s\\xFF.yaml"));  // the byte shown, not sent to the terminal
+  EXPECT_FALSE(fs::exists(dir.file("o2")));
+  const CommandResult r3 =
+      RunMobmanArgv({"identify", "--log", "/proc/self/mem", "--out", dir.file("m.yaml")});
+  ExpectOneLineError(r3, "log '/proc/self/mem'");
+  EXPECT_FALSE(fs::exists(dir.file("m.yaml")));
+  EXPECT_FALSE(fs::exists(dir.file("m.yaml.partial")));
+}
+
+TEST(SilentInput, AnEffortColumnForSomeJointsOnlyIsRefused) {
+  // Currents for every joint and a torque for one: the torque was ignored.
+  testing::TempDir dir;
+  const std::vector<std::string> joints = {"waist", "shoulder", "elbow", "wrist_pitch",
+                                           "wrist_roll"};
+  std::string text = "t";
+  for (const auto& j : joints) text += ",q_" + j + ",i_" + j;
+  text += ",tau_waist\n";
+  for (int k = 0; k < 50; ++k) {
+    text += FormatNumber(0.01 * k);
+    for (size_t j = 0; j < joints.size(); ++j) text += ",0.1,0.2";
+    text += ",0.3\n";
+  }
+  testing::WriteText(dir.file("log.csv"), text);
+  ExpectOneLineError(
+      RunMobmanArgv({"identify", "--log", dir.file("log.csv"), "--out", dir.file("m.yaml")}),
+      "column 'tau_waist' is given but not for every joint");
+  EXPECT_FALSE(fs::exists(dir.file("m.yaml")));
+}
+
+TEST(ExitContract, IdentifyOptionsOutOfTheirRangeAreParseErrors) {
+  testing::TempDir dir;
+  const std::string log = dir.file("log.csv"), out = dir.file("m.yaml");
+  for (const auto& [flag, value] : std::vector<std::pair<std::string, std::string>>{
+           {"--skip", "nan"},
+           {"--skip", "-1"},
+           {"--decimate", "-1"},
+           {"--prior-weight", "nan"},
+       }) {
+    SCOPED_TRACE(flag + " " + value);
+    ExpectOneLineError(RunMobmanArgv({"identify", "--log", log, "--out", out, flag, value}), flag);
+  }
+  // 1e308 printed 76 lines of Ceres' log; the weight is bounded.
+  testing::WriteText(log, TorqueLog({0.0, 0.01, 0.02}));
+  ExpectOneLineError(RunMobmanArgv({"identify", "--log", log, "--out", out, "--consistent",
+                                    "--prior-weight", "1e308"}),
+                     "prior weight 1e+308");
+  EXPECT_FALSE(fs::exists(out));
 }
 
 TEST(NoCrash, WorldBoundsBeyondTheLimitAreRefused) {

@@ -160,6 +160,61 @@ TEST(Sweep, ShardedAndMergedEqualsTheWholeSweepAtAnyJobs) {
   r = testing::RunMobman("merge " + p1 + " " + dir.file("o2") + " --out " + dir.file("m4"));
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.out, HasSubstr("is a part of another sweep"));
+  // A part's results.csv damaged: each row is checked against its sweep.json
+  // (each of these merged with exit 0 before: a point missing, a 5-field
+  // row, a point that does not exist).
+  const std::string rows = testing::ReadText(p1 + "/results.csv");
+  const size_t last = rows.rfind('\n', rows.size() - 2) + 1;
+  const std::string row2 = rows.substr(last);
+  for (const auto& [damaged, says] : std::vector<std::pair<std::string, std::string>>{
+           {rows.substr(0, last), "has 1 rows, its sweep.json says 2"},
+           {rows.substr(0, last + row2.size() / 2) + "\n", "fields, the header"},
+           {rows.substr(0, last) + "98" + row2.substr(row2.find(',')),
+            "a row's point '98' is not a point of shard 1/2 of a sweep of 4 points"}}) {
+    SCOPED_TRACE(says);
+    const std::string part = dir.file("damaged");
+    std::filesystem::remove_all(part);
+    std::filesystem::copy(p1, part, std::filesystem::copy_options::recursive);
+    testing::WriteText(part + "/results.csv", damaged);
+    r = testing::RunMobman("merge " + part + " " + p2 + " --no-plots --out " + dir.file("m5"));
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_THAT(r.out, HasSubstr(says));
+    EXPECT_FALSE(std::filesystem::exists(dir.file("m5")));
+  }
+}
+
+TEST(Sweep, ARerunWithForceResumesWhatFinishedAndRerunsTheRest) {
+  // A sweep killed during a point and rerun with --force showed the earlier
+  // runs' summaries for points its own runs refused (exit 2), and after other
+  // arguments the old numbers.
+  testing::TempDir dir;
+  const std::string file = Write(dir, "s.yaml", NavigateSweep(dir));
+  const std::string out = dir.file("run");
+  ASSERT_EQ(testing::RunMobman("sweep " + file + " --quiet --no-plots --out " + out).status, 0);
+  const std::string first = testing::ReadText(out + "/results.csv");
+  // As if killed while point 2 ran: it never recorded that it finished.
+  std::filesystem::remove(out + "/points/2/sweep_point.json");
+  testing::CommandResult r =
+      testing::RunMobman("sweep " + file + " --no-plots --force --out " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  size_t resumed = 0;
+  for (size_t at = r.out.find("resumed ("); at != std::string::npos;
+       at = r.out.find("resumed (", at + 1))
+    ++resumed;
+  EXPECT_EQ(resumed, 3u) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("point 2: exit"));
+  EXPECT_EQ(testing::ReadText(out + "/results.csv"), first);  // the runs are deterministic
+  EXPECT_EQ(nlohmann::json::parse(testing::ReadText(out + "/sweep.json"))["resumed_points"], 3);
+  // Other arguments: every point runs again, with them.
+  const std::string longer =
+      Write(dir, "s2.yaml",
+            testing::ReplaceOnce(NavigateSweep(dir), "--t-max, \"1.5\"", "--t-max, \"2.5\""));
+  r = testing::RunMobman("sweep " + longer + " --quiet --no-plots --force --out " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(testing::ReadText(out + "/sweep.json"))["resumed_points"], 0);
+  EXPECT_NE(testing::ReadText(out + "/results.csv"), first);
+  const auto summary = nlohmann::json::parse(testing::ReadText(out + "/points/1/summary.json"));
+  EXPECT_THAT(summary.dump(), HasSubstr("2.5")) << "the point ran with --t-max 2.5";
 }
 
 TEST(Sweep, AUubSweepRunsTheStudyPerPoint) {

@@ -85,6 +85,9 @@ CeresEstimate EstimateCeres(const Regression& data, const BaseParameters& base,
                             const CeresOptions& options, const std::string& log_path,
                             const LinearEstimate* ols = nullptr);
 
+/// The largest ConsistentOptions::prior_weight.
+constexpr double kMaxPriorWeight = 1e6;
+
 /// Settings of the physically consistent estimate (positive-definite inertias in log-Cholesky
 /// coordinates).
 struct ConsistentOptions {
@@ -93,6 +96,8 @@ struct ConsistentOptions {
   /// only fixes the directions the data leave free (the non-base ones).
   double prior_weight = 1e-6;
   int max_iterations = 200;
+  /// Throws InputError for a prior weight outside (0, kMaxPriorWeight] or
+  /// max_iterations < 1.
   void Validate() const;
 };
 

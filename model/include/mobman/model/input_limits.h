@@ -6,6 +6,9 @@
 #define MOBMAN_MODEL_INPUT_LIMITS_H_
 
 #include <cstddef>
+#include <ext/stdio_filebuf.h>
+#include <istream>
+#include <memory>
 #include <string>
 
 namespace YAML {
@@ -49,12 +52,46 @@ constexpr long kMaxLogSamples = 10000000;
 constexpr double kMaxSimulatedSeconds = 1e5;
 /// Recorded instants or steps of one run (duration / interval).
 constexpr long kMaxRecordedSamples = 1000000;
+/// Mass of one link or of the payload [kg]: far beyond any robot a mobile
+/// manipulator study models, small enough that Simbody computes with it
+/// (1e300 kg makes its mass matrix overflow).
+constexpr double kMaxMass = 1e5;
 /// |coordinate| of a scenario's world [m].
 constexpr double kMaxWorldExtent = 1e4;
+/// |heading| of a pose a user gives (a scenario's start, goal and labels, a
+/// roadmap file's nodes, Python's poses) [rad]: an angle is one of (-pi, pi]
+/// plus whole turns, and 1000 rad keeps it to 1e-13 rad; OMPL's Reeds-Shepp
+/// paths fail an assertion from about 1e10 rad.
+constexpr double kMaxHeading = 1000.0;
+/// Turning radius of the Reeds-Shepp paths (roadmap.turning_radius,
+/// platform.turning_radius) [m]. A roadmap checks its edges in steps of
+/// resolution / (1 + r_footprint / rho), and its paths are about 2 pi rho long
+/// when the headings differ: outside this range one edge takes ~1e5 checks or
+/// more (a radius of 1e-6 m or 1e6 m ran past a minute), and OMPL's path
+/// computation fails an assertion at 1e-12 m.
+constexpr double kMinTurningRadius = 0.01;
+constexpr double kMaxTurningRadius = 100.0;
 
 }  // namespace mobman::limits
 
 namespace mobman {
+
+/// An input file opened for reading: a regular file only (a directory, a
+/// FIFO, a device or a socket is refused; a FIFO without a writer can no
+/// longer block the open). Throws InputError naming `what` and the path.
+class InputFile {
+ public:
+  InputFile(const std::string& path, const std::string& what);
+  ~InputFile();
+  InputFile(const InputFile&) = delete;
+  InputFile& operator=(const InputFile&) = delete;
+  /// The file's bytes.
+  std::istream& stream() { return in_; }
+
+ private:
+  std::unique_ptr<__gnu_cxx::stdio_filebuf<char>> buf_;
+  std::istream in_{nullptr};
+};
 
 /// Reads the whole file `path` (`what` names it in messages: "scenario").
 /// Throws InputError naming the file if it cannot be opened, cannot be read

@@ -80,6 +80,11 @@ struct LearnSummary {
   std::string message;
 };
 
+/// Empty if the Reeds-Shepp metric can measure the pose (x and y finite,
+/// |theta| <= limits::kMaxHeading), else what is wrong with it ("heading
+/// 1e+10 rad is beyond +-1000 rad"), for a message naming the pose.
+std::string PoseProblem(const Pose2& p);
+
 /// The probabilistic roadmap G in the Reeds-Shepp metric (OMPL's PRM): learnt once in the known
 /// map, queried for routes.
 class Roadmap {
@@ -99,7 +104,10 @@ class Roadmap {
   void save(const std::string& path) const;
   /// Reads a file written by save(). Throws InputError naming the file and
   /// the field for a malformed file, and if the file was learned for a
-  /// different static scene than `scene` (its fingerprint differs).
+  /// different static scene than `scene` (its fingerprint differs), a pose
+  /// the metric cannot measure (PoseProblem) or an edge whose length is not
+  /// the Reeds-Shepp distance of its nodes. A loaded G's edges are not
+  /// trusted to be free: query() checks every edge of a route it returns.
   static Roadmap Load(const std::string& path, const Scene& scene);
 
   const std::vector<RoadmapNode>& nodes() const { return nodes_; }
@@ -159,6 +167,7 @@ class Roadmap {
   Polygon footprint_B_;
   ReedsShepp metric_;
   std::string fingerprint_;
+  bool loaded_ = false;  ///< read from a file: the edges of a route are checked
   std::vector<RoadmapNode> nodes_;
   std::vector<RoadmapEdge> edges_;
   std::vector<std::vector<std::pair<int, int>>> adjacency_;  ///< node -> (neighbour, edge)
