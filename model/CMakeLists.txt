@@ -25,6 +25,7 @@ add_library(mobman_model
   src/format.cc
   src/model_file.cc
   src/atomic_file.cc
+  src/interrupt.cc
 )
 target_include_directories(mobman_model PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -19,6 +19,7 @@
 
 #include "commands.h"
 #include "mobman/integrators/integrator.h"
+#include "mobman/model/interrupt.h"
 #include "mobman/model/plant.h"
 #include "mobman/model/robot_description.h"
 #include "mobman/planning/navigator.h"
@@ -66,6 +67,14 @@ struct PyIntegrator {
   const SimTK::System* system = nullptr;
   std::unique_ptr<Integrator> integrator;
   bool initialized = false;
+};
+
+/// The GIL released around a long computation, whose interruption starts
+/// cleared: Ctrl-C during it raises KeyboardInterrupt within about 0.1 s of
+/// simulated work (the module's check, mobman/model/interrupt.h).
+struct ReleasedGil {
+  ReleasedGil() { ClearInterrupt(); }
+  py::gil_scoped_release release;
 };
 
 /// An integrator's counters as a dict.

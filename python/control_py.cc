@@ -38,7 +38,7 @@ py::dict RunClosedLoopPy(Plant& plant, const ArmController& arm, const PlatformC
   std::vector<Eigen::VectorXd> q, nu, current, voltage, error, speed, speed_d;
   ClosedLoopSummary summary;
   {
-    py::gil_scoped_release release;
+    ReleasedGil release;
     const Eigen::VectorXd x0 = loop.restingStart(s, seed);
     summary = loop.Run(s, x0, duration, [&](const ClosedLoopSample& smp) {
       t.push_back(smp.t);

@@ -18,7 +18,7 @@ void DefineIdentification(py::module_& m) {
         const RobotDescription rd = LoadRobot(robot, actuation);
         ExcitationRun run;
         {
-          py::gil_scoped_release release;
+          ReleasedGil release;
           run = RunExcitation(c, rd);
         }
         if (log_path) WriteCurrentLog(run.log, *log_path);
@@ -60,7 +60,7 @@ void DefineIdentification(py::module_& m) {
         std::ostringstream report;
         IdentifyResult r;
         {
-          py::gil_scoped_release release;
+          ReleasedGil release;
           r = IdentifyToFile(rd, log, validate.value_or(""), o, out, report);
         }
         py::dict d;

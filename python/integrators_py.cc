@@ -58,7 +58,7 @@ void DefineIntegrators(py::module_& m) {
             }
             StepResult r;
             {
-              py::gil_scoped_release release;
+              ReleasedGil release;
               r = i.integrator->stepTo(t);
             }
             if (!r.ok) throw NumericalError(r.message);

@@ -22,6 +22,21 @@ PYBIND11_MODULE(mobman, m) {
   pybind11::register_exception<InputError>(m, "InputError", PyExc_ValueError);
   pybind11::register_exception<OutputError>(m, "OutputError", PyExc_OSError);
   pybind11::register_exception<NumericalError>(m, "NumericalError", PyExc_ArithmeticError);
+  // Ctrl-C during a long call (docs/reliability.md): the integrators and the
+  // roadmap's learning call this check every 0.1 s; Python's handler runs in
+  // the main thread (KeyboardInterrupt), and the other threads of a parallel
+  // study stop with Interrupted, which is KeyboardInterrupt too.
+  SetInterruptCheck([] {
+    pybind11::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) throw pybind11::error_already_set();
+  });
+  pybind11::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const Interrupted&) {
+      PyErr_SetNone(PyExc_KeyboardInterrupt);
+    }
+  });
   mp::DefineModel(m);
   mp::DefineIntegrators(m);
   mp::DefineControl(m);

@@ -25,7 +25,7 @@ void DefinePlanning(py::module_& m) {
              const RobotDescription rd = LoadRobot(robot, actuation);
              RequirePlatform(rd, "roadmap");
              const Polygon footprint = PlatformFootprint(rd, r->scenario.footprint_margin);
-             py::gil_scoped_release release;
+             ReleasedGil release;
              r->map = std::make_unique<Roadmap>(Roadmap::Learn(
                  r->scenario.scene, footprint, r->scenario.roadmap, r->scenario.labels, &r->learn));
              return r;

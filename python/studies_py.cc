@@ -24,7 +24,7 @@ py::dict RunNavigationPy(const NavigateArgs& args) {
   PreparedNavigation p = PrepareNavigation(args);
   NavigateResult r;
   {
-    py::gil_scoped_release release;
+    ReleasedGil release;
     LearnSummary learn;
     Roadmap map = Roadmap::Learn(p.scenario.scene, p.footprint, p.scenario.roadmap,
                                  p.scenario.labels, &learn);
@@ -68,7 +68,7 @@ void DefineRunAccuracy(py::module_& m) {
         o.jobs = jobs;
         AccuracyResult r;
         {
-          py::gil_scoped_release release;
+          ReleasedGil release;
           r = RunAccuracy(c, rd, o);
         }
         const AccuracyReport report = MakeAccuracyReport(r);
@@ -100,7 +100,7 @@ void DefineRunIdloop(py::module_& m) {
         const RobotDescription rd = LoadRobot(robot, actuation);
         IdloopResult r;
         {
-          py::gil_scoped_release release;
+          ReleasedGil release;
           r = RunIdloop(c, rd);
         }
         py::dict d;
@@ -136,7 +136,7 @@ void DefineRunUub(py::module_& m) {
         o.jobs = jobs;
         UubResult r;
         {
-          py::gil_scoped_release release;
+          ReleasedGil release;
           r = RunUub(c, rd, nominal, o);
         }
         const UubReport report = MakeUubReport(r);
@@ -178,7 +178,7 @@ void DefineRunPlan(py::module_& m) {
         PlanResult r;
         PlanTables t;
         {
-          py::gil_scoped_release release;
+          ReleasedGil release;
           LearnSummary learn;
           Roadmap map = Roadmap::Learn(p.scenario.scene, p.footprint, p.scenario.roadmap,
                                        p.scenario.labels, &learn);
@@ -224,7 +224,7 @@ void DefineRunPlantDemo(py::module_& m) {
         const RobotDescription rd = LoadRobot(robot, actuation);
         PlantDemoResult r;
         {
-          py::gil_scoped_release release;
+          ReleasedGil release;
           const Plant plant(rd);
           r = RunPlantDemo(c, plant);
         }

@@ -153,6 +153,22 @@ Uniform FilterUniform(const Eigen::VectorXd& t, const Eigen::VectorXd& x, const 
                      " s, more than the limit of " + std::to_string(limits::kMaxLogSamples) +
                      " (docs/reliability.md#input-limits); is there a gap in the time column?");
   }
+  // The grid interpolates across gaps: one much larger than the log itself
+  // is made-up data (and a 9000 s gap in a 1 MB log took 114 s, 426 MiB).
+  if (grid > limits::kMaxResampleFactor * double(n) + 1000.0) {
+    int at = 0;
+    for (int i = 1; i + 1 < n; ++i) {
+      if (t[i + 1] - t[i] > t[at + 1] - t[at]) at = i;
+    }
+    throw InputError("the time column jumps by " + FormatNumber(t[at + 1] - t[at]) +
+                     " s after t = " + FormatNumber(t[at]) +
+                     " s: the uniform grid for the "
+                     "derived speeds would have " +
+                     FormatNumber(grid) + " samples for the " + std::to_string(n) +
+                     " measured, more than " + FormatNumber(limits::kMaxResampleFactor) +
+                     " times as many (docs/reliability.md#input-limits); split the log at the "
+                     "gap, or give dq_<joint> and ddq_<joint>");
+  }
   const double rate = 1.0 / u.h;
   if (!(o.derivative_cutoff_hz < 0.5 * rate)) {
     throw InputError("log.derivative_cutoff_hz = " + FormatNumber(o.derivative_cutoff_hz) +

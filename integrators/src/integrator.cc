@@ -7,6 +7,7 @@
 #include "mobman/integrators/simbody_cvode.h"
 #include "mobman/model/errors.h"
 #include "mobman/model/format.h"
+#include "mobman/model/interrupt.h"
 
 namespace mobman {
 namespace {
@@ -93,6 +94,7 @@ class SimbodyAdapter : public Integrator {
   }
   void initialize(const SimTK::State& s) override { integ_->initialize(s); }
   StepResult stepTo(double t, bool stop) override {
+    CheckInterrupt();
     StepResult r;
     try {
       // The first call only starts the continuous interval; step until t.
@@ -166,6 +168,7 @@ class FixedStep : public Integrator {
     work_ = state_;
   }
   StepResult stepTo(double t, bool /*stop: never steps past t*/) override {
+    CheckInterrupt();
     StepResult r;
     try {
       // max_steps bounds the steps of one call, as for the adaptive methods:

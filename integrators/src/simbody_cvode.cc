@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "mobman/model/errors.h"
+#include "mobman/model/interrupt.h"
 
 namespace mobman {
 
@@ -398,6 +399,7 @@ void CvodeSimbodyIntegrator::initialize(const SimTK::State& state) {
 }
 
 cvode::Status CvodeSimbodyIntegrator::stepTo(double t, bool stop_at_t) {
+  CheckInterrupt();  // a host's Ctrl-C (mobman/model/interrupt.h), between steps only
   const cvode::Status st = solver_->advance(t, stop_at_t);
   state_.updTime() = solver_->t();
   SimTK::Vector& Y = state_.updY();

@@ -2,9 +2,12 @@
 // Run: build/model/mobman_model_benchmark
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
+#include <fstream>
 #include <random>
 #include <string>
 
+#include "mobman/model/errors.h"
 #include "mobman/model/parametric_model.h"
 #include "mobman/model/plant.h"
 
@@ -137,6 +140,43 @@ void BM_ParametricInverseDynamics(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(InverseDynamics<double>(arm, pi, q, qd, qdd));
 }
 BENCHMARK(BM_ParametricInverseDynamics);
+
+// The timing guard of the robot file's reader (docs/reliability.md#input-limits):
+// a chain of N revolute links up to the link limit, read and validated
+// (refused for its missing actuation file after every check of the tree).
+// Linear in N (Complexity fits O(N)); the tree checks were quadratic (a
+// 20 000-link file took 46 s).
+void BM_ReadRobotFileOfNLinks(benchmark::State& st) {
+  const int n = int(st.range(0));
+  std::string urdf = "<?xml version=\"1.0\"?>\n<robot name=\"chain\">\n";
+  for (int i = 0; i < n; ++i) {
+    urdf += "<link name=\"l" + std::to_string(i) +
+            "\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" "
+            "iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>\n";
+    if (i > 0) {
+      urdf += "<joint name=\"j" + std::to_string(i) + "\" type=\"revolute\"><parent link=\"l" +
+              std::to_string(i - 1) + "\"/><child link=\"l" + std::to_string(i) +
+              "\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" "
+              "velocity=\"1\"/></joint>\n";
+    }
+  }
+  urdf += "</robot>\n";
+  const std::string path = "/tmp/mobman_benchmark_chain_" + std::to_string(n) + ".urdf";
+  { std::ofstream(path) << urdf; }
+  for (auto _ : st) {
+    try {
+      benchmark::DoNotOptimize(LoadRobotDescription(path, ""));
+    } catch (const InputError&) {
+    }
+  }
+  std::remove(path.c_str());
+  st.SetComplexityN(n);
+}
+BENCHMARK(BM_ReadRobotFileOfNLinks)
+    ->RangeMultiplier(2)
+    ->Range(125, 1000)
+    ->Complexity(benchmark::oN)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace mobman

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "mobman/model/input_limits.h"
@@ -150,6 +151,18 @@ void CheckJointCycles(const std::string& text, const std::string& where) {
   doc.Parse(text.c_str());
   const TiXmlElement* robot = doc.FirstChildElement("robot");
   if (robot == nullptr) return;
+  long links = 0, joints = 0;
+  for (const TiXmlElement* l = robot->FirstChildElement("link"); l;
+       l = l->NextSiblingElement("link"))
+    ++links;
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j;
+       j = j->NextSiblingElement("joint"))
+    ++joints;
+  if (links > limits::kMaxRobotLinks || joints > limits::kMaxRobotLinks) {
+    throw InputError(where + ": " + std::to_string(links) + " links and " + std::to_string(joints) +
+                     " joints, more than the limit of " + std::to_string(limits::kMaxRobotLinks) +
+                     " of each (docs/reliability.md#input-limits)");
+  }
   std::map<std::string, std::string> parent_of;  // child link -> parent link
   for (const TiXmlElement* j = robot->FirstChildElement("joint"); j != nullptr;
        j = j->NextSiblingElement("joint")) {
@@ -171,15 +184,29 @@ void CheckJointCycles(const std::string& text, const std::string& where) {
                        "'); the links must form a tree");
     }
   }
+  // Each link is walked towards the root once (linear: walking from every
+  // link to the root took 46 s for a chain of 20 000 links): a walk stops at
+  // a link an earlier walk showed reaches the root, and a cycle is a walk
+  // that meets its own path.
+  enum : char { kOnPath = 1, kReachesRoot = 2 };
+  std::map<std::string, char> state;
   for (const auto& [start, unused] : parent_of) {
+    std::vector<std::string> path;
     std::string at = start;
-    for (size_t steps = 0; parent_of.count(at); ++steps) {
-      at = parent_of.at(at);
-      if (at == start || steps > parent_of.size()) {
-        throw InputError(where + ": the joints make a cycle through link '" + start +
+    for (;;) {
+      char& s = state[at];
+      if (s == kReachesRoot) break;
+      if (s == kOnPath) {
+        throw InputError(where + ": the joints make a cycle through link '" + at +
                          "'; the links must form a tree");
       }
+      s = kOnPath;
+      path.push_back(at);
+      const auto up = parent_of.find(at);
+      if (up == parent_of.end()) break;
+      at = up->second;
     }
+    for (const std::string& link : path) state[link] = kReachesRoot;
   }
 }
 
@@ -475,14 +502,20 @@ void ValidateRobotDescription(const RobotDescription& robot) {
                      "'; the root of the tree has no parent");
   }
   {
-    std::vector<std::string> reached = {robot.platform.root_link};
-    for (size_t k = 0; k < reached.size(); ++k) {
-      for (const Joint& j : robot.joints)
-        if (j.parent == reached[k]) reached.push_back(j.child);
-      if (reached.size() > robot.links.size()) break;  // cannot happen in a tree
+    // Breadth first from the root over a parent -> children index (linear:
+    // scanning every joint for every link was quadratic in the links).
+    std::multimap<std::string, std::string> children;
+    for (const Joint& j : robot.joints) children.emplace(j.parent, j.child);
+    std::vector<std::string> order = {robot.platform.root_link};
+    std::set<std::string> reached(order.begin(), order.end());
+    for (size_t k = 0; k < order.size(); ++k) {
+      const auto [first, last] = children.equal_range(order[k]);
+      for (auto it = first; it != last; ++it) {
+        if (reached.insert(it->second).second) order.push_back(it->second);
+      }
     }
     for (const Link& l : robot.links) {
-      if (std::find(reached.begin(), reached.end(), l.name) == reached.end()) {
+      if (!reached.count(l.name)) {
         throw InputError(urdf + ": link '" + l.name + "' is not connected to platform.root_link '" +
                          robot.platform.root_link + "' (a joint cycle or a second tree)");
       }

@@ -24,6 +24,7 @@
 #include "mobman/model/errors.h"
 #include "mobman/model/format.h"
 #include "mobman/model/input_limits.h"
+#include "mobman/model/interrupt.h"
 
 namespace mobman {
 
@@ -142,6 +143,11 @@ void RoadmapOptions::validate() const {
   if (nodes < 2) fail("nodes", nodes, ">= 2");
   if (nodes > 1000000) fail("nodes", nodes, "<= 1000000");
   if (neighbours < 1) fail("neighbours", neighbours, ">= 1");
+  if (neighbours > limits::kMaxRoadmapNeighbours) {
+    fail("neighbours", neighbours,
+         "<= " + std::to_string(limits::kMaxRoadmapNeighbours) +
+             " (docs/reliability.md#input-limits)");
+  }
   if (!(turning_radius >= limits::kMinTurningRadius &&
         turning_radius <= limits::kMaxTurningRadius)) {
     fail("turning_radius", turning_radius,
@@ -240,6 +246,11 @@ Roadmap Roadmap::Learn(const Scene& scene, const Polygon& footprint_B,
     if (const std::string problem = PoseProblem(pose); !problem.empty()) {
       throw InputError("roadmap: labelled node '" + label + "': " + problem);
     }
+    // The route's tables mark the query's ends and unlabelled nodes so.
+    if (label == "-" || label == "start" || label == "goal") {
+      throw InputError("roadmap: a labelled node cannot be named '" + label +
+                       "' (nodes.csv marks the start, the goal and unlabelled nodes so)");
+    }
     if (!std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.theta) ||
         !map.poseFree(scene, pose, options.clearance)) {
       throw InputError("roadmap: labelled node '" + label + "' at (" + FormatNumber(pose.x) + ", " +
@@ -287,9 +298,19 @@ Roadmap Roadmap::Learn(const Scene& scene, const Polygon& footprint_B,
   }
   const size_t target = size_t(options.nodes);
   const auto deadline = t0 + std::chrono::duration<double>(options.max_learning_time);
+  // An interruption (mobman/model/interrupt.h) ends the learning, and is
+  // raised once OMPL has returned (an exception would cross OMPL's frames).
+  bool interrupted = false;
   prm.growRoadmap(ob::PlannerTerminationCondition([&] {
-    return prm.milestoneCount() >= target || std::chrono::steady_clock::now() > deadline;
+    try {
+      CheckInterrupt();
+    } catch (...) {
+      interrupted = true;
+    }
+    return interrupted || prm.milestoneCount() >= target ||
+           std::chrono::steady_clock::now() > deadline;
   }));
+  if (interrupted) CheckInterrupt();  // throws again: the request stays set
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

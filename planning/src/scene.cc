@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "mobman/model/errors.h"
 #include "mobman/model/format.h"
@@ -232,6 +233,18 @@ void ValidateScene(const Scene& scene, const std::string& source) {
                                         FormatNumber(limits::kMaxWorldExtent) +
                                         " m (docs/reliability.md#input-limits)"));
   }
+  for (const auto& [what, count, limit] :
+       {std::tuple<const char*, size_t, long>{"world.obstacles", scene.obstacles.size(),
+                                              limits::kMaxStaticObstacles},
+        {"world.moving", scene.moving.size(), limits::kMaxMovingObstacles},
+        {"world.arm_obstacles", scene.arm_obstacles.size(), limits::kMaxArmObstacles}}) {
+    if (long(count) > limit) {
+      throw InputError(Prefix(source, std::string(what) + " has " + std::to_string(count) +
+                                          " entries, more than the limit of " +
+                                          std::to_string(limit) +
+                                          " (docs/reliability.md#input-limits)"));
+    }
+  }
   auto check_polygon = [&](const Polygon& p, const std::string& what) {
     if (p.size() < 3) {
       throw InputError(Prefix(
@@ -247,7 +260,12 @@ void ValidateScene(const Scene& scene, const std::string& source) {
   for (const auto& o : scene.obstacles) {
     const std::string what = "obstacle '" + o.name + "'";
     if (o.isDisc()) {
-      if (!(o.radius > 0) || !std::isfinite(o.radius) || !o.center.allFinite()) {
+      if (!o.center.allFinite()) {
+        throw InputError(Prefix(source, what + ": the disc's center (" +
+                                            FormatNumber(o.center.x()) + ", " +
+                                            FormatNumber(o.center.y()) + ") is not finite"));
+      }
+      if (!(o.radius > 0) || !std::isfinite(o.radius)) {
         throw InputError(Prefix(
             source, what + ": radius " + FormatNumber(o.radius) + " must be > 0 and finite"));
       }
@@ -282,6 +300,23 @@ void ValidateScene(const Scene& scene, const std::string& source) {
       }
     }
     if (!m.velocity.allFinite()) throw InputError(Prefix(source, what + " velocity is not finite"));
+    // Its poses are written to scene.json over the run: a speed of 1.7e308
+    // m/s made them infinite (null in JSON, and the figures failed).
+    if (!(m.velocity.stableNorm() <= limits::kMaxObstacleSpeed)) {
+      throw InputError(Prefix(source, what + " velocity " + FormatNumber(m.velocity.stableNorm()) +
+                                          " m/s is beyond " +
+                                          FormatNumber(limits::kMaxObstacleSpeed) +
+                                          " m/s (docs/reliability.md#input-limits)"));
+    }
+    for (size_t k = 0; k < m.poses.size(); ++k) {
+      if (!(std::max(std::abs(m.poses[k].x), std::abs(m.poses[k].y)) <= limits::kMaxWorldExtent) ||
+          !(std::abs(m.poses[k].theta) <= limits::kMaxHeading)) {
+        throw InputError(Prefix(source, what + " waypoint " + std::to_string(k + 1) +
+                                            " is beyond +-" +
+                                            FormatNumber(limits::kMaxWorldExtent) + " m or +-" +
+                                            FormatNumber(limits::kMaxHeading) + " rad"));
+      }
+    }
     if (m.poses.size() > 1 && m.velocity.squaredNorm() > 0) {
       throw InputError(Prefix(source, what + " has both waypoints and a velocity: give one"));
     }

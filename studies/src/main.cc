@@ -64,6 +64,7 @@ int main(int argc, char** argv) {
   // Over a file-size limit (ulimit -f) a write fails with EFBIG instead of
   // the process being killed: the writers report it as exit 4.
   std::signal(SIGXFSZ, SIG_IGN);
+  mobman::ForwardStopSignalsToChildren();
   CLI::App app{
       "mobman: high-fidelity simulation studies of mobile manipulators "
       "(Mbede et al., neuro-fuzzy navigation)",

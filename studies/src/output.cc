@@ -8,7 +8,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -22,6 +24,7 @@
 #include "mobman/model/data_directory.h"
 #include "mobman/model/errors.h"
 #include "mobman/model/format.h"
+#include "mobman/model/input_limits.h"
 #include "provenance.h"
 
 extern char** environ;
@@ -227,6 +230,37 @@ void WriteCsv(const std::string& path, const CsvTable& table) {
   csv.commit();
 }
 
+namespace {
+
+// The children RunProgram waits for (a sweep runs at most kMaxJobs at once),
+// read by the signal handler: lock-free slots, 0 for free.
+constexpr int kChildSlots = 2 * limits::kMaxJobs;
+std::atomic<pid_t> g_children[kChildSlots];
+
+int RegisterChild(pid_t pid) {
+  for (int k = 0; k < kChildSlots; ++k) {
+    pid_t free_slot = 0;
+    if (g_children[k].compare_exchange_strong(free_slot, pid)) return k;
+  }
+  return -1;
+}
+
+extern "C" void StopChildrenAndExit(int sig) {
+  for (auto& c : g_children) {
+    const pid_t pid = c.load();
+    if (pid > 0) ::kill(pid, sig);
+  }
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+}  // namespace
+
+void ForwardStopSignalsToChildren() {
+  std::signal(SIGINT, StopChildrenAndExit);
+  std::signal(SIGTERM, StopChildrenAndExit);
+}
+
 int RunProgram(const std::vector<std::string>& argv, const std::string& log, std::string* error) {
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
@@ -249,13 +283,16 @@ int RunProgram(const std::vector<std::string>& argv, const std::string& log, std
     if (error) *error = argv[0] + " cannot be started: " + std::strerror(rc);
     return -1;
   }
+  const int slot = RegisterChild(pid);
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) {
+      if (slot >= 0) g_children[slot] = 0;
       if (error) *error = argv[0] + ": waitpid: " + std::strerror(errno);
       return -1;
     }
   }
+  if (slot >= 0) g_children[slot] = 0;
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 

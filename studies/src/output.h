@@ -86,6 +86,12 @@ void WriteCsv(const std::string& path, const CsvTable& table);
 int RunProgram(const std::vector<std::string>& argv, const std::string& log = "",
                std::string* error = nullptr);
 
+/// SIGINT and SIGTERM end the program as they do by default (what is not
+/// complete stays `*.partial`), and first reach every program RunProgram
+/// started and is waiting for (a sweep's runs, a figure's script), which a
+/// signal sent to this process alone left running.
+void ForwardStopSignalsToChildren();
+
 /// Runs `studies/scripts/<script>` with /usr/bin/python3 on the run directory
 /// (MOBMAN_DATA_DIR overrides the data directory). Returns "written", or
 /// "failed: <why>" for the summary, and then also warns on stderr.

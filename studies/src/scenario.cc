@@ -47,6 +47,15 @@ YAML::Node ListOf(const YAML::Node& w, const char* key, const std::string& path,
     throw InputError("scenario '" + path + "', " + Line(n) + ": world." + key +
                      " must be a list of " + what + " (an empty list [] for none)");
   }
+  // Counted before each entry is read (ValidateScene checks the same limits).
+  const long limit = std::string(key) == "obstacles" ? limits::kMaxStaticObstacles
+                     : std::string(key) == "moving"  ? limits::kMaxMovingObstacles
+                                                     : limits::kMaxArmObstacles;
+  if (n && long(n.size()) > limit) {
+    throw InputError("scenario '" + path + "', " + Line(n) + ": world." + key + " has " +
+                     std::to_string(n.size()) + " entries, more than the limit of " +
+                     std::to_string(limit) + " (docs/reliability.md#input-limits)");
+  }
   return n;
 }
 
@@ -351,6 +360,11 @@ void ReadLabelsAndQuery(const YamlConfig& f, const YAML::Node& r, const std::str
       }
       for (const auto& kv : n["labels"]) {
         const std::string label = kv.first.as<std::string>();
+        if (label == "-" || label == "start" || label == "goal") {
+          throw InputError("scenario '" + path + "', " + Line(kv.first) +
+                           ": roadmap.labels cannot name a node '" + label +
+                           "' (nodes.csv marks the start, the goal and unlabelled nodes so)");
+        }
         s->labels.emplace_back(label, PoseOf(f, kv.second, "roadmap.labels." + label));
       }
     }

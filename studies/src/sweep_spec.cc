@@ -89,7 +89,10 @@ void SetDotted(YAML::Node root, const std::string& key, const YAML::Node& value)
   for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
   std::vector<YAML::Node> chain{root};
   for (size_t i = 0; i + 1 < parts.size(); ++i) chain.push_back(chain.back()[parts[i]]);
-  chain.back()[parts.back()] = value;
+  // A clone: assigning the sweep file's own node merges that document's
+  // whole node memory into root's, and every point's into it again (a
+  // 100 x 100 grid took 0.12 s a point and growing; quadratic).
+  chain.back()[parts.back()] = YAML::Clone(value);
 }
 
 }  // namespace

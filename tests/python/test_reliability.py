@@ -90,3 +90,43 @@ def test_a_heading_the_metric_cannot_measure_is_refused():
     goal = rm.label_pose(rm.labels[-1])
     with pytest.raises(mobman.InputError, match="start: its heading 1e\\+10 rad"):
         rm.query([0.8, 1.0, 1e10], [goal["x"], goal["y"], goal["theta"]])
+
+
+INTERRUPTED = r"""
+import os, signal, sys, threading, time
+import mobman
+START = [0.0, 0.3, 0.6, 0.2, 0.0]
+GOAL = [0.8, 0.5, 0.6, -0.5, 0.8]
+sent = []
+def fire():
+    time.sleep(1.0)
+    sent.append(time.monotonic())
+    os.kill(os.getpid(), signal.SIGINT)
+threading.Thread(target=fire, daemon=True).start()
+try:
+    if sys.argv[1] == "closed_loop":
+        robot = mobman.load_robot()
+        plant = mobman.Plant(robot, fixed_base=True)
+        s = plant.default_state()
+        plant.set_configuration(s, START)
+        arm = mobman.ArmController(robot, start=START, goal=GOAL)
+        mobman.run_closed_loop(plant, arm, s, 50000.0)
+    else:
+        mobman.run_uub(trials=50, jobs=2)
+    print("returned")
+except KeyboardInterrupt:
+    print("KeyboardInterrupt %.3f" % (time.monotonic() - sent[0]))
+"""
+
+
+@pytest.mark.parametrize("call", ["closed_loop", "uub"])
+def test_ctrl_c_interrupts_a_long_call(call):
+    # Both calls run for minutes; Ctrl-C was ignored until they returned.
+    # The bound is a hang's, not a speed: the check runs every 0.1 s of the
+    # computation (measured: 0.01-0.10 s on the development machine).
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, "-c", INTERRUPTED, call], capture_output=True,
+                       text=True, timeout=60)
+    assert r.stdout.startswith("KeyboardInterrupt"), r.stdout + r.stderr
+    assert float(r.stdout.split()[1]) < 5.0, r.stdout

@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -383,16 +384,15 @@ TEST(FullDisk, PlantDemoStopsWithStatus4NamingTheFile) {
 
 // --- runs killed at random moments -------------------------------------------
 
-// Starts mobman in its own process group (so that a sweep's points die with
-// it), kills the group after `delay`, and reaps it.
-void KillAfter(const std::vector<std::string>& args, std::chrono::milliseconds delay) {
+// Starts mobman with `args` in its own process group (so that a sweep's
+// points can be told from the test), its output to /dev/null; the group's id.
+pid_t StartInOwnGroup(const std::vector<std::string>& args) {
   std::vector<std::string> all = {MOBMAN_BINARY};
   all.insert(all.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (auto& a : all) argv.push_back(a.data());
   argv.push_back(nullptr);
   const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
   if (pid == 0) {
     setpgid(0, 0);
     const int null = open("/dev/null", O_WRONLY);
@@ -401,7 +401,15 @@ void KillAfter(const std::vector<std::string>& args, std::chrono::milliseconds d
     execv(argv[0], argv.data());
     _exit(127);
   }
-  setpgid(pid, pid);
+  if (pid > 0) setpgid(pid, pid);
+  return pid;
+}
+
+// Starts mobman in its own process group (so that a sweep's points die with
+// it), kills the group after `delay`, and reaps it.
+void KillAfter(const std::vector<std::string>& args, std::chrono::milliseconds delay) {
+  const pid_t pid = StartInOwnGroup(args);
+  ASSERT_GT(pid, 0);
   std::this_thread::sleep_for(delay);
   kill(-pid, SIGKILL);
   int st = 0;
@@ -444,6 +452,40 @@ TEST(KilledRuns, SweepNeverLeavesAFileThatLooksComplete) {
                      "study: uub\nbase: c.yaml\ngrid:\n  seed: [1, 2, 3, 4]\n"
                      "metrics: [complete, passed]\n");
   KillAtRandomMoments({"sweep", dir.file("s.yaml"), "--jobs", "2", "--quiet", "--no-plots"}, dir);
+}
+
+// SIGINT (or SIGTERM) sent to a sweep alone, not to its process group, left
+// its runs going on as orphans; now they stop with it.
+TEST(KilledRuns, ASignalToASweepStopsItsRunsToo) {
+  testing::TempDir dir;
+  testing::WriteText(dir.file("s.yaml"),
+                     "study: accuracy\ngrid:\n  duration: [10.0, 10.5]\n");  // ~1 min each
+  const std::string out = dir.file("sweep");
+  for (int sig : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(sig);
+    fs::remove_all(out);
+    const pid_t pid = StartInOwnGroup(
+        {"sweep", dir.file("s.yaml"), "--jobs", "2", "--quiet", "--no-plots", "--out", out});
+    ASSERT_GT(pid, 0);
+    // Both runs started (their logs exist).
+    for (int k = 0; k < 100 && !fs::exists(out + "/logs/1.log"); ++k)
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+    kill(pid, sig);  // the sweep alone
+    int st = 0;
+    waitpid(pid, &st, 0);
+    EXPECT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == sig) << st;
+    // The runs got the signal too: the group empties (a hang's bound: the
+    // runs end at the signal, here within milliseconds).
+    bool gone = false;
+    for (int k = 0; k < 50 && !gone; ++k) {
+      gone = kill(-pid, 0) != 0 && errno == ESRCH;
+      if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    EXPECT_TRUE(gone) << "a run of the sweep still runs";
+    kill(-pid, SIGKILL);
+    ExpectAllComplete(out);
+  }
 }
 
 // A damaged sweep part (fields of the wrong type) is bad input, not an

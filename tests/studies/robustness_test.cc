@@ -256,6 +256,9 @@ TEST(NoCrash, AHeadingOrTurningRadiusOMPLCannotMeasureIsRefused) {
       {"goal: [13.2, 3.6, 1.5708]", "goal: [13.2, 3.6, 1e10]", "query.goal: its heading 1e+10"},
       {"start: [0.8, 1.0, 0.0]", "start: [0.8, 1.0, -1e300]", "query.start: its heading"},
       {"A: [2.2, 1.6, 0.6]", "A: [2.2, 1.6, 1e10]", "roadmap.labels.A: its heading"},
+      // Not a heading: a label nodes.csv could not tell from its markers.
+      {"A: [2.2, 1.6, 0.6]", "\"-\": [2.2, 1.6, 0.6]", "cannot name a node '-'"},
+      {"A: [2.2, 1.6, 0.6]", "start: [2.2, 1.6, 0.6]", "cannot name a node 'start'"},
       {"turning_radius: 0.5", "turning_radius: 1e-12", "roadmap.turning_radius = 1e-12"},
       // Row 2: these ran past a minute (the edges sampled in ~1e7 steps).
       {"turning_radius: 0.5", "turning_radius: 1e12", "roadmap.turning_radius = 1e+12"},
@@ -361,6 +364,36 @@ TEST(ExitContract, BytesThatAreNotUtf8AreBadInputNotAnInternalError) {
   ExpectOneLineError(r3, "log '/proc/self/mem'");
   EXPECT_FALSE(fs::exists(dir.file("m.yaml")));
   EXPECT_FALSE(fs::exists(dir.file("m.yaml.partial")));
+}
+
+TEST(SilentInput, ANaNDiscCentreOrAnObstacleAtLightSpeedIsNamed) {
+  // The NaN centre was reported as "radius 0.3 must be > 0"; the speed of
+  // 1.7e308 m/s wrote null poses into scene.json, and the figures failed.
+  testing::TempDir dir;
+  const std::string disc =
+      EditedScenario(dir, "disc.yaml", "  obstacles:\n",
+                     "  obstacles:\n    - {name: d, disc: {center: [.nan, 1], radius: 0.3}}\n");
+  ExpectOneLineError(
+      RunMobmanArgv({"plan", "--scenario", disc, "--no-plots", "--out", dir.file("o")}),
+      "obstacle 'd': the disc's center (nan, 1) is not finite");
+  const std::string fast = EditedScenario(
+      dir, "fast.yaml", "  moving:\n",
+      "  moving:\n    - {name: f, radius: 0.2, waypoints: [[0, 1, 1]], velocity: [1.7e308, 0]}\n");
+  ExpectOneLineError(
+      RunMobmanArgv({"navigate", "--scenario", fast, "--no-plots", "--out", dir.file("o")}),
+      "moving obstacle 'f' velocity 1.7e+308 m/s is beyond 100 m/s");
+  EXPECT_FALSE(fs::exists(dir.file("o")));
+}
+
+TEST(ExitContract, ANulInALogFieldDoesNotCutTheMessage) {
+  testing::TempDir dir;
+  std::string log = TorqueLog({0.0, 0.01, 0.02, 0.03, 0.04, 0.05});
+  const size_t at = log.find("\n0.02,") + 6;
+  log.replace(at, 3, std::string("0.1\0evil", 8));
+  testing::WriteText(dir.file("nul.csv"), log);
+  ExpectOneLineError(
+      RunMobmanArgv({"identify", "--log", dir.file("nul.csv"), "--out", dir.file("m.yaml")}),
+      "'0.1\\x00evil' is not a number");
 }
 
 TEST(SilentInput, AnEffortColumnForSomeJointsOnlyIsRefused) {
@@ -477,6 +510,47 @@ TEST(Limits, SizesInAConfigurationAreBounded) {
     ExpectOneLineError(RunMobmanArgv(args), c.says);
     EXPECT_FALSE(fs::exists(dir.file("o")));
   }
+}
+
+TEST(Limits, InputsWhoseWorkGrowsWithTheirSizeAreBounded) {
+  // Each ran for a minute or more: a URDF of 20 000 links (46 s, the tree
+  // checks were quadratic), 5000 obstacles (56 s), roadmap.neighbours 1e8
+  // (57 s), a log with one 9000 s gap (114 s, 426 MiB).
+  testing::TempDir dir;
+  std::string urdf = "<?xml version=\"1.0\"?>\n<robot name=\"big\">\n";
+  for (int i = 0; i < 1200; ++i) {
+    urdf += "<link name=\"l" + std::to_string(i) + "\"/>\n";
+    if (i > 0) {
+      urdf += "<joint name=\"j" + std::to_string(i) + "\" type=\"fixed\"><parent link=\"l" +
+              std::to_string(i - 1) + "\"/><child link=\"l" + std::to_string(i) + "\"/></joint>\n";
+    }
+  }
+  testing::WriteText(dir.file("big.urdf"), urdf + "</robot>\n");
+  ExpectOneLineError(InspectWith("--robot", dir.file("big.urdf")),
+                     "1200 links and 1199 joints, more than the limit of 1000");
+  std::string boxes = "  obstacles:\n";
+  for (int i = 0; i < 996; ++i) {  // and the 5 walls: 1001
+    const double x = 0.01 * (i % 100), y = 0.01 * (i / 100);
+    boxes += "    - {polygon: [[" + FormatNumber(x) + ", " + FormatNumber(y) + "], [" +
+             FormatNumber(x + 0.005) + ", " + FormatNumber(y) + "], [" + FormatNumber(x) + ", " +
+             FormatNumber(y + 0.005) + "]]}\n";
+  }
+  const std::string many = EditedScenario(dir, "many.yaml", "  obstacles:\n", boxes);
+  ExpectOneLineError(
+      RunMobmanArgv({"plan", "--scenario", many, "--no-plots", "--out", dir.file("o")}),
+      "world.obstacles has 1001 entries, more than the limit of 1000");
+  const std::string nb = EditedScenario(dir, "nb.yaml", "neighbours: 10", "neighbours: 100000000");
+  ExpectOneLineError(
+      RunMobmanArgv({"plan", "--scenario", nb, "--no-plots", "--out", dir.file("o")}),
+      "roadmap.neighbours = 1e+08, must be <= 100");
+  std::vector<double> times;
+  for (int k = 0; k < 2000; ++k) times.push_back(0.005 * k + (k >= 1000 ? 9000.0 : 0.0));
+  testing::WriteText(dir.file("gap.csv"), TorqueLog(times));
+  ExpectOneLineError(
+      RunMobmanArgv({"identify", "--log", dir.file("gap.csv"), "--out", dir.file("m.yaml")}),
+      "the time column jumps by 9000 s after t = 4.995 s");
+  EXPECT_FALSE(fs::exists(dir.file("o")));
+  EXPECT_FALSE(fs::exists(dir.file("m.yaml")));
 }
 
 TEST(Limits, FixedStepMethodsStopAtMaxSteps) {

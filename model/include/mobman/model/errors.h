@@ -15,6 +15,7 @@
 #define MOBMAN_MODEL_ERRORS_H_
 
 #include <stdexcept>
+#include <string>
 
 /// Exported from every shared object that throws them (the CVODE wrapper
 /// is built with hidden visibility).
@@ -22,12 +23,26 @@
 
 namespace mobman {
 
+/// The message with each NUL byte written as the four characters backslash,
+/// x, 0, 0: what() is a C string, so a NUL echoed from a file (a log's
+/// field) cut the message there.
+inline std::string WithoutNul(std::string message) {
+  for (std::size_t at = message.find('\0'); at != std::string::npos;
+       at = message.find('\0', at + 4)) {
+    message.replace(at, 1, "\\x00");
+  }
+  return message;
+}
+
 /// A caller's or a file's mistake: the message names the file, the element
 /// or field, the offending value and what was expected. Thrown in every
 /// build type; the command line turns it into one line and exit status 2.
 class MOBMAN_ERROR_API InputError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  /// The message, its NUL bytes written out (WithoutNul).
+  explicit InputError(const std::string& message) : std::runtime_error(WithoutNul(message)) {}
+  /// A message without NUL bytes (a C string has none).
+  explicit InputError(const char* message) : std::runtime_error(message) {}
 };
 
 /// A result file could not be written (disk full, quota, file size limit,

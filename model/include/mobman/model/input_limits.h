@@ -48,6 +48,9 @@ constexpr long kMaxJobs = 64;            ///< threads or processes of one study
 constexpr double kMaxSampleRate = 100000.0;
 /// Samples of a log's uniform grid (its speeds and accelerations derived).
 constexpr long kMaxLogSamples = 10000000;
+/// ... and at most this many times the log's own samples (plus 1000): the
+/// grid interpolates across a gap in the time column.
+constexpr double kMaxResampleFactor = 4.0;
 /// Simulated time of one run [s].
 constexpr double kMaxSimulatedSeconds = 1e5;
 /// Recorded instants or steps of one run (duration / interval).
@@ -56,6 +59,23 @@ constexpr long kMaxRecordedSamples = 1000000;
 /// manipulator study models, small enough that Simbody computes with it
 /// (1e300 kg makes its mass matrix overflow).
 constexpr double kMaxMass = 1e5;
+/// Links (and joints) of one robot file: a mobile manipulator has tens; the
+/// plant's construction walks the tree recursively, so its depth is bounded
+/// too.
+constexpr long kMaxRobotLinks = 1000;
+/// Obstacles of one world: every collision query, sonar ray and planner
+/// check visits each, so a roadmap's learning grows with their number
+/// (1000 boxes: `plan` 7.6 s; 5000: 41 s on the development machine).
+constexpr long kMaxStaticObstacles = 1000;
+constexpr long kMaxMovingObstacles = 100;
+constexpr long kMaxArmObstacles = 1000;
+/// Neighbours a roadmap node connects to (roadmap.neighbours): each is a
+/// Reeds-Shepp path checked for collision, so learning grows with them
+/// (the shipped scenario's 600 nodes: 10 neighbours 1.3 s, 100 5.0 s, 200
+/// 10.3 s, 1000 22.6 s; 1e8 ran 57 s in OMPL's nearest-neighbour search).
+constexpr long kMaxRoadmapNeighbours = 100;
+/// Speed of a moving obstacle given by its velocity [m/s].
+constexpr double kMaxObstacleSpeed = 100.0;
 /// |coordinate| of a scenario's world [m].
 constexpr double kMaxWorldExtent = 1e4;
 /// |heading| of a pose a user gives (a scenario's start, goal and labels, a
