@@ -1,5 +1,6 @@
 // mobman: high-fidelity simulation studies of mobile manipulators.
 #include <SimTKcommon/internal/Exception.h>
+#include <pthread.h>
 
 #include <CLI/CLI.hpp>
 #include <csignal>
@@ -55,16 +56,7 @@ int Fail(int status, const std::string& kind, const std::string& what) {
   return status;
 }
 
-}  // namespace
-
-// The exit contract (README, docs/reliability.md): 0 success; 1 a result
-// that failed its checks or a numerical failure of a run; 2 bad input or a
-// bad command line; 3 an internal error (a bug); 4 results not written.
-int main(int argc, char** argv) {
-  // Over a file-size limit (ulimit -f) a write fails with EFBIG instead of
-  // the process being killed: the writers report it as exit 4.
-  std::signal(SIGXFSZ, SIG_IGN);
-  mobman::ForwardStopSignalsToChildren();
+int Main(int argc, char** argv) {
   CLI::App app{
       "mobman: high-fidelity simulation studies of mobile manipulators "
       "(Mbede et al., neuro-fuzzy navigation)",
@@ -116,4 +108,45 @@ int main(int argc, char** argv) {
     return Fail(3, "internal error: ", e.what());
   }
   return mobman::CommandStatus();
+}
+
+// The stack every thread of the program runs on, whatever `ulimit -s` says:
+// the readers and Simbody recurse (a URDF's tree, yaml-cpp's documents), and
+// under `ulimit -s 64` (KiB) the main thread's stack overflowed (SIGSEGV);
+// glibc gives new threads RLIMIT_STACK too.
+constexpr size_t kThreadStack = size_t(16) << 20;
+
+struct MainCall {
+  int argc;
+  char** argv;
+  int status;
+};
+
+extern "C" void* RunMain(void* p) {
+  auto* call = static_cast<MainCall*>(p);
+  call->status = Main(call->argc, call->argv);
+  return nullptr;
+}
+
+}  // namespace
+
+// The exit contract (README, docs/reliability.md): 0 success; 1 a result
+// that failed its checks or a numerical failure of a run; 2 bad input or a
+// bad command line; 3 an internal error (a bug); 4 results not written.
+int main(int argc, char** argv) {
+  // Over a file-size limit (ulimit -f) a write fails with EFBIG instead of
+  // the process being killed: the writers report it as exit 4.
+  std::signal(SIGXFSZ, SIG_IGN);
+  mobman::ForwardStopSignalsToChildren();
+  pthread_attr_t attr;
+  MainCall call{argc, argv, 3};
+  pthread_t thread;
+  if (pthread_attr_init(&attr) == 0 && pthread_attr_setstacksize(&attr, kThreadStack) == 0) {
+    pthread_setattr_default_np(&attr);  // the threads the studies start (--jobs)
+    if (pthread_create(&thread, &attr, RunMain, &call) == 0) {
+      pthread_join(thread, nullptr);
+      return call.status;
+    }
+  }
+  return Main(argc, argv);  // no thread could be made: this stack
 }

@@ -214,7 +214,7 @@ NavigateOutcome RunNavigateCommand(const NavigateArgs& a) {
   config["libraries"] = RuntimeLibrariesJson();
   WriteJson(dir + "/config.json", WithProvenance(config));
 
-  map.save(dir + "/roadmap.json");
+  WriteOrRecordFailure(dir, [&] { map.save(dir + "/roadmap.json"); });
   if (a.roadmap.empty() && !learn.complete) {
     std::cerr << "mobman: warning: " << learn.message
               << ": the roadmap, and so the results, depend on this machine's speed "

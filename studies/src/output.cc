@@ -331,6 +331,18 @@ void WriteJson(const std::string& path, const nlohmann::ordered_json& value) {
   f.commit();
 }
 
+void WriteOrRecordFailure(const std::string& dir, const std::function<void()>& write) {
+  try {
+    write();
+  } catch (const OutputError& e) {
+    try {
+      WriteJson(dir + "/summary.json", {{"status", "output_failed"}, {"message", e.what()}});
+    } catch (const OutputError&) {  // nothing fits any more: the message says it
+    }
+    throw;
+  }
+}
+
 ResourceMeter::ResourceMeter() : start_(std::chrono::steady_clock::now()) {}
 
 double ResourceMeter::wallSeconds() const {

@@ -5,6 +5,7 @@
 #define MOBMAN_STUDIES_OUTPUT_H_
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -108,6 +109,12 @@ nlohmann::ordered_json WithProvenance(const nlohmann::ordered_json& config);
 
 /// Writes JSON (indented, keys in insertion order of nlohmann::ordered_json).
 void WriteJson(const std::string& path, const nlohmann::ordered_json& value);
+
+/// Runs `write` (a result file's writer); if the disk refuses it
+/// (OutputError), writes `dir`/summary.json saying so (`status`
+/// "output_failed" and the message), if that still fits, and rethrows: a
+/// run stopped by a full disk or `ulimit -f` says why in its summary.
+void WriteOrRecordFailure(const std::string& dir, const std::function<void()>& write);
 
 /// What the machine measured while a study ran: wall and CPU time and peak
 /// memory. These are the only numbers of a run that differ from one run to

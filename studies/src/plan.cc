@@ -159,7 +159,7 @@ void RunPlanCommand(const PlanArgs& a) {
   Roadmap map =
       loaded ? std::move(*loaded) : Roadmap::Learn(s.scene, footprint, s.roadmap, s.labels, &learn);
   const double learn_s = loaded ? load_s : MsSince(tn) / 1e3;
-  map.save(dir + "/roadmap.json");
+  WriteOrRecordFailure(dir, [&] { map.save(dir + "/roadmap.json"); });
   if (a.roadmap.empty() && !learn.complete) {
     std::cerr << "mobman: warning: " << learn.message
               << ": the roadmap, and so the results, depend on this machine's speed "

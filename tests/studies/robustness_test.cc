@@ -7,6 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/file.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -143,6 +144,26 @@ TEST(SafeOutput, TheRoadmapAndTheFiguresAreWrittenByTheSafeWriter) {
     EXPECT_TRUE(fs::is_regular_file(out + "/" + name)) << name << "\n" << r.out;
     EXPECT_FALSE(fs::is_symlink(out + "/" + name)) << name;
     EXPECT_FALSE(fs::exists(out + "/" + name + std::string(".partial"))) << name;
+  }
+}
+
+TEST(SafeOutput, AFileSizeLimitOnTheRoadmapLeavesASummarySayingSo) {
+  // roadmap.json (580 KiB) over `ulimit -f` ended the run with no
+  // summary.json, though the summary would fit.
+  testing::TempDir dir;
+  for (const char* command : {"plan", "navigate"}) {
+    SCOPED_TRACE(command);
+    const std::string out = dir.file(command);
+    // dash's ulimit -f counts 512-byte blocks: 100 KiB.
+    const std::string line = "ulimit -f 200 && " + std::string(MOBMAN_BINARY) + " " + command +
+                             " --no-plots --out " + out + " > " + dir.file("log") + " 2>&1";
+    const int st = std::system(line.c_str());
+    ASSERT_TRUE(WIFEXITED(st)) << st;
+    EXPECT_EQ(WEXITSTATUS(st), 4) << testing::ReadText(dir.file("log"));
+    const auto summary = nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
+    EXPECT_EQ(summary["status"], "output_failed");
+    EXPECT_THAT(summary["message"].get<std::string>(), HasSubstr("roadmap.json"));
+    EXPECT_FALSE(fs::exists(out + "/roadmap.json"));
   }
 }
 
@@ -434,6 +455,19 @@ TEST(ExitContract, IdentifyOptionsOutOfTheirRangeAreParseErrors) {
                                     "--prior-weight", "1e308"}),
                      "prior weight 1e+308");
   EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(NoCrash, ASmallStackLimitIsNotACrash) {
+  // Under `ulimit -s 64` (KiB) the main thread's stack overflowed while
+  // the robot was read (SIGSEGV); the program runs on a 16 MiB stack.
+  testing::TempDir dir;
+  const std::string out = dir.file("o");
+  const std::string command = "ulimit -s 64 && " + std::string(MOBMAN_BINARY) +
+                              " plan --no-plots --out " + out + " > " + dir.file("log") + " 2>&1";
+  const int st = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(st)) << st;
+  EXPECT_EQ(WEXITSTATUS(st), 0) << testing::ReadText(dir.file("log"));
+  EXPECT_TRUE(fs::exists(out + "/summary.json"));
 }
 
 TEST(NoCrash, WorldBoundsBeyondTheLimitAreRefused) {
