@@ -10,8 +10,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -122,6 +124,28 @@ std::string Hex64(uint64_t h) {
 int Find(std::vector<int>& parent, int i) {
   while (parent[i] != i) i = parent[i] = parent[parent[i]];
   return i;
+}
+
+// j[key] as an integer of type T: a number with a fraction, or one beyond
+// T's range (1e65 as the seed was undefined behaviour in the conversion), is
+// refused naming the field.
+template <class T>
+T IntegerField(const nlohmann::json& j, const char* key, const std::string& where) {
+  const nlohmann::json& v = j.at(key);
+  bool ok = v.is_number_integer();
+  if (ok && v.is_number_unsigned()) {
+    ok = v.get<std::uint64_t>() <= std::uint64_t(std::numeric_limits<T>::max());
+  } else if (ok) {
+    const std::int64_t s = v.get<std::int64_t>();
+    ok = s >= std::int64_t(std::numeric_limits<T>::min()) &&
+         (s < 0 || std::uint64_t(s) <= std::uint64_t(std::numeric_limits<T>::max()));
+  }
+  if (!ok) {
+    throw InputError(where + ": " + key + " = " + v.dump() + ", expected an integer from " +
+                     std::to_string(std::numeric_limits<T>::min()) + " to " +
+                     std::to_string(std::numeric_limits<T>::max()));
+  }
+  return v.get<T>();
 }
 
 }  // namespace
@@ -609,12 +633,12 @@ Roadmap Roadmap::Load(const std::string& path, const Scene& scene) {
     }
     RoadmapOptions o;
     const auto& jo = j.at("options");
-    o.nodes = jo.at("nodes").get<int>();
-    o.neighbours = jo.at("neighbours").get<int>();
+    o.nodes = IntegerField<int>(jo, "nodes", where + ": options");
+    o.neighbours = IntegerField<int>(jo, "neighbours", where + ": options");
     o.turning_radius = jo.at("turning_radius").get<double>();
     o.resolution = jo.at("resolution").get<double>();
     o.clearance = jo.at("clearance").get<double>();
-    o.seed = jo.at("seed").get<unsigned>();
+    o.seed = IntegerField<unsigned>(jo, "seed", where + ": options");
     o.max_learning_time = jo.at("max_learning_time").get<double>();
     try {
       o.validate();
@@ -651,6 +675,12 @@ Roadmap Roadmap::Load(const std::string& path, const Scene& scene) {
     const int n = int(map.nodes_.size());
     for (const auto& je : j.at("edges")) {
       RoadmapEdge e;
+      if (!je.is_array() || je.size() != 4 || !je.at(0).is_number_integer() ||
+          !je.at(1).is_number_integer() || std::abs(je.at(0).get<double>()) > 2e9 ||
+          std::abs(je.at(1).get<double>()) > 2e9) {
+        throw InputError(where + ": edge " + je.dump().substr(0, 80) +
+                         " must be [a, b, length, blocked] with node indices a and b");
+      }
       e.a = je.at(0).get<int>();
       e.b = je.at(1).get<int>();
       e.length = je.at(2).get<double>();
