@@ -627,7 +627,7 @@ Roadmap Roadmap::Load(const std::string& path, const Scene& scene) {
     if (!j.is_object() || j.value("format", "") != "mobman roadmap") {
       throw InputError(where + ": not a mobman roadmap (\"format\" must be \"mobman roadmap\")");
     }
-    if (j.at("version").get<int>() != kFileVersion) {
+    if (j.at("version") != nlohmann::json(kFileVersion)) {  // compared as numbers: no conversion
       throw InputError(where + ": version " + j.at("version").dump() + ", expected " +
                        std::to_string(kFileVersion));
     }

@@ -322,8 +322,9 @@ int FinishedExit(const std::string& out, const std::string& hash) {
   try {
     if (!fs::exists(out + "/sweep_point.json") || !fs::exists(out + "/summary.json")) return -1;
     const auto j = nlohmann::json::parse(ReadInputFile(out + "/sweep_point.json", "sweep point"));
-    const int exit = j.at("exit").get<int>();
-    return j.at("hash").get<std::string>() == hash && (exit == 0 || exit == 1) ? exit : -1;
+    const nlohmann::json& exit = j.at("exit");
+    if (j.at("hash").get<std::string>() != hash) return -1;
+    return exit == nlohmann::json(0) ? 0 : exit == nlohmann::json(1) ? 1 : -1;
   } catch (const std::exception&) {  // damaged: run it again
     return -1;
   }
@@ -456,6 +457,17 @@ void ReadPartRows(const std::string& part, const nlohmann::json& j, int k, int n
   const std::string where = "merge: '" + part + "/results.csv'";
   long points = 0, expected_rows = 0;
   try {
+    // Whole numbers within the sweep limit, before any conversion (a float
+    // beyond long's range would be undefined behaviour).
+    for (const char* key : {"points_in_sweep", "rows"}) {
+      const nlohmann::json& v = j.at(key);
+      if (!v.is_number_integer() || v.get<double>() < 0 ||
+          v.get<double>() > double(limits::kMaxSweepPoints)) {
+        throw InputError("merge: '" + part + "/sweep.json': " + key + " = " + v.dump() +
+                         ", expected a whole number from 0 to " +
+                         std::to_string(limits::kMaxSweepPoints));
+      }
+    }
     points = j.at("points_in_sweep").get<long>();
     expected_rows = j.at("rows").get<long>();
   } catch (const nlohmann::json::exception& e) {
