@@ -64,4 +64,9 @@ if(MOBMAN_BUILD_BENCHMARKS)
                         mobman_warnings)
   target_compile_definitions(mobman_identify_benchmark PRIVATE
     MOBMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_executable(mobman_limits_benchmark benchmark/limits_benchmark.cc)
+  target_link_libraries(mobman_limits_benchmark PRIVATE mobman_studies benchmark::benchmark
+                        mobman_warnings)
+  target_compile_definitions(mobman_limits_benchmark PRIVATE
+    MOBMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

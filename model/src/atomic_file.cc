@@ -38,12 +38,12 @@ AtomicFile::~AtomicFile() {
   if (buf_) buf_->close();
 }
 
-void AtomicFile::commit() {
+void AtomicFile::commit(Sync sync) {
   out_.flush();
   const bool ok = static_cast<bool>(out_);
   // The data reaches the disk before the name does: after a crash of the
   // machine, a file under its final name is complete too.
-  const bool synced = ok && ::fsync(buf_->fd()) == 0;
+  const bool synced = ok && (sync == Sync::kCaller || ::fsync(buf_->fd()) == 0);
   const bool closed = buf_->close() != nullptr;
   buf_.reset();
   if (!ok || !closed) {
@@ -56,6 +56,14 @@ void AtomicFile::commit() {
   if (ec)
     throw OutputError("output file '" + path_ + "' cannot be renamed into place: " + ec.message());
   committed_ = true;
+}
+
+void SyncFileSystem(const std::string& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  const bool ok = fd >= 0 && ::syncfs(fd) == 0;
+  const std::string why = std::strerror(errno);
+  if (fd >= 0) ::close(fd);
+  if (!ok) throw OutputError("output directory '" + dir + "' cannot be synced to the disk: " + why);
 }
 
 }  // namespace mobman

@@ -353,18 +353,16 @@ void AccuracyConfig::Validate() const {
   tol(rotor_rtol, "rotor_models.rtol");
 }
 
-static AccuracyConfig LoadAccuracyConfigUnguarded(const std::string& path);
-
 AccuracyConfig LoadAccuracyConfig(const std::string& path) {
-  return YamlConfig::Guarded("accuracy configuration '" + path + "'",
-                             [&] { return LoadAccuracyConfigUnguarded(path); });
+  return LoadAccuracyConfigFrom(YamlConfig("accuracy configuration", path));
 }
 
-static AccuracyConfig LoadAccuracyConfigUnguarded(const std::string& path) {
-  const YamlConfig file("accuracy configuration", path);
-  AccuracyConfig c;
-  SchemaReader(file, file.root(), "").run([&](SchemaReader& r) { VisitAccuracyConfig(r, c); });
-  return c;
+AccuracyConfig LoadAccuracyConfigFrom(const YamlConfig& file) {
+  return YamlConfig::Guarded(file.prefix(), [&] {
+    AccuracyConfig c;
+    SchemaReader(file, file.root(), "").run([&](SchemaReader& r) { VisitAccuracyConfig(r, c); });
+    return c;
+  });
 }
 
 nlohmann::ordered_json AccuracyConfigJson(const AccuracyConfig& c) {

@@ -14,6 +14,8 @@
 
 namespace mobman {
 
+class YamlConfig;
+
 /// The study's configuration; maps one-to-one onto studies/configs/accuracy.yaml.
 struct AccuracyConfig {
   double duration = 10.0;         ///< simulated time [s], > 0
@@ -96,6 +98,8 @@ nlohmann::ordered_json AccuracyConfigJson(const AccuracyConfig& c);
 /// missing keys keep their defaults). Throws InputError naming the file,
 /// the key and the problem, including for an unknown key.
 AccuracyConfig LoadAccuracyConfig(const std::string& path);
+/// LoadAccuracyConfig of a file already parsed (a sweep point built in memory).
+AccuracyConfig LoadAccuracyConfigFrom(const YamlConfig& file);
 
 /// The number of integrator runs the configuration asks for.
 size_t AccuracyRunCount(const AccuracyConfig& c);

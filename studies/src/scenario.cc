@@ -241,14 +241,22 @@ Scenario LoadScenario(const std::string& path) {
   return s;
 }
 
+Scenario LoadScenarioFrom(const YamlConfig& file) {
+  const Scenario s = ReadScenarioFrom(file);
+  s.validate();
+  return s;
+}
+
 Scenario ReadScenario(const std::string& path) {
-  const YamlConfig f("scenario", path);
+  return ReadScenarioFrom(YamlConfig("scenario", path));
+}
+
+Scenario ReadScenarioFrom(const YamlConfig& f) {
   try {
-    return LoadScenarioFile(f, path);
+    return LoadScenarioFile(f, f.path());
   } catch (const YAML::Exception& e) {
     // A value of the wrong kind where a name or a map was expected.
-    throw InputError("scenario '" + path + "', line " + std::to_string(e.mark.line + 1) + ": " +
-                     e.msg);
+    throw InputError(f.prefix() + ", line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
 }
 

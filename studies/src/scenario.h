@@ -22,6 +22,8 @@
 
 namespace mobman {
 
+class YamlConfig;
+
 /// The closed loop of `mobman navigate` (section `closed_loop`): the
 /// controllers, the integrator and what is recorded.
 struct ClosedLoopScenario {
@@ -304,9 +306,13 @@ void VisitScenario(Visitor& v, S& s) {
 /// Reads a scenario file and validates it. Throws InputError naming the
 /// file, line and key.
 Scenario LoadScenario(const std::string& path);
+/// LoadScenario of a file already parsed (a sweep point built in memory).
+Scenario LoadScenarioFrom(const YamlConfig& file);
 /// Reads a scenario file without Scenario::validate (the file's form is
 /// checked: keys, types, list lengths); for tools that vary one key.
 Scenario ReadScenario(const std::string& path);
+/// ReadScenario of a file already parsed.
+Scenario ReadScenarioFrom(const YamlConfig& file);
 /// The planning scenario shipped with mobman (studies/scenarios/doorway.yaml).
 std::string DefaultScenarioPath();
 /// The Section 5 scenario of `mobman navigate` (studies/scenarios/section5.yaml).

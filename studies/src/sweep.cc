@@ -272,36 +272,74 @@ struct SweepArgs {
   int jobs = 1;
 };
 
-// Every point's configuration, written and read back by the study's own
-// reader before anything runs: a bad key or value stops the sweep here.
+// The study's own reader and validation of one configuration.
+void ValidateConfiguration(const std::string& study, const YamlConfig& file) {
+  if (study == "navigate") {
+    LoadScenarioFrom(file);
+  } else if (study == "accuracy") {
+    LoadAccuracyConfigFrom(file).Validate();
+  } else {
+    LoadUubConfigFrom(file).Validate();
+  }
+}
+
+// One point's configuration file, written (synced later by the caller) and
+// checked by the study's own reader. The reader checks the nodes the file
+// was written from (parsing 100 000 files again cost 0.5 ms each); a point
+// it refuses is read back from its file, so that the message names the
+// file's own lines.
+void WriteConfiguration(const SweepSpec& s, PointConfigurations& c, const SweepPoint& p,
+                        const std::string& file) {
+  {
+    AtomicFile f(file);
+    f.stream() << c.text(p);
+    f.commit(AtomicFile::Sync::kCaller);
+  }
+  const std::string kind = s.study == "navigate" ? "scenario" : s.study + " configuration";
+  try {
+    try {
+      ValidateConfiguration(s.study, YamlConfig(kind, file, c.node(p)));
+    } catch (const InputError&) {
+      ValidateConfiguration(s.study, YamlConfig(kind, file));
+      throw;
+    }
+  } catch (const InputError& e) {
+    std::string values;
+    for (const auto& v : p.values) values += " " + v.key + "=" + v.text;
+    throw InputError("sweep file '" + s.source + "', point " + std::to_string(p.index) + " (" +
+                     (values.empty() ? std::string(" base") : values) + " ): " + e.what());
+  }
+}
+
+// Every point's configuration, written and checked before anything runs: a
+// bad key or value stops the sweep here. The points are shared among the
+// machine's cores (the first refused point is the one reported, for any
+// number of them), each thread with its own PointConfigurations; the files
+// are synced to the disk once, at the end (an fsync each cost 0.3 ms).
 std::vector<std::string> WriteConfigurations(const SweepSpec& s,
                                              const std::vector<const SweepPoint*>& mine,
                                              const std::string& dir) {
   fs::create_directories(dir + "/configs");
-  std::vector<std::string> files;
-  for (const SweepPoint* p : mine) {
-    const std::string file = dir + "/configs/" + std::to_string(p->index) + ".yaml";
+  std::vector<std::string> files(mine.size());
+  const int threads = int(std::clamp(std::thread::hardware_concurrency(), 1u, 8u));
+  std::mutex pool_mutex;
+  std::vector<std::unique_ptr<PointConfigurations>> pool;
+  ParallelFor(mine.size(), threads, [&](size_t i) {
+    std::unique_ptr<PointConfigurations> c;
     {
-      AtomicFile f(file);
-      f.stream() << PointConfiguration(s, *p);
-      f.commit();
-    }
-    try {
-      if (s.study == "navigate") {
-        LoadScenario(file);
-      } else if (s.study == "accuracy") {
-        LoadAccuracyConfig(file).Validate();
-      } else {
-        LoadUubConfig(file).Validate();
+      std::lock_guard<std::mutex> lock(pool_mutex);
+      if (!pool.empty()) {
+        c = std::move(pool.back());
+        pool.pop_back();
       }
-    } catch (const InputError& e) {
-      std::string values;
-      for (const auto& v : p->values) values += " " + v.key + "=" + v.text;
-      throw InputError("sweep file '" + s.source + "', point " + std::to_string(p->index) + " (" +
-                       (values.empty() ? std::string(" base") : values) + " ): " + e.what());
     }
-    files.push_back(file);
-  }
+    if (!c) c = std::make_unique<PointConfigurations>(s);
+    files[i] = dir + "/configs/" + std::to_string(mine[i]->index) + ".yaml";
+    WriteConfiguration(s, *c, *mine[i], files[i]);
+    std::lock_guard<std::mutex> lock(pool_mutex);
+    pool.push_back(std::move(c));
+  });
+  SyncFileSystem(dir + "/configs");
   return files;
 }
 

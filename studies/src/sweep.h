@@ -42,6 +42,8 @@ struct SweepSpec {
   int worlds = 0;  ///< random navigation worlds (navigate only), 0: none
   std::uint64_t world_seed = 1;
   std::vector<SweepPoint> points;
+  /// The base configuration, parsed once (null with worlds:); points copy it.
+  YAML::Node base_root;
   /// A hash of the resolved points and settings: the parts of one sweep
   /// agree on it, parts of different sweeps do not.
   std::string fingerprint;
@@ -58,6 +60,40 @@ SweepSpec LoadSweep(const std::string& path);
 /// The configuration file of one point: the base with the point's values
 /// written in (or a random world for worlds:), as YAML text.
 std::string PointConfiguration(const SweepSpec& spec, const SweepPoint& point);
+/// The same configuration as nodes (a copy: the spec is not changed).
+YAML::Node PointNode(const SweepSpec& spec, const SweepPoint& point);
+/// A configuration's YAML text, numbers with 17 significant digits.
+std::string EmitConfiguration(const YAML::Node& root);
+
+/// Every point's configuration of one sweep, fast: the configuration as
+/// nodes is a working copy of the base whose swept keys each point
+/// overwrites (every point sets the same keys), and its text is the base
+/// emitted once with a marker at each swept key, each marker replaced by the
+/// point's value (each distinct value emitted once, in flow style). Both are
+/// the same configuration as PointNode's (tests/studies/sweep_test.cc); a
+/// 100 000-point sweep spent 1 ms a point copying, emitting and parsing.
+/// Not thread-safe: one object per thread.
+class PointConfigurations {
+ public:
+  /// Parses nothing: copies spec's base and emits its template once. spec
+  /// must outlive the object.
+  explicit PointConfigurations(const SweepSpec& spec);
+  /// The point's configuration, valid until the next call.
+  const YAML::Node& node(const SweepPoint& point);
+  /// Its YAML text.
+  std::string text(const SweepPoint& point);
+
+ private:
+  const SweepSpec& spec_;
+  YAML::Node work_;
+  struct Slot {
+    size_t value;        ///< index in SweepPoint::values
+    std::string marker;  ///< its place in the template
+  };
+  std::vector<Slot> slots_;
+  std::vector<std::string> pieces_;          ///< template text between the markers
+  std::map<std::string, std::string> flow_;  ///< a value's text -> its flow YAML
+};
 
 /// A random navigation world (seeded): two rooms joined by a doorway of
 /// random position and width, boxes that make narrow passages, discs that

@@ -82,6 +82,17 @@ std::vector<std::string> DefaultMetrics(const std::string& study) {
           "negative_controls_detected"};
 }
 
+// Each part of a key "a.b+c.d" (a tied axis: its value goes into each).
+std::vector<std::string> TiedKeys(const std::string& key) {
+  std::vector<std::string> keys;
+  for (size_t from = 0; from <= key.size();) {
+    const size_t plus = std::min(key.find('+', from), key.size());
+    keys.push_back(key.substr(from, plus - from));
+    from = plus + 1;
+  }
+  return keys;
+}
+
 // Writes value at the dotted key of root (creating maps on the way).
 void SetDotted(YAML::Node root, const std::string& key, const YAML::Node& value) {
   std::vector<std::string> parts;
@@ -312,6 +323,12 @@ void MakePoints(const Grid& grid, const std::vector<Draw>& draws, int count, std
     throw InputError(where + ": the sweep has more than " + std::to_string(kMaxPoints) +
                      " points (the limit; split it into several sweep files)");
   }
+  // Each grid value's text once (emitting it for each of 100 000 points
+  // took a second).
+  std::vector<std::vector<std::string>> texts(grid.size());
+  for (size_t i = 0; i < grid.size(); ++i) {
+    for (const YAML::Node& v : grid[i].second) texts[i].push_back(Scalar(v));
+  }
   for (size_t p = 0; p < total; ++p) {
     SweepPoint pt;
     pt.index = int(p);
@@ -326,7 +343,7 @@ void MakePoints(const Grid& grid, const std::vector<Draw>& draws, int count, std
     }
     for (size_t i = 0; i < grid.size(); ++i) {
       const YAML::Node& v = grid[i].second[digit[i]];
-      pt.values.push_back({grid[i].first, v, Scalar(v)});
+      pt.values.push_back({grid[i].first, v, texts[i][digit[i]]});
     }
     // Each point draws from its own generator: (seed, point index).
     std::seed_seq seq{std::uint32_t(seed), std::uint32_t(seed >> 32), std::uint32_t(p)};
@@ -337,8 +354,8 @@ void MakePoints(const Grid& grid, const std::vector<Draw>& draws, int count, std
 }
 
 // The fingerprint: everything that determines the points' results.
-std::string Fingerprint(const SweepSpec& s, const std::string& where) {
-  std::string all = s.study + "\n" + s.base + "\n" + ReadText(s.base, where);
+std::string Fingerprint(const SweepSpec& s, const std::string& base_text) {
+  std::string all = s.study + "\n" + s.base + "\n" + base_text;
   for (const auto& a : s.args) all += a + "\n";
   for (const auto& m : s.metrics) all += m + "\n";
   all += std::to_string(s.worlds) + " " + std::to_string(s.world_seed) + "\n";
@@ -366,22 +383,107 @@ static SweepSpec LoadSweepUnguarded(const std::string& path) {
   const std::vector<Draw> draws = ReadDraws(f, r, where, &s, &count, &seed);
   ReadWorlds(f, r, where, &s);
   MakePoints(grid, draws, count, seed, where, &s);
-  s.fingerprint = Fingerprint(s, where);
+  // The base is read and parsed once: every point's configuration is a
+  // copy of these nodes (100 000 points parsed it 100 000 times).
+  const std::string base_text = ReadText(s.base, where);
+  if (s.worlds == 0) s.base_root = LoadYaml(base_text, "sweep base '" + s.base + "'");
+  s.fingerprint = Fingerprint(s, base_text);
   return s;
 }
 
-std::string PointConfiguration(const SweepSpec& spec, const SweepPoint& point) {
-  YAML::Node root = point.world >= 0
-                        ? YAML::Load(RandomWorldScenario(spec.world_seed, point.world))
-                        : LoadYaml(ReadText(spec.base, "sweep"), "sweep base '" + spec.base + "'");
-  // A key "a.b+c.d" is a tied axis: its value goes into each named key.
+YAML::Node PointNode(const SweepSpec& spec, const SweepPoint& point) {
+  YAML::Node root = point.world >= 0 ? YAML::Load(RandomWorldScenario(spec.world_seed, point.world))
+                                     : YAML::Clone(spec.base_root);
   for (const SweepValue& v : point.values) {
-    for (size_t from = 0; from <= v.key.size();) {
-      const size_t plus = std::min(v.key.find('+', from), v.key.size());
-      SetDotted(root, v.key.substr(from, plus - from), v.value);
-      from = plus + 1;
+    for (const std::string& key : TiedKeys(v.key)) SetDotted(root, key, v.value);
+  }
+  return root;
+}
+
+std::string PointConfiguration(const SweepSpec& spec, const SweepPoint& point) {
+  return EmitConfiguration(PointNode(spec, point));
+}
+
+namespace {
+
+// A value as flow YAML that can stand where a plain scalar stood, in a
+// block or a flow mapping: emitted as the element of a flow sequence (so
+// that a comma or a bracket in it is quoted) without the brackets.
+std::string FlowText(const YAML::Node& value) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << YAML::Flow << YAML::BeginSeq << value << YAML::EndSeq;
+  const std::string seq = e.c_str();
+  if (!e.good() || seq.size() < 2 || seq.front() != '[' || seq.back() != ']' ||
+      seq.find('\n') != std::string::npos) {
+    throw std::logic_error("sweep: a value cannot be written in flow style: " + seq);
+  }
+  return seq.substr(1, seq.size() - 2);
+}
+
+}  // namespace
+
+PointConfigurations::PointConfigurations(const SweepSpec& spec) : spec_(spec) {
+  if (spec.worlds > 0) return;  // each world is its own base: PointNode
+  work_ = YAML::Clone(spec.base_root);
+  // The template: the base with a marker at every swept key, emitted once.
+  YAML::Node marked = YAML::Clone(spec.base_root);
+  const std::string tag = "mobman-sweep-value-" + spec.fingerprint + "-";
+  const std::vector<SweepValue>& first = spec.points.front().values;
+  for (size_t v = 0; v < first.size(); ++v) {
+    for (const std::string& key : TiedKeys(first[v].key)) {
+      // Ended by a dash: marker 1 is not the start of marker 10.
+      slots_.push_back({v, tag + std::to_string(slots_.size()) + "-"});
+      SetDotted(marked, key, YAML::Node(slots_.back().marker));
     }
   }
+  const std::string text = EmitConfiguration(marked);
+  std::vector<std::pair<size_t, Slot>> at;
+  for (const Slot& s : slots_) {
+    const size_t pos = text.find(s.marker);
+    // A marker is a plain scalar of its own: it stands once in the text.
+    if (pos == std::string::npos || text.find(s.marker, pos + 1) != std::string::npos) {
+      throw std::logic_error("sweep: the configuration template lost marker " + s.marker);
+    }
+    at.push_back({pos, s});
+  }
+  std::sort(at.begin(), at.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  slots_.clear();
+  size_t from = 0;
+  for (const auto& [pos, s] : at) {
+    pieces_.push_back(text.substr(from, pos - from));
+    slots_.push_back(s);
+    from = pos + s.marker.size();
+  }
+  pieces_.push_back(text.substr(from));
+}
+
+const YAML::Node& PointConfigurations::node(const SweepPoint& point) {
+  if (spec_.worlds > 0) {
+    work_ = PointNode(spec_, point);
+    return work_;
+  }
+  // Every point sets the same keys: each overwrites the last one's values.
+  for (const SweepValue& v : point.values) {
+    for (const std::string& key : TiedKeys(v.key)) SetDotted(work_, key, v.value);
+  }
+  return work_;
+}
+
+std::string PointConfigurations::text(const SweepPoint& point) {
+  if (spec_.worlds > 0) return PointConfiguration(spec_, point);
+  std::string out = pieces_[0];
+  for (size_t i = 0; i < slots_.size(); ++i) {
+    const SweepValue& v = point.values[slots_[i].value];
+    auto it = flow_.find(v.text);
+    if (it == flow_.end()) it = flow_.emplace(v.text, FlowText(v.value)).first;
+    out += it->second;
+    out += pieces_[i + 1];
+  }
+  return out;
+}
+
+std::string EmitConfiguration(const YAML::Node& root) {
   YAML::Emitter e;
   e.SetDoublePrecision(17);
   e << root;

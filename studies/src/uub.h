@@ -21,6 +21,8 @@
 
 namespace mobman {
 
+class YamlConfig;
+
 /// The study's configuration; maps one-to-one onto studies/configs/uub.yaml.
 struct UubConfig {
   int trials = 100;               ///< Monte Carlo trials, >= 1
@@ -198,6 +200,8 @@ nlohmann::ordered_json UubConfigJson(const UubConfig& c);
 /// keys keep their defaults). Throws InputError naming the file, the line
 /// and the key, including for an unknown key.
 UubConfig LoadUubConfig(const std::string& path);
+/// LoadUubConfig of a file already parsed (a sweep point built in memory).
+UubConfig LoadUubConfigFrom(const YamlConfig& file);
 
 /// The arm's joint reference of the configuration (reference.*).
 ArmReference UubArmReference(const UubConfig& c);

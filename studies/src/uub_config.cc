@@ -182,15 +182,18 @@ void UubConfig::Validate() const {
   ValidateSubsystems(*this);
 }
 
-static UubConfig LoadUubConfigUnguarded(const std::string& path);
+static UubConfig LoadUubConfigUnguarded(const YamlConfig& file);
 
 UubConfig LoadUubConfig(const std::string& path) {
-  return YamlConfig::Guarded("uub configuration '" + path + "'",
-                             [&] { return LoadUubConfigUnguarded(path); });
+  return LoadUubConfigFrom(YamlConfig("uub configuration", path));
 }
 
-static UubConfig LoadUubConfigUnguarded(const std::string& path) {
-  const YamlConfig file("uub configuration", path);
+UubConfig LoadUubConfigFrom(const YamlConfig& file) {
+  return YamlConfig::Guarded(file.prefix(), [&] { return LoadUubConfigUnguarded(file); });
+}
+
+static UubConfig LoadUubConfigUnguarded(const YamlConfig& file) {
+  const std::string& path = file.path();
   UubConfig c;
   SchemaReader(file, file.root(), "").run([&](SchemaReader& r) { VisitUubConfig(r, c); });
   // A nominal model file is relative to the configuration's directory.

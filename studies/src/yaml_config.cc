@@ -1,6 +1,9 @@
 #include "yaml_config.h"
 
+#include <charconv>
+#include <cmath>
 #include <fstream>
+#include <limits>
 
 #include "mobman/model/input_limits.h"
 
@@ -10,6 +13,36 @@ YamlConfig::YamlConfig(std::string kind, std::string path)
     : kind_(std::move(kind)), path_(std::move(path)) {
   const std::string text = ReadInputFile(path_, kind_);
   root_ = LoadYaml(text, prefix());
+  CheckNotEmpty();
+}
+
+YamlConfig::YamlConfig(std::string kind, std::string path, YAML::Node root)
+    : kind_(std::move(kind)), path_(std::move(path)), root_(std::move(root)) {
+  CheckNotEmpty();
+}
+
+bool YamlConfig::AsDouble(const YAML::Node& n, double* out) {
+  if (!n.IsScalar()) return false;
+  // A finite number from_chars reads whole is one the stream reads to the
+  // same double (both round correctly); anything else (a sign '+', .inf,
+  // hexadecimal, out of range, trailing text) is left to yaml-cpp itself.
+  const std::string& s = n.Scalar();
+  double x = 0.0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), x);
+  if (ec == std::errc() && end == s.data() + s.size() && std::isfinite(x) &&
+      (x == 0.0 || std::abs(x) >= std::numeric_limits<double>::min())) {
+    *out = x;
+    return true;
+  }
+  try {
+    *out = n.as<double>();
+    return true;
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+}
+
+void YamlConfig::CheckNotEmpty() const {
   // An empty file is a mistake more often than a wish for the defaults
   // (a truncated copy, the wrong file): the defaults are asked for by
   // leaving out the option, or by "{}".
@@ -43,10 +76,13 @@ std::vector<double> YamlConfig::Numbers(const YAML::Node& n, const std::string& 
                                         size_t min_size, size_t max_size) const {
   std::vector<double> v;
   if (n.IsSequence()) {
-    try {
-      v = n.as<std::vector<double>>();
-    } catch (const YAML::Exception&) {
-      v.clear();
+    for (const YAML::Node& e : n) {
+      double x = 0.0;
+      if (!AsDouble(e, &x)) {
+        v.clear();
+        break;
+      }
+      v.push_back(x);
     }
   }
   if (v.size() < min_size || v.size() > max_size) {

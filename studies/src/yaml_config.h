@@ -11,6 +11,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -26,6 +27,10 @@ class YamlConfig {
   /// Throws InputError if it cannot be opened, is not valid YAML, gives a
   /// key twice or is empty ("{}" is the file that asks for the defaults).
   YamlConfig(std::string kind, std::string path);
+  /// A file's content already parsed by LoadYaml (its text checked there),
+  /// e.g. a sweep point's configuration built in memory: `path` names it in
+  /// messages, its lines are those of the nodes it was built from.
+  YamlConfig(std::string kind, std::string path, YAML::Node root);
   const YAML::Node& root() const { return root_; }  ///< the parsed file
   /// Throws unless n is a mapping whose keys are all in keys.
   void CheckKeys(const YAML::Node& n, const std::string& where,
@@ -46,24 +51,35 @@ class YamlConfig {
   /// Reads n[key] into out if present; throws naming where.key and its line.
   template <typename T>
   void Read(const YAML::Node& n, const char* key, T* out, const std::string& where) const {
-    if (!n[key]) return;
+    const YAML::Node v = n[key];  // one lookup: a mapping's keys are searched in turn
+    if (!v) return;
     try {
-      *out = n[key].as<T>();
+      if constexpr (std::is_same_v<T, double>) {
+        if (!AsDouble(v, out)) throw YAML::BadConversion(v.Mark());
+      } else {
+        *out = v.as<T>();
+      }
     } catch (const YAML::Exception&) {
-      throw InputError(prefix() + ", line " + std::to_string(n[key].Mark().line + 1) + ": " +
+      throw InputError(prefix() + ", line " + std::to_string(v.Mark().line + 1) + ": " +
                        (where.empty() ? std::string(key) : where + "." + key) +
                        " has the wrong type or is not a number");
     }
   }
 
+  /// n as a number, as yaml-cpp's as<double> reads it (false where that
+  /// throws); a plain decimal number is read without its string stream
+  /// (the stream's construction was a quarter of a sweep's checks).
+  static bool AsDouble(const YAML::Node& n, double* out);
   /// The list of min_size to max_size numbers n must be; throws naming
   /// where (a dotted key) and the line otherwise.
   std::vector<double> Numbers(const YAML::Node& n, const std::string& where, size_t min_size,
                               size_t max_size) const;
   /// "<kind> '<path>'", how messages name the file.
   std::string prefix() const { return kind_ + " '" + path_ + "'"; }
+  const std::string& path() const { return path_; }  ///< the file, as given
 
  private:
+  void CheckNotEmpty() const;
   std::string kind_, path_;
   YAML::Node root_;
 };

@@ -255,5 +255,65 @@ TEST(ConfigSchema, TheScenarioDocumentationNamesEveryKey) {
   for (const std::string& k : keys.keys()) EXPECT_TRUE(documented(k)) << k;
 }
 
+// YamlConfig::AsDouble reads a number without yaml-cpp's string stream
+// where it can; it must read every scalar as yaml-cpp's as<double> does
+// (the same double, bit for bit, or the same refusal).
+TEST(ConfigSchema, TheFastNumberReaderAgreesWithYamlCpp) {
+  const std::vector<std::string> texts = {"0",
+                                          "-0",
+                                          "1",
+                                          "+1",
+                                          "1.",
+                                          ".5",
+                                          "-.5",
+                                          "1e5",
+                                          "1E-5",
+                                          "0.1",
+                                          "2.2250738585072014e-308",
+                                          "4.9e-324",
+                                          "1e-400",
+                                          "1e309",
+                                          "-1e309",
+                                          "1.7976931348623157e308",
+                                          "0x10",
+                                          "1_000",
+                                          ".inf",
+                                          "-.inf",
+                                          ".nan",
+                                          "inf",
+                                          "nan",
+                                          "infinity",
+                                          "1e",
+                                          "e1",
+                                          "1.5.2",
+                                          "12abc",
+                                          "",
+                                          "\" 1\"",
+                                          "\"1 \"",
+                                          "\"3.25\"",
+                                          "0.30000000000000004",
+                                          "123456789012345678901234567890",
+                                          "[1]",
+                                          "{a: 1}",
+                                          "~",
+                                          "1 # comment"};
+  for (const std::string& t : texts) {
+    const YAML::Node n = YAML::Load("v: " + t)["v"];
+    double fast = 0.0, reference = 0.0;
+    bool reference_ok = true;
+    try {
+      reference = n.as<double>();
+    } catch (const YAML::Exception&) {
+      reference_ok = false;
+    }
+    EXPECT_EQ(YamlConfig::AsDouble(n, &fast), reference_ok) << t;
+    if (reference_ok && !std::isnan(reference)) {
+      EXPECT_EQ(std::signbit(fast), std::signbit(reference)) << t;
+      EXPECT_EQ(fast, reference) << t;
+    }
+    if (reference_ok && std::isnan(reference)) EXPECT_TRUE(std::isnan(fast)) << t;
+  }
+}
+
 }  // namespace
 }  // namespace mobman

@@ -12,6 +12,7 @@
 #include "navigation.h"
 #include "scenario.h"
 #include "support/test_support.h"
+#include "yaml_config.h"
 
 namespace mobman {
 namespace {
@@ -103,6 +104,92 @@ TEST(Sweep, ATiedAxisWritesItsValueIntoEachKey) {
   EXPECT_EQ(sc.roadmap.seed, 4u);
   EXPECT_EQ(sc.sonar.seed, 8u);
   EXPECT_EQ(sc.closed_loop.seed, 8);
+}
+
+// A node as text that tells apart what YAML does: kinds, order, scalars
+// and what they are: a quoted scalar is a string, a plain one a string
+// unless it reads as a boolean or a number ("a, b" plain and quoted are the
+// same string; 1e-5 plain and quoted are not).
+std::string Canonical(const YAML::Node& n) {
+  if (n.IsScalar()) {
+    bool typed = false;
+    if (n.Tag() == "?") {
+      try {
+        n.as<bool>();
+        typed = true;
+      } catch (const YAML::Exception&) {
+      }
+      double x = 0.0;
+      typed = typed || YamlConfig::AsDouble(n, &x);
+    }
+    return (typed ? "plain|" : "string|") + n.Scalar();
+  }
+  if (n.IsNull()) return "null";
+  std::string out = n.IsMap() ? "{" : "[";
+  for (const auto& e : n) {
+    out += n.IsMap() ? Canonical(e.first) + ":" + Canonical(e.second) : Canonical(e);
+    out += ",";
+  }
+  return out + (n.IsMap() ? "}" : "]");
+}
+
+// PointConfigurations (the base emitted once, each point's values put in
+// their places) gives every point the configuration PointNode and
+// PointConfiguration do: values that need quoting in a flow context or a
+// block one, tied keys, keys that make new sections, a section in flow
+// style in the base, random draws.
+TEST(Sweep, FastPointConfigurationsAreThePointsOwnConfigurations) {
+  testing::TempDir dir;
+  Write(dir, "base.yaml",
+        "study_label: base\nclosed_loop: {seed: 3, rtol: 1.0e-6}\nrun:\n  planner: dwa\n"
+        "list: [1, 2]\n");
+  const SweepSpec s = LoadSweep(Write(
+      dir, "s.yaml",
+      "study: navigate\nbase: base.yaml\ngrid:\n"
+      "  study_label+closed_loop.label: ['a, b', 'x: y', \"it's\", '#hash', '[1]', '', 'yes', '~', "
+      "1e-5, true,"
+      " '{k: v}', \"two\\nlines\", '-', '? q', 'mobman-sweep-value-']\n"
+      "  closed_loop.seed+new.section.seed: [1, 20]\n"
+      "random:\n  count: 2\n  seed: 3\n  uniform:\n    closed_loop.rtol: [1.0e-8, 1.0e-4]\n"));
+  ASSERT_EQ(s.points.size(), 15u * 2u * 2u);
+  PointConfigurations fast(s);
+  for (const SweepPoint& p : s.points) {
+    const YAML::Node reference = PointNode(s, p);
+    EXPECT_EQ(Canonical(fast.node(p)), Canonical(reference)) << "point " << p.index;
+    // The text, read back, is what the reference's own text reads back as.
+    EXPECT_EQ(Canonical(YAML::Load(fast.text(p))), Canonical(YAML::Load(PointConfiguration(s, p))))
+        << "point " << p.index << ":\n"
+        << fast.text(p);
+  }
+  // The spec's base is not changed by either.
+  EXPECT_EQ(s.base_root["closed_loop"]["seed"].as<int>(), 3);
+  EXPECT_FALSE(s.base_root["new"]);
+}
+
+// The dry run checks the points on every core; the point reported is the
+// first refused one, its message naming the line of its own file.
+TEST(Sweep, TheFirstRefusedPointIsReportedWithItsFilesLine) {
+  testing::TempDir dir;
+  const std::string file =
+      Write(dir, "s.yaml",
+            "study: navigate\ngrid:\n  platform.max_speed: [0.3, 0.4, 0.5, fast, 0.2, -2, 0.1, "
+            "slow]\n  sonar.seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16]\n");
+  const testing::CommandResult r =
+      testing::RunMobman("sweep " + file + " --dry-run --out " + dir.file("r"));
+  EXPECT_EQ(r.status, 2) << r.out;
+  // Point 48 = max_speed "fast" with sonar.seed 1 (the grid's last key
+  // varies fastest); the line is the file's, where the base has none.
+  const std::string config = dir.file("r") + "/configs/48.yaml";
+  EXPECT_THAT(r.out, HasSubstr("point 48 ( platform.max_speed=fast sonar.seed=1 ): scenario '" +
+                               config + "', line "))
+      << r.out;
+  const std::string text = testing::ReadText(config);
+  const size_t at = text.find("max_speed: fast");
+  ASSERT_NE(at, std::string::npos);
+  const long line = 1 + std::count(text.begin(), text.begin() + long(at), '\n');
+  EXPECT_THAT(r.out, HasSubstr("line " + std::to_string(line) +
+                               ": platform.max_speed has the wrong type or is not a number"))
+      << r.out;
 }
 
 TEST(Sweep, ShardedAndMergedEqualsTheWholeSweepAtAnyJobs) {

@@ -28,9 +28,17 @@ class AtomicFile {
   /// Throws OutputError naming the file if a write so far failed (the
   /// writers call it as they go, so a full disk stops a run early).
   void check();
-  /// Flushes, checks for write errors, syncs the data to the disk and
-  /// renames. Throws OutputError naming the file if the disk refused it.
-  void commit();
+  /// Who syncs the data to the disk: commit() itself (kFile), or the caller
+  /// once for a whole set of files with SyncFileSystem (kCaller; a sweep's
+  /// 100 000 configurations spent 0.3 ms each in fsync).
+  enum class Sync {
+    kFile,   ///< fsync before the rename
+    kCaller  ///< the caller's SyncFileSystem, once for many files
+  };
+  /// Flushes, checks for write errors, syncs the data to the disk (unless
+  /// `sync` is kCaller) and renames. Throws OutputError naming the file if
+  /// the disk refused it.
+  void commit(Sync sync = Sync::kFile);
   const std::string& path() const { return path_; }
 
  private:
@@ -40,6 +48,11 @@ class AtomicFile {
   std::ostream out_{nullptr};
   bool committed_ = false;
 };
+
+/// Syncs the file system that holds `dir` (syncfs): the data of every file
+/// committed there with Sync::kCaller reaches the disk. Throws OutputError
+/// naming dir.
+void SyncFileSystem(const std::string& dir);
 
 }  // namespace mobman
 
