@@ -10,6 +10,7 @@ add_library(mobman_identification
   src/excitation.cc
   src/friction_model.cc
   src/log_conditioning.cc
+  src/cross_validation.cc
 )
 target_include_directories(mobman_identification PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -76,8 +76,8 @@ void DefineIdentification(py::module_& m) {
         return d;
       },
       py::arg("log"), py::arg("out"), py::arg("validate") = py::none(),
-      py::arg("robot") = py::none(), py::arg("actuation") = py::none(), py::arg("method") = "ceres",
-      py::arg("friction") = "coulomb", py::arg("consistent") = false, py::arg("force") = false,
+      py::arg("robot") = py::none(), py::arg("actuation") = py::none(), py::arg("method") = "auto",
+      py::arg("friction") = "auto", py::arg("consistent") = false, py::arg("force") = false,
       "Identifies the arm from a motion log (docs/log-format.md) and writes the identified model "
       "file `out`, as `mobman identify` does; returns the estimate. An existing `out` is "
       "refused (OutputError) unless force=True, and one that is not a regular file (a device, "

@@ -36,6 +36,7 @@ mobman_test(model_test
 
 mobman_test(studies_test studies/cli_test.cc studies/accuracy_test.cc studies/uub_test.cc
   studies/identify_test.cc studies/identify_real_arm_test.cc
+  studies/identify_kuka_test.cc
   studies/excite_test.cc studies/idloop_test.cc studies/fuzzy_command_test.cc
   studies/plan_test.cc studies/navigate_test.cc studies/sweep_test.cc
   studies/reliability_test.cc studies/robustness_test.cc studies/config_schema_test.cc

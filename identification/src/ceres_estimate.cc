@@ -285,6 +285,10 @@ CeresEstimate EstimateCeres(const Regression& data, const BaseParameters& base,
   e.termination = summary.message;
   e.theta = z.head(p).cwiseQuotient(s);
   if (S > 0) e.sigmoid = z.tail(2 * S);
+  if (!options.covariance) {
+    e.residual_rms = JointRms(data.tau - data.Predict(e.theta, e.sigmoid), n);
+    return e;
+  }
 
   ceres::Covariance::Options co;
   // Eigen's sparse QR (MPL-2; SuiteSparse is not linked): 0.45 s against

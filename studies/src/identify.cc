@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "mobman/identification/cross_validation.h"
 #include "mobman/identification/friction_model.h"
 #include "mobman/identification/log_conditioning.h"
 #include "mobman/model/input_limits.h"
@@ -20,10 +21,12 @@ namespace mobman {
 void IdentifyOptions::Validate() const {
   if (torque_constant != "nominal" && torque_constant != "back-emf")
     throw InputError("--torque-constant '" + torque_constant + "': expected nominal or back-emf");
-  if (method != "ols" && method != "wls" && method != "ceres")
-    throw InputError("--method '" + method + "': expected ceres, wls or ols");
-  if (consistent && method != "ceres")
+  if (method != "auto" && method != "ols" && method != "wls" && method != "ceres")
+    throw InputError("--method '" + method + "': expected auto, ceres, wls or ols");
+  if (consistent && method != "ceres" && method != "auto")
     throw InputError("--consistent needs --method ceres (it is a Ceres estimate)");
+  if (folds < 2 || folds > 100)
+    throw InputError("--folds " + std::to_string(folds) + ": expected 2 to 100 blocks");
   ParseRobustLoss(loss, "--loss");
   CeresOptions co;
   co.loss_scale = loss_scale;
@@ -171,14 +174,117 @@ void SplitRows(const MotionLog& log, IdentifyResult* r, std::vector<int>* train,
   }
 }
 
-// Every estimate of the training regression, and the chosen method's.
-void Estimate(const Regression& data, const RobotDescription& robot, const ArmStructure& arm,
-              IdentifyResult* r) {
-  const IdentifyOptions& a = r->options;
+CeresOptions CeresOptionsOf(const IdentifyOptions& a, const ArmStructure& arm) {
   CeresOptions co;
   co.loss = ParseRobustLoss(a.loss, "--loss");
   co.loss_scale = a.loss_scale;
   co.coulomb_smoothing_speed = arm.coulomb_smoothing_speed;
+  return co;
+}
+
+// The held-out residual of an estimator in blocked cross-validation of the
+// training regression (cross_validation.h).
+Eigen::VectorXd CrossValidated(const Regression& data, const BaseParameters& base,
+                               const std::string& method, const CeresOptions& co,
+                               const IdentifyResult& r) {
+  const auto fit = [&](const Regression& train, const Regression& test) -> Eigen::VectorXd {
+    if (method != "ceres") {  // as Validate: the tanh shape on sigmoid joints
+      return test.Y * LeastSquaresFit(train, method == "wls");
+    }
+    // Started at the whole regression's estimate when it has one: the
+    // robust linear fit is convex, its optimum is the fold's own, reached
+    // in fewer iterations (a sigmoid's shape is not convex: started cold).
+    CeresOptions fold = co;
+    fold.covariance = false;
+    if (r.unconstrained.theta.size() && train.numSigmoid() == 0)
+      fold.initial = r.unconstrained.theta;
+    const LinearEstimate ols = EstimateLeastSquares(train, base, false, r.log_path);
+    const CeresEstimate c = EstimateCeres(train, base, fold, r.log_path, &ols);
+    return test.Predict(c.theta, c.sigmoid);
+  };
+  return CrossValidationResidual(data, r.options.folds, fit);
+}
+
+Eigen::VectorXd CrossValidatedRms(const Regression& data, const BaseParameters& base,
+                                  const std::string& method, const CeresOptions& co,
+                                  const IdentifyResult& r) {
+  return JointRms(CrossValidated(data, base, method, co, r), data.joints);
+}
+
+// The linear friction models --friction auto chooses among, per joint (a
+// sigmoid's shape needs Ceres' nonlinear fit: asked for by name).
+// (asymmetric is left out: its constant column is the offset's, the same
+// fit.)
+const char* const kFrictionCandidates[] = {"coulomb", "coulomb+offset"};
+
+// --friction auto: each candidate for every joint, scored per joint by the
+// least-squares estimate's held-out error; per joint the simplest within
+// one standard error of the best (a richer model that wins by noise alone
+// is not taken). Returns the chosen model as a --friction text.
+std::string ChooseFriction(const ArmStructure& arm, const BaseParameters& rigid,
+                           const MotionLog& train, IdentifyResult* r) {
+  const int folds = r->options.folds, n = arm.n();
+  std::vector<Eigen::MatrixXd> mse;
+  for (const char* c : kFrictionCandidates) {
+    const FrictionModel fm = ParseFrictionModel(c, arm.joint_names, "--friction");
+    const BaseParameters base = WithFriction(rigid, arm, fm);
+    const Eigen::VectorXd residual = CrossValidated(StackRegression(arm, base, train, 0), base,
+                                                    "ols", CeresOptionsOf(r->options, arm), *r);
+    mse.push_back(BlockJointMse(residual, n, folds));
+    r->candidates.push_back({"friction", c, JointRms(residual, n), false});
+  }
+  std::string spec;
+  for (int j = 0; j < n; ++j) {
+    Eigen::MatrixXd joint(folds, Eigen::Index(mse.size()));
+    for (size_t c = 0; c < mse.size(); ++c) joint.col(Eigen::Index(c)) = mse[c].col(j);
+    const int best = OneStandardErrorChoice(joint);
+    r->candidates[size_t(best)].chosen = true;
+    spec += (j ? "," : "") + arm.joint_names[j] + "=" + kFrictionCandidates[best];
+  }
+  return spec;
+}
+
+// --method auto: the estimator whose held-out prediction, stacked over the
+// joints, is best (--consistent: Ceres, the one that can be consistent).
+std::string ChooseMethod(const Regression& data, const ArmStructure& arm, IdentifyResult* r) {
+  const std::vector<std::string> methods = r->options.consistent
+                                               ? std::vector<std::string>{"ceres"}
+                                               : std::vector<std::string>{"ols", "wls", "ceres"};
+  std::string best;
+  double best_error = INFINITY;
+  for (const std::string& m : methods) {
+    const Eigen::VectorXd rms =
+        CrossValidatedRms(data, r->base, m, CeresOptionsOf(r->options, arm), *r);
+    r->candidates.push_back({"method", m, rms, false});
+    if (rms.squaredNorm() < best_error) {
+      best_error = rms.squaredNorm();
+      best = m;
+    }
+  }
+  for (CandidateScore& c : r->candidates)
+    if (c.stage == "method" && c.name == best) c.chosen = true;
+  return best;
+}
+
+// A joint whose prediction is worse than none: its torque RMS error above
+// the RMS of the measured torque itself (a model that says zero torque).
+void WarnWorseThanZero(const std::string& where, const Eigen::VectorXd& rms,
+                       const Eigen::VectorXd& torque_rms, IdentifyResult* r) {
+  for (Eigen::Index j = 0; j < rms.size(); ++j) {
+    if (!(rms[j] > torque_rms[j])) continue;
+    r->warnings.push_back("joint '" + r->joints[size_t(j)] + "': the " + r->options.method +
+                          " estimate's torque RMS error " + where + " (" + FormatNumber(rms[j], 4) +
+                          " N m) is above the measured torque's RMS (" +
+                          FormatNumber(torque_rms[j], 4) +
+                          " N m): it predicts worse than a model of zero torque");
+  }
+}
+
+// Every estimate of the training regression, and the chosen method's.
+void Estimate(const Regression& data, const RobotDescription& robot, const ArmStructure& arm,
+              IdentifyResult* r) {
+  const IdentifyOptions& a = r->options;
+  const CeresOptions co = CeresOptionsOf(a, arm);
   ConsistentOptions cons;
   cons.prior_weight = a.prior_weight;
   r->ols = EstimateLeastSquares(data, r->base, false, r->log_path);
@@ -187,6 +293,11 @@ void Estimate(const Regression& data, const RobotDescription& robot, const ArmSt
   r->ceres = a.consistent ? EstimateConsistent(arm, r->base, data, r->unconstrained,
                                                StandardParameters(robot, arm), cons, r->log_path)
                           : r->unconstrained;
+}
+
+// The estimate of the method (given or chosen) as the result's.
+void TakeEstimate(IdentifyResult* r) {
+  const IdentifyOptions& a = r->options;
   const auto choose = [&](const Eigen::VectorXd& theta, const Eigen::VectorXd& sd,
                           const Eigen::VectorXd& rms, double cond) {
     r->theta = theta;
@@ -313,11 +424,13 @@ IdentifyResult IdentifyLog(const RobotDescription& robot, const std::string& log
   const int n = arm.n();
   r.joints = arm.joint_names;
   r.num_parameters = arm.numParameters();
-  const FrictionModel friction = ParseFrictionModel(a.friction, arm.joint_names, "--friction");
-  for (const JointFriction& f : friction.joints) r.friction_models.push_back(f.name());
-  r.base = WithFriction(ComputeBaseParameters(arm, arm.q_lower, arm.q_upper), arm, friction);
-  const std::vector<std::string> names = arm.parameterNames();
-  for (int k : r.base.unidentifiable) r.unidentifiable.push_back(names[k]);
+  r.friction_chosen = a.friction == "auto";
+  r.method_chosen = a.method == "auto";
+  const BaseParameters rigid = ComputeBaseParameters(arm, arm.q_lower, arm.q_upper);
+  // auto: the least rows of the largest candidate (a constant column each).
+  FrictionModel friction = ParseFrictionModel(r.friction_chosen ? "coulomb+offset" : a.friction,
+                                              arm.joint_names, "--friction");
+  r.base = WithFriction(rigid, arm, friction);
   MotionLog log = read_log(lo, (r.base.rank + n - 1) / n + 1);
   r.log_rows = log.rows();
   r.seconds_read = SecondsSince(t_start);
@@ -340,10 +453,28 @@ IdentifyResult IdentifyLog(const RobotDescription& robot, const std::string& log
   SplitRows(log, &r, &train_rows, &held_rows);
   const MotionLog train = SelectRows(log, train_rows);
   r.samples_used = train.rows();
+  if (r.friction_chosen) {
+    r.options.friction = ChooseFriction(arm, rigid, train, &r);
+    friction = ParseFrictionModel(r.options.friction, arm.joint_names, "--friction");
+    r.base = WithFriction(rigid, arm, friction);
+  }
+  for (const JointFriction& f : friction.joints) r.friction_models.push_back(f.name());
+  const std::vector<std::string> names = arm.parameterNames();
+  for (int k : r.base.unidentifiable) r.unidentifiable.push_back(names[k]);
   const Regression data = StackRegression(arm, r.base, train, 0);
   r.seconds_regression = SecondsSince(t_regression);
   const Clock::time_point t_estimation = Clock::now();
   Estimate(data, robot, arm, &r);
+  if (r.method_chosen) r.options.method = ChooseMethod(data, arm, &r);
+  TakeEstimate(&r);
+  if (r.method_chosen || r.friction_chosen) {
+    r.cv_torque_rms = JointRms(data.tau, n);
+    for (const CandidateScore& c : r.candidates)
+      if (c.stage == "method" && c.chosen) r.cv_rms = c.rms;
+    if (!r.method_chosen)
+      r.cv_rms = CrossValidatedRms(data, r.base, r.options.method, CeresOptionsOf(a, arm), r);
+    WarnWorseThanZero("held out in cross-validation", r.cv_rms, r.cv_torque_rms, &r);
+  }
   r.seconds_estimation = SecondsSince(t_estimation);
   if (!validate_path.empty() || a.hasWindow()) {
     if (a.hasWindow()) {
@@ -353,6 +484,9 @@ IdentifyResult IdentifyLog(const RobotDescription& robot, const std::string& log
       if (v.effort == EffortKind::kCurrent) TorquesFromCurrents(&v, robot, torque_constant);
       Validate(StackRegression(arm, r.base, v, EdgeRows(v, a.skip_s)), &r);
     }
+  }
+  if (r.validated()) {
+    WarnWorseThanZero("on the validation set", r.validation_rms, r.validation_torque_rms, &r);
   }
   r.standard = StandardFromEstimate(r, arm);
   r.friction = FrictionRows(r, arm, friction);

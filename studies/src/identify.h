@@ -21,19 +21,23 @@ namespace mobman {
 
 /// The options of `mobman identify`.
 struct IdentifyOptions {
-  std::string method = "ceres";  ///< ceres, wls or ols: the estimate written as the model
-  std::string loss = "huber";    ///< Ceres' robust loss: huber, cauchy or none
-  double loss_scale = 1.345;     ///< in units of each joint's noise
-  bool consistent = false;       ///< physically consistent Ceres estimate
-  double prior_weight = 1e-6;    ///< consistent mode's pull towards the description
-  double cutoff_hz = 20.0;       ///< derivative filter cut-off [Hz]
-  double skip_s = -1.0;          ///< left out at each end [s]; < 0: 0.2 s if derived, else 0
+  /// auto (the candidate that predicts best in blocked cross-validation),
+  /// ceres, wls or ols: the estimate written as the model.
+  std::string method = "auto";
+  std::string loss = "huber";  ///< Ceres' robust loss: huber, cauchy or none
+  double loss_scale = 1.345;   ///< in units of each joint's noise
+  bool consistent = false;     ///< physically consistent Ceres estimate
+  double prior_weight = 1e-6;  ///< consistent mode's pull towards the description
+  double cutoff_hz = 20.0;     ///< derivative filter cut-off [Hz]
+  double skip_s = -1.0;        ///< left out at each end [s]; < 0: 0.2 s if derived, else 0
   /// Current logs: "nominal" (the actuation file's K_T) or "back-emf"
   /// (K_T = the identified K_e, from u_<joint> columns).
   std::string torque_constant = "nominal";
   /// Friction model per joint (friction_model.h), e.g. "coulomb+offset" or
-  /// "coulomb,wrist=sigmoid".
-  std::string friction = "coulomb";
+  /// "coulomb,wrist=sigmoid"; "auto": per joint the one of coulomb,
+  /// coulomb+offset and asymmetric that predicts best.
+  std::string friction = "auto";
+  int folds = 5;  ///< blocks of time of the cross-validation (auto), >= 2
   /// Keep every K-th sample after a zero-phase low-pass of the torques at
   /// the cut-off (parallel filtering and decimation): 0 = auto, K =
   /// floor(rate / (2 cut-off)), the lowest rate that keeps the filtered
@@ -53,15 +57,31 @@ struct FrictionValue {
   double std_dev = 0.0;  ///< its standard deviation
 };
 
+/// One candidate of the automatic choice: its blocked cross-validation.
+struct CandidateScore {
+  std::string stage;    ///< "friction" (per joint) or "method" (the estimator)
+  std::string name;     ///< the friction model or the estimator
+  Eigen::VectorXd rms;  ///< held-out torque RMS per joint [N m]
+  bool chosen = false;  ///< taken (for a friction candidate: for some joint)
+};
+
 /// The identification's estimates, their validation and what the identified
 /// model file and the report say (identify_report.h).
 struct IdentifyResult {
   // --- What was identified from what --------------------------------------
-  std::string robot_urdf;                    ///< the robot description's URDF
-  std::string log_path;                      ///< the training log (as named)
-  std::string validate_path;                 ///< the validation log (empty: none, or the window)
-  IdentifyOptions options;                   ///< as given
-  std::vector<std::string> joints;           ///< the arm's, base to tip
+  std::string robot_urdf;     ///< the robot description's URDF
+  std::string log_path;       ///< the training log (as named)
+  std::string validate_path;  ///< the validation log (empty: none, or the window)
+  /// As given, with auto replaced by the choice (`method`, `friction`).
+  IdentifyOptions options;
+  bool method_chosen = false;    ///< the method chosen by cross-validation (auto)
+  bool friction_chosen = false;  ///< the friction chosen by cross-validation (auto)
+  /// The cross-validation's candidates, friction models (with OLS) first,
+  /// then the estimators (with the chosen friction); empty without auto.
+  std::vector<CandidateScore> candidates;
+  Eigen::VectorXd cv_torque_rms;    ///< RMS of the training torques per joint (cross-validation)
+  Eigen::VectorXd cv_rms;           ///< the chosen estimate's held-out RMS per joint
+  std::vector<std::string> joints;  ///< the arm's, base to tip
   std::vector<std::string> friction_models;  ///< per joint (FrictionModel's names)
   int num_parameters = 0;                    ///< 13 n standard parameters
   std::vector<std::string> unidentifiable;   ///< standard parameters that enter none

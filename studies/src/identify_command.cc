@@ -114,7 +114,10 @@ void RegisterIdentify(CLI::App& app) {
   cmd->add_option("--out", a->out, "identified model file to write (YAML)")->required();
   cmd->add_option("--validate", a->validate, "a second log: torque prediction RMS per joint");
   cmd->add_option("--method", a->options.method,
-                  "ceres (default), wls or ols: the estimate written as the model");
+                  "auto (default: the one of ols, wls and ceres that predicts best in blocked "
+                  "cross-validation), ceres, wls or ols: the estimate written as the model");
+  cmd->add_option("--folds", a->options.folds,
+                  "blocks of time of the cross-validation (auto), default 5");
   cmd->add_option("--loss", a->options.loss, "Ceres' robust loss: huber (default), cauchy or none");
   cmd->add_option("--loss-scale", a->options.loss_scale,
                   "the loss scale in units of each joint's noise, default 1.345");
@@ -132,8 +135,9 @@ void RegisterIdentify(CLI::App& app) {
                   "seconds left out at each end (default 0.2 when derivatives are derived, else 0)")
       ->check(FiniteNonNegative());
   cmd->add_option("--friction", a->options.friction,
-                  "friction model per joint: [JOINT=]MODEL,... with MODEL coulomb (default), "
-                  "asymmetric or sigmoid, each optionally +offset (docs/identification.md)");
+                  "friction model per joint: auto (default: coulomb or coulomb+offset per joint, "
+                  "by cross-validation) or [JOINT=]MODEL,... with MODEL coulomb, asymmetric or "
+                  "sigmoid, each optionally +offset (docs/identification.md)");
   cmd->add_option("--decimate", a->options.decimate,
                   "keep every K-th sample after low-passing the torques (0: auto, "
                   "rate / (2 cut-off); 1: all)")

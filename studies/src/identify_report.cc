@@ -93,6 +93,21 @@ void WriteFriction(ArmModelFileWriter* w, const IdentifyResult& r) {
   w->endMap();
 }
 
+// The cross-validation's candidates (docs/identification.md).
+void WriteSelection(ArmModelFileWriter* w, const IdentifyResult& r) {
+  if (r.cv_rms.size() == 0) return;
+  w->beginMap("selection");
+  w->scalar("folds", r.options.folds);
+  w->scalar("method_chosen", r.method_chosen);
+  w->scalar("friction_chosen", r.friction_chosen);
+  w->list("cv_torque_rms", r.cv_torque_rms);
+  w->list("cv_rms", r.cv_rms);
+  for (const CandidateScore& c : r.candidates) {
+    w->list(c.stage + "_" + c.name + (c.chosen ? "_chosen" : ""), c.rms);
+  }
+  w->endMap();
+}
+
 void WriteValidation(ArmModelFileWriter* w, const IdentifyResult& r) {
   if (!r.validated()) return;
   if (r.options.consistent) w->list("validation_rms_unconstrained", r.validation_rms_unconstrained);
@@ -126,6 +141,7 @@ std::string IdentifiedModelText(const IdentifyResult& r) {
     w.list(name == "chosen" ? std::string("validation_rms") : "validation_rms_" + name, v);
   w.standardParameters(r.standard);
   WriteFriction(&w, r);
+  WriteSelection(&w, r);
   WriteValidation(&w, r);
   w.scalar("decimation", r.decimation);
   if (a.hasWindow()) w.list("validate_window", std::vector<double>{a.window_t0, a.window_t1});
@@ -170,6 +186,24 @@ void ReportFit(std::ostream& report, const IdentifyResult& r) {
   }
 }
 
+// The automatic choice's candidates and what was taken.
+void ReportSelection(std::ostream& report, const IdentifyResult& r) {
+  if (r.candidates.empty() && r.cv_rms.size() == 0) return;
+  report << "\n  blocked cross-validation (" << r.options.folds
+         << " blocks of time of the training rows), held-out torque RMS per joint [N m]:";
+  for (const CandidateScore& c : r.candidates) {
+    report << "\n    " << (c.stage == "friction" ? "friction " + c.name + " (ols)" : c.name) << ":";
+    for (Eigen::Index j = 0; j < c.rms.size(); ++j) report << " " << FormatNumber(c.rms[j], 4);
+    if (c.chosen) report << (c.stage == "friction" ? "  (chosen for some joint)" : "  (chosen)");
+  }
+  report << "\n    measured torque RMS:";
+  for (Eigen::Index j = 0; j < r.cv_torque_rms.size(); ++j)
+    report << " " << FormatNumber(r.cv_torque_rms[j], 4);
+  report << "\n  chosen: method " << r.options.method
+         << (r.method_chosen ? " (cross-validation)" : " (--method)") << ", friction "
+         << r.options.friction << (r.friction_chosen ? " (cross-validation)" : " (--friction)");
+}
+
 void ReportMotorsAndFriction(std::ostream& report, const IdentifyResult& r) {
   for (const MotorElectricsEstimate& e : r.electrics) {
     report << "\n  motor " << e.joint << ":";
@@ -212,6 +246,7 @@ void ReportValidation(std::ostream& report, const IdentifyResult& r) {
 std::string IdentifyReportText(const IdentifyResult& r) {
   std::ostringstream report;
   ReportFit(report, r);
+  ReportSelection(report, r);
   ReportMotorsAndFriction(report, r);
   ReportValidation(report, r);
   for (const std::string& w : r.warnings) report << "\n  warning: " << w;

@@ -22,6 +22,10 @@ struct IdloopConfig {
   IdentifyOptions identify = [] {
     IdentifyOptions o;
     o.consistent = true;
+    // The study's truth and its comparison are of the coulomb model (13 n
+    // standard parameters, no constant columns): not chosen by the data.
+    o.method = "ceres";
+    o.friction = "coulomb";
     return o;
   }();
   int trials = 4;          ///< tracking trials (fresh references)

@@ -52,6 +52,10 @@ struct CeresOptions {
   double coulomb_smoothing_speed = 0.01;
   /// Start point (base parameters); empty: the OLS estimate.
   Eigen::VectorXd initial;
+  /// Compute the covariance (std_dev, condition number); false: the fits of
+  /// a cross-validation, which use only theta (the covariance was half of a
+  /// fit's time).
+  bool covariance = true;
   void Validate() const;  ///< throws InputError naming the bad field
 };
 
