@@ -46,6 +46,20 @@ int BaseParameters::baseIndexOf(int standard_index) const {
   return -1;
 }
 
+std::vector<int> NonNegativeFriction(const BaseParameters& base, const ArmStructure& arm) {
+  std::vector<int> out;
+  for (int j = 0; j < arm.n(); ++j) {
+    for (const int standard : {arm.viscousFrictionIndex(j), arm.coulombFrictionIndex(j)}) {
+      const int k = base.baseIndexOf(standard);
+      // The coefficient alone, not a combination with dependent parameters.
+      const bool alone =
+          k >= 0 && (base.beta.cols() == 0 || base.beta.row(k).cwiseAbs().maxCoeff() == 0.0);
+      if (alone) out.push_back(k);
+    }
+  }
+  return out;
+}
+
 int BaseParameters::constantColumnIndex(int c) const {
   return numStandard() - static_cast<int>(constant_column_joint.size()) + c;
 }

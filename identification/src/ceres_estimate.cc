@@ -274,6 +274,12 @@ CeresEstimate EstimateCeres(const Regression& data, const BaseParameters& base,
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(po);
   for (ChunkCost& c : costs) problem.AddResidualBlock(&c, loss.get(), z.data());
+  // Physical friction (base.nonnegative): z = s .* theta with s > 0 keeps
+  // the bound at zero; the start is moved onto it if it is beyond.
+  for (int k : base.nonnegative) {
+    z[k] = std::max(z[k], 0.0);
+    problem.SetParameterLowerBound(z.data(), k, 0.0);
+  }
   ceres::Solver::Summary summary;
   ceres::Solve(SolverOptions(options.max_iterations, options.threads), &problem, &summary);
   if (!summary.IsSolutionUsable()) {

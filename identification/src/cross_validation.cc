@@ -2,9 +2,14 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <stdexcept>
 #include <string>
+#include <thread>
+
+#include "column_scaling.h"
 
 namespace mobman {
 
@@ -40,45 +45,50 @@ Regression SampleRows(const Regression& data, int begin, int end, bool keep) {
   return out;
 }
 
-Eigen::VectorXd CrossValidationResidual(const Regression& data, int folds,
-                                        const FitAndPredict& fit) {
+Eigen::VectorXd CrossValidationResidual(const Regression& data, int folds, const FitAndPredict& fit,
+                                        int threads) {
   const int n = data.joints;
   const std::vector<int> edges = BlockEdges(int(data.tau.size()) / n, folds);
   Eigen::VectorXd residual(data.tau.size());
-  for (int b = 0; b < folds; ++b) {
-    const Regression train = SampleRows(data, edges[b], edges[b + 1], false);
-    const Regression test = SampleRows(data, edges[b], edges[b + 1], true);
-    residual.segment(Eigen::Index(edges[b]) * n, test.tau.size()) = test.tau - fit(train, test);
-  }
+  std::vector<std::exception_ptr> errors(static_cast<size_t>(folds));
+  std::atomic<int> next{0};
+  const auto work = [&] {
+    for (int b = next++; b < folds; b = next++) {
+      try {
+        const Regression train = SampleRows(data, edges[b], edges[b + 1], false);
+        const Regression test = SampleRows(data, edges[b], edges[b + 1], true);
+        residual.segment(Eigen::Index(edges[b]) * n, test.tau.size()) = test.tau - fit(train, test);
+      } catch (...) {
+        errors[size_t(b)] = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min(threads, folds); ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
   return residual;
 }
 
-namespace {
-
-Eigen::VectorXd NormalEquations(const Eigen::MatrixXd& Y, const Eigen::VectorXd& tau,
-                                const Eigen::VectorXd& w) {
-  const Eigen::MatrixXd A = w.asDiagonal() * Y;
-  Eigen::VectorXd s = A.colwise().norm().transpose();
-  for (Eigen::Index k = 0; k < s.size(); ++k) s[k] = s[k] > 0 ? 1.0 / s[k] : 1.0;
-  const Eigen::MatrixXd As = A * s.asDiagonal();
-  const Eigen::MatrixXd N = As.transpose() * As;
-  return s.asDiagonal() * N.ldlt().solve(As.transpose() * (w.asDiagonal() * tau));
-}
-
-}  // namespace
-
-Eigen::VectorXd LeastSquaresFit(const Regression& data, bool weighted) {
+Eigen::VectorXd LeastSquaresFit(const Regression& data, bool weighted, const BaseParameters& base) {
+  using identification_internal::NormalEquations;
+  const auto fit = [&](const Eigen::VectorXd& w) {
+    std::vector<int> held;
+    return identification_internal::BoundedSolve(NormalEquations(data.Y, data.tau, w),
+                                                 base.nonnegative, &held);
+  };
   const Eigen::Index rows = data.tau.size();
-  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(rows);
-  const Eigen::VectorXd theta = NormalEquations(data.Y, data.tau, ones);
-  if (!weighted) return theta;
+  const Eigen::VectorXd ols = fit(Eigen::VectorXd::Ones(rows));
+  if (!weighted) return ols;
   // As EstimateLeastSquares: each joint's weight 1 / its OLS residual RMS.
-  Eigen::VectorXd sigma = JointRms(data.tau - data.Y * theta, data.joints);
+  Eigen::VectorXd sigma = JointRms(data.tau - data.Y * ols, data.joints);
   const double floor = sigma.maxCoeff() > 0 ? 1e-6 * sigma.maxCoeff() : 1.0;
   for (Eigen::Index j = 0; j < sigma.size(); ++j) sigma[j] = std::max(sigma[j], floor);
   Eigen::VectorXd w(rows);
   for (Eigen::Index k = 0; k < rows; ++k) w[k] = 1.0 / sigma[k % data.joints];
-  return NormalEquations(data.Y, data.tau, w);
+  return fit(w);
 }
 
 Eigen::MatrixXd BlockJointMse(const Eigen::VectorXd& residual, int joints, int folds) {

@@ -147,12 +147,54 @@ LinearEstimate Solve(const Regression& d, const BaseParameters& base, const Eige
   return e;
 }
 
+// Solve with the columns in `held` fixed at zero; the estimate's vectors
+// are of every column (a held one: value and standard deviation 0).
+LinearEstimate SolveHolding(const Regression& d, const BaseParameters& base,
+                            const Eigen::VectorXd& w, const std::string& log_path,
+                            const std::vector<int>& held) {
+  if (held.empty()) return Solve(d, base, w, log_path);
+  const int p = static_cast<int>(d.Y.cols());
+  std::vector<int> free;
+  for (int k = 0; k < p; ++k)
+    if (std::find(held.begin(), held.end(), k) == held.end()) free.push_back(k);
+  Regression sub = d;
+  BaseParameters sub_base;
+  sub.Y.resize(d.Y.rows(), Eigen::Index(free.size()));
+  for (size_t i = 0; i < free.size(); ++i) {
+    sub.Y.col(Eigen::Index(i)) = d.Y.col(free[i]);
+    sub_base.names.push_back(base.names[size_t(free[i])]);
+  }
+  const LinearEstimate s = Solve(sub, sub_base, w, log_path);
+  LinearEstimate e = s;
+  e.theta = Eigen::VectorXd::Zero(p);
+  e.std_dev = Eigen::VectorXd::Zero(p);
+  for (size_t i = 0; i < free.size(); ++i) {
+    e.theta[free[i]] = s.theta[Eigen::Index(i)];
+    e.std_dev[free[i]] = s.std_dev[Eigen::Index(i)];
+  }
+  return e;
+}
+
+// Least squares with base.nonnegative >= 0 (BoundedSolve's active set).
+LinearEstimate SolveBounded(const Regression& d, const BaseParameters& base,
+                            const Eigen::VectorXd& w, const std::string& log_path) {
+  const LinearEstimate free = Solve(d, base, w, log_path);  // the rank check on every column
+  bool feasible = true;
+  for (int k : base.nonnegative) feasible = feasible && free.theta[k] >= 0;
+  if (feasible) return free;
+  std::vector<int> held;
+  identification_internal::BoundedSolve(identification_internal::NormalEquations(d.Y, d.tau, w),
+                                        base.nonnegative, &held);
+  // The estimate and its uncertainty with the held set, by the QR.
+  return SolveHolding(d, base, w, log_path, held);
+}
+
 }  // namespace
 
 LinearEstimate EstimateLeastSquares(const Regression& data, const BaseParameters& base,
                                     bool weighted, const std::string& log_path) {
   const int rows = static_cast<int>(data.tau.size());
-  LinearEstimate ols = Solve(data, base, Eigen::VectorXd::Ones(rows), log_path);
+  LinearEstimate ols = SolveBounded(data, base, Eigen::VectorXd::Ones(rows), log_path);
   ols.method = "ols";
   ols.joint_sigma = Eigen::VectorXd::Ones(data.joints);
   if (!weighted) return ols;
@@ -163,7 +205,7 @@ LinearEstimate EstimateLeastSquares(const Regression& data, const BaseParameters
   for (int j = 0; j < sigma.size(); ++j) sigma[j] = std::max(sigma[j], floor);
   Eigen::VectorXd w(rows);
   for (int k = 0; k < rows; ++k) w[k] = 1.0 / sigma[k % data.joints];
-  LinearEstimate wls = Solve(data, base, w, log_path);
+  LinearEstimate wls = SolveBounded(data, base, w, log_path);
   wls.method = "wls";
   wls.joint_sigma = sigma;
   return wls;

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <thread>
 
 #include "mobman/identification/cross_validation.h"
 #include "mobman/identification/friction_model.h"
@@ -174,6 +175,28 @@ void SplitRows(const MotionLog& log, IdentifyResult* r, std::vector<int>* train,
   }
 }
 
+// Physical friction unless asked otherwise: fv >= 0, fc >= 0.
+BaseParameters Physical(BaseParameters base, const ArmStructure& arm, const IdentifyOptions& a) {
+  if (!a.free_friction_sign) base.nonnegative = NonNegativeFriction(base, arm);
+  return base;
+}
+
+// A friction coefficient the estimate holds at its bound 0: the fit without
+// the bound wants it negative, which no friction is.
+void WarnAtFrictionBound(const IdentifyResult& r, IdentifyResult* out) {
+  for (size_t j = 0; j < r.friction.size(); ++j) {
+    for (const FrictionValue& f : r.friction[j]) {
+      if ((f.name == "fv" || f.name == "fc" || f.name == "f1") && f.value == 0.0) {
+        out->warnings.push_back("joint '" + r.joints[j] + "': " + f.name +
+                                " is at its physical bound 0 (the fit wants it negative, which "
+                                "no friction is): the rigid-body model or the friction model "
+                                "misses something there; --free-friction-sign fits it without "
+                                "the bound");
+      }
+    }
+  }
+}
+
 CeresOptions CeresOptionsOf(const IdentifyOptions& a, const ArmStructure& arm) {
   CeresOptions co;
   co.loss = ParseRobustLoss(a.loss, "--loss");
@@ -189,20 +212,23 @@ Eigen::VectorXd CrossValidated(const Regression& data, const BaseParameters& bas
                                const IdentifyResult& r) {
   const auto fit = [&](const Regression& train, const Regression& test) -> Eigen::VectorXd {
     if (method != "ceres") {  // as Validate: the tanh shape on sigmoid joints
-      return test.Y * LeastSquaresFit(train, method == "wls");
+      return test.Y * LeastSquaresFit(train, method == "wls", base);
     }
     // Started at the whole regression's estimate when it has one: the
     // robust linear fit is convex, its optimum is the fold's own, reached
     // in fewer iterations (a sigmoid's shape is not convex: started cold).
     CeresOptions fold = co;
     fold.covariance = false;
+    fold.threads = 1;  // the folds run side by side instead
     if (r.unconstrained.theta.size() && train.numSigmoid() == 0)
       fold.initial = r.unconstrained.theta;
     const LinearEstimate ols = EstimateLeastSquares(train, base, false, r.log_path);
     const CeresEstimate c = EstimateCeres(train, base, fold, r.log_path, &ols);
     return test.Predict(c.theta, c.sigmoid);
   };
-  return CrossValidationResidual(data, r.options.folds, fit);
+  const int threads =
+      method == "ceres" ? int(std::max(1u, std::thread::hardware_concurrency())) : 1;
+  return CrossValidationResidual(data, r.options.folds, fit, threads);
 }
 
 Eigen::VectorXd CrossValidatedRms(const Regression& data, const BaseParameters& base,
@@ -227,7 +253,7 @@ std::string ChooseFriction(const ArmStructure& arm, const BaseParameters& rigid,
   std::vector<Eigen::MatrixXd> mse;
   for (const char* c : kFrictionCandidates) {
     const FrictionModel fm = ParseFrictionModel(c, arm.joint_names, "--friction");
-    const BaseParameters base = WithFriction(rigid, arm, fm);
+    const BaseParameters base = Physical(WithFriction(rigid, arm, fm), arm, r->options);
     const Eigen::VectorXd residual = CrossValidated(StackRegression(arm, base, train, 0), base,
                                                     "ols", CeresOptionsOf(r->options, arm), *r);
     mse.push_back(BlockJointMse(residual, n, folds));
@@ -430,7 +456,7 @@ IdentifyResult IdentifyLog(const RobotDescription& robot, const std::string& log
   // auto: the least rows of the largest candidate (a constant column each).
   FrictionModel friction = ParseFrictionModel(r.friction_chosen ? "coulomb+offset" : a.friction,
                                               arm.joint_names, "--friction");
-  r.base = WithFriction(rigid, arm, friction);
+  r.base = Physical(WithFriction(rigid, arm, friction), arm, a);
   MotionLog log = read_log(lo, (r.base.rank + n - 1) / n + 1);
   r.log_rows = log.rows();
   r.seconds_read = SecondsSince(t_start);
@@ -456,7 +482,7 @@ IdentifyResult IdentifyLog(const RobotDescription& robot, const std::string& log
   if (r.friction_chosen) {
     r.options.friction = ChooseFriction(arm, rigid, train, &r);
     friction = ParseFrictionModel(r.options.friction, arm.joint_names, "--friction");
-    r.base = WithFriction(rigid, arm, friction);
+    r.base = Physical(WithFriction(rigid, arm, friction), arm, a);
   }
   for (const JointFriction& f : friction.joints) r.friction_models.push_back(f.name());
   const std::vector<std::string> names = arm.parameterNames();
@@ -490,6 +516,7 @@ IdentifyResult IdentifyLog(const RobotDescription& robot, const std::string& log
   }
   r.standard = StandardFromEstimate(r, arm);
   r.friction = FrictionRows(r, arm, friction);
+  if (!a.free_friction_sign && !a.consistent) WarnAtFrictionBound(r, &r);
   r.seconds_total = SecondsSince(t_start);
   return r;
 }

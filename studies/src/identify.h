@@ -38,6 +38,8 @@ struct IdentifyOptions {
   /// coulomb+offset and asymmetric that predicts best.
   std::string friction = "auto";
   int folds = 5;  ///< blocks of time of the cross-validation (auto), >= 2
+  /// Viscous and Coulomb friction of either sign (default: >= 0, physical).
+  bool free_friction_sign = false;
   /// Keep every K-th sample after a zero-phase low-pass of the torques at
   /// the cut-off (parallel filtering and decimation): 0 = auto, K =
   /// floor(rate / (2 cut-off)), the lowest rate that keeps the filtered

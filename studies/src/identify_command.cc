@@ -116,6 +116,8 @@ void RegisterIdentify(CLI::App& app) {
   cmd->add_option("--method", a->options.method,
                   "auto (default: the one of ols, wls and ceres that predicts best in blocked "
                   "cross-validation), ceres, wls or ols: the estimate written as the model");
+  cmd->add_flag("--free-friction-sign", a->options.free_friction_sign,
+                "viscous and Coulomb friction of either sign (default: >= 0, physical)");
   cmd->add_option("--folds", a->options.folds,
                   "blocks of time of the cross-validation (auto), default 5");
   cmd->add_option("--loss", a->options.loss, "Ceres' robust loss: huber (default), cauchy or none");

@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -34,11 +35,26 @@ IdentifyResult IdentifyKuka(const IdentifyOptions& given, const testing::TempDir
   return IdentifyToFile(robot, Kuka("measurements_2.csv"), "", o, dir.file("m.yaml"), report);
 }
 
-int WarningsWorseThanZero(const IdentifyResult& r) {
-  int count = 0;
+// Options that force the estimator and the friction model.
+IdentifyOptions Forced(const std::string& method, const std::string& friction, bool free_sign) {
+  IdentifyOptions o;
+  o.method = method;
+  o.friction = friction;
+  o.free_friction_sign = free_sign;
+  return o;
+}
+
+// The warnings that say a joint is predicted worse than zero torque.
+std::string WorseThanZero(const IdentifyResult& r) {
+  std::string all;
   for (const std::string& w : r.warnings)
-    count += w.find("worse than a model of zero torque") != std::string::npos;
-  return count;
+    if (w.find("worse than a model of zero torque") != std::string::npos) all += w + "\n";
+  return all;
+}
+
+int WarningsWorseThanZero(const IdentifyResult& r) {
+  const std::string all = WorseThanZero(r);
+  return int(std::count(all.begin(), all.end(), '\n'));
 }
 
 // 100 ||tau_hat - tau|| / ||tau|| over the held-out window.
@@ -50,11 +66,16 @@ TEST(KukaLog, TheChosenEstimatePredictsEveryJointBetterThanZeroTorque) {
   testing::TempDir dir;
   const IdentifyResult r = IdentifyKuka(IdentifyOptions{}, dir);
   ASSERT_TRUE(r.method_chosen && r.friction_chosen);
-  // The torque sensors' offsets dominate: the choice keeps an offset on
-  // every joint but lwr_1 (the shoulder, 25 N m RMS, where it is within
-  // one standard error of none).
-  for (size_t j = 0; j < r.joints.size(); ++j) {
-    EXPECT_EQ(r.friction_models[j], j == 1 ? "coulomb" : "coulomb+offset") << r.joints[j];
+  // The torque sensors' offsets dominate where the torques are small: the
+  // choice keeps an offset on lwr_0 and lwr_6 (without it, the control
+  // below, both are predicted worse than zero torque).
+  EXPECT_EQ(r.friction_models[0], "coulomb+offset");
+  EXPECT_EQ(r.friction_models[6], "coulomb+offset");
+  // Physical friction: no viscous or Coulomb coefficient below zero.
+  for (size_t j = 0; j < r.friction.size(); ++j) {
+    for (const FrictionValue& f : r.friction[j]) {
+      if (f.name == "fv" || f.name == "fc") EXPECT_GE(f.value, 0.0) << r.joints[j] << " " << f.name;
+    }
   }
   // Every joint below its measured torque's RMS on the held-out window
   // (lwr_6, the smallest torque, 0.79 of it on the development machine;
@@ -80,20 +101,42 @@ TEST(KukaLog, TheChosenEstimatePredictsEveryJointBetterThanZeroTorque) {
 // worse than zero torque (1.24 and 1.95 of their RMS): both are named.
 TEST(KukaLog, AModelWithoutTheSensorsOffsetsIsWarnedWorseThanZero) {
   testing::TempDir dir;
-  IdentifyOptions o;
-  o.method = "ceres";
-  o.friction = "coulomb";
-  const IdentifyResult r = IdentifyKuka(o, dir);
+  const IdentifyResult r = IdentifyKuka(Forced("ceres", "coulomb", false), dir);
   EXPECT_FALSE(r.method_chosen || r.friction_chosen);
   EXPECT_GT(r.validation_rms[0], r.validation_torque_rms[0]);
   EXPECT_GT(r.validation_rms[6], r.validation_torque_rms[6]);
-  std::string all;
-  for (const std::string& w : r.warnings) all += w + "\n";
+  const std::string all = WorseThanZero(r);
   EXPECT_THAT(all, HasSubstr("joint 'lwr_0_joint': the ceres estimate's torque RMS error on the "
                              "validation set"));
   EXPECT_THAT(all, HasSubstr("joint 'lwr_6_joint'"));
   EXPECT_THAT(all, Not(HasSubstr("joint 'lwr_1_joint'")));
   EXPECT_GT(StackedRelativeError(r), 4.0);
+}
+
+// Physical friction is the default: the viscous coefficients the free fit
+// makes negative (the negative control: --free-friction-sign) are held at
+// zero and each is named in a warning.
+TEST(KukaLog, FrictionIsPhysicalAndACoefficientAtItsBoundIsNamed) {
+  testing::TempDir dir;
+  const IdentifyResult bounded = IdentifyKuka(Forced("wls", "coulomb+offset", false), dir);
+  const IdentifyResult free = IdentifyKuka(Forced("wls", "coulomb+offset", true), dir);
+  int negative = 0;
+  for (size_t j = 0; j < free.friction.size(); ++j) {
+    const double fv_free = free.friction[j][0].value, fv = bounded.friction[j][0].value;
+    ASSERT_EQ(free.friction[j][0].name, "fv");
+    EXPECT_GE(fv, 0.0) << free.joints[j];
+    if (fv_free >= 0) continue;
+    ++negative;
+    EXPECT_EQ(fv, 0.0) << free.joints[j];
+    std::string named;
+    for (const std::string& w : bounded.warnings)
+      if (w.find("joint '" + free.joints[j] + "': fv is at its physical bound") !=
+          std::string::npos)
+        named = w;
+    EXPECT_FALSE(named.empty()) << free.joints[j];
+  }
+  EXPECT_GE(negative, 1);  // the free fit does break the bound on this log
+  for (const std::string& w : free.warnings) EXPECT_THAT(w, Not(HasSubstr("physical bound")));
 }
 
 TEST(CrossValidation, BlocksAreConsecutiveAndCoverEverySampleOnce) {
@@ -143,7 +186,7 @@ TEST(CrossValidation, TheFastFitsAreTheLeastSquaresEstimates) {
   for (bool weighted : {false, true}) {
     const Eigen::VectorXd reference = EstimateLeastSquares(d, base, weighted, "log").theta;
     // Normal equations against QR on a well-conditioned problem: rounding.
-    EXPECT_TRUE(testing::CompareMatrices(LeastSquaresFit(d, weighted), reference, 1e-9))
+    EXPECT_TRUE(testing::CompareMatrices(LeastSquaresFit(d, weighted, base), reference, 1e-9))
         << weighted;
   }
 }

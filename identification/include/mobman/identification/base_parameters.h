@@ -29,6 +29,9 @@ struct BaseParameters {
   /// Per joint, the base column of its Coulomb parameter when the joint's
   /// friction is sigmoid (f1), else -1 (WithFriction).
   std::vector<int> sigmoid_column;
+  /// Base parameters the estimators hold >= 0 (NonNegativeFriction: the
+  /// joints' viscous and Coulomb coefficients; empty: every sign allowed).
+  std::vector<int> nonnegative;
   /// pi_base = pi_I + beta pi_D from standard parameters pi (13 n, or
   /// 13 n + constant columns with WithFriction).
   Eigen::VectorXd FromStandard(const Eigen::VectorXd& pi) const;
@@ -43,6 +46,12 @@ struct BaseParameters {
   /// The extended standard index of friction constant column c: 13 n + c.
   int constantColumnIndex(int c) const;
 };
+
+/// The base parameters that are a joint's viscous (fv) or Coulomb (fc, a
+/// sigmoid's f1) friction coefficient alone: physical friction takes no
+/// energy from nowhere, fv >= 0 and fc >= 0. Offsets and an asymmetric
+/// joint's dfc have either sign and are not listed.
+std::vector<int> NonNegativeFriction(const BaseParameters& base, const ArmStructure& arm);
 
 /// Base parameters of the arm from `samples` random states (joint angles in
 /// the given ranges, speeds and accelerations uniform in +-2 rad/s and

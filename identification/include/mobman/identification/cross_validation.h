@@ -31,8 +31,11 @@ using FitAndPredict =
 
 /// Each block's torques predicted by the estimate fitted on the other
 /// blocks: the held-out residual tau - tau_hat of every row (as data.tau).
-Eigen::VectorXd CrossValidationResidual(const Regression& data, int folds,
-                                        const FitAndPredict& fit);
+/// The blocks' fits run on up to `threads` threads (fit must be safe to
+/// call concurrently); an exception of a fit is rethrown, the lowest
+/// block's, once every thread has stopped.
+Eigen::VectorXd CrossValidationResidual(const Regression& data, int folds, const FitAndPredict& fit,
+                                        int threads = 1);
 
 /// The ordinary (or, `weighted`, the weighted: each joint's rows divided by
 /// its OLS residual RMS) least-squares base parameters, as
@@ -40,7 +43,8 @@ Eigen::VectorXd CrossValidationResidual(const Regression& data, int folds,
 /// without their uncertainty: the fits of a cross-validation, where only the
 /// prediction is used (4 times faster). Assumes the rank EstimateLeastSquares
 /// checked on the whole regression.
-Eigen::VectorXd LeastSquaresFit(const Regression& data, bool weighted);
+/// With base.nonnegative, the bounded active set EstimateLeastSquares uses.
+Eigen::VectorXd LeastSquaresFit(const Regression& data, bool weighted, const BaseParameters& base);
 
 /// The mean squared held-out residual of each block (rows) and joint
 /// (columns) of a CrossValidationResidual over `folds` blocks.
