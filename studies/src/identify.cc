@@ -292,6 +292,55 @@ std::string ChooseMethod(const Regression& data, const ArmStructure& arm, Identi
   return best;
 }
 
+// The base parameters of the description's own model (the constant
+// columns, which it does not have, zero).
+Eigen::VectorXd DescriptionTheta(const RobotDescription& robot, const ArmStructure& arm,
+                                 const BaseParameters& base) {
+  Eigen::VectorXd pi = Eigen::VectorXd::Zero(base.numStandard());
+  pi.head(arm.numParameters()) = StandardParameters(robot, arm);
+  return base.FromStandard(pi);
+}
+
+// The description's model against the data and the estimate: a joint it
+// predicts worse than zero torque, or with more than kDescriptionOff times
+// the estimate's held-out error, says the description is wrong there; a
+// joint the estimate predicts worse than it by more than kEstimateWorse
+// says the fit made it worse (within that, an estimate of a right
+// description is a few per cent worse than it by its own variance).
+constexpr double kDescriptionOff = 2.0, kEstimateWorse = 1.1;
+
+void WarnAgainstDescription(const Eigen::VectorXd& description, const Eigen::VectorXd& estimate,
+                            const Eigen::VectorXd& torque_rms, const std::string& where,
+                            IdentifyResult* r) {
+  for (Eigen::Index j = 0; j < description.size(); ++j) {
+    const std::string joint = "joint '" + r->joints[size_t(j)] + "': ";
+    if (estimate.size() && description[j] > kDescriptionOff * estimate[j]) {
+      r->warnings.push_back(
+          joint + "the description's own model predicts it with " +
+          FormatNumber(description[j] / estimate[j], 3) + " times the estimate's error " + where +
+          " (" + FormatNumber(description[j], 4) + " against " + FormatNumber(estimate[j], 4) +
+          " N m RMS): the description is off there (its inertial data, or "
+          "friction and offsets it does not have)");
+    }
+    if (torque_rms.size() && description[j] > torque_rms[j]) {
+      r->warnings.push_back(
+          joint + "the description's own model (its URDF's inertial data) predicts it worse " +
+          "than zero torque " + where + " (" + FormatNumber(description[j], 4) + " against " +
+          FormatNumber(torque_rms[j], 4) +
+          " N m RMS): the description is wrong there (a unit, a link's mass or frame, the "
+          "joint's zero) or the log's torque is not the joint's");
+    }
+    if (estimate.size() && estimate[j] > kEstimateWorse * description[j]) {
+      r->warnings.push_back(joint + "the " + r->options.method +
+                            " estimate predicts it worse than the description's own model " +
+                            where + " (" + FormatNumber(estimate[j], 4) + " against " +
+                            FormatNumber(description[j], 4) +
+                            " N m RMS): the log does not excite it enough or its friction model "
+                            "is wrong");
+    }
+  }
+}
+
 // A joint whose prediction is worse than none: its torque RMS error above
 // the RMS of the measured torque itself (a model that says zero torque).
 void WarnWorseThanZero(const std::string& where, const Eigen::VectorXd& rms,
@@ -342,7 +391,8 @@ void TakeEstimate(IdentifyResult* r) {
 
 // Torque prediction RMS per joint on the validation set, every method, and
 // the chosen method's prediction for the figure.
-void Validate(const Regression& vd, IdentifyResult* r) {
+void Validate(const Regression& vd, const Eigen::VectorXd& description, IdentifyResult* r) {
+  r->validation_rms_description = JointRms(vd.tau - vd.Y * description, vd.joints);
   const int n = static_cast<int>(r->joints.size());
   const bool ceres = r->options.method == "ceres";
   auto rms = [&](const Eigen::VectorXd& theta, const Eigen::VectorXd& sigmoid) {
@@ -501,18 +551,30 @@ IdentifyResult IdentifyLog(const RobotDescription& robot, const std::string& log
       r.cv_rms = CrossValidatedRms(data, r.base, r.options.method, CeresOptionsOf(a, arm), r);
     WarnWorseThanZero("held out in cross-validation", r.cv_rms, r.cv_torque_rms, &r);
   }
+  const Eigen::VectorXd description = DescriptionTheta(robot, arm, r.base);
+  r.description_rms = JointRms(data.tau - data.Y * description, n);
+  // Nothing of the description is fitted: the training rows test it.
+  WarnAgainstDescription(r.description_rms, Eigen::VectorXd(), JointRms(data.tau, n),
+                         "on the training rows", &r);
   r.seconds_estimation = SecondsSince(t_estimation);
   if (!validate_path.empty() || a.hasWindow()) {
     if (a.hasWindow()) {
-      Validate(StackRegression(arm, r.base, SelectRows(log, held_rows), 0), &r);
+      Validate(StackRegression(arm, r.base, SelectRows(log, held_rows), 0), description, &r);
     } else {
       MotionLog v = read_validation(lo, 2);
       if (v.effort == EffortKind::kCurrent) TorquesFromCurrents(&v, robot, torque_constant);
-      Validate(StackRegression(arm, r.base, v, EdgeRows(v, a.skip_s)), &r);
+      Validate(StackRegression(arm, r.base, v, EdgeRows(v, a.skip_s)), description, &r);
     }
   }
+  // The estimate against it where it is held out: the validation set, or
+  // else the cross-validation.
   if (r.validated()) {
     WarnWorseThanZero("on the validation set", r.validation_rms, r.validation_torque_rms, &r);
+    WarnAgainstDescription(r.validation_rms_description, r.validation_rms, Eigen::VectorXd(),
+                           "on the validation set", &r);
+  } else if (r.cv_rms.size()) {
+    WarnAgainstDescription(r.description_rms, r.cv_rms, Eigen::VectorXd(),
+                           "held out in cross-validation", &r);
   }
   r.standard = StandardFromEstimate(r, arm);
   r.friction = FrictionRows(r, arm, friction);

@@ -81,9 +81,15 @@ struct IdentifyResult {
   /// The cross-validation's candidates, friction models (with OLS) first,
   /// then the estimators (with the chosen friction); empty without auto.
   std::vector<CandidateScore> candidates;
-  Eigen::VectorXd cv_torque_rms;    ///< RMS of the training torques per joint (cross-validation)
-  Eigen::VectorXd cv_rms;           ///< the chosen estimate's held-out RMS per joint
-  std::vector<std::string> joints;  ///< the arm's, base to tip
+  Eigen::VectorXd cv_torque_rms;  ///< RMS of the training torques per joint (cross-validation)
+  Eigen::VectorXd cv_rms;         ///< the chosen estimate's held-out RMS per joint
+  /// The description's own model (its URDF's inertial data and its
+  /// actuation file's friction and rotors, nothing fitted) on the training
+  /// rows: torque RMS error per joint.
+  Eigen::VectorXd description_rms;
+  /// The same on the validation set (empty without one).
+  Eigen::VectorXd validation_rms_description;
+  std::vector<std::string> joints;           ///< the arm's, base to tip
   std::vector<std::string> friction_models;  ///< per joint (FrictionModel's names)
   int num_parameters = 0;                    ///< 13 n standard parameters
   std::vector<std::string> unidentifiable;   ///< standard parameters that enter none

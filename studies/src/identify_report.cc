@@ -102,6 +102,7 @@ void WriteSelection(ArmModelFileWriter* w, const IdentifyResult& r) {
   w->scalar("friction_chosen", r.friction_chosen);
   w->list("cv_torque_rms", r.cv_torque_rms);
   w->list("cv_rms", r.cv_rms);
+  w->list("description_rms", r.description_rms);
   for (const CandidateScore& c : r.candidates) {
     w->list(c.stage + "_" + c.name + (c.chosen ? "_chosen" : ""), c.rms);
   }
@@ -196,6 +197,9 @@ void ReportSelection(std::ostream& report, const IdentifyResult& r) {
     for (Eigen::Index j = 0; j < c.rms.size(); ++j) report << " " << FormatNumber(c.rms[j], 4);
     if (c.chosen) report << (c.stage == "friction" ? "  (chosen for some joint)" : "  (chosen)");
   }
+  report << "\n    the description's own model (nothing fitted):";
+  for (Eigen::Index j = 0; j < r.description_rms.size(); ++j)
+    report << " " << FormatNumber(r.description_rms[j], 4);
   report << "\n    measured torque RMS:";
   for (Eigen::Index j = 0; j < r.cv_torque_rms.size(); ++j)
     report << " " << FormatNumber(r.cv_torque_rms[j], 4);

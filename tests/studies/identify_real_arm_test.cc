@@ -252,6 +252,43 @@ TEST(Validation, AWindowOfAPeriodicLogWarnsThatItTestsMemory) {
   EXPECT_THAT(quiet.str(), ::testing::Not(HasSubstr("tests memory")));
 }
 
+// The description's own model checked against the log: a log of the
+// Panda's own inertial data (no friction) is predicted by it to the noise,
+// no warning; a description with link 3 five times too heavy (the negative
+// control) predicts the joints that carry it many times worse than the
+// estimate, and the warning names them.
+TEST(Validation, AWrongDescriptionIsWarnedAboutAndTheRightOneIsNot) {
+  const ArmStructure arm = BuildArmStructure(Panda());
+  testing::TempDir dir;
+  RealisticLogOptions o;
+  o.seconds = 20.0;
+  o.rate = 200.0;
+  o.noise = Eigen::VectorXd::Constant(7, 0.05);
+  o.seed = 41;
+  WriteTorqueLogCsv(RealisticArmLog(arm, StandardParameters(Panda(), arm), o), dir.file("log.csv"));
+  std::string urdf = testing::ReadText(TestData("panda_arm.urdf"));
+  const std::string mass = "<mass value=\"3.228604\"/>";  // panda_link3's
+  ASSERT_NE(urdf.find(mass), std::string::npos);
+  urdf.replace(urdf.find(mass), mass.size(), "<mass value=\"16.14302\"/>");
+  testing::WriteText(dir.file("wrong.urdf"), urdf);
+  const auto description_warnings = [&](const RobotDescription& robot) {
+    std::ostringstream report;
+    const IdentifyResult r = IdentifyToFile(robot, dir.file("log.csv"), "", IdentifyOptions{},
+                                            dir.file("m.yaml"), report);
+    std::ostringstream all;
+    for (const std::string& w : r.warnings)
+      if (w.find("description's own model") != std::string::npos) all << w << "\n";
+    return all.str();
+  };
+  EXPECT_EQ(description_warnings(Panda()), "");
+  const std::string wrong = description_warnings(LoadRobotDescription(dir.file("wrong.urdf"), ""));
+  // Joint 2 carries link 3: 12 N m of error against the estimate's 0.02.
+  EXPECT_THAT(wrong, HasSubstr("joint 'panda_joint2': the description's own model predicts it"));
+  EXPECT_THAT(wrong, HasSubstr("times the estimate's error"));
+  EXPECT_THAT(wrong, ::testing::Not(HasSubstr("joint 'panda_joint6'")));  // not below link 3
+  EXPECT_THAT(wrong, ::testing::Not(HasSubstr("estimate predicts it worse")));
+}
+
 TEST(IdentifyCommand, AFixedBaseArmFromItsUrdfAloneWithValidationFigure) {
   const Truth t;
   testing::TempDir dir;
