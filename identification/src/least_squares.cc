@@ -97,6 +97,26 @@ Eigen::VectorXd JointRms(const Eigen::VectorXd& residual, int joints) {
   return (rms / std::max(1, samples)).cwiseSqrt();
 }
 
+Regression StackRegressions(const std::vector<Regression>& parts) {
+  if (parts.size() == 1) return parts.front();
+  Regression out;
+  Eigen::Index rows = 0;
+  for (const Regression& p : parts) rows += p.tau.size();
+  out.joints = parts.empty() ? 0 : parts.front().joints;
+  out.sigmoid_column = parts.empty() ? std::vector<int>() : parts.front().sigmoid_column;
+  out.Y.resize(rows, parts.empty() ? 0 : parts.front().Y.cols());
+  out.tau.resize(rows);
+  out.qd.resize(rows);
+  Eigen::Index at = 0;
+  for (const Regression& p : parts) {
+    out.Y.middleRows(at, p.tau.size()) = p.Y;
+    out.tau.segment(at, p.tau.size()) = p.tau;
+    out.qd.segment(at, p.tau.size()) = p.qd;
+    at += p.tau.size();
+  }
+  return out;
+}
+
 namespace {
 
 // Weighted solve with the rank check; w holds one weight per row.

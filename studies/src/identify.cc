@@ -243,19 +243,28 @@ Eigen::VectorXd CrossValidatedRms(const Regression& data, const BaseParameters& 
 // fit.)
 const char* const kFrictionCandidates[] = {"coulomb", "coulomb+offset"};
 
+// The training logs' regressions, one after the other (never a sample's
+// neighbours across two logs: each log was filtered on its own).
+Regression StackLogs(const ArmStructure& arm, const BaseParameters& base,
+                     const std::vector<MotionLog>& logs) {
+  std::vector<Regression> parts;
+  for (const MotionLog& l : logs) parts.push_back(StackRegression(arm, base, l, 0));
+  return StackRegressions(parts);
+}
+
 // --friction auto: each candidate for every joint, scored per joint by the
 // least-squares estimate's held-out error; per joint the simplest within
 // one standard error of the best (a richer model that wins by noise alone
 // is not taken). Returns the chosen model as a --friction text.
 std::string ChooseFriction(const ArmStructure& arm, const BaseParameters& rigid,
-                           const MotionLog& train, IdentifyResult* r) {
+                           const std::vector<MotionLog>& train, IdentifyResult* r) {
   const int folds = r->options.folds, n = arm.n();
   std::vector<Eigen::MatrixXd> mse;
   for (const char* c : kFrictionCandidates) {
     const FrictionModel fm = ParseFrictionModel(c, arm.joint_names, "--friction");
     const BaseParameters base = Physical(WithFriction(rigid, arm, fm), arm, r->options);
-    const Eigen::VectorXd residual = CrossValidated(StackRegression(arm, base, train, 0), base,
-                                                    "ols", CeresOptionsOf(r->options, arm), *r);
+    const Eigen::VectorXd residual = CrossValidated(StackLogs(arm, base, train), base, "ols",
+                                                    CeresOptionsOf(r->options, arm), *r);
     mse.push_back(BlockJointMse(residual, n, folds));
     r->candidates.push_back({"friction", c, JointRms(residual, n), false});
   }
@@ -482,17 +491,91 @@ std::vector<std::vector<FrictionValue>> FrictionRows(const IdentifyResult& r,
   return rows;
 }
 
+std::string Joined(const std::vector<std::string>& paths) {
+  std::string out;
+  for (const std::string& p : paths) out += (out.empty() ? "" : ", ") + p;
+  return out;
+}
+
+// A training log read and conditioned: its torques (from currents: the
+// first log's torque constants for the others, as for a validation log),
+// low-passed and decimated at its own rate, its edges left out and the
+// held-out window apart; the first log's figures are the result's
+// (decimation, period, edge rows, motor electrics).
+struct TrainingLog {
+  MotionLog log;          ///< conditioned, every row
+  MotionLog train;        ///< the training rows
+  std::vector<int> held;  ///< the window's rows
+};
+
+TrainingLog ConditionLog(const RobotDescription& robot, const ArmStructure& arm,
+                         const LogSource& source, const LogOptions& lo, bool first,
+                         IdentifyResult* r, std::vector<double>* torque_constant) {
+  const IdentifyOptions& a = r->options;
+  const int n = arm.n();
+  TrainingLog t;
+  const Clock::time_point t_read = Clock::now();
+  t.log = source.read(lo, (r->base.rank + n - 1) / n + 1);
+  r->seconds_read += SecondsSince(t_read);
+  r->log_rows += t.log.rows();
+  r->log_path = source.path;  // what the messages below name
+  CheckLog(t.log, source.path, arm);
+  if (first) {
+    *torque_constant = ResolveTorques(&t.log, robot, arm, lo, r);
+  } else if (t.log.effort == EffortKind::kCurrent) {
+    TorquesFromCurrents(&t.log, robot, *torque_constant);
+  }
+  WarnBeyondEffortLimits(t.log, robot, arm, r);
+  // Parallel filtering and decimation: the torques low-passed with the
+  // derivatives' zero-phase filter, then every K-th sample.
+  const int decimation =
+      a.decimate > 0
+          ? a.decimate
+          : std::max(1,
+                     static_cast<int>(std::floor(1.0 / (MedianStep(t.log) * 2.0 * a.cutoff_hz))));
+  if (decimation > 1) {
+    for (int j = 0; j < n; ++j) t.log.tau.col(j) = ZeroPhaseLowPass(t.log.t, t.log.tau.col(j), lo);
+  }
+  if (first) {
+    r->decimation = decimation;
+    r->detected_period = DetectPeriod(t.log);
+    r->edge_rows = EdgeRows(t.log, a.skip_s);
+  }
+  IdentifyResult rows = *r;  // SplitRows reads this log's edges and decimation
+  rows.decimation = decimation;
+  rows.edge_rows = EdgeRows(t.log, a.skip_s);
+  std::vector<int> train_rows;
+  SplitRows(t.log, &rows, &train_rows, &t.held);
+  if (first) r->warnings = rows.warnings;
+  t.train = SelectRows(t.log, train_rows);
+  return t;
+}
+
 }  // namespace
 
 IdentifyResult IdentifyLog(const RobotDescription& robot, const std::string& log_path,
                            const LogReader& read_log, const std::string& validate_path,
-                           const LogReader& read_validation, const IdentifyOptions& a) {
+                           const LogReader& read_validation, const IdentifyOptions& options) {
+  std::vector<LogSource> validation;
+  if (!validate_path.empty()) validation.push_back({validate_path, read_validation});
+  return IdentifyLogs(robot, {{log_path, read_log}}, validation, options);
+}
+
+IdentifyResult IdentifyLogs(const RobotDescription& robot, const std::vector<LogSource>& logs,
+                            const std::vector<LogSource>& validation, const IdentifyOptions& a) {
   a.Validate();
+  if (logs.empty()) throw InputError("identify: no --log given");
+  if (logs.size() > 1 && a.hasWindow()) {
+    throw InputError("--validate-window with " + std::to_string(logs.size()) +
+                     " training logs: hold out a log of its own with --validate instead");
+  }
   const Clock::time_point t_start = Clock::now();
   IdentifyResult r;
   r.robot_urdf = robot.urdf_path;
-  r.log_path = log_path;
-  r.validate_path = validate_path;
+  for (const LogSource& l : logs) r.log_paths.push_back(l.path);
+  for (const LogSource& l : validation) r.validate_paths.push_back(l.path);
+  r.log_path = Joined(r.log_paths);
+  r.validate_path = Joined(r.validate_paths);
   r.options = a;
   LogOptions lo;
   lo.derivative_cutoff_hz = a.cutoff_hz;
@@ -507,28 +590,17 @@ IdentifyResult IdentifyLog(const RobotDescription& robot, const std::string& log
   FrictionModel friction = ParseFrictionModel(r.friction_chosen ? "coulomb+offset" : a.friction,
                                               arm.joint_names, "--friction");
   r.base = Physical(WithFriction(rigid, arm, friction), arm, a);
-  MotionLog log = read_log(lo, (r.base.rank + n - 1) / n + 1);
-  r.log_rows = log.rows();
-  r.seconds_read = SecondsSince(t_start);
-  CheckLog(log, log_path, arm);
-  const std::vector<double> torque_constant = ResolveTorques(&log, robot, arm, lo, &r);
-  WarnBeyondEffortLimits(log, robot, arm, &r);
-  const Clock::time_point t_regression = Clock::now();
-  // Parallel filtering and decimation: the torques low-passed with the
-  // derivatives' zero-phase filter, then every K-th sample.
-  r.decimation =
-      a.decimate > 0
-          ? a.decimate
-          : std::max(1, static_cast<int>(std::floor(1.0 / (MedianStep(log) * 2.0 * a.cutoff_hz))));
-  if (r.decimation > 1) {
-    for (int j = 0; j < n; ++j) log.tau.col(j) = ZeroPhaseLowPass(log.t, log.tau.col(j), lo);
+  std::vector<double> torque_constant;
+  std::vector<TrainingLog> trained;
+  for (size_t i = 0; i < logs.size(); ++i) {
+    trained.push_back(ConditionLog(robot, arm, logs[i], lo, i == 0, &r, &torque_constant));
   }
-  r.detected_period = DetectPeriod(log);
-  r.edge_rows = EdgeRows(log, a.skip_s);
-  std::vector<int> train_rows, held_rows;
-  SplitRows(log, &r, &train_rows, &held_rows);
-  const MotionLog train = SelectRows(log, train_rows);
-  r.samples_used = train.rows();
+  r.log_path = Joined(r.log_paths);
+  const Clock::time_point t_regression = Clock::now();
+  std::vector<MotionLog> train;
+  for (const TrainingLog& t : trained) train.push_back(t.train);
+  r.samples_used = 0;
+  for (const MotionLog& t : train) r.samples_used += t.rows();
   if (r.friction_chosen) {
     r.options.friction = ChooseFriction(arm, rigid, train, &r);
     friction = ParseFrictionModel(r.options.friction, arm.joint_names, "--friction");
@@ -537,7 +609,7 @@ IdentifyResult IdentifyLog(const RobotDescription& robot, const std::string& log
   for (const JointFriction& f : friction.joints) r.friction_models.push_back(f.name());
   const std::vector<std::string> names = arm.parameterNames();
   for (int k : r.base.unidentifiable) r.unidentifiable.push_back(names[k]);
-  const Regression data = StackRegression(arm, r.base, train, 0);
+  const Regression data = StackLogs(arm, r.base, train);
   r.seconds_regression = SecondsSince(t_regression);
   const Clock::time_point t_estimation = Clock::now();
   Estimate(data, robot, arm, &r);
@@ -557,14 +629,17 @@ IdentifyResult IdentifyLog(const RobotDescription& robot, const std::string& log
   WarnAgainstDescription(r.description_rms, Eigen::VectorXd(), JointRms(data.tau, n),
                          "on the training rows", &r);
   r.seconds_estimation = SecondsSince(t_estimation);
-  if (!validate_path.empty() || a.hasWindow()) {
-    if (a.hasWindow()) {
-      Validate(StackRegression(arm, r.base, SelectRows(log, held_rows), 0), description, &r);
-    } else {
-      MotionLog v = read_validation(lo, 2);
-      if (v.effort == EffortKind::kCurrent) TorquesFromCurrents(&v, robot, torque_constant);
-      Validate(StackRegression(arm, r.base, v, EdgeRows(v, a.skip_s)), description, &r);
+  if (a.hasWindow()) {
+    const TrainingLog& t = trained.front();
+    Validate(StackRegression(arm, r.base, SelectRows(t.log, t.held), 0), description, &r);
+  } else if (!validation.empty()) {
+    std::vector<Regression> parts;
+    for (const LogSource& v : validation) {
+      MotionLog log = v.read(lo, 2);
+      if (log.effort == EffortKind::kCurrent) TorquesFromCurrents(&log, robot, torque_constant);
+      parts.push_back(StackRegression(arm, r.base, log, EdgeRows(log, a.skip_s)));
     }
+    Validate(StackRegressions(parts), description, &r);
   }
   // The estimate against it where it is held out: the validation set, or
   // else the cross-validation.

@@ -72,8 +72,10 @@ struct CandidateScore {
 struct IdentifyResult {
   // --- What was identified from what --------------------------------------
   std::string robot_urdf;     ///< the robot description's URDF
-  std::string log_path;       ///< the training log (as named)
-  std::string validate_path;  ///< the validation log (empty: none, or the window)
+  std::string log_path;       ///< the training log (as named; several: joined by ", ")
+  std::string validate_path;  ///< the validation log (empty: none, or the window; several: joined)
+  std::vector<std::string> log_paths;       ///< every training log
+  std::vector<std::string> validate_paths;  ///< every validation log
   /// As given, with auto replaced by the choice (`method`, `friction`).
   IdentifyOptions options;
   bool method_chosen = false;    ///< the method chosen by cross-validation (auto)
@@ -130,6 +132,27 @@ struct IdentifyResult {
 
 /// Reads a motion log with the identification's options and least rows.
 using LogReader = std::function<MotionLog(const LogOptions& options, int min_rows)>;
+
+/// One log of an identification: its name (in messages and the model) and
+/// its reader.
+struct LogSource {
+  std::string path;  ///< as named
+  LogReader read;    ///< reads it
+};
+
+/// IdentifyLog of several training logs (each read, filtered and decimated
+/// on its own, their regressions stacked; the motor electrics, decimation
+/// and period reported are the first's) and several validation logs (their
+/// torques predicted together). A held-out window needs one training log.
+IdentifyResult IdentifyLogs(const RobotDescription& robot, const std::vector<LogSource>& logs,
+                            const std::vector<LogSource>& validation,
+                            const IdentifyOptions& options);
+
+/// IdentifyToFile of several training and validation logs (IdentifyLogs).
+IdentifyResult IdentifyToFiles(const RobotDescription& robot, const std::vector<std::string>& logs,
+                               const std::vector<std::string>& validate,
+                               const IdentifyOptions& options, const std::string& out,
+                               std::ostream& report);
 
 /// Identifies the arm of `robot` from the log read_log gives (log_path
 /// names it in messages and in the model) and predicts the validation

@@ -14,15 +14,27 @@ namespace mobman {
 IdentifyResult IdentifyToFile(const RobotDescription& robot, const std::string& log_path,
                               const std::string& validate_path, const IdentifyOptions& options,
                               const std::string& out, std::ostream& report) {
+  return IdentifyToFiles(
+      robot, {log_path},
+      validate_path.empty() ? std::vector<std::string>() : std::vector<std::string>{validate_path},
+      options, out, report);
+}
+
+IdentifyResult IdentifyToFiles(const RobotDescription& robot, const std::vector<std::string>& logs,
+                               const std::vector<std::string>& validate,
+                               const IdentifyOptions& options, const std::string& out,
+                               std::ostream& report) {
   const std::vector<std::string> joints = BuildArmStructure(robot).joint_names;
-  const LogReader read_log = [&](const LogOptions& lo, int min_rows) {
-    return ReadMotionLog(log_path, joints, lo, min_rows);
+  const auto sources = [&](const std::vector<std::string>& paths) {
+    std::vector<LogSource> s;
+    for (const std::string& path : paths) {
+      s.push_back({path, [path, joints](const LogOptions& lo, int min_rows) {
+                     return ReadMotionLog(path, joints, lo, min_rows);
+                   }});
+    }
+    return s;
   };
-  const LogReader read_validation = [&](const LogOptions& lo, int min_rows) {
-    return ReadMotionLog(validate_path, joints, lo, min_rows);
-  };
-  const IdentifyResult result =
-      IdentifyLog(robot, log_path, read_log, validate_path, read_validation, options);
+  const IdentifyResult result = IdentifyLogs(robot, sources(logs), sources(validate), options);
   report << IdentifyReportText(result);
   AtomicFile file(out);
   file.stream() << IdentifiedModelText(result);
@@ -35,7 +47,8 @@ namespace {
 
 struct IdentifyArgs {
   RobotFiles files;
-  std::string log, validate, out;
+  std::vector<std::string> log, validate;
+  std::string out;
   IdentifyOptions options;
   std::vector<double> window;
   bool force = false;
@@ -93,7 +106,7 @@ void RunIdentify(const IdentifyArgs& a) {
     }
   }
   const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
-  const IdentifyResult r = IdentifyToFile(robot, a.log, a.validate, a.options, a.out, std::cout);
+  const IdentifyResult r = IdentifyToFiles(robot, a.log, a.validate, a.options, a.out, std::cout);
   if (validating) {
     WriteValidationTable(r, csv);
     PlotValidation(csv, png);
@@ -110,9 +123,13 @@ void RegisterIdentify(CLI::App& app) {
                                      "robust; OLS and WLS alongside; docs/identification.md), "
                                      "written as an identified model file.");
   a->files.add(*cmd);
-  cmd->add_option("--log", a->log, "motion log (CSV, docs/log-format.md)")->required();
+  cmd->add_option("--log", a->log,
+                  "motion log (CSV, docs/log-format.md); several --log: one fit of them all, "
+                  "each filtered on its own")
+      ->required();
   cmd->add_option("--out", a->out, "identified model file to write (YAML)")->required();
-  cmd->add_option("--validate", a->validate, "a second log: torque prediction RMS per joint");
+  cmd->add_option("--validate", a->validate,
+                  "another log: torque prediction RMS per joint (several: predicted together)");
   cmd->add_option("--method", a->options.method,
                   "auto (default: the one of ols, wls and ceres that predicts best in blocked "
                   "cross-validation), ceres, wls or ols: the estimate written as the model");

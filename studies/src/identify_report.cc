@@ -124,6 +124,8 @@ std::string IdentifiedModelText(const IdentifyResult& r) {
   ArmModelFileWriter w("mobman identified arm model (docs/identification.md)");
   w.scalar("robot", r.robot_urdf);
   w.scalar("log", r.log_path);
+  if (r.log_paths.size() > 1) w.list("logs", r.log_paths);
+  if (r.validate_paths.size() > 1) w.list("validation_logs", r.validate_paths);
   w.scalar("method", a.consistent ? std::string("ceres-consistent") : a.method);
   w.scalar("physically_consistent", a.consistent);
   w.scalar("torques", r.torque_source);

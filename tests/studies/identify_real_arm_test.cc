@@ -5,6 +5,7 @@
 // unconstrained one, validation windows, and the bad inputs.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <filesystem>
 #include <sstream>
@@ -287,6 +288,42 @@ TEST(Validation, AWrongDescriptionIsWarnedAboutAndTheRightOneIsNot) {
   EXPECT_THAT(wrong, HasSubstr("times the estimate's error"));
   EXPECT_THAT(wrong, ::testing::Not(HasSubstr("joint 'panda_joint6'")));  // not below link 3
   EXPECT_THAT(wrong, ::testing::Not(HasSubstr("estimate predicts it worse")));
+}
+
+// Several logs in one fit: two trajectories, each starting at t = 0 (joined
+// into one log their times would not increase), each filtered on its own;
+// two validation logs predicted together. Every joint's prediction of the
+// held-out trajectories is at the sensor noise (0.05 N m before the
+// filter), and a window cannot be held out of two logs.
+TEST(IdentifyCommand, SeveralLogsAreOneFit) {
+  const Truth t;
+  testing::TempDir dir;
+  for (const auto& [name, seed] :
+       {std::pair<std::string, int>{"a", 51}, {"b", 52}, {"c", 53}, {"d", 54}}) {
+    WriteTorqueLogCsv(RealLog(t, seed, 10.0), dir.file(name + ".csv"));
+  }
+  const testing::CommandResult r = testing::RunMobman(
+      "identify --robot " + TestData("panda_arm.urdf") + " --log " + dir.file("a.csv") + " --log " +
+      dir.file("b.csv") + " --validate " + dir.file("c.csv") + " --validate " + dir.file("d.csv") +
+      " --out " + dir.file("m.yaml"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr(dir.file("a.csv") + ", " + dir.file("b.csv") + ": "));
+  const YAML::Node m = YAML::LoadFile(dir.file("m.yaml"));
+  EXPECT_EQ(m["logs"].size(), 2u);
+  EXPECT_EQ(m["validation_logs"].size(), 2u);
+  for (const double v : m["validation_rms"].as<std::vector<double>>()) EXPECT_LT(v, 0.1);
+  // Both logs' rows are fitted: twice those of one of them (the same length).
+  ASSERT_EQ(testing::RunMobman("identify --robot " + TestData("panda_arm.urdf") + " --log " +
+                               dir.file("a.csv") + " --out " + dir.file("one.yaml"))
+                .status,
+            0);
+  EXPECT_EQ(m["samples_used"].as<int>(),
+            2 * YAML::LoadFile(dir.file("one.yaml"))["samples_used"].as<int>());
+  const testing::CommandResult window = testing::RunMobman(
+      "identify --robot " + TestData("panda_arm.urdf") + " --log " + dir.file("a.csv") + " --log " +
+      dir.file("b.csv") + " --validate-window 2 4 --out " + dir.file("w.yaml"));
+  EXPECT_EQ(window.status, 2);
+  EXPECT_THAT(window.out, HasSubstr("--validate-window with 2 training logs"));
 }
 
 TEST(IdentifyCommand, AFixedBaseArmFromItsUrdfAloneWithValidationFigure) {

@@ -41,6 +41,9 @@ Eigen::VectorXd JointRms(const Eigen::VectorXd& residual, int joints);
 Regression StackRegression(const ArmStructure& arm, const BaseParameters& base,
                            const MotionLog& log, int skip = 0);
 
+/// The regressions' rows one after the other (the same arm and base).
+Regression StackRegressions(const std::vector<Regression>& parts);
+
 /// An ordinary or weighted least-squares estimate of the base parameters with its uncertainty.
 struct LinearEstimate {
   std::string method;             ///< "ols" or "wls"
