@@ -379,6 +379,16 @@ void Estimate(const Regression& data, const RobotDescription& robot, const ArmSt
                           : r->unconstrained;
 }
 
+// A Ceres fit that stopped at its iteration cap has not converged: said,
+// never passed off as an estimate at its tolerance.
+void WarnNotConverged(const CeresEstimate& e, const std::string& which, int cap,
+                      IdentifyResult* r) {
+  if (e.termination.find("Maximum number of iterations") == std::string::npos) return;
+  r->warnings.push_back("the " + which + " fit stopped at its iteration cap (" +
+                        std::to_string(cap) + ") before it converged (" + e.termination +
+                        "): its estimate is not at its tolerance");
+}
+
 // The estimate of the method (given or chosen) as the result's.
 void TakeEstimate(IdentifyResult* r) {
   const IdentifyOptions& a = r->options;
@@ -613,6 +623,10 @@ IdentifyResult IdentifyLogs(const RobotDescription& robot, const std::vector<Log
   r.seconds_regression = SecondsSince(t_regression);
   const Clock::time_point t_estimation = Clock::now();
   Estimate(data, robot, arm, &r);
+  WarnNotConverged(r.unconstrained, "Ceres", CeresOptions{}.max_iterations, &r);
+  if (a.consistent) {
+    WarnNotConverged(r.ceres, "physically consistent", ConsistentOptions{}.max_iterations, &r);
+  }
   if (r.method_chosen) r.options.method = ChooseMethod(data, arm, &r);
   TakeEstimate(&r);
   if (r.method_chosen || r.friction_chosen) {

@@ -139,6 +139,24 @@ TEST(KukaLog, FrictionIsPhysicalAndACoefficientAtItsBoundIsNamed) {
   for (const std::string& w : free.warnings) EXPECT_THAT(w, Not(HasSubstr("physical bound")));
 }
 
+// A fit stopped at its iteration cap is said to be so: the consistent fit
+// of this log runs into its 200 iterations; the unconstrained one (the
+// control) converges and says nothing.
+TEST(KukaLog, AFitStoppedAtItsIterationCapIsWarnedAbout) {
+  testing::TempDir dir;
+  IdentifyOptions o = Forced("ceres", "coulomb+offset", false);
+  const auto capped = [](const IdentifyResult& r) {
+    int count = 0;
+    for (const std::string& w : r.warnings) count += w.find("iteration cap") != std::string::npos;
+    return count;
+  };
+  EXPECT_EQ(capped(IdentifyKuka(o, dir)), 0);
+  o.consistent = true;
+  const IdentifyResult consistent = IdentifyKuka(o, dir);
+  ASSERT_THAT(consistent.ceres.termination, HasSubstr("Maximum number of iterations"));
+  EXPECT_EQ(capped(consistent), 1);
+}
+
 TEST(CrossValidation, BlocksAreConsecutiveAndCoverEverySampleOnce) {
   EXPECT_EQ(BlockEdges(10, 3), (std::vector<int>{0, 3, 6, 10}));
   EXPECT_EQ(BlockEdges(5, 5), (std::vector<int>{0, 1, 2, 3, 4, 5}));
