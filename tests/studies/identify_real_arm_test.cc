@@ -85,13 +85,19 @@ struct Truth {
   }();
 };
 
-TEST(RealFriction, AsymmetricCoulombAndOffsetsAreRecoveredWithinThreeStandardDeviations) {
-  const Truth t;
-  const int n = 7;
+// 30 s at 200 Hz with Gaussian noise of this size on every joint [N m].
+RealisticLogOptions ThirtySeconds(int n, double noise) {
   RealisticLogOptions o;
   o.seconds = 30.0;
   o.rate = 200.0;
-  o.noise = Eigen::VectorXd::Constant(n, 0.05);
+  o.noise = Eigen::VectorXd::Constant(n, noise);
+  return o;
+}
+
+TEST(RealFriction, AsymmetricCoulombAndOffsetsAreRecoveredWithinThreeStandardDeviations) {
+  const Truth t;
+  const int n = 7;
+  RealisticLogOptions o = ThirtySeconds(n, 0.05);
   // Per-direction Coulomb: fc+ and fc- differ by up to 0.2 N m, and a
   // torque offset on joints 1-3 (which the data see as the same constant).
   o.coulomb_positive.resize(n);
@@ -130,13 +136,48 @@ TEST(RealFriction, AsymmetricCoulombAndOffsetsAreRecoveredWithinThreeStandardDev
   EXPECT_LE(beyond, 2) << "of " << base.rank;
 }
 
+// The default (chosen) estimate on a log of known parameters: offsets on
+// joints 1-3 only and Gaussian noise. The choice gives those joints their
+// offset, and the chosen estimate's base parameters are the truth's within
+// their standard deviations.
+TEST(RealFriction, TheChosenEstimateRecoversKnownParametersWithinItsStandardDeviations) {
+  const Truth t;
+  const int n = 7;
+  RealisticLogOptions o = ThirtySeconds(n, 0.05);
+  o.offset = Eigen::VectorXd::Zero(n);
+  for (int j = 0; j < 3; ++j) o.offset[j] = 0.3 - 0.2 * j + (j == 1 ? 0.3 : 0.0);
+  o.seed = 12;
+  testing::TempDir dir;
+  WriteTorqueLogCsv(RealisticArmLog(t.arm, t.pi, o), dir.file("log.csv"));
+  IdentifyOptions io;
+  io.decimate = 1;  // every sample: the noise as generated, independent
+  std::ostringstream report;
+  const IdentifyResult r =
+      IdentifyToFile(Panda(), dir.file("log.csv"), "", io, dir.file("m.yaml"), report);
+  ASSERT_TRUE(r.friction_chosen && r.method_chosen);
+  for (int j = 0; j < 3; ++j) EXPECT_EQ(r.friction_models[size_t(j)], "coulomb+offset") << j;
+  // The truth in the chosen base: the offsets in their constant columns.
+  Eigen::VectorXd ext = Eigen::VectorXd::Zero(r.base.numStandard());
+  ext.head(t.arm.numParameters()) = t.pi;
+  int c = 0;
+  for (int j = 0; j < n; ++j)
+    if (r.friction_models[size_t(j)] == "coulomb+offset")
+      ext[r.base.constantColumnIndex(c++)] = o.offset[j];
+  const Eigen::VectorXd truth = r.base.FromStandard(ext);
+  int beyond = 0;
+  for (int k = 0; k < r.base.rank; ++k) {
+    const double z = std::abs(r.theta[k] - truth[k]) / r.std_dev[k];
+    beyond += z > 3.0;
+    EXPECT_LT(z, 4.5) << r.base.names[size_t(k)];
+  }
+  // As above: more than 3 of ~70 beyond 3 sigma means the deviations are wrong.
+  EXPECT_LE(beyond, 3) << "of " << r.base.rank << "; " << report.str();
+}
+
 TEST(RealFriction, TheSigmoidModelIsFittedInCeres) {
   const Truth t;
   const int n = 7;
-  RealisticLogOptions o;
-  o.seconds = 30.0;
-  o.rate = 200.0;
-  o.noise = Eigen::VectorXd::Constant(n, 0.02);
+  RealisticLogOptions o = ThirtySeconds(n, 0.02);
   // Gaz et al.'s form on the wrist joints (values of its size: f1 about
   // 0.5 N m, f2 about 10 s/rad, f3 a few hundredths of a rad/s).
   o.sigmoid_f1 = Eigen::VectorXd::Zero(n);
