@@ -152,6 +152,12 @@ T IntegerField(const nlohmann::json& j, const char* key, const std::string& wher
 
 std::string PoseProblem(const Pose2& p) {
   if (!std::isfinite(p.x) || !std::isfinite(p.y)) return "its position is not finite";
+  // Beyond any world's extent, OMPL's Reeds-Shepp path between two poses
+  // fails its own assertion (found by the fuzzer: a node at y = 1.8e17).
+  if (!(std::abs(p.x) <= limits::kMaxWorldExtent && std::abs(p.y) <= limits::kMaxWorldExtent)) {
+    return "its position (" + FormatNumber(p.x) + ", " + FormatNumber(p.y) + ") is not within +-" +
+           FormatNumber(limits::kMaxWorldExtent) + " m (docs/reliability.md#input-limits)";
+  }
   if (!(std::abs(p.theta) <= limits::kMaxHeading)) {
     return "its heading " + FormatNumber(p.theta) + " rad is not within +-" +
            FormatNumber(limits::kMaxHeading) + " rad (docs/reliability.md#input-limits)";

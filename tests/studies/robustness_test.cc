@@ -314,6 +314,9 @@ TEST(NoCrash, ARoadmapFileWithAnUnmeasurablePoseOptionOrEdgeIsRefused) {
   };
   const std::vector<Case> cases = {
       {[](nlohmann::json& j) { j["nodes"][5]["pose"][2] = 1e10; }, "node 5: its heading 1e+10"},
+      // The fuzzer's: a node at y = 1.8e17 failed OMPL's assertion (exit 134).
+      {[](nlohmann::json& j) { j["nodes"][5]["pose"][1] = 1.76e17; },
+       "1.76e+17) is not within +-10000 m"},
       {[](nlohmann::json& j) { j["options"]["turning_radius"] = 1e-12; }, "turning_radius = 1e-12"},
       // A zero-length edge between far nodes (through a wall) gave "solved".
       {[](nlohmann::json& j) { j["edges"][3][2] = 0.0; }, "the Reeds-Shepp distance of its nodes"},

@@ -80,8 +80,8 @@ struct LearnSummary {
   std::string message;
 };
 
-/// Empty if the Reeds-Shepp metric can measure the pose (x and y finite,
-/// |theta| <= limits::kMaxHeading), else what is wrong with it ("heading
+/// Empty if the Reeds-Shepp metric can measure the pose (|x|, |y| <=
+/// limits::kMaxWorldExtent, |theta| <= limits::kMaxHeading), else what is wrong with it ("heading
 /// 1e+10 rad is beyond +-1000 rad"), for a message naming the pose.
 std::string PoseProblem(const Pose2& p);
 
