@@ -7,6 +7,7 @@ add_library(mobman_control
   src/platform_controller.cc
   src/closed_loop.cc
   src/reference_shaper.cc
+  src/operating_envelope.cc
   src/uub_bounds.cc
   src/uub_monitor.cc
   src/uub_verification.cc

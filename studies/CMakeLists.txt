@@ -28,6 +28,7 @@ add_library(mobman_studies
   src/paper_checks.cc
   src/navigate.cc
   src/navigate_report.cc
+  src/envelope_json.cc
   src/sweep.cc
   src/sweep_spec.cc
   ${CMAKE_CURRENT_BINARY_DIR}/provenance.cc)

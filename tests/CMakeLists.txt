@@ -74,7 +74,8 @@ mobman_test(integrators_test integrators/cvode_test.cc integrators/integrator_te
 target_link_libraries(integrators_test PRIVATE mobman_integrators)
 
 mobman_test(control_test control/menn_test.cc control/closed_loop_test.cc control/fuzzy_test.cc
-  control/uub_verification_test.cc control/reference_shaper_test.cc)
+  control/uub_verification_test.cc control/reference_shaper_test.cc
+  control/operating_envelope_test.cc)
 target_link_libraries(control_test PRIVATE mobman_control)
 
 mobman_test(identification_test identification/motion_log_test.cc

@@ -161,24 +161,30 @@ void CooperativeOptions::validate(int joints) const {
   }
 }
 
-CooperativePlanner::CooperativePlanner(StabilityModel model, CooperativeOptions options,
-                                       Navigator* navigator)
-    : model_(std::move(model)), options_(std::move(options)), navigator_(navigator) {
-  const int n = model_.arm().n();
-  options_.validate(n);
+CooperativeOptions CooperativeOptions::withBuiltInPoses(int n) const {
+  CooperativeOptions o = *this;
   // Built-in poses for a 5-joint arm like the RV-M1: the upper arm nearly
   // upright, the forearm folded back over it (travel); in narrow passages
   // the shoulder leans the folded arm back (narrow). Only the waist and the
   // shoulder reconfigure the arm while the platform drives, as in the
   // paper's Fig. 15: the elbow and the wrist keep their travel angles.
-  if (options_.travel_pose.size() == 0) {
-    options_.travel_pose = Eigen::VectorXd::Zero(n);
-    if (n >= 3) options_.travel_pose.head(3) << 0.0, 0.2, 1.2;
+  if (o.travel_pose.size() == 0) {
+    o.travel_pose = Eigen::VectorXd::Zero(n);
+    if (n >= 3) o.travel_pose.head(3) << 0.0, 0.2, 1.2;
   }
-  if (options_.narrow_pose.size() == 0) {
-    options_.narrow_pose = options_.travel_pose;
-    if (n >= 2) options_.narrow_pose.head(2) << 0.0, -0.2;
+  if (o.narrow_pose.size() == 0) {
+    o.narrow_pose = o.travel_pose;
+    if (n >= 2) o.narrow_pose.head(2) << 0.0, -0.2;
   }
+  return o;
+}
+
+CooperativePlanner::CooperativePlanner(StabilityModel model, CooperativeOptions options,
+                                       Navigator* navigator)
+    : model_(std::move(model)), options_(std::move(options)), navigator_(navigator) {
+  const int n = model_.arm().n();
+  options_.validate(n);
+  options_ = options_.withBuiltInPoses(n);
   reference_ = model_.margin(options_.travel_pose, Eigen::Vector2d::Zero());
 }
 

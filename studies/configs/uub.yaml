@@ -94,6 +94,16 @@ platform:                   # the whole robot's runs: the platform drives this r
     kz: 0.05
     z_max: 20.0
 
+envelope:                   # the whole robot's runs draw their references within a navigation
+                            # scenario's planner limits (docs/uub.md#operating-envelope):
+  scenario: section5        # section5 (the shipped scenario), a scenario file, or none
+                            # (platform.reference and reference.* for every run)
+  arm_margin: 0.2           # arm targets: per joint the range of the scenario's arm poses
+                            # (travel, narrow, task) widened by this, within the joint limits [rad]
+  limit_margin: 0.1         # the trials drive this fraction beyond the scenario's limits (speeds,
+                            # accelerations, arm speed, F_art's bound and rate): navigation's
+                            # references overshoot their planner's limits by a few per cent
+
 negative_controls:          # deliberately broken loops; the verification must find each violated
   names: [adaptation_off, robust_sign_as_printed, kd_hundredth, disturbance_beyond_bound,
           platform_gains_hundredth]       # the last: the platform controller's bound

@@ -170,6 +170,18 @@ NavigateResult RunNavigate(const PreparedNavigation& prepared, Roadmap* map,
   out.closed_loop_wall_s = SecondsSince(ts);
 
   out.checks = EvaluatePaperChecks(s, prepared.footprint, out.run, out.samples);
+  const NavigationResult::EnvelopeMonitor& em = out.run.envelope_monitor;
+  if (em.departures > 0) {
+    out.warnings.push_back("the run left the envelope certified by " + em.certified + " " +
+                           std::to_string(em.departures) +
+                           " time(s), first at t = " + FormatNumber(em.first_left_at) + " s, for " +
+                           std::to_string(em.records_outside) +
+                           " records (summary.json envelope_monitor, events "
+                           "left_certified_envelope): the UUB verdict does not cover those");
+  } else if (em.status == "not_applicable") {
+    out.warnings.push_back("closed_loop.certified_envelope " + em.certified +
+                           " not checked: " + em.reason);
+  }
   out.negative_controls_run = o.negative_controls;
   if (o.negative_controls) {
     const auto tn = std::chrono::steady_clock::now();

@@ -99,10 +99,12 @@ struct NavigateResult {
   /// The roadmap: where it came from ("learned" or its file), the learning's
   /// summary if learned, its size after the run.
   std::string roadmap_source = "learned";
-  std::optional<LearnSummary> learn;      ///< the learning's summary (a learned roadmap)
-  size_t roadmap_nodes = 0;               ///< nodes after the run
-  size_t roadmap_edges = 0;               ///< edges after the run
-  std::vector<std::string> warnings;      ///< a negative control that its check passed
+  std::optional<LearnSummary> learn;  ///< the learning's summary (a learned roadmap)
+  size_t roadmap_nodes = 0;           ///< nodes after the run
+  size_t roadmap_edges = 0;           ///< edges after the run
+  /// A negative control that its check passed, the run outside the
+  /// certified envelope (or that envelope not applicable): printed, not failures.
+  std::vector<std::string> warnings;
   double closed_loop_wall_s = 0.0;        ///< the main run's wall time [s]
   double negative_controls_wall_s = 0.0;  ///< the negative controls' wall time [s]
   /// Why the study is not a success (exit status 1), one line each: the

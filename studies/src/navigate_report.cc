@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <set>
 
+#include "envelope_json.h"
 #include "output.h"
 
 namespace mobman {
@@ -207,6 +208,21 @@ nlohmann::ordered_json SceneJson(const Scenario& s, const Polygon& footprint, co
   return scene;
 }
 
+// The certified envelope's monitor: where the run left it and by how much.
+Json EnvelopeMonitorJson(const NavigationResult::EnvelopeMonitor& m) {
+  Json excesses = Json::array();
+  for (const EnvelopeExcess& x : m.excesses)
+    excesses.push_back({{"quantity", x.quantity}, {"value_max", x.value}, {"limit", x.limit}});
+  return {{"certified", m.certified.empty() ? Json(nullptr) : Json(m.certified)},
+          {"status", m.status},
+          {"reason", m.reason},
+          {"left_certified_envelope", m.departures > 0},
+          {"first_left_at", std::isnan(m.first_left_at) ? Json(nullptr) : Json(m.first_left_at)},
+          {"departures", m.departures},
+          {"records_outside", m.records_outside},
+          {"excesses", excesses}};
+}
+
 nlohmann::ordered_json NavigationSummaryJson(const NavigationResult& r) {
   const cvode::Statistics& st = r.statistics;
   return {
@@ -250,6 +266,8 @@ nlohmann::ordered_json NavigationSummaryJson(const NavigationResult& r) {
         {"artificial_force_bound", VectorJson(r.artificial_force_bound)},
         {"planned_force_max", r.planned_force_max},
         {"force_limited_ticks", r.force_limited_ticks}}},
+      {"envelope", EnvelopeJson(r.envelope)},
+      {"envelope_monitor", EnvelopeMonitorJson(r.envelope_monitor)},
       {"stability_model", r.stability.model},
       {"stability_models_vs_plant",
        {{"samples", r.stability.samples},

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "mobman/control/arm_controller.h"
+#include "mobman/control/operating_envelope.h"
 #include "mobman/control/platform_controller.h"
 #include "mobman/integrators/cvode_core.h"
 #include "mobman/model/nominal_model.h"
@@ -95,6 +96,24 @@ struct NavigationResult {
   double planned_force_max = 0.0;
   Eigen::VectorXd artificial_force_joint_max, artificial_force_bound;
   long force_limited_ticks = 0;
+  /// The references and F_art the controllers were driven with, at every
+  /// record (summary.json's `envelope`, docs/uub.md, "Operating envelope").
+  OperatingEnvelope envelope;
+  /// The monitor of the envelope a uub study certified
+  /// (closed_loop.certified_envelope): a warning, never a stop.
+  struct EnvelopeMonitor {
+    std::string certified;  ///< the file checked against (empty: none asked)
+    /// checked, none (not asked) or not_applicable (why: another robot or
+    /// arm than the study's).
+    std::string status = "none";
+    std::string reason;          ///< why not applicable
+    long records_outside = 0;    ///< records with a quantity beyond it
+    int departures = 0;          ///< times the run left it (events left_certified_envelope)
+    double first_left_at = NAN;  ///< [s] (NaN: never)
+    /// Per quantity that went beyond: its largest value and the limit.
+    std::vector<EnvelopeExcess> excesses;
+  };
+  EnvelopeMonitor envelope_monitor;  ///< summary.json's envelope_monitor
   /// The goal task (Fig. 19, closed_loop.task_pose): the arm moves the
   /// payload to the task pose with the platform at rest at the goal.
   struct GoalTask {

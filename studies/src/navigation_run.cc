@@ -2,11 +2,15 @@
 // plant and its controllers (Section 4), the references they follow, and
 // the navigation supervisor of planning/ (sensing, the planners of
 // Section 3, the goal task) at the planner rate, in one CVODE integration.
+#include <algorithm>
 #include <cmath>
 #include <memory>
+#include <optional>
 
+#include "envelope_json.h"
 #include "mobman/control/closed_loop.h"
 #include "mobman/control/reference_shaper.h"
+#include "mobman/model/data_directory.h"
 #include "mobman/model/plant.h"
 #include "mobman/planning/arm_clearance.h"
 #include "mobman/planning/multibody_stability.h"
@@ -118,6 +122,9 @@ class ClosedLoopNavigation {
   NavigationSample Sample(const ClosedLoopSample& smp, const Pose2& p, bool plan_now);
   void Accumulate(const ClosedLoopSample& smp, const NavigationSample& ns, const Pose2& p);
   void Touched(double t, const NavigationSample& ns);
+  EnvelopeSample EnvelopeAt(double t) const;
+  void LoadCertifiedEnvelope();
+  void MonitorEnvelope(double t, const Pose2& p, const EnvelopeSample& e);
   void CompareStability(const ClosedLoopSample& smp, double truth);
   void Finish(const ClosedLoopSummary& sum);
 
@@ -138,6 +145,7 @@ class ClosedLoopNavigation {
   ArmReferenceShaper arm_ref_;
   VelocityReferenceShaper vel_ref_;
   QuinticShaper f_art_;
+  Eigen::VectorXd f_art_previous_;  // F_art's target of the previous planner period
   std::string nominal_source_;
   const NominalArmModel nominal_arm_;
   std::unique_ptr<ArmController> arm_controller_;
@@ -155,6 +163,9 @@ class ClosedLoopNavigation {
   double sum_arm2_ = 0.0, sum_platform2_ = 0.0, driving_time_ = 0.0, driving_length_ = 0.0;
   long tracked_ = 0;
   StabilityErrors stability_errors_;
+  std::optional<CertifiedEnvelope> certified_;
+  bool outside_envelope_ = false;
+  std::vector<NavigationEvent> envelope_events_;
 };
 
 ClosedLoopNavigation::ClosedLoopNavigation(const Scenario& sc, const RobotDescription& robot,
@@ -180,6 +191,7 @@ ClosedLoopNavigation::ClosedLoopNavigation(const Scenario& sc, const RobotDescri
       arm_ref_(travel_, sc.closed_loop.arm_max_speed, sc.closed_loop.arm_min_move_time),
       vel_ref_(sc.closed_loop.velocity_ramp),
       f_art_(Eigen::VectorXd::Zero(n_)),
+      f_art_previous_(Eigen::VectorXd::Zero(n_)),
       nominal_arm_(NavigationNominalArm(sc.closed_loop, robot, &nominal_source_)),
       records_per_cycle_(std::lround(sc.run.dt / sc.closed_loop.record_interval)) {
   arm_.tool_B = ArmToolPoint(robot, arm_.structure);
@@ -195,6 +207,7 @@ ClosedLoopNavigation::ClosedLoopNavigation(const Scenario& sc, const RobotDescri
   ao.law = ParseArmLaw(cl_.arm_law);
   arm_controller_ = std::make_unique<ArmController>(nominal_arm_, ao, ar, true);
   MakeMultibodyModel();
+  LoadCertifiedEnvelope();
   s_ = plant_.defaultState();
   Eigen::VectorXd q0 = Eigen::VectorXd::Zero(plant_.numCoordinates());
   q0.head<3>() << sc.start.x, sc.start.y, sc.start.theta;
@@ -281,6 +294,7 @@ void ClosedLoopNavigation::Tick(const ClosedLoopSample& smp, const Pose2& p) {
   Eigen::VectorXd q_c, qd_c;  // the arm's commanded accelerations
   arm_ref_.Evaluate(smp.t, &q_c, &qd_c, &in.qdd_arm_d);
   const SupervisorCommand cmd = sup_.tick(in);
+  f_art_previous_ = f_art_.target();
   if (cmd.f_art) f_art_.Retarget(smp.t, cmd.artificial_force, sc_.run.dt);
   if (cmd.platform) vel_ref_.Retarget(smp.t, cmd.platform_velocity);
   if (cmd.arm) arm_ref_.Retarget(smp.t, cmd.arm_target);
@@ -348,6 +362,79 @@ void ClosedLoopNavigation::Accumulate(const ClosedLoopSample& smp, const Navigat
   sum_arm2_ += (ns.q_arm_d - ns.q_arm).squaredNorm();
   sum_platform2_ += (smp.platform.v_d - smp.nu.head<2>()).squaredNorm();
   ++tracked_;
+  const EnvelopeSample e = EnvelopeAt(smp.t);
+  res_.envelope.Observe(e);
+  MonitorEnvelope(smp.t, p, e);
+}
+
+// closed_loop.certified_envelope: read it (a bad file is bad input) and
+// check that it is of this robot and arm.
+void ClosedLoopNavigation::LoadCertifiedEnvelope() {
+  const std::string& name = cl_.certified_envelope;
+  if (name == "none") return;
+  NavigationResult::EnvelopeMonitor& m = res_.envelope_monitor;
+  m.certified = name == "shipped" ? DataDirectory() + "/models/certified-envelope.json" : name;
+  CertifiedEnvelope c = [&] {
+    try {
+      return ReadCertifiedEnvelope(m.certified);
+    } catch (const InputError& e) {
+      throw InputError("scenario '" + sc_.source +
+                       "': closed_loop.certified_envelope: " + e.what());
+    }
+  }();
+  const long joints = c.envelope.all.arm_speed.size();
+  if (c.robot != robot_.name || joints != n_) {
+    m.status = "not_applicable";
+    m.reason = "certified for robot '" + c.robot + "' (" + std::to_string(joints) +
+               " arm joints), this run's is '" + robot_.name + "' (" + std::to_string(n_) + ")";
+    return;
+  }
+  m.status = "checked";
+  certified_ = std::move(c);
+}
+
+// Every record: the references against the certified envelope; leaving it
+// is an event, each quantity's largest excess is kept.
+void ClosedLoopNavigation::MonitorEnvelope(double t, const Pose2& p, const EnvelopeSample& e) {
+  if (!certified_) return;
+  const std::vector<EnvelopeExcess> out = certified_->envelope.Excesses(e);
+  NavigationResult::EnvelopeMonitor& m = res_.envelope_monitor;
+  for (const EnvelopeExcess& x : out) {
+    auto it = std::find_if(m.excesses.begin(), m.excesses.end(),
+                           [&](const EnvelopeExcess& k) { return k.quantity == x.quantity; });
+    if (it == m.excesses.end()) {
+      m.excesses.push_back(x);
+    } else if (x.value > it->value) {
+      *it = x;
+    }
+  }
+  if (!out.empty()) ++m.records_outside;
+  if (!out.empty() && !outside_envelope_) {
+    ++m.departures;
+    if (std::isnan(m.first_left_at)) m.first_left_at = t;
+    std::string detail = "at (" + FormatNumber(p.x, 3) + ", " + FormatNumber(p.y, 3) + "):";
+    for (size_t k = 0; k < out.size() && k < 4; ++k) {
+      detail += std::string(k ? "," : "") + " " + out[k].quantity + " " +
+                FormatNumber(out[k].value, 4) + " > " + FormatNumber(out[k].limit, 4);
+    }
+    if (out.size() > 4) detail += " and " + std::to_string(out.size() - 4) + " more";
+    envelope_events_.push_back({t, "left_certified_envelope", "", detail});
+  }
+  outside_envelope_ = !out.empty();
+}
+
+// The controllers' references and F_art at t (the shapers' own values).
+EnvelopeSample ClosedLoopNavigation::EnvelopeAt(double t) const {
+  Eigen::Vector2d v, vdot;
+  vel_ref_.Evaluate(t, &v, &vdot);
+  EnvelopeSample e = EnvelopeSample::OfPlatform(v, vdot);
+  Eigen::VectorXd q, fdd;
+  arm_ref_.Evaluate(t, &q, &e.arm_speed, &e.arm_acceleration);
+  if (arm_planner_) {
+    f_art_.Evaluate(t, &e.force, &q, &fdd);
+    e.force_rate = (f_art_.target() - f_art_previous_) / sc_.run.dt;
+  }
+  return e;
 }
 
 // The recorder, every record_interval: a state that is not finite ends the
@@ -456,6 +543,9 @@ void ClosedLoopNavigation::Finish(const ClosedLoopSummary& sum) {
   r.planner_cycles = sup_.plannerCycles();
   r.planner_wall_s = sup_.plannerWallSeconds();
   r.events = sup_.events();
+  r.events.insert(r.events.end(), envelope_events_.begin(), envelope_events_.end());
+  std::stable_sort(r.events.begin(), r.events.end(),
+                   [](const NavigationEvent& a, const NavigationEvent& b) { return a.t < b.t; });
   r.routes = nav.routes();
   r.replans = nav.replans();
   r.route_length = nav.routeLength();

@@ -123,6 +123,10 @@ void ClosedLoopScenario::validate(const std::string& source) const {
   if (max_order < 1 || max_order > 5) fail("max_order", max_order, "1 to 5");
   if (!(nominal_mass_scale > 0) || !(nominal_mass_scale <= 100))
     fail("nominal_mass_scale", nominal_mass_scale, "> 0 and <= 100");
+  if (certified_envelope.empty())
+    throw InputError(
+        "scenario '" + source +
+        "': closed_loop.certified_envelope is empty; expected shipped, none or a file");
   if (nominal_model.empty())
     throw InputError("scenario '" + source +
                      "': closed_loop.nominal_model is empty; expected identified, robot or a file");
@@ -429,10 +433,12 @@ static Scenario LoadScenarioFile(const YamlConfig& f, const std::string& path) {
   ReadLabelsAndQuery(f, r, path, &s);
   s.platform.turning_radius = s.roadmap.turning_radius;
   std::string& nm = s.closed_loop.nominal_model;
-  if (nm != "identified" && nm != "robot" && !nm.empty() && nm[0] != '/') {
-    const std::string base = std::filesystem::path(path).parent_path().string();
+  const std::string base = std::filesystem::path(path).parent_path().string();
+  if (nm != "identified" && nm != "robot" && !nm.empty() && nm[0] != '/')
     nm = (base.empty() ? std::string(".") : base) + "/" + nm;
-  }
+  std::string& ce = s.closed_loop.certified_envelope;
+  if (ce != "shipped" && ce != "none" && !ce.empty() && ce[0] != '/')
+    ce = (base.empty() ? std::string(".") : base) + "/" + ce;
   s.run.sonar = s.sonar;
   return s;
 }

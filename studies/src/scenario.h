@@ -67,6 +67,12 @@ struct ClosedLoopScenario {
   /// nominal_model "robot", the nominal arm take every link's mass and
   /// inertia times this factor, > 0. The plant keeps the truth.
   double nominal_mass_scale = 1.0;
+  /// The operating envelope a `mobman uub` study certified (its summary.json
+  /// or envelope.json): every record is checked against it and leaving it
+  /// is a warning and an event (docs/uub.md, "Operating envelope"). "shipped"
+  /// (studies/models/certified-envelope.json, the shipped study's), "none",
+  /// or a file (relative paths from the scenario's directory).
+  std::string certified_envelope = "shipped";
   std::vector<double> task_pose;  ///< arm goal once arrived [rad] (empty: stay in travel pose)
   /// Where the payload is to go (W, [m]; empty: none). With it the platform's
   /// goal is placed so that task_pose puts the payload there (the arm's
@@ -272,6 +278,7 @@ void VisitScenarioControl(Visitor& v, S& s) {
     v.field("payload", c.payload);
     v.field("nominal_model", c.nominal_model);
     v.field("nominal_mass_scale", c.nominal_mass_scale);
+    v.field("certified_envelope", c.certified_envelope);
     v.list("task_pose", c.task_pose, 1, 32);
     v.list("task_point", c.task_point, 3, 3);
     v.field("seed", c.seed);

@@ -76,11 +76,18 @@ std::string Quote(const std::string& s) {
   return out + "\"";
 }
 
-// summary.json's value at a dotted key, as a CSV cell ("" if absent).
+// summary.json's value at a dotted key, as a CSV cell ("" if absent); a
+// part of digits indexes an array (envelope.all.force.1).
 std::string Cell(const nlohmann::json& summary, const std::string& key) {
   const nlohmann::json* j = &summary;
   std::stringstream ss(key);
   for (std::string p; std::getline(ss, p, '.');) {
+    const bool index =
+        !p.empty() && p.size() < 10 && p.find_first_not_of("0123456789") == std::string::npos;
+    if (j->is_array() && index && std::stoul(p) < j->size()) {
+      j = &(*j)[std::stoul(p)];
+      continue;
+    }
     if (!j->is_object() || !j->contains(p)) return "";
     j = &(*j)[p];
   }

@@ -45,7 +45,7 @@ void RunPilots(UubResult* out, const RobotDescription& robot, const NominalArmMo
     pilots.push_back(s);
   }
   const auto t0 = Clock::now();
-  out->pilots = RunUubPhase(pilots, c, robot, nominal, o, "pilot");
+  out->pilots = RunUubPhase(pilots, c, robot, nominal, out->envelope_source, o, "pilot");
   out->wall_s.pilots = SecondsSince(t0);
   UubEstimateOptions eo;
   eo.disturbance = c.disturbance;
@@ -125,13 +125,15 @@ void RunFixedBase(UubResult* out, const std::vector<UubRunSpec>& trials,
     }
   }
   auto t0 = Clock::now();
-  out->trials = RunUubPhase(trials, c, robot, nominal, o, "trials");
+  out->trials = RunUubPhase(trials, c, robot, nominal, out->envelope_source, o, "trials");
   out->wall_s.trials = SecondsSince(t0);
   t0 = Clock::now();
-  out->baseline_runs = RunUubPhase(base_runs, c, robot, nominal, o, "baselines");
+  out->baseline_runs =
+      RunUubPhase(base_runs, c, robot, nominal, out->envelope_source, o, "baselines");
   out->wall_s.baselines = SecondsSince(t0);
   t0 = Clock::now();
-  out->kd_sweep_runs = RunUubPhase(sweep_runs, c, robot, nominal, o, "kd_sweep");
+  out->kd_sweep_runs =
+      RunUubPhase(sweep_runs, c, robot, nominal, out->envelope_source, o, "kd_sweep");
   out->wall_s.kd_sweep = SecondsSince(t0);
 }
 
@@ -147,10 +149,11 @@ void RunWholeRobot(UubResult* out, const std::vector<UubRunSpec>& mobile_trials,
     mobile_pilots.push_back(m);
   }
   const auto t0 = Clock::now();
-  out->mobile_pilots =
-      RunUubPhase(mobile_pilots, out->config, robot, nominal, o, "whole-robot pilots");
-  out->mobile_trials =
-      RunUubPhase(mobile_trials, out->config, robot, nominal, o, "whole-robot trials");
+  out->mobile_pilots = RunUubPhase(mobile_pilots, out->config, robot, nominal, out->envelope_source,
+                                   o, "whole-robot pilots");
+  out->mobile_trials = RunUubPhase(mobile_trials, out->config, robot, nominal, out->envelope_source,
+                                   o, "whole-robot trials");
+  for (const UubRun& r : out->mobile_trials) out->envelope_covered.Merge(r.envelope);
   out->wall_s.whole_robot = SecondsSince(t0);
 }
 
@@ -189,7 +192,8 @@ void RunNegatives(UubResult* out, const std::vector<UubRunSpec>& trials,
     }
   }
   const auto t0 = Clock::now();
-  out->negative_runs = RunUubPhase(runs, c, robot, nominal, o, "negative controls");
+  out->negative_runs =
+      RunUubPhase(runs, c, robot, nominal, out->envelope_source, o, "negative controls");
   out->wall_s.negative_controls = SecondsSince(t0);
 }
 
@@ -338,6 +342,9 @@ UubResult RunUub(const UubConfig& c, const RobotDescription& robot, const Nomina
   const auto start = Clock::now();
   UubResult out;
   out.config = c;
+  out.robot = robot.name;
+  if (Wants(c, "arm_on_platform") || Wants(c, "platform"))
+    out.envelope_source = UubEnvelopeFrom(c, robot, nominal);
   for (const std::string& b : c.baselines) out.baselines.push_back(ParseArmLaw(b));
   RunPilots(&out, robot, nominal, o);
   const std::vector<UubRunSpec> trials = TrialSpecs(out, robot, nominal.n(), UubPlant::kFixedBase);

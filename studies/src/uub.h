@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "mobman/control/arm_controller.h"
+#include "mobman/control/operating_envelope.h"
 #include "mobman/control/platform_controller.h"
 #include "mobman/control/uub_bounds.h"
 #include "mobman/control/uub_monitor.h"
@@ -73,6 +74,21 @@ struct UubConfig {
   std::vector<double> platform_v = {0.3, 0.4, 0.2};       ///< [m/s]
   std::vector<double> platform_omega = {0.0, 0.3, -0.2};  ///< [rad/s]
   double platform_ramp_time = 1.0;                        ///< [s]
+  /// The whole robot's runs draw their references (EnvelopeReference) from
+  /// this navigation scenario's planner limits: "section5" (the shipped
+  /// studies/scenarios/section5.yaml), a scenario file (relative paths from
+  /// the configuration file's directory) or "none" (platform.reference and
+  /// reference.* for every run).
+  std::string envelope_scenario = "section5";
+  /// The arm's targets: per joint the range of the scenario's arm poses
+  /// (travel, narrow, task) widened by this, within the joint limits [rad].
+  double envelope_arm_margin = 0.2;
+  /// The trials drive this fraction beyond the scenario's limits (speeds,
+  /// yaw rate, accelerations, arm speed, F_art's bound and rate; the ramps
+  /// and the shortest arm move shorter by it): navigation's references
+  /// overshoot their planner's limits by a few per cent (the shapers, the
+  /// planner's clamp about the measured velocity), >= 0.
+  double envelope_limit_margin = 0.1;
   double wheel_disturbance = 0.5;  ///< amplitude bound on each wheel joint [N m], >= 0
   PlatformControllerOptions platform_controller;
   /// The whole robot's acceleration estimates (the MENNs' qddot inputs) are
@@ -187,6 +203,11 @@ void VisitUubConfig(Visitor& v, Config& c) {
       v.field("z_max", c.platform_controller.z_max);
     });
   });
+  v.section("envelope", [&] {
+    v.field("scenario", c.envelope_scenario);
+    v.field("arm_margin", c.envelope_arm_margin);
+    v.field("limit_margin", c.envelope_limit_margin);
+  });
   v.section("negative_controls", [&] {
     v.field("names", c.negative_controls);
     v.field("trials", c.negative_control_trials);
@@ -207,6 +228,21 @@ UubConfig LoadUubConfigFrom(const YamlConfig& file);
 ArmReference UubArmReference(const UubConfig& c);
 /// The platform's velocity reference of the configuration (platform.reference.*).
 VelocityReference UubPlatformReference(const UubConfig& c);
+
+/// Where the whole robot's references come from (envelope.*).
+struct UubEnvelopeSource {
+  bool enabled = false;   ///< false: platform.reference and reference.* (envelope.scenario none)
+  std::string scenario;   ///< the scenario file the limits were read from
+  EnvelopeLimits limits;  ///< its planners' limits and shaping, F_art's bound and rate
+  /// The references start at rest at the scenario's travel pose [rad].
+  Eigen::VectorXd arm_start;
+};
+/// The envelope.scenario's limits for the nominal model's arm, F_art's
+/// bound as that scenario's navigation takes it (from the motors of its
+/// closed_loop.nominal_model). Throws InputError naming the scenario file
+/// for one that cannot be read or does not fit the arm.
+UubEnvelopeSource UubEnvelopeFrom(const UubConfig& c, const RobotDescription& robot,
+                                  const NominalArmModel& nominal);
 
 /// The nominal model the configuration names: "robot", or the file of
 /// "identified" (the shipped model) or of a path.
@@ -269,13 +305,17 @@ struct UubRunSpec {
 /// One run's outcome: its plant's draw, what the monitor measured, and the
 /// integrator's work.
 struct UubRun {
-  UubRunSpec spec;                         ///< the run as designed (or broken)
-  UubRunMeasures measures;                 ///< what its monitor measured
-  double payload = 0.0;                    ///< [kg]
-  double mismatch = 0.0;                   ///< the largest relative parameter mismatch of the draw
-  double disturbance = 0.0;                ///< ||amplitudes|| of the joints' disturbance [N m]
-  Eigen::MatrixXd initial_v;               ///< V_0 of the network (fixed-base MENN pilots)
-  double wall_s = 0.0;                     ///< wall time [s]
+  UubRunSpec spec;            ///< the run as designed (or broken)
+  UubRunMeasures measures;    ///< what its monitor measured
+  double payload = 0.0;       ///< [kg]
+  double mismatch = 0.0;      ///< the largest relative parameter mismatch of the draw
+  double disturbance = 0.0;   ///< ||amplitudes|| of the joints' disturbance [N m]
+  Eigen::MatrixXd initial_v;  ///< V_0 of the network (fixed-base MENN pilots)
+  double wall_s = 0.0;        ///< wall time [s]
+  /// The references and F_art the run was driven with (the whole robot's runs).
+  OperatingEnvelope envelope;
+  /// The segments of its drawn platform reference (EnvelopeReference::segments).
+  std::vector<std::string> segments;
   double t_end = 0.0;                      ///< time reached [s]
   long steps = 0;                          ///< the integrator's steps
   long rhs_evals = 0;                      ///< its right-hand sides
@@ -307,18 +347,22 @@ struct UubAssumptionChecks {
 /// What the study found, as values (uub_report.h turns it into its files).
 struct UubResult {
   UubConfig config;               ///< as run
+  std::string robot;              ///< the robot description's name
   std::vector<ArmLaw> baselines;  ///< the baselines' laws, in the configuration's order
   /// The runs of each phase, in their specs' order: the fixed-base pilots and
   /// MENN trials, the baselines (per trial, each baseline in turn), the K_D
   /// sweep (per gain, its trials), the whole robot's pilots and trials, the
   /// negative controls (per control, its trials).
   std::vector<UubRun> pilots;
-  std::vector<UubRun> trials;              ///< the MENN trials on the fixed base
-  std::vector<UubRun> baseline_runs;       ///< the baselines, per trial each in turn
-  std::vector<UubRun> kd_sweep_runs;       ///< per gain of the K_D sweep, its trials
-  std::vector<UubRun> mobile_pilots;       ///< the whole robot's pilots
-  std::vector<UubRun> mobile_trials;       ///< the whole robot's trials
-  std::vector<UubRun> negative_runs;       ///< per negative control, its trials
+  std::vector<UubRun> trials;         ///< the MENN trials on the fixed base
+  std::vector<UubRun> baseline_runs;  ///< the baselines, per trial each in turn
+  std::vector<UubRun> kd_sweep_runs;  ///< per gain of the K_D sweep, its trials
+  std::vector<UubRun> mobile_pilots;  ///< the whole robot's pilots
+  std::vector<UubRun> mobile_trials;  ///< the whole robot's trials
+  std::vector<UubRun> negative_runs;  ///< per negative control, its trials
+  UubEnvelopeSource envelope_source;  ///< where the whole robot's references came from
+  /// The envelope the whole robot's trials covered (their runs' merged).
+  OperatingEnvelope envelope_covered;
   UubConstantsEstimate estimate;           ///< the bounds' constants, from the pilots
   UubBounds bounds;                        ///< eqs. (35)-(37) with them
   std::vector<UubBounds> kd_sweep_bounds;  ///< per K_D of the sweep

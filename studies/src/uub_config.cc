@@ -5,7 +5,11 @@
 #include <filesystem>
 
 #include "commands.h"
+#include "mobman/model/data_directory.h"
 #include "mobman/model/input_limits.h"
+#include "mobman/planning/arm_planner.h"
+#include "navigation.h"
+#include "scenario.h"
 #include "uub.h"
 #include "vectors.h"
 #include "yaml_config.h"
@@ -172,6 +176,14 @@ void ValidateSubsystems(const UubConfig& c) {
           "' breaks the platform controller, which needs 'platform' in subsystems");
   }
   CountIn(c.negative_control_trials, 1, limits::kMaxTrials, "negative_controls.trials");
+  if (c.envelope_scenario.empty())
+    Bad("envelope.scenario is empty; expected section5, none or a scenario file");
+  if (!(c.envelope_limit_margin >= 0) || !(c.envelope_limit_margin <= 10))
+    Bad("envelope.limit_margin = " + FormatNumber(c.envelope_limit_margin) +
+        ", must be in [0, 10]");
+  if (!(c.envelope_arm_margin >= 0) || !(c.envelope_arm_margin <= 2 * M_PI))
+    Bad("envelope.arm_margin = " + FormatNumber(c.envelope_arm_margin) +
+        ", must be in [0, 2 pi] [rad]");
 }
 
 }  // namespace
@@ -201,6 +213,12 @@ static UubConfig LoadUubConfigUnguarded(const YamlConfig& file) {
       c.nominal_model[0] != '/') {
     const std::string base = std::filesystem::path(path).parent_path().string();
     c.nominal_model = (base.empty() ? std::string(".") : base) + "/" + c.nominal_model;
+  }
+  // So is a scenario file of the envelope.
+  if (c.envelope_scenario != "section5" && c.envelope_scenario != "none" &&
+      !c.envelope_scenario.empty() && c.envelope_scenario[0] != '/') {
+    const std::string base = std::filesystem::path(path).parent_path().string();
+    c.envelope_scenario = (base.empty() ? std::string(".") : base) + "/" + c.envelope_scenario;
   }
   return c;
 }
@@ -236,6 +254,57 @@ std::string UubNominalSource(const UubConfig& c) {
                                          : c.nominal_model;
 }
 
+UubEnvelopeSource UubEnvelopeFrom(const UubConfig& c, const RobotDescription& robot,
+                                  const NominalArmModel& nominal) {
+  UubEnvelopeSource e;
+  if (c.envelope_scenario == "none") return e;
+  e.enabled = true;
+  e.scenario = c.envelope_scenario == "section5" ? DataDirectory() + "/scenarios/section5.yaml"
+                                                 : c.envelope_scenario;
+  const Scenario sc = LoadScenario(e.scenario);
+  const int n = nominal.n();
+  const auto refuse = [&](const std::string& what) {
+    throw InputError("uub configuration: envelope.scenario '" + e.scenario + "': " + what);
+  };
+  EnvelopeLimits& L = e.limits;
+  const double m = 1.0 + c.envelope_limit_margin;
+  L.max_speed = m * sc.platform.max_speed;
+  L.max_reverse_speed = m * sc.platform.max_reverse_speed;
+  L.max_yaw_rate = m * sc.platform.max_yaw_rate;
+  L.max_accel = m * sc.platform.max_accel;
+  L.max_yaw_accel = m * sc.platform.max_yaw_accel;
+  L.velocity_ramp = sc.closed_loop.velocity_ramp / m;
+  L.planner_dt = sc.run.dt;
+  L.arm_max_speed = m * sc.closed_loop.arm_max_speed;
+  L.arm_min_move_time = sc.closed_loop.arm_min_move_time / m;
+  // The arm's poses in navigation: travel, narrow (Fig. 7) and the task's.
+  sc.cooperative.validate(n);
+  const CooperativeOptions co = sc.cooperative.withBuiltInPoses(n);
+  if (!sc.closed_loop.task_pose.empty() && int(sc.closed_loop.task_pose.size()) != n)
+    refuse("closed_loop.task_pose has " + std::to_string(sc.closed_loop.task_pose.size()) +
+           " angles, the arm has " + std::to_string(n));
+  L.arm_low = co.travel_pose.cwiseMin(co.narrow_pose);
+  L.arm_high = co.travel_pose.cwiseMax(co.narrow_pose);
+  if (!sc.closed_loop.task_pose.empty()) {
+    const Eigen::VectorXd task = ToVector(sc.closed_loop.task_pose);
+    L.arm_low = L.arm_low.cwiseMin(task);
+    L.arm_high = L.arm_high.cwiseMax(task);
+  }
+  L.arm_low = (L.arm_low.array() - c.envelope_arm_margin).matrix().cwiseMax(nominal.arm.q_lower);
+  L.arm_high = (L.arm_high.array() + c.envelope_arm_margin).matrix().cwiseMin(nominal.arm.q_upper);
+  e.arm_start = co.travel_pose.cwiseMax(L.arm_low).cwiseMin(L.arm_high);
+  if (sc.arm_planner_enabled) {
+    // The bound navigation gives the arm planner: from its controllers' motors.
+    std::string source;
+    const NominalArmModel nav = NavigationNominalArm(sc.closed_loop, robot, &source);
+    const ArtificialForceLimits f = ArtificialForceLimitsOf(sc.arm_planner, nav.motors);
+    L.force_bound = m * f.bound;
+    L.force_rate = m * f.rate;
+  }
+  L.Validate("uub configuration: envelope.scenario '" + e.scenario + "': ");
+  return e;
+}
+
 NominalArmModel LoadUubNominalModel(const UubConfig& c, const RobotDescription& robot) {
   const std::string source = UubNominalSource(c);
   return source == "robot" ? MakeNominalArmModel(robot, 0.0) : LoadNominalArmModel(source, robot);
@@ -260,6 +329,11 @@ void CheckUubConfig(const UubConfig& c, const RobotDescription& robot,
   sized(c.reference_start, "start", false);
   sized(c.reference_goal, "goal", false);
   sized(c.sine_amplitude, "sine_amplitude", true);
+  // The envelope's scenario, read now: a bad file is refused before any run.
+  const auto wants = [&](const char* s) {
+    return std::find(c.subsystems.begin(), c.subsystems.end(), s) != c.subsystems.end();
+  };
+  if (wants("arm_on_platform") || wants("platform")) UubEnvelopeFrom(c, robot, nominal);
 }
 
 }  // namespace mobman

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "envelope_json.h"
+
 namespace mobman {
 
 namespace {
@@ -325,6 +327,58 @@ void AddTrialCounts(const UubResult& res, Json* summary) {
   (*summary)["worst_ultimate_error_over_bound"] = Finite(worst / res.bounds.bound_a);
 }
 
+// Where the whole robot's references came from, its limits, and the
+// envelope its trials covered (what a navigate monitor certifies against).
+void AddEnvelope(const UubResult& res, Json* summary) {
+  if (res.mobile_trials.empty()) return;
+  const UubEnvelopeSource& s = res.envelope_source;
+  const auto vec = [](const Eigen::VectorXd& v) {
+    return Json(std::vector<double>(v.data(), v.data() + v.size()));
+  };
+  if (s.enabled) {
+    const EnvelopeLimits& L = s.limits;
+    (*summary)["envelope_source"] = {{"scenario", res.config.envelope_scenario},
+                                     {"max_speed", L.max_speed},
+                                     {"max_reverse_speed", L.max_reverse_speed},
+                                     {"max_yaw_rate", L.max_yaw_rate},
+                                     {"max_accel", L.max_accel},
+                                     {"max_yaw_accel", L.max_yaw_accel},
+                                     {"velocity_ramp", L.velocity_ramp},
+                                     {"planner_dt", L.planner_dt},
+                                     {"arm_max_speed", L.arm_max_speed},
+                                     {"arm_min_move_time", L.arm_min_move_time},
+                                     {"arm_low", vec(L.arm_low)},
+                                     {"arm_high", vec(L.arm_high)},
+                                     {"force_bound", vec(L.force_bound)},
+                                     {"force_rate", vec(L.force_rate)}};
+  } else {
+    (*summary)["envelope_source"] = {{"scenario", "none"}};
+  }
+  (*summary)["envelope_covered"] = EnvelopeJson(res.envelope_covered);
+  // Certified: every whole-robot subsystem's tight bound holds on it.
+  bool certified = true;
+  Json verdicts = Json::object();
+  for (const TightBoundEvaluation& t : res.subsystems) {
+    if (t.name == "arm_fixed_base") continue;
+    verdicts[t.name] = ToString(t.result.verdict);
+    certified = certified && t.result.verdict == UubVerdict::kHolds;
+  }
+  (*summary)["robot"] = res.robot;
+  (*summary)["envelope_certified"] = certified;
+  (*summary)["envelope_verdicts"] = verdicts;
+}
+
+// envelope.json: the summary's envelope part, what navigate's monitor reads.
+Json EnvelopeFileJson(const Json& summary) {
+  if (!summary.contains("envelope_covered")) return nullptr;
+  Json e;
+  e["study"] = "uub";
+  for (const char* key : {"trials", "seed", "robot", "envelope_certified", "envelope_verdicts",
+                          "envelope_source", "envelope_covered"})
+    e[key] = summary[key];
+  return e;
+}
+
 Json SummaryJson(const UubResult& res, const Json& bounds, const Json& kd_sweep) {
   const UubConfig& c = res.config;
   const UubTheoremResult& th = res.theorem;
@@ -333,6 +387,7 @@ Json SummaryJson(const UubResult& res, const Json& bounds, const Json& kd_sweep)
   summary["study"] = "uub";
   summary["complete"] = true;
   summary["trials"] = c.trials;
+  summary["seed"] = c.seed;
   summary["theorem"] = {
       {"verdict", ToString(th.verdict)},    {"failed_premises", th.failed_premises},
       {"trials_inside_bound", th.inside},   {"trials_outside_bound", th.outside},
@@ -363,6 +418,7 @@ Json SummaryJson(const UubResult& res, const Json& bounds, const Json& kd_sweep)
   summary["controllers"] = controllers;
   summary["menn_vs_baselines_heavy_payload"] = comparison;
   summary["kd_sweep"] = kd_sweep;
+  AddEnvelope(res, &summary);
   return summary;
 }
 
@@ -393,6 +449,7 @@ UubReport MakeUubReport(const UubResult& res) {
   r.bounds = BoundsJson(res.estimate.constants, res.bounds);
   r.bounds["weight_norm_bound"] = Finite(res.weight_bound);
   r.summary = SummaryJson(res, r.bounds, kd_json);
+  r.envelope = EnvelopeFileJson(r.summary);
   r.timing = UubTimingJson(res);
   return r;
 }
@@ -404,6 +461,7 @@ void WriteUub(const UubResult& result, const std::string& dir, bool plots) {
   WriteCsv(dir + "/series.csv", r.series);
   WriteCsv(dir + "/kd_sweep.csv", r.kd_sweep);
   WriteJson(dir + "/bounds.json", r.bounds);
+  if (!r.envelope.is_null()) WriteJson(dir + "/envelope.json", r.envelope);
   Json summary = r.summary;
   summary["plots"] = plots ? RunPlotScript("plot_uub.py", dir) : "skipped (--no-plots)";
   WriteJson(dir + "/summary.json", summary);

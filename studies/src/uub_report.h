@@ -18,6 +18,9 @@ struct UubReport {
   CsvTable kd_sweep;               ///< kd_sweep.csv
   nlohmann::ordered_json bounds;   ///< bounds.json
   nlohmann::ordered_json summary;  ///< summary.json without "plots"
+  /// envelope.json: the envelope the whole robot's trials covered and
+  /// whether the study certified it (null: no whole-robot trials).
+  nlohmann::ordered_json envelope;
   /// resources.json's study part: the phases' and the trials' wall times.
   nlohmann::ordered_json timing;
 };

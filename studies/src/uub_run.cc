@@ -159,10 +159,50 @@ ArmControllerOptions ArmOptions(const UubRunSpec& spec, const UubConfig& c) {
   return co;
 }
 
+// The seed of a run's drawn references: its own stream (4 + the plant's),
+// so that drawing them leaves the plant's draws as they were.
+std::uint64_t ReferenceSeed(const UubConfig& c, std::uint64_t stream, int index) {
+  std::seed_seq seq{static_cast<std::uint32_t>(c.seed), static_cast<std::uint32_t>(4 + stream),
+                    static_cast<std::uint32_t>(index)};
+  std::uint32_t words[2];
+  seq.generate(words, words + 2);
+  return (std::uint64_t(words[0]) << 32) | words[1];
+}
+
+ArmReference DrawnArmReference(const EnvelopeReference& r) {
+  ArmReference a;
+  a.trajectory = [&r](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* qdd) {
+    r.Arm(t, q, qd, qdd);
+  };
+  Eigen::VectorXd qd, qdd;
+  r.Arm(0.0, &a.start, &qd, &qdd);
+  a.goal = a.start;
+  return a;
+}
+
+VelocityReference DrawnPlatformReference(const EnvelopeReference& r) {
+  VelocityReference v;
+  v.trajectory = [&r](double t, Eigen::Vector2d* vd, Eigen::Vector2d* vdot) {
+    r.Platform(t, vd, vdot);
+  };
+  return v;
+}
+
+// The configuration's fixed references at t as an envelope sample.
+EnvelopeSample FixedSample(const ArmReference& ref, const VelocityReference& vref, double t) {
+  Eigen::Vector2d v, vdot;
+  vref.Evaluate(t, &v, &vdot);
+  EnvelopeSample e = EnvelopeSample::OfPlatform(v, vdot);
+  Eigen::VectorXd q;
+  ref.Evaluate(t, &q, &e.arm_speed, &e.arm_acceleration);
+  return e;
+}
+
 }  // namespace
 
 UubRun RunUubOne(const UubRunSpec& spec, const UubConfig& c, const RobotDescription& robot,
-                 const NominalArmModel& nominal, bool keep_series) {
+                 const NominalArmModel& nominal, const UubEnvelopeSource& envelope,
+                 bool keep_series) {
   const auto start = std::chrono::steady_clock::now();
   UubRun run;
   run.spec = spec;
@@ -181,7 +221,16 @@ UubRun RunUubOne(const UubRunSpec& spec, const UubConfig& c, const RobotDescript
   SineDisturbance disturbance(d, plant.numMotors(), spec.disturbance_scale);
   plant.setDisturbanceLaw(&disturbance);
   const ArmControllerOptions co = ArmOptions(spec, c);
-  const ArmReference ref = UubArmReference(c);
+  // The whole robot's references: drawn within the envelope, or the
+  // configuration's.
+  std::unique_ptr<EnvelopeReference> drawn;
+  if (mobile && envelope.enabled) {
+    drawn = std::make_unique<EnvelopeReference>(
+        envelope.limits, c.duration, ReferenceSeed(c, stream, spec.index), envelope.arm_start,
+        spec.kind == UubRunKind::kPilot);
+    run.segments = drawn->segments();
+  }
+  const ArmReference ref = drawn ? DrawnArmReference(*drawn) : UubArmReference(c);
   const ArmController ctrl(nominal, co, ref, mobile);
   // Initial state: at rest with q(0) = q_d(0) - e(0), a(0) = Lambda e(0).
   Eigen::VectorXd qd0, qdd0, qref0;
@@ -192,7 +241,7 @@ UubRun RunUubOne(const UubRunSpec& spec, const UubConfig& c, const RobotDescript
   q0.tail(n) = qref0 - e0;
   nu0.tail(n) = qd0;
   std::unique_ptr<PlatformController> platform;
-  const VelocityReference vref = UubPlatformReference(c);
+  const VelocityReference vref = drawn ? DrawnPlatformReference(*drawn) : UubPlatformReference(c);
   Eigen::Matrix2d Mv0 = Eigen::Matrix2d::Identity();
   if (mobile) {
     // The controller's nominal: the nominal robot at the initial posture.
@@ -204,6 +253,13 @@ UubRun RunUubOne(const UubRunSpec& spec, const UubConfig& c, const RobotDescript
     platform = std::make_unique<PlatformController>(np, pco, vref, n);
   }
   ClosedLoopOptions lo = LoopOptions(c);
+  if (drawn && envelope.limits.force_bound.size() == n) {
+    lo.artificial_force = [&drawn](double t) {
+      Eigen::VectorXd f, fdot;
+      drawn->Force(t, &f, &fdot);
+      return f;
+    };
+  }
   SimTK::State s = plant.defaultState();
   plant.setConfiguration(s, q0);
   plant.setSpeeds(s, nu0);
@@ -224,8 +280,10 @@ UubRun RunUubOne(const UubRunSpec& spec, const UubConfig& c, const RobotDescript
   UubMonitor monitor(plant, nominal, ref, &vref,
                      std::vector<Motor>(plant.motors().begin(), plant.motors().begin() + n),
                      &disturbance, MonitorOptions(spec, c, keep_series, Mv0));
-  const auto summary =
-      loop.Run(s, x0, c.duration, [&](const ClosedLoopSample& smp) { return monitor.Record(smp); });
+  const auto summary = loop.Run(s, x0, c.duration, [&](const ClosedLoopSample& smp) {
+    if (mobile) run.envelope.Observe(drawn ? drawn->Sample(smp.t) : FixedSample(ref, vref, smp.t));
+    return monitor.Record(smp);
+  });
   run.measures = monitor.Finish(summary.ok, summary.message);
   run.t_end = summary.t_end;
   run.steps = summary.statistics.steps;
@@ -243,12 +301,12 @@ namespace {
 
 // One run; a run that fails numerically is a failed run.
 UubRun RunGuarded(const UubRunSpec& sp, const UubConfig& c, const RobotDescription& robot,
-                  const NominalArmModel& nominal) {
+                  const NominalArmModel& nominal, const UubEnvelopeSource& envelope) {
   const bool series =
       sp.kind == UubRunKind::kTrial && sp.law == ArmLaw::kMenn && sp.index < c.series_trials;
   UubRun run;
   try {
-    return RunUubOne(sp, c, robot, nominal, series);
+    return RunUubOne(sp, c, robot, nominal, envelope, series);
   } catch (const NumericalError& e) {
     // A computation of this run that could not go on is its result.
     run.measures.failure = e.what();
@@ -279,11 +337,12 @@ std::string ProgressLine(const std::string& phase, size_t i, size_t count, const
 
 std::vector<UubRun> RunUubPhase(const std::vector<UubRunSpec>& specs, const UubConfig& c,
                                 const RobotDescription& robot, const NominalArmModel& nominal,
-                                const UubRunOptions& o, const std::string& phase) {
+                                const UubEnvelopeSource& envelope, const UubRunOptions& o,
+                                const std::string& phase) {
   std::vector<UubRun> runs(specs.size());
   std::mutex io;
   ParallelFor(specs.size(), o.jobs, [&](size_t i) {
-    runs[i] = RunGuarded(specs[i], c, robot, nominal);
+    runs[i] = RunGuarded(specs[i], c, robot, nominal, envelope);
     if (!o.progress) return;
     const std::string line = ProgressLine(phase, i, specs.size(), runs[i]);
     std::lock_guard<std::mutex> lock(io);

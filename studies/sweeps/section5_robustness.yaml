@@ -2,7 +2,9 @@
 # scenario (studies/scenarios/section5.yaml) with roadmap.seed 1 ... 50, each
 # with two seeds of the sonar noise and the MENNs' initial weights (what
 # `mobman navigate --seed S` sets). aggregate.csv has the rate of arrival,
-# of each paper check and of contact; results.csv every run.
+# of each paper check and of contact, and the operating envelope each run
+# used (the shoulder's, joint 1, of the arm's quantities) with whether it
+# left the certified one; results.csv every run.
 # docs/navigation.md#robustness.
 #   mobman sweep studies/sweeps/section5_robustness.yaml --jobs 2
 study: navigate
@@ -16,4 +18,8 @@ metrics: [status, success, reached_goal, collisions, arm.collisions, arm.min_cle
           paper_checks.steady_speed_after_doorway.pass,
           paper_checks.only_waist_and_shoulder_move.pass,
           paper_checks.returns_to_node_e_and_replans.pass,
-          paper_checks.goal_without_collision_stable.pass, time_simulated]
+          paper_checks.goal_without_collision_stable.pass, time_simulated,
+          envelope.all.v, envelope.all.omega, envelope.all.v_dot, envelope.all.omega_dot,
+          envelope.all.arm_speed.1, envelope.all.arm_acceleration.1, envelope.all.force.1,
+          envelope.all.force_rate.1, envelope.turning.arm_speed.1, envelope.turning.force.1,
+          envelope_monitor.left_certified_envelope, envelope_monitor.records_outside]

@@ -380,5 +380,74 @@ TEST(NavigateCommand, AnExistingRunDirectoryIsNotOverwrittenWithoutForce) {
   EXPECT_TRUE(std::filesystem::exists(out + "/summary.json"));
 }
 
+// The monitor of the certified envelope (closed_loop.certified_envelope):
+// silent on a run inside the shipped study's envelope; a warning, an event
+// and the summary's envelope_monitor when the run turns faster than the
+// certified envelope; not applicable to another robot's; a file that
+// certifies nothing is bad input naming it.
+TEST(NavigateCommand, TheMonitorSaysWhenARunLeavesTheCertifiedEnvelopeAndIsSilentInside) {
+  testing::TempDir dir;
+  const testing::CommandResult inside =
+      testing::RunMobman(std::string(kShortRun) + " --out " + dir.file("inside"));
+  ASSERT_EQ(inside.status, 1) << inside.out;  // not at the goal after 20 s
+  const nlohmann::json s = Json(dir.file("inside") + "/summary.json");
+  const auto& m = s["envelope_monitor"];
+  EXPECT_EQ(m["status"], "checked");
+  EXPECT_EQ(m["left_certified_envelope"], false);
+  EXPECT_EQ(m["records_outside"], 0);
+  EXPECT_THAT(inside.out, Not(HasSubstr("left the envelope")));
+  // The run turns (0.46 rad/s measured): certify half of that.
+  const double omega = s["envelope"]["all"]["omega"].get<double>();
+  ASSERT_GT(omega, 0.2);
+  nlohmann::json slow =
+      Json(std::string(MOBMAN_SOURCE_DIR) + "/studies/models/certified-envelope.json");
+  slow["envelope_covered"]["all"]["omega"] = 0.5 * omega;
+  slow["envelope_covered"]["turning"]["omega"] = 0.5 * omega;
+  Write(dir, "slow.json", slow.dump());
+  const std::string base = testing::ReadText(DefaultNavigationScenarioPath());
+  // A relative file is the scenario's directory's.
+  const std::string scenario = Write(dir, "s.yaml", base + "  certified_envelope: slow.json\n");
+  const testing::CommandResult fast = testing::RunMobman(std::string(kShortRun) + " --scenario " +
+                                                         scenario + " --out " + dir.file("fast"));
+  EXPECT_EQ(fast.status, 1) << fast.out;  // a warning: the status is the run's
+  EXPECT_THAT(fast.out,
+              HasSubstr("the run left the envelope certified by " + dir.file("slow.json")));
+  const nlohmann::json f = Json(dir.file("fast") + "/summary.json");
+  EXPECT_EQ(f["envelope_monitor"]["left_certified_envelope"], true);
+  EXPECT_GE(f["envelope_monitor"]["departures"].get<int>(), 1);
+  ASSERT_GE(f["envelope_monitor"]["excesses"].size(), 1u);
+  EXPECT_EQ(f["envelope_monitor"]["excesses"][0]["quantity"], "omega");
+  EXPECT_NEAR(f["envelope_monitor"]["excesses"][0]["value_max"].get<double>(), omega, 1e-9);
+  const std::string events = testing::ReadText(dir.file("fast") + "/events.csv");
+  EXPECT_THAT(events, HasSubstr(",left_certified_envelope,"));
+  EXPECT_THAT(events, HasSubstr("omega"));
+  // The run itself is the same: the monitor only watches.
+  EXPECT_EQ(f["time_simulated"], s["time_simulated"]);
+  EXPECT_EQ(f["path_length"], s["path_length"]);
+  // Another robot's envelope is not applied.
+  nlohmann::json other = slow;
+  other["robot"] = "another_robot";
+  Write(dir, "slow.json", other.dump());
+  const testing::CommandResult na = testing::RunMobman(std::string(kShortRun) + " --scenario " +
+                                                       scenario + " --out " + dir.file("na"));
+  EXPECT_THAT(na.out, HasSubstr("not checked: certified for robot 'another_robot'"));
+  EXPECT_EQ(Json(dir.file("na") + "/summary.json")["envelope_monitor"]["status"], "not_applicable");
+  // A study whose verdicts did not hold certifies nothing; a missing file.
+  nlohmann::json uncertified = slow;
+  uncertified["envelope_certified"] = false;
+  Write(dir, "slow.json", uncertified.dump());
+  const testing::CommandResult bad = testing::RunMobman(std::string(kShortRun) + " --scenario " +
+                                                        scenario + " --out " + dir.file("bad"));
+  EXPECT_EQ(bad.status, 2) << bad.out;
+  EXPECT_THAT(bad.out, HasSubstr("closed_loop.certified_envelope: certified envelope '" +
+                                 dir.file("slow.json") + "': envelope_certified is false"));
+  const std::string missing = Write(dir, "m.yaml", base + "  certified_envelope: nothing.json\n");
+  const testing::CommandResult gone = testing::RunMobman(std::string(kShortRun) + " --scenario " +
+                                                         missing + " --out " + dir.file("gone"));
+  EXPECT_EQ(gone.status, 2) << gone.out;
+  EXPECT_THAT(gone.out, HasSubstr("nothing.json': cannot be read"));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("gone") + "/summary.json"));
+}
+
 }  // namespace
 }  // namespace mobman

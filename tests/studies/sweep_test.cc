@@ -351,6 +351,41 @@ grid:
   EXPECT_THAT(res2, HasSubstr("\n1,20.0,0,true,1,"));
 }
 
+// A metric's part of digits indexes an array of the summary (the operating
+// envelope's per-joint arrays, per_trial); past its end the cell is empty.
+TEST(Sweep, AMetricCanIndexAnArrayOfTheSummary) {
+  testing::TempDir dir;
+  Write(dir, "uub.yaml", R"(trials: 1
+duration: 1.0
+transient: 0.5
+series_trials: 0
+baselines: []
+bounds:
+  pilot_trials: 1
+kd_sweep:
+  values: []
+  trials: 0
+subsystems: [arm_fixed_base]
+negative_controls:
+  names: []
+)");
+  const std::string file = Write(dir, "s.yaml", R"(study: uub
+base: uub.yaml
+grid:
+  controller.kd: [10.0]
+metrics: [per_trial.0.status, per_trial.0.trial, per_trial.1.status, trials.0]
+)");
+  const testing::CommandResult r =
+      testing::RunMobman("sweep " + file + " --quiet --no-plots --out " + dir.file("run"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string res = testing::ReadText(dir.file("run") + "/results.csv");
+  EXPECT_THAT(res, HasSubstr("per_trial.0.status,per_trial.0.trial,per_trial.1.status,trials.0\n"));
+  // Trial 0 is there (the point's own exit status before it: a one-second
+  // study's verdict); there is no second trial; `trials` is a number, not
+  // an array.
+  EXPECT_THAT(res, HasSubstr(",\"ok\",0,,\n"));
+}
+
 TEST(Sweep, RandomWorldsAreValidScenariosWithAFreeStartAndGoal) {
   testing::TempDir dir;
   const RobotDescription& robot = testing::DefaultRobot();

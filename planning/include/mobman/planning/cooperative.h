@@ -125,6 +125,9 @@ struct CooperativeOptions {
   /// and the arm reconfigures at rest [m], >= 0 (0: it holds).
   double arm_back_out = 1.0;
   void validate(int joints) const;
+  /// These options with the built-in travel and narrow poses of an arm of
+  /// `joints` joints where they are empty (CooperativePlanner's).
+  CooperativeOptions withBuiltInPoses(int joints) const;
 };
 
 /// One cycle of the cooperative planner: the platform's command and the arm's goal.
