@@ -14,6 +14,7 @@ add_library(mobman_studies
   src/uub_config.cc
   src/uub_report.cc
   src/uub_run.cc
+  src/uub_replay.cc
   src/parallel.cc
   src/identify.cc
   src/identify_command.cc

@@ -255,3 +255,93 @@ EnvelopeSample EnvelopeReference::Sample(double t) const {
 }
 
 }  // namespace mobman
+
+namespace mobman {
+
+namespace {
+
+// The second derivatives of natural cubic splines through the columns of y
+// at the knots t (one channel per row; Thomas' algorithm, the same
+// tridiagonal matrix for every channel).
+Eigen::MatrixXd NaturalSplineMoments(const Eigen::VectorXd& t, const Eigen::MatrixXd& y) {
+  const Eigen::Index T = t.size();
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(y.rows(), T);
+  if (T < 3) return m;
+  std::vector<double> c(static_cast<size_t>(T), 0.0);  // the eliminated super-diagonal
+  Eigen::MatrixXd d = Eigen::MatrixXd::Zero(y.rows(), T);
+  for (Eigen::Index i = 1; i + 1 < T; ++i) {
+    const double h0 = t[i] - t[i - 1], h1 = t[i + 1] - t[i];
+    const Eigen::VectorXd rhs =
+        6.0 * ((y.col(i + 1) - y.col(i)) / h1 - (y.col(i) - y.col(i - 1)) / h0);
+    const double pivot = 2.0 * (h0 + h1) - h0 * c[size_t(i - 1)];
+    c[size_t(i)] = h1 / pivot;
+    d.col(i) = (rhs - h0 * d.col(i - 1)) / pivot;
+  }
+  for (Eigen::Index i = T - 2; i >= 1; --i) m.col(i) = d.col(i) - c[size_t(i)] * m.col(i + 1);
+  return m;
+}
+
+}  // namespace
+
+RecordedReference::RecordedReference(const Eigen::VectorXd& t, const Eigen::MatrixXd& platform,
+                                     const Eigen::MatrixXd& arm, double offset, double ramp)
+    : t_(t),
+      platform_(platform),
+      arm_(arm),
+      platform_m_(NaturalSplineMoments(t, platform)),
+      arm_m_(NaturalSplineMoments(t, arm)),
+      offset_(offset),
+      ramp_(ramp) {}
+
+void RecordedReference::Spline(double s, const Eigen::MatrixXd& y, const Eigen::MatrixXd& m,
+                               Eigen::VectorXd* p, Eigen::VectorXd* d1, Eigen::VectorXd* d2) const {
+  const Eigen::Index T = t_.size();
+  if (s >= t_[T - 1]) {  // held after the last record
+    *p = y.col(T - 1);
+    d1->setZero(y.rows());
+    d2->setZero(y.rows());
+    return;
+  }
+  s = std::max(s, t_[0]);
+  const auto it = std::upper_bound(t_.data(), t_.data() + T, s);
+  const Eigen::Index k = std::max<Eigen::Index>(0, (it - t_.data()) - 1);
+  const double h = t_[k + 1] - t_[k];
+  const double A = (t_[k + 1] - s) / h, B = (s - t_[k]) / h;
+  *p = A * y.col(k) + B * y.col(k + 1) +
+       ((A * A * A - A) * m.col(k) + (B * B * B - B) * m.col(k + 1)) * (h * h / 6.0);
+  *d1 = (y.col(k + 1) - y.col(k)) / h +
+        ((1.0 - 3.0 * A * A) * m.col(k) + (3.0 * B * B - 1.0) * m.col(k + 1)) * (h / 6.0);
+  *d2 = A * m.col(k) + B * m.col(k + 1);
+}
+
+void RecordedReference::Platform(double t, Eigen::Vector2d* v, Eigen::Vector2d* vdot) const {
+  Eigen::VectorXd p, d1, d2;
+  Spline(offset_ + t, platform_, platform_m_, &p, &d1, &d2);
+  // sigma: a quintic from rest (0) to the recording (1) over the ramp.
+  const double x = std::clamp(t / ramp_, 0.0, 1.0);
+  const double sigma = x * x * x * (10.0 - 15.0 * x + 6.0 * x * x);
+  const double dsigma = t < ramp_ && t > 0 ? 30.0 * x * x * (1.0 - x) * (1.0 - x) / ramp_ : 0.0;
+  *v = sigma * p;
+  *vdot = dsigma * p + sigma * d1;
+}
+
+void RecordedReference::Arm(double t, Eigen::VectorXd* q, Eigen::VectorXd* qd,
+                            Eigen::VectorXd* qdd) const {
+  Spline(offset_ + t, arm_, arm_m_, q, qd, qdd);
+}
+
+void RecordedReference::Force(double, Eigen::VectorXd* f, Eigen::VectorXd* fdot) const {
+  f->resize(0);
+  fdot->resize(0);
+}
+
+EnvelopeSample RecordedReference::Sample(double t) const {
+  Eigen::Vector2d v, vdot;
+  Platform(t, &v, &vdot);
+  EnvelopeSample s = EnvelopeSample::OfPlatform(v, vdot);
+  Eigen::VectorXd q;
+  Arm(t, &q, &s.arm_speed, &s.arm_acceleration);
+  return s;
+}
+
+}  // namespace mobman

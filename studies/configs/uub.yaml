@@ -103,6 +103,8 @@ envelope:                   # the whole robot's runs draw their references withi
   limit_margin: 0.1         # the trials drive this fraction beyond the scenario's limits (speeds,
                             # accelerations, arm speed, F_art's bound and rate): navigation's
                             # references overshoot their planner's limits by a few per cent
+  from_runs: ""             # a directory of navigate runs whose references the trials replay
+                            # (mobman uub --from-runs); empty: none
 
 negative_controls:          # deliberately broken loops; the verification must find each violated
   names: [adaptation_off, robust_sign_as_printed, kd_hundredth, disturbance_beyond_bound,

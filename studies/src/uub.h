@@ -89,6 +89,11 @@ struct UubConfig {
   /// overshoot their planner's limits by a few per cent (the shapers, the
   /// planner's clamp about the measured velocity), >= 0.
   double envelope_limit_margin = 0.1;
+  /// A directory of recorded navigate runs (a run, a directory of runs, a
+  /// sweep): the whole robot's trials replay their references (`mobman uub
+  /// --from-runs`); empty: none. Relative paths from the configuration
+  /// file's directory.
+  std::string envelope_from_runs;
   double wheel_disturbance = 0.5;  ///< amplitude bound on each wheel joint [N m], >= 0
   PlatformControllerOptions platform_controller;
   /// The whole robot's acceleration estimates (the MENNs' qddot inputs) are
@@ -207,6 +212,7 @@ void VisitUubConfig(Visitor& v, Config& c) {
     v.field("scenario", c.envelope_scenario);
     v.field("arm_margin", c.envelope_arm_margin);
     v.field("limit_margin", c.envelope_limit_margin);
+    v.field("from_runs", c.envelope_from_runs);
   });
   v.section("negative_controls", [&] {
     v.field("names", c.negative_controls);
@@ -229,6 +235,21 @@ ArmReference UubArmReference(const UubConfig& c);
 /// The platform's velocity reference of the configuration (platform.reference.*).
 VelocityReference UubPlatformReference(const UubConfig& c);
 
+/// A recorded navigate run's references (its trajectory.csv).
+struct RecordedRun {
+  std::string path;          ///< the trajectory.csv
+  Eigen::VectorXd t;         ///< the records' times [s], increasing
+  Eigen::MatrixXd platform;  ///< [v_d; omega_d] per record [m/s, rad/s]
+  Eigen::MatrixXd arm;       ///< the arm's joint references per record [rad]
+};
+
+/// The trajectory.csv files of `dir` (its own, its subdirectories', a
+/// sweep's points/*/), sorted, each read for t, v_d, omega_d and
+/// `JOINT_d` of `joints`. Throws InputError naming the directory (no file)
+/// or the file, its line and its column.
+std::vector<RecordedRun> LoadRecordedRuns(const std::string& dir,
+                                          const std::vector<std::string>& joints);
+
 /// Where the whole robot's references come from (envelope.*).
 struct UubEnvelopeSource {
   bool enabled = false;   ///< false: platform.reference and reference.* (envelope.scenario none)
@@ -236,7 +257,20 @@ struct UubEnvelopeSource {
   EnvelopeLimits limits;  ///< its planners' limits and shaping, F_art's bound and rate
   /// The references start at rest at the scenario's travel pose [rad].
   Eigen::VectorXd arm_start;
+  /// With envelope.from_runs: the runs the whole robot's trials replay (and
+  /// its pilots, without envelope.scenario).
+  std::vector<RecordedRun> runs;
 };
+
+/// What a replaying run replays: run `run` of the source from `offset`.
+struct UubReplay {
+  size_t run = 0;       ///< index in UubEnvelopeSource::runs (index mod their number)
+  double offset = 0.0;  ///< the recording's time the run starts at [s]
+};
+/// Run `index`'s replay: run index mod N, from an offset drawn (seed) so
+/// that duration fits in the recording (0 when it does not: held after).
+UubReplay UubReplayOf(const UubEnvelopeSource& e, const UubConfig& c, int index,
+                      std::uint64_t seed);
 /// The envelope.scenario's limits for the nominal model's arm, F_art's
 /// bound as that scenario's navigation takes it (from the motors of its
 /// closed_loop.nominal_model). Throws InputError naming the scenario file
@@ -316,6 +350,9 @@ struct UubRun {
   OperatingEnvelope envelope;
   /// The segments of its drawn platform reference (EnvelopeReference::segments).
   std::vector<std::string> segments;
+  /// A replaying run: the trajectory.csv and the offset it started at.
+  std::string replay_path;
+  double replay_offset = 0.0;              ///< [s]
   double t_end = 0.0;                      ///< time reached [s]
   long steps = 0;                          ///< the integrator's steps
   long rhs_evals = 0;                      ///< its right-hand sides

@@ -22,6 +22,7 @@ struct UubArgs {
   bool quiet = false;
   int jobs = 1;
   int trials = -1;
+  std::string from_runs;  // --from-runs: replay these recorded navigate runs
 };
 
 // The verdicts on the terminal.
@@ -55,6 +56,7 @@ void PrintUubOutcome(const UubResult& r, const std::string& dir) {
 void RunUubCommand(const UubArgs& a) {
   UubConfig c = a.config.empty() ? UubConfig{} : LoadUubConfig(a.config);
   if (a.trials >= 0) c.trials = a.trials;
+  if (!a.from_runs.empty()) c.envelope_from_runs = a.from_runs;
   c.Validate();
   if (a.jobs < 1) throw InputError("--jobs = " + std::to_string(a.jobs) + ", expected >= 1");
   const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
@@ -111,6 +113,9 @@ void RegisterUub(CLI::App& app) {
                   "run directory (default: runs/uub, or the next free runs/uub-N)");
   cmd->add_option("--trials", a->trials, "number of trials (overrides the configuration)")
       ->check(Count(1, limits::kMaxTrials));
+  cmd->add_option("--from-runs", a->from_runs,
+                  "the whole robot's trials replay the references of the navigate runs in this "
+                  "directory (a run, a directory of runs, a sweep): envelope.from_runs");
   cmd->add_flag("--force", a->force, "write into an existing non-empty --out directory");
   cmd->add_flag("--no-plots", a->no_plots, "skip the figures");
   cmd->add_flag("--quiet", a->quiet, "no progress lines");

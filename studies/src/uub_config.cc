@@ -214,7 +214,11 @@ static UubConfig LoadUubConfigUnguarded(const YamlConfig& file) {
     const std::string base = std::filesystem::path(path).parent_path().string();
     c.nominal_model = (base.empty() ? std::string(".") : base) + "/" + c.nominal_model;
   }
-  // So is a scenario file of the envelope.
+  // So are a scenario file of the envelope and a directory of runs.
+  if (!c.envelope_from_runs.empty() && c.envelope_from_runs[0] != '/') {
+    const std::string base = std::filesystem::path(path).parent_path().string();
+    c.envelope_from_runs = (base.empty() ? std::string(".") : base) + "/" + c.envelope_from_runs;
+  }
   if (c.envelope_scenario != "section5" && c.envelope_scenario != "none" &&
       !c.envelope_scenario.empty() && c.envelope_scenario[0] != '/') {
     const std::string base = std::filesystem::path(path).parent_path().string();
@@ -257,6 +261,8 @@ std::string UubNominalSource(const UubConfig& c) {
 UubEnvelopeSource UubEnvelopeFrom(const UubConfig& c, const RobotDescription& robot,
                                   const NominalArmModel& nominal) {
   UubEnvelopeSource e;
+  if (!c.envelope_from_runs.empty())
+    e.runs = LoadRecordedRuns(c.envelope_from_runs, nominal.arm.joint_names);
   if (c.envelope_scenario == "none") return e;
   e.enabled = true;
   e.scenario = c.envelope_scenario == "section5" ? DataDirectory() + "/scenarios/section5.yaml"

@@ -354,6 +354,18 @@ void AddEnvelope(const UubResult& res, Json* summary) {
   } else {
     (*summary)["envelope_source"] = {{"scenario", "none"}};
   }
+  if (!s.runs.empty()) {
+    // The recorded runs replayed, and which run each trial replayed from when.
+    Json runs = Json::array(), replays = Json::array();
+    for (const RecordedRun& r : s.runs) runs.push_back(r.path);
+    for (const UubRun& r : res.mobile_trials) {
+      replays.push_back(
+          {{"trial", r.spec.index}, {"run", r.replay_path}, {"offset", r.replay_offset}});
+    }
+    (*summary)["envelope_source"]["from_runs"] = res.config.envelope_from_runs;
+    (*summary)["envelope_source"]["runs"] = runs;
+    (*summary)["envelope_source"]["replays"] = replays;
+  }
   (*summary)["envelope_covered"] = EnvelopeJson(res.envelope_covered);
   // Certified: every whole-robot subsystem's tight bound holds on it.
   bool certified = true;

@@ -169,7 +169,31 @@ std::uint64_t ReferenceSeed(const UubConfig& c, std::uint64_t stream, int index)
   return (std::uint64_t(words[0]) << 32) | words[1];
 }
 
-ArmReference DrawnArmReference(const EnvelopeReference& r) {
+// The whole robot's references of a run: a recorded run's (envelope.from_runs:
+// the trials, and the pilots without a scenario), drawn within the
+// scenario's limits (the pilots at its corners), or none (the
+// configuration's fixed ones).
+std::unique_ptr<OperatingReference> WholeRobotReference(const UubRunSpec& spec, const UubConfig& c,
+                                                        const UubEnvelopeSource& e,
+                                                        std::uint64_t stream, UubRun* run) {
+  const bool pilot = spec.kind == UubRunKind::kPilot;
+  const std::uint64_t seed = ReferenceSeed(c, stream, spec.index);
+  if (!e.runs.empty() && (!pilot || !e.enabled)) {
+    const UubReplay r = UubReplayOf(e, c, spec.index, seed);
+    const RecordedRun& rec = e.runs[r.run];
+    run->replay_path = rec.path;
+    run->replay_offset = r.offset;
+    // The platform rises from rest to the recording over the configuration's ramp.
+    return std::make_unique<RecordedReference>(rec.t, rec.platform, rec.arm, r.offset,
+                                               c.platform_ramp_time);
+  }
+  if (!e.enabled) return nullptr;
+  auto drawn = std::make_unique<EnvelopeReference>(e.limits, c.duration, seed, e.arm_start, pilot);
+  run->segments = drawn->segments();
+  return drawn;
+}
+
+ArmReference DrawnArmReference(const OperatingReference& r) {
   ArmReference a;
   a.trajectory = [&r](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* qdd) {
     r.Arm(t, q, qd, qdd);
@@ -180,7 +204,7 @@ ArmReference DrawnArmReference(const EnvelopeReference& r) {
   return a;
 }
 
-VelocityReference DrawnPlatformReference(const EnvelopeReference& r) {
+VelocityReference DrawnPlatformReference(const OperatingReference& r) {
   VelocityReference v;
   v.trajectory = [&r](double t, Eigen::Vector2d* vd, Eigen::Vector2d* vdot) {
     r.Platform(t, vd, vdot);
@@ -221,15 +245,10 @@ UubRun RunUubOne(const UubRunSpec& spec, const UubConfig& c, const RobotDescript
   SineDisturbance disturbance(d, plant.numMotors(), spec.disturbance_scale);
   plant.setDisturbanceLaw(&disturbance);
   const ArmControllerOptions co = ArmOptions(spec, c);
-  // The whole robot's references: drawn within the envelope, or the
-  // configuration's.
-  std::unique_ptr<EnvelopeReference> drawn;
-  if (mobile && envelope.enabled) {
-    drawn = std::make_unique<EnvelopeReference>(
-        envelope.limits, c.duration, ReferenceSeed(c, stream, spec.index), envelope.arm_start,
-        spec.kind == UubRunKind::kPilot);
-    run.segments = drawn->segments();
-  }
+  // The whole robot's references: replayed, drawn within the envelope, or
+  // the configuration's.
+  const std::unique_ptr<OperatingReference> drawn =
+      mobile ? WholeRobotReference(spec, c, envelope, stream, &run) : nullptr;
   const ArmReference ref = drawn ? DrawnArmReference(*drawn) : UubArmReference(c);
   const ArmController ctrl(nominal, co, ref, mobile);
   // Initial state: at rest with q(0) = q_d(0) - e(0), a(0) = Lambda e(0).
@@ -253,7 +272,9 @@ UubRun RunUubOne(const UubRunSpec& spec, const UubConfig& c, const RobotDescript
     platform = std::make_unique<PlatformController>(np, pco, vref, n);
   }
   ClosedLoopOptions lo = LoopOptions(c);
-  if (drawn && envelope.limits.force_bound.size() == n) {
+  Eigen::VectorXd f0, f0dot;
+  if (drawn) drawn->Force(0.0, &f0, &f0dot);
+  if (f0.size() == n) {
     lo.artificial_force = [&drawn](double t) {
       Eigen::VectorXd f, fdot;
       drawn->Force(t, &f, &fdot);

@@ -172,3 +172,71 @@ TEST(EnvelopeLimits, ABadLimitNamesItsField) {
 
 }  // namespace
 }  // namespace mobman
+
+namespace mobman {
+namespace {
+
+TEST(RecordedReference, PassesThroughTheRecordsAndRisesFromRest) {
+  // A recording of 2 s at 20 Hz: v_d = 0.3 + 0.1 sin t, omega_d = 0.5 cos 2t,
+  // one arm joint q_d = 0.2 t^2.
+  const int T = 41;
+  Eigen::VectorXd t(T);
+  Eigen::MatrixXd platform(2, T), arm(1, T);
+  for (int i = 0; i < T; ++i) {
+    t[i] = 0.05 * i;
+    platform(0, i) = 0.3 + 0.1 * std::sin(t[i]);
+    platform(1, i) = 0.5 * std::cos(2 * t[i]);
+    arm(0, i) = 0.2 * t[i] * t[i];
+  }
+  const RecordedReference r(t, platform, arm, 0.5, 0.2);
+  Eigen::VectorXd q, qd, qdd;
+  Eigen::Vector2d v, vdot;
+  // Through every record after the ramp (the spline interpolates): rounding.
+  for (int i = 14; i < T; ++i) {
+    r.Platform(t[i] - 0.5, &v, &vdot);
+    EXPECT_NEAR(v[0], platform(0, i), 1e-12) << i;
+    EXPECT_NEAR(v[1], platform(1, i), 1e-12) << i;
+    r.Arm(t[i] - 0.5, &q, &qd, &qdd);
+    EXPECT_NEAR(q[0], arm(0, i), 1e-12) << i;
+  }
+  // Between records the spline of a smooth signal is close to it (cubic
+  // interpolation of 0.05 s steps: the error is ~h^4 |f''''| / 384 plus the
+  // natural ends' second-derivative error, 1e-4 here away from the ends).
+  r.Arm(1.0 - 0.5 + 0.025, &q, &qd, &qdd);
+  EXPECT_NEAR(qd[0], 0.4 * 1.025, 1e-3);
+  EXPECT_NEAR(qdd[0], 0.4, 1e-2);
+  // From rest: the platform's reference starts at zero with zero slope.
+  r.Platform(0.0, &v, &vdot);
+  EXPECT_EQ(v.norm(), 0.0);
+  EXPECT_EQ(vdot.norm(), 0.0);
+  // Held after the last record.
+  r.Arm(10.0, &q, &qd, &qdd);
+  EXPECT_DOUBLE_EQ(q[0], arm(0, T - 1));
+  EXPECT_EQ(qd[0], 0.0);
+  // No artificial force is recorded.
+  Eigen::VectorXd f, fdot;
+  r.Force(1.0, &f, &fdot);
+  EXPECT_EQ(f.size(), 0);
+  EXPECT_EQ(r.Sample(1.0).force.size(), 0);
+}
+
+TEST(RecordedReference, IsTwiceContinuouslyDifferentiableAcrossTheRecords) {
+  Eigen::VectorXd t(6);
+  t << 0.0, 0.1, 0.2, 0.4, 0.5, 0.7;  // uneven steps
+  Eigen::MatrixXd arm(1, 6), platform = Eigen::MatrixXd::Zero(2, 6);
+  arm << 0.0, 0.3, -0.1, 0.2, 0.25, 0.0;
+  const RecordedReference r(t, platform, arm, 0.0, 1.0);
+  for (int i = 1; i < 5; ++i) {
+    const double h = 1e-8;
+    Eigen::VectorXd q0, qd0, qdd0, q1, qd1, qdd1;
+    r.Arm(t[i] - h, &q0, &qd0, &qdd0);
+    r.Arm(t[i] + h, &q1, &qd1, &qdd1);
+    // Continuous to h times the next derivative (at most ~1e3 here).
+    EXPECT_NEAR(q0[0], q1[0], 1e-6) << i;
+    EXPECT_NEAR(qd0[0], qd1[0], 1e-5) << i;
+    EXPECT_NEAR(qdd0[0], qdd1[0], 1e-4) << i;
+  }
+}
+
+}  // namespace
+}  // namespace mobman

@@ -242,6 +242,69 @@ negative_controls:
   EXPECT_EQ(file["robot"], "rv_m1_platform");
 }
 
+// --from-runs: the whole robot's trials replay a recorded navigate run's
+// references (the run's own envelope covers what the trials were driven
+// with); a directory without runs or a file without a reference column is
+// one message naming it.
+TEST(UubStudy, TheWholeRobotReplaysRecordedNavigateRuns) {
+  testing::TempDir dir;
+  const std::string runs = dir.file("runs");
+  std::filesystem::create_directories(runs);
+  const testing::CommandResult nav =
+      testing::RunMobman("navigate --t-max 20 --no-plots --quiet --out " + runs + "/a");
+  ASSERT_EQ(nav.status, 1) << nav.out;  // not at the goal after 20 s
+  testing::WriteText(dir.file("c.yaml"), R"(trials: 1
+duration: 6.0
+transient: 3.0
+series_trials: 0
+baselines: []
+bounds:
+  pilot_trials: 1
+kd_sweep:
+  values: []
+  trials: 0
+negative_controls:
+  names: []
+)");
+  const std::string out = dir.file("run");
+  const std::string uub = "uub --quiet --no-plots --jobs 2 --config " + dir.file("c.yaml");
+  const testing::CommandResult r =
+      testing::RunMobman(uub + " --from-runs " + runs + " --out " + out);
+  ASSERT_LE(r.status, 1) << r.out;
+  const auto s = nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
+  const auto& src = s["envelope_source"];
+  ASSERT_EQ(src["runs"].size(), 1u);
+  EXPECT_EQ(src["runs"][0], runs + "/a/trajectory.csv");
+  ASSERT_EQ(src["replays"].size(), 1u);
+  const double offset = src["replays"][0]["offset"].get<double>();
+  // A 6 s window of the 20 s recording.
+  EXPECT_GE(offset, 0.0);
+  EXPECT_LE(offset, 14.0);
+  // The trial was driven with the recording's references: within the run's
+  // own envelope (the spline through its records overshoots them by a
+  // little: 2 % allowed), and no artificial force (not recorded).
+  const auto run = nlohmann::json::parse(testing::ReadText(runs + "/a/summary.json"));
+  const auto& covered = s["envelope_covered"]["all"];
+  EXPECT_LE(covered["v"].get<double>(), 1.02 * run["envelope"]["all"]["v"].get<double>());
+  EXPECT_LE(covered["omega"].get<double>(), 1.02 * run["envelope"]["all"]["omega"].get<double>());
+  EXPECT_GT(covered["v"].get<double>(), 0.05);  // it moved
+  EXPECT_EQ(covered["force"].size(), 0u);
+  // Bad input, before any run.
+  std::filesystem::create_directories(dir.file("empty"));
+  const testing::CommandResult none =
+      testing::RunMobman(uub + " --from-runs " + dir.file("empty") + " --out " + dir.file("x"));
+  EXPECT_EQ(none.status, 2);
+  EXPECT_THAT(none.out, HasSubstr("'" + dir.file("empty") + "': no trajectory.csv in it"));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("x")));
+  std::string traj = testing::ReadText(runs + "/a/trajectory.csv");
+  traj.replace(traj.find(",shoulder_d,"), 12, ",shoulder_x,");
+  testing::WriteText(runs + "/a/trajectory.csv", traj);
+  const testing::CommandResult col =
+      testing::RunMobman(uub + " --from-runs " + runs + " --out " + dir.file("y"));
+  EXPECT_EQ(col.status, 2);
+  EXPECT_THAT(col.out, HasSubstr("trajectory.csv': no column 'shoulder_d'"));
+}
+
 // The shipped certified envelope is the shipped study's: its references'
 // limits are those the shipped configuration draws from the shipped
 // scenario today (a scenario or configuration change that moves them makes

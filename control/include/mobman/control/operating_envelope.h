@@ -84,6 +84,22 @@ struct OperatingEnvelope {
   std::vector<EnvelopeExcess> Excesses(const EnvelopeSample& s) const;
 };
 
+/// References of the platform, the arm and F_art over time, as a closed
+/// loop's controllers take them.
+class OperatingReference {
+ public:
+  virtual ~OperatingReference() = default;
+  /// The platform's reference [v_d, omega_d] and its derivative at t.
+  virtual void Platform(double t, Eigen::Vector2d* v, Eigen::Vector2d* vdot) const = 0;
+  /// The arm's reference and its first two derivatives at t.
+  virtual void Arm(double t, Eigen::VectorXd* q, Eigen::VectorXd* qd,
+                   Eigen::VectorXd* qdd) const = 0;
+  /// F_art at t and its time derivative [N m, N m/s] (empty: none).
+  virtual void Force(double t, Eigen::VectorXd* f, Eigen::VectorXd* fdot) const = 0;
+  /// The references at t as an envelope sample.
+  virtual EnvelopeSample Sample(double t) const = 0;
+};
+
 /// The limits a planner keeps its commands in, and how navigation shapes
 /// them (docs/navigation.md): the references that cover an envelope are
 /// drawn within these.
@@ -126,19 +142,17 @@ struct EnvelopeLimits {
 /// arc, a stop, and again (2 s each move, 1 s each stop, signs at random),
 /// the arm from corner to corner of its targets' box, F_art at its bound
 /// on every joint with its sign drawn at each segment.
-class EnvelopeReference {
+class EnvelopeReference : public OperatingReference {
  public:
   /// The arm starts at rest at q0 (size of arm_low); duration > 0.
   EnvelopeReference(const EnvelopeLimits& limits, double duration, std::uint64_t seed,
                     const Eigen::VectorXd& q0, bool extremes = false);
-  /// The platform's reference [v_d, omega_d] and its derivative at t.
-  void Platform(double t, Eigen::Vector2d* v, Eigen::Vector2d* vdot) const;
-  /// The arm's reference and its first two derivatives at t.
-  void Arm(double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* qdd) const;
-  /// F_art at t and its time derivative [N m, N m/s] (zero without a bound).
-  void Force(double t, Eigen::VectorXd* f, Eigen::VectorXd* fdot) const;
-  /// The references at t as an envelope sample.
-  EnvelopeSample Sample(double t) const;
+  void Platform(double t, Eigen::Vector2d* v, Eigen::Vector2d* vdot) const override;
+  void Arm(double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* qdd) const override;
+  /// F_art (zero without a bound).
+  void Force(double t, Eigen::VectorXd* f, Eigen::VectorXd* fdot) const override;
+  /// The references at t, F_art's rate that of the planner period.
+  EnvelopeSample Sample(double t) const override;
   /// The segments' kinds in order: spot_turn, arc, straight, safety_stop.
   const std::vector<std::string>& segments() const { return kinds_; }
 
@@ -157,6 +171,34 @@ class EnvelopeReference {
   int n_ = 0;
   bool has_force_ = false;
   double planner_dt_ = 0.05;
+};
+
+/// A recorded run's references (a navigate run's v_d, omega_d and arm joint
+/// references) replayed from `offset` on: natural cubic splines through the
+/// records (C2; the arm's qddot_d is the spline's), held after the last
+/// record; the platform's reference rises from rest to the recording's as
+/// a quintic over `ramp` seconds (the trial's plant starts at rest). No F_art
+/// (a run's file does not record it).
+class RecordedReference : public OperatingReference {
+ public:
+  /// t: the records' times, increasing (>= 2); platform: 2 x T [v_d;
+  /// omega_d]; arm: n x T. offset >= 0, ramp > 0.
+  RecordedReference(const Eigen::VectorXd& t, const Eigen::MatrixXd& platform,
+                    const Eigen::MatrixXd& arm, double offset, double ramp);
+  void Platform(double t, Eigen::Vector2d* v, Eigen::Vector2d* vdot) const override;
+  void Arm(double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* qdd) const override;
+  /// Empty: no F_art.
+  void Force(double t, Eigen::VectorXd* f, Eigen::VectorXd* fdot) const override;
+  EnvelopeSample Sample(double t) const override;
+
+ private:
+  // Values, first and second derivatives of every channel at the record time s.
+  void Spline(double s, const Eigen::MatrixXd& y, const Eigen::MatrixXd& m, Eigen::VectorXd* p,
+              Eigen::VectorXd* d1, Eigen::VectorXd* d2) const;
+  Eigen::VectorXd t_;
+  Eigen::MatrixXd platform_, arm_;      // records, one column each
+  Eigen::MatrixXd platform_m_, arm_m_;  // second derivatives at the records
+  double offset_, ramp_;
 };
 
 }  // namespace mobman
