@@ -238,14 +238,18 @@ void EnvelopeReference::Force(double t, Eigen::VectorXd* f, Eigen::VectorXd* fdo
   force_.At(t).Evaluate(t, f, fdot, &fdd);
 }
 
-EnvelopeSample EnvelopeReference::Sample(double t) const {
+EnvelopeSample OperatingReference::Sample(double t) const {
   Eigen::Vector2d v, vdot;
   Platform(t, &v, &vdot);
   EnvelopeSample s = EnvelopeSample::OfPlatform(v, vdot);
   Eigen::VectorXd q;
   Arm(t, &q, &s.arm_speed, &s.arm_acceleration);
-  Eigen::VectorXd fdot;
-  Force(t, &s.force, &fdot);
+  Force(t, &s.force, &s.force_rate);
+  return s;
+}
+
+EnvelopeSample EnvelopeReference::Sample(double t) const {
+  EnvelopeSample s = OperatingReference::Sample(t);
   const size_t k = force_.Index(t);
   s.force_rate = k == 0
                      ? Eigen::VectorXd::Zero(n_)
@@ -333,15 +337,6 @@ void RecordedReference::Arm(double t, Eigen::VectorXd* q, Eigen::VectorXd* qd,
 void RecordedReference::Force(double, Eigen::VectorXd* f, Eigen::VectorXd* fdot) const {
   f->resize(0);
   fdot->resize(0);
-}
-
-EnvelopeSample RecordedReference::Sample(double t) const {
-  Eigen::Vector2d v, vdot;
-  Platform(t, &v, &vdot);
-  EnvelopeSample s = EnvelopeSample::OfPlatform(v, vdot);
-  Eigen::VectorXd q;
-  Arm(t, &q, &s.arm_speed, &s.arm_acceleration);
-  return s;
 }
 
 }  // namespace mobman

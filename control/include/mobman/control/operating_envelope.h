@@ -96,8 +96,9 @@ class OperatingReference {
                    Eigen::VectorXd* qdd) const = 0;
   /// F_art at t and its time derivative [N m, N m/s] (empty: none).
   virtual void Force(double t, Eigen::VectorXd* f, Eigen::VectorXd* fdot) const = 0;
-  /// The references at t as an envelope sample.
-  virtual EnvelopeSample Sample(double t) const = 0;
+  /// The references at t as an envelope sample (F_art's rate its time
+  /// derivative).
+  virtual EnvelopeSample Sample(double t) const;
 };
 
 /// The limits a planner keeps its commands in, and how navigation shapes
@@ -189,7 +190,6 @@ class RecordedReference : public OperatingReference {
   void Arm(double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* qdd) const override;
   /// Empty: no F_art.
   void Force(double t, Eigen::VectorXd* f, Eigen::VectorXd* fdot) const override;
-  EnvelopeSample Sample(double t) const override;
 
  private:
   // Values, first and second derivatives of every channel at the record time s.
