@@ -182,7 +182,7 @@ ClosedLoopNavigation::ClosedLoopNavigation(const Scenario& sc, const RobotDescri
       arm_planner_(sc.arm_planner_enabled ? std::make_unique<ArmReactivePlanner>(sc.arm_planner)
                                           : nullptr),
       arm_{BuildArmStructure(robot), Eigen::Vector3d::Zero(), stability_.armBase(),
-           arm_planner_.get()},
+           arm_planner_.get(), ArtificialForceLimits{}},
       arm_geometry_{arm_.structure, stability_.armBase(), ArmToolPoint(robot, arm_.structure),
                     sc.cooperative.arm_link_radius},
       sup_(map, sc.scene, local_.get(), sc.navigator, SupervisorOptions(sc), &arm_, &stability_,

@@ -53,7 +53,8 @@ std::vector<std::string> Cells(const std::string& line) {
 RecordedRun ReadTrajectory(const std::string& path, const std::vector<std::string>& joints) {
   const std::string where = "uub: --from-runs: '" + path + "'";
   std::error_code ec;
-  if (fs::file_size(path, ec) > limits::kMaxLogBytes)
+  const auto bytes = fs::file_size(path, ec);
+  if (!ec && bytes > limits::kMaxLogBytes)
     throw InputError(where + ": larger than the limit of a log (docs/reliability.md#input-limits)");
   InputFile file(path, "trajectory");
   std::string line;

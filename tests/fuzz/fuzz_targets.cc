@@ -11,6 +11,7 @@
 
 #include "accuracy.h"
 #include "commands.h"
+#include "envelope_json.h"
 #include "excite.h"
 #include "mobman/control/fuzzy.h"
 #include "mobman/identification/motion_log.h"
@@ -73,6 +74,11 @@ void ReadUub(const std::string& path) { LoadUubConfig(path).Validate(); }
 void ReadExcite(const std::string& path) { LoadExciteConfig(path).Validate(); }
 void ReadIdloop(const std::string& path) { CheckIdloopConfig(path); }
 void ReadSweep(const std::string& path) { LoadSweep(path); }
+// navigate's closed_loop.certified_envelope and uub's --from-runs DIR.
+void ReadCertified(const std::string& path) { ReadCertifiedEnvelope(path); }
+void ReadRecordedRuns(const std::string& path) {
+  LoadRecordedRuns(fs::path(path).parent_path().string(), DefaultRobot().armJoints());
+}
 
 // The scratch folder: <tmp>/input/<file> with <tmp>/robots, rules,
 // scenarios, configs, sweeps linked to the shipped ones.
@@ -117,6 +123,9 @@ const std::vector<Target>& Targets() {
       {"idloop", "idloop.yaml", "studies/configs/idloop.yaml", ReadIdloop},
       {"sweep", "sweep.yaml",
        "studies/sweeps/navigation_benchmark.yaml;tests/fuzz/seeds/sweep.yaml", ReadSweep},
+      {"certified_envelope", "envelope.json", "studies/models/certified-envelope.json",
+       ReadCertified},
+      {"trajectory", "trajectory.csv", "tests/fuzz/seeds/trajectory.csv", ReadRecordedRuns},
   };
   return targets;
 }
