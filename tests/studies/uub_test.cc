@@ -11,6 +11,7 @@
 
 #include "mobman/model/robot_description.h"
 #include "support/test_support.h"
+#include "uub_report.h"
 
 namespace mobman {
 namespace {
@@ -303,6 +304,40 @@ negative_controls:
       testing::RunMobman(uub + " --from-runs " + runs + " --out " + dir.file("y"));
   EXPECT_EQ(col.status, 2);
   EXPECT_THAT(col.out, HasSubstr("trajectory.csv': no column 'shoulder_d'"));
+}
+
+// The certification's negative control: a study whose whole-robot verdict
+// is not `holds` certifies nothing (envelope_certified false, which
+// navigate refuses); the same result with its verdicts as run certifies.
+TEST(UubStudy, AnEnvelopeIsCertifiedOnlyWhenEveryWholeRobotVerdictHolds) {
+  testing::TempDir dir;
+  testing::WriteText(dir.file("c.yaml"), R"(trials: 1
+duration: 2.0
+transient: 1.0
+series_trials: 0
+baselines: []
+bounds:
+  pilot_trials: 1
+kd_sweep:
+  values: []
+  trials: 0
+negative_controls:
+  names: []
+)");
+  const UubConfig c = LoadUubConfig(dir.file("c.yaml"));
+  const RobotDescription& robot = testing::DefaultRobot();
+  const UubResult res = RunUub(c, robot, LoadUubNominalModel(c, robot), {2, {}});
+  ASSERT_EQ(res.subsystems.size(), 3u);
+  const bool held = res.subsystems[1].result.verdict == UubVerdict::kHolds &&
+                    res.subsystems[2].result.verdict == UubVerdict::kHolds;
+  EXPECT_EQ(MakeUubReport(res).envelope["envelope_certified"], held);
+  for (size_t k : {1, 2}) {
+    UubResult broken = res;
+    broken.subsystems[k].result.verdict = UubVerdict::kViolated;
+    const auto envelope = MakeUubReport(broken).envelope;
+    EXPECT_EQ(envelope["envelope_certified"], false) << broken.subsystems[k].name;
+    EXPECT_EQ(envelope["envelope_verdicts"][broken.subsystems[k].name], "violated");
+  }
 }
 
 // The shipped certified envelope is the shipped study's: its references'
