@@ -20,6 +20,64 @@ void UubTightMeasure::Add(double t, double t_w, double transient, double nu, dou
   if (t >= transient) nu_ultimate = std::max(nu_ultimate, nu);
 }
 
+Eigen::VectorXd DampingProbe::Torque(double t, int n_motors) const {
+  Eigen::VectorXd tau(n_motors);
+  for (int k = 0; k < n_motors; ++k)
+    tau[k] = amplitude * std::sin(2 * M_PI * frequency * (1.0 + 0.1 * k) * t);
+  return tau;
+}
+
+Eigen::VectorXd DampingProbe::Quadrature(double t, int n_motors) const {
+  Eigen::VectorXd c(n_motors);
+  for (int k = 0; k < n_motors; ++k) c[k] = std::cos(2 * M_PI * frequency * (1.0 + 0.1 * k) * t);
+  return c;
+}
+
+void UubDampingMeasure::Add(const Eigen::VectorXd& z, const Eigen::VectorXd& z_q,
+                            const Eigen::VectorXd& design_x, const Eigen::VectorXd& inertia_xdot,
+                            const Eigen::VectorXd& r) {
+  moments(0, 0) += z.dot(design_x);
+  moments(0, 1) += z.dot(inertia_xdot);
+  moments(1, 0) += z_q.dot(design_x);
+  moments(1, 1) += z_q.dot(inertia_xdot);
+  residual += Eigen::Vector2d(z.dot(r), z_q.dot(r));
+  ++samples;
+}
+
+void UubDampingMeasure::Merge(const UubDampingMeasure& other) {
+  moments += other.moments;
+  residual += other.residual;
+  samples += other.samples;
+}
+
+double UubDampingMeasure::fraction() const {
+  const double det = moments.determinant();
+  const double scale = moments.cwiseAbs().maxCoeff();
+  if (samples == 0 || !(std::abs(det) > 1e-12 * scale * scale))
+    return std::numeric_limits<double>::quiet_NaN();
+  return 1.0 - moments.partialPivLu().solve(residual)[0];
+}
+
+UubDampingMeasure& UubDampingBlocks::At(double tau) {
+  const size_t k = block_length > 0 ? static_cast<size_t>(std::max(0.0, tau) / block_length) : 0;
+  if (blocks.size() <= k) blocks.resize(k + 1);
+  return blocks[k];
+}
+
+void UubDampingBlocks::Close() {
+  if (blocks.size() < 2 || 2 * blocks.back().samples >= blocks.front().samples) return;
+  blocks[blocks.size() - 2].Merge(blocks.back());
+  blocks.pop_back();
+}
+
+UubDampingMeasure UubDampingBlocks::total() const {
+  UubDampingMeasure t;
+  for (const UubDampingMeasure& b : blocks) t.Merge(b);
+  return t;
+}
+
+double UubDampingBlocks::fraction() const { return total().fraction(); }
+
 UubMonitor::UubMonitor(const Plant& plant, const NominalArmModel& nominal,
                        const ArmReference& reference, const VelocityReference* platform_reference,
                        std::vector<Motor> true_motors, const DisturbanceLaw* disturbance,
@@ -34,10 +92,14 @@ UubMonitor::UubMonitor(const Plant& plant, const NominalArmModel& nominal,
       k1_nominal_(nominal.torquePerAmpere()) {
   if (o_.mobile && !platform_reference_)
     throw InputError("UubMonitor: a mobile run needs the platform's reference");
-  if (o_.pilot_fit && !disturbance_)
-    throw InputError("UubMonitor: the pilot fit needs the plant's disturbance law");
+  if ((o_.pilot_fit || o_.probe.amplitude != 0.0) && !disturbance_)
+    throw InputError("UubMonitor: the pilot fit and the probe need the plant's disturbance law");
   m_.ultimate_error = 0.0;
   m_.peak_error = 0.0;
+  if (o_.probe.amplitude != 0.0 && !(o_.probe.frequency > 0))
+    throw InputError("UubMonitor: the probe's frequency must be > 0");
+  if (o_.probe.amplitude != 0.0)
+    m_.arm_damping.block_length = m_.platform_damping.block_length = 10.0 / o_.probe.frequency;
   if (o_.mobile) m_.ev_ultimate = 0.0;
 }
 
@@ -117,6 +179,8 @@ void UubMonitor::RecordTight(const ClosedLoopSample& smp, const Eigen::VectorXd&
       const double skew = std::abs(0.5 * o.a.dot(Mdot * o.a) - o.a.dot(c0a));
       m_.arm_tight.skew_residual = std::max(m_.arm_tight.skew_residual, skew / a2);
     }
+    Eigen::Vector2d wv = Eigen::Vector2d::Zero(), K = Eigen::Vector2d::Zero(),
+                    ev_dot = Eigen::Vector2d::Zero();
     if (o_.mobile) {
       // Eqs. (49), (50), (58) with the design's damping: Mv0 de_v/dt =
       // -K(t) e_v + w_v, K(t) = diag(k_v, k_omega) + (K_z (||Z_hat|| + z_max) + 1) I.
@@ -125,15 +189,16 @@ void UubMonitor::RecordTight(const ClosedLoopSample& smp, const Eigen::VectorXd&
       const Eigen::Vector2d e_v = smp.platform.e_v;
       Eigen::Vector2d v_d, vd_dot;
       platform_reference_->Evaluate(smp.t, &v_d, &vd_dot);
-      const Eigen::Vector2d ev_dot = vd_dot - udot.head<2>();
+      ev_dot = vd_dot - udot.head<2>();
       const double robust = pc.kz * (smp.platform.weight_norm + pc.z_max) + 1.0;
-      const Eigen::Vector2d K(pc.k_v + robust, pc.k_omega + robust);
-      const Eigen::Vector2d wv = PlatformLumpedDisturbance(Mv0, ev_dot, K, e_v);
+      K = Eigen::Vector2d(pc.k_v + robust, pc.k_omega + robust);
+      wv = PlatformLumpedDisturbance(Mv0, ev_dot, K, e_v);
       const Eigen::Vector2d ev2 = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(Mv0).eigenvalues();
       m_.platform_tight.Add(smp.t, t_w, o_.transient, std::sqrt(e_v.dot(Mv0 * e_v)),
                             std::sqrt(std::max(0.0, wv.dot(Mv0.ldlt().solve(wv)))), ev2.minCoeff(),
                             ev2.maxCoeff());
     }
+    if (o_.probe.amplitude != 0.0) RecordDamping(smp, M0, adot, w, ev_dot, wv, K);
   }
   if (o_.pilot_fit) {
     // Sample of the function the MENN approximates (eq. 10).
@@ -148,8 +213,35 @@ void UubMonitor::RecordTight(const ClosedLoopSample& smp, const Eigen::VectorXd&
   }
 }
 
+void UubMonitor::RecordDamping(const ClosedLoopSample& smp, const Eigen::MatrixXd& M0,
+                               const Eigen::VectorXd& adot, const Eigen::VectorXd& w,
+                               const Eigen::Vector2d& ev_dot, const Eigen::Vector2d& wv,
+                               const Eigen::Vector2d& K) {
+  const int n = nominal_.n();
+  Eigen::VectorXd tau_d;
+  disturbance_->Compute(smp.t, &tau_d);
+  const int motors = static_cast<int>(tau_d.size());
+  const Eigen::VectorXd z = o_.probe.Torque(smp.t, motors);
+  const Eigen::VectorXd z_q = o_.probe.Quadrature(smp.t, motors);
+  const ArmOutput& o = smp.arm;
+  // The arm's motors act on their joints: f_d = tau_d (the probe with it).
+  const double tau = smp.t - 0.5 * o_.transient;
+  m_.arm_damping.At(tau).Add(z.head(n), z_q.head(n), DesignDamping(o.weight_norm) * o.a, M0 * adot,
+                             w + tau_d.head(n));
+  if (!o_.mobile) return;
+  // The wheels' torques (right, left) as forces on [v, omega]: eq. (45)'s E.
+  const double r = plant_.robot().platform.wheel_radius, b = plant_.robot().platform.track;
+  Eigen::Matrix2d E;
+  E << 1.0 / r, 1.0 / r, 0.5 * b / r, -0.5 * b / r;
+  m_.platform_damping.At(tau).Add(E * z.segment<2>(n), E * z_q.segment<2>(n),
+                                  K.cwiseProduct(smp.platform.e_v), o_.platform_mass * ev_dot,
+                                  wv + E * tau_d.segment<2>(n));
+}
+
 UubRunMeasures UubMonitor::Finish(bool integration_ok, const std::string& message) const {
   UubRunMeasures r = m_;
+  r.arm_damping.Close();
+  r.platform_damping.Close();
   if (!integration_ok) {
     r.ok = false;
     r.failure = message;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "mobman/model/errors.h"
+#include "mobman/model/format.h"
 
 namespace mobman {
 
@@ -190,6 +191,104 @@ TightBoundEvaluation EvaluateTightBound(const std::string& name,
     t.tightness_max = std::isnan(t.tightness_max) ? v : std::max(t.tightness_max, v);
   }
   return t;
+}
+
+namespace {
+
+// The pooled fraction of the blocks (paired: over the design's blocks'),
+// leaving out block `skip` (none: -1).
+double PooledFraction(const std::vector<const UubDampingMeasure*>& blocks,
+                      const std::vector<const UubDampingMeasure*>& design, int skip) {
+  UubDampingMeasure pooled, pooled_design;
+  for (size_t j = 0; j < blocks.size(); ++j) {
+    if (static_cast<int>(j) == skip) continue;
+    pooled.Merge(*blocks[j]);
+    if (!design.empty()) pooled_design.Merge(*design[j]);
+  }
+  if (design.empty()) return pooled.fraction();
+  const double f_design = pooled_design.fraction();
+  return f_design > 0 ? pooled.fraction() / f_design : kNaN;
+}
+
+// The delete-one-block jackknife's standard error of PooledFraction.
+double JackknifeError(const std::vector<const UubDampingMeasure*>& blocks,
+                      const std::vector<const UubDampingMeasure*>& design) {
+  const size_t J = blocks.size();
+  if (J < 2) return kNaN;
+  std::vector<double> leave_one(J);
+  double mean = 0.0;
+  for (size_t j = 0; j < J; ++j) mean += (leave_one[j] = PooledFraction(blocks, design, int(j)));
+  mean /= J;
+  double sum = 0.0;
+  for (double v : leave_one) sum += (v - mean) * (v - mean);
+  return std::sqrt((J - 1.0) / J * sum);
+}
+
+}  // namespace
+
+DampingEvaluation EvaluateDamping(const std::string& name, const std::vector<UubRunMeasures>& runs,
+                                  bool platform, double tolerance,
+                                  const std::vector<UubRunMeasures>* design) {
+  if (design && design->size() != runs.size())
+    throw InputError("EvaluateDamping: " + std::to_string(runs.size()) + " runs but " +
+                     std::to_string(design->size()) + " design runs to pair them with");
+  DampingEvaluation d;
+  d.name = name;
+  d.tolerance = tolerance;
+  d.runs = static_cast<int>(runs.size());
+  const auto measure = [platform](const UubRunMeasures& m) -> const UubDampingBlocks& {
+    return platform ? m.platform_damping : m.arm_damping;
+  };
+  const auto usable = [&](const UubRunMeasures& m) {
+    return m.ok && std::isfinite(measure(m).fraction());
+  };
+  std::vector<const UubDampingMeasure*> blocks, design_blocks;
+  bool probed = false;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const UubDampingBlocks& m = measure(runs[i]);
+    probed = probed || !m.blocks.empty();
+    const bool ok = usable(runs[i]);
+    d.fraction.push_back(ok ? m.fraction() : kNaN);
+    if (design) {
+      const UubDampingBlocks& md = measure((*design)[i]);
+      const bool ok_design = usable((*design)[i]);
+      d.design_fraction.push_back(ok_design ? md.fraction() : kNaN);
+      // Pairs of blocks of the same time; runs of the same length have the same blocks.
+      if (!(ok && ok_design) || md.blocks.size() != m.blocks.size()) continue;
+      for (const UubDampingMeasure& b : md.blocks) design_blocks.push_back(&b);
+    } else if (!ok) {
+      continue;
+    }
+    for (const UubDampingMeasure& b : m.blocks) blocks.push_back(&b);
+    ++d.completed;
+  }
+  if (!probed) {
+    d.reason = "no probe (plant.probe = 0): nothing measures the damping";
+    return d;
+  }
+  if (d.completed == 0) {
+    d.reason = design ? "no run completed with its design pair" : "no run completed";
+    return d;
+  }
+  d.delivered = PooledFraction(blocks, design_blocks, -1);
+  if (!std::isfinite(d.delivered)) {
+    d.delivered = kNaN;
+    d.reason = "the probe drove no measurable response";
+    return d;
+  }
+  d.standard_error = JackknifeError(blocks, design_blocks);
+  const double required = 1.0 - tolerance, se = d.standard_error;
+  if (std::isfinite(se) && d.delivered - 2 * se >= required) {
+    d.verdict = UubVerdict::kHolds;
+  } else if (std::isfinite(se) && d.delivered + 2 * se < required) {
+    d.verdict = UubVerdict::kViolated;
+  } else {
+    d.verdict = UubVerdict::kInconclusive;
+    d.reason = "delivered " + FormatNumber(d.delivered, 3) + " +- 2 x " + FormatNumber(se, 2) +
+               " straddles the required " + FormatNumber(required, 3) +
+               ": more trials or a longer window would decide";
+  }
+  return d;
 }
 
 }  // namespace mobman

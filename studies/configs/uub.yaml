@@ -22,6 +22,8 @@ plant:                      # the true plant of each trial
                             # rotor inertia, viscous and Coulomb friction: nominal * U(1 - m, 1 + m)
   disturbance: 0.5          # joint torque disturbance A_i sin(2 pi f_i t + phi_i), A_i <= this [N m]
   disturbance_frequency: [0.2, 2.0]   # f_i uniform in this range [Hz]
+  probe: 0.1                # the damping verdict's probe: motor k (the arm's joints, then the
+  probe_frequency: 8.0      # wheels) gets probe * sin(2 pi probe_frequency (1 + 0.1 k) t) [N m, Hz]
 
 initial_error:
   scale: 0.9                # ||a(0)|| uniform in the ball of radius scale * (eq. 36); > 1 is
@@ -110,3 +112,7 @@ negative_controls:          # deliberately broken loops; the verification must f
   names: [adaptation_off, robust_sign_as_printed, kd_hundredth, disturbance_beyond_bound,
           platform_gains_hundredth]       # the last: the platform controller's bound
   trials: 3                 # the first trials' plants, per control
+
+damping:                    # the damping verdict (docs/uub.md#the-damping-verdict)
+  tolerance: 0.1            # a loop holds if it delivers >= 1 - this of the design's damping
+  losses: [0.05, 0.1, 0.15, 0.2, 0.3]   # its power: the design's arm damping lowered by these fractions

@@ -48,7 +48,8 @@ void RunPilots(UubResult* out, const RobotDescription& robot, const NominalArmMo
   out->pilots = RunUubPhase(pilots, c, robot, nominal, out->envelope_source, o, "pilot");
   out->wall_s.pilots = SecondsSince(t0);
   UubEstimateOptions eo;
-  eo.disturbance = c.disturbance;
+  // tau_d's bound: the drawn disturbance and the damping probe on every joint.
+  eo.disturbance = c.disturbance + c.probe;
   eo.hidden = c.controller.menn.hidden;
   eo.lambda = c.controller.lambda;
   eo.current_kp = c.controller.current.kp;
@@ -175,6 +176,31 @@ void ApplyNegativeControl(const std::string& name, const UubConfig& c, UubRunSpe
   }
 }
 
+// The damping verdict's power: the design with its arm damping K_D + K_z
+// z_max lowered by each damping.losses entry (through K_D), on the negative
+// controls' plants, judged against the design's.
+void RunDampingPower(UubResult* out, const std::vector<UubRunSpec>& trials,
+                     const RobotDescription& robot, const NominalArmModel& nominal,
+                     const UubRunOptions& o) {
+  const UubConfig& c = out->config;
+  if (!(c.probe > 0)) return;
+  std::vector<UubRunSpec> runs;
+  const double damping = c.controller.kd + c.controller.kz * c.controller.z_max;
+  for (double loss : c.damping_losses) {
+    for (int i = 0; i < out->negativeControlTrials(); ++i) {
+      UubRunSpec s = trials[i];
+      s.kind = UubRunKind::kPower;
+      s.bound = kInf;
+      s.design_kd = c.controller.kd;
+      s.kd = c.controller.kd - loss * damping;
+      runs.push_back(s);
+    }
+  }
+  const auto t0 = Clock::now();
+  out->power_runs = RunUubPhase(runs, c, robot, nominal, out->envelope_source, o, "damping power");
+  out->wall_s.negative_controls += SecondsSince(t0);
+}
+
 // Phase 4: the negative controls, on the first trials' plants.
 void RunNegatives(UubResult* out, const std::vector<UubRunSpec>& trials,
                   const std::vector<UubRunSpec>& mobile_trials, const RobotDescription& robot,
@@ -187,6 +213,7 @@ void RunNegatives(UubResult* out, const std::vector<UubRunSpec>& trials,
       s.kind = UubRunKind::kNegative;
       s.negative_control = name;
       s.bound = kInf;
+      s.design_kd = c.controller.kd;
       ApplyNegativeControl(name, c, &s);
       runs.push_back(s);
     }
@@ -222,6 +249,54 @@ void EvaluateTightBounds(UubResult* out) {
     out->negative_controls.push_back(
         EvaluateTightBound(c.negative_controls[k], platform ? mobile_pilots : pilots, Measures(rs),
                            c.margin, c.transient, arm_damping, platform));
+  }
+}
+
+// The damping verdict (docs/uub.md, "The damping verdict") of every subsystem, of
+// every negative control (paired with the design's trials on its plants) and
+// of the power runs.
+void EvaluateDampingVerdicts(UubResult* out) {
+  const UubConfig& c = out->config;
+  const double tol = c.damping_tolerance;
+  // The premise: the window from t_w on holds two periods of the probe's
+  // frequency spacing (0.1 f), so that the instruments of the joints are
+  // apart and the disturbance's band leaks into them by a few per cent.
+  const double window = c.duration - 0.5 * c.transient, needed = 20.0 / c.probe_frequency;
+  const std::string premise = window >= needed
+                                  ? ""
+                                  : "the window from transient / 2 on is " + FormatNumber(window) +
+                                        " s, shorter than the " + FormatNumber(needed) +
+                                        " s (20 / probe_frequency) the probe needs";
+  const auto judge = [&](DampingEvaluation d) {
+    if (!premise.empty() && d.verdict != UubVerdict::kNotApplicable) {
+      d.verdict = UubVerdict::kNotApplicable;
+      d.reason = premise;
+    }
+    return d;
+  };
+  const std::vector<UubRunMeasures> fixed = Measures(out->trials);
+  const std::vector<UubRunMeasures> mobile = Measures(out->mobile_trials);
+  for (const TightBoundEvaluation& t : out->subsystems) {
+    const bool platform = t.name == "platform";
+    out->subsystem_damping.push_back(
+        judge(EvaluateDamping(t.name, t.name == "arm_fixed_base" ? fixed : mobile, platform, tol)));
+  }
+  const size_t per = out->negativeControlTrials();
+  const auto paired = [&](const std::string& name, const std::vector<UubRun>& runs, size_t k,
+                          bool platform) {
+    const std::vector<UubRun> rs(runs.begin() + k * per, runs.begin() + (k + 1) * per);
+    const std::vector<UubRunMeasures>& design = platform ? mobile : fixed;
+    const std::vector<UubRunMeasures> pairs(design.begin(), design.begin() + per);
+    return judge(EvaluateDamping(name, Measures(rs), platform, tol, &pairs));
+  };
+  for (size_t k = 0; k < c.negative_controls.size(); ++k) {
+    const std::string& name = c.negative_controls[k];
+    out->negative_damping.push_back(
+        paired(name, out->negative_runs, k, IsPlatformNegativeControl(name)));
+  }
+  for (size_t k = 0; k < out->power_runs.size() / per; ++k) {
+    out->damping_power.push_back(
+        paired("loss " + FormatNumber(c.damping_losses[k]), out->power_runs, k, false));
   }
 }
 
@@ -273,13 +348,22 @@ void EvaluateTheorem(UubResult* out) {
 // the trials exceeded.
 void AddVerdictWarnings(UubResult* out) {
   const UubConfig& c = out->config;
-  for (const TightBoundEvaluation& t : out->negative_controls) {
-    if (t.result.verdict == UubVerdict::kViolated) continue;
-    out->warnings.push_back("negative control '" + t.name + "' (" +
-                            UubNegativeControlDescription(t.name) +
-                            ") was not found violated (verdict " + ToString(t.result.verdict) +
-                            ", largest error / bound " + FormatNumber(t.tightness_max, 3) +
-                            "): the verification cannot tell this broken loop from the design");
+  for (size_t k = 0; k < out->negative_controls.size(); ++k) {
+    if (out->negativeControlDetected(k)) continue;
+    const TightBoundEvaluation& t = out->negative_controls[k];
+    const DampingEvaluation& d = out->negative_damping[k];
+    out->warnings.push_back(
+        "negative control '" + t.name + "' (" + UubNegativeControlDescription(t.name) +
+        ") was not found violated (tight bound " + ToString(t.result.verdict) +
+        ", largest error / bound " + FormatNumber(t.tightness_max, 3) + "; damping " +
+        ToString(d.verdict) + ", delivered " + FormatNumber(d.delivered, 3) +
+        " of the design's): the verification cannot tell this broken loop from the design");
+  }
+  for (const DampingEvaluation& d : out->subsystem_damping) {
+    if (d.verdict == UubVerdict::kNotApplicable)
+      out->warnings.push_back(d.name + ": the damping verdict does not apply (" + d.reason + ")");
+    if (d.verdict == UubVerdict::kInconclusive)
+      out->warnings.push_back(d.name + ": the damping verdict is inconclusive (" + d.reason + ")");
   }
   const UubAssumptionChecks& a = out->assumptions;
   if (a.rho2_exceeded > 0) {
@@ -315,11 +399,36 @@ int UubResult::negativeControlTrials() const {
   return std::min(config.negative_control_trials, config.trials);
 }
 
+bool UubResult::negativeControlDetected(size_t k) const {
+  return negative_controls[k].result.verdict == UubVerdict::kViolated ||
+         (k < negative_damping.size() && negative_damping[k].verdict == UubVerdict::kViolated);
+}
+
 int UubResult::negativeControlsDetected() const {
   int detected = 0;
-  for (const TightBoundEvaluation& t : negative_controls)
-    detected += t.result.verdict == UubVerdict::kViolated;
+  for (size_t k = 0; k < negative_controls.size(); ++k) detected += negativeControlDetected(k);
   return detected;
+}
+
+bool UubResult::dampingViolated() const {
+  for (const DampingEvaluation& d : subsystem_damping)
+    if (d.verdict == UubVerdict::kViolated) return true;
+  return false;
+}
+
+double UubResult::dampingPowerDetected() const {
+  // The smallest loss from which on every larger one is detected.
+  std::vector<size_t> order(damping_power.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return config.damping_losses[a] > config.damping_losses[b];
+  });
+  double smallest = std::numeric_limits<double>::quiet_NaN();
+  for (size_t k : order) {
+    if (damping_power[k].verdict != UubVerdict::kViolated) break;
+    smallest = config.damping_losses[k];
+  }
+  return smallest;
 }
 
 bool UubResult::tightViolated() const {
@@ -332,7 +441,7 @@ bool UubResult::tightViolated() const {
 
 bool UubResult::failed() const {
   return theorem.verdict == UubVerdict::kViolated || theorem.verdict == UubVerdict::kInconclusive ||
-         tightViolated();
+         tightViolated() || dampingViolated();
 }
 
 UubResult RunUub(const UubConfig& c, const RobotDescription& robot, const NominalArmModel& nominal,
@@ -355,7 +464,9 @@ UubResult RunUub(const UubConfig& c, const RobotDescription& robot, const Nomina
     RunWholeRobot(&out, mobile_trials, robot, nominal, o);
   }
   RunNegatives(&out, trials, mobile_trials, robot, nominal, o);
+  RunDampingPower(&out, trials, robot, nominal, o);
   EvaluateTightBounds(&out);
+  EvaluateDampingVerdicts(&out);
   EvaluateTheorem(&out);
   AddVerdictWarnings(&out);
   out.wall_s.total = SecondsSince(start);

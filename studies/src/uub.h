@@ -40,6 +40,16 @@ struct UubConfig {
   double disturbance = 0.5;                ///< amplitude bound per joint [N m], >= 0
   double disturbance_frequency_min = 0.2;  ///< [Hz]
   double disturbance_frequency_max = 2.0;  ///< [Hz]
+  /// The damping probe's amplitude on every motor (DampingProbe; not scaled
+  /// by a negative control's disturbance) [N m], >= 0; 0: no damping verdict.
+  double probe = 0.1;
+  double probe_frequency = 8.0;  ///< the probe's frequency on motor 0 [Hz], > 0
+  /// The damping verdict: a loop holds if it delivers at least 1 - this of
+  /// the design's damping (pooled over its trials), in (0, 1).
+  double damping_tolerance = 0.1;
+  /// The verdict's power: the design with its arm damping K_D + K_z z_max
+  /// lowered by each of these fractions, on the negative controls' plants.
+  std::vector<double> damping_losses = {0.05, 0.1, 0.15, 0.2, 0.3};
   // initial errors
   double initial_error_scale = 0.9;  ///< ||a(0)|| <= scale * admissible ball (> 1 allowed, warned)
   double pilot_initial_error = 0.5;  ///< ||a(0)|| of the pilot trials [rad/s], > 0
@@ -116,6 +126,43 @@ struct UubConfig {
   void Validate() const;
 };
 
+/// The second half of VisitUubConfig's schema: the subsystems, the
+/// platform, the envelope, the negative controls and the damping verdict.
+template <class Visitor, class Config>
+void VisitUubWholeRobotConfig(Visitor& v, Config& c) {
+  v.field("subsystems", c.subsystems);
+  v.section("platform", [&] {
+    v.section("reference", [&] {
+      v.field("times", c.platform_times);
+      v.field("v", c.platform_v);
+      v.field("omega", c.platform_omega);
+      v.field("ramp_time", c.platform_ramp_time);
+    });
+    v.field("disturbance", c.wheel_disturbance);
+    v.field("acceleration_filter_time_constant", c.acceleration_filter_time_constant);
+    v.section("controller", [&] {
+      v.field("k_v", c.platform_controller.k_v);
+      v.field("k_omega", c.platform_controller.k_omega);
+      v.field("kz", c.platform_controller.kz);
+      v.field("z_max", c.platform_controller.z_max);
+    });
+  });
+  v.section("envelope", [&] {
+    v.field("scenario", c.envelope_scenario);
+    v.field("arm_margin", c.envelope_arm_margin);
+    v.field("limit_margin", c.envelope_limit_margin);
+    v.field("from_runs", c.envelope_from_runs);
+  });
+  v.section("negative_controls", [&] {
+    v.field("names", c.negative_controls);
+    v.field("trials", c.negative_control_trials);
+  });
+  v.section("damping", [&] {
+    v.field("tolerance", c.damping_tolerance);
+    v.field("losses", c.damping_losses);
+  });
+}
+
 /// The schema of UubConfig (yaml_config.h), in the order of
 /// studies/configs/uub.yaml: the reader, the unknown-key check, the
 /// config.json echo and the defaults test all use it.
@@ -135,6 +182,8 @@ void VisitUubConfig(Visitor& v, Config& c) {
     v.field("mismatch", c.mismatch);
     v.field("disturbance", c.disturbance);
     v.range("disturbance_frequency", c.disturbance_frequency_min, c.disturbance_frequency_max);
+    v.field("probe", c.probe);
+    v.field("probe_frequency", c.probe_frequency);
   });
   v.section("initial_error", [&] {
     v.field("scale", c.initial_error_scale);
@@ -191,33 +240,7 @@ void VisitUubConfig(Visitor& v, Config& c) {
     v.field("values", c.kd_sweep);
     v.field("trials", c.kd_sweep_trials);
   });
-  v.field("subsystems", c.subsystems);
-  v.section("platform", [&] {
-    v.section("reference", [&] {
-      v.field("times", c.platform_times);
-      v.field("v", c.platform_v);
-      v.field("omega", c.platform_omega);
-      v.field("ramp_time", c.platform_ramp_time);
-    });
-    v.field("disturbance", c.wheel_disturbance);
-    v.field("acceleration_filter_time_constant", c.acceleration_filter_time_constant);
-    v.section("controller", [&] {
-      v.field("k_v", c.platform_controller.k_v);
-      v.field("k_omega", c.platform_controller.k_omega);
-      v.field("kz", c.platform_controller.kz);
-      v.field("z_max", c.platform_controller.z_max);
-    });
-  });
-  v.section("envelope", [&] {
-    v.field("scenario", c.envelope_scenario);
-    v.field("arm_margin", c.envelope_arm_margin);
-    v.field("limit_margin", c.envelope_limit_margin);
-    v.field("from_runs", c.envelope_from_runs);
-  });
-  v.section("negative_controls", [&] {
-    v.field("names", c.negative_controls);
-    v.field("trials", c.negative_control_trials);
-  });
+  VisitUubWholeRobotConfig(v, c);
 }
 
 /// The configuration as config.json echoes it (every key of the schema).
@@ -308,8 +331,9 @@ struct UubRunOptions {
 };
 
 /// What a run of the study is for.
-enum class UubRunKind { kPilot, kTrial, kSweep, kNegative };
-/// pilot, trial, kd_sweep or negative_control.
+enum class UubRunKind { kPilot, kTrial, kSweep, kNegative, kPower };
+/// pilot, trial, kd_sweep, negative_control or damping_power (the damping
+/// verdict's power: the design with less damping).
 const char* ToString(UubRunKind kind);
 
 /// Which plant a run simulates: the arm on a fixed base, or the whole robot
@@ -324,7 +348,10 @@ struct UubRunSpec {
   int index = 0;                          ///< trial (or pilot) number: its plant's random draw
   ArmLaw law = ArmLaw::kMenn;             ///< the arm's control law
   double kd = 0.0;                        ///< K_D [N m s/rad]
-  double initial_error = 0.0;             ///< ||a(0)|| [rad/s]
+  /// The K_D the damping verdict judges the run against (NaN: kd): the
+  /// design's, for a run whose K_D is deliberately lowered.
+  double design_kd = std::numeric_limits<double>::quiet_NaN();
+  double initial_error = 0.0;  ///< ||a(0)|| [rad/s]
   /// The ultimate bound on ||a|| the run's entered_at refers to (inf: none).
   double bound = std::numeric_limits<double>::infinity();
   // Deliberate breakage (negative controls); the defaults are the design.
@@ -397,6 +424,9 @@ struct UubResult {
   std::vector<UubRun> mobile_pilots;  ///< the whole robot's pilots
   std::vector<UubRun> mobile_trials;  ///< the whole robot's trials
   std::vector<UubRun> negative_runs;  ///< per negative control, its trials
+  /// Per damping.losses entry, the design with that loss of its arm damping
+  /// on the negative controls' plants.
+  std::vector<UubRun> power_runs;
   UubEnvelopeSource envelope_source;  ///< where the whole robot's references came from
   /// The envelope the whole robot's trials covered (their runs' merged).
   OperatingEnvelope envelope_covered;
@@ -413,18 +443,31 @@ struct UubResult {
   /// Each negative control judged against the design's bound, in the
   /// configuration's order.
   std::vector<TightBoundEvaluation> negative_controls;
+  /// Each subsystem's damping verdict, in the order of `subsystems`.
+  std::vector<DampingEvaluation> subsystem_damping;
+  /// Each negative control's damping verdict, paired with the design's
+  /// trials on its plants, in the order of `negative_controls`.
+  std::vector<DampingEvaluation> negative_damping;
+  /// The damping verdict of each damping.losses entry's runs, paired.
+  std::vector<DampingEvaluation> damping_power;
   std::vector<std::string> warnings;        ///< summary.json's warnings
   std::vector<std::string> trial_warnings;  ///< per trial: outside the admissible ball
   UubPhaseTimes wall_s;                     ///< what the machine measured
 
   /// Runs per negative control: min(negative_controls.trials, trials).
   int negativeControlTrials() const;
-  /// Negative controls found violated.
+  /// Negative controls found violated (their tight bound or their damping).
   int negativeControlsDetected() const;
+  /// Negative control k found violated by its tight bound or its damping verdict.
+  bool negativeControlDetected(size_t k) const;
   /// A subsystem's tight bound violated or inconclusive.
   bool tightViolated() const;
-  /// The command's exit status 1: the theorem or a tight bound violated or
-  /// inconclusive.
+  /// A subsystem's damping verdict violated.
+  bool dampingViolated() const;
+  /// The smallest damping.losses entry the damping verdict detects (NaN: none).
+  double dampingPowerDetected() const;
+  /// The command's exit status 1: the theorem, a tight bound or a damping
+  /// verdict violated (or inconclusive).
   bool failed() const;
 };
 

@@ -41,14 +41,29 @@ void PrintUubOutcome(const UubResult& r, const std::string& dir) {
             << FormatNumber(r.admissible_ball) << "); trials " << FormatNumber(r.wall_s.trials)
             << " s wall, total " << FormatNumber(r.wall_s.total) << " s, peak memory "
             << FormatNumber(PeakRssMib(), 3) << " MiB" << std::endl;
-  for (const TightBoundEvaluation& t : r.subsystems) {
+  for (size_t k = 0; k < r.subsystems.size(); ++k) {
+    const TightBoundEvaluation& t = r.subsystems[k];
     std::cout << "mobman uub: " << t.name << ": tight bound " << ToString(t.result.verdict) << ", "
               << t.result.inside << "/" << t.result.trials
-              << " trials inside, median error / bound " << FormatNumber(t.tightness_median, 3)
-              << std::endl;
+              << " trials inside, median error / bound " << FormatNumber(t.tightness_median, 3);
+    if (k < r.subsystem_damping.size()) {
+      const DampingEvaluation& d = r.subsystem_damping[k];
+      std::cout << "; damping " << ToString(d.verdict) << ", delivered "
+                << FormatNumber(d.delivered, 3) << " +- " << FormatNumber(d.standard_error, 2)
+                << " of the design's (>= " << FormatNumber(1.0 - d.tolerance, 3) << " required)";
+    }
+    std::cout << std::endl;
   }
   std::cout << "mobman uub: negative controls found violated: " << r.negativeControlsDetected()
-            << "/" << r.negative_controls.size() << std::endl;
+            << "/" << r.negative_controls.size();
+  if (!r.damping_power.empty()) {
+    const double power = r.dampingPowerDetected();
+    std::cout << "; the damping verdict detects a loss of "
+              << (std::isnan(power) ? "none of damping.losses"
+                                    : ">= " + FormatNumber(100 * power) + " %")
+              << " of the arm's damping";
+  }
+  std::cout << std::endl;
   std::cout << dir << std::endl;
 }
 

@@ -97,6 +97,18 @@ void ValidateTrials(const UubConfig& c) {
   if (!(c.disturbance_frequency_min > 0) ||
       !(c.disturbance_frequency_max >= c.disturbance_frequency_min))
     Bad("plant.disturbance_frequency must be [min, max] with 0 < min <= max");
+  if (!(c.probe >= 0) || !std::isfinite(c.probe))
+    Bad("plant.probe = " + FormatNumber(c.probe) + ", must be >= 0 [N m]");
+  Positive(c.probe_frequency, "plant.probe_frequency");
+  // The probe's highest frequency (motor 6 of the whole robot) sampled at
+  // least four times a period by the records.
+  if (!(c.probe_frequency * 1.6 * c.record_interval <= 0.25))
+    Bad("plant.probe_frequency = " + FormatNumber(c.probe_frequency) +
+        " Hz: its highest harmonic (1.6 times it) needs >= 4 records a period, at most " +
+        FormatNumber(0.25 / (1.6 * c.record_interval)) + " Hz at record_interval " +
+        FormatNumber(c.record_interval) + " s");
+  if (!(c.damping_tolerance > 0) || !(c.damping_tolerance < 1))
+    Bad("damping.tolerance = " + FormatNumber(c.damping_tolerance) + ", must be in (0, 1)");
   if (!(c.initial_error_scale >= 0)) Bad("initial_error.scale must be >= 0");
   Positive(c.pilot_initial_error, "initial_error.pilot");
   Positive(c.move_time, "reference.move_time");
@@ -192,6 +204,12 @@ void UubConfig::Validate() const {
   ValidateTrials(*this);
   ValidateControllerAndIntegrator(*this);
   ValidateSubsystems(*this);
+  // A loss is taken from K_D (validated > 0 above), which must stay >= 0.
+  const double k = controller.kd, largest = k / (k + controller.kz * controller.z_max);
+  for (double loss : damping_losses)
+    if (!(loss > 0) || !(loss <= largest))
+      Bad("damping.losses: " + FormatNumber(loss) + ", each must be in (0, " +
+          FormatNumber(largest) + "]: the loss is taken from controller.kd, which must stay >= 0");
 }
 
 static UubConfig LoadUubConfigUnguarded(const YamlConfig& file);

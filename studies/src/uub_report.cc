@@ -142,6 +142,27 @@ Json PerTrialJson(const UubResult& res) {
   return per_trial;
 }
 
+// A damping verdict (docs/uub.md, "The damping verdict") in summary.json.
+Json DampingJson(const DampingEvaluation& d) {
+  const auto finite = [](const std::vector<double>& v) {
+    Json a = Json::array();
+    for (double x : v) a.push_back(Finite(x));
+    return a;
+  };
+  Json j = {{"verdict", ToString(d.verdict)},
+            {"delivered", Finite(d.delivered)},
+            {"standard_error", Finite(d.standard_error)},
+            {"required", 1.0 - d.tolerance},
+            {"paired", !d.design_fraction.empty()},
+            {"runs", d.runs},
+            {"runs_judged", d.completed},
+            {"delivered_median", Finite(FiniteMedian(d.fraction))},
+            {"per_run", finite(d.fraction)}};
+  if (!d.design_fraction.empty()) j["design_per_run"] = finite(d.design_fraction);
+  if (!d.reason.empty()) j["reason"] = d.reason;
+  return j;
+}
+
 CsvTable NegativeControlsTable(const UubResult& res) {
   CsvTable csv;
   csv.columns = {"negative_control", "trial",       "status",     "payload", "kd",
@@ -166,7 +187,8 @@ CsvTable NegativeControlsTable(const UubResult& res) {
 
 Json NegativeControlsJson(const UubResult& res) {
   Json out = Json::array();
-  for (const TightBoundEvaluation& t : res.negative_controls) {
+  for (size_t k = 0; k < res.negative_controls.size(); ++k) {
+    const TightBoundEvaluation& t = res.negative_controls[k];
     Json entry = {{"name", t.name},
                   {"description", UubNegativeControlDescription(t.name)},
                   {"verdict", ToString(t.result.verdict)},
@@ -175,8 +197,9 @@ Json NegativeControlsJson(const UubResult& res) {
                   {"trials_incomplete", t.result.incomplete},
                   {"error_over_bound_median", Finite(t.tightness_median)},
                   {"error_over_bound_max", Finite(t.tightness_max)},
-                  {"detected", t.result.verdict == UubVerdict::kViolated}};
+                  {"detected", res.negativeControlDetected(k)}};
     if (!t.result.failed_premises.empty()) entry["failed_premises"] = t.result.failed_premises;
+    if (k < res.negative_damping.size()) entry["damping"] = DampingJson(res.negative_damping[k]);
     out.push_back(entry);
   }
   return out;
@@ -280,9 +303,29 @@ std::pair<Json, Json> ControllersJson(const UubResult& res) {
   return {controllers, comparison};
 }
 
+// summary.json's damping_power: how large a loss of the arm's damping the
+// damping verdict detects on the negative controls' plants.
+Json DampingPowerJson(const UubResult& res) {
+  Json losses = Json::array();
+  for (size_t k = 0; k < res.damping_power.size(); ++k) {
+    const DampingEvaluation& d = res.damping_power[k];
+    losses.push_back({{"loss", res.config.damping_losses[k]},
+                      {"kd", res.power_runs[k * res.negativeControlTrials()].spec.kd},
+                      {"delivered", Finite(d.delivered)},
+                      {"standard_error", Finite(d.standard_error)},
+                      {"verdict", ToString(d.verdict)},
+                      {"detected", d.verdict == UubVerdict::kViolated}});
+  }
+  return {{"tolerance", res.config.damping_tolerance},
+          {"trials", res.negativeControlTrials()},
+          {"losses", losses},
+          {"smallest_loss_detected", Finite(res.dampingPowerDetected())}};
+}
+
 Json SubsystemsJson(const UubResult& res) {
   Json out = Json::object();
-  for (const TightBoundEvaluation& t : res.subsystems) {
+  for (size_t k = 0; k < res.subsystems.size(); ++k) {
+    const TightBoundEvaluation& t = res.subsystems[k];
     out[t.name] = {
         {"trials", t.result.trials},
         {"tight_passed",
@@ -301,6 +344,8 @@ Json SubsystemsJson(const UubResult& res) {
         {"bound",
          "sup_{t >= transient} ||x||_M <= nu(t_w) exp(-rate (transient - t_w)) + "
          "disturbance_bound / rate, t_w = transient / 2 (docs/control.md, [D13])"}};
+    if (k < res.subsystem_damping.size())
+      out[t.name]["damping"] = DampingJson(res.subsystem_damping[k]);
   }
   return out;
 }
@@ -370,10 +415,17 @@ void AddEnvelope(const UubResult& res, Json* summary) {
   // Certified: every whole-robot subsystem's tight bound holds on it.
   bool certified = true;
   Json verdicts = Json::object();
-  for (const TightBoundEvaluation& t : res.subsystems) {
+  for (size_t k = 0; k < res.subsystems.size(); ++k) {
+    const TightBoundEvaluation& t = res.subsystems[k];
     if (t.name == "arm_fixed_base") continue;
     verdicts[t.name] = ToString(t.result.verdict);
     certified = certified && t.result.verdict == UubVerdict::kHolds;
+    // The damping verdict too, where the study measured it.
+    if (k < res.subsystem_damping.size() &&
+        res.subsystem_damping[k].verdict != UubVerdict::kNotApplicable) {
+      verdicts[t.name + "_damping"] = ToString(res.subsystem_damping[k].verdict);
+      certified = certified && res.subsystem_damping[k].verdict == UubVerdict::kHolds;
+    }
   }
   (*summary)["robot"] = res.robot;
   (*summary)["envelope_certified"] = certified;
@@ -425,6 +477,7 @@ Json SummaryJson(const UubResult& res, const Json& bounds, const Json& kd_sweep)
   summary["subsystems"] = SubsystemsJson(res);
   summary["negative_controls"] = NegativeControlsJson(res);
   summary["negative_controls_detected"] = res.negativeControlsDetected();
+  if (!res.damping_power.empty()) summary["damping_power"] = DampingPowerJson(res);
   summary["per_trial"] = PerTrialJson(res);
   const auto [controllers, comparison] = ControllersJson(res);
   summary["controllers"] = controllers;

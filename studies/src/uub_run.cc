@@ -89,27 +89,36 @@ RobotDescription TrueRobot(const RobotDescription& nominal, const Draw& d) {
 }
 
 // tau_d,i(t) = A_i sin(2 pi f_i t + phi_i) on the arm joints (the Lemma's
-// tau_d), times `scale`; on the mobile plant also on the two wheels.
+// tau_d), times `scale`; on the mobile plant also on the two wheels; plus
+// the damping probe on every motor (not scaled: it is the measurement's).
 class SineDisturbance : public DisturbanceLaw {
  public:
-  SineDisturbance(const Draw& d, int n_motors, double scale)
-      : d_(d), n_motors_(n_motors), scale_(scale) {}
+  SineDisturbance(const Draw& d, int n_motors, double scale, const DampingProbe& probe)
+      : d_(d), n_motors_(n_motors), scale_(scale), probe_(probe) {}
   void Compute(double t, Eigen::VectorXd* tau) const override {
-    tau->setZero(n_motors_);
+    *tau = probe_.Torque(t, n_motors_);
     const int n = static_cast<int>(d_.dist_amplitude.size());
     for (int i = 0; i < n; ++i)
-      (*tau)[i] = scale_ * d_.dist_amplitude[i] *
-                  std::sin(2 * M_PI * d_.dist_frequency[i] * t + d_.dist_phase[i]);
+      (*tau)[i] += scale_ * d_.dist_amplitude[i] *
+                   std::sin(2 * M_PI * d_.dist_frequency[i] * t + d_.dist_phase[i]);
     for (int k = 0; k < 2 && n + k < n_motors_; ++k)
-      (*tau)[n + k] = scale_ * d_.wheel_amplitude[k] *
-                      std::sin(2 * M_PI * d_.wheel_frequency[k] * t + d_.wheel_phase[k]);
+      (*tau)[n + k] += scale_ * d_.wheel_amplitude[k] *
+                       std::sin(2 * M_PI * d_.wheel_frequency[k] * t + d_.wheel_phase[k]);
   }
 
  private:
   const Draw& d_;
   int n_motors_;
   double scale_;
+  DampingProbe probe_;
 };
+
+DampingProbe ProbeOf(const UubConfig& c) {
+  DampingProbe p;
+  p.amplitude = c.probe;
+  p.frequency = c.probe_frequency;
+  return p;
+}
 
 // The closed loop's integrator and sampling of the configuration.
 ClosedLoopOptions LoopOptions(const UubConfig& c) {
@@ -139,7 +148,8 @@ UubMonitorOptions MonitorOptions(const UubRunSpec& spec, const UubConfig& c, boo
   mo.pilot_fit = spec.kind == UubRunKind::kPilot && !mobile;
   mo.keep_series = keep_series;
   mo.lambda = c.controller.lambda;
-  mo.kd = spec.kd;
+  mo.kd = std::isnan(spec.design_kd) ? spec.kd : spec.design_kd;
+  mo.probe = ProbeOf(c);
   mo.menn = spec.law == ArmLaw::kMenn;
   mo.kz = c.controller.kz;
   mo.z_max = c.controller.z_max;
@@ -242,7 +252,7 @@ UubRun RunUubOne(const UubRunSpec& spec, const UubConfig& c, const RobotDescript
   po.fixed_base = !mobile;
   po.payload_mass = run.payload;
   Plant plant(TrueRobot(robot, d), po);
-  SineDisturbance disturbance(d, plant.numMotors(), spec.disturbance_scale);
+  SineDisturbance disturbance(d, plant.numMotors(), spec.disturbance_scale, ProbeOf(c));
   plant.setDisturbanceLaw(&disturbance);
   const ArmControllerOptions co = ArmOptions(spec, c);
   // The whole robot's references: replayed, drawn within the envelope, or
@@ -384,6 +394,8 @@ const char* ToString(UubRunKind k) {
       return "kd_sweep";
     case UubRunKind::kNegative:
       return "negative_control";
+    case UubRunKind::kPower:
+      return "damping_power";
   }
   return "?";
 }

@@ -3,6 +3,7 @@
 // monitor on a short closed-loop run of the fixed-base arm.
 #include "mobman/control/uub_verification.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -200,6 +201,103 @@ TEST(FiniteMedian, LeavesOutNonFiniteValues) {
   EXPECT_EQ(FiniteMedian({3.0, kNaN, 1.0, INFINITY, 2.0}), 2.0);
   EXPECT_EQ(FiniteMedian({4.0, 1.0, 2.0, 3.0}), 2.5);
   EXPECT_TRUE(std::isnan(FiniteMedian({kNaN})));
+}
+
+// The probe's estimate on a scalar loop with a known answer: M x' = -K x -
+// f_d + eps, f_d the probe (8 Hz) and eps a slow disturbance (0.3 Hz, what
+// the probe must not see), judged by a design that believes K_design and a
+// nominal inertia 30 % off. The estimate is K / K_design whatever M0 and the
+// probe's phase lag.
+double ScalarLoopFraction(double K, double K_design, double M, double M0, double amplitude) {
+  DampingProbe probe;
+  probe.amplitude = amplitude;
+  probe.frequency = 8.0;
+  UubDampingMeasure m;
+  double x = 0.0;
+  const double dt = 1e-5;
+  const auto f = [&](double t, double x) {
+    const double eps = 0.5 * std::sin(2 * M_PI * 0.3 * t + 1.0);
+    return (-K * x - probe.Torque(t, 1)[0] + eps) / M;
+  };
+  for (int k = 0; k <= 1000000; ++k) {  // 10 s, classical RK4
+    const double t = k * dt;
+    if (k % 1000 == 0 && t >= 2.5) {  // records every 0.01 s from t_w
+      const double xdot = f(t, x);
+      const Eigen::VectorXd X = Eigen::VectorXd::Constant(1, x);
+      const Eigen::VectorXd w = Eigen::VectorXd::Constant(1, M0 * xdot + K_design * x);
+      m.Add(probe.Torque(t, 1), probe.Quadrature(t, 1), K_design * X,
+            Eigen::VectorXd::Constant(1, M0 * xdot), w + probe.Torque(t, 1));
+    }
+    const double k1 = f(t, x), k2 = f(t + dt / 2, x + dt / 2 * k1),
+                 k3 = f(t + dt / 2, x + dt / 2 * k2), k4 = f(t + dt, x + dt * k3);
+    x += dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+  }
+  return m.fraction();
+}
+
+TEST(UubDampingMeasure, EstimatesTheDeliveredPartOfTheDesignsDamping) {
+  // The slow disturbance leaks into the 8 Hz instruments by about
+  // 1 / (2 pi 7.7 Hz * 7.5 s) = 0.3 % of its size relative to the probe's
+  // response, which is 3-4 times smaller than it: 1.3 % measured, 3 %
+  // tolerance.
+  EXPECT_NEAR(ScalarLoopFraction(11.0, 11.0, 0.3, 0.39, 0.3), 1.0, 0.03);
+  EXPECT_NEAR(ScalarLoopFraction(5.5, 11.0, 0.3, 0.21, 0.3), 0.5, 0.03);
+  EXPECT_NEAR(ScalarLoopFraction(11.0, 11.0, 0.05, 0.05, 0.3), 1.0, 0.03);  // little phase lag
+  // Without a probe the moments are zero: no estimate.
+  EXPECT_TRUE(std::isnan(ScalarLoopFraction(11.0, 11.0, 0.3, 0.3, 0.0)));
+  EXPECT_TRUE(std::isnan(UubDampingMeasure{}.fraction()));
+}
+
+// A run whose arm damping measure gives `fraction`: two blocks (moments the
+// identity) delivering fraction -+ spread.
+UubRunMeasures RunDelivering(double fraction, bool ok = true, double spread = 0.01) {
+  UubRunMeasures r;
+  r.ok = ok;
+  r.arm_damping.block_length = 1.25;
+  for (double f : {fraction - spread, fraction + spread}) {
+    UubDampingMeasure b;
+    b.moments = Eigen::Matrix2d::Identity();
+    b.residual = Eigen::Vector2d(1.0 - f, 0.0);
+    b.samples = 125;
+    r.arm_damping.blocks.push_back(b);
+  }
+  return r;
+}
+
+TEST(EvaluateDamping, PoolsTheCompletedRunsAndPairsThemWithTheDesigns) {
+  const std::vector<UubRunMeasures> design = {RunDelivering(1.2), RunDelivering(1.0)};
+  const DampingEvaluation held = EvaluateDamping("arm", design, false, 0.1);
+  EXPECT_EQ(held.verdict, UubVerdict::kHolds);
+  EXPECT_NEAR(held.delivered, 1.1, 1e-12);  // equal moments: the mean
+  // A loop that delivers 0.96 and 0.8 on plants where the design delivers
+  // 1.2 and 1.0 lost a fifth: alone its 0.88 +- 2 x 0.046 straddles the
+  // required 0.85 (the plants differ), paired it is 0.8 on every block.
+  const std::vector<UubRunMeasures> broken = {RunDelivering(0.96), RunDelivering(0.8)};
+  EXPECT_EQ(EvaluateDamping("c", broken, false, 0.15).verdict, UubVerdict::kInconclusive);
+  const DampingEvaluation paired = EvaluateDamping("c", broken, false, 0.15, &design);
+  EXPECT_EQ(paired.verdict, UubVerdict::kViolated);
+  EXPECT_NEAR(paired.delivered, 0.88 / 1.1, 1e-12);
+  EXPECT_EQ(paired.design_fraction.size(), 2u);
+  // An incomplete run (or its design pair) is left out of the pool.
+  const std::vector<UubRunMeasures> one_failed = {RunDelivering(0.96), RunDelivering(0.1, false)};
+  const DampingEvaluation partial = EvaluateDamping("c", one_failed, false, 0.15, &design);
+  EXPECT_EQ(partial.completed, 1);
+  EXPECT_NEAR(partial.delivered, 0.8, 1e-12);
+  EXPECT_TRUE(std::isnan(partial.fraction[1]));
+  // The jackknife over the four blocks: leaving one out moves the mean of
+  // 1.19, 1.21, 0.99, 1.01 by its deviation / 3, se = 0.058; a verdict
+  // needs the required fraction outside delivered +- 2 se.
+  EXPECT_NEAR(held.standard_error, 0.0577, 1e-3);
+  EXPECT_EQ(EvaluateDamping("arm", design, false, 0.0).verdict, UubVerdict::kInconclusive);
+  EXPECT_THAT(EvaluateDamping("arm", design, false, 0.0).reason, ::testing::HasSubstr("straddles"));
+  const std::vector<UubRunMeasures> noisy = {RunDelivering(0.8, true, 0.3)};
+  EXPECT_EQ(EvaluateDamping("c", noisy, false, 0.1).verdict, UubVerdict::kInconclusive);
+  // No probe: the verdict does not apply; neither does it without a run.
+  const DampingEvaluation none = EvaluateDamping("p", design, true, 0.1);  // platform: no blocks
+  EXPECT_EQ(none.verdict, UubVerdict::kNotApplicable);
+  EXPECT_THAT(none.reason, ::testing::HasSubstr("no probe"));
+  EXPECT_EQ(EvaluateDamping("c", {RunDelivering(1.0, false)}, false, 0.1).verdict,
+            UubVerdict::kNotApplicable);
 }
 
 // The monitor on 1.5 s of the fixed-base arm under the MENN controller,

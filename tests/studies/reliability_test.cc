@@ -195,9 +195,11 @@ kd_sweep:
   trials: 1
 )";
 
-// The sweeps below test the sweep machinery: the fixed-base arm alone.
-const std::string kShortUubArmOnly =
-    std::string(kShortUub) + "subsystems: [arm_fixed_base]\nnegative_controls:\n  names: []\n";
+// The sweeps below test the sweep machinery: the fixed-base arm alone,
+// without the damping probe (its verdict needs longer runs than these).
+const std::string kShortUubArmOnly = std::string(kShortUub) +
+                                     "subsystems: [arm_fixed_base]\nplant: {probe: 0}\n"
+                                     "negative_controls:\n  names: []\n";
 
 TEST(Reproducible, UubAcrossJobs) {
   testing::TempDir dir;

@@ -18,6 +18,7 @@ namespace {
 
 using ::testing::AllOf;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 std::string ConfigError(const std::string& yaml) {
   return testing::ConfigErrorOf(LoadUubConfig, yaml);
@@ -99,6 +100,9 @@ TEST(UubStudy, ShortStudyWritesEveryResultAndWarnsWhereTheTheoremDoesNotApply) {
     EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
   // K_D = 10 is far below the theorem's K_D,min: a warning, not an error.
   EXPECT_THAT(r.out, HasSubstr("warning: K_D = 10 < K_D,min"));
+  // 1.25 s from t_w on cannot separate the probe's frequencies (2.5 s
+  // needed): the damping verdict does not apply, and says why.
+  EXPECT_THAT(r.out, HasSubstr("arm_fixed_base: the damping verdict does not apply (the window"));
   const auto s = nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
   EXPECT_EQ(s["trials"], 3);
   // With K_D and K_z far below what eqs. (37)-(38) require, the theorem does
@@ -118,6 +122,7 @@ TEST(UubStudy, ShortStudyWritesEveryResultAndWarnsWhereTheTheoremDoesNotApply) {
     // The bound of the theorem is conservative: every trial is inside it.
     EXPECT_LT(t["ultimate_error"].get<double>(), t["bound"].get<double>());
   }
+  EXPECT_EQ(s["subsystems"]["arm_fixed_base"]["damping"]["verdict"], "not_applicable");
   const auto& k = s["bounds"]["constants"]["estimated"];
   EXPECT_NE(std::find(k.begin(), k.end(), "epsilon_n"), k.end());
   EXPECT_GT(s["bounds"]["kd_min"].get<double>(), 10.0);
@@ -184,14 +189,38 @@ negative_controls:
     EXPECT_GE(controls[name]["trials_violating"].get<int>(), 1) << name;
     EXPECT_EQ(controls[name]["detected"], true) << name;
   }
-  // The robust term's sign costs K_z (||Z_hat|| + z_max) = 1.5 of K_D = 10
-  // in damping: the error grows by a third, inside a bound 2.4 times above
-  // it. A control the study cannot detect is a finding: reported, never hidden.
+  // The robust term's sign costs 2 K_z (||Z_hat|| + z_max) of the arm's
+  // damping: the error grows by a third, inside a bound 2.4 times above it,
+  // so the tight bound cannot see it; the damping verdict does, paired with
+  // the design on the same two plants (measured 0.775 +- 0.037 of the
+  // design's damping delivered, 0.9 required).
   const auto& sign = controls["robust_sign_as_printed"];
-  EXPECT_EQ(s["negative_controls_detected"].get<int>(), 4 + (sign["detected"] == true ? 1 : 0));
-  if (sign["detected"] != true) {
-    EXPECT_THAT(r.out, HasSubstr("negative control 'robust_sign_as_printed'"));
-    EXPECT_THAT(r.out, HasSubstr("cannot tell this broken loop from the design"));
+  EXPECT_EQ(sign["damping"]["verdict"], "violated");
+  EXPECT_LT(sign["damping"]["delivered"].get<double>(), 0.85);
+  EXPECT_EQ(sign["detected"], true);
+  EXPECT_EQ(s["negative_controls_detected"].get<int>(), 5);
+  EXPECT_THAT(r.out, Not(HasSubstr("cannot tell this broken loop from the design")));
+  // The design is never found to lose damping. On two trials of 3.5 s
+  // measured windows its verdict holds (arm_on_platform: 1.77 +- 0.35) or
+  // is inconclusive (1.13 +- 0.13, 0.88 +- 0.093 straddle 0.9), and says so.
+  for (const char* name : {"arm_fixed_base", "arm_on_platform", "platform"}) {
+    const auto& d = s["subsystems"][name]["damping"];
+    EXPECT_NE(d["verdict"], "violated") << name;
+    EXPECT_NE(d["verdict"], "not_applicable") << name;
+    EXPECT_EQ(d["runs_judged"], 2) << name;
+    EXPECT_GT(d["standard_error"].get<double>(), 0.0) << name;
+  }
+  // The verdict's power: the design less a fraction L of its arm damping
+  // delivers about 1 - L of the design's on the same plants (measured
+  // 0.949, 0.902, 0.849, 0.798, 0.711 for L = 0.05 ... 0.3: the friction's
+  // share of the damping does not scale with K_D), within 0.05 of it; the
+  // 20 % and 30 % losses are detected, the 5 % loss holds.
+  const auto& power = s["damping_power"]["losses"];
+  ASSERT_EQ(power.size(), 5u);
+  for (const auto& p : power) {
+    EXPECT_NEAR(p["delivered"].get<double>(), 1.0 - p["loss"].get<double>(), 0.05) << p["loss"];
+    if (p["loss"].get<double>() >= 0.2) EXPECT_EQ(p["verdict"], "violated") << p["loss"];
+    if (p["loss"].get<double>() <= 0.05) EXPECT_EQ(p["verdict"], "holds") << p["loss"];
   }
   // One row per trial and subsystem, and one per negative-control run.
   const std::string csv = testing::ReadText(out + "/trials.csv");
@@ -203,9 +232,12 @@ negative_controls:
 }
 
 TEST(UubStudy, TheWholeRobotsTrialsCoverTheNavigationsEnvelopeAndTheBoundsHoldOnIt) {
-  // Two whole-robot trials of 10 s (about six planner-like segments each).
+  // Two whole-robot trials of 10 s (about six planner-like segments each);
+  // without the damping probe, which triples the integrator's steps and has
+  // its own test above.
   testing::TempDir dir;
   testing::WriteText(dir.file("c.yaml"), R"(trials: 2
+plant: {probe: 0}
 series_trials: 0
 baselines: []
 bounds:

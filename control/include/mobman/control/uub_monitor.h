@@ -42,6 +42,63 @@ struct UubTightMeasure {
   void Add(double t, double t_w, double transient, double nu, double w_m, double lmin, double lmax);
 };
 
+/// The probe of the damping verdict (docs/uub.md, "The damping verdict"): a small known
+/// torque on every motor, motor k at A sin(2 pi f (1 + 0.1 k) t) (the arm's
+/// joints, then the right and the left wheel), above the disturbance's band
+/// and within the loop's bandwidth. The monitor correlates it with the
+/// errors it drives to measure the damping the loop delivers.
+struct DampingProbe {
+  double amplitude = 0.0;  ///< [N m]; 0: no probe, no damping measure
+  double frequency = 8.0;  ///< motor 0's [Hz]
+  /// The probe's torque on each of n_motors motors at t [N m].
+  Eigen::VectorXd Torque(double t, int n_motors) const;
+  /// Its quadrature: the cosines of the same frequencies, amplitude 1 (the
+  /// second instrument).
+  Eigen::VectorXd Quadrature(double t, int n_motors) const;
+};
+
+/// The damping a loop delivers, measured along a run with the probe as the
+/// instrument (docs/uub.md, "The damping verdict"). The design's error equation is
+/// M0 x' = -(K_design + C0) x + w; with r = w + f_d, the lumped disturbance
+/// less the plant's known disturbance f_d (the probe with it), a loop that
+/// delivers K to the true plant M x' = -(K + C) x - f_d + eps has
+///   r = (K_design - K) x + (M0 - M) x' + (C0 - C) x + eps.
+/// The two-instrument estimate of r = delta K_design x + mu M0 x' (the
+/// probe z and its quadrature z_q, which drive x but not eps) gives the
+/// delivered fraction 1 - delta of the design's damping (1: all of it),
+/// whatever the probe's phase lag and the nominal inertia's error.
+struct UubDampingMeasure {
+  /// The instruments' moments: rows z, z_q; columns K_design x, M0 x'.
+  Eigen::Matrix2d moments = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d residual = Eigen::Vector2d::Zero();  ///< [sum z^T r, sum z_q^T r]
+  int samples = 0;                                     ///< samples summed
+  /// One sample: the probe's generalized force z, its quadrature z_q,
+  /// K_design x, M0 x' and r.
+  void Add(const Eigen::VectorXd& z, const Eigen::VectorXd& z_q, const Eigen::VectorXd& design_x,
+           const Eigen::VectorXd& inertia_xdot, const Eigen::VectorXd& r);
+  /// Adds another run's sums (the pooled estimate of several runs).
+  void Merge(const UubDampingMeasure& other);
+  /// The delivered fraction 1 - delta (NaN: no sample, or moments singular:
+  /// the probe drove nothing).
+  double fraction() const;
+};
+
+/// A run's damping measure in consecutive blocks of time from t_w on,
+/// each one period of the probe's frequency spacing (10 / frequency): the
+/// verdict's jackknife leaves out one block at a time to know its noise.
+struct UubDampingBlocks {
+  double block_length = 0.0;              ///< [s]
+  std::vector<UubDampingMeasure> blocks;  ///< in time order
+  /// The block of time tau after t_w (created as needed).
+  UubDampingMeasure& At(double tau);
+  /// Merges a last block shorter than half the first into the one before.
+  void Close();
+  /// Every block's sums together.
+  UubDampingMeasure total() const;
+  /// total().fraction().
+  double fraction() const;
+};
+
 /// Everything a run measured (NaN where a quantity was not measured: the
 /// platform's on a fixed base, the ultimate errors of a run that stopped).
 struct UubRunMeasures {
@@ -70,7 +127,9 @@ struct UubRunMeasures {
   /// The platform (mobile runs): ||e_v|| after the transient and its RMS.
   double ev_ultimate = std::numeric_limits<double>::quiet_NaN();
   double ev_rms = std::numeric_limits<double>::quiet_NaN();  ///< RMS of ||e_v||
-  UubTightMeasure platform_tight;  ///< the tight bound's measures of e_v (mobile runs)
+  UubTightMeasure platform_tight;     ///< the tight bound's measures of e_v (mobile runs)
+  UubDampingBlocks arm_damping;       ///< the damping of a the loop delivers (with a probe)
+  UubDampingBlocks platform_damping;  ///< the damping of e_v (mobile runs with a probe)
   /// The design's damping rate of e_v with this run's Mv0_bar (mobile runs,
   /// PlatformDampingRate) [1/s]; 0 on a fixed base.
   double platform_rate = 0.0;
@@ -102,6 +161,9 @@ struct UubMonitorOptions {
   PlatformControllerOptions platform;
   /// The platform controller's nominal Mv0_bar (mobile runs).
   Eigen::Matrix2d platform_mass = Eigen::Matrix2d::Identity();
+  /// The probe the plant's disturbance contains (amplitude 0: none): the
+  /// damping measures correlate with it from t_w on.
+  DampingProbe probe;
 };
 
 /// Records the measures of one closed-loop run, sample by sample
@@ -112,7 +174,8 @@ class UubMonitor {
  public:
   /// true_motors: the plant's arm motors (its true electrics, for the
   /// measured ||f2 - f2_hat||); disturbance: the plant's joint disturbance
-  /// (the pilot fit's samples include it; may be null without pilot_fit);
+  /// (the pilot fit's samples and the damping measures remove it; may be
+  /// null without pilot_fit and probe);
   /// platform_reference: the platform's (mobile runs; may be null otherwise).
   UubMonitor(const Plant& plant, const NominalArmModel& nominal, const ArmReference& reference,
              const VelocityReference* platform_reference, std::vector<Motor> true_motors,
@@ -130,6 +193,10 @@ class UubMonitor {
  private:
   void RecordTight(const ClosedLoopSample& smp, const Eigen::VectorXd& q,
                    const Eigen::VectorXd& qd);
+  void RecordDamping(const ClosedLoopSample& smp, const Eigen::MatrixXd& M0,
+                     const Eigen::VectorXd& adot, const Eigen::VectorXd& w,
+                     const Eigen::Vector2d& ev_dot, const Eigen::Vector2d& wv,
+                     const Eigen::Vector2d& K);
   double DesignDamping(double weight_norm) const;
 
   const Plant& plant_;

@@ -91,6 +91,41 @@ TightBoundEvaluation EvaluateTightBound(const std::string& name,
 /// The median of the finite values (NaN: none).
 double FiniteMedian(std::vector<double> values);
 
+/// The damping verdict of docs/uub.md, "The damping verdict" on one subsystem's
+/// (or one negative control's) runs: the part of the design's damping the
+/// loop delivers, measured with the probe (UubDampingMeasure), pooled over
+/// the completed runs; a paired evaluation divides it by the design's on
+/// the same plants, which cancels what each plant adds of its own (its
+/// friction's damping, its inertia's error). Its standard error is the
+/// delete-one-block jackknife's over every run's blocks (UubDampingBlocks);
+/// the verdict holds when delivered - 2 se >= 1 - tolerance, is violated
+/// when delivered + 2 se < 1 - tolerance, and inconclusive in between.
+struct DampingEvaluation {
+  std::string name;  ///< the subsystem (or negative control) judged
+  /// Per run: its delivered fraction (NaN: incomplete, or no probe response).
+  std::vector<double> fraction;
+  /// Paired: per run the design's fraction on the same plant (else empty).
+  std::vector<double> design_fraction;
+  /// The pooled delivered fraction; paired, relative to the design's.
+  double delivered = std::numeric_limits<double>::quiet_NaN();
+  /// The delete-one-block jackknife's standard error of `delivered`.
+  double standard_error = std::numeric_limits<double>::quiet_NaN();
+  double tolerance = 0.0;  ///< the required fraction is 1 - tolerance
+  int runs = 0;            ///< runs judged
+  int completed = 0;       ///< of them (and their design pairs) completed
+  /// holds, violated, inconclusive (the noise straddles the requirement)
+  /// or not_applicable (no probe, no completed run).
+  UubVerdict verdict = UubVerdict::kNotApplicable;
+  std::string reason;  ///< why not applicable or inconclusive (empty otherwise)
+};
+
+/// The damping verdict on `runs` (the arm's measures, or the platform's
+/// with platform = true); with `design` (the same size), paired with the
+/// design's runs on the same plants.
+DampingEvaluation EvaluateDamping(const std::string& name, const std::vector<UubRunMeasures>& runs,
+                                  bool platform, double tolerance,
+                                  const std::vector<UubRunMeasures>* design = nullptr);
+
 }  // namespace mobman
 
 #endif  // MOBMAN_CONTROL_UUB_VERIFICATION_H_
