@@ -31,6 +31,7 @@ add_library(mobman_studies
   src/navigate_report.cc
   src/envelope_json.cc
   src/sweep.cc
+  src/sweep_aggregate.cc
   src/sweep_spec.cc
   ${CMAKE_CURRENT_BINARY_DIR}/provenance.cc)
 # Installed as include/mobman/studies/, included as <mobman/studies/X.h>

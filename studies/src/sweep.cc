@@ -124,12 +124,6 @@ std::vector<std::string> Header(const SweepSpec& s) {
   return h;
 }
 
-std::string Join(const std::vector<std::string>& cells) {
-  std::string out;
-  for (size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + cells[i];
-  return out;
-}
-
 // Splits a results.csv line (quoted cells may hold commas).
 std::vector<std::string> SplitCsv(const std::string& line) {
   std::vector<std::string> cells;
@@ -157,99 +151,16 @@ std::vector<std::string> SplitCsv(const std::string& line) {
   return cells;
 }
 
-// aggregate.csv: per combination of the grid's values, over the worlds and
-// random draws: the number of runs, then per metric its mean, min and max
-// (numbers; non-finite values left out) or its rate (true/false).
-void WriteAggregate(const std::string& path, const SweepSpec& s,
-                    const std::vector<std::vector<std::string>>& rows) {
-  const size_t first_grid = s.worlds > 0 ? 2 : 1;
-  const size_t first_metric = first_grid + s.grid_keys.size() + s.random_keys.size() + 1;
-  std::map<std::vector<std::string>, std::vector<const std::vector<std::string>*>> groups;
-  for (const auto& r : rows) {
-    std::vector<std::string> key(r.begin() + long(first_grid),
-                                 r.begin() + long(first_grid + s.grid_keys.size()));
-    groups[key].push_back(&r);
-  }
-  // Each metric's kind from the cells: all true/false: a rate; else, if
-  // any is a number: mean, min and max; text only: left out.
-  enum Kind { kNone, kRate, kNumber };
-  auto number = [](const std::string& c, double* v) {
-    char* end = nullptr;
-    *v = std::strtod(c.c_str(), &end);
-    return !c.empty() && end == c.c_str() + c.size();
-  };
-  std::vector<Kind> kind(s.metrics.size(), kNone);
-  for (size_t m = 0; m < s.metrics.size(); ++m) {
-    bool all_bool = true, any = false, any_number = false;
-    for (const auto& r : rows) {
-      const std::string& c = r[first_metric + m];
-      if (c.empty()) continue;
-      any = true;
-      double v;
-      if (c != "true" && c != "false") all_bool = false;
-      if (number(c, &v)) any_number = true;
-    }
-    kind[m] = !any ? kNone : all_bool ? kRate : any_number ? kNumber : kNone;
-  }
-  std::vector<std::string> header;
-  for (const auto& k : s.grid_keys) header.push_back(CsvField(k));
-  header.push_back("runs");
-  header.push_back("run_errors");
-  for (size_t m = 0; m < s.metrics.size(); ++m) {
-    if (kind[m] == kRate) header.push_back(CsvField(s.metrics[m] + "_rate"));
-    if (kind[m] == kNumber) {
-      for (const char* stat : {"_mean", "_min", "_max", "_count"}) {
-        header.push_back(CsvField(s.metrics[m] + stat));
-      }
-    }
-  }
-  AtomicFile f(path);
-  f.stream() << Join(header) << "\n";
-  for (const auto& [key, members] : groups) {
-    std::vector<std::string> out(key);
-    out.push_back(std::to_string(members.size()));
-    int errors = 0;
-    for (const auto* r : members) errors += std::atoi((*r)[first_metric - 1].c_str()) >= 2;
-    out.push_back(std::to_string(errors));
-    for (size_t m = 0; m < s.metrics.size(); ++m) {
-      double sum = 0, lo = INFINITY, hi = -INFINITY;
-      int n = 0, n_bool = 0, n_true = 0;
-      for (const auto* r : members) {
-        const std::string& c = (*r)[first_metric + m];
-        double v = 0;
-        if (c == "true" || c == "false") {
-          ++n_bool;
-          n_true += c == "true";
-        } else if (number(c, &v) && std::isfinite(v)) {
-          sum += v;
-          lo = std::min(lo, v);
-          hi = std::max(hi, v);
-          ++n;
-        }
-      }
-      if (kind[m] == kRate) out.push_back(n_bool ? FormatNumber(double(n_true) / n_bool, 17) : "");
-      if (kind[m] == kNumber) {
-        out.push_back(n ? FormatNumber(sum / n, 17) : "");
-        out.push_back(n ? FormatNumber(lo, 17) : "");
-        out.push_back(n ? FormatNumber(hi, 17) : "");
-        out.push_back(std::to_string(n));
-      }
-    }
-    f.stream() << Join(out) << "\n";
-  }
-  f.commit();
-}
-
 // Writes results.csv, aggregate.csv and sweep.json; returns sweep.json's
 // content (written again with the figure's outcome).
 nlohmann::ordered_json WriteResults(const std::string& dir, const SweepSpec& s,
                                     const std::vector<std::vector<std::string>>& rows,
                                     const std::string& shard, nlohmann::ordered_json extra) {
   AtomicFile f(dir + "/results.csv");
-  f.stream() << Join(Header(s)) << "\n";
-  for (const auto& r : rows) f.stream() << Join(r) << "\n";
+  f.stream() << JoinCsvRow(Header(s)) << "\n";
+  for (const auto& r : rows) f.stream() << JoinCsvRow(r) << "\n";
   f.commit();
-  WriteAggregate(dir + "/aggregate.csv", s, rows);
+  WriteSweepAggregate(dir + "/aggregate.csv", s, rows);
   nlohmann::ordered_json j = {{"sweep", s.source},
                               {"fingerprint", s.fingerprint},
                               {"study", s.study},
@@ -259,7 +170,8 @@ nlohmann::ordered_json WriteResults(const std::string& dir, const SweepSpec& s,
                               {"grid_keys", s.grid_keys},
                               {"random_keys", s.random_keys},
                               {"metrics", s.metrics},
-                              {"rows", rows.size()}};
+                              {"rows", rows.size()},
+                              {"all_runs", SweepAllRunsJson(s, rows)}};
   for (auto& [k, v] : extra.items()) j[k] = v;
   j["plots"] = "pending";
   j = WithProvenance(j);

@@ -12,6 +12,7 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -114,6 +115,17 @@ bool WorldSolvable(double width, double height, const std::vector<std::array<dou
 
 /// "K/N" with 1 <= K <= N; throws InputError naming --shard otherwise.
 std::pair<int, int> ParseShard(const std::string& text);
+
+/// The cells of one CSV row (each already a CSV field) joined by commas.
+std::string JoinCsvRow(const std::vector<std::string>& cells);
+/// Writes aggregate.csv of a sweep's rows (results.csv's cells): per
+/// combination of the grid's values, the runs, the run errors and per
+/// metric its rate or mean, min, max and count (docs/sweeps.md).
+void WriteSweepAggregate(const std::string& path, const SweepSpec& s,
+                         const std::vector<std::vector<std::string>>& rows);
+/// sweep.json's all_runs: the same statistics over every run of the sweep.
+nlohmann::ordered_json SweepAllRunsJson(const SweepSpec& s,
+                                        const std::vector<std::vector<std::string>>& rows);
 
 }  // namespace mobman
 

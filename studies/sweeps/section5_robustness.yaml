@@ -4,7 +4,8 @@
 # `mobman navigate --seed S` sets). aggregate.csv has the rate of arrival,
 # of each paper check and of contact, and the operating envelope each run
 # used (the shoulder's, joint 1, of the arm's quantities) with whether it
-# left the certified one; results.csv every run.
+# left the certified one; sweep.json's all_runs the sweep-wide extremes (the
+# largest envelope any run used); results.csv every run.
 # docs/navigation.md#robustness.
 #   mobman sweep studies/sweeps/section5_robustness.yaml --jobs 2
 study: navigate

@@ -334,6 +334,25 @@ grid:
   EXPECT_THAT(res, HasSubstr("point,controller.kd,exit_status,complete,trials,passed"));
   EXPECT_THAT(res, HasSubstr("\n0,5.0,0,true,1,"));  // the value as written in the sweep file
   EXPECT_THAT(res, HasSubstr("\n1,20.0,0,true,1,"));
+  // sweep.json's all_runs: each metric over every run of the sweep (its
+  // extremes are the two points' values).
+  const auto sweep = nlohmann::json::parse(testing::ReadText(dir.file("run") + "/sweep.json"));
+  const auto& all = sweep["all_runs"];
+  EXPECT_EQ(all["runs"], 2);
+  EXPECT_EQ(all["run_errors"], 0);
+  const auto& worst = all["metrics"]["worst_ultimate_error_over_bound"];
+  ASSERT_EQ(worst["count"], 2);
+  std::vector<double> values;
+  for (const auto& line : {res.substr(res.find("\n0,")), res.substr(res.find("\n1,"))}) {
+    const std::string row = line.substr(1, line.find('\n', 1) - 1);
+    // The column after numerical_failures (the 9th).
+    size_t at = 0;
+    for (int k = 0; k < 8; ++k) at = row.find(',', at) + 1;
+    values.push_back(std::stod(row.substr(at, row.find(',', at) - at)));
+  }
+  EXPECT_EQ(worst["max"].get<double>(), std::max(values[0], values[1]));
+  EXPECT_EQ(worst["min"].get<double>(), std::min(values[0], values[1]));
+  EXPECT_EQ(all["metrics"]["complete"]["rate"], 1.0);  // true/false metrics: their rate
   const auto cfg =
       nlohmann::json::parse(testing::ReadText(dir.file("run") + "/points/1/config.json"));
   EXPECT_EQ(cfg["controller"]["kd"], 20.0);
