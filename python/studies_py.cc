@@ -78,6 +78,7 @@ void DefineRunAccuracy(py::module_& m) {
         d["summary"] = ToPython(report.summary);
         d["work_precision"] = TableDict(report.work_precision);
         d["inductance_sweep"] = TableDict(report.inductance_sweep);
+        d["error_history"] = TableDict(report.error_history);
         d["timing"] = ToPython(report.timing);
         d["config"] = ToPython(AccuracyConfigJson(c));
         return d;
@@ -85,8 +86,9 @@ void DefineRunAccuracy(py::module_& m) {
       py::arg("config") = py::none(), py::arg("jobs") = 1, py::arg("robot") = py::none(),
       py::arg("actuation") = py::none(),
       "The accuracy study of `mobman accuracy` without files: complete (the reference reached "
-      "the end), summary (summary.json's keys but plots), the tables work_precision and "
-      "inductance_sweep, timing (what the machine measured: resources.json's study part) and "
+      "the end), summary (summary.json's keys but plots), the tables work_precision, "
+      "inductance_sweep and error_history, timing (what the machine measured: resources.json's "
+      "study part) and "
       "the resolved config.");
 }
 

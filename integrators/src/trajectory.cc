@@ -45,25 +45,40 @@ Trajectory SampleTrajectory(const Plant& plant, const SimTK::State& initial,
   return tr;
 }
 
-TrajectoryError CompareTrajectories(const Trajectory& a, const Trajectory& ref) {
-  TrajectoryError e;
-  const size_t n = std::min(a.t.size(), ref.t.size());
+std::vector<ErrorSample> TrajectoryErrorHistory(const Trajectory& a, const Trajectory& ref) {
   double mag_q = 0.0, mag_nu = 0.0, mag_i = 0.0;
   for (size_t k = 0; k < ref.t.size(); ++k) {
     mag_q = std::max(mag_q, ref.q[k].cwiseAbs().maxCoeff());
     mag_nu = std::max(mag_nu, ref.nu[k].cwiseAbs().maxCoeff());
     mag_i = std::max(mag_i, ref.current[k].cwiseAbs().maxCoeff());
   }
+  auto rel = [](double err, double mag) { return mag > 0 ? err / mag : err; };
+  std::vector<ErrorSample> history;
+  const size_t n = std::min(a.t.size(), ref.t.size());
   for (size_t k = 0; k < n; ++k) {
     if (std::abs(a.t[k] - ref.t[k]) > 1e-9 * std::max(1.0, std::abs(ref.t[k]))) break;
-    e.q = std::max(e.q, (a.q[k] - ref.q[k]).cwiseAbs().maxCoeff());
-    e.nu = std::max(e.nu, (a.nu[k] - ref.nu[k]).cwiseAbs().maxCoeff());
-    e.current = std::max(e.current, (a.current[k] - ref.current[k]).cwiseAbs().maxCoeff());
-    e.constraint = std::max(e.constraint, a.constraint_error[k]);
+    ErrorSample e;
+    e.t = ref.t[k];
+    e.q = (a.q[k] - ref.q[k]).cwiseAbs().maxCoeff();
+    e.nu = (a.nu[k] - ref.nu[k]).cwiseAbs().maxCoeff();
+    e.current = (a.current[k] - ref.current[k]).cwiseAbs().maxCoeff();
+    e.constraint = a.constraint_error[k];
+    e.relative = std::max({rel(e.q, mag_q), rel(e.nu, mag_nu), rel(e.current, mag_i)});
+    history.push_back(e);
+  }
+  return history;
+}
+
+TrajectoryError CompareTrajectories(const Trajectory& a, const Trajectory& ref) {
+  TrajectoryError e;
+  for (const ErrorSample& s : TrajectoryErrorHistory(a, ref)) {
+    e.q = std::max(e.q, s.q);
+    e.nu = std::max(e.nu, s.nu);
+    e.current = std::max(e.current, s.current);
+    e.constraint = std::max(e.constraint, s.constraint);
+    e.relative = std::max(e.relative, s.relative);
     ++e.samples;
   }
-  auto rel = [](double err, double mag) { return mag > 0 ? err / mag : err; };
-  e.relative = std::max({rel(e.q, mag_q), rel(e.nu, mag_nu), rel(e.current, mag_i)});
   if (e.samples == 0 || !std::isfinite(e.relative)) {
     e.relative = std::numeric_limits<double>::quiet_NaN();
   }

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <tuple>
 
 namespace mobman {
@@ -58,6 +59,67 @@ std::pair<double, double> CostAtError(const std::vector<WorkPrecisionPoint>& swe
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
   return {nan, nan};
+}
+
+ProportionalityVerdict EvaluateProportionality(const std::vector<WorkPrecisionPoint>& sweep,
+                                               const std::vector<double>& tolerances,
+                                               double constant) {
+  ProportionalityVerdict v;
+  const size_t n = std::min(sweep.size(), tolerances.size());
+  if (n < 2) {
+    v.reason = "fewer than two tolerances";
+    return v;
+  }
+  std::vector<size_t> order(n);
+  for (size_t k = 0; k < n; ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return tolerances[a] > tolerances[b]; });
+  const auto fmt = [](double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", x);
+    return std::string(buf);
+  };
+  v.verdict = "holds";
+  double previous = std::numeric_limits<double>::infinity();
+  for (size_t k : order) {
+    const WorkPrecisionPoint& p = sweep[k];
+    const double tol = tolerances[k];
+    std::string why;
+    if (!p.complete || !std::isfinite(p.error)) {
+      why = "the run did not complete";
+    } else {
+      const double ratio = p.error / tol;
+      v.worst_ratio = std::isnan(v.worst_ratio) ? ratio : std::max(v.worst_ratio, ratio);
+      if (!(p.error < previous))
+        why = "error " + fmt(p.error) + " not below the looser tolerance's " + fmt(previous);
+      else if (ratio > constant)
+        why = "error " + fmt(p.error) + " is " + fmt(ratio) + " times the tolerance (at most " +
+              fmt(constant) + ")";
+      previous = p.error;
+    }
+    if (!why.empty() && v.verdict == "holds") {
+      v.verdict = "violated";
+      v.breaks_at = tol;
+      v.reason = "at rtol " + fmt(tol) + ": " + why;
+    }
+  }
+  return v;
+}
+
+std::pair<std::string, double> JudgeErrorEstimates(const std::vector<double>& truth,
+                                                   const std::vector<double>& estimate,
+                                                   double within) {
+  double worst = 1.0;
+  int judged = 0;
+  for (size_t k = 0; k < std::min(truth.size(), estimate.size()); ++k) {
+    const double t = truth[k], e = estimate[k];
+    if (!(std::isfinite(e) && std::isfinite(t) && t > 0)) continue;
+    ++judged;
+    worst =
+        std::max(worst, e > 0 ? std::max(e / t, t / e) : std::numeric_limits<double>::infinity());
+  }
+  if (judged == 0) return {"not_applicable", std::numeric_limits<double>::quiet_NaN()};
+  return {worst <= within ? "holds" : "violated", worst};
 }
 
 }  // namespace mobman

@@ -23,6 +23,8 @@ sweep:
   fixed: [euler, rk4]
   steps: [4.0e-4, 2.0e-4, 1.0e-4]   # [s]
   max_steps: 300000       # per run; a run that needs more is reported as failed
+  proportionality: 30.0   # the tolerance-proportionality verdict: each adaptive run's error
+                          # strictly below the looser tolerance's and at most this times its rtol
 
 inductance_sweep:         # every motor's L set to each value, shorter runs
   values: [2.0e-2, 2.0e-3, 2.0e-4, 2.0e-5, 2.0e-6]   # [H]

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Figures of `mobman accuracy`: reads work_precision.csv, timing.csv,
-rotor_models.csv and inductance_sweep.csv from the run directory given as the only argument and
-writes work_precision.png and inductance_sweep.png there."""
+rotor_models.csv, inductance_sweep.csv and error_history.csv from the run directory given as the
+only argument and writes work_precision.png, inductance_sweep.png and error_history.png there."""
 import math
 import os
 import sys
@@ -82,6 +82,33 @@ def main():
         a.legend(fontsize=8)
     fig.tight_layout()
     save(fig, os.path.join(run, "inductance_sweep.png"))
+    plot_error_history(run)
+
+
+def plot_error_history(run):
+    """error_history.png: each adaptive integrator's error along the run,
+    one line per tolerance (where an error is born)."""
+    path = os.path.join(run, "error_history.csv")
+    if not os.path.exists(path):
+        return
+    hist = [r for r in rows(path) if r["tolerance"] != ""]
+    methods = sorted({r["integrator"] for r in hist})
+    if not methods:
+        return
+    fig, axes = plt.subplots(len(methods), 1, figsize=(10, 3.2 * len(methods)), squeeze=False)
+    for ax, m in zip(axes[:, 0], methods):
+        tols = sorted({r["tolerance"] for r in hist if r["integrator"] == m}, key=num, reverse=True)
+        for tol in tols:
+            pts = [(num(r["t"]), num(r["error"])) for r in hist
+                   if r["integrator"] == m and r["tolerance"] == tol]
+            pts = [(t, max(e, 1e-16)) for t, e in pts if math.isfinite(e)]
+            if pts:
+                ax.semilogy([p[0] for p in pts], [p[1] for p in pts], label=f"rtol {tol}")
+        ax.set(xlabel="t [s]", ylabel="error (relative)", title=f"{m}: global error along the run")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7, ncol=3)
+    fig.tight_layout()
+    save(fig, os.path.join(run, "error_history.png"))
 
 
 if __name__ == "__main__":

@@ -185,7 +185,45 @@ void MeasureErrors(std::vector<AccuracyRun>* runs) {
       }
       default:
         j.error = CompareTrajectories(j.result, ref);
+        if (j.kind == AccuracyRunKind::kSweep) j.history = TrajectoryErrorHistory(j.result, ref);
     }
+  }
+}
+
+// Each adaptive sweep run's reference-free error estimate (the difference to
+// its integrator's run at a tenth of its tolerance) and, per integrator,
+// whether it comes within 10x of the true error on every run.
+void EstimateErrors(AccuracyResult* out) {
+  for (const std::string& m : out->config.adaptive) {
+    std::vector<double> truth, estimate;
+    for (AccuracyRun& j : out->runs) {
+      if (j.kind != AccuracyRunKind::kSweep || j.method != m || j.step > 0) continue;
+      for (const AccuracyRun& k : out->runs) {
+        if (k.kind != AccuracyRunKind::kSweep || k.method != m || k.step > 0) continue;
+        if (std::abs(k.tolerance - 0.1 * j.tolerance) > 1e-6 * j.tolerance) continue;
+        if (j.result.complete && k.result.complete)
+          j.estimated_error = CompareTrajectories(j.result, k.result).relative;
+      }
+      truth.push_back(j.error.relative);
+      estimate.push_back(j.estimated_error);
+    }
+    out->estimate_verdicts.emplace_back(m, JudgeErrorEstimates(truth, estimate, 10.0));
+  }
+}
+
+// Each adaptive integrator's tolerance-proportionality verdict.
+void JudgeProportionality(AccuracyResult* out) {
+  for (const std::string& m : out->config.adaptive) {
+    std::vector<WorkPrecisionPoint> sweep;
+    std::vector<double> tolerances;
+    for (const AccuracyRun& j : out->runs) {
+      if (j.kind != AccuracyRunKind::kSweep || j.method != m || j.step > 0) continue;
+      sweep.push_back({j.result.complete, j.error.relative, double(j.result.statistics.rhs_evals),
+                       j.result.wall_s});
+      tolerances.push_back(j.tolerance);
+    }
+    out->proportionality.emplace_back(
+        m, EvaluateProportionality(sweep, tolerances, out->config.proportionality));
   }
 }
 
@@ -282,6 +320,8 @@ AccuracyResult RunAccuracy(const AccuracyConfig& c, const RobotDescription& robo
     return out;
   }
   MeasureErrors(&out.runs);
+  JudgeProportionality(&out);
+  EstimateErrors(&out);
   MeasurePlant(robot, c, &out);
   return out;
 }
@@ -311,6 +351,7 @@ void AccuracyConfig::Validate() const {
   for (double v : tolerances) tol(v, "sweep.tolerances");
   for (double v : steps) positive(v, "sweep.steps");
   if (max_steps <= 0) bad("sweep.max_steps = " + std::to_string(max_steps) + ", must be > 0");
+  positive(proportionality, "sweep.proportionality");
   auto known = [&](const std::string& m, const char* field) {
     for (const std::string& n : IntegratorNames())
       if (n == m) return;

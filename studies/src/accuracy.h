@@ -4,6 +4,7 @@
 #define MOBMAN_STUDIES_ACCURACY_H_
 
 #include <functional>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -37,6 +38,9 @@ struct AccuracyConfig {
   std::vector<std::string> fixed = {"euler", "rk4"};
   std::vector<double> steps = {4e-4, 2e-4, 1e-4};
   long max_steps = 300000;
+  /// The tolerance-proportionality verdict's constant: an adaptive run's
+  /// error at most this times its tolerance, > 0.
+  double proportionality = 30.0;
   // inductance sweep
   std::vector<double> l_values = {2e-2, 2e-3, 2e-4, 2e-5, 2e-6};
   double l_duration = 0.2;
@@ -76,6 +80,7 @@ void VisitAccuracyConfig(Visitor& v, Config& c) {
     v.field("fixed", c.fixed);
     v.field("steps", c.steps);
     v.field("max_steps", c.max_steps);
+    v.field("proportionality", c.proportionality);
   });
   v.section("inductance_sweep", [&] {
     v.field("values", c.l_values);
@@ -138,6 +143,13 @@ struct AccuracyRun {
   double duration = 0.0;                           ///< [s]
   std::string rotor_model;                         ///< empty: the robot's own
   Trajectory result;  ///< the sampled trajectory and the integrator's statistics
+  /// The error along the run against its reference, per sample (the
+  /// sweep's runs; empty for the others).
+  std::vector<ErrorSample> history;
+  /// The global error estimated without the reference: the relative
+  /// difference to the same integrator's run at a tenth of the tolerance
+  /// (adaptive sweep runs that have one and both complete; NaN otherwise).
+  double estimated_error = std::numeric_limits<double>::quiet_NaN();
   /// Against its reference (the reference for kCheck, kSweep and the rotor
   /// runs, its inductance's reference for kInductanceSweep: NaN relative if
   /// either is incomplete); none for the references.
@@ -163,6 +175,13 @@ struct AccuracyResult {
   std::vector<std::pair<std::string, double>> electrical_time_constants;
   std::vector<std::pair<std::string, double>> mechanical_time_constants;  ///< see above [s]
   double runs_wall_s = 0.0;  ///< all runs' wall time [s]
+  /// Per adaptive integrator of the sweep, its tolerance-proportionality
+  /// verdict (EvaluateProportionality with sweep.proportionality).
+  std::vector<std::pair<std::string, ProportionalityVerdict>> proportionality;
+  /// Per adaptive integrator: does the reference-free estimate come within
+  /// a factor 10 of the true error on every run that has one ("holds",
+  /// "violated", "not_applicable": no run has one), and the worst factor.
+  std::vector<std::pair<std::string, std::pair<std::string, double>>> estimate_verdicts;
 
   const AccuracyRun& reference() const { return runs[0]; }  ///< CVODE at reference_rtol
   const AccuracyRun& check() const { return runs[1]; }      ///< CPodes at reference_rtol

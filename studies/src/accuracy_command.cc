@@ -64,12 +64,17 @@ void RunAccuracyCommand(const AccuracyArgs& a) {
   }
   const int failed = report.summary["failed_runs"].get<int>();
   if (failed > 0) std::cout << failed << " run(s) failed; see summary.json\n";
-  std::cout
-      << "results in " << std::filesystem::absolute(dir).string()
-      << "/: work_precision.csv, inductance_sweep.csv, timing.csv, config.json, summary.json, "
-         "rotor_models.csv, resources.json (peak memory "
-      << FormatNumber(PeakRssMib(), 3) << " MiB)"
-      << (plots == "written" ? ", work_precision.png, inductance_sweep.png" : "") << "\n";
+  for (const auto& [method, v] : r.proportionality) {
+    std::cout << "tolerance proportionality of " << method << ": " << v.verdict
+              << (v.reason.empty() ? "" : " (" + v.reason + ")") << "\n";
+  }
+  std::cout << "results in " << std::filesystem::absolute(dir).string()
+            << "/: work_precision.csv, error_history.csv, inductance_sweep.csv, timing.csv, "
+               "config.json, summary.json, rotor_models.csv, resources.json (peak memory "
+            << FormatNumber(PeakRssMib(), 3) << " MiB)"
+            << (plots == "written" ? ", work_precision.png, inductance_sweep.png, error_history.png"
+                                   : "")
+            << "\n";
 }
 
 }  // namespace

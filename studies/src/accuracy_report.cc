@@ -39,8 +39,9 @@ std::map<std::string, std::vector<const AccuracyRun*>> SweepByMethod(const Accur
 
 CsvTable WorkPrecisionTable(const AccuracyResult& r) {
   CsvTable wp;
-  wp.columns = {"integrator",    "tolerance",        "step",      "error", "error_q", "error_u",
-                "error_current", "constraint_error", "rhs_evals", "steps"};
+  wp.columns = {"integrator", "tolerance", "step",           "error",
+                "error_q",    "error_u",   "error_current",  "constraint_error",
+                "rhs_evals",  "steps",     "estimated_error"};
   for (const AccuracyRun& j : r.runs) {
     if (j.kind != AccuracyRunKind::kSweep) continue;
     const TrajectoryError& e = j.error;
@@ -48,9 +49,50 @@ CsvTable WorkPrecisionTable(const AccuracyResult& r) {
     wp.rowText({j.method, Tolerance(j), Step(j)},
                {ok ? e.relative : kNaN, ok ? e.q : kNaN, ok ? e.nu : kNaN, ok ? e.current : kNaN,
                 ok ? e.constraint : kNaN, double(j.result.statistics.rhs_evals),
-                double(j.result.statistics.steps)});
+                double(j.result.statistics.steps), j.estimated_error});
   }
   return wp;
+}
+
+// error_history.csv: the sweep's error against the reference at every
+// sample of every run, so that where an error is born is visible.
+CsvTable ErrorHistoryTable(const AccuracyResult& r) {
+  CsvTable h;
+  h.columns = {"integrator",    "tolerance",       "step", "t", "error", "error_q", "error_u",
+               "error_current", "constraint_error"};
+  for (const AccuracyRun& j : r.runs) {
+    for (const ErrorSample& e : j.history)
+      h.rowText({j.method, Tolerance(j), Step(j)},
+                {e.t, e.relative, e.q, e.nu, e.current, e.constraint});
+  }
+  return h;
+}
+
+// summary.json's proportionality: each adaptive integrator's verdict.
+Json ProportionalityJson(const AccuracyResult& r) {
+  Json out = Json::object();
+  for (const auto& [method, v] : r.proportionality) {
+    out[method] = {{"verdict", v.verdict},
+                   {"breaks_at", std::isnan(v.breaks_at) ? Json(nullptr) : Json(v.breaks_at)},
+                   {"reason", v.reason},
+                   {"worst_error_over_tolerance",
+                    std::isnan(v.worst_ratio) ? Json(nullptr) : Json(v.worst_ratio)},
+                   {"constant", r.config.proportionality}};
+  }
+  return out;
+}
+
+// summary.json's error_estimate: per adaptive integrator, whether the
+// reference-free estimate is within 10x of the true error on every run.
+Json EstimateJson(const AccuracyResult& r) {
+  Json out = Json::object();
+  for (const auto& [method, v] : r.estimate_verdicts) {
+    out[method] = {{"verdict", v.first},
+                   {"worst_factor", std::isfinite(v.second) ? Json(v.second) : Json(nullptr)},
+                   {"within", 10.0},
+                   {"method", "the difference to the run at a tenth of the tolerance"}};
+  }
+  return out;
 }
 
 // Per integrator: observed vs requested accuracy, observed order.
@@ -62,6 +104,7 @@ Json IntegratorsJson(const AccuracyResult& r) {
       const AccuracyRun& j = *runs[k];
       Json row = {{"requested", j.step > 0 ? j.step : j.tolerance},
                   {"observed_error", j.result.complete ? j.error.relative : kNaN},
+                  {"estimated_error", j.estimated_error},
                   {"complete", j.result.complete},
                   {"rhs_evals", j.result.statistics.rhs_evals}};
       const AccuracyRun* prev = k > 0 ? runs[k - 1] : nullptr;
@@ -307,6 +350,7 @@ AccuracyReport MakeAccuracyReport(const AccuracyResult& r) {
     return rep;
   }
   rep.work_precision = WorkPrecisionTable(r);
+  rep.error_history = ErrorHistoryTable(r);
   Json targets;
   Targets(r, &targets, &rep.timing);
   Json lsum;
@@ -321,6 +365,8 @@ AccuracyReport MakeAccuracyReport(const AccuracyResult& r) {
                  {"failed_runs", failures.size()},
                  {"reference", ReferenceJson(r)},
                  {"integrators", IntegratorsJson(r)},
+                 {"proportionality", ProportionalityJson(r)},
+                 {"error_estimate", EstimateJson(r)},
                  {"targets", targets},
                  {"stiffness", StiffnessSection(r)},
                  {"inductance_sweep", lsum},
@@ -342,6 +388,7 @@ std::string WriteAccuracy(const AccuracyReport& r, bool complete, const std::str
   WriteCsv(dir + "/work_precision.csv", r.work_precision);
   WriteCsv(dir + "/inductance_sweep.csv", r.inductance_sweep);
   WriteCsv(dir + "/rotor_models.csv", r.rotor_models);
+  WriteCsv(dir + "/error_history.csv", r.error_history);
   Json summary = r.summary;
   const std::string status =
       plots ? RunPlotScript("plot_accuracy.py", dir) : "skipped (--no-plots)";

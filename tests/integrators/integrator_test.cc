@@ -260,5 +260,50 @@ TEST(CostAtError, InterpolatesLogLogBetweenTheBracketingRuns) {
   EXPECT_TRUE(std::isnan(CostAtError({}, 1e-6).second));
 }
 
+// The tolerance-proportionality verdict and its negative controls: an error
+// that rises as the tolerance tightens (CVODE's 1e-6 on the shipped
+// scenario), one beyond the constant, and a run that failed.
+TEST(EvaluateProportionality, HoldsOnlyWhenTheErrorFallsWithTheToleranceWithinTheConstant) {
+  const std::vector<double> tol = {1e-3, 1e-4, 1e-5, 1e-6};
+  const auto sweep = [](std::vector<double> errors, int failed = -1) {
+    std::vector<WorkPrecisionPoint> s;
+    for (size_t k = 0; k < errors.size(); ++k) s.push_back({int(k) != failed, errors[k], 1.0, 1.0});
+    return s;
+  };
+  const ProportionalityVerdict ok =
+      EvaluateProportionality(sweep({3e-3, 3e-4, 2e-5, 3e-6}), tol, 30);
+  EXPECT_EQ(ok.verdict, "holds");
+  EXPECT_TRUE(std::isnan(ok.breaks_at));
+  EXPECT_NEAR(ok.worst_ratio, 3.0, 1e-12);
+  // The order of the runs does not matter: the verdict walks the tolerances downwards.
+  EXPECT_EQ(EvaluateProportionality(sweep({3e-6, 2e-5, 3e-4, 3e-3}), {1e-6, 1e-5, 1e-4, 1e-3}, 30)
+                .verdict,
+            "holds");
+  const ProportionalityVerdict rises =
+      EvaluateProportionality(sweep({3e-3, 3e-4, 2.4e-5, 8.2e-5}), tol, 30);
+  EXPECT_EQ(rises.verdict, "violated");
+  EXPECT_EQ(rises.breaks_at, 1e-6);
+  EXPECT_NE(rises.reason.find("not below the looser tolerance's"), std::string::npos);
+  const ProportionalityVerdict loose =
+      EvaluateProportionality(sweep({3e-3, 3e-4, 1e-4, 5e-5}), tol, 30);
+  EXPECT_EQ(loose.verdict, "violated");
+  EXPECT_EQ(loose.breaks_at, 1e-6);  // 10 times its tolerance at 1e-5 passes, 50 at 1e-6 not
+  EXPECT_NEAR(loose.worst_ratio, 50.0, 1e-9);
+  EXPECT_EQ(EvaluateProportionality(sweep({3e-3, 3e-4, 2e-5, 3e-6}, 2), tol, 30).breaks_at, 1e-5);
+  EXPECT_EQ(EvaluateProportionality(sweep({3e-3}), {1e-3}, 30).verdict, "not_applicable");
+}
+
+// The reference-free estimate's verdict and its negative control: an
+// estimate 20 times below the truth (an error the tighter run shares).
+TEST(JudgeErrorEstimates, HoldsWithinTheFactorOnEveryRunThatHasAnEstimate) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto held = JudgeErrorEstimates({3e-3, 2.4e-5, 8.2e-5}, {3.1e-3, 9.4e-5, nan}, 10.0);
+  EXPECT_EQ(held.first, "holds");
+  EXPECT_NEAR(held.second, 9.4e-5 / 2.4e-5, 1e-9);
+  EXPECT_EQ(JudgeErrorEstimates({4e-5, 4e-5}, {2e-6, 4e-5}, 10.0).first, "violated");
+  EXPECT_EQ(JudgeErrorEstimates({4e-5}, {0.0}, 10.0).first, "violated");
+  EXPECT_EQ(JudgeErrorEstimates({4e-5}, {nan}, 10.0).first, "not_applicable");
+}
+
 }  // namespace
 }  // namespace mobman

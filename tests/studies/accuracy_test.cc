@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "mobman/model/robot_description.h"
 #include "support/test_support.h"
@@ -75,7 +76,22 @@ inductance_sweep:
   const std::string csv = testing::ReadText(out + "/work_precision.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "integrator,tolerance,step,error,error_q,error_u,error_current,constraint_error,"
-            "rhs_evals,steps");
+            "rhs_evals,steps,estimated_error");
+  // The error along every sweep run: its largest value is the run's error.
+  const std::string hist = testing::ReadText(out + "/error_history.csv");
+  EXPECT_EQ(hist.substr(0, hist.find('\n')),
+            "integrator,tolerance,step,t,error,error_q,error_u,error_current,constraint_error");
+  double cvode_max = 0.0;
+  int cvode_samples = 0;
+  std::istringstream lines(hist);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("cvode,1e-06,,", 0) != 0) continue;
+    ++cvode_samples;
+    size_t at = 0;
+    for (int k = 0; k < 4; ++k) at = line.find(',', at) + 1;
+    cvode_max = std::max(cvode_max, std::stod(line.substr(at, line.find(',', at) - at)));
+  }
+  EXPECT_EQ(cvode_samples, 7);  // 0, 0.05, ..., 0.3 s
   const auto s = nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
   // The reference is checked by a second, different method.
   EXPECT_LT(s["reference"]["agreement_relative"].get<double>(), 1e-6);
@@ -88,6 +104,14 @@ inductance_sweep:
   // The stiff electrics: CVODE at 1e-6 is more accurate than RK-Merson at
   // 1e-4 and needs fewer right-hand sides (RK-Merson is stability-limited).
   const auto& cv = s["integrators"]["cvode"][1];
+  EXPECT_EQ(cvode_max, cv["observed_error"].get<double>());
+  // The verdicts of the sweep: each adaptive integrator's tolerance
+  // proportionality, and the reference-free estimate (the 1e-4 run against
+  // the 1e-5 run: there is none, so no verdict).
+  for (const char* m : {"cvode", "rk-merson", "cpodes", "semi-explicit-euler2"}) {
+    EXPECT_TRUE(s["proportionality"].contains(m)) << m;
+    EXPECT_EQ(s["error_estimate"][m]["verdict"], "not_applicable") << m;
+  }
   const auto& rk = s["integrators"]["rk-merson"][0];
   EXPECT_LT(cv["observed_error"].get<double>(), 10 * rk["observed_error"].get<double>());
   EXPECT_LT(cv["rhs_evals"].get<double>(), rk["rhs_evals"].get<double>());
@@ -118,6 +142,36 @@ inductance_sweep:
   EXPECT_LT(model_error, 1e-2);
   EXPECT_TRUE(armature["at_rtol"]["cvode"]["complete"].get<bool>());
   EXPECT_GT(armature["at_rtol"]["cvode"]["robot_rhs_evals"].get<double>(), 0.0);
+}
+
+// The tolerance-proportionality verdict's negative control: against a
+// reference at rtol 1e-5, the runs at 1e-6 and 1e-7 measure the reference's
+// own error (about 1e-5), which is far more than 30 times their tolerance.
+TEST(AccuracyStudy, ACoarseReferenceViolatesToleranceProportionality) {
+  testing::TempDir dir;
+  testing::WriteText(dir.file("c.yaml"), R"(duration: 0.3
+reference:
+  rtol: 1.0e-5
+sweep:
+  adaptive: [cvode]
+  tolerances: [1.0e-5, 1.0e-6, 1.0e-7]
+  fixed: []
+inductance_sweep:
+  values: [2.0e-2]
+  duration: 0.01
+  integrators: [cvode]
+rotor_models:
+  compare: [gyrostat]
+)");
+  const std::string out = dir.file("run");
+  const testing::CommandResult r = testing::RunMobman(
+      "accuracy --quiet --no-plots --jobs 2 --config " + dir.file("c.yaml") + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto s = nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
+  const auto& v = s["proportionality"]["cvode"];
+  EXPECT_EQ(v["verdict"], "violated") << v.dump();
+  EXPECT_LE(v["breaks_at"].get<double>(), 1e-6);
+  EXPECT_GT(v["worst_error_over_tolerance"].get<double>(), 30.0);
 }
 
 TEST(AccuracyStudy, FailedReferenceIsReportedNotHidden) {

@@ -46,6 +46,23 @@ struct TrajectoryError {
 };
 TrajectoryError CompareTrajectories(const Trajectory& a, const Trajectory& reference);
 
+/// The global error at one sample of a trajectory (TrajectoryErrorHistory).
+struct ErrorSample {
+  double t = 0.0;           ///< [s]
+  double q = 0.0;           ///< infinity norm of the configuration's difference [m, rad]
+  double nu = 0.0;          ///< of the speeds' [m/s, rad/s]
+  double current = 0.0;     ///< of the currents' [A]
+  double constraint = 0.0;  ///< the trajectory's constraint violation
+  /// The largest of q, nu and current, each divided by the reference's
+  /// largest magnitude in its group over the whole run (as TrajectoryError).
+  double relative = 0.0;
+};
+
+/// The error along the run: at every common sample (the samples' times
+/// agree), the differences of TrajectoryError; their maxima over the
+/// samples are CompareTrajectories's.
+std::vector<ErrorSample> TrajectoryErrorHistory(const Trajectory& a, const Trajectory& reference);
+
 }  // namespace mobman
 
 #endif  // MOBMAN_INTEGRATORS_TRAJECTORY_H_

@@ -8,6 +8,7 @@
 
 #include <complex>
 #include <limits>
+#include <string>
 #include <vector>
 
 namespace mobman {
@@ -44,6 +45,33 @@ struct WorkPrecisionPoint {
 /// in log-log between the two completed runs (positive error) that bracket
 /// `target` in the sweep; NaN for both if none do.
 std::pair<double, double> CostAtError(const std::vector<WorkPrecisionPoint>& sweep, double target);
+
+/// Tolerance proportionality of an adaptive integrator's sweep
+/// (docs/accuracy.md, "Tolerance proportionality"): taken from the loosest
+/// tolerance to the tightest, every run completes, its error is strictly
+/// smaller than the looser run's, and at most `constant` times its
+/// tolerance. `holds` or `violated` at the first tolerance where one fails;
+/// `not_applicable` for fewer than two runs.
+struct ProportionalityVerdict {
+  std::string verdict = "not_applicable";  ///< holds, violated or not_applicable
+  /// The tolerance where it breaks (NaN: it does not).
+  double breaks_at = std::numeric_limits<double>::quiet_NaN();
+  std::string reason;  ///< why it breaks there (empty when it holds)
+  /// The largest error / tolerance over the completed runs.
+  double worst_ratio = std::numeric_limits<double>::quiet_NaN();
+};
+/// Whether reference-free error estimates come within a factor `within` of
+/// the true errors on every run: "holds", "violated" or "not_applicable"
+/// (no pair with a finite estimate and a positive finite truth), and the
+/// worst factor max(estimate / truth, truth / estimate) over the pairs.
+std::pair<std::string, double> JudgeErrorEstimates(const std::vector<double>& truth,
+                                                   const std::vector<double>& estimate,
+                                                   double within);
+
+/// The verdict on the runs at `tolerances` (the same order as `sweep`).
+ProportionalityVerdict EvaluateProportionality(const std::vector<WorkPrecisionPoint>& sweep,
+                                               const std::vector<double>& tolerances,
+                                               double constant);
 
 }  // namespace mobman
 
