@@ -13,6 +13,8 @@ scenario:                 # full robot: voltage-level PD reach while the platfor
   wheel_right_volts: 8.0  # held wheel voltages [V]: the platform turns left
   wheel_left_volts: 5.0
   payload: 0.0            # at the hand [kg]
+  friction: true          # viscous and smooth Coulomb joint friction (false: none)
+  joint_stops: true       # the arm's joint stops (false: none)
 
 reference:
   rtol: 1.0e-10           # CVODE reference; checked against CPodes at the same accuracy

@@ -56,6 +56,8 @@ RobotDescription WithRotorModel(RobotDescription r, const std::string& m) {
 PlantOptions PayloadOptions(const AccuracyConfig& c) {
   PlantOptions o;
   o.payload_mass = c.payload;
+  o.enable_friction = c.friction;
+  o.enable_joint_stops = c.joint_stops;
   return o;
 }
 

@@ -30,6 +30,10 @@ struct AccuracyConfig {
   double wheel_right_volts = 8.0;                                     ///< [V]
   double wheel_left_volts = 5.0;                                      ///< [V]
   double payload = 0.0;                                               ///< [kg], >= 0
+  /// The plant's viscous and smooth Coulomb joint friction (false: none,
+  /// to see what the friction's steep zero-speed region costs the integrators).
+  bool friction = true;
+  bool joint_stops = true;  ///< the arm's joint stops (false: none)
   // reference
   double reference_rtol = 1e-10;  ///< 0 < rtol < 1
   // sweep
@@ -72,6 +76,8 @@ void VisitAccuracyConfig(Visitor& v, Config& c) {
     v.field("wheel_right_volts", c.wheel_right_volts);
     v.field("wheel_left_volts", c.wheel_left_volts);
     v.field("payload", c.payload);
+    v.field("friction", c.friction);
+    v.field("joint_stops", c.joint_stops);
   });
   v.section("reference", [&] { v.field("rtol", c.reference_rtol); });
   v.section("sweep", [&] {

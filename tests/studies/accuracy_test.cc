@@ -147,15 +147,11 @@ inductance_sweep:
 // The tolerance-proportionality verdict's negative control: against a
 // reference at rtol 1e-5, the runs at 1e-6 and 1e-7 measure the reference's
 // own error (about 1e-5), which is far more than 30 times their tolerance.
-TEST(AccuracyStudy, ACoarseReferenceViolatesToleranceProportionality) {
-  testing::TempDir dir;
-  testing::WriteText(dir.file("c.yaml"), R"(duration: 0.3
-reference:
-  rtol: 1.0e-5
-sweep:
-  adaptive: [cvode]
-  tolerances: [1.0e-5, 1.0e-6, 1.0e-7]
-  fixed: []
+// CVODE alone over `sweep` (the rest of a configuration before it), with
+// the shortest inductance sweep and no other rotor model: the summary.
+nlohmann::json CvodeOnlySummary(const testing::TempDir& dir, const std::string& name,
+                                const std::string& head) {
+  testing::WriteText(dir.file(name + ".yaml"), head + R"(  fixed: []
 inductance_sweep:
   values: [2.0e-2]
   duration: 0.01
@@ -163,15 +159,47 @@ inductance_sweep:
 rotor_models:
   compare: [gyrostat]
 )");
-  const std::string out = dir.file("run");
-  const testing::CommandResult r = testing::RunMobman(
-      "accuracy --quiet --no-plots --jobs 2 --config " + dir.file("c.yaml") + " --out " + out);
-  ASSERT_EQ(r.status, 0) << r.out;
-  const auto s = nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
+  const std::string out = dir.file("run-" + name);
+  const testing::CommandResult r =
+      testing::RunMobman("accuracy --quiet --no-plots --jobs 2 --config " +
+                         dir.file(name + ".yaml") + " --out " + out);
+  EXPECT_EQ(r.status, 0) << r.out;
+  return nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
+}
+
+TEST(AccuracyStudy, ACoarseReferenceViolatesToleranceProportionality) {
+  testing::TempDir dir;
+  const auto s = CvodeOnlySummary(dir, "coarse", R"(duration: 0.3
+reference:
+  rtol: 1.0e-5
+sweep:
+  adaptive: [cvode]
+  tolerances: [1.0e-5, 1.0e-6, 1.0e-7]
+)");
   const auto& v = s["proportionality"]["cvode"];
   EXPECT_EQ(v["verdict"], "violated") << v.dump();
   EXPECT_LE(v["breaks_at"].get<double>(), 1e-6);
   EXPECT_GT(v["worst_error_over_tolerance"].get<double>(), 30.0);
+}
+
+// Where CVODE's tolerance proportionality breaks: the joints' smooth Coulomb
+// friction, steep around zero speed, where every joint and wheel starts.
+// Over the first 2 s of the default scenario CVODE's error at rtol 1e-6 is
+// above its error at 1e-5 (measured 3.7e-5 against 2.4e-5); without the
+// friction it falls with the tolerance (3.8e-6 against 3.5e-5), and the
+// joint stops change nothing. Both verdicts from one run each of the two
+// tolerances.
+TEST(AccuracyStudy, TheFrictionsZeroSpeedRegionIsWhereCvodesProportionalityBreaks) {
+  testing::TempDir dir;
+  const auto verdict = [&](const std::string& friction) {
+    return CvodeOnlySummary(
+        dir, friction,
+        "duration: 2.0\nscenario:\n  friction: " + friction +
+            "\nsweep:\n  adaptive: [cvode]\n"
+            "  tolerances: [1.0e-5, 1.0e-6]\n")["proportionality"]["cvode"]["verdict"];
+  };
+  EXPECT_EQ(verdict("true"), "violated");
+  EXPECT_EQ(verdict("false"), "holds");
 }
 
 TEST(AccuracyStudy, FailedReferenceIsReportedNotHidden) {
