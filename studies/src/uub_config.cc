@@ -104,7 +104,7 @@ void ValidateTrials(const UubConfig& c) {
   // least four times a period by the records.
   if (!(c.probe_frequency * 1.6 * c.record_interval <= 0.25))
     Bad("plant.probe_frequency = " + FormatNumber(c.probe_frequency) +
-        " Hz: its highest harmonic (1.6 times it) needs >= 4 records a period, at most " +
+        " Hz: its highest motor frequency (1.6 times it) needs >= 4 records a period, at most " +
         FormatNumber(0.25 / (1.6 * c.record_interval)) + " Hz at record_interval " +
         FormatNumber(c.record_interval) + " s");
   if (!(c.damping_tolerance > 0) || !(c.damping_tolerance < 1))
