@@ -140,7 +140,7 @@ size_t EnvelopeReference::Schedule<S>::Index(double time) const {
 }
 
 EnvelopeReference::EnvelopeReference(const EnvelopeLimits& L, double duration, std::uint64_t seed,
-                                     const Eigen::VectorXd& q0, bool extremes)
+                                     const Eigen::VectorXd& q0, const EnvelopeExtremes& corners)
     : n_(static_cast<int>(q0.size())),
       has_force_(L.force_bound.size() == q0.size()),
       planner_dt_(L.planner_dt) {
@@ -156,7 +156,8 @@ EnvelopeReference::EnvelopeReference(const EnvelopeLimits& L, double duration, s
   force_ = {{lowest}, {force}};
   Eigen::Vector2d cmd = Eigen::Vector2d::Zero(), goal = Eigen::Vector2d::Zero();
   Eigen::VectorXd f = Eigen::VectorXd::Zero(n_), f_goal = f;
-  double next_segment = 0.0;
+  const bool extremes = corners.enabled;
+  double next_segment = extremes ? std::max(0.0, corners.start) : 0.0;
   long segment = 0;
   const long ticks = static_cast<long>(std::ceil(duration / L.planner_dt));
   for (long k = 0; k <= ticks; ++k) {
@@ -165,7 +166,8 @@ EnvelopeReference::EnvelopeReference(const EnvelopeLimits& L, double duration, s
       // A new segment: its kind, its command, an arm target, a force target.
       // The extremes' cycle: ahead, stop, spot turn, stop, back, stop, arc, stop.
       static const int kCycle[] = {2, 3, 0, 3, 2, 3, 1, 3};
-      const int kind = extremes ? kCycle[segment % 8] : static_cast<int>(4.0 * unit(rng)) % 4;
+      const long at = (segment + 2 * (((corners.first % 4) + 4) % 4)) % 8;  // in the cycle
+      const int kind = extremes ? kCycle[at] : static_cast<int>(4.0 * unit(rng)) % 4;
       const double sign = unit(rng) < 0.5 ? -1.0 : 1.0;
       // Half the straight runs at full speed, every spot turn at the full
       // yaw rate (as the planners command them), the arcs anywhere within.
@@ -177,7 +179,7 @@ EnvelopeReference::EnvelopeReference(const EnvelopeLimits& L, double duration, s
         if (extremes) goal << L.max_speed, sign * L.max_yaw_rate;
       } else if (kind == 2) {
         goal << (full ? L.max_speed : uniform(-L.max_reverse_speed, L.max_speed)), 0.0;
-        if (extremes) goal[0] = segment % 8 == 0 ? L.max_speed : -L.max_reverse_speed;
+        if (extremes) goal[0] = at == 0 ? L.max_speed : -L.max_reverse_speed;
       } else {
         // The safety governor's stop (navigation_supervisor.h): the command
         // drops to rest at once, past the acceleration limits.

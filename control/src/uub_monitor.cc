@@ -64,6 +64,12 @@ UubDampingMeasure& UubDampingBlocks::At(double tau) {
   return blocks[k];
 }
 
+double UubDampingBlocks::Taper(double tau) const {
+  if (!(block_length > 0)) return 1.0;
+  const double s = std::sin(M_PI * std::fmod(std::max(0.0, tau), block_length) / block_length);
+  return s * s;
+}
+
 void UubDampingBlocks::Close() {
   if (blocks.size() < 2 || 2 * blocks.back().samples >= blocks.front().samples) return;
   blocks[blocks.size() - 2].Merge(blocks.back());
@@ -221,11 +227,13 @@ void UubMonitor::RecordDamping(const ClosedLoopSample& smp, const Eigen::MatrixX
   Eigen::VectorXd tau_d;
   disturbance_->Compute(smp.t, &tau_d);
   const int motors = static_cast<int>(tau_d.size());
-  const Eigen::VectorXd z = o_.probe.Torque(smp.t, motors);
-  const Eigen::VectorXd z_q = o_.probe.Quadrature(smp.t, motors);
+  const double tau = smp.t - 0.5 * o_.transient;
+  // The instruments, tapered in their block (r keeps the probe's whole torque).
+  const double taper = m_.arm_damping.Taper(tau);
+  const Eigen::VectorXd z = taper * o_.probe.Torque(smp.t, motors);
+  const Eigen::VectorXd z_q = taper * o_.probe.Quadrature(smp.t, motors);
   const ArmOutput& o = smp.arm;
   // The arm's motors act on their joints: f_d = tau_d (the probe with it).
-  const double tau = smp.t - 0.5 * o_.transient;
   m_.arm_damping.At(tau).Add(z.head(n), z_q.head(n), DesignDamping(o.weight_norm) * o.a, M0 * adot,
                              w + tau_d.head(n));
   if (!o_.mobile) return;

@@ -198,7 +198,14 @@ std::unique_ptr<OperatingReference> WholeRobotReference(const UubRunSpec& spec, 
                                                c.platform_ramp_time);
   }
   if (!e.enabled) return nullptr;
-  auto drawn = std::make_unique<EnvelopeReference>(e.limits, c.duration, seed, e.arm_start, pilot);
+  // The pilots' corners from t_w on, where their disturbance is measured,
+  // each pilot's cycle from another move.
+  EnvelopeExtremes corners;
+  corners.enabled = pilot;
+  corners.start = 0.5 * c.transient;
+  corners.first = spec.index;
+  auto drawn =
+      std::make_unique<EnvelopeReference>(e.limits, c.duration, seed, e.arm_start, corners);
   run->segments = drawn->segments();
   return drawn;
 }

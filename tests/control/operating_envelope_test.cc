@@ -126,6 +126,63 @@ TEST(EnvelopeReference, CoversThePlannersLimitsWithoutLeavingThem) {
   }
 }
 
+// What the corners' run of a pilot does in its measured window [2.5, 10] s.
+struct CornersSeen {
+  bool at_rest_before = true;  // before the cycle's start
+  bool ahead_stop = false;     // from full speed ahead to rest
+  bool arc_stop = false;       // from the full-speed arc to rest
+  bool spot_turn = false;      // the full yaw rate at rest
+  bool backwards = false;      // full speed backwards
+};
+
+CornersSeen Corners(const EnvelopeLimits& L, int first) {
+  EnvelopeExtremes corners;
+  corners.enabled = true;
+  corners.start = 2.5;
+  corners.first = first;
+  const EnvelopeReference r(L, 10.0, 11, Eigen::Vector3d(0.0, 0.2, 1.2), corners);
+  CornersSeen c;
+  bool ahead = false, arc = false;
+  for (double t = 0.0; t <= 10.0; t += 0.01) {
+    Eigen::Vector2d v, vdot;
+    r.Platform(t, &v, &vdot);
+    if (t < 2.5) c.at_rest_before = c.at_rest_before && v.norm() == 0.0;
+    const bool full = v[0] >= 0.99 * L.max_speed, turning = std::abs(v[1]) >= 0.99 * L.max_yaw_rate;
+    ahead = ahead || (full && !turning);
+    arc = arc || (full && turning);
+    if (v.norm() < 1e-9 && ahead) c.ahead_stop = true, ahead = false;
+    if (v.norm() < 1e-9 && arc) c.arc_stop = true, arc = false;
+    c.spot_turn = c.spot_turn || (std::abs(v[0]) < 1e-9 && turning);
+    c.backwards = c.backwards || v[0] <= -0.99 * L.max_reverse_speed;
+  }
+  return c;
+}
+
+TEST(EnvelopeReference, ThePilotsCornersFallInTheWindowTheirDisturbanceIsMeasuredIn) {
+  // A 10 s pilot measured from t_w = 2.5 s holds two moves of the 12 s
+  // cycle and their stops. Started at t = 0 from the first move, its stop
+  // from full speed ahead came at 2 s, before t_w, and the arc's after the
+  // end: on 2 of 8 seeds the pilots' W_bar fell below what the random trials
+  // met. Each pilot now starts its cycle at t_w from its own move, so four
+  // pilots see every corner, the stops from full speed among them.
+  const EnvelopeLimits L = Limits();
+  CornersSeen all;
+  for (int first = 0; first < 4; ++first) {
+    SCOPED_TRACE(first);
+    const CornersSeen c = Corners(L, first);
+    EXPECT_TRUE(c.at_rest_before);
+    all.ahead_stop = all.ahead_stop || c.ahead_stop;
+    all.arc_stop = all.arc_stop || c.arc_stop;
+    all.spot_turn = all.spot_turn || c.spot_turn;
+    all.backwards = all.backwards || c.backwards;
+  }
+  EXPECT_TRUE(Corners(L, 0).ahead_stop);
+  EXPECT_TRUE(Corners(L, 3).arc_stop);
+  EXPECT_TRUE(all.spot_turn && all.backwards);
+  // The cycle's position is modulo 4: pilot 4 runs pilot 0's corners.
+  EXPECT_TRUE(Corners(L, 4).ahead_stop);
+}
+
 TEST(EnvelopeReference, IsReproducibleAndTwiceContinuouslyDifferentiable) {
   const EnvelopeLimits L = Limits();
   const Eigen::VectorXd q0 = Eigen::Vector3d(0.0, 0.2, 1.2);

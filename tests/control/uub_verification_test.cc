@@ -207,16 +207,19 @@ TEST(FiniteMedian, LeavesOutNonFiniteValues) {
 // f_d + eps, f_d the probe (8 Hz) and eps a slow disturbance (0.3 Hz, what
 // the probe must not see), judged by a design that believes K_design and a
 // nominal inertia 30 % off. The estimate is K / K_design whatever M0 and the
-// probe's phase lag.
-double ScalarLoopFraction(double K, double K_design, double M, double M0, double amplitude) {
+// probe's phase lag. Blocks of 1.25 s from t_w = 2.5 s, the instruments
+// tapered in them as the monitor does (taper = false: cut square).
+UubDampingBlocks ScalarLoop(double K, double K_design, double M, double M0, double amplitude,
+                            bool taper = true, double slow = 0.5) {
   DampingProbe probe;
   probe.amplitude = amplitude;
   probe.frequency = 8.0;
-  UubDampingMeasure m;
+  UubDampingBlocks m;
+  m.block_length = 10.0 / probe.frequency;
   double x = 0.0;
   const double dt = 1e-5;
   const auto f = [&](double t, double x) {
-    const double eps = 0.5 * std::sin(2 * M_PI * 0.3 * t + 1.0);
+    const double eps = slow * std::sin(2 * M_PI * 0.3 * t + 1.0);
     return (-K * x - probe.Torque(t, 1)[0] + eps) / M;
   };
   for (int k = 0; k <= 1000000; ++k) {  // 10 s, classical RK4
@@ -225,27 +228,62 @@ double ScalarLoopFraction(double K, double K_design, double M, double M0, double
       const double xdot = f(t, x);
       const Eigen::VectorXd X = Eigen::VectorXd::Constant(1, x);
       const Eigen::VectorXd w = Eigen::VectorXd::Constant(1, M0 * xdot + K_design * x);
-      m.Add(probe.Torque(t, 1), probe.Quadrature(t, 1), K_design * X,
-            Eigen::VectorXd::Constant(1, M0 * xdot), w + probe.Torque(t, 1));
+      const double weight = taper ? m.Taper(t - 2.5) : 1.0;
+      m.At(t - 2.5).Add(weight * probe.Torque(t, 1), weight * probe.Quadrature(t, 1), K_design * X,
+                        Eigen::VectorXd::Constant(1, M0 * xdot), w + probe.Torque(t, 1));
     }
     const double k1 = f(t, x), k2 = f(t + dt / 2, x + dt / 2 * k1),
                  k3 = f(t + dt / 2, x + dt / 2 * k2), k4 = f(t + dt, x + dt * k3);
     x += dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
   }
-  return m.fraction();
+  m.Close();
+  return m;
+}
+
+double ScalarLoopFraction(double K, double K_design, double M, double M0, double amplitude) {
+  return ScalarLoop(K, K_design, M, M0, amplitude).fraction();
+}
+
+// The largest distance of a block's estimate from `expected`.
+double WorstBlock(const UubDampingBlocks& blocks, double expected) {
+  double worst = 0.0;
+  for (const UubDampingMeasure& b : blocks.blocks)
+    worst = std::max(worst, std::abs(b.fraction() - expected));
+  return worst;
 }
 
 TEST(UubDampingMeasure, EstimatesTheDeliveredPartOfTheDesignsDamping) {
-  // The slow disturbance leaks into the 8 Hz instruments by about
-  // 1 / (2 pi 7.7 Hz * 7.5 s) = 0.3 % of its size relative to the probe's
-  // response, which is 3-4 times smaller than it: 1.3 % measured, 3 %
-  // tolerance.
-  EXPECT_NEAR(ScalarLoopFraction(11.0, 11.0, 0.3, 0.39, 0.3), 1.0, 0.03);
-  EXPECT_NEAR(ScalarLoopFraction(5.5, 11.0, 0.3, 0.21, 0.3), 0.5, 0.03);
-  EXPECT_NEAR(ScalarLoopFraction(11.0, 11.0, 0.05, 0.05, 0.3), 1.0, 0.03);  // little phase lag
+  // The slow disturbance's response is 3-4 times the probe's; the taper
+  // leaves of it in the 8 Hz instruments about 3 % / 90 of that (the square
+  // window's 1 / (pi 7.7 Hz * 1.25 s) = 3 % over the Hann's ~90): 0.012 %
+  // measured, 1 % tolerance.
+  EXPECT_NEAR(ScalarLoopFraction(11.0, 11.0, 0.3, 0.39, 0.3), 1.0, 0.01);
+  EXPECT_NEAR(ScalarLoopFraction(5.5, 11.0, 0.3, 0.21, 0.3), 0.5, 0.01);
+  EXPECT_NEAR(ScalarLoopFraction(11.0, 11.0, 0.05, 0.05, 0.3), 1.0, 0.01);  // little phase lag
   // Without a probe the moments are zero: no estimate.
   EXPECT_TRUE(std::isnan(ScalarLoopFraction(11.0, 11.0, 0.3, 0.3, 0.0)));
   EXPECT_TRUE(std::isnan(UubDampingMeasure{}.fraction()));
+}
+
+TEST(UubDampingBlocks, TheTaperKeepsABadlyDampedLoopsSlowErrorOutOfTheProbesBand) {
+  // A loop with a hundredth of the design's damping under a large slow
+  // disturbance: its slow error is ~1700 times its response to the probe,
+  // and a block cut square leaks 1 / (pi 7.7 Hz * 1.25 s) = 3.3 % of it into
+  // the instruments; most of that is the loop's own error and cancels in
+  // the estimate, the rest moves a block's estimate of the true 0.01 by up
+  // to 0.27 (measured). Tapered the leak is ~90 times smaller (measured 0.006,
+  // 45 times): at least 10 times smaller, and every block within 0.03.
+  const double square = WorstBlock(ScalarLoop(0.11, 11.0, 0.3, 0.39, 0.3, false, 20.0), 0.01);
+  const double tapered = WorstBlock(ScalarLoop(0.11, 11.0, 0.3, 0.39, 0.3, true, 20.0), 0.01);
+  EXPECT_GT(square, 0.15);
+  EXPECT_LT(tapered, 0.1 * square);
+  EXPECT_LT(tapered, 0.03);
+  // The weight: 0 at a block's edges, 1 in its middle; 1 without blocks.
+  UubDampingBlocks b;
+  EXPECT_EQ(b.Taper(0.3), 1.0);
+  b.block_length = 1.25;
+  EXPECT_NEAR(b.Taper(1.25), 0.0, 1e-12);
+  EXPECT_NEAR(b.Taper(1.25 + 0.625), 1.0, 1e-12);
 }
 
 // A run whose arm damping measure gives `fraction`: two blocks (moments the

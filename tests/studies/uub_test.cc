@@ -169,7 +169,7 @@ negative_controls:
     EXPECT_EQ(sub["verdict"], "holds");
     EXPECT_EQ(sub["trials"], 2);
     EXPECT_EQ(sub["tight_passed"], 2);
-    // Within 20x of what the plant does (0.22, 0.14 and 0.094 measured on
+    // Within 20x of what the plant does (0.20, 0.15 and 0.094 measured on
     // this run; the whole robot's disturbance bound comes from pilots at
     // the envelope's corners, stops from full speed among them, so a
     // random trial sits further below it); at most 1, since the bound held.
@@ -178,7 +178,7 @@ negative_controls:
     for (const auto& [premise, p] : sub["premises"].items()) EXPECT_EQ(p["holds"], true) << premise;
   }
   // Each broken loop leaves the design's bound (measured: largest error /
-  // bound 3.6, 3.1, 1.6 and, for the platform's, 5.5), so the verification
+  // bound 3.2, 11.9, 1.4 and, for the platform's, 1.3), so the verification
   // can tell it from the design.
   std::map<std::string, nlohmann::json> controls;
   for (const auto& n : s["negative_controls"]) controls[n["name"]] = n;
@@ -192,7 +192,7 @@ negative_controls:
   // The robust term's sign costs 2 K_z (||Z_hat|| + z_max) of the arm's
   // damping: the error grows by a third, inside a bound 2.4 times above it,
   // so the tight bound cannot see it; the damping verdict does, paired with
-  // the design on the same two plants (measured 0.775 +- 0.037 of the
+  // the design on the same two plants (measured 0.801 +- 0.003 of the
   // design's damping delivered, 0.9 required).
   const auto& sign = controls["robust_sign_as_printed"];
   EXPECT_EQ(sign["damping"]["verdict"], "violated");
@@ -201,8 +201,9 @@ negative_controls:
   EXPECT_EQ(s["negative_controls_detected"].get<int>(), 5);
   EXPECT_THAT(r.out, Not(HasSubstr("cannot tell this broken loop from the design")));
   // The design is never found to lose damping. On two trials of 3.5 s
-  // measured windows its verdict holds (arm_on_platform: 1.77 +- 0.35) or
-  // is inconclusive (1.13 +- 0.13, 0.88 +- 0.093 straddle 0.9), and says so.
+  // measured windows its verdict holds (the arm: 1.15 +- 0.087 and
+  // 1.33 +- 0.14) or is inconclusive (the platform: 1.11 +- 0.14 straddles
+  // 0.9), and says so.
   for (const char* name : {"arm_fixed_base", "arm_on_platform", "platform"}) {
     const auto& d = s["subsystems"][name]["damping"];
     EXPECT_NE(d["verdict"], "violated") << name;
@@ -212,7 +213,7 @@ negative_controls:
   }
   // The verdict's power: the design less a fraction L of its arm damping
   // delivers about 1 - L of the design's on the same plants (measured
-  // 0.949, 0.902, 0.849, 0.798, 0.711 for L = 0.05 ... 0.3: the friction's
+  // 0.956, 0.913, 0.867, 0.825, 0.740 for L = 0.05 ... 0.3: the friction's
   // share of the damping does not scale with K_D), within 0.05 of it; the
   // 20 % and 30 % losses are detected, the 5 % loss holds.
   const auto& power = s["damping_power"]["losses"];

@@ -125,6 +125,20 @@ struct EnvelopeLimits {
   void Validate(const std::string& prefix) const;
 };
 
+/// The corners' run of EnvelopeReference, for the runs that estimate a
+/// disturbance bound (the whole robot's pilots).
+struct EnvelopeExtremes {
+  bool enabled = false;  ///< the corners instead of random segments
+  /// The cycle begins here [s], at rest before: the time from which the
+  /// run's disturbance is measured, so that every move and stop of the
+  /// cycle falls where it counts.
+  double start = 0.0;
+  /// The cycle's first move: 0 ahead, 1 the spot turn, 2 backwards, 3 the
+  /// arc (modulo 4). A 10 s run from t_w = 2.5 s holds two moves and their
+  /// stops; runs starting at each move cover every corner.
+  int first = 0;
+};
+
 /// Planner-like references over [0, duration]: segments of 0.8-2.5 s, each
 /// a spot turn, an arc, a straight run or a safety stop (one in four each)
 /// with its commands drawn up to the limits (a spot turn at the largest yaw
@@ -137,17 +151,18 @@ struct EnvelopeLimits {
 /// acceleration limits and the shapers retarget, as navigation does; the
 /// references are C2. Deterministic in (limits, seed, start).
 ///
-/// With `extremes`, the envelope's corners instead, for the runs that
-/// estimate a disturbance bound: full speed ahead, a stop, a spot turn at
-/// the full yaw rate, a stop, full speed backwards, a stop, a full-speed
-/// arc, a stop, and again (2 s each move, 1 s each stop, signs at random),
-/// the arm from corner to corner of its targets' box, F_art at its bound
-/// on every joint with its sign drawn at each segment.
+/// With `extremes` enabled, the envelope's corners instead, from
+/// extremes.start on (at rest before) and from the cycle's move
+/// extremes.first: full speed ahead, a stop, a spot turn at the full yaw
+/// rate, a stop, full speed backwards, a stop, a full-speed arc, a stop,
+/// and again (2 s each move, 1 s each stop, signs at random), the arm from
+/// corner to corner of its targets' box, F_art at its bound on every joint
+/// with its sign drawn at each segment.
 class EnvelopeReference : public OperatingReference {
  public:
   /// The arm starts at rest at q0 (size of arm_low); duration > 0.
   EnvelopeReference(const EnvelopeLimits& limits, double duration, std::uint64_t seed,
-                    const Eigen::VectorXd& q0, bool extremes = false);
+                    const Eigen::VectorXd& q0, const EnvelopeExtremes& extremes = {});
   void Platform(double t, Eigen::Vector2d* v, Eigen::Vector2d* vdot) const override;
   void Arm(double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* qdd) const override;
   /// F_art (zero without a bound).

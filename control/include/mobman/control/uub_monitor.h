@@ -91,6 +91,14 @@ struct UubDampingBlocks {
   std::vector<UubDampingMeasure> blocks;  ///< in time order
   /// The block of time tau after t_w (created as needed).
   UubDampingMeasure& At(double tau);
+  /// The Hann taper's weight sin^2(pi s / block_length) of a sample at
+  /// tau, s its time since its block began (1 without blocks). The monitor
+  /// weights the instruments by it: a block cut square leaks a slow error
+  /// into the probe's band by about 1 / (pi df T) of its size (df the
+  /// frequencies' distance, T the block), the taper by about its cube, so
+  /// the large slow errors of a badly damped loop do not drown the probe's
+  /// response (docs/uub.md, "The damping verdict").
+  double Taper(double tau) const;
   /// Merges a last block shorter than half the first into the one before.
   void Close();
   /// Every block's sums together.
