@@ -59,6 +59,9 @@ TOOLS = [
     "clang-format", "/usr/bin/python3", "awk", "sha256sum", "tar", "xz", "ldd",
     "grep", "sed", "find", "sort", "nproc", "mktemp", "dpkg-query", "apt-get", "git",
     "timeout", "date", "readelf", "mv", "doxygen",
+    # scripts/test-slurm.sh's one-node cluster (scripts/slurm-local.sh)
+    "/usr/sbin/slurmctld", "/usr/sbin/slurmd", "/usr/sbin/munged", "munge", "sbatch", "squeue",
+    "sinfo", "runuser", "hostname", "cmp", "realpath",
 ]
 
 # Modules the tools above import at run time beyond the plot scripts (the

@@ -18,7 +18,9 @@ set -euo pipefail
 
 # clang, libclang-rt-14-dev and llvm: the sanitizer and fuzzing build (CMake
 # archives clang's objects with llvm-ar; llvm-symbolizer gives the
-# sanitizers' reports their source lines).
+# sanitizers' reports their source lines). slurmctld, slurmd, slurm-client and
+# munge: the one-node cluster on which scripts/test-slurm.sh runs
+# scripts/slurm-sweep.sh (tools only; nothing of Slurm is linked).
 packages=(
   build-essential cmake pkg-config clang-format xz-utils ca-certificates
   doxygen
@@ -38,6 +40,7 @@ packages=(
   python3 python3-matplotlib python3-numpy python3-pil
   python3-dev pybind11-dev python3-pytest
   python3-rosbag python3-sensor-msgs
+  slurmctld slurmd slurm-client munge
 )
 
 if [ "${1:-}" = "--print-packages" ]; then
