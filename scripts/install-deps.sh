@@ -20,7 +20,8 @@ set -euo pipefail
 # archives clang's objects with llvm-ar; llvm-symbolizer gives the
 # sanitizers' reports their source lines). slurmctld, slurmd, slurm-client and
 # munge: the one-node cluster on which scripts/test-slurm.sh runs
-# scripts/slurm-sweep.sh (tools only; nothing of Slurm is linked).
+# scripts/slurm-sweep.sh (tools only; nothing of Slurm is linked). libjs-three:
+# three.js (MIT), which replay.html inlines.
 packages=(
   build-essential cmake pkg-config clang-format xz-utils ca-certificates
   doxygen
@@ -41,6 +42,7 @@ packages=(
   python3-dev pybind11-dev python3-pytest
   python3-rosbag python3-sensor-msgs
   slurmctld slurmd slurm-client munge
+  libjs-three
 )
 
 if [ "${1:-}" = "--print-packages" ]; then

@@ -30,6 +30,10 @@ add_library(mobman_studies
   src/navigate.cc
   src/navigate_report.cc
   src/envelope_json.cc
+  src/replay.cc
+  src/replay_page.cc
+  src/trajectory_csv.cc
+  src/view_command.cc
   src/sweep.cc
   src/sweep_aggregate.cc
   src/sweep_spec.cc

@@ -40,7 +40,7 @@ mobman_test(studies_test studies/cli_test.cc studies/accuracy_test.cc studies/uu
   studies/excite_test.cc studies/idloop_test.cc studies/fuzzy_command_test.cc
   studies/plan_test.cc studies/navigate_test.cc studies/sweep_test.cc
   studies/reliability_test.cc studies/robustness_test.cc studies/config_schema_test.cc
-  studies/parallel_test.cc studies/paper_checks_test.cc)
+  studies/parallel_test.cc studies/paper_checks_test.cc studies/replay_test.cc)
 target_link_libraries(studies_test PRIVATE mobman_studies GTest::gmock)
 target_compile_definitions(studies_test PRIVATE MOBMAN_PROJECT_VERSION="${PROJECT_VERSION}")
 add_dependencies(studies_test mobman)

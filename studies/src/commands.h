@@ -47,6 +47,7 @@ void RegisterFuzzy(CLI::App& app);
 void RegisterPlan(CLI::App& app);
 void RegisterNavigate(CLI::App& app);
 void RegisterSweep(CLI::App& app);
+void RegisterView(CLI::App& app);
 
 /// Option checks run while the command line is parsed, so a bad value is a
 /// parse error (one line, exit 2) before anything runs, and an override is

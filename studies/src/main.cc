@@ -78,6 +78,7 @@ int Main(int argc, char** argv) {
   mobman::RegisterPlan(app);
   mobman::RegisterNavigate(app);
   mobman::RegisterSweep(app);
+  mobman::RegisterView(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

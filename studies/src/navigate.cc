@@ -22,6 +22,7 @@
 #include "output.h"
 #include "paper_checks.h"
 #include "parallel.h"
+#include "replay.h"
 
 namespace mobman {
 
@@ -275,8 +276,10 @@ NavigateOutcome RunNavigateCommand(const NavigateArgs& a) {
   WriteNavigate(r, prepared, map, dir, a.no_plots ? "skipped (--no-plots)" : "pending");
   nlohmann::ordered_json summary = NavigateSummaryJson(r);
   summary["plots"] = a.no_plots ? "skipped (--no-plots)" : "pending";
+  summary["replay"] = a.no_plots ? "skipped (--no-plots)" : "pending";
   if (!a.no_plots) {
     summary["plots"] = RunPlotScript("plot_navigate.py", dir);
+    summary["replay"] = WriteReplayOutcome(dir);
     WriteJson(dir + "/summary.json", summary);
   }
   NavigateOutcome out;

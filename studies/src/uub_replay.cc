@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "mobman/model/input_limits.h"
+#include "trajectory_csv.h"
 #include "uub.h"
 
 namespace mobman {
@@ -43,56 +44,11 @@ std::vector<std::string> TrajectoryFiles(const std::string& dir) {
   return files;
 }
 
-std::vector<std::string> Cells(const std::string& line) {
-  std::vector<std::string> cells;
-  std::stringstream ss(line);
-  for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-  return cells;
-}
-
 RecordedRun ReadTrajectory(const std::string& path, const std::vector<std::string>& joints) {
-  const std::string where = "uub: --from-runs: '" + path + "'";
-  std::error_code ec;
-  const auto bytes = fs::file_size(path, ec);
-  if (!ec && bytes > limits::kMaxLogBytes)
-    throw InputError(where + ": larger than the limit of a log (docs/reliability.md#input-limits)");
-  InputFile file(path, "trajectory");
-  std::string line;
-  if (!std::getline(file.stream(), line)) throw InputError(where + ": empty, expected a header");
-  const std::vector<std::string> header = Cells(line);
   std::vector<std::string> wanted = {"t", "v_d", "omega_d"};
   for (const std::string& j : joints) wanted.push_back(j + "_d");
-  std::vector<size_t> col;
-  for (const std::string& w : wanted) {
-    const auto it = std::find(header.begin(), header.end(), w);
-    if (it == header.end()) {
-      throw InputError(where + ": no column '" + w +
-                       "' (a navigate trajectory.csv of a robot with these arm joints)");
-    }
-    col.push_back(static_cast<size_t>(it - header.begin()));
-  }
-  std::vector<std::vector<double>> rows;
-  for (long n = 2; std::getline(file.stream(), line); ++n) {
-    if (line.empty()) continue;
-    const std::vector<std::string> cells = Cells(line);
-    std::vector<double> row;
-    for (size_t k = 0; k < col.size(); ++k) {
-      const char* s = col[k] < cells.size() ? cells[col[k]].c_str() : "";
-      char* end = nullptr;
-      const double v = std::strtod(s, &end);
-      if (*s == '\0' || *end != '\0' || !std::isfinite(v)) {
-        throw InputError(where + ", line " + std::to_string(n) + ": column '" + wanted[k] +
-                         "' is '" + s + "', expected a finite number");
-      }
-      row.push_back(v);
-    }
-    if (!rows.empty() && !(row[0] > rows.back()[0]))
-      throw InputError(where + ", line " + std::to_string(n) + ": t does not increase");
-    if (long(rows.size()) >= limits::kMaxLogRows)
-      throw InputError(where + ": more rows than the limit of a log");
-    rows.push_back(std::move(row));
-  }
-  if (rows.size() < 2) throw InputError(where + ": fewer than 2 records");
+  const std::vector<std::vector<double>> rows =
+      ReadTrajectoryColumns(path, wanted, "uub: --from-runs: '" + path + "'");
   RecordedRun r;
   r.path = path;
   const Eigen::Index T = static_cast<Eigen::Index>(rows.size()), n = Eigen::Index(joints.size());

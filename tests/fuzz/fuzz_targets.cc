@@ -20,6 +20,7 @@
 #include "mobman/model/robot_description.h"
 #include "mobman/planning/roadmap.h"
 #include "navigation.h"
+#include "replay.h"
 #include "scenario.h"
 #include "sweep.h"
 #include "uub.h"
@@ -76,6 +77,7 @@ void ReadIdloop(const std::string& path) { CheckIdloopConfig(path); }
 void ReadSweep(const std::string& path) { LoadSweep(path); }
 // navigate's closed_loop.certified_envelope and uub's --from-runs DIR.
 void ReadCertified(const std::string& path) { ReadCertifiedEnvelope(path); }
+void ReadEvents(const std::string& path) { ReadReplayEvents(path); }
 void ReadRecordedRuns(const std::string& path) {
   LoadRecordedRuns(fs::path(path).parent_path().string(), DefaultRobot().armJoints());
 }
@@ -126,6 +128,7 @@ const std::vector<Target>& Targets() {
       {"certified_envelope", "envelope.json", "studies/models/certified-envelope.json",
        ReadCertified},
       {"trajectory", "trajectory.csv", "tests/fuzz/seeds/trajectory.csv", ReadRecordedRuns},
+      {"events", "events.csv", "tests/fuzz/seeds/events.csv", ReadEvents},
   };
   return targets;
 }

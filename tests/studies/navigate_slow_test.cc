@@ -23,6 +23,10 @@ TEST(NavigateSlow, TheDefaultScenarioShowsWhatSection5Reports) {
   const auto s = nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
   EXPECT_EQ(s["status"], "arrived");
   EXPECT_TRUE(s["reached_goal"].get<bool>());
+  // Beside the figures, the run in 3-D (tests/studies/replay_test.cc checks
+  // the page itself).
+  EXPECT_EQ(s["replay"], "written");
+  EXPECT_TRUE(std::filesystem::exists(out + "/replay.html"));
   EXPECT_EQ(s["collisions"], 0);
   EXPECT_GT(s["min_stability_margin"].get<double>(), 0.0);
   // The arm's reactive planner in the loop (Section 3.1, eq. 15): the arm

@@ -1,0 +1,62 @@
+#!/usr/bin/python3
+"""Opens a replay.html in headless Chromium (Selenium) and measures what the
+page promises: how long it takes to load (navigation start to the end of its
+script, the page's window.mobmanReplay.loadedMs) and how many frames per
+second it draws while playing; fails on any error the page's script logs.
+
+Usage: /usr/bin/python3 studies/benchmark/replay_browser.py RUN_DIR/replay.html [--seconds S]
+                       [--screenshot PNG]
+Needs Debian's chromium, chromium-driver and python3-selenium (not installed
+by install-deps: a benchmark, not a test). Prints one line per measure and
+exits 1 if the page logged an error.
+"""
+import argparse
+import os
+import sys
+import time
+
+from selenium import webdriver
+from selenium.webdriver.chrome.options import Options
+from selenium.webdriver.chrome.service import Service
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("page")
+    p.add_argument("--seconds", type=float, default=5.0)
+    p.add_argument("--screenshot", help="a PNG of the page after playing")
+    a = p.parse_args()
+    o = Options()
+    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu-sandbox",
+                 "--window-size=1600,900", "--use-gl=swiftshader", "--enable-unsafe-swiftshader"):
+        o.add_argument(flag)
+    o.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    d = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=o)
+    try:
+        start = time.time()
+        d.get("file://" + os.path.abspath(a.page))
+        loaded = d.execute_script("return window.mobmanReplay ? window.mobmanReplay.loadedMs : null")
+        wall = time.time() - start
+        if loaded is None:
+            print("replay: the page's script did not finish", file=sys.stderr)
+        else:
+            print(f"load: {loaded:.0f} ms to the end of the page's script ({wall:.2f} s wall with the driver)")
+        errors = [e for e in d.get_log("browser") if e["level"] in ("SEVERE", "ERROR")]
+        if loaded is not None:
+            d.execute_script("window.mobmanReplay.play()")
+            f0 = d.execute_script("return window.mobmanReplay.frames()")
+            time.sleep(a.seconds)
+            f1 = d.execute_script("return window.mobmanReplay.frames()")
+            print(f"play: {(f1 - f0) / a.seconds:.1f} frames per second over {a.seconds:.0f} s")
+            if a.screenshot:
+                d.save_screenshot(a.screenshot)
+        errors += [e for e in d.get_log("browser") if e["level"] in ("SEVERE", "ERROR")]
+        for e in errors:
+            print("page error:", e["message"], file=sys.stderr)
+        return 1 if errors or loaded is None else 0
+    finally:
+        d.quit()
+
+
+if __name__ == "__main__":
+    sys.exit(main())
