@@ -672,6 +672,17 @@ RobotDescription LoadRobotDescription(const std::string& urdf_path,
       l.has_box = true;
       l.box_size = Eigen::Vector3d(box->dim.x, box->dim.y, box->dim.z);
       l.box_pose = ToIsometry(ul->collision->origin);
+    } else if (ul->collision && ul->collision->geometry &&
+               ul->collision->geometry->type == urdf::Geometry::CYLINDER) {
+      auto c = std::static_pointer_cast<urdf::Cylinder>(ul->collision->geometry);
+      if (!(c->radius > 0) || !(c->length > 0)) {
+        throw InputError(urdf_where + ": link '" + ln +
+                         "': collision cylinder needs a radius and a length > 0");
+      }
+      l.has_cylinder = true;
+      l.cylinder_radius = c->radius;
+      l.cylinder_length = c->length;
+      l.cylinder_pose = ToIsometry(ul->collision->origin);
     }
     robot.links.push_back(l);
   }

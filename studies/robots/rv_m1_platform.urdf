@@ -2,7 +2,10 @@
 <!--
   mobman default robot: Mitsubishi RV-M1 (Movemaster EX) arm on a
   differential-drive platform, after Tables 1 and 2 of Mbede et al.
-  Kinematics and inertias only; motors, gears, friction and the platform's
+  Kinematics, inertias and geometry (boxes for the platform and the arm's
+  base, cylinders for the arm's links, the housings their inertias are
+  computed from, and for the wheels: for drawing; the mass properties are
+  the <inertial> elements'); motors, gears, friction and the platform's
   rolling geometry are in rv_m1_actuation.yaml. Every value the paper does
   not give is listed with its reason in docs/robot-parameters.md.
 
@@ -33,6 +36,14 @@
       <mass value="1.5"/>
       <inertia ixx="0.0026" ixy="0" ixz="0" iyy="0.0048" iyz="0" izz="0.0026"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="1.5707963 0 0"/>
+      <geometry><cylinder radius="0.08" length="0.04"/></geometry>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="1.5707963 0 0"/>
+      <geometry><cylinder radius="0.08" length="0.04"/></geometry>
+    </collision>
   </link>
   <link name="wheel_right">
     <inertial>
@@ -40,6 +51,14 @@
       <mass value="1.5"/>
       <inertia ixx="0.0026" ixy="0" ixz="0" iyy="0.0048" iyz="0" izz="0.0026"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="1.5707963 0 0"/>
+      <geometry><cylinder radius="0.08" length="0.04"/></geometry>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="1.5707963 0 0"/>
+      <geometry><cylinder radius="0.08" length="0.04"/></geometry>
+    </collision>
   </link>
 
   <joint name="wheel_left_joint" type="continuous">
@@ -84,6 +103,14 @@
       <mass value="4.0"/>
       <inertia ixx="0.0256" ixy="0" ixz="0" iyy="0.0256" iyz="0" izz="0.0128"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.15" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.08" length="0.3"/></geometry>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0.15" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.08" length="0.3"/></geometry>
+    </collision>
   </link>
   <joint name="waist" type="revolute">
     <parent link="arm_base"/>
@@ -101,6 +128,14 @@
       <mass value="4.0"/>
       <inertia ixx="0.017908" ixy="0" ixz="0" iyy="0.017908" iyz="0" izz="0.005"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.1075" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.05" length="0.215"/></geometry>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0.1075" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.05" length="0.215"/></geometry>
+    </collision>
   </link>
   <joint name="shoulder" type="revolute">
     <parent link="waist_link"/>
@@ -117,6 +152,14 @@
       <mass value="2.8"/>
       <inertia ixx="0.015703" ixy="0" ixz="0" iyy="0.015703" iyz="0" izz="0.00224"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.125" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.25"/></geometry>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0.125" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.25"/></geometry>
+    </collision>
   </link>
   <joint name="elbow" type="revolute">
     <parent link="upper_arm"/>
@@ -133,6 +176,14 @@
       <mass value="1.2"/>
       <inertia ixx="0.0029275" ixy="0" ixz="0" iyy="0.0029275" iyz="0" izz="0.000735"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.08" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.16"/></geometry>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0.08" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.16"/></geometry>
+    </collision>
   </link>
   <joint name="wrist_pitch" type="revolute">
     <parent link="forearm"/>
@@ -149,6 +200,14 @@
       <mass value="1.0"/>
       <inertia ixx="0.0019771" ixy="0" ixz="0" iyy="0.0019771" iyz="0" izz="0.00045"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.0725" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.03" length="0.145"/></geometry>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0.0725" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.03" length="0.145"/></geometry>
+    </collision>
   </link>
   <joint name="wrist_roll" type="revolute">
     <parent link="wrist_link"/>

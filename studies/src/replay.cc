@@ -46,6 +46,12 @@ J RobotJson(const RobotDescription& robot, double link_radius) {
                      {"xyz", Vec(l.box_pose.translation())},
                      {"quat", Quat(l.box_pose.rotation())}};
     }
+    if (l.has_cylinder) {
+      link["cylinder"] = {{"radius", l.cylinder_radius},
+                          {"length", l.cylinder_length},
+                          {"xyz", Vec(l.cylinder_pose.translation())},
+                          {"quat", Quat(l.cylinder_pose.rotation())}};
+    }
     links.push_back(link);
   }
   const std::vector<std::string> arm = robot.armJoints();

@@ -123,12 +123,26 @@ D.robot.links.forEach(function (l) { links[l.name] = new THREE.Group(); });
 const root = links[D.robot.root];
 scene.add(root);
 const armMat = mat(0xe07b39), bodyMat = mat(0x6b7d8f), wheelMat = mat(0x333333);
+const shaped = {};  // links drawn from their URDF geometry
 D.robot.links.forEach(function (l) {
-  if (!l.box) return;
-  const m = new THREE.Mesh(new THREE.BoxGeometry(l.box.size[0], l.box.size[1], l.box.size[2]), bodyMat);
-  m.position.fromArray(l.box.xyz);
-  m.quaternion.set(l.box.quat[1], l.box.quat[2], l.box.quat[3], l.box.quat[0]);
-  links[l.name].add(m);
+  if (l.box) {
+    const m = new THREE.Mesh(new THREE.BoxGeometry(l.box.size[0], l.box.size[1], l.box.size[2]), bodyMat);
+    m.position.fromArray(l.box.xyz);
+    m.quaternion.set(l.box.quat[1], l.box.quat[2], l.box.quat[3], l.box.quat[0]);
+    links[l.name].add(m);
+  }
+  if (l.cylinder) {  // URDF's cylinder axis is its z, three.js's its y
+    const c = l.cylinder, wheel = D.robot.wheel_joints.some(function (w) {
+      return D.robot.joints.some(function (j) { return j.name === w && j.child === l.name; });
+    });
+    const m = new THREE.Mesh(new THREE.CylinderGeometry(c.radius, c.radius, c.length, 24),
+                             wheel ? wheelMat : D.robot.arm_links.indexOf(l.name) >= 0 ? armMat : bodyMat);
+    m.position.fromArray(c.xyz);
+    m.quaternion.set(c.quat[1], c.quat[2], c.quat[3], c.quat[0]);
+    m.quaternion.multiply(new THREE.Quaternion().setFromAxisAngle(new THREE.Vector3(1, 0, 0), Math.PI / 2));
+    links[l.name].add(m);
+    shaped[l.name] = true;
+  }
 });
 function segment(group, to, radius, material) {  // a cylinder from the origin to `to`
   const v = new THREE.Vector3().fromArray(to), len = v.length();
@@ -148,10 +162,12 @@ D.robot.joints.forEach(function (j) {
   links[j.parent].add(frame);
   const column = col[j.name];
   if (D.robot.wheel_joints.indexOf(j.name) >= 0) {
-    const w = new THREE.Mesh(new THREE.CylinderGeometry(D.robot.wheel_radius, D.robot.wheel_radius, 0.04, 24), wheelMat);
-    w.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), new THREE.Vector3().fromArray(j.axis));
-    links[j.child].add(w);
-  } else if (D.robot.arm_links.indexOf(j.parent) >= 0 && j.type !== "fixed") {
+    if (!shaped[j.child]) {  // no URDF geometry: the actuation file's radius
+      const w = new THREE.Mesh(new THREE.CylinderGeometry(D.robot.wheel_radius, D.robot.wheel_radius, 0.04, 24), wheelMat);
+      w.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), new THREE.Vector3().fromArray(j.axis));
+      links[j.child].add(w);
+    }
+  } else if (D.robot.arm_links.indexOf(j.parent) >= 0 && j.type !== "fixed" && !shaped[j.parent]) {
     segment(links[j.parent], j.xyz, D.robot.link_radius, armMat);
   }
   if (column !== undefined) movable.push({ group: turn, axis: new THREE.Vector3().fromArray(j.axis), column: column });
@@ -159,7 +175,7 @@ D.robot.joints.forEach(function (j) {
 if (D.robot.payload) {
   const hand = links[D.robot.payload.link];
   if (hand) {
-    segment(hand, D.robot.payload.xyz, D.robot.link_radius * 0.7, armMat);
+    if (!shaped[D.robot.payload.link]) segment(hand, D.robot.payload.xyz, D.robot.link_radius * 0.7, armMat);
     const p = new THREE.Mesh(new THREE.SphereGeometry(0.035, 12, 8), mat(0x7a3fb0));
     p.position.fromArray(D.robot.payload.xyz);
     hand.add(p);

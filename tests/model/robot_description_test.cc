@@ -36,6 +36,38 @@ TEST(RobotDescription, LoadsDefaultRobot) {
   }
 }
 
+TEST(RobotDescription, TheShippedRobotsLinksAndWheelsHaveTheirHousingsGeometry) {
+  // docs/robot-parameters.md: the arm's links are the cylinders their
+  // inertias are computed from, each from its joint along the link; the
+  // wheels of the actuation file's radius; the platform and the arm's base
+  // keep their boxes. Exact: the file's numbers.
+  const RobotDescription& r = testing::DefaultRobot();
+  const struct {
+    const char* link;
+    double radius, length;
+  } housings[] = {{"waist_link", 0.08, 0.300}, {"upper_arm", 0.05, 0.215},
+                  {"forearm", 0.04, 0.250},    {"wrist_link", 0.035, 0.160},
+                  {"hand", 0.03, 0.145},       {"wheel_left", 0.08, 0.04},
+                  {"wheel_right", 0.08, 0.04}};
+  for (const auto& h : housings) {
+    SCOPED_TRACE(h.link);
+    const Link& l = r.link(h.link);
+    ASSERT_TRUE(l.has_cylinder);
+    EXPECT_FALSE(l.has_box);
+    EXPECT_DOUBLE_EQ(l.cylinder_radius, h.radius);
+    EXPECT_DOUBLE_EQ(l.cylinder_length, h.length);
+  }
+  // Along the link: centred half its length up its z axis.
+  EXPECT_TRUE(
+      r.link("upper_arm").cylinder_pose.translation().isApprox(Eigen::Vector3d(0, 0, 0.1075)));
+  // A wheel's axis is the y of its axle (the cylinder's z turned by 90 deg).
+  EXPECT_NEAR(
+      std::abs((r.link("wheel_left").cylinder_pose.linear() * Eigen::Vector3d::UnitZ()).y()), 1.0,
+      1e-7);
+  EXPECT_TRUE(r.link("platform").has_box);
+  EXPECT_TRUE(r.link("arm_base").has_box);
+}
+
 // Writes modified copies of the default files and returns the loader's error.
 class BadInput : public ::testing::Test {
  protected:
@@ -118,6 +150,14 @@ TEST_F(BadInput, RevoluteJointWithoutLimits) {
       "");
   EXPECT_THAT(Load(),
               AllOf(HasSubstr("r.urdf"), HasSubstr("not a valid URDF"), HasSubstr("waist")));
+}
+
+TEST_F(BadInput, ACylinderWithoutARadiusNamesItsLink) {
+  for (int element = 0; element < 2; ++element) {  // its <visual> and its <collision>
+    urdf_ = ReplaceOnce(urdf_, R"(<cylinder radius="0.05" length="0.215"/>)",
+                        R"(<cylinder radius="0" length="0.215"/>)");
+  }
+  EXPECT_THAT(Load(), AllOf(HasSubstr("r.urdf"), HasSubstr("upper_arm")));
 }
 
 TEST_F(BadInput, NonPositiveMass) {

@@ -71,6 +71,15 @@ TEST(Replay, ViewWritesASelfContainedPageWithEveryRecordOfTheRun) {
   EXPECT_EQ(d["robot"]["root"], "platform");
   EXPECT_EQ(d["robot"]["wheel_joints"].size(), 2u);
   EXPECT_EQ(d["robot"]["arm_links"].size(), 5u);
+  // Drawn from the URDF's geometry: the platform's and the base's boxes,
+  // the five arm links' and the two wheels' cylinders.
+  int boxes = 0, cylinders = 0;
+  for (const auto& l : d["robot"]["links"]) {
+    boxes += l.contains("box");
+    cylinders += l.contains("cylinder");
+  }
+  EXPECT_EQ(boxes, 2);
+  EXPECT_EQ(cylinders, 7);
   // The scene, the events and the paper checks of the run's own files.
   const auto scene = nlohmann::json::parse(testing::ReadText(run + "/scene.json"));
   EXPECT_EQ(d["scene"], scene);

@@ -40,6 +40,15 @@ struct Link {
   bool has_box = false;
   Eigen::Vector3d box_size = Eigen::Vector3d::Zero();
   Eigen::Isometry3d box_pose = Eigen::Isometry3d::Identity();
+  /// Cylinder collision geometry of the link, if the URDF gives one instead
+  /// of a box (radius and length in m; its axis is the pose's z, the pose in
+  /// the link frame). For drawing (replay.html); the mass properties are
+  /// the URDF's `inertial` element's, whatever the geometry.
+  bool has_cylinder = false;
+  double cylinder_radius = 0.0;  ///< [m]
+  double cylinder_length = 0.0;  ///< [m]
+  /// The cylinder's centre and axis (z) in the link frame.
+  Eigen::Isometry3d cylinder_pose = Eigen::Isometry3d::Identity();
 };
 
 enum class JointType { kRevolute, kContinuous, kFixed };
