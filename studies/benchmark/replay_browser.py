@@ -5,7 +5,7 @@ script, the page's window.mobmanReplay.loadedMs) and how many frames per
 second it draws while playing; fails on any error the page's script logs.
 
 Usage: /usr/bin/python3 studies/benchmark/replay_browser.py RUN_DIR/replay.html [--seconds S]
-                       [--screenshot PNG]
+                       [--screenshot PNG [--at T]]
 Needs Debian's chromium, chromium-driver and python3-selenium (not installed
 by install-deps: a benchmark, not a test). Prints one line per measure and
 exits 1 if the page logged an error.
@@ -25,6 +25,7 @@ def main():
     p.add_argument("page")
     p.add_argument("--seconds", type=float, default=5.0)
     p.add_argument("--screenshot", help="a PNG of the page after playing")
+    p.add_argument("--at", type=float, help="the time [s] of the screenshot (default: where playing ended)")
     a = p.parse_args()
     o = Options()
     for flag in ("--headless=new", "--no-sandbox", "--disable-gpu-sandbox",
@@ -49,6 +50,9 @@ def main():
             f1 = d.execute_script("return window.mobmanReplay.frames()")
             print(f"play: {(f1 - f0) / a.seconds:.1f} frames per second over {a.seconds:.0f} s")
             if a.screenshot:
+                if a.at is not None:
+                    d.execute_script("window.mobmanReplay.play(); window.mobmanReplay.seek(arguments[0])", a.at)
+                    d.execute_script("document.getElementById('play').click()")
                 d.save_screenshot(a.screenshot)
         errors += [e for e in d.get_log("browser") if e["level"] in ("SEVERE", "ERROR")]
         for e in errors:

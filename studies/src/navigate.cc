@@ -347,6 +347,9 @@ void RegisterNavigate(CLI::App& app) {
     for (const auto& f : sm["failures"])
       std::cout << "not a success: " << f.get<std::string>() << "\n";
     std::cout << "results and figures in " << o.dir << std::endl;
+    if (sm.contains("replay") && sm["replay"] == "written")
+      std::cout << "the run in 3-D: " << o.dir << "/replay.html (open it in a browser)"
+                << std::endl;
     if (!sm["success"].get<bool>()) CommandStatus() = 1;
   });
 }

@@ -49,8 +49,16 @@ body { display: flex; }
 <script type="application/json" id="data">@@DATA@@</script>
 <script>
 "use strict";
+window.addEventListener("error", function (e) {  // said on the page, not a blank canvas
+  const d = document.createElement("div");
+  d.id = "error";
+  d.style.cssText = "position:absolute;left:20px;top:40px;right:20px;padding:12px;background:#fee;border:1px solid #a11;color:#a11;font-weight:bold";
+  d.textContent = "replay.html cannot show this run: " + e.message + " (rewrite it with mobman view RUN_DIR --force)";
+  document.getElementById("view").appendChild(d);
+});
 (function () {
 const D = JSON.parse(document.getElementById("data").textContent);
+if (!D.records || D.records.length < 2) throw new Error("the run has fewer than 2 records");
 const col = {};
 D.columns.forEach(function (c, k) { col[c] = k; });
 const R = D.records, N = R.length, T0 = R[0][0], T1 = R[N - 1][0];
@@ -299,7 +307,8 @@ window.addEventListener("resize", resize);
 resize();
 // For a benchmark driving the page: how long it took to load, frames drawn.
 window.mobmanReplay = { loadedMs: performance.now(), frames: function () { return frames; },
-                        play: function () { if (!playing) document.getElementById("play").click(); } };
+                        play: function () { if (!playing) document.getElementById("play").click(); },
+                        seek: seek };
 })();
 </script>
 </body></html>
