@@ -62,6 +62,8 @@ TOOLS = [
     # scripts/test-slurm.sh's one-node cluster (scripts/slurm-local.sh)
     "/usr/sbin/slurmctld", "/usr/sbin/slurmd", "/usr/sbin/munged", "munge", "sbatch", "squeue",
     "sinfo", "runuser", "hostname", "cmp", "realpath",
+    # tests/browser's headless browser
+    "/usr/bin/chromium", "/usr/bin/chromedriver",
 ]
 
 # Modules the tools above import at run time beyond the plot scripts (the

@@ -21,7 +21,8 @@ set -euo pipefail
 # sanitizers' reports their source lines). slurmctld, slurmd, slurm-client and
 # munge: the one-node cluster on which scripts/test-slurm.sh runs
 # scripts/slurm-sweep.sh (tools only; nothing of Slurm is linked). libjs-three:
-# three.js (MIT), which replay.html inlines.
+# three.js (MIT), which replay.html inlines. chromium, chromium-driver and
+# python3-selenium: the browser the suite opens replay.html in (tests/browser).
 packages=(
   build-essential cmake pkg-config clang-format xz-utils ca-certificates
   doxygen
@@ -43,6 +44,7 @@ packages=(
   python3-rosbag python3-sensor-msgs
   slurmctld slurmd slurm-client munge
   libjs-three
+  chromium chromium-driver python3-selenium
 )
 
 if [ "${1:-}" = "--print-packages" ]; then

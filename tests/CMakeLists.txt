@@ -101,6 +101,18 @@ set_tests_properties(deps_guard PROPERTIES COST 10)
 add_test(NAME log_converters COMMAND /usr/bin/python3
          ${PROJECT_SOURCE_DIR}/tests/scripts/test_converters.py)
 
+# replay.html in a real browser: Debian's headless Chromium through Selenium
+# (pytest; tests/browser). install-deps installs chromium, chromium-driver and
+# python3-selenium; without them the test is not registered and CMake says so.
+if(EXISTS /usr/bin/chromium AND EXISTS /usr/bin/chromedriver)
+  add_test(NAME replay_browser COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+           ${PROJECT_SOURCE_DIR}/tests/browser)
+  set_tests_properties(replay_browser PROPERTIES TIMEOUT 120 COST 8 ENVIRONMENT
+    "PYTHONDONTWRITEBYTECODE=1;MOBMAN_CLI=$<TARGET_FILE:mobman>;MOBMAN_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+else()
+  message(STATUS "replay_browser test: no /usr/bin/chromium or /usr/bin/chromedriver (scripts/install-deps.sh installs them)")
+endif()
+
 # The Python module against the command line (pytest; tests/python).
 if(MOBMAN_BUILD_PYTHON)
   add_test(NAME python_bindings COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider

@@ -6,9 +6,10 @@ second it draws while playing; fails on any error the page's script logs.
 
 Usage: /usr/bin/python3 studies/benchmark/replay_browser.py RUN_DIR/replay.html [--seconds S]
                        [--screenshot PNG [--at T]]
-Needs Debian's chromium, chromium-driver and python3-selenium (not installed
-by install-deps: a benchmark, not a test). Prints one line per measure and
-exits 1 if the page logged an error.
+Needs Debian's chromium, chromium-driver and python3-selenium (installed by
+install-deps; tests/browser drives the page with the same browser through
+chromium() and page_errors() here). Prints one line per measure and exits 1
+if the page logged an error.
 """
 import argparse
 import os
@@ -20,6 +21,24 @@ from selenium.webdriver.chrome.options import Options
 from selenium.webdriver.chrome.service import Service
 
 
+def chromium():
+    """Headless Chromium through Debian's chromedriver: software GL
+    (SwiftShader: no GPU needed), a 1600 x 900 window, no sandbox (CI runs as
+    root), the page's console kept for page_errors()."""
+    o = Options()
+    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu-sandbox",
+                 "--window-size=1600,900", "--use-gl=swiftshader", "--enable-unsafe-swiftshader",
+                 "--force-device-scale-factor=1"):
+        o.add_argument(flag)
+    o.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=o)
+
+
+def page_errors(driver):
+    """The errors the page logged since the last call (console and uncaught)."""
+    return [e["message"] for e in driver.get_log("browser") if e["level"] in ("SEVERE", "ERROR")]
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("page")
@@ -27,12 +46,7 @@ def main():
     p.add_argument("--screenshot", help="a PNG of the page after playing")
     p.add_argument("--at", type=float, help="the time [s] of the screenshot (default: where playing ended)")
     a = p.parse_args()
-    o = Options()
-    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu-sandbox",
-                 "--window-size=1600,900", "--use-gl=swiftshader", "--enable-unsafe-swiftshader"):
-        o.add_argument(flag)
-    o.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    d = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=o)
+    d = chromium()
     try:
         start = time.time()
         d.get("file://" + os.path.abspath(a.page))
@@ -42,7 +56,7 @@ def main():
             print("replay: the page's script did not finish", file=sys.stderr)
         else:
             print(f"load: {loaded:.0f} ms to the end of the page's script ({wall:.2f} s wall with the driver)")
-        errors = [e for e in d.get_log("browser") if e["level"] in ("SEVERE", "ERROR")]
+        errors = page_errors(d)
         if loaded is not None:
             d.execute_script("window.mobmanReplay.play()")
             f0 = d.execute_script("return window.mobmanReplay.frames()")
@@ -54,9 +68,9 @@ def main():
                     d.execute_script("window.mobmanReplay.play(); window.mobmanReplay.seek(arguments[0])", a.at)
                     d.execute_script("document.getElementById('play').click()")
                 d.save_screenshot(a.screenshot)
-        errors += [e for e in d.get_log("browser") if e["level"] in ("SEVERE", "ERROR")]
+        errors += page_errors(d)
         for e in errors:
-            print("page error:", e["message"], file=sys.stderr)
+            print("page error:", e, file=sys.stderr)
         return 1 if errors or loaded is None else 0
     finally:
         d.quit()

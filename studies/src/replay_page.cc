@@ -305,10 +305,32 @@ function resize() {
 }
 window.addEventListener("resize", resize);
 resize();
-// For a benchmark driving the page: how long it took to load, frames drawn.
+// Drawn again in the first 3 s: what is drawn before the browser's
+// compositor is ready is never shown (a black canvas until the first
+// interaction; one start in five of headless Chromium with software GL here,
+// ready after 0.5-1.5 s: tests/browser).
+[250, 750, 1500, 3000].forEach(function (ms) { setTimeout(function () { if (!playing) draw(); }, ms); });
+// Where an object is drawn: its bounding box's corners projected onto the
+// canvas, [left, top, right, bottom] in CSS pixels of the canvas.
+function screenBox(object) {
+  const b = new THREE.Box3().setFromObject(object), r = renderer.domElement.getBoundingClientRect();
+  const box = [Infinity, Infinity, -Infinity, -Infinity];
+  for (let i = 0; i < 8; ++i) {
+    const p = new THREE.Vector3(i & 1 ? b.max.x : b.min.x, i & 2 ? b.max.y : b.min.y,
+                                i & 4 ? b.max.z : b.min.z).project(camera);
+    const sx = (p.x + 1) / 2 * r.width, sy = (1 - p.y) / 2 * r.height;
+    box[0] = Math.min(box[0], sx); box[1] = Math.min(box[1], sy);
+    box[2] = Math.max(box[2], sx); box[3] = Math.max(box[3], sy);
+  }
+  return box;
+}
+// For the tests and the benchmark driving the page: how long it took to
+// load, frames drawn, and where the robot and the moving obstacles are drawn.
 window.mobmanReplay = { loadedMs: performance.now(), frames: function () { return frames; },
                         play: function () { if (!playing) document.getElementById("play").click(); },
-                        seek: seek };
+                        seek: seek, time: function () { return t; },
+                        robotBox: function () { return screenBox(root); },
+                        moverBoxes: function () { return movers.map(function (m) { return screenBox(m.mesh); }); } };
 })();
 </script>
 </body></html>

@@ -367,7 +367,8 @@ struct ArmRun {
   double max_speed_under = 0.0;
   double min_speed = 0.0;  // the most negative v (backing) [m/s]
   std::string where;
-  std::string events;  // the navigator's events, "kind: detail" per line
+  std::string events;     // the navigator's events, "kind: detail" per line
+  double duration = 0.0;  // until arrived, failed or the horizon [s]
 };
 
 // Drives the navigator's commands kinematically (the arm a servo with a 0.3 s
@@ -376,7 +377,7 @@ struct ArmRun {
 ArmRun DriveUnderTheBeam(const BeamScene& beam, const Scene& planner_scene, const Pose2& start,
                          const Pose2& goal, double max_speed,
                          const CooperativeOptions& co = CooperativeOptions{},
-                         const Eigen::VectorXd& q0 = Eigen::VectorXd()) {
+                         const Eigen::VectorXd& q0 = Eigen::VectorXd(), double horizon = 400.0) {
   const Polygon fp = testing::TablePlatformFootprint();
   RoadmapOptions ro;
   ro.nodes = 300;
@@ -394,7 +395,11 @@ ArmRun DriveUnderTheBeam(const BeamScene& beam, const Scene& planner_scene, cons
   double v = 0, w = 0;
   Eigen::VectorXd q = q0.size() ? q0 : coop.options().travel_pose;
   const double dt = 0.05;
-  for (int k = 0; k < 8000 && nav.state() != Navigator::State::kArrived; ++k) {
+  const int steps = int(std::lround(horizon / dt));
+  int k = 0;
+  for (; k < steps && nav.state() != Navigator::State::kArrived &&
+         nav.state() != Navigator::State::kFailed;
+       ++k) {
     LocalInput in;
     in.t = k * dt;
     in.pose = pose;
@@ -417,6 +422,7 @@ ArmRun DriveUnderTheBeam(const BeamScene& beam, const Scene& planner_scene, cons
     run.min_speed = std::min(run.min_speed, v);
   }
   run.arrived = nav.state() == Navigator::State::kArrived;
+  run.duration = k * dt;
   for (const NavigationEvent& e : nav.events()) run.events += e.kind + ": " + e.detail + "\n";
   return run;
 }
@@ -505,12 +511,16 @@ TEST(CooperativePlanner, ABeamNoArmPosePassesBlocksTheLegAfterTheStallTime) {
             std::string::npos)
       << run.events;
   EXPECT_NE(run.events.find("no_path"), std::string::npos) << run.events;
-  // Negative control: with a stall time longer than the drive (600 s of
-  // the 400 s) the platform waits before the beam to the end.
+  // Given up (every leg to the goal blocked in turn: 87 s, measured) well
+  // inside the negative control's drive.
+  EXPECT_LT(run.duration, 120.0);
+  // Negative control: with a stall time longer than the drive (200 s of
+  // a 150 s drive, in which the default 5 s gave up every leg) the platform
+  // waits before the beam to the end.
   CooperativeOptions patient;
-  patient.arm_stall_time = 600.0;
-  const ArmRun waits =
-      DriveUnderTheBeam(beam, beam.scene, {1.5, 2.0, 0.0}, {8.8, 3.0, 0.0}, 0.5, patient);
+  patient.arm_stall_time = 200.0;
+  const ArmRun waits = DriveUnderTheBeam(beam, beam.scene, {1.5, 2.0, 0.0}, {8.8, 3.0, 0.0}, 0.5,
+                                         patient, Eigen::VectorXd(), 150.0);
   EXPECT_EQ(waits.events.find("the arm found no pose"), std::string::npos) << waits.events;
   EXPECT_EQ(waits.events.find("no_path"), std::string::npos) << waits.events;
 }

@@ -47,7 +47,8 @@ expect_named() {  # package left out, guard arguments...
 # why) is saved, and the lists with one package left out are checked
 # against it.
 expect_pass "build tree, plot scripts and tools" --build "$build" \
-  --python-scripts "$src/studies/scripts" --tools --save-used "$work/used"
+  --python-scripts "$src/studies/scripts" --python-scripts "$src/studies/benchmark" \
+  --python-scripts "$src/tests/browser" --tools --save-used "$work/used"
 # The package the Quick start lacked on a fresh Debian 12 (GTest::gmock).
 expect_named libgmock-dev --files "$work/used"
 # A header-only library the build compiles against.
@@ -56,6 +57,8 @@ expect_named libcli11-dev --files "$work/used"
 expect_named python3-matplotlib --files "$work/used"
 # A tool CI runs.
 expect_named clang-format --files "$work/used"
+# The module the browser test drives Chromium with.
+expect_named python3-selenium --files "$work/used"
 
 # A file that no package installed (as a library installed by hand would
 # be): /etc/hostname exists on every Debian system and no package owns it.
