@@ -87,7 +87,7 @@ target_link_libraries(identification_test PRIVATE mobman_identification Ceres::c
 mobman_test(planning_test planning/geometry_test.cc planning/scene_test.cc
   planning/roadmap_test.cc planning/elastic_band_test.cc planning/navigator_test.cc
   planning/platform_rules_test.cc planning/arm_planner_test.cc planning/arm_force_loop_test.cc
-  planning/cooperative_test.cc planning/reeds_shepp_test.cc
+  planning/cooperative_test.cc planning/arm_solids_test.cc planning/reeds_shepp_test.cc
   planning/local_planner_test.cc planning/navigation_supervisor_test.cc)
 target_link_libraries(planning_test PRIVATE mobman_planning GTest::gmock)
 

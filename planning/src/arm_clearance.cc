@@ -40,7 +40,59 @@ Footprint FootprintFrom(const ArmObstacle& o, const Eigen::Vector2d& c) {
   return f;
 }
 
+// The frames of the arm's links in B at q (link k: after joint k's turn).
+std::vector<Eigen::Isometry3d> LinkFrames(const ArmGeometry& arm, const Eigen::VectorXd& q) {
+  const ArmStructure& s = arm.structure;
+  std::vector<Eigen::Isometry3d> frames;
+  Eigen::Isometry3d X = arm.X_B_base;
+  for (int k = 0; k < s.n(); ++k) {
+    X = X * s.X_parent_joint[k] * Eigen::Isometry3d(Eigen::AngleAxisd(q[k], s.axis[k]));
+    frames.push_back(X);
+  }
+  return frames;
+}
+
+// Points along a segment, `spacing` apart or closer, both ends included.
+template <typename F>
+void AlongSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double spacing, F&& f) {
+  const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / spacing)));
+  for (int i = 0; i <= steps; ++i) f(a + (b - a) * (double(i) / steps));
+}
+
 }  // namespace
+
+std::vector<LinkSolid> ArmSolidsFromDescription(const RobotDescription& robot,
+                                                const ArmStructure& arm) {
+  std::vector<LinkSolid> solids;
+  for (const Link& l : robot.links) {
+    if (!l.has_cylinder) continue;
+    // Up the fixed joints to an arm link or the arm base.
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    std::string at = l.name;
+    int link = -2;
+    for (size_t guard = 0; guard <= robot.joints.size() && link == -2; ++guard) {
+      const auto k = std::find(arm.link_names.begin(), arm.link_names.end(), at);
+      if (k != arm.link_names.end()) {
+        link = int(k - arm.link_names.begin());
+      } else if (at == robot.arm_base_link) {
+        link = -1;
+      } else {
+        const auto j = std::find_if(robot.joints.begin(), robot.joints.end(),
+                                    [&](const Joint& j) { return j.child == at; });
+        if (j == robot.joints.end() || j->type != JointType::kFixed) break;
+        X = j->origin * X;
+        at = j->parent;
+      }
+    }
+    if (link == -2) continue;  // not on the arm (the platform, the wheels)
+    const Eigen::Isometry3d C = X * l.cylinder_pose;
+    const Eigen::Vector3d half = C.linear().col(2) * (0.5 * l.cylinder_length);
+    solids.push_back({link, C.translation() - half, C.translation() + half, l.cylinder_radius});
+  }
+  std::stable_sort(solids.begin(), solids.end(),
+                   [](const LinkSolid& x, const LinkSolid& y) { return x.link < y.link; });
+  return solids;
+}
 
 std::vector<Eigen::Vector3d> ArmLinkPoints(const ArmGeometry& arm, const Eigen::VectorXd& q,
                                            double spacing) {
@@ -62,15 +114,34 @@ double ArmClearance(const Scene& scene, const ArmGeometry& arm, const Eigen::Vec
   if (scene.arm_obstacles.empty()) return kInf;
   const double c = std::cos(pose.theta), s = std::sin(pose.theta);
   double best = kInf;
-  for (const Eigen::Vector3d& p : ArmLinkPoints(arm, q)) {
+  const auto at = [&](const Eigen::Vector3d& p, double radius) {  // p in B
     const Eigen::Vector3d w(pose.x + c * p.x() - s * p.y(), pose.y + s * p.x() + c * p.y(), p.z());
     for (const ArmObstacle& o : scene.arm_obstacles) {
-      const double d = o.distance(w) - arm.link_radius;
+      const double d = o.distance(w) - radius;
       if (d < best) {
         best = d;
         if (nearest) *nearest = o.name;
       }
     }
+  };
+  if (arm.solids.empty()) {
+    for (const Eigen::Vector3d& p : ArmLinkPoints(arm, q)) at(p, arm.link_radius);
+    return best;
+  }
+  if (q.size() != arm.structure.n()) {
+    throw InputError("ArmClearance: q has " + std::to_string(q.size()) + " entries, expected " +
+                     std::to_string(arm.structure.n()));
+  }
+  const std::vector<Eigen::Isometry3d> frames = LinkFrames(arm, q);
+  for (const LinkSolid& solid : arm.solids) {
+    const Eigen::Isometry3d& X = solid.link < 0 ? arm.X_B_base : frames[size_t(solid.link)];
+    // Points 1 cm apart: between them the capsule's surface sags by at
+    // most r - sqrt(r^2 - 0.005^2), under 0.4 mm for r >= 3 cm.
+    AlongSegment(X * solid.a, X * solid.b, 0.01,
+                 [&](const Eigen::Vector3d& p) { at(p, solid.radius); });
+  }
+  if (arm.payload_radius > 0) {
+    at(frames.empty() ? arm.X_B_base * arm.tool_B : frames.back() * arm.tool_B, arm.payload_radius);
   }
   return best;
 }

@@ -183,8 +183,14 @@ ClosedLoopNavigation::ClosedLoopNavigation(const Scenario& sc, const RobotDescri
                                           : nullptr),
       arm_{BuildArmStructure(robot), Eigen::Vector3d::Zero(), stability_.armBase(),
            arm_planner_.get(), ArtificialForceLimits{}},
-      arm_geometry_{arm_.structure, stability_.armBase(), ArmToolPoint(robot, arm_.structure),
-                    sc.cooperative.arm_link_radius},
+      arm_geometry_{arm_.structure,
+                    stability_.armBase(),
+                    ArmToolPoint(robot, arm_.structure),
+                    sc.cooperative.arm_link_radius,
+                    ArmSolidsFromDescription(robot, arm_.structure),
+                    sc.closed_loop.payload > 0 || robot.payload.mass > 0
+                        ? sc.cooperative.arm_link_radius
+                        : 0.0},
       sup_(map, sc.scene, local_.get(), sc.navigator, SupervisorOptions(sc), &arm_, &stability_,
            sc.cooperative),
       travel_(sup_.cooperative()->options().travel_pose),
