@@ -11,7 +11,8 @@
 # both daemons' logs; one partition `mobman` with this machine's cores. The
 # daemons listen on ports 16817 and 16818 (not Slurm's defaults, so that a
 # real installation on the machine is left alone). munged is started if it
-# is not running and left running.
+# is not running, and then stopped with the daemons; a munged that was
+# already running is left alone.
 set -euo pipefail
 usage() {
   echo "usage: bash scripts/slurm-local.sh start|stop DIR" >&2
@@ -26,7 +27,7 @@ conf="$dir/slurm.conf"
 # state first: about a second; after 10 s it is killed).
 stop() {
   local f pid
-  for f in slurmd slurmctld; do
+  for f in slurmd slurmctld munged; do
     [ -f "$dir/$f.pid" ] || continue
     pid="$(cat "$dir/$f.pid")"
     kill "$pid" 2>/dev/null || true
@@ -109,6 +110,8 @@ if ! munge -n >/dev/null 2>&1; then
     echo "slurm-local: munged did not start (see /var/log/munge/munged.log)" >&2
     exit 1
   fi
+  mkdir -p "$dir"
+  cp /run/munge/munged.pid "$dir/munged.pid"  # ours: stopped with the cluster
 fi
 
 export SLURM_CONF="$conf"
