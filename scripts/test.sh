@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds everything and runs the whole test suite
-# (in the plain build also the installed tree: scripts/test-install.sh).
+# (in the plain build also the installed tree, scripts/test-install.sh, and a
+# sweep under a real one-node Slurm against the local sweep,
+# scripts/test-slurm.sh: outside ctest, whose suite stays under 2 minutes).
 # Usage: bash scripts/test.sh [--sanitize]
 #   --sanitize  the sanitizer build instead (build-sanitize/: clang with
 #               AddressSanitizer, UndefinedBehaviorSanitizer and libFuzzer's
@@ -40,4 +42,5 @@ stage "tests" ctest --output-on-failure -j"$(nproc)" "${filter[@]}"
 if [ $sanitize -eq 0 ]; then
   # The installed tree, moved, and examples/cpp built against it.
   stage "install and example" bash "$here/scripts/test-install.sh" "$build"
+  stage "a real Slurm" bash "$here/scripts/test-slurm.sh" "$build"
 fi
