@@ -61,9 +61,15 @@ void DefineRunAccuracy(py::module_& m) {
   m.def(
       "run_accuracy",
       [](std::optional<std::string> config, int jobs, std::optional<std::string> robot,
-         std::optional<std::string> actuation) {
-        const AccuracyConfig c = config ? LoadAccuracyConfig(*config) : AccuracyConfig{};
+         std::optional<std::string> actuation, std::optional<long> scenario_seed) {
+        AccuracyConfig c = config ? LoadAccuracyConfig(*config) : AccuracyConfig{};
         const RobotDescription rd = LoadRobot(robot, actuation);
+        if (scenario_seed) {
+          if (*scenario_seed < 0 || *scenario_seed > 4294967295L)
+            throw InputError("scenario_seed = " + std::to_string(*scenario_seed) +
+                             ", expected 0 ... 4294967295");
+          c = DrawAccuracyScenario(c, unsigned(*scenario_seed), rd);
+        }
         AccuracyRunOptions o;
         o.jobs = jobs;
         AccuracyResult r;
@@ -79,15 +85,18 @@ void DefineRunAccuracy(py::module_& m) {
         d["work_precision"] = TableDict(report.work_precision);
         d["inductance_sweep"] = TableDict(report.inductance_sweep);
         d["error_history"] = TableDict(report.error_history);
+        d["scenarios"] = TableDict(report.scenarios);
         d["timing"] = ToPython(report.timing);
         d["config"] = ToPython(AccuracyConfigJson(c));
         return d;
       },
       py::arg("config") = py::none(), py::arg("jobs") = 1, py::arg("robot") = py::none(),
-      py::arg("actuation") = py::none(),
-      "The accuracy study of `mobman accuracy` without files: complete (the reference reached "
+      py::arg("actuation") = py::none(), py::arg("scenario_seed") = py::none(),
+      "The accuracy study of `mobman accuracy` without files (scenario_seed: "
+      "--scenario-seed): complete (the reference reached "
       "the end), summary (summary.json's keys but plots), the tables work_precision, "
-      "inductance_sweep and error_history, timing (what the machine measured: resources.json's "
+      "inductance_sweep, error_history and scenarios, timing (what the machine measured: "
+      "resources.json's "
       "study part) and "
       "the resolved config.");
 }

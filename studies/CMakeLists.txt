@@ -8,6 +8,7 @@ add_library(mobman_studies
   src/accuracy.cc
   src/accuracy_command.cc
   src/accuracy_report.cc
+  src/accuracy_scenarios.cc
   src/yaml_config.cc
   src/uub.cc
   src/uub_command.cc

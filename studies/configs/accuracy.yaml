@@ -3,7 +3,7 @@
 # a test checks that these values are the struct's defaults.
 duration: 10.0            # simulated time [s]
 sample_interval: 0.05     # global error measured at these instants [s]
-seed: 0                   # the study draws nothing at random; kept for the sweep runner
+seed: 0                   # the study draws nothing at random (--scenario-seed N draws its scenario); kept for the sweep runner
 
 scenario:                 # full robot: voltage-level PD reach while the platform turns
   q0: [0.0, 0.0, 0.0, 0.0, 0.2, 1.2, 0.5, 0.0]   # x, y, theta, arm joints (URDF order) [m, rad]
@@ -15,6 +15,11 @@ scenario:                 # full robot: voltage-level PD reach while the platfor
   payload: 0.0            # at the hand [kg]
   friction: true          # viscous and smooth Coulomb joint friction (false: none)
   joint_stops: true       # the arm's joint stops (false: none)
+
+scenarios:                # further scenarios after this one, each its own adaptive sweep and verdict
+  names: [arm_into_stop, turn_near_saturation]  # shoulder and elbow driven into their stops; wheels at 0.95 of their limit
+  duration: 3.0           # each one's run [s]
+  adaptive: [cvode, rk-merson, cpodes]          # the integrators swept on them (at sweep.tolerances)
 
 reference:
   rtol: 1.0e-10           # CVODE reference; checked against CPodes at the same accuracy

@@ -256,6 +256,53 @@ void MeasurePlant(const RobotDescription& robot, const AccuracyConfig& c, Accura
   }
 }
 
+// The further scenarios' keys (scenarios.*): known names, each once, a
+// positive duration, adaptive integrators.
+void ValidateScenarios(const AccuracyConfig& c) {
+  auto bad = [](const std::string& m) { throw InputError("Invalid option: accuracy." + m); };
+  for (size_t i = 0; i < c.scenario_names.size(); ++i) {
+    const std::string& n = c.scenario_names[i];
+    const auto& known = AccuracyScenarioNames();
+    if (std::none_of(known.begin(), known.end(), [&](const auto& k) { return k.first == n; })) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k.first;
+      bad("scenarios.names: unknown scenario '" + n + "'; expected one of " + list);
+    }
+    if (std::find(c.scenario_names.begin(), c.scenario_names.begin() + i, n) !=
+        c.scenario_names.begin() + i)
+      bad("scenarios.names lists '" + n + "' twice");
+  }
+  if (!(c.scenario_duration > 0) || !std::isfinite(c.scenario_duration))
+    bad("scenarios.duration = " + FormatNumber(c.scenario_duration) + ", must be > 0");
+  const std::vector<std::string> names = IntegratorNames();
+  for (const std::string& m : c.scenario_adaptive) {
+    if (std::find(names.begin(), names.end(), m) == names.end() || m == "euler" || m == "rk4")
+      bad("scenarios.adaptive: '" + m + "' is not an adaptive integrator");
+  }
+}
+
+// The further scenarios, each a study of its own (AccuracyScenarioConfig),
+// after the study's own.
+void RunScenarios(const AccuracyConfig& c, const RobotDescription& robot,
+                  const AccuracyRunOptions& o, AccuracyResult* out) {
+  for (const std::string& name : c.scenario_names) {
+    AccuracyScenarioOutcome s;
+    s.name = name;
+    for (const auto& [n, what] : AccuracyScenarioNames())
+      if (n == name) s.description = what;
+    s.config = AccuracyScenarioConfig(c, name, robot);
+    AccuracyRunOptions so = o;
+    if (o.progress) so.progress = [&](const std::string& line) { o.progress(name + line); };
+    AccuracyResult r = RunAccuracy(s.config, robot, so);
+    s.complete = r.complete;
+    s.failure = r.failure;
+    s.runs = std::move(r.runs);
+    s.proportionality = std::move(r.proportionality);
+    s.estimate_verdicts = std::move(r.estimate_verdicts);
+    out->scenarios.push_back(std::move(s));
+  }
+}
+
 }  // namespace
 
 const char* ToString(AccuracyRunKind k) {
@@ -325,6 +372,7 @@ AccuracyResult RunAccuracy(const AccuracyConfig& c, const RobotDescription& robo
   JudgeProportionality(&out);
   EstimateErrors(&out);
   MeasurePlant(robot, c, &out);
+  RunScenarios(c, robot, o, &out);
   return out;
 }
 
@@ -394,6 +442,7 @@ void AccuracyConfig::Validate() const {
       bad("rotor_models.integrators: '" + m + "' is fixed-step; the comparison is at a tolerance");
   }
   tol(rotor_rtol, "rotor_models.rtol");
+  ValidateScenarios(*this);
 }
 
 AccuracyConfig LoadAccuracyConfig(const std::string& path) {

@@ -34,6 +34,12 @@ struct AccuracyConfig {
   /// to see what the friction's steep zero-speed region costs the integrators).
   bool friction = true;
   bool joint_stops = true;  ///< the arm's joint stops (false: none)
+  /// The further scenarios (AccuracyScenarioNames()), each its own adaptive
+  /// sweep and proportionality verdict after the study's own scenario.
+  std::vector<std::string> scenario_names = {"arm_into_stop", "turn_near_saturation"};
+  double scenario_duration = 3.0;  ///< each further scenario's run [s], > 0
+  /// The integrators swept on the further scenarios (adaptive ones).
+  std::vector<std::string> scenario_adaptive = {"cvode", "rk-merson", "cpodes"};
   // reference
   double reference_rtol = 1e-10;  ///< 0 < rtol < 1
   // sweep
@@ -79,6 +85,11 @@ void VisitAccuracyConfig(Visitor& v, Config& c) {
     v.field("friction", c.friction);
     v.field("joint_stops", c.joint_stops);
   });
+  v.section("scenarios", [&] {
+    v.field("names", c.scenario_names);
+    v.field("duration", c.scenario_duration);
+    v.field("adaptive", c.scenario_adaptive);
+  });
   v.section("reference", [&] { v.field("rtol", c.reference_rtol); });
   v.section("sweep", [&] {
     v.field("adaptive", c.adaptive);
@@ -112,8 +123,29 @@ AccuracyConfig LoadAccuracyConfig(const std::string& path);
 /// LoadAccuracyConfig of a file already parsed (a sweep point built in memory).
 AccuracyConfig LoadAccuracyConfigFrom(const YamlConfig& file);
 
-/// The number of integrator runs the configuration asks for.
+/// The further scenarios a configuration may name (scenarios.names), each
+/// with one line saying what it exercises.
+const std::vector<std::pair<std::string, std::string>>& AccuracyScenarioNames();
+/// The configuration of further scenario `name`: the study's own with its
+/// scenario replaced (from the robot's joint and voltage limits), its
+/// duration scenarios.duration, the adaptive sweep of scenarios.adaptive at
+/// the study's tolerances and nothing else (no fixed steps, inductances,
+/// rotor models or further scenarios). Throws InputError for an unknown name.
+AccuracyConfig AccuracyScenarioConfig(const AccuracyConfig& c, const std::string& name,
+                                      const RobotDescription& robot);
+/// The study's own scenario drawn at random (`mobman accuracy
+/// --scenario-seed N`): the arm's goal uniform within the joint limits less
+/// 0.1 rad, each wheel's voltage uniform within 0.9 of its limit either way,
+/// the payload uniform in [0, 1.2] kg (Table 1's); q0, the gains and the
+/// rest as in c. The same seed gives the same scenario.
+AccuracyConfig DrawAccuracyScenario(const AccuracyConfig& c, unsigned seed,
+                                    const RobotDescription& robot);
+
+/// The number of integrator runs the configuration asks for (the further
+/// scenarios' not counted: AccuracyRunCount(c, robot) counts them).
 size_t AccuracyRunCount(const AccuracyConfig& c);
+/// All of them, the further scenarios' too.
+size_t AccuracyRunCount(const AccuracyConfig& c, const RobotDescription& robot);
 /// Validates the configuration and checks it against the robot (the
 /// scenario's sizes, the steps against the duration). Throws InputError.
 void CheckAccuracyConfig(const AccuracyConfig& c, const RobotDescription& robot);
@@ -162,6 +194,21 @@ struct AccuracyRun {
   TrajectoryError error;
 };
 
+/// One further scenario of the study and what its sweep found.
+struct AccuracyScenarioOutcome {
+  std::string name;         ///< its name in scenarios.names
+  std::string description;  ///< what it exercises
+  AccuracyConfig config;    ///< as run (AccuracyScenarioConfig)
+  bool complete = true;     ///< its reference reached the end
+  std::string failure;      ///< why not
+  /// Its runs: the reference, the check, the adaptive sweep.
+  std::vector<AccuracyRun> runs;
+  /// Per integrator its tolerance-proportionality verdict.
+  std::vector<std::pair<std::string, ProportionalityVerdict>> proportionality;
+  /// Per integrator the reference-free estimate's verdict and worst factor.
+  std::vector<std::pair<std::string, std::pair<std::string, double>>> estimate_verdicts;
+};
+
 /// What the study found (docs/accuracy.md); accuracy_report.h makes its files.
 struct AccuracyResult {
   AccuracyConfig config;          ///< as run
@@ -188,6 +235,8 @@ struct AccuracyResult {
   /// a factor 10 of the true error on every run that has one ("holds",
   /// "violated", "not_applicable": no run has one), and the worst factor.
   std::vector<std::pair<std::string, std::pair<std::string, double>>> estimate_verdicts;
+  /// The further scenarios (scenarios.names), in that order.
+  std::vector<AccuracyScenarioOutcome> scenarios;
 
   const AccuracyRun& reference() const { return runs[0]; }  ///< CVODE at reference_rtol
   const AccuracyRun& check() const { return runs[1]; }      ///< CPodes at reference_rtol

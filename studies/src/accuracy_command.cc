@@ -22,14 +22,16 @@ struct AccuracyArgs {
   bool no_plots = false;
   bool quiet = false;
   int jobs = 1;
+  long scenario_seed = -1;  ///< -1: the configuration's own scenario
 };
 
 // The command: the files in, RunAccuracy, the files out, the report.
 void RunAccuracyCommand(const AccuracyArgs& a) {
-  const AccuracyConfig c = a.config.empty() ? AccuracyConfig{} : LoadAccuracyConfig(a.config);
+  AccuracyConfig c = a.config.empty() ? AccuracyConfig{} : LoadAccuracyConfig(a.config);
   c.Validate();
   if (a.jobs < 1) throw InputError("--jobs = " + std::to_string(a.jobs) + ", expected >= 1");
   const RobotDescription robot = LoadRobotDescription(a.files.urdfPath(), a.files.actuationPath());
+  if (a.scenario_seed >= 0) c = DrawAccuracyScenario(c, unsigned(a.scenario_seed), robot);
   CheckAccuracyConfig(c, robot);
   const ResourceMeter meter;
   const std::string dir = PrepareRunDirectory(a.out, a.out_given, a.force);
@@ -38,10 +40,12 @@ void RunAccuracyCommand(const AccuracyArgs& a) {
                                    {"robot_urdf", robot.urdf_path},
                                    {"actuation", robot.actuation_path},
                                    {"config_file", a.config.empty() ? "(defaults)" : a.config}};
+  // The drawn scenario is in the configuration's scenario section below.
+  if (a.scenario_seed >= 0) config["scenario_seed"] = a.scenario_seed;
   config.update(AccuracyConfigJson(c));
   WriteJson(dir + "/config.json", WithProvenance(config));
-  std::cout << "mobman accuracy: " << AccuracyRunCount(c) << " runs on " << a.jobs << " thread(s), "
-            << c.duration << " s scenario (robot " << robot.name << ")\n";
+  std::cout << "mobman accuracy: " << AccuracyRunCount(c, robot) << " runs on " << a.jobs
+            << " thread(s), " << c.duration << " s scenario (robot " << robot.name << ")\n";
   AccuracyRunOptions options;
   options.jobs = a.jobs;
   if (!a.quiet) options.progress = [](const std::string& line) { std::cout << line << std::endl; };
@@ -68,9 +72,17 @@ void RunAccuracyCommand(const AccuracyArgs& a) {
     std::cout << "tolerance proportionality of " << method << ": " << v.verdict
               << (v.reason.empty() ? "" : " (" + v.reason + ")") << "\n";
   }
+  for (const AccuracyScenarioOutcome& s : r.scenarios) {
+    for (const auto& [method, v] : s.proportionality) {
+      std::cout << "  scenario " << s.name << ", " << method << ": " << v.verdict
+                << (v.reason.empty() ? "" : " (" + v.reason + ")") << "\n";
+    }
+    if (!s.complete) std::cout << "  scenario " << s.name << ": " << s.failure << "\n";
+  }
   std::cout << "results in " << std::filesystem::absolute(dir).string()
             << "/: work_precision.csv, error_history.csv, inductance_sweep.csv, timing.csv, "
-               "config.json, summary.json, rotor_models.csv, resources.json (peak memory "
+               "config.json, summary.json, rotor_models.csv, scenarios.csv, resources.json (peak "
+               "memory "
             << FormatNumber(PeakRssMib(), 3) << " MiB)"
             << (plots == "written" ? ", work_precision.png, inductance_sweep.png, error_history.png"
                                    : "")
@@ -96,6 +108,10 @@ void RegisterAccuracy(CLI::App& app) {
   cmd->add_flag("--quiet", a->quiet, "no progress lines");
   cmd->add_option("--jobs", a->jobs, "runs in parallel (threads), default 1")
       ->check(Count(1, limits::kMaxJobs));
+  cmd->add_option("--scenario-seed", a->scenario_seed,
+                  "draw the study's own scenario at random with this seed (the arm's goal within "
+                  "its joint limits, the wheels' voltages, the payload; config.json has it)")
+      ->check(CLI::Range(0L, 4294967295L));
   cmd->callback([a, cmd] {
     AccuracyArgs args = *a;
     args.out_given = cmd->count("--out") > 0;

@@ -26,6 +26,13 @@ CsvTable TimingTable(const AccuracyResult& r) {
                 j.rotor_model.empty() ? r.robot_rotor_model : j.rotor_model},
                {j.result.wall_s});
   }
+  for (const AccuracyScenarioOutcome& s : r.scenarios) {
+    for (const AccuracyRun& j : s.runs) {
+      tm.rowText({s.name + ":" + ToString(j.kind), j.method, Tolerance(j), Step(j), "",
+                  r.robot_rotor_model},
+                 {j.result.wall_s});
+    }
+  }
   return tm;
 }
 
@@ -69,24 +76,27 @@ CsvTable ErrorHistoryTable(const AccuracyResult& r) {
 }
 
 // summary.json's proportionality: each adaptive integrator's verdict.
-Json ProportionalityJson(const AccuracyResult& r) {
+Json ProportionalityJson(
+    const std::vector<std::pair<std::string, ProportionalityVerdict>>& verdicts,
+    const AccuracyConfig& c) {
   Json out = Json::object();
-  for (const auto& [method, v] : r.proportionality) {
+  for (const auto& [method, v] : verdicts) {
     out[method] = {{"verdict", v.verdict},
                    {"breaks_at", std::isnan(v.breaks_at) ? Json(nullptr) : Json(v.breaks_at)},
                    {"reason", v.reason},
                    {"worst_error_over_tolerance",
                     std::isnan(v.worst_ratio) ? Json(nullptr) : Json(v.worst_ratio)},
-                   {"constant", r.config.proportionality}};
+                   {"constant", c.proportionality}};
   }
   return out;
 }
 
 // summary.json's error_estimate: per adaptive integrator, whether the
 // reference-free estimate is within 10x of the true error on every run.
-Json EstimateJson(const AccuracyResult& r) {
+Json EstimateJson(
+    const std::vector<std::pair<std::string, std::pair<std::string, double>>>& verdicts) {
   Json out = Json::object();
-  for (const auto& [method, v] : r.estimate_verdicts) {
+  for (const auto& [method, v] : verdicts) {
     out[method] = {{"verdict", v.first},
                    {"worst_factor", std::isfinite(v.second) ? Json(v.second) : Json(nullptr)},
                    {"within", 10.0},
@@ -327,6 +337,54 @@ Json ReferenceJson(const AccuracyResult& r) {
           {"agreement_current", agreement.current}};
 }
 
+// summary.json's scenarios: each further scenario, what it exercises, its
+// verdicts and its sweep's errors.
+Json ScenariosJson(const AccuracyResult& r) {
+  Json out = Json::array();
+  for (const AccuracyScenarioOutcome& s : r.scenarios) {
+    Json runs = Json::array();
+    for (const AccuracyRun& j : s.runs) {
+      if (j.kind != AccuracyRunKind::kSweep) continue;
+      runs.push_back({{"integrator", j.method},
+                      {"tolerance", j.tolerance},
+                      {"error", j.result.complete ? Json(j.error.relative) : Json(nullptr)},
+                      {"complete", j.result.complete},
+                      {"rhs_evals", j.result.statistics.rhs_evals}});
+    }
+    out.push_back(
+        {{"name", s.name},
+         {"exercises", s.description},
+         {"duration", s.config.duration},
+         {"arm_goal", s.config.arm_goal},
+         {"wheel_volts_right_left", {s.config.wheel_right_volts, s.config.wheel_left_volts}},
+         {"complete", s.complete},
+         {"failure", s.failure},
+         {"proportionality", ProportionalityJson(s.proportionality, s.config)},
+         {"error_estimate", EstimateJson(s.estimate_verdicts)},
+         {"runs", runs}});
+  }
+  return out;
+}
+
+// scenarios.csv: the further scenarios' sweeps, one row per run.
+CsvTable ScenariosTable(const AccuracyResult& r) {
+  CsvTable t;
+  t.columns = {"scenario", "integrator",    "tolerance", "error", "error_q",
+               "error_u",  "error_current", "rhs_evals", "steps", "estimated_error"};
+  for (const AccuracyScenarioOutcome& s : r.scenarios) {
+    for (const AccuracyRun& j : s.runs) {
+      if (j.kind != AccuracyRunKind::kSweep) continue;
+      const bool ok = j.result.complete;
+      const TrajectoryError& e = j.error;
+      t.rowText({s.name, j.method, Tolerance(j)},
+                {ok ? e.relative : kNaN, ok ? e.q : kNaN, ok ? e.nu : kNaN, ok ? e.current : kNaN,
+                 double(j.result.statistics.rhs_evals), double(j.result.statistics.steps),
+                 j.estimated_error});
+    }
+  }
+  return t;
+}
+
 }  // namespace
 
 int AccuracyResult::failedRuns() const {
@@ -350,6 +408,7 @@ AccuracyReport MakeAccuracyReport(const AccuracyResult& r) {
     return rep;
   }
   rep.work_precision = WorkPrecisionTable(r);
+  rep.scenarios = ScenariosTable(r);
   rep.error_history = ErrorHistoryTable(r);
   Json targets;
   Targets(r, &targets, &rep.timing);
@@ -365,8 +424,9 @@ AccuracyReport MakeAccuracyReport(const AccuracyResult& r) {
                  {"failed_runs", failures.size()},
                  {"reference", ReferenceJson(r)},
                  {"integrators", IntegratorsJson(r)},
-                 {"proportionality", ProportionalityJson(r)},
-                 {"error_estimate", EstimateJson(r)},
+                 {"proportionality", ProportionalityJson(r.proportionality, r.config)},
+                 {"error_estimate", EstimateJson(r.estimate_verdicts)},
+                 {"scenarios", ScenariosJson(r)},
                  {"targets", targets},
                  {"stiffness", StiffnessSection(r)},
                  {"inductance_sweep", lsum},
@@ -389,6 +449,7 @@ std::string WriteAccuracy(const AccuracyReport& r, bool complete, const std::str
   WriteCsv(dir + "/inductance_sweep.csv", r.inductance_sweep);
   WriteCsv(dir + "/rotor_models.csv", r.rotor_models);
   WriteCsv(dir + "/error_history.csv", r.error_history);
+  WriteCsv(dir + "/scenarios.csv", r.scenarios);
   Json summary = r.summary;
   const std::string status =
       plots ? RunPlotScript("plot_accuracy.py", dir) : "skipped (--no-plots)";

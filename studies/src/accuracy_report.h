@@ -17,6 +17,7 @@ struct AccuracyReport {
   CsvTable inductance_sweep;       ///< inductance_sweep.csv
   CsvTable rotor_models;           ///< rotor_models.csv
   CsvTable error_history;          ///< error_history.csv: the sweep's error along each run
+  CsvTable scenarios;              ///< scenarios.csv: the further scenarios' sweeps
   CsvTable timing_table;           ///< timing.csv: each run's wall time
   nlohmann::ordered_json summary;  ///< summary.json without "plots"
   /// What the machine measured (resources.json's study part).
@@ -28,9 +29,9 @@ struct AccuracyReport {
 AccuracyReport MakeAccuracyReport(const AccuracyResult& result);
 
 /// Writes timing.csv, work_precision.csv, inductance_sweep.csv,
-/// rotor_models.csv, error_history.csv and summary.json into dir (only timing.csv and the
-/// summary if the result is not complete), and the figures if plots;
-/// returns the figures' status ("written", "skipped ...", "failed: ...").
+/// rotor_models.csv, error_history.csv, scenarios.csv and summary.json into dir (only timing.csv
+/// and the summary if the result is not complete), and the figures if plots; returns the figures'
+/// status ("written", "skipped ...", "failed: ...").
 std::string WriteAccuracy(const AccuracyReport& report, bool complete, const std::string& dir,
                           bool plots);
 

@@ -370,6 +370,9 @@ inductance_sweep:
   values: [2.0e-2]
   duration: 0.01
   integrators: [cvode]
+scenarios:
+  duration: 0.1
+  adaptive: [cvode]
 """
 
 
@@ -399,8 +402,16 @@ def test_run_accuracy_is_the_cli(tmp_path):
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary.pop("plots") == "skipped (--no-plots)"
     assert r["summary"] == summary
-    for name in ("work_precision", "inductance_sweep"):
+    for name in ("work_precision", "inductance_sweep", "scenarios"):
         assert_table_is_csv(r[name], tmp_path / "run" / (name + ".csv"))
+    # --scenario-seed as scenario_seed: the drawn scenario in the resolved config.
+    rc, _, err = run_cli("accuracy", "--quiet", "--no-plots", "--config", str(config),
+                         "--scenario-seed", "7", "--out", str(tmp_path / "seeded"))
+    assert rc == 0, err
+    seeded = mobman.run_accuracy(str(config), scenario_seed=7)
+    on_disk = json.loads((tmp_path / "seeded" / "config.json").read_text())
+    assert seeded["config"]["scenario"] == on_disk["scenario"]
+    assert seeded["config"]["scenario"] != r["config"]["scenario"]
     # The reference (CVODE at 1e-8) agrees with CPodes to about its tolerance.
     assert r["summary"]["reference"]["agreement_relative"] < 1e-6
     with pytest.raises(mobman.InputError, match="sweep.steps"):
@@ -448,8 +459,10 @@ def test_the_platform_controller_tracks_its_reference_and_its_negative_control_d
 # run_plan is `mobman plan` without files: the same summary (but the
 # figure's status) and tables, the kinematic run's included.
 def test_run_plan_is_the_cli(tmp_path):
-    r = mobman.run_plan(simulate=True)  # the fuzzy band: 1 s (the DWA 4 s)
-    rc, _, err = run_cli("plan", "--simulate", "--no-plots", "--out", str(tmp_path / "plan"))
+    # 300 nodes (as tests/studies/plan_test.cc): the route is solved and driven in 0.5 s.
+    r = mobman.run_plan(simulate=True, nodes=300)
+    rc, _, err = run_cli("plan", "--simulate", "--nodes", "300", "--no-plots", "--out",
+                         str(tmp_path / "plan"))
     assert rc == 0, err
     summary = json.loads((tmp_path / "plan" / "summary.json").read_text())
     assert summary.pop("plots") == "skipped (--no-plots)"

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "mobman/model/parametric_model.h"
 #include "mobman/model/robot_description.h"
 #include "support/test_support.h"
 
@@ -47,6 +48,109 @@ TEST(AccuracyConfig, BadValuesNameTheField) {
               HasSubstr("rotor_models.integrators: 'rk4' is fixed-step"));
   EXPECT_THAT(ConfigError("rotor_models:\n  rtol: 2\n"),
               HasSubstr("accuracy.rotor_models.rtol = 2, must be > 0 and < 1"));
+  EXPECT_THAT(ConfigError("scenarios:\n  names: [arm_into_wall]\n"),
+              AllOf(HasSubstr("scenarios.names: unknown scenario 'arm_into_wall'"),
+                    HasSubstr("arm_into_stop, turn_near_saturation")));
+  EXPECT_THAT(ConfigError("scenarios:\n  names: [arm_into_stop, arm_into_stop]\n"),
+              HasSubstr("scenarios.names lists 'arm_into_stop' twice"));
+  EXPECT_THAT(ConfigError("scenarios:\n  duration: -1\n"),
+              HasSubstr("accuracy.scenarios.duration = -1, must be > 0"));
+  EXPECT_THAT(ConfigError("scenarios:\n  adaptive: [rk4]\n"),
+              HasSubstr("scenarios.adaptive: 'rk4' is not an adaptive integrator"));
+}
+
+// A study of CVODE alone, its own scenario 0.1 s, the further scenarios
+// `scenario_duration` long.
+AccuracyConfig CvodeWithScenarios(double scenario_duration) {
+  AccuracyConfig c;
+  c.duration = 0.1;
+  c.adaptive = {"cvode"};
+  c.tolerances = {1e-4, 1e-6};
+  c.fixed.clear();
+  c.l_values.clear();
+  c.rotor_models.clear();
+  c.rotor_integrators.clear();
+  c.scenario_duration = scenario_duration;
+  c.scenario_adaptive = {"cvode"};
+  return c;
+}
+
+// The further scenarios do what they are named for: the shoulder and the
+// elbow end in their stops, the platform turns with its wheels at 0.95 of
+// their limit; each has its own verdicts and sweep.
+TEST(AccuracyStudy, FurtherScenariosDriveTheArmIntoItsStopsAndTurnNearSaturation) {
+  const RobotDescription& robot = testing::DefaultRobot();
+  const AccuracyResult r = RunAccuracy(CvodeWithScenarios(1.5), robot);
+  ASSERT_TRUE(r.complete) << r.failure;
+  ASSERT_EQ(r.scenarios.size(), 2u);
+  for (const AccuracyScenarioOutcome& s : r.scenarios) {
+    ASSERT_TRUE(s.complete) << s.name << ": " << s.failure;
+    ASSERT_EQ(s.runs.size(), 4u);  // the reference, the check, two tolerances
+    EXPECT_EQ(s.proportionality.size(), 1u);
+    EXPECT_NE(s.proportionality[0].second.verdict, "not_applicable") << s.name;
+    EXPECT_FALSE(s.description.empty());
+  }
+  const ArmStructure arm = BuildArmStructure(robot);
+  const Trajectory& stop = r.scenarios[0].runs[0].result;  // its reference
+  EXPECT_EQ(r.scenarios[0].name, "arm_into_stop");
+  EXPECT_DOUBLE_EQ(stop.t.back(), 1.5);
+  for (int j : {1, 2}) {
+    // In the stop at the end, at rest: past the limit (the stop is a
+    // 2000 N m/rad spring; the saturated PD and gravity push the shoulder
+    // 0.044 rad into it, measured) and held well short of the goal 0.3 rad
+    // past it; its speed under 0.05 rad/s.
+    const double q = stop.q.back()[3 + j], limit = arm.q_upper[j];
+    EXPECT_GT(q, limit) << arm.joint_names[size_t(j)];
+    EXPECT_LT(q, limit + 0.15) << arm.joint_names[size_t(j)];
+    EXPECT_LT(std::abs(stop.nu.back().tail(arm.n())[j]), 0.05) << arm.joint_names[size_t(j)];
+  }
+  const AccuracyScenarioOutcome& turn = r.scenarios[1];
+  EXPECT_EQ(turn.name, "turn_near_saturation");
+  EXPECT_DOUBLE_EQ(turn.config.wheel_right_volts, 0.95 * 24.0);  // the wheels' 24 V limit
+  EXPECT_DOUBLE_EQ(turn.config.wheel_left_volts, -0.95 * 24.0);
+  // Turning on the spot: the heading moves by over a radian in 1.5 s and
+  // the platform's origin by under a centimetre per radian of it.
+  const Eigen::VectorXd& end = turn.runs[0].result.q.back();
+  EXPECT_GT(std::abs(end[2]), 1.0);
+  EXPECT_LT(std::hypot(end[0], end[1]), 0.01 * std::abs(end[2]));
+}
+
+// The further scenarios inherit the study's reference: a coarse one makes
+// their verdicts fail as it makes the study's (the negative control of the
+// scenarios' verdicts).
+TEST(AccuracyStudy, ACoarseReferenceViolatesTheFurtherScenariosProportionalityToo) {
+  AccuracyConfig c = CvodeWithScenarios(0.3);
+  c.reference_rtol = 1e-5;
+  c.tolerances = {1e-5, 1e-6, 1e-7};
+  const AccuracyResult r = RunAccuracy(c, testing::DefaultRobot());
+  ASSERT_TRUE(r.complete) << r.failure;
+  for (const AccuracyScenarioOutcome& s : r.scenarios)
+    EXPECT_EQ(s.proportionality.at(0).second.verdict, "violated") << s.name;
+}
+
+// --scenario-seed: the same seed, the same scenario; another, another; every
+// drawn value within its limits.
+TEST(AccuracyStudy, ADrawnScenarioIsReproducibleAndWithinTheLimits) {
+  const RobotDescription& robot = testing::DefaultRobot();
+  const ArmStructure arm = BuildArmStructure(robot);
+  const AccuracyConfig base;
+  EXPECT_EQ(DrawAccuracyScenario(base, 3, robot).arm_goal,
+            DrawAccuracyScenario(base, 3, robot).arm_goal);
+  EXPECT_NE(DrawAccuracyScenario(base, 3, robot).arm_goal,
+            DrawAccuracyScenario(base, 4, robot).arm_goal);
+  for (unsigned seed = 0; seed < 50; ++seed) {
+    const AccuracyConfig s = DrawAccuracyScenario(base, seed, robot);
+    ASSERT_EQ(s.arm_goal.size(), size_t(arm.n()));
+    for (int j = 0; j < arm.n(); ++j) {
+      EXPECT_GE(s.arm_goal[size_t(j)], arm.q_lower[j] + 0.1 - 1e-12);
+      EXPECT_LE(s.arm_goal[size_t(j)], arm.q_upper[j] - 0.1 + 1e-12);
+    }
+    EXPECT_LE(std::abs(s.wheel_right_volts), 0.9 * 24.0);
+    EXPECT_LE(std::abs(s.wheel_left_volts), 0.9 * 24.0);
+    EXPECT_GE(s.payload, 0.0);
+    EXPECT_LE(s.payload, 1.2);
+    EXPECT_EQ(s.q0, base.q0);  // the start is the study's
+  }
 }
 
 // A 0.3 s version of the default study: every integrator, two settings each,
@@ -65,14 +169,29 @@ inductance_sweep:
   values: [2.0e-2, 2.0e-5]
   duration: 0.02
   integrators: [cvode, rk-merson]
+scenarios:
+  duration: 0.1
+  adaptive: [cvode]
 )");
   const std::string out = dir.file("run");
   const testing::CommandResult r = testing::RunMobman(
       "accuracy --quiet --no-plots --jobs 2 --config " + dir.file("c.yaml") + " --out " + out);
   ASSERT_EQ(r.status, 0) << r.out;
   for (const char* f : {"work_precision.csv", "inductance_sweep.csv", "rotor_models.csv",
-                        "config.json", "summary.json"})
+                        "scenarios.csv", "config.json", "summary.json"})
     EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+  // The further scenarios: each its verdict, printed and in summary.json,
+  // and its sweep's rows (two tolerances each).
+  EXPECT_THAT(r.out, HasSubstr("scenario arm_into_stop, cvode: "));
+  EXPECT_THAT(r.out, HasSubstr("scenario turn_near_saturation, cvode: "));
+  {
+    const auto s = nlohmann::json::parse(testing::ReadText(out + "/summary.json"));
+    ASSERT_EQ(s["scenarios"].size(), 2u);
+    EXPECT_EQ(s["scenarios"][0]["name"], "arm_into_stop");
+    EXPECT_TRUE(s["scenarios"][1]["proportionality"].contains("cvode"));
+    const std::string sc = testing::ReadText(out + "/scenarios.csv");
+    EXPECT_EQ(std::count(sc.begin(), sc.end(), '\n'), 1 + 2 * 2);
+  }
   const std::string csv = testing::ReadText(out + "/work_precision.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "integrator,tolerance,step,error,error_q,error_u,error_current,constraint_error,"
@@ -158,6 +277,8 @@ inductance_sweep:
   integrators: [cvode]
 rotor_models:
   compare: [gyrostat]
+scenarios:
+  names: []
 )");
   const std::string out = dir.file("run-" + name);
   const testing::CommandResult r =

@@ -176,6 +176,9 @@ inductance_sweep:
   values: [2.0e-2]
   duration: 0.01
   integrators: [cvode]
+scenarios:
+  duration: 0.1
+  adaptive: [cvode]
 )");
   const std::string args = "accuracy --quiet --no-plots --config " + dir.file("c.yaml");
   ExpectReproducible(dir, args + " --jobs 1", args + " --jobs 2", 4);

@@ -137,7 +137,8 @@ TEST(SafeOutput, TheRoadmapAndTheFiguresAreWrittenByTheSafeWriter) {
     testing::WriteText(victims.back(), "precious\n");
     fs::create_symlink(victims.back(), out + "/" + name);
   }
-  const CommandResult r = RunMobmanArgv({"plan", "--force", "--out", out});
+  // 150 nodes: the figure in under a second (the default 1000 take 4 s).
+  const CommandResult r = RunMobmanArgv({"plan", "--nodes", "150", "--force", "--out", out});
   EXPECT_EQ(r.status, 0) << r.out;
   for (const std::string& v : victims) EXPECT_EQ(testing::ReadText(v), "precious\n") << v;
   for (const char* name : {"roadmap.json", "plan.png"}) {
@@ -600,7 +601,7 @@ TEST(Limits, FixedStepMethodsStopAtMaxSteps) {
                      "sweep:\n  adaptive: [cvode]\n  tolerances: [1e-4]\n  fixed: [euler]\n"
                      "  steps: [1e-9]\n  max_steps: 1000\n"
                      "inductance_sweep:\n  values: [2.0e-3]\n  duration: 0.001\n"
-                     "  integrators: [cvode]\n");
+                     "  integrators: [cvode]\nscenarios:\n  names: []\n");
   const CommandResult r = RunMobmanArgv(
       {"accuracy", "--config", config, "--out", dir.file("o"), "--no-plots", "--quiet"});
   ASSERT_TRUE(fs::exists(dir.file("o") + "/summary.json")) << r.out;
