@@ -404,11 +404,16 @@ def test_run_accuracy_is_the_cli(tmp_path):
     assert r["summary"] == summary
     for name in ("work_precision", "inductance_sweep", "scenarios"):
         assert_table_is_csv(r[name], tmp_path / "run" / (name + ".csv"))
-    # --scenario-seed as scenario_seed: the drawn scenario in the resolved config.
-    rc, _, err = run_cli("accuracy", "--quiet", "--no-plots", "--config", str(config),
+    # --scenario-seed as scenario_seed: the drawn scenario in the resolved
+    # config (a study of one CVODE run).
+    one = tmp_path / "one.yaml"
+    one.write_text("duration: 0.1\nsweep:\n  adaptive: [cvode]\n  tolerances: [1.0e-4]\n"
+                   "  fixed: []\ninductance_sweep:\n  values: []\nrotor_models:\n  compare: []\n"
+                   "  integrators: []\nscenarios:\n  names: []\n")
+    rc, _, err = run_cli("accuracy", "--quiet", "--no-plots", "--config", str(one),
                          "--scenario-seed", "7", "--out", str(tmp_path / "seeded"))
     assert rc == 0, err
-    seeded = mobman.run_accuracy(str(config), scenario_seed=7)
+    seeded = mobman.run_accuracy(str(one), scenario_seed=7)
     on_disk = json.loads((tmp_path / "seeded" / "config.json").read_text())
     assert seeded["config"]["scenario"] == on_disk["scenario"]
     assert seeded["config"]["scenario"] != r["config"]["scenario"]
