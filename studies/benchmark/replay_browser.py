@@ -24,11 +24,12 @@ from selenium.webdriver.chrome.service import Service
 def chromium():
     """Headless Chromium through Debian's chromedriver: software GL
     (SwiftShader: no GPU needed), a 1600 x 900 window, no sandbox (CI runs as
-    root), the page's console kept for page_errors()."""
+    root), shared memory in /tmp (a container's /dev/shm may be 64 MiB), the
+    page's console kept for page_errors()."""
     o = Options()
     for flag in ("--headless=new", "--no-sandbox", "--disable-gpu-sandbox",
                  "--window-size=1600,900", "--use-gl=swiftshader", "--enable-unsafe-swiftshader",
-                 "--force-device-scale-factor=1"):
+                 "--force-device-scale-factor=1", "--disable-dev-shm-usage"):
         o.add_argument(flag)
     o.set_capability("goog:loggingPrefs", {"browser": "ALL"})
     return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=o)
