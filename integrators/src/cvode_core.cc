@@ -49,6 +49,8 @@ void Settings::Validate(int n) const {
     fail("max_jacobian_age = " + std::to_string(max_jacobian_age) + ", must be > 0");
   if (max_newton_iterations <= 0)
     fail("max_newton_iterations = " + std::to_string(max_newton_iterations) + ", must be > 0");
+  if (!(newton_coefficient > 0.0) || !std::isfinite(newton_coefficient))
+    fail("newton_coefficient = " + num(newton_coefficient) + ", must be > 0");
   if (num_slow < 0 || (n > 0 && num_slow >= n))
     fail("num_slow = " + std::to_string(num_slow) +
          ", must be in [0, n) with n = " + std::to_string(n));
@@ -343,6 +345,7 @@ Solver::Solver(Problem problem, const Settings& settings, double t0, const std::
   m.Check(CVodeSetMaxConvFails(m.mem, settings.max_convergence_failures), "CVodeSetMaxConvFails");
   m.Check(CVodeSetJacEvalFrequency(m.mem, settings.max_jacobian_age), "CVodeSetJacEvalFrequency");
   m.Check(CVodeSetMaxNonlinIters(m.mem, settings.max_newton_iterations), "CVodeSetMaxNonlinIters");
+  m.Check(CVodeSetNonlinConvCoef(m.mem, settings.newton_coefficient), "CVodeSetNonlinConvCoef");
   if (settings.max_step > 0) m.Check(CVodeSetMaxStep(m.mem, settings.max_step), "CVodeSetMaxStep");
   if (settings.min_step > 0) m.Check(CVodeSetMinStep(m.mem, settings.min_step), "CVodeSetMinStep");
   if (settings.initial_step > 0)

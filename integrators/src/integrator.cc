@@ -44,6 +44,7 @@ class CvodeAdapter : public Integrator {
           c.projection = o.projection;
           c.max_steps = o.max_steps;
           c.max_step = o.max_step;
+          c.newton_coefficient = o.newton_coefficient;
           return c;
         }()) {}
   void initialize(const SimTK::State& s) override { driver_.initialize(s); }
@@ -302,6 +303,9 @@ void IntegratorOptions::Validate(double duration) const {
   }
   if (max_steps <= 0) Bad("integrator.max_steps = " + std::to_string(max_steps) + ", must be > 0");
   if (!(max_step >= 0.0)) Bad("integrator.max_step = " + FormatNumber(max_step) + ", must be >= 0");
+  if (!(newton_coefficient > 0.0) || !std::isfinite(newton_coefficient)) {
+    Bad("integrator.newton_coefficient = " + FormatNumber(newton_coefficient) + ", must be > 0");
+  }
 }
 
 std::unique_ptr<Integrator> MakeIntegrator(const SimTK::System& system,

@@ -389,6 +389,7 @@ void CvodeSimbodyIntegrator::initialize(const SimTK::State& state) {
   s.min_step = options_.min_step;
   s.max_jacobian_age = options_.max_jacobian_age;
   s.max_newton_iterations = options_.max_newton_iterations;
+  s.newton_coefficient = options_.newton_coefficient;
   s.projection = static_cast<bool>(p.project);
   s.num_slow = augmentation_ ? augmentation_->numSlow() : 0;
   const SimTK::Vector& Y = state_.getY();

@@ -32,6 +32,9 @@ sweep:
   max_steps: 300000       # per run; a run that needs more is reported as failed
   proportionality: 30.0   # the tolerance-proportionality verdict: each adaptive run's error
                           # strictly below the looser tolerance's and at most this times its rtol
+  cvode_newton_coefficient: 0.001  # CVODE's Newton convergence coefficient (its default 0.1
+                          # lets a stale Jacobian's corrector error through in the friction's
+                          # zero-speed region: docs/accuracy.md)
 
 inductance_sweep:         # every motor's L set to each value, shorter runs
   values: [2.0e-2, 2.0e-3, 2.0e-4, 2.0e-5, 2.0e-6]   # [H]

@@ -79,10 +79,11 @@ struct AccuracyPlant {
   SimTK::State initial;
 };
 
-IntegratorOptions OptionsFor(const AccuracyRun& j, long max_steps) {
+IntegratorOptions OptionsFor(const AccuracyRun& j, const AccuracyConfig& c) {
   IntegratorOptions o;
   o.method = j.method;
-  o.max_steps = max_steps;
+  o.max_steps = c.max_steps;
+  o.newton_coefficient = c.cvode_newton_coefficient;
   if (o.fixedStep()) {
     o.step = j.step;
   } else {
@@ -158,7 +159,7 @@ void RunAll(std::vector<AccuracyRun>* runs, const RobotDescription& robot, const
   ParallelFor(runs->size(), o.jobs, [&](size_t i) {
     AccuracyRun& j = (*runs)[i];
     AccuracyPlant sc(robot, c, j.inductance, j.rotor_model);
-    j.result = SampleTrajectory(sc.plant, sc.initial, OptionsFor(j, c.max_steps), j.duration,
+    j.result = SampleTrajectory(sc.plant, sc.initial, OptionsFor(j, c), j.duration,
                                 std::min(c.sample_interval, j.duration));
     if (!o.progress) return;
     const std::string line = ProgressLine(i, runs->size(), j);
@@ -402,6 +403,7 @@ void AccuracyConfig::Validate() const {
   for (double v : steps) positive(v, "sweep.steps");
   if (max_steps <= 0) bad("sweep.max_steps = " + std::to_string(max_steps) + ", must be > 0");
   positive(proportionality, "sweep.proportionality");
+  positive(cvode_newton_coefficient, "sweep.cvode_newton_coefficient");
   auto known = [&](const std::string& m, const char* field) {
     for (const std::string& n : IntegratorNames())
       if (n == m) return;

@@ -51,6 +51,9 @@ struct AccuracyConfig {
   /// The tolerance-proportionality verdict's constant: an adaptive run's
   /// error at most this times its tolerance, > 0.
   double proportionality = 30.0;
+  /// CVODE's Newton convergence coefficient in every run of the study
+  /// (IntegratorOptions::newton_coefficient; CVODE's default 0.1), > 0.
+  double cvode_newton_coefficient = 0.001;
   // inductance sweep
   std::vector<double> l_values = {2e-2, 2e-3, 2e-4, 2e-5, 2e-6};
   double l_duration = 0.2;
@@ -98,6 +101,7 @@ void VisitAccuracyConfig(Visitor& v, Config& c) {
     v.field("steps", c.steps);
     v.field("max_steps", c.max_steps);
     v.field("proportionality", c.proportionality);
+    v.field("cvode_newton_coefficient", c.cvode_newton_coefficient);
   });
   v.section("inductance_sweep", [&] {
     v.field("values", c.l_values);

@@ -171,6 +171,14 @@ TEST_P(EveryIntegrator, BadSetupThrowsWithMessage) {
       EXPECT_THAT(e.what(), HasSubstr("integrator.rtol = nan"));
     }
   }
+  o = Options(GetParam(), Tight(GetParam()));
+  o.newton_coefficient = 0.0;
+  try {
+    MakeIntegrator(sys.system(), o);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("integrator.newton_coefficient = 0, must be > 0"));
+  }
 }
 
 TEST_P(EveryIntegrator, StepLimitIsAFailureNamingTheTime) {

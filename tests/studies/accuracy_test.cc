@@ -48,6 +48,8 @@ TEST(AccuracyConfig, BadValuesNameTheField) {
               HasSubstr("rotor_models.integrators: 'rk4' is fixed-step"));
   EXPECT_THAT(ConfigError("rotor_models:\n  rtol: 2\n"),
               HasSubstr("accuracy.rotor_models.rtol = 2, must be > 0 and < 1"));
+  EXPECT_THAT(ConfigError("sweep:\n  cvode_newton_coefficient: 0\n"),
+              HasSubstr("accuracy.sweep.cvode_newton_coefficient = 0, must be > 0"));
   EXPECT_THAT(ConfigError("scenarios:\n  names: [arm_into_wall]\n"),
               AllOf(HasSubstr("scenarios.names: unknown scenario 'arm_into_wall'"),
                     HasSubstr("arm_into_stop, turn_near_saturation")));
@@ -303,24 +305,31 @@ sweep:
   EXPECT_GT(v["worst_error_over_tolerance"].get<double>(), 30.0);
 }
 
-// Where CVODE's tolerance proportionality breaks: the joints' smooth Coulomb
-// friction, steep around zero speed, where every joint and wheel starts.
-// Over the first 2 s of the default scenario CVODE's error at rtol 1e-6 is
-// above its error at 1e-5 (measured 3.7e-5 against 2.4e-5); without the
-// friction it falls with the tolerance (3.8e-6 against 3.5e-5), and the
-// joint stops change nothing. Both verdicts from one run each of the two
-// tolerances.
-TEST(AccuracyStudy, TheFrictionsZeroSpeedRegionIsWhereCvodesProportionalityBreaks) {
+// Where CVODE's tolerance proportionality broke, and its treatment: the
+// joints' smooth Coulomb friction, steep around zero speed, where every
+// joint and wheel starts, with CVODE's default Newton convergence
+// coefficient 0.1. Over the first 2 s of the default scenario CVODE's error
+// at rtol 1e-6 is then above its error at 1e-5 (measured 3.7e-5 against
+// 2.4e-5); without the friction it falls with the tolerance (3.8e-6 against
+// 3.5e-5). A Jacobian formed at every step cures it (4.4e-6; 5 times the
+// work): the corrector, iterating with a Jacobian formed before the steep
+// region, stops at 0.1 of the error test's tolerance on an estimate of its
+// own error that is wrong there. The study's coefficient, 0.001, makes the
+// corrector's error negligible: the error falls again (4.4e-6 at 1e-6; 1.3
+// times the work). The default 0.1 is the treatment's negative control.
+TEST(AccuracyStudy, TheFrictionsZeroSpeedRegionBreaksCvodeUnlessTheNewtonIterationIsTight) {
   testing::TempDir dir;
-  const auto verdict = [&](const std::string& friction) {
-    return CvodeOnlySummary(
-        dir, friction,
-        "duration: 2.0\nscenario:\n  friction: " + friction +
-            "\nsweep:\n  adaptive: [cvode]\n"
-            "  tolerances: [1.0e-5, 1.0e-6]\n")["proportionality"]["cvode"]["verdict"];
+  const auto verdict = [&](const std::string& friction, const std::string& coefficient) {
+    return CvodeOnlySummary(dir, friction + coefficient,
+                            "duration: 2.0\nscenario:\n  friction: " + friction +
+                                "\nsweep:\n  adaptive: [cvode]\n"
+                                "  tolerances: [1.0e-5, 1.0e-6]\n"
+                                "  cvode_newton_coefficient: " +
+                                coefficient + "\n")["proportionality"]["cvode"]["verdict"];
   };
-  EXPECT_EQ(verdict("true"), "violated");
-  EXPECT_EQ(verdict("false"), "holds");
+  EXPECT_EQ(verdict("true", "0.1"), "violated");
+  EXPECT_EQ(verdict("false", "0.1"), "holds");
+  EXPECT_EQ(verdict("true", "0.001"), "holds");
 }
 
 TEST(AccuracyStudy, FailedReferenceIsReportedNotHidden) {

@@ -60,6 +60,10 @@ struct Settings {
   /// Newton iterations per step before a convergence failure
   /// (CVodeSetMaxNonlinIters; CVODE's default 3), > 0.
   int max_newton_iterations = 3;
+  /// The Newton iteration's convergence coefficient (CVodeSetNonlinConvCoef;
+  /// CVODE's default 0.1): the corrector stops when its estimated error is
+  /// below this fraction of the local error test's tolerance, > 0.
+  double newton_coefficient = 0.1;
   /// The last num_slow components are non-stiff (adaptive-controller
   /// weights): the Newton iteration matrix I - gamma J keeps the rows of the
   /// other components exactly and replaces the slow rows by the identity,

@@ -33,6 +33,11 @@ struct IntegratorOptions {
   bool projection = true;        ///< keep the state on the constraint manifold
   long max_steps = 1000000;      ///< internal steps per stepTo(), > 0
   double max_step = 0.0;         ///< adaptive methods: largest step [s], 0: none
+  /// CVODE: the Newton iteration's convergence coefficient, > 0: the
+  /// corrector stops when its estimated error is below this fraction of the
+  /// local error test's tolerance (CVODE's default 0.1; the accuracy study
+  /// runs 0.001: docs/accuracy.md, "Where it comes from").
+  double newton_coefficient = 0.1;
   /// Throws InputError naming the field, its value and the bound
   /// ("Invalid option: integrator.rtol = -1, must be > 0"). `duration` is the
   /// length of the run, which a fixed step must not exceed.

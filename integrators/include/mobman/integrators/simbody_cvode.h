@@ -19,17 +19,18 @@ namespace mobman {
 
 /// Options of the CVODE driver on a Simbody system.
 struct CvodeOptions {
-  double rtol = 1e-6;             ///< relative tolerance, > 0
-  double atol_q = 1e-8;           ///< absolute tolerance of positions [m or rad], > 0
-  double atol_u = 1e-6;           ///< of speeds [m/s or rad/s], > 0
-  double atol_z = 1e-6;           ///< of auxiliary states (currents [A]), > 0
-  bool projection = true;         ///< project onto the constraint manifold
-  int max_order = 5;              ///< BDF order limit, 1..5
-  long max_steps = 500000;        ///< internal steps per stepTo(), > 0
-  double max_step = 0.0;          ///< [s], 0: unlimited
-  double min_step = 0.0;          ///< [s], 0: none (cvode::Settings::min_step)
-  long max_jacobian_age = 51;     ///< cvode::Settings::max_jacobian_age, > 0
-  int max_newton_iterations = 3;  ///< cvode::Settings::max_newton_iterations, > 0
+  double rtol = 1e-6;               ///< relative tolerance, > 0
+  double atol_q = 1e-8;             ///< absolute tolerance of positions [m or rad], > 0
+  double atol_u = 1e-6;             ///< of speeds [m/s or rad/s], > 0
+  double atol_z = 1e-6;             ///< of auxiliary states (currents [A]), > 0
+  bool projection = true;           ///< project onto the constraint manifold
+  int max_order = 5;                ///< BDF order limit, 1..5
+  long max_steps = 500000;          ///< internal steps per stepTo(), > 0
+  double max_step = 0.0;            ///< [s], 0: unlimited
+  double min_step = 0.0;            ///< [s], 0: none (cvode::Settings::min_step)
+  long max_jacobian_age = 51;       ///< cvode::Settings::max_jacobian_age, > 0
+  int max_newton_iterations = 3;    ///< cvode::Settings::max_newton_iterations, > 0
+  double newton_coefficient = 0.1;  ///< cvode::Settings::newton_coefficient, > 0
   /// How the Newton matrix's columns of Y = [q, u, z] are formed
   /// (docs/integrators.md, section "Newton matrix").
   enum class Jacobian {
