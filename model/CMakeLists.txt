@@ -18,6 +18,7 @@ add_library(mobman_model
   src/robot_description.cc
   src/plant.cc
   src/plant_forces.cc
+  src/plant_switching.cc
   src/parametric_model.cc
   src/support_polygon.cc
   src/nominal_model.cc

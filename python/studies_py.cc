@@ -86,6 +86,7 @@ void DefineRunAccuracy(py::module_& m) {
         d["inductance_sweep"] = TableDict(report.inductance_sweep);
         d["error_history"] = TableDict(report.error_history);
         d["scenarios"] = TableDict(report.scenarios);
+        d["events"] = TableDict(report.events);
         d["timing"] = ToPython(report.timing);
         d["config"] = ToPython(AccuracyConfigJson(c));
         return d;
@@ -95,7 +96,7 @@ void DefineRunAccuracy(py::module_& m) {
       "The accuracy study of `mobman accuracy` without files (scenario_seed: "
       "--scenario-seed): complete (the reference reached "
       "the end), summary (summary.json's keys but plots), the tables work_precision, "
-      "inductance_sweep, error_history and scenarios, timing (what the machine measured: "
+      "inductance_sweep, error_history, scenarios and events, timing (what the machine measured: "
       "resources.json's "
       "study part) and "
       "the resolved config.");

@@ -10,7 +10,7 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
 # Entities without a comment of their own, counted at the commit that set it.
-budget=427
+budget=426
 out="${1:-$here/build/api}"
 command -v doxygen >/dev/null || {
   echo "api-docs: doxygen is not installed (bash scripts/install-deps.sh installs it)" >&2

@@ -7,6 +7,7 @@ add_library(mobman_studies
   src/model_inspect.cc
   src/accuracy.cc
   src/accuracy_command.cc
+  src/accuracy_events.cc
   src/accuracy_report.cc
   src/accuracy_scenarios.cc
   src/yaml_config.cc

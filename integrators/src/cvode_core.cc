@@ -234,6 +234,7 @@ struct Solver::Impl {
   bool stop_time_set = false;
   std::vector<double> y_out;
   std::string last_error;            // from CVODE's error handler
+  Statistics before_reinit;          // the counters' sums up to the last reinit
   Eigen::MatrixXd jacobian_scratch;  // full Jacobian when only its stiff rows are kept
 
   ~Impl() {
@@ -412,6 +413,9 @@ Status Solver::reinit(double t, const std::vector<double>& y) {
   Impl& m = *impl_;
   Status st;
   for (int i = 0; i < m.problem.n; ++i) N_VGetArrayPointer(m.y)[i] = y[i];
+  // CVodeReInit zeroes CVODE's counters (and the linear solver's at the
+  // next step): statistics() keeps the sums since the first init.
+  m.before_reinit = statistics();
   const int flag = CVodeReInit(m.mem, t, m.y);
   if (flag < 0) {
     st.ok = false;
@@ -432,6 +436,24 @@ double Solver::currentStep() const {
 }
 const std::vector<double>& Solver::y() const { return impl_->y_out; }
 
+double Solver::lastStepStart() const {
+  realtype tn = 0, hu = 0;
+  CVodeGetCurrentTime(impl_->mem, &tn);
+  CVodeGetLastStep(impl_->mem, &hu);
+  return tn - hu;
+}
+
+std::vector<double> Solver::interpolate(double t) const {
+  Impl& m = *impl_;
+  N_Vector v = N_VClone(m.y);
+  const int flag = CVodeGetDky(m.mem, t, 0, v);
+  const double* p = N_VGetArrayPointer(v);
+  std::vector<double> out(p, p + m.problem.n);
+  N_VDestroy(v);
+  if (flag < 0) throw NumericalError("CVodeGetDky failed at t = " + std::to_string(t));
+  return out;
+}
+
 Statistics Solver::statistics() const {
   const Impl& m = *impl_;
   Statistics s;
@@ -450,6 +472,16 @@ Statistics Solver::statistics() const {
   CVodeGetLastStep(m.mem, &h);
   s.last_step = h;
   CVodeGetLastOrder(m.mem, &s.last_order);
+  const Statistics& b = m.before_reinit;
+  s.steps += b.steps;
+  s.rhs_evals += b.rhs_evals;
+  s.rhs_evals_jacobian += b.rhs_evals_jacobian;
+  s.jacobian_evals += b.jacobian_evals;
+  s.newton_iterations += b.newton_iterations;
+  s.newton_failures += b.newton_failures;
+  s.error_test_failures += b.error_test_failures;
+  s.projections += b.projections;
+  s.projection_failures += b.projection_failures;
   return s;
 }
 

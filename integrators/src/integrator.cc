@@ -47,10 +47,31 @@ class CvodeAdapter : public Integrator {
           c.newton_coefficient = o.newton_coefficient;
           return c;
         }()) {}
-  void initialize(const SimTK::State& s) override { driver_.initialize(s); }
+  void initialize(const SimTK::State& s) override {
+    events_.clear();
+    driver_.initialize(s);
+  }
   StepResult stepTo(double t, bool stop) override {
-    const cvode::Status st = driver_.stepTo(t, stop);
-    return StepResult{st.ok, driver_.state().getTime(), st.message};
+    for (;;) {
+      const cvode::Status st = driver_.stepTo(t, stop);
+      std::vector<int> pending;
+      pending.swap(pending_);  // good for the first advance after a restart only
+      if (!st.ok || !st.root) return StepResult{st.ok, driver_.state().getTime(), st.message};
+      if (const std::string m = OnRoot(st.roots_found, pending); !m.empty()) {
+        return StepResult{false, driver_.state().getTime(), m};
+      }
+      if (driver_.state().getTime() >= t) return StepResult{true, driver_.state().getTime(), ""};
+    }
+  }
+  bool setEventLocation(EventLocation e) override {
+    if (e.count < 0 || (e.count > 0 && !e.evaluate) ||
+        e.restart.size() != static_cast<size_t>(e.count)) {
+      throw InputError(
+          "setEventLocation: count must be >= 0 with a function and a restart flag each");
+    }
+    location_ = std::move(e);
+    driver_.setEventFunctions(location_.count, location_.evaluate);
+    return true;
   }
   void reinitialize(const SimTK::State& s) override { driver_.reinitialize(s); }
   const SimTK::State& state() const override { return driver_.state(); }
@@ -71,8 +92,40 @@ class CvodeAdapter : public Integrator {
   const std::string& name() const override { return name_; }
 
  private:
+  // Records the zeros CVODE located at the state reached and, at a kink,
+  // integrates the straddling step again to the zero and restarts there
+  // (CvodeSimbodyIntegrator::restartAtRoot: order 1, a new Jacobian), so
+  // that no step straddles it. A function the restart's state leaves on the
+  // old side of its zero (by the re-integration's local error) is crossed
+  // again at once: `pending` has those, not counted twice. Returns a
+  // failure's message, empty if none.
+  std::string OnRoot(const std::vector<int>& found, const std::vector<int>& pending) {
+    const SimTK::State& s = driver_.state();
+    std::vector<int> restarted(location_.count, 0);
+    bool restart = false;
+    for (int i = 0; i < location_.count; ++i) {
+      if (found[i] == 0 || (location_.applies && !location_.applies(s, i))) continue;
+      if (!pending.empty() && pending[i] == found[i]) continue;
+      const bool r = location_.restart[i] != 0;
+      events_.push_back({s.getTime(), i, found[i], r});
+      if (r) restarted[i] = found[i];
+      restart = restart || r;
+    }
+    if (!restart) return "";
+    const cvode::Status st = driver_.restartAtRoot();
+    if (!st.ok) return st.message;
+    std::vector<double> g(location_.count);
+    location_.evaluate(driver_.state(), g.data());
+    pending_.assign(location_.count, 0);
+    for (int i = 0; i < location_.count; ++i)
+      if (restarted[i] != 0 && g[i] * restarted[i] < 0) pending_[i] = restarted[i];
+    return "";
+  }
+
   std::string name_;
   CvodeSimbodyIntegrator driver_;
+  EventLocation location_;
+  std::vector<int> pending_;  // per function: a restart's duplicate to skip (its direction)
 };
 
 // --- Simbody's own integrators -------------------------------------------

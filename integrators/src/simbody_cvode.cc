@@ -422,6 +422,28 @@ cvode::Status CvodeSimbodyIntegrator::reinitialize(const SimTK::State& state) {
   return solver_->reinit(state_.getTime(), y);
 }
 
+cvode::Status CvodeSimbodyIntegrator::restartAtRoot() {
+  const double t_root = solver_->t();
+  const double t_start = solver_->lastStepStart();
+  if (t_start < t_root) {
+    cvode::Status st = solver_->reinit(t_start, solver_->interpolate(t_start));
+    // The root found again on the way (at t_root to CVODE's root
+    // tolerance) is the same one: advance until t_root itself.
+    while (st.ok && solver_->t() < t_root) st = solver_->advance(t_root, true);
+    if (!st.ok) return st;
+  }
+  const std::vector<double> y = solver_->y();
+  const cvode::Status st = solver_->reinit(t_root, y);
+  state_.updTime() = t_root;
+  SimTK::Vector& Y = state_.updY();
+  for (int i = 0; i < Y.size(); ++i) Y[i] = y[i];
+  x_.assign(y.begin() + Y.size(), y.end());
+  if (augmentation_) augmentation_->Load(t_root, x_.data());
+  system_.realize(state_, SimTK::Stage::Velocity);
+  work_ = state_;
+  return st;
+}
+
 cvode::Statistics CvodeSimbodyIntegrator::statistics() const {
   cvode::Statistics s = solver_->statistics();
   s.rhs_evals_jacobian += jacobian_rhs_evals_;

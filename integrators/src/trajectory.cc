@@ -7,8 +7,23 @@
 
 namespace mobman {
 
+EventLocation PlantEventLocation(const Plant& plant) {
+  EventLocation e;
+  const std::vector<SwitchingFunction> functions = plant.switchingFunctions();
+  e.count = static_cast<int>(functions.size());
+  for (const SwitchingFunction& f : functions) e.restart.push_back(f.kink ? 1 : 0);
+  e.evaluate = [&plant](const SimTK::State& s, double* g) {
+    plant.evaluateSwitchingFunctions(s, g);
+  };
+  e.applies = [&plant](const SimTK::State& s, int i) {
+    return plant.switchingFunctionApplies(s, i);
+  };
+  return e;
+}
+
 Trajectory SampleTrajectory(const Plant& plant, const SimTK::State& initial,
-                            const IntegratorOptions& options, double duration, double dt) {
+                            const IntegratorOptions& options, double duration, double dt,
+                            bool locate_events) {
   Trajectory tr;
   auto record = [&](const SimTK::State& s) {
     tr.t.push_back(s.getTime());
@@ -18,6 +33,7 @@ Trajectory SampleTrajectory(const Plant& plant, const SimTK::State& initial,
     tr.constraint_error.push_back(plant.constraintError(s));
   };
   std::unique_ptr<Integrator> integ = MakeIntegrator(plant.system(), options);
+  if (locate_events) tr.events_located = integ->setEventLocation(PlantEventLocation(plant));
   const auto t0 = std::chrono::steady_clock::now();
   double wall_outside = 0.0;  // sampling cost, excluded from wall_s
   integ->initialize(initial);
@@ -42,6 +58,7 @@ Trajectory SampleTrajectory(const Plant& plant, const SimTK::State& initial,
   tr.wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - wall_outside;
   tr.statistics = integ->statistics();
+  tr.events = integ->events();
   return tr;
 }
 
@@ -67,6 +84,27 @@ std::vector<ErrorSample> TrajectoryErrorHistory(const Trajectory& a, const Traje
     history.push_back(e);
   }
   return history;
+}
+
+EventAgreement CompareEvents(const std::vector<LocatedEvent>& run,
+                             const std::vector<LocatedEvent>& reference, double window) {
+  EventAgreement a;
+  a.reference = static_cast<int>(reference.size());
+  std::vector<char> used(run.size(), 0);
+  for (const LocatedEvent& r : reference) {
+    size_t best = run.size();
+    for (size_t i = 0; i < run.size(); ++i) {
+      if (used[i] || run[i].index != r.index || run[i].direction != r.direction) continue;
+      const double dt = std::abs(run[i].t - r.t);
+      if (dt <= window && (best == run.size() || dt < std::abs(run[best].t - r.t))) best = i;
+    }
+    if (best == run.size()) continue;
+    used[best] = 1;
+    ++a.matched;
+    a.max_time_error = std::max(a.max_time_error, std::abs(run[best].t - r.t));
+  }
+  a.extra = static_cast<int>(std::count(used.begin(), used.end(), 0));
+  return a;
 }
 
 TrajectoryError CompareTrajectories(const Trajectory& a, const Trajectory& ref) {

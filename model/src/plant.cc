@@ -264,6 +264,7 @@ Plant::Plant(const RobotDescription& robot, const PlantOptions& options)
     }
     motor_by_joint[j.name] = bm;
     BuiltJoint bj;
+    bj.name = j.name;
     bj.mobod = mobods[pi];
     bj.viscous = m.viscous_friction;
     bj.coulomb = m.coulomb_friction;

@@ -20,6 +20,7 @@ struct BuiltMotor {
 
 /// Joint for friction and stops.
 struct BuiltJoint {
+  std::string name;  ///< the description's joint
   SimTK::MobilizedBodyIndex mobod;
   double viscous = 0.0;
   double coulomb = 0.0;
@@ -78,6 +79,9 @@ class JointFrictionImpl : public SimTK::Force::Custom::Implementation {
   /// Generalized force of joint k at (q, qdot) [N m].
   double jointForce(double q, double qdot, int k) const;
   const std::vector<BuiltJoint>& joints() const { return joints_; }
+  bool frictionEnabled() const { return friction_; }
+  bool stopsEnabled() const { return stops_; }
+  double stopDamping() const { return c_stop_; }
 
  private:
   const SimTK::SimbodyMatterSubsystem& matter_;

@@ -35,6 +35,8 @@ sweep:
   cvode_newton_coefficient: 0.001  # CVODE's Newton convergence coefficient (its default 0.1
                           # lets a stale Jacobian's corrector error through in the friction's
                           # zero-speed region: docs/accuracy.md)
+  locate_events: true     # CVODE locates the model's switching functions' zeros (stops,
+                          # saturation, friction's zero speed) and restarts at each kink
 
 inductance_sweep:         # every motor's L set to each value, shorter runs
   values: [2.0e-2, 2.0e-3, 2.0e-4, 2.0e-5, 2.0e-6]   # [H]

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Figures of `mobman accuracy`: reads work_precision.csv, timing.csv,
-rotor_models.csv, inductance_sweep.csv and error_history.csv from the run directory given as the
+rotor_models.csv, inductance_sweep.csv, error_history.csv and events.csv from the run directory given as the
 only argument and writes work_precision.png, inductance_sweep.png and error_history.png there."""
 import math
 import os
@@ -87,10 +87,16 @@ def main():
 
 def plot_error_history(run):
     """error_history.png: each adaptive integrator's error along the run,
-    one line per tolerance (where an error is born)."""
+    one line per tolerance (where an error is born), and the kinks the
+    reference located (events.csv: stops, saturation) as vertical lines."""
     path = os.path.join(run, "error_history.csv")
     if not os.path.exists(path):
         return
+    events_path = os.path.join(run, "events.csv")
+    kinks = []
+    if os.path.exists(events_path):
+        kinks = [(num(r["t"]), r["kind"]) for r in rows(events_path)
+                 if r["scenario"] == "own" and r["run"] == "reference" and r["restarted"] == "true"]
     hist = [r for r in rows(path) if r["tolerance"] != ""]
     methods = sorted({r["integrator"] for r in hist})
     if not methods:
@@ -104,6 +110,12 @@ def plot_error_history(run):
             pts = [(t, max(e, 1e-16)) for t, e in pts if math.isfinite(e)]
             if pts:
                 ax.semilogy([p[0] for p in pts], [p[1] for p in pts], label=f"rtol {tol}")
+        colours = {"joint_stop": "tab:red", "stop_damping": "tab:purple",
+                   "voltage_saturation": "tab:grey"}
+        for kind in sorted({k for _, k in kinks}):
+            for i, t in enumerate(t for t, k in kinks if k == kind):
+                ax.axvline(t, color=colours.get(kind, "k"), lw=0.6, ls=":",
+                           label=f"reference: {kind}" if i == 0 else None)
         ax.set(xlabel="t [s]", ylabel="error (relative)", title=f"{m}: global error along the run")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7, ncol=3)

@@ -149,6 +149,7 @@ std::string ProgressLine(size_t i, size_t count, const AccuracyRun& j) {
        << (j.inductance > 0 ? " L " + FormatNumber(j.inductance) : "")
        << (j.rotor_model.empty() ? "" : " rotors " + j.rotor_model) << ": "
        << j.result.statistics.rhs_evals << " rhs, " << j.result.wall_s << " s"
+       << (j.result.events_located ? ", " + std::to_string(j.result.events.size()) + " events" : "")
        << (j.result.complete ? "" : "  FAILED: " + j.result.failure);
   return line.str();
 }
@@ -160,7 +161,7 @@ void RunAll(std::vector<AccuracyRun>* runs, const RobotDescription& robot, const
     AccuracyRun& j = (*runs)[i];
     AccuracyPlant sc(robot, c, j.inductance, j.rotor_model);
     j.result = SampleTrajectory(sc.plant, sc.initial, OptionsFor(j, c), j.duration,
-                                std::min(c.sample_interval, j.duration));
+                                std::min(c.sample_interval, j.duration), c.locate_events);
     if (!o.progress) return;
     const std::string line = ProgressLine(i, runs->size(), j);
     std::lock_guard<std::mutex> lock(io);
@@ -168,8 +169,24 @@ void RunAll(std::vector<AccuracyRun>* runs, const RobotDescription& robot, const
   });
 }
 
-// Every run's global error against its reference.
-void MeasureErrors(std::vector<AccuracyRun>* runs) {
+// A run's events, and its kinks alone, against its reference's, when both
+// located them (a rotor model's run against the robot's own reference: its
+// functions are the same, its events the model's).
+void AgreeOnEvents(AccuracyRun* j, const AccuracyRun& ref, double window) {
+  if (!j->result.events_located || !ref.result.events_located) return;
+  j->event_agreement = CompareEvents(j->result.events, ref.result.events, window);
+  auto kinks = [](const std::vector<LocatedEvent>& all) {
+    std::vector<LocatedEvent> out;
+    for (const LocatedEvent& e : all)
+      if (e.restarted) out.push_back(e);
+    return out;
+  };
+  j->kink_agreement = CompareEvents(kinks(j->result.events), kinks(ref.result.events), window);
+}
+
+// Every run's global error against its reference; events matched within
+// `window` [s].
+void MeasureErrors(std::vector<AccuracyRun>* runs, double window) {
   const Trajectory& ref = runs->front().result;
   for (AccuracyRun& j : *runs) {
     switch (j.kind) {
@@ -183,11 +200,13 @@ void MeasureErrors(std::vector<AccuracyRun>* runs) {
             lref = &r;
         const bool ok = j.result.complete && lref && lref->result.complete;
         if (ok) j.error = CompareTrajectories(j.result, lref->result);
+        if (ok) AgreeOnEvents(&j, *lref, window);
         if (!ok) j.error.relative = std::numeric_limits<double>::quiet_NaN();
         break;
       }
       default:
         j.error = CompareTrajectories(j.result, ref);
+        AgreeOnEvents(&j, runs->front(), window);
         if (j.kind == AccuracyRunKind::kSweep) j.history = TrajectoryErrorHistory(j.result, ref);
     }
   }
@@ -298,6 +317,7 @@ void RunScenarios(const AccuracyConfig& c, const RobotDescription& robot,
     s.complete = r.complete;
     s.failure = r.failure;
     s.runs = std::move(r.runs);
+    s.switching_functions = std::move(r.switching_functions);
     s.proportionality = std::move(r.proportionality);
     s.estimate_verdicts = std::move(r.estimate_verdicts);
     out->scenarios.push_back(std::move(s));
@@ -358,6 +378,7 @@ AccuracyResult RunAccuracy(const AccuracyConfig& c, const RobotDescription& robo
   out.robot_rotor_model = RotorModelName(robot.rotor_model);
   out.jobs = o.jobs;
   out.runs = MakeRuns(c);
+  out.switching_functions = AccuracyPlant(robot, c, 0.0).plant.switchingFunctions();
   const auto t0 = std::chrono::steady_clock::now();
   RunAll(&out.runs, robot, c, o);
   out.runs_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -369,7 +390,7 @@ AccuracyResult RunAccuracy(const AccuracyConfig& c, const RobotDescription& robo
                   ": " + ref.result.failure;
     return out;
   }
-  MeasureErrors(&out.runs);
+  MeasureErrors(&out.runs, c.sample_interval);
   JudgeProportionality(&out);
   EstimateErrors(&out);
   MeasurePlant(robot, c, &out);

@@ -54,6 +54,10 @@ struct AccuracyConfig {
   /// CVODE's Newton convergence coefficient in every run of the study
   /// (IntegratorOptions::newton_coefficient; CVODE's default 0.1), > 0.
   double cvode_newton_coefficient = 0.001;
+  /// Every run of an integrator that can (CVODE) locates the plant's
+  /// switching functions' zeros and restarts at each kink
+  /// (Plant::switchingFunctions; false: steps straddle them).
+  bool locate_events = true;
   // inductance sweep
   std::vector<double> l_values = {2e-2, 2e-3, 2e-4, 2e-5, 2e-6};
   double l_duration = 0.2;
@@ -102,6 +106,7 @@ void VisitAccuracyConfig(Visitor& v, Config& c) {
     v.field("max_steps", c.max_steps);
     v.field("proportionality", c.proportionality);
     v.field("cvode_newton_coefficient", c.cvode_newton_coefficient);
+    v.field("locate_events", c.locate_events);
   });
   v.section("inductance_sweep", [&] {
     v.field("values", c.l_values);
@@ -192,6 +197,12 @@ struct AccuracyRun {
   /// difference to the same integrator's run at a tenth of the tolerance
   /// (adaptive sweep runs that have one and both complete; NaN otherwise).
   double estimated_error = std::numeric_limits<double>::quiet_NaN();
+  /// Its located events against its reference's (both located: CVODE),
+  /// matched within the sample interval; reference 0 and no match otherwise.
+  EventAgreement event_agreement;
+  /// The same of the kinks alone (the events it restarted at): the smooth
+  /// zero-speed crossings near rest are ill-conditioned in time.
+  EventAgreement kink_agreement;
   /// Against its reference (the reference for kCheck, kSweep and the rotor
   /// runs, its inductance's reference for kInductanceSweep: NaN relative if
   /// either is incomplete); none for the references.
@@ -203,8 +214,10 @@ struct AccuracyScenarioOutcome {
   std::string name;         ///< its name in scenarios.names
   std::string description;  ///< what it exercises
   AccuracyConfig config;    ///< as run (AccuracyScenarioConfig)
-  bool complete = true;     ///< its reference reached the end
-  std::string failure;      ///< why not
+  /// The plant's switching functions (LocatedEvent::index's).
+  std::vector<SwitchingFunction> switching_functions;
+  bool complete = true;  ///< its reference reached the end
+  std::string failure;   ///< why not
   /// Its runs: the reference, the check, the adaptive sweep.
   std::vector<AccuracyRun> runs;
   /// Per integrator its tolerance-proportionality verdict.
@@ -217,7 +230,9 @@ struct AccuracyScenarioOutcome {
 struct AccuracyResult {
   AccuracyConfig config;          ///< as run
   std::string robot_rotor_model;  ///< the robot's own rotor model's name
-  int jobs = 1;                   ///< threads it ran on (how, not what)
+  /// The plant's switching functions (LocatedEvent::index's).
+  std::vector<SwitchingFunction> switching_functions;
+  int jobs = 1;  ///< threads it ran on (how, not what)
   /// Every run, in the study's order: the reference, the check, the sweep
   /// (per adaptive method its tolerances, then the fixed-step methods'
   /// steps), per inductance its reference and sweep, the rotor models' runs.

@@ -1,5 +1,6 @@
 // `mobman accuracy` on the command line: the files in, RunAccuracy, the
 // files out, the report (accuracy.h, docs/accuracy.md).
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 
@@ -26,6 +27,29 @@ struct AccuracyArgs {
 };
 
 // The command: the files in, RunAccuracy, the files out, the report.
+// One line on the reference's located events and how the CVODE sweep
+// found them (summary.json's events).
+void PrintEvents(const nlohmann::ordered_json& e) {
+  if (!e["reference_located"].get<bool>()) return;
+  std::cout << "events: the reference located " << e["reference"]["events"] << " (";
+  std::string sep;
+  for (const auto& [kind, n] : e["reference"]["by_kind"].items()) {
+    if (n.get<int>() == 0) continue;
+    std::cout << sep << n << " " << kind;
+    sep = ", ";
+  }
+  std::cout << "), restarting at " << e["reference"]["restarts"];
+  double worst = 0.0;
+  int missed = 0, kinks_missed = 0;
+  for (const auto& run : e["sweep"]) {
+    missed += run["missed"].get<int>();
+    kinks_missed += run["kinks_missed"].get<int>();
+    worst = std::max(worst, run["kinks_max_time_error_s"].get<double>());
+  }
+  std::cout << "; CVODE's sweep missed " << missed << " (kinks: " << kinks_missed
+            << "), its kinks within " << FormatNumber(worst, 2) << " s of the reference's\n";
+}
+
 void RunAccuracyCommand(const AccuracyArgs& a) {
   AccuracyConfig c = a.config.empty() ? AccuracyConfig{} : LoadAccuracyConfig(a.config);
   c.Validate();
@@ -60,6 +84,7 @@ void RunAccuracyCommand(const AccuracyArgs& a) {
   }
   std::cout << "reference: CVODE rtol " << c.reference_rtol << ", agreement with CPodes "
             << r.check().error.relative << " (relative)\n";
+  PrintEvents(report.summary["events"]);
   const nlohmann::ordered_json& targets = report.summary["targets"];
   if (targets.contains("rhs_ratio_rk_merson_over_cvode")) {
     std::cout << "at error 1e-6: RK-Merson / CVODE = " << targets["rhs_ratio_rk_merson_over_cvode"]
@@ -81,7 +106,8 @@ void RunAccuracyCommand(const AccuracyArgs& a) {
   }
   std::cout << "results in " << std::filesystem::absolute(dir).string()
             << "/: work_precision.csv, error_history.csv, inductance_sweep.csv, timing.csv, "
-               "config.json, summary.json, rotor_models.csv, scenarios.csv, resources.json (peak "
+               "config.json, summary.json, rotor_models.csv, scenarios.csv, events.csv, "
+               "resources.json (peak "
                "memory "
             << FormatNumber(PeakRssMib(), 3) << " MiB)"
             << (plots == "written" ? ", work_precision.png, inductance_sweep.png, error_history.png"

@@ -361,6 +361,7 @@ Json ScenariosJson(const AccuracyResult& r) {
          {"failure", s.failure},
          {"proportionality", ProportionalityJson(s.proportionality, s.config)},
          {"error_estimate", EstimateJson(s.estimate_verdicts)},
+         {"events", AccuracyEventsJson(s.switching_functions, s.runs, s.config.locate_events)},
          {"runs", runs}});
   }
   return out;
@@ -409,6 +410,7 @@ AccuracyReport MakeAccuracyReport(const AccuracyResult& r) {
   }
   rep.work_precision = WorkPrecisionTable(r);
   rep.scenarios = ScenariosTable(r);
+  rep.events = AccuracyEventsTable(r);
   rep.error_history = ErrorHistoryTable(r);
   Json targets;
   Targets(r, &targets, &rep.timing);
@@ -418,23 +420,25 @@ AccuracyReport MakeAccuracyReport(const AccuracyResult& r) {
   rep.rotor_models = rotors.table;
   rep.timing["rotor_models"] = rotors.timing;
   const Json failures = Failures(r, rotors);
-  rep.summary = {{"study", "accuracy"},
-                 {"complete", true},
-                 {"runs", r.runs.size()},
-                 {"failed_runs", failures.size()},
-                 {"reference", ReferenceJson(r)},
-                 {"integrators", IntegratorsJson(r)},
-                 {"proportionality", ProportionalityJson(r.proportionality, r.config)},
-                 {"error_estimate", EstimateJson(r.estimate_verdicts)},
-                 {"scenarios", ScenariosJson(r)},
-                 {"targets", targets},
-                 {"stiffness", StiffnessSection(r)},
-                 {"inductance_sweep", lsum},
-                 {"rotor_models",
-                  {{"robot", r.robot_rotor_model},
-                   {"rtol", r.config.rotor_rtol},
-                   {"compared", rotors.compared}}},
-                 {"failures", failures}};
+  rep.summary = {
+      {"study", "accuracy"},
+      {"complete", true},
+      {"runs", r.runs.size()},
+      {"failed_runs", failures.size()},
+      {"reference", ReferenceJson(r)},
+      {"integrators", IntegratorsJson(r)},
+      {"proportionality", ProportionalityJson(r.proportionality, r.config)},
+      {"error_estimate", EstimateJson(r.estimate_verdicts)},
+      {"events", AccuracyEventsJson(r.switching_functions, r.runs, r.config.locate_events)},
+      {"scenarios", ScenariosJson(r)},
+      {"targets", targets},
+      {"stiffness", StiffnessSection(r)},
+      {"inductance_sweep", lsum},
+      {"rotor_models",
+       {{"robot", r.robot_rotor_model},
+        {"rtol", r.config.rotor_rtol},
+        {"compared", rotors.compared}}},
+      {"failures", failures}};
   return rep;
 }
 
@@ -450,6 +454,7 @@ std::string WriteAccuracy(const AccuracyReport& r, bool complete, const std::str
   WriteCsv(dir + "/rotor_models.csv", r.rotor_models);
   WriteCsv(dir + "/error_history.csv", r.error_history);
   WriteCsv(dir + "/scenarios.csv", r.scenarios);
+  WriteCsv(dir + "/events.csv", r.events);
   Json summary = r.summary;
   const std::string status =
       plots ? RunPlotScript("plot_accuracy.py", dir) : "skipped (--no-plots)";

@@ -286,6 +286,17 @@ TEST(Cvode, RunsBesideSimbodyCPodesAndAgrees) {
   EXPECT_GT(cv.statistics().jacobian_evals, 0);
 }
 
+// The platform driving and turning (8 V right, 5 V left held), the arm locked.
+SimTK::State DrivingAndTurning(const Plant& plant) {
+  SimTK::State s = plant.defaultState();
+  plant.lockArm(s, true);
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(7);
+  u[5] = 8.0;
+  u[6] = 5.0;
+  plant.setHeldVoltages(s, u);
+  return s;
+}
+
 TEST(Cvode, ProjectionKeepsRollingConstraintWhileDriving) {
   // 20 s of driving and turning at rtol 1e-6: CVODE's projection onto
   // Simbody's constraint manifold keeps the axle's lateral speed at the
@@ -293,12 +304,7 @@ TEST(Cvode, ProjectionKeepsRollingConstraintWhileDriving) {
   // among them rotor speeds of up to ~300 rad/s (N = 50), so a single
   // constraint equation is held to ~1e-6 * O(1) m/s: 1e-5 bound.
   Plant plant(testing::DefaultRobot());
-  SimTK::State s = plant.defaultState();
-  plant.lockArm(s, true);
-  Eigen::VectorXd u = Eigen::VectorXd::Zero(7);
-  u[5] = 8.0;
-  u[6] = 5.0;
-  plant.setHeldVoltages(s, u);
+  const SimTK::State s = DrivingAndTurning(plant);
   CvodeOptions co;
   co.rtol = 1e-6;
   CvodeSimbodyIntegrator cv(plant.system(), co);
@@ -551,6 +557,44 @@ TEST(Cvode, IgnorablePositionsOutOfRangeNameTheOption) {
     } catch (const InputError& e) {
       EXPECT_THAT(e.what(), HasSubstr("ignorable_q"));
     }
+  }
+}
+
+}  // namespace
+}  // namespace mobman
+
+namespace mobman {
+namespace {
+
+// CVodeReInit zeroes CVODE's counters (and the linear solver's at its next
+// step): the driver's statistics sum them across restarts. The same drive
+// restarted every 0.5 s takes at least as many steps as the unbroken run
+// (each restart begins at order 1 with a small step), and every counter
+// stays consistent with the steps: one projection per attempted step at
+// most, so a counter CVODE did not zero would be counted twice and exceed it.
+TEST(Cvode, StatisticsSumAcrossRestarts) {
+  Plant plant(testing::DefaultRobot());
+  const SimTK::State s = DrivingAndTurning(plant);
+  auto run = [&](bool restart) {
+    CvodeOptions co;
+    co.rtol = 1e-6;
+    CvodeSimbodyIntegrator cv(plant.system(), co);
+    cv.initialize(s);
+    for (int k = 1; k <= 8; ++k) {
+      if (restart && k > 1) {
+        EXPECT_TRUE(cv.reinitialize(cv.state()).ok);
+      }
+      EXPECT_TRUE(cv.stepTo(0.5 * k).ok);
+    }
+    return cv.statistics();
+  };
+  const cvode::Statistics whole = run(false), restarted = run(true);
+  EXPECT_GE(restarted.steps, whole.steps);
+  EXPECT_GE(restarted.rhs_evals, whole.rhs_evals);
+  EXPECT_GE(restarted.jacobian_evals, 8);  // each restart forms a new Jacobian
+  for (const cvode::Statistics& st : {whole, restarted}) {
+    EXPECT_LE(st.projections, st.steps + st.error_test_failures + st.newton_failures);
+    EXPECT_GE(st.rhs_evals, st.steps);
   }
 }
 

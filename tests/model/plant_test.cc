@@ -208,3 +208,80 @@ TEST(Plant, ToleranceScalesFollowTheSpeedMap) {
 
 }  // namespace
 }  // namespace mobman
+
+namespace mobman {
+namespace {
+
+// A voltage law commanding 30 V on the first motor (above its 24 V limit)
+// and nothing on the others.
+class ThirtyVolts : public VoltageLaw {
+ public:
+  void Compute(const Plant&, const SimTK::State&, Eigen::VectorXd* u) const override {
+    u->setZero();
+    (*u)[0] = 30.0;
+  }
+};
+
+int FunctionIndex(const std::vector<SwitchingFunction>& f, const std::string& name) {
+  for (size_t i = 0; i < f.size(); ++i)
+    if (f[i].name == name) return static_cast<int>(i);
+  ADD_FAILURE() << "no switching function '" << name << "'";
+  return 0;
+}
+
+// The switching functions name every place the plant's right-hand side
+// changes its form, and each is the signed distance to it: the shoulder
+// 0.01 rad past its upper stop leaving it at 2 rad/s (its damping, 1 s/rad,
+// would pull: 1 - 2 < 0, which counts inside the stop only), a 30 V
+// command above the waist motor's limit by 30 V less the limit. Without a law, stops or friction,
+// the functions of what is off are not there.
+TEST(Plant, SwitchingFunctionsMeasureTheDistanceToEachSwitch) {
+  Plant plant(DefaultRobot());
+  const std::vector<SwitchingFunction> held = plant.switchingFunctions();
+  auto count = [](const std::vector<SwitchingFunction>& f, const std::string& kind) {
+    return std::count_if(f.begin(), f.end(), [&](const auto& x) { return x.kind == kind; });
+  };
+  EXPECT_EQ(count(held, "voltage_saturation"), 0);  // held voltages switch between steps only
+  EXPECT_EQ(count(held, "joint_stop"), 2 * plant.numArmJoints());  // every arm joint has limits
+  EXPECT_EQ(count(held, "stop_damping"), 2 * plant.numArmJoints());
+  EXPECT_EQ(count(held, "friction_zero_speed"), plant.numMotors());  // arm and wheel joints
+  ThirtyVolts law;
+  plant.setVoltageLaw(&law);
+  const std::vector<SwitchingFunction> f = plant.switchingFunctions();
+  ASSERT_EQ(count(f, "voltage_saturation"), 2 * plant.numMotors());
+  SimTK::State s = plant.defaultState();
+  const RobotDescription& robot = plant.robot();
+  const double upper = robot.joints[size_t(robot.jointIndex("shoulder"))].upper;
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(plant.numCoordinates());
+  q[4] = upper + 0.01;
+  plant.setConfiguration(s, q);
+  Eigen::VectorXd nu = Eigen::VectorXd::Zero(plant.numSpeeds());
+  nu[3] = -2.0;
+  plant.setSpeeds(s, nu);
+  std::vector<double> g(f.size());
+  plant.evaluateSwitchingFunctions(s, g.data());
+  const int stop = FunctionIndex(f, "shoulder upper stop");
+  const int damping = FunctionIndex(f, "shoulder upper stop damping");
+  EXPECT_NEAR(g[size_t(stop)], 0.01, 1e-12);
+  EXPECT_NEAR(g[size_t(damping)], 1.0 - 2.0 * robot.joint_stop_damping, 1e-12);
+  EXPECT_TRUE(plant.switchingFunctionApplies(s, damping));
+  EXPECT_FALSE(plant.switchingFunctionApplies(s, FunctionIndex(f, "shoulder lower stop damping")));
+  EXPECT_NEAR(g[size_t(FunctionIndex(f, "shoulder zero speed"))], -2.0, 1e-12);
+  const std::string first = plant.motorNames()[0];
+  const double limit = plant.motors()[0].voltage_limit;
+  EXPECT_NEAR(g[size_t(FunctionIndex(f, first + " upper saturation"))], 30.0 - limit, 1e-12);
+  EXPECT_NEAR(g[size_t(FunctionIndex(f, first + " lower saturation"))], 30.0 + limit, 1e-12);
+  EXPECT_TRUE(f[size_t(stop)].kink);
+  EXPECT_FALSE(f[size_t(FunctionIndex(f, "shoulder zero speed"))].kink);  // tanh: smooth
+  q[4] = upper - 0.01;
+  plant.setConfiguration(s, q);
+  EXPECT_FALSE(plant.switchingFunctionApplies(s, damping));  // outside the stop
+  PlantOptions off;
+  off.enable_joint_stops = false;
+  off.enable_friction = false;
+  Plant bare(DefaultRobot(), off);
+  EXPECT_TRUE(bare.switchingFunctions().empty());
+}
+
+}  // namespace
+}  // namespace mobman

@@ -402,7 +402,7 @@ def test_run_accuracy_is_the_cli(tmp_path):
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary.pop("plots") == "skipped (--no-plots)"
     assert r["summary"] == summary
-    for name in ("work_precision", "inductance_sweep", "scenarios"):
+    for name in ("work_precision", "inductance_sweep", "scenarios", "events"):
         assert_table_is_csv(r[name], tmp_path / "run" / (name + ".csv"))
     # --scenario-seed as scenario_seed: the drawn scenario in the resolved
     # config (a study of one CVODE run).

@@ -117,6 +117,56 @@ TEST(AccuracyStudy, FurtherScenariosDriveTheArmIntoItsStopsAndTurnNearSaturation
   EXPECT_LT(std::hypot(end[0], end[1]), 0.01 * std::abs(end[2]));
 }
 
+// CVODE locates where the model switches: in arm_into_stop the elbow's PD
+// command leaves its saturation and then the elbow enters its upper stop
+// (measured at 0.17 and 0.30 s), each a kink it restarts at; the stop's
+// event lies between the reference's samples on either side of the limit,
+// and the run at 1e-6 finds every event the reference found within 5 ms
+// (measured 0.7 ms on the 3 s scenario). The negative control: with
+// locate_events off the same run crosses the limit and locates nothing.
+TEST(AccuracyStudy, CvodeLocatesTheStopAndTheSaturationAndRestartsThere) {
+  AccuracyConfig c = CvodeWithScenarios(0.35);
+  c.scenario_names = {"arm_into_stop"};
+  c.tolerances = {1e-6};
+  const RobotDescription& robot = testing::DefaultRobot();
+  const AccuracyResult r = RunAccuracy(c, robot);
+  ASSERT_TRUE(r.complete) << r.failure;
+  const AccuracyScenarioOutcome& s = r.scenarios.at(0);
+  const Trajectory& ref = s.runs.at(0).result;
+  ASSERT_TRUE(ref.events_located);
+  const double limit = BuildArmStructure(robot).q_upper[2];  // the elbow
+  bool stop = false, saturation = false;
+  for (const LocatedEvent& e : ref.events) {
+    const SwitchingFunction& f = s.switching_functions.at(size_t(e.index));
+    if (f.name == "elbow lower saturation" || f.name == "elbow upper saturation") {
+      saturation = true;
+      EXPECT_TRUE(e.restarted);
+    }
+    if (f.name != "elbow upper stop") continue;
+    stop = true;
+    EXPECT_EQ(e.direction, 1);
+    EXPECT_TRUE(e.restarted);
+    const size_t k = size_t(e.t / c.sample_interval);  // the sample before it
+    EXPECT_LT(ref.q.at(k)[5], limit);
+    EXPECT_GT(ref.q.at(k + 1)[5], limit);
+  }
+  EXPECT_TRUE(stop);
+  EXPECT_TRUE(saturation);
+  const AccuracyRun& fine = s.runs.at(2);  // the sweep at 1e-6
+  ASSERT_EQ(fine.tolerance, 1e-6);
+  EXPECT_EQ(fine.event_agreement.matched, fine.event_agreement.reference);
+  EXPECT_GT(fine.event_agreement.reference, 2);
+  EXPECT_LT(fine.event_agreement.max_time_error, 5e-3);
+
+  c.locate_events = false;
+  const AccuracyResult off = RunAccuracy(c, robot);
+  ASSERT_TRUE(off.complete) << off.failure;
+  const Trajectory& unlocated = off.scenarios.at(0).runs.at(0).result;
+  EXPECT_FALSE(unlocated.events_located);
+  EXPECT_TRUE(unlocated.events.empty());
+  EXPECT_GT(unlocated.q.back()[5], limit);  // the elbow is in its stop all the same
+}
+
 // The further scenarios inherit the study's reference: a coarse one makes
 // their verdicts fail as it makes the study's (the negative control of the
 // scenarios' verdicts).
@@ -180,7 +230,7 @@ scenarios:
       "accuracy --quiet --no-plots --jobs 2 --config " + dir.file("c.yaml") + " --out " + out);
   ASSERT_EQ(r.status, 0) << r.out;
   for (const char* f : {"work_precision.csv", "inductance_sweep.csv", "rotor_models.csv",
-                        "scenarios.csv", "config.json", "summary.json"})
+                        "scenarios.csv", "events.csv", "config.json", "summary.json"})
     EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
   // The further scenarios: each its verdict, printed and in summary.json,
   // and its sweep's rows (two tolerances each).
@@ -193,6 +243,19 @@ scenarios:
     EXPECT_TRUE(s["scenarios"][1]["proportionality"].contains("cvode"));
     const std::string sc = testing::ReadText(out + "/scenarios.csv");
     EXPECT_EQ(std::count(sc.begin(), sc.end(), '\n'), 1 + 2 * 2);
+    // The located events: the reference's (CVODE) by kind, each CVODE
+    // sweep run's agreement with them; every event a row of events.csv.
+    const auto& ev = s["events"];
+    EXPECT_TRUE(ev["reference_located"].get<bool>());
+    EXPECT_GT(ev["reference"]["by_kind"]["voltage_saturation"].get<int>(), 0);
+    EXPECT_EQ(ev["sweep"].size(), 2u);  // CVODE's two tolerances
+    EXPECT_TRUE(s["scenarios"][0]["events"].contains("reference"));
+    const std::string events = testing::ReadText(out + "/events.csv");
+    EXPECT_EQ(events.substr(0, events.find('\n')),
+              "scenario,run,integrator,tolerance,step,inductance,rotor_model,event,kind,direction,"
+              "restarted,t");
+    EXPECT_NE(events.find("own,reference,cvode,"), std::string::npos);
+    EXPECT_NE(events.find("arm_into_stop,reference,cvode,"), std::string::npos);
   }
   const std::string csv = testing::ReadText(out + "/work_precision.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),

@@ -311,7 +311,9 @@ TEST(ConfigSchema, TheFastNumberReaderAgreesWithYamlCpp) {
       EXPECT_EQ(std::signbit(fast), std::signbit(reference)) << t;
       EXPECT_EQ(fast, reference) << t;
     }
-    if (reference_ok && std::isnan(reference)) EXPECT_TRUE(std::isnan(fast)) << t;
+    if (reference_ok && std::isnan(reference)) {
+      EXPECT_TRUE(std::isnan(fast)) << t;
+    }
   }
 }
 

@@ -220,8 +220,12 @@ negative_controls:
   ASSERT_EQ(power.size(), 5u);
   for (const auto& p : power) {
     EXPECT_NEAR(p["delivered"].get<double>(), 1.0 - p["loss"].get<double>(), 0.05) << p["loss"];
-    if (p["loss"].get<double>() >= 0.2) EXPECT_EQ(p["verdict"], "violated") << p["loss"];
-    if (p["loss"].get<double>() <= 0.05) EXPECT_EQ(p["verdict"], "holds") << p["loss"];
+    if (p["loss"].get<double>() >= 0.2) {
+      EXPECT_EQ(p["verdict"], "violated") << p["loss"];
+    }
+    if (p["loss"].get<double>() <= 0.05) {
+      EXPECT_EQ(p["verdict"], "holds") << p["loss"];
+    }
   }
   // One row per trial and subsystem, and one per negative-control run.
   const std::string csv = testing::ReadText(out + "/trials.csv");

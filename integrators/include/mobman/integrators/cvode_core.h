@@ -125,9 +125,16 @@ class MOBMAN_CVODE_API Solver {
   Status reinit(double t, const std::vector<double>& y);
   double t() const;
   const std::vector<double>& y() const;
+  /// Counters since construction, summed across reinit() (which zeroes
+  /// CVODE's own); last_step and last_order are the latest.
   Statistics statistics() const;
   /// The step size CVODE attempts next (0 before the first step).
   double currentStep() const;
+  /// Where CVODE's last accepted step began: its internal time less the
+  /// last step (the internal time, past t(), after a root return).
+  double lastStepStart() const;
+  /// CVODE's interpolant at t, within its last step (CVodeGetDky).
+  std::vector<double> interpolate(double t) const;
 
  private:
   struct Impl;

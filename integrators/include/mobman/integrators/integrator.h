@@ -13,6 +13,7 @@
 
 #include <Simbody.h>
 
+#include <functional>
 #include <limits>
 #include <memory>
 #include <string>
@@ -62,6 +63,29 @@ struct IntegratorStatistics {
   int last_order = 0;
 };
 
+/// Switching functions for an integrator to locate (Integrator::
+/// setEventLocation): it finds their zeros along the run, and at a zero of
+/// one marked `restart` stops there and restarts, so that no step straddles
+/// it.
+struct EventLocation {
+  int count = 0;  ///< number of functions
+  /// Writes g_0 ... g_{count-1} at a state realized to Stage::Velocity.
+  std::function<void(const SimTK::State& s, double* g)> evaluate;
+  /// Whether a zero of g_i at the state is an event (empty: every zero is).
+  std::function<bool(const SimTK::State& s, int i)> applies;
+  /// Per function: restart at its zero (the right-hand side has a kink
+  /// there); 0: the zero is marked only (smooth physics stays smooth).
+  std::vector<char> restart;
+};
+
+/// A located zero of a switching function.
+struct LocatedEvent {
+  double t = 0.0;          ///< where the integrator located it [s]
+  int index = -1;          ///< the function's (EventLocation order)
+  int direction = 0;       ///< +1: g rose through zero, -1: it fell
+  bool restarted = false;  ///< the integrator restarted there
+};
+
 /// Result of stepTo(): ok, or what failed and at what time.
 struct StepResult {
   bool ok = true;
@@ -84,6 +108,16 @@ class Integrator {
   virtual const SimTK::State& state() const = 0;
   virtual IntegratorStatistics statistics() const = 0;
   virtual const std::string& name() const = 0;
+  /// Asks the integrator to locate the functions' zeros from the next
+  /// initialize() on (call before it). Returns false, and locates nothing,
+  /// for a method that cannot (only "cvode" can: CVodeRootInit). Throws
+  /// InputError for an inconsistent EventLocation.
+  virtual bool setEventLocation(EventLocation /*location*/) { return false; }
+  /// The events located so far, in time order.
+  const std::vector<LocatedEvent>& events() const { return events_; }
+
+ protected:
+  std::vector<LocatedEvent> events_;  ///< filled by stepTo()
 };
 
 /// Creates the integrator named by options.method for the system (which

@@ -132,6 +132,12 @@ class CvodeSimbodyIntegrator {
   /// Restarts from state() after its discrete variables were changed
   /// (zero-order hold of new voltages).
   cvode::Status reinitialize(const SimTK::State& state);
+  /// After stepTo() stopped at a root: integrates again from the start of
+  /// the step that straddled it (CVODE's interpolant there, an accepted
+  /// solution), stopping exactly at the root's time, and restarts there
+  /// (CVodeReInit), so that no accepted step straddles it; state() is the
+  /// state so reached at the same time.
+  cvode::Status restartAtRoot();
   const SimTK::State& state() const { return state_; }
   /// The augmentation's x at state().getTime() (empty without one).
   const std::vector<double>& augmentedState() const { return x_; }

@@ -24,13 +24,40 @@ struct Trajectory {
   std::string failure;                   ///< what failed, when not complete
   IntegratorStatistics statistics;
   double wall_s = 0.0;  ///< wall time of the integration only
+  /// The integrator located the plant's switching functions' zeros
+  /// (SampleTrajectory with locate_events and a method that can).
+  bool events_located = false;
+  /// Those it located, in time order (indices into
+  /// Plant::switchingFunctions()).
+  std::vector<LocatedEvent> events;
 };
+
+/// How a run's located events agree with a reference's: each reference
+/// event matched to the run's nearest event of the same function and
+/// direction within the window (each run event matched once).
+struct EventAgreement {
+  int reference = 0;  ///< the reference's events
+  int matched = 0;    ///< of those, with a counterpart in the run
+  int extra = 0;      ///< the run's events without a counterpart
+  /// The largest |t_run - t_reference| of the matched ones [s] (0 if none).
+  double max_time_error = 0.0;
+};
+EventAgreement CompareEvents(const std::vector<LocatedEvent>& run,
+                             const std::vector<LocatedEvent>& reference, double window);
+
+/// The plant's switching functions (Plant::switchingFunctions) as an
+/// integrator's EventLocation: restart at each kink, mark smooth zeros.
+EventLocation PlantEventLocation(const Plant& plant);
 
 /// Integrates the plant from `initial` to `duration` with the integrator,
 /// sampling every `dt` (stop times at the samples). Never throws for a
 /// numerical failure: the trajectory up to it is returned, marked incomplete.
+/// With locate_events the integrator locates the plant's switching
+/// functions' zeros (PlantEventLocation) if it can (Trajectory::
+/// events_located says whether it did).
 Trajectory SampleTrajectory(const Plant& plant, const SimTK::State& initial,
-                            const IntegratorOptions& options, double duration, double dt);
+                            const IntegratorOptions& options, double duration, double dt,
+                            bool locate_events = false);
 
 /// Global error of a trajectory against a reference at the common samples:
 /// maxima over samples of the infinity norm of the differences per group,

@@ -87,6 +87,21 @@ struct PlantOptions {
   void Validate() const;
 };
 
+/// One switching function of the model (Plant::switchingFunctions): a
+/// function of the state whose zero is where the right-hand side changes
+/// its form (docs/model.md, "Switching functions").
+struct SwitchingFunction {
+  std::string name;  ///< what and where, e.g. "shoulder upper stop"
+  /// joint_stop (q at a limit), stop_damping (the stop's damping would
+  /// pull: 1 + c qdot = 0 inside a stop), voltage_saturation (a law's
+  /// command at a limit), friction_zero_speed (qdot = 0).
+  std::string kind;
+  /// The force's derivative jumps there: an integrator should stop and
+  /// restart at it. False: the physics is smooth there (steep: tanh), the
+  /// zero is marked only.
+  bool kink = true;
+};
+
 /// Energy of the state, all in J.
 struct EnergyReport {
   double kinetic = 0.0;    ///< rigid bodies and rotors
@@ -184,6 +199,18 @@ class Plant {
   /// (zero-order hold). Changing them invalidates Stage::Dynamics.
   void setHeldVoltages(SimTK::State& s, const Eigen::VectorXd& u) const;
   Eigen::VectorXd heldVoltages(const SimTK::State& s) const;
+  /// The model's switching functions with this plant's options and
+  /// voltage law: per limited arm joint with stops on, its upper and lower
+  /// stop and their damping's clamp; per motor under a voltage law, its
+  /// upper and lower saturation; per arm joint with friction, its zero
+  /// speed. Held voltages switch only where the caller changes them.
+  std::vector<SwitchingFunction> switchingFunctions() const;
+  /// Their values at the state, in that order (g has one entry each);
+  /// realizes Stage::Velocity.
+  void evaluateSwitchingFunctions(const SimTK::State& s, double* g) const;
+  /// Whether a zero of function i at the state is the model's: a
+  /// stop_damping zero counts only inside its stop; every other always.
+  bool switchingFunctionApplies(const SimTK::State& s, int i) const;
   /// Voltages actually applied (after saturation) [V]; realizes Dynamics.
   Eigen::VectorXd appliedVoltages(const SimTK::State& s) const;
   /// External generalized forces tau_nu added to the plant (default zero).
