@@ -38,6 +38,9 @@ void CeresOptions::Validate() const {
   if (max_iterations < 1)
     throw InputError("max_iterations " + std::to_string(max_iterations) + ": expected >= 1");
   if (threads < 1) throw InputError("threads " + std::to_string(threads) + ": expected >= 1");
+  if (!(function_tolerance > 0.0) || !(parameter_tolerance > 0.0))
+    throw InputError("Ceres tolerances " + FormatNumber(function_tolerance) + ", " +
+                     FormatNumber(parameter_tolerance) + ": expected positive numbers");
 }
 
 void ConsistentOptions::Validate() const {
@@ -131,14 +134,16 @@ Eigen::VectorXd JointScales(const Regression& d, const Eigen::VectorXd& theta_ol
   return sigma;
 }
 
-ceres::Solver::Options SolverOptions(int max_iterations, int threads) {
+ceres::Solver::Options SolverOptions(int max_iterations, int threads,
+                                     double function_tolerance = 1e-14,
+                                     double parameter_tolerance = 1e-12) {
   ceres::Solver::Options o;
   o.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   o.max_num_iterations = max_iterations;
   o.num_threads = threads;
-  o.function_tolerance = 1e-14;
+  o.function_tolerance = function_tolerance;
   o.gradient_tolerance = 1e-16;
-  o.parameter_tolerance = 1e-12;
+  o.parameter_tolerance = parameter_tolerance;
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
   return o;
@@ -281,7 +286,9 @@ CeresEstimate EstimateCeres(const Regression& data, const BaseParameters& base,
     problem.SetParameterLowerBound(z.data(), k, 0.0);
   }
   ceres::Solver::Summary summary;
-  ceres::Solve(SolverOptions(options.max_iterations, options.threads), &problem, &summary);
+  ceres::Solve(SolverOptions(options.max_iterations, options.threads, options.function_tolerance,
+                             options.parameter_tolerance),
+               &problem, &summary);
   if (!summary.IsSolutionUsable()) {
     throw InputError("log '" + log_path + "': Ceres failed: " + summary.message);
   }

@@ -220,6 +220,12 @@ Eigen::VectorXd CrossValidated(const Regression& data, const BaseParameters& bas
     CeresOptions fold = co;
     fold.covariance = false;
     fold.threads = 1;  // the folds run side by side instead
+    // A fold's fit scores the estimator; it need not be written to 1e-12:
+    // stopped at a relative step of 1e-6 its held-out RMS agree with the
+    // tight fit's to the 4 digits reported (the KUKA log, measured), in
+    // half the iterations (about 35 of 70).
+    fold.function_tolerance = 1e-8;
+    fold.parameter_tolerance = 1e-6;
     if (r.unconstrained.theta.size() && train.numSigmoid() == 0)
       fold.initial = r.unconstrained.theta;
     const LinearEstimate ols = EstimateLeastSquares(train, base, false, r.log_path);

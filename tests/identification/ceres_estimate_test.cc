@@ -204,6 +204,9 @@ TEST(CeresEstimate, BadOptionsAreRejected) {
   CeresOptions o;
   o.loss_scale = 0.0;
   EXPECT_THAT(testing::InputErrorOf([&] { o.Validate(); }), HasSubstr("loss scale 0"));
+  CeresOptions t;
+  t.parameter_tolerance = 0.0;
+  EXPECT_THAT(testing::InputErrorOf([&] { t.Validate(); }), HasSubstr("expected positive numbers"));
   EXPECT_THAT(testing::InputErrorOf([] { ParseRobustLoss("l1", "--loss"); }),
               HasSubstr("--loss 'l1': expected none, huber or cauchy"));
   ConsistentOptions c;

@@ -47,6 +47,10 @@ struct CeresOptions {
   /// estimator 95 % efficiency on Gaussian noise (Huber 1981).
   double loss_scale = 1.345;
   int max_iterations = 100;
+  /// Ceres' stopping tests: the relative change of the cost, and of the
+  /// parameters, in an iteration below these (> 0).
+  double function_tolerance = 1e-14;
+  double parameter_tolerance = 1e-12;  ///< see function_tolerance
   int threads = 2;
   /// s of the Coulomb term tanh(qdot / s) [rad/s] (the sigmoid's start).
   double coulomb_smoothing_speed = 0.01;
