@@ -78,7 +78,7 @@ std::vector<LinkSolid> ArmSolidsFromDescription(const RobotDescription& robot,
         link = -1;
       } else {
         const auto j = std::find_if(robot.joints.begin(), robot.joints.end(),
-                                    [&](const Joint& j) { return j.child == at; });
+                                    [&](const Joint& c) { return c.child == at; });
         if (j == robot.joints.end() || j->type != JointType::kFixed) break;
         X = j->origin * X;
         at = j->parent;

@@ -290,7 +290,9 @@ std::vector<Pose2> PosesAhead(const Pose2& p, double v, double w, double horizon
 
 double CooperativePlanner::clearanceAhead(const Scene& scene, const Eigen::VectorXd& q,
                                           const std::vector<Pose2>& poses) const {
-  const ArmGeometry g{model_.arm(), model_.armBase(), model_.toolPoint(), options_.arm_link_radius};
+  const ArmGeometry g{
+      model_.arm(), model_.armBase(), model_.toolPoint(), options_.arm_link_radius, {},
+      0.0};  // the capsules
   double c = std::numeric_limits<double>::infinity();
   if (scene.arm_obstacles.empty()) return c;
   const std::vector<Eigen::Vector3d> points = ArmLinkPoints(g, q);

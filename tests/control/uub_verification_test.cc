@@ -218,9 +218,9 @@ UubDampingBlocks ScalarLoop(double K, double K_design, double M, double M0, doub
   m.block_length = 10.0 / probe.frequency;
   double x = 0.0;
   const double dt = 1e-5;
-  const auto f = [&](double t, double x) {
+  const auto f = [&](double t, double xt) {
     const double eps = slow * std::sin(2 * M_PI * 0.3 * t + 1.0);
-    return (-K * x - probe.Torque(t, 1)[0] + eps) / M;
+    return (-K * xt - probe.Torque(t, 1)[0] + eps) / M;
   };
   for (int k = 0; k <= 1000000; ++k) {  // 10 s, classical RK4
     const double t = k * dt;

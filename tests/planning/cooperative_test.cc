@@ -337,8 +337,12 @@ namespace {
 // heading and speed the route has under it.
 struct BeamScene {
   Scene scene = testing::DoorwayScene();
-  ArmGeometry arm{Model().arm(), Model().armBase(), Model().toolPoint(),
-                  CooperativeOptions{}.arm_link_radius};
+  ArmGeometry arm{Model().arm(),
+                  Model().armBase(),
+                  Model().toolPoint(),
+                  CooperativeOptions{}.arm_link_radius,
+                  {},
+                  0.0};  // the capsules
   double travel_top = 0.0, folded_top = 0.0;
 
   static double Top(const ArmGeometry& g, const Eigen::VectorXd& q) {
